@@ -5,8 +5,10 @@
 //! specifies; `config` builds their parameters from TOML profiles.
 
 pub mod config;
+pub mod estimate;
 pub mod fit;
 pub mod measure;
 pub mod model;
 pub mod plan;
+pub mod rng;
 pub mod terrain;

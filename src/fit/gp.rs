@@ -241,7 +241,7 @@ mod tests {
         // must come out between 2 and 8.
         let xs: Vec<f64> = (0..241).map(|i| -20.0 + 0.25 * f64::from(i)).collect();
         let truth = |f: f64| 50.0 + 40.0 * ((f - 10.0) / 8.0).tanh();
-        let mut noise = crate::fit::synthetic::Gaussian::new(7);
+        let mut noise = crate::rng::Gaussian::new(7);
         let ys: Vec<f64> = xs
             .iter()
             .map(|&f| truth(f) + 2.0 * noise.next_standard())

@@ -1,0 +1,528 @@
+//! The online slip estimator (MODEL.md section 3, online mode), pure: no
+//! clock, no I/O. Wheel telemetry at 10 Hz goes in; the slip ratio (eq. 1),
+//! its window-5 moving average (paper 3.3), the slip rate as a local slope
+//! (eq. 2) and the regression curve nearest to it come out.
+//!
+//! - **Smoothing.** Eq. 1 per sample with the mean wheel angular velocity,
+//!   then a trailing moving average over the last `smoothing_window`
+//!   samples. (The paper smooths its logs with a centred average; online,
+//!   only the trailing one exists. A trailing average delays the slip by
+//!   half a window but leaves the slope of a ramp unchanged.)
+//! - **Slip rate.** The least-squares slope of the smoothed slip against sim
+//!   time over the last `slope_window` smoothed values. Its standard error
+//!   is exact for white noise on the raw slip: the slope is a linear
+//!   combination `sum a_j s_j` of the raw samples, so its variance is
+//!   `sigma^2 sum a_j^2`. The noise `sigma^2` is estimated apart from the
+//!   slope, from the second differences of the raw slip (which a linear
+//!   trend does not reach), averaged over the last `noise_samples` samples.
+//!   (An estimate from one window's residuals has only a few degrees of
+//!   freedom, as consecutive averages share samples, and would make a zero
+//!   rate look confident one time in twenty.)
+//! - **Confidence.** The nearest curve `k*` by slip rate (ties: the smaller
+//!   |rate|) owns the interval of slip rates between the midpoints to its
+//!   neighbours. The confidence is the probability that the true rate lies
+//!   in that interval, for a normal error with the slope's standard error.
+//!   It is reported as confident when it reaches `enter_confidence`, and
+//!   stays so until it falls below `leave_confidence`.
+//! - **Hysteresis.** The selected curve changes only after
+//!   `hysteresis_count` confident estimates in a row name the same other
+//!   curve (unconfident estimates neither count nor break the run). A
+//!   selection therefore first appears after `smoothing_window - 1 +
+//!   slope_window - 1 + hysteresis_count` samples:
+//!   [`EstimatorConfig::first_selection_samples`], 33 samples (3.3 s at
+//!   10 Hz) with the defaults. The strict confidence and the long run are
+//!   measured, not guessed: on a zero slip rate (level driving, 1 % noise)
+//!   a 0.95 threshold with 5 votes switches 66 times in 10 minutes; these
+//!   defaults, 6 times in 100 minutes.
+//! - **Gaps.** Missing samples are fine (the slope uses the real sample
+//!   times); a gap longer than `max_gap_s` restarts the rings, so a slope
+//!   never spans an outage.
+//! - **Residual.** The smoothed slip minus the selected curve's slip at the
+//!   pitch averaged over the same samples: the model-mismatch signal.
+
+use crate::model::slip::slip_ratio;
+use crate::model::{CurveSet, RoverParams};
+use heapless::Deque;
+use thiserror::Error;
+
+/// Longest ring the estimator can hold (either window).
+pub const MAX_WINDOW: usize = 64;
+
+/// Raw samples behind a full smoothed ring.
+const RAW_CAPACITY: usize = 2 * MAX_WINDOW;
+
+/// Estimator settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatorConfig {
+    /// Moving-average window, samples (the paper's 5).
+    pub smoothing_window: usize,
+    /// Smoothed samples in the slope fit.
+    pub slope_window: usize,
+    /// Confident estimates in a row, naming one other curve, before a switch.
+    pub hysteresis_count: usize,
+    /// Confidence at which an estimate becomes confident.
+    pub enter_confidence: f64,
+    /// Confidence below which a confident estimator stops being so.
+    pub leave_confidence: f64,
+    /// A longer gap between samples (sim time) restarts the rings.
+    pub max_gap_s: f64,
+    /// Samples the noise estimate averages over (exponentially).
+    pub noise_samples: usize,
+}
+
+impl EstimatorConfig {
+    /// 5-sample average, 20-sample slope, 10 for a switch, confident from
+    /// 0.999 down to 0.99, rings restart after 0.5 s without telemetry, noise
+    /// averaged over 100 samples (10 s).
+    pub const DEFAULT: Self = Self {
+        smoothing_window: 5,
+        slope_window: 20,
+        hysteresis_count: 10,
+        enter_confidence: 0.999,
+        leave_confidence: 0.99,
+        max_gap_s: 0.5,
+        noise_samples: 100,
+    };
+
+    /// Samples from the first one until a selection can first appear.
+    pub fn first_selection_samples(&self) -> usize {
+        self.smoothing_window - 1 + self.slope_window - 1 + self.hysteresis_count
+    }
+
+    fn validate(&self) -> Result<(), EstimatorError> {
+        let window_ok = |n: usize| (1..=MAX_WINDOW).contains(&n);
+        if !window_ok(self.smoothing_window) {
+            return Err(EstimatorError::Window {
+                name: "smoothing_window",
+                value: self.smoothing_window,
+            });
+        }
+        if !window_ok(self.slope_window) || self.slope_window < 3 {
+            return Err(EstimatorError::Window {
+                name: "slope_window",
+                value: self.slope_window,
+            });
+        }
+        if !(1..=MAX_WINDOW).contains(&self.hysteresis_count) {
+            return Err(EstimatorError::Window {
+                name: "hysteresis_count",
+                value: self.hysteresis_count,
+            });
+        }
+        let unit = |x: f64| (0.0..=1.0).contains(&x);
+        if !unit(self.enter_confidence)
+            || !unit(self.leave_confidence)
+            || self.leave_confidence > self.enter_confidence
+        {
+            return Err(EstimatorError::Confidence {
+                enter: self.enter_confidence,
+                leave: self.leave_confidence,
+            });
+        }
+        if !(self.max_gap_s.is_finite() && self.max_gap_s > 0.0) {
+            return Err(EstimatorError::Gap(self.max_gap_s));
+        }
+        if !(1..=1_000_000).contains(&self.noise_samples) {
+            return Err(EstimatorError::Window {
+                name: "noise_samples",
+                value: self.noise_samples,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The estimator could not be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum EstimatorError {
+    #[error(
+        "estimator {name} must be 1..={MAX_WINDOW} (slope window at least 3, noise samples up to 1000000), got {value}"
+    )]
+    Window { name: &'static str, value: usize },
+    #[error("estimator confidences must satisfy 0 <= leave <= enter <= 1, got enter {enter}, leave {leave}")]
+    Confidence { enter: f64, leave: f64 },
+    #[error("estimator max gap must be a positive number of seconds, got {0}")]
+    Gap(f64),
+    #[error("wheel radius must be positive and finite, got {0}")]
+    WheelRadius(f64),
+}
+
+/// One telemetry sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TelemetrySample {
+    /// Sim time of the sample, seconds.
+    pub time_s: f64,
+    /// Mean wheel angular velocity, rad/s.
+    pub wheel_angular_velocity_rad_s: f64,
+    /// Body forward velocity from odometry, m/s.
+    pub body_forward_velocity_m_s: f64,
+    /// Body pitch, radians (negative ascending).
+    pub pitch_rad: f64,
+}
+
+/// Why a sample was refused; the estimator's state is unchanged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[non_exhaustive]
+pub enum SampleRejected {
+    #[error("telemetry has a NaN or infinite value")]
+    NonFinite,
+    #[error("wheel angular velocity is zero or negative")]
+    WheelNotTurning,
+    #[error("sim time does not increase")]
+    TimeNotIncreasing,
+}
+
+/// What the estimate can be used for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EstimateStatus {
+    /// Too few samples for a slope yet.
+    TooShort,
+    /// The slope is too uncertain to choose a curve.
+    TooNoisy,
+    /// The selected curve applies.
+    Confident,
+}
+
+/// The estimator's output after a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    pub status: EstimateStatus,
+    /// Smoothed slip ratio (NaN while the first average is incomplete).
+    pub slip_ratio: f64,
+    /// Slope of the smoothed slip, 1/s, and its standard error (NaN while too short).
+    pub slip_rate_per_s: f64,
+    pub slip_rate_std_per_s: f64,
+    /// The selected curve (held while unconfident; `None` before the first selection).
+    pub selected_curve: Option<usize>,
+    /// Probability that the nearest curve to the slope is the true nearest.
+    pub confidence: f64,
+    /// Smoothed slip minus the selected curve's prediction (NaN without a selection).
+    pub residual: f64,
+    /// Times the selected curve changed (the first selection included).
+    pub curve_switches: u64,
+}
+
+/// The online estimator; all memory is fixed at construction.
+#[derive(Debug)]
+pub struct SlipEstimator {
+    rover: RoverParams,
+    curves: CurveSet,
+    config: EstimatorConfig,
+    /// Curve indices sorted by slip rate, and the rates, for the intervals.
+    by_rate: Vec<usize>,
+    /// Raw `(time, slip, pitch)` of the samples behind the smoothed ring:
+    /// `smoothing_window + slope_window - 1` at most.
+    raw: Deque<(f64, f64, f64), RAW_CAPACITY>,
+    /// `(time, smoothed slip)` of the last `slope_window` averages; average
+    /// `k` (oldest first) is the mean of raw samples `k..k + smoothing_window`.
+    smoothed: Deque<(f64, f64), MAX_WINDOW>,
+    /// Running estimate of the raw slip's noise variance, and its sample count.
+    noise_variance: f64,
+    noise_count: usize,
+    last_time_s: Option<f64>,
+    confident: bool,
+    selected: Option<usize>,
+    pending: Option<usize>,
+    pending_count: usize,
+    switches: u64,
+}
+
+/// Standard normal CDF, via `erf` (Abramowitz & Stegun 7.1.26, |error| < 1.5e-7).
+fn normal_cdf(z: f64) -> f64 {
+    let x = z.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let erf = 1.0 - poly * (-x * x).exp();
+    if z >= 0.0 {
+        0.5 * (1.0 + erf)
+    } else {
+        0.5 * (1.0 - erf)
+    }
+}
+
+impl SlipEstimator {
+    /// An estimator for `curves` on `rover` (whose wheel radius eq. 1 uses).
+    pub fn new(
+        rover: RoverParams,
+        curves: CurveSet,
+        config: EstimatorConfig,
+    ) -> Result<Self, EstimatorError> {
+        config.validate()?;
+        if !(rover.wheel_radius_m.is_finite() && rover.wheel_radius_m > 0.0) {
+            return Err(EstimatorError::WheelRadius(rover.wheel_radius_m));
+        }
+        let rates: Vec<f64> = curves.curves().iter().map(|c| c.slip_rate_per_s()).collect();
+        let mut by_rate: Vec<usize> = (0..rates.len()).collect();
+        by_rate.sort_by(|&a, &b| rates[a].total_cmp(&rates[b]));
+        Ok(Self {
+            rover,
+            curves,
+            config,
+            by_rate,
+            raw: Deque::new(),
+            smoothed: Deque::new(),
+            noise_variance: 0.0,
+            noise_count: 0,
+            last_time_s: None,
+            confident: false,
+            selected: None,
+            pending: None,
+            pending_count: 0,
+            switches: 0,
+        })
+    }
+
+    pub fn config(&self) -> &EstimatorConfig {
+        &self.config
+    }
+
+    pub fn curves(&self) -> &CurveSet {
+        &self.curves
+    }
+
+    /// Takes one sample and returns the estimate after it.
+    pub fn update(&mut self, sample: &TelemetrySample) -> Result<Estimate, SampleRejected> {
+        let TelemetrySample {
+            time_s,
+            wheel_angular_velocity_rad_s: w,
+            body_forward_velocity_m_s: v,
+            pitch_rad,
+        } = *sample;
+        if !(time_s.is_finite() && w.is_finite() && v.is_finite() && pitch_rad.is_finite()) {
+            return Err(SampleRejected::NonFinite);
+        }
+        if w <= 0.0 {
+            return Err(SampleRejected::WheelNotTurning);
+        }
+        if let Some(last) = self.last_time_s {
+            if time_s <= last {
+                return Err(SampleRejected::TimeNotIncreasing);
+            }
+            if time_s - last > self.config.max_gap_s {
+                self.raw.clear();
+                self.smoothed.clear();
+            }
+        }
+        self.last_time_s = Some(time_s);
+
+        let slip = slip_ratio(v, self.rover.wheel_radius_m, w);
+        let m = self.config.smoothing_window;
+        push_bounded(
+            &mut self.raw,
+            (time_s, slip, pitch_rad),
+            m + self.config.slope_window - 1,
+        );
+        self.update_noise();
+        if self.raw.len() < m {
+            return Ok(self.report(
+                EstimateStatus::TooShort,
+                f64::NAN,
+                f64::NAN,
+                f64::NAN,
+                0.0,
+                f64::NAN,
+            ));
+        }
+        let newest = self.raw.iter().skip(self.raw.len() - m);
+        let (mut sum_slip, mut sum_pitch) = (0.0, 0.0);
+        for &(_, s, p) in newest {
+            sum_slip += s;
+            sum_pitch += p;
+        }
+        let (mean_slip, mean_pitch) = (sum_slip / m as f64, sum_pitch / m as f64);
+        push_bounded(&mut self.smoothed, (time_s, mean_slip), self.config.slope_window);
+        let residual = self.residual(mean_slip, mean_pitch);
+        if self.smoothed.len() < self.config.slope_window || self.noise_count < self.config.slope_window {
+            return Ok(self.report(
+                EstimateStatus::TooShort,
+                mean_slip,
+                f64::NAN,
+                f64::NAN,
+                0.0,
+                residual,
+            ));
+        }
+
+        let (slope, slope_std) = self.slope();
+        let nearest = self.curves.nearest(slope);
+        let confidence = nearest.map_or(0.0, |k| self.probability_in_interval(k, slope, slope_std));
+        self.confident = if self.confident {
+            confidence >= self.config.leave_confidence
+        } else {
+            confidence >= self.config.enter_confidence
+        };
+        if self.confident {
+            self.vote(nearest);
+        }
+        let status = if self.confident && self.selected.is_some() {
+            EstimateStatus::Confident
+        } else {
+            EstimateStatus::TooNoisy
+        };
+        let residual = self.residual(mean_slip, mean_pitch);
+        Ok(self.report(status, mean_slip, slope, slope_std, confidence, residual))
+    }
+
+    fn report(
+        &self,
+        status: EstimateStatus,
+        slip_ratio: f64,
+        slip_rate_per_s: f64,
+        slip_rate_std_per_s: f64,
+        confidence: f64,
+        residual: f64,
+    ) -> Estimate {
+        Estimate {
+            status,
+            slip_ratio,
+            slip_rate_per_s,
+            slip_rate_std_per_s,
+            selected_curve: self.selected,
+            confidence,
+            residual,
+            curve_switches: self.switches,
+        }
+    }
+
+    /// Hysteresis: a confident estimate naming `candidate`.
+    fn vote(&mut self, candidate: Option<usize>) {
+        let Some(candidate) = candidate else { return };
+        if Some(candidate) == self.selected {
+            self.pending = None;
+            self.pending_count = 0;
+            return;
+        }
+        if Some(candidate) == self.pending {
+            self.pending_count += 1;
+        } else {
+            self.pending = Some(candidate);
+            self.pending_count = 1;
+        }
+        if self.pending_count >= self.config.hysteresis_count {
+            self.selected = Some(candidate);
+            self.switches += 1;
+            self.pending = None;
+            self.pending_count = 0;
+        }
+    }
+
+    /// Observed slip minus the selected curve's prediction at `pitch_rad`.
+    fn residual(&self, slip: f64, pitch_rad: f64) -> f64 {
+        self.selected
+            .and_then(|k| self.curves.slip_of(&self.rover, k, pitch_rad))
+            .map_or(f64::NAN, |predicted| slip - predicted)
+    }
+
+    /// Folds the newest second difference of the raw slip into the noise
+    /// estimate: the middle of the last three samples against the line
+    /// through its neighbours, whose variance is `sigma^2 (1 + a^2 + (1-a)^2)`
+    /// for white noise, `a` the middle's relative position in time.
+    fn update_noise(&mut self) {
+        let n = self.raw.len();
+        if n < 3 {
+            return;
+        }
+        let mut last3 = self.raw.iter().skip(n - 3);
+        let (Some(&(t0, s0, _)), Some(&(t1, s1, _)), Some(&(t2, s2, _))) =
+            (last3.next(), last3.next(), last3.next())
+        else {
+            return;
+        };
+        let a = (t1 - t0) / (t2 - t0);
+        let deviation = s1 - (s0 + a * (s2 - s0));
+        let sample = deviation * deviation / (1.0 + a * a + (1.0 - a) * (1.0 - a));
+        self.noise_count = self.noise_count.saturating_add(1);
+        let weight = 1.0 / self.noise_count.min(self.config.noise_samples) as f64;
+        self.noise_variance += weight * (sample - self.noise_variance);
+    }
+
+    /// Least-squares slope of the smoothed ring and its standard error.
+    fn slope(&self) -> (f64, f64) {
+        let n = self.smoothed.len() as f64;
+        let t0 = self.smoothed.front().map_or(0.0, |&(t, _)| t);
+        let (mut st, mut ss) = (0.0, 0.0);
+        for &(t, s) in &self.smoothed {
+            st += t - t0;
+            ss += s;
+        }
+        let (mean_t, mean_s) = (st / n, ss / n);
+        let (mut sxx, mut sxy) = (0.0, 0.0);
+        for &(t, s) in &self.smoothed {
+            let dt = t - t0 - mean_t;
+            sxx += dt * dt;
+            sxy += dt * (s - mean_s);
+        }
+        if sxx <= 0.0 {
+            return (f64::NAN, f64::INFINITY);
+        }
+        let slope = sxy / sxx;
+        // Raw sample j enters averages k = j+1-m ..= j (those that exist)
+        // with weight (t_k - mean_t) / (sxx m).
+        let m = self.config.smoothing_window;
+        let weight = |&(t, _): &(f64, f64)| (t - t0 - mean_t) / (sxx * m as f64);
+        let mut sum_sq = 0.0;
+        for j in 0..self.raw.len() {
+            let first = (j + 1).saturating_sub(m);
+            let a_j: f64 = self
+                .smoothed
+                .iter()
+                .skip(first)
+                .take(j + 1 - first)
+                .map(weight)
+                .sum();
+            sum_sq += a_j * a_j;
+        }
+        let variance = self.noise_variance * sum_sq;
+        (slope, variance.sqrt())
+    }
+
+    /// Probability that a normal `(mean, std)` falls in curve `k`'s interval
+    /// of slip rates (between the midpoints to its neighbours by rate).
+    fn probability_in_interval(&self, k: usize, mean: f64, std: f64) -> f64 {
+        let Some(pos) = self.by_rate.iter().position(|&i| i == k) else {
+            return 0.0;
+        };
+        let rate = |p: usize| self.curves.curves()[self.by_rate[p]].slip_rate_per_s();
+        let lo = if pos == 0 {
+            f64::NEG_INFINITY
+        } else {
+            0.5 * (rate(pos - 1) + rate(pos))
+        };
+        let hi = if pos + 1 == self.by_rate.len() {
+            f64::INFINITY
+        } else {
+            0.5 * (rate(pos) + rate(pos + 1))
+        };
+        if !mean.is_finite() {
+            return 0.0;
+        }
+        if std <= 0.0 {
+            return if (lo..=hi).contains(&mean) { 1.0 } else { 0.0 };
+        }
+        let cdf = |x: f64| {
+            if x.is_finite() {
+                normal_cdf((x - mean) / std)
+            } else if x > 0.0 {
+                1.0
+            } else {
+                0.0
+            }
+        };
+        (cdf(hi) - cdf(lo)).clamp(0.0, 1.0)
+    }
+}
+
+/// Pushes onto a ring, dropping the oldest beyond `len` (<= capacity).
+fn push_bounded<T, const N: usize>(ring: &mut Deque<T, N>, item: T, len: usize) {
+    while ring.len() >= len {
+        ring.pop_front();
+    }
+    // Cannot fail: len <= N (validated windows) and the ring is below it.
+    let _ = ring.push_back(item);
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,309 @@
+//! Estimator tests on synthetic telemetry shaped like the paper's test-bed
+//! runs: 10 Hz, the wheel at the profile's angular velocity, the body
+//! velocity following a slip ratio that changes at a constant rate.
+//!
+//! Slip ratios beyond [0, 1] do occur here: at 10 or 20 per second the slip
+//! ratio of eq. 1 leaves [0, 1] within a second, which eq. 1 allows
+//! (`s > 1` is a body moving backwards under forward-turning wheels). The
+//! estimator only sees eq. 1, so these runs test exactly what it computes.
+
+use super::*;
+use crate::config::Profile;
+use crate::rng::{Gaussian, SplitMix64};
+
+const RATES: [f64; 10] = [1.0, 2.0, 5.0, 10.0, 20.0, -1.0, -2.0, -5.0, -10.0, -20.0];
+const DT: f64 = 0.1;
+
+fn estimator() -> SlipEstimator {
+    let profile = Profile::builtin().unwrap();
+    let t = profile.traversability;
+    SlipEstimator::new(t.rover, t.curves, EstimatorConfig::DEFAULT).unwrap()
+}
+
+fn curve_index(est: &SlipEstimator, rate: f64) -> usize {
+    est.curves()
+        .curves()
+        .iter()
+        .position(|c| c.slip_rate_per_s() == rate)
+        .unwrap()
+}
+
+/// Telemetry of a run whose slip follows `slip(t)`, with relative noise
+/// `noise` on the odometry velocity and on the wheel speed (seeded).
+struct Run {
+    rover: RoverParams,
+    noise: f64,
+    gauss: Gaussian,
+}
+
+impl Run {
+    fn new(noise: f64, seed: u64) -> Self {
+        Self {
+            rover: Profile::builtin().unwrap().traversability.rover,
+            noise,
+            gauss: Gaussian::new(seed),
+        }
+    }
+
+    fn sample(&mut self, time_s: f64, slip: f64, pitch_rad: f64) -> TelemetrySample {
+        let w = self.rover.wheel_angular_velocity_rad_s;
+        let rim = self.rover.rim_speed_m_s();
+        // Inverse of eq. 1: driving (s >= 0) v = r w (1 - s); skid v = r w / (1 + s).
+        let v = if slip >= 0.0 {
+            rim * (1.0 - slip)
+        } else {
+            rim / (1.0 + slip)
+        };
+        TelemetrySample {
+            time_s,
+            wheel_angular_velocity_rad_s: w * (1.0 + self.noise * self.gauss.next_standard()),
+            body_forward_velocity_m_s: v + rim * self.noise * self.gauss.next_standard(),
+            pitch_rad,
+        }
+    }
+}
+
+/// A ramp of slip at `rate` per second that stays at or above 0.05.
+fn ramp_slip(rate: f64, duration_s: f64, t: f64) -> f64 {
+    if rate >= 0.0 {
+        0.05 + rate * t
+    } else {
+        0.05 + rate.abs() * duration_s + rate * t
+    }
+}
+
+#[test]
+fn each_constant_slip_rate_selects_its_curve_exactly_after_the_stated_delay() {
+    let delay = EstimatorConfig::DEFAULT.first_selection_samples();
+    assert_eq!(delay, 33);
+    for rate in RATES {
+        let mut est = estimator();
+        let want = curve_index(&est, rate);
+        let mut run = Run::new(0.0, 1);
+        let mut first = None;
+        for i in 0..50 {
+            let t = i as f64 * DT;
+            let e = est.update(&run.sample(t, ramp_slip(rate, 5.0, t), 0.0)).unwrap();
+            if first.is_none() && e.selected_curve.is_some() {
+                first = Some(i + 1);
+                assert_eq!(e.selected_curve, Some(want), "rate {rate}");
+                assert_eq!(e.status, EstimateStatus::Confident);
+            }
+            if i + 1 < delay {
+                assert_eq!(e.selected_curve, None, "rate {rate}: selected before the delay");
+            }
+            if e.slip_rate_per_s.is_finite() {
+                assert!(
+                    (e.slip_rate_per_s - rate).abs() < 1e-6 * rate.abs(),
+                    "{}",
+                    e.slip_rate_per_s
+                );
+            }
+        }
+        assert_eq!(first, Some(delay), "rate {rate}");
+        assert_eq!(est.switches, 1, "rate {rate}");
+    }
+}
+
+#[test]
+fn noisy_telemetry_selects_the_right_curve_and_never_flaps() {
+    let delay = EstimatorConfig::DEFAULT.first_selection_samples();
+    for (seed, rate) in RATES.into_iter().enumerate() {
+        let mut est = estimator();
+        let want = curve_index(&est, rate);
+        // 1 % noise on the wheel speed and on the odometry velocity: about
+        // 0.014 slip-ratio noise per sample.
+        let mut run = Run::new(0.01, seed as u64 + 10);
+        let mut last = None;
+        for i in 0..60 {
+            let t = i as f64 * DT;
+            let e = est.update(&run.sample(t, ramp_slip(rate, 6.0, t), 0.0)).unwrap();
+            last = Some(e);
+            if i + 1 >= delay + 5 {
+                assert_eq!(e.selected_curve, Some(want), "rate {rate} at sample {}", i + 1);
+            }
+        }
+        assert_eq!(last.unwrap().curve_switches, 1, "rate {rate}: flapped");
+    }
+}
+
+#[test]
+fn missing_samples_do_not_make_it_flap() {
+    for (seed, rate) in RATES.into_iter().enumerate() {
+        let mut est = estimator();
+        let want = curve_index(&est, rate);
+        let mut run = Run::new(0.01, seed as u64 + 100);
+        let mut drop = SplitMix64::new(seed as u64);
+        let mut final_estimate = None;
+        for i in 0..80 {
+            // A quarter of the samples never arrive (gaps below max_gap_s).
+            if drop.next_f64() < 0.25 {
+                continue;
+            }
+            let t = i as f64 * DT;
+            final_estimate = Some(est.update(&run.sample(t, ramp_slip(rate, 8.0, t), 0.0)).unwrap());
+        }
+        let e = final_estimate.unwrap();
+        assert_eq!(e.selected_curve, Some(want), "rate {rate}");
+        assert_eq!(e.curve_switches, 1, "rate {rate}: flapped");
+    }
+}
+
+#[test]
+fn steady_slip_with_noise_is_no_estimate_rather_than_a_flapping_one() {
+    // Level driving at constant slip: the true rate is 0, exactly between
+    // the -1 and +1 curves, so no curve can be chosen with confidence.
+    let mut est = estimator();
+    let mut run = Run::new(0.01, 7);
+    let mut confident = 0;
+    let mut last = None;
+    // Ten minutes of telemetry.
+    for i in 0..6000 {
+        let e = est.update(&run.sample(i as f64 * DT, 0.06, 0.0)).unwrap();
+        confident += usize::from(e.status == EstimateStatus::Confident);
+        last = Some(e);
+    }
+    let e = last.unwrap();
+    assert!(
+        e.curve_switches <= 1,
+        "{} switches on a steady slip",
+        e.curve_switches
+    );
+    assert!(
+        confident < 300,
+        "{confident} of 6000 estimates confident on a zero rate"
+    );
+    assert_eq!(e.status, EstimateStatus::TooNoisy);
+}
+
+#[test]
+fn a_change_of_rate_switches_once_after_the_hysteresis() {
+    let mut est = estimator();
+    let plus = curve_index(&est, 5.0);
+    let minus = curve_index(&est, -5.0);
+    let mut run = Run::new(0.005, 3);
+    let mut switched_at = None;
+    for i in 0..100 {
+        let t = i as f64 * DT;
+        // +5 /s for 5 s up to 25.05, then -5 /s back down.
+        let slip = if t < 5.0 {
+            0.05 + 5.0 * t
+        } else {
+            25.05 - 5.0 * (t - 5.0)
+        };
+        let e = est.update(&run.sample(t, slip, 0.0)).unwrap();
+        if i == 49 {
+            assert_eq!(e.selected_curve, Some(plus));
+        }
+        if switched_at.is_none() && e.selected_curve == Some(minus) {
+            switched_at = Some(i);
+        }
+    }
+    let at = switched_at.expect("switched to -5");
+    // The slope window must turn over (20 samples) and ten votes agree.
+    assert!(at <= 50 + 20 + 10, "switched only at sample {at}");
+    assert_eq!(est.switches, 2);
+}
+
+#[test]
+fn residual_is_observed_minus_the_selected_curve_at_the_mean_pitch() {
+    let mut est = estimator();
+    let mut run = Run::new(0.0, 1);
+    let pitch = -0.05;
+    let rover = run.rover;
+    let mut history = Vec::new();
+    let mut last = None;
+    for i in 0..40 {
+        let t = i as f64 * DT;
+        let slip = 0.05 + 2.0 * t;
+        history.push(slip);
+        last = Some(est.update(&run.sample(t, slip, pitch)).unwrap());
+    }
+    let e = last.unwrap();
+    let k = e.selected_curve.unwrap();
+    let mean: f64 = history[history.len() - 5..].iter().sum::<f64>() / 5.0;
+    let predicted = est.curves().slip_of(&rover, k, pitch).unwrap();
+    assert!(
+        (e.residual - (mean - predicted)).abs() < 1e-9,
+        "{} vs {}",
+        e.residual,
+        mean - predicted
+    );
+}
+
+#[test]
+fn bad_samples_are_refused_and_change_nothing() {
+    let mut est = estimator();
+    let mut run = Run::new(0.0, 1);
+    for i in 0..8 {
+        est.update(&run.sample(i as f64 * DT, 0.1 + i as f64 * 0.1, 0.0))
+            .unwrap();
+    }
+    let good = run.sample(0.8, 0.9, 0.0);
+    let mut nan = good;
+    nan.body_forward_velocity_m_s = f64::NAN;
+    assert_eq!(est.update(&nan), Err(SampleRejected::NonFinite));
+    let mut stopped = good;
+    stopped.wheel_angular_velocity_rad_s = 0.0;
+    assert_eq!(est.update(&stopped), Err(SampleRejected::WheelNotTurning));
+    let mut old = good;
+    old.time_s = 0.7;
+    assert_eq!(est.update(&old), Err(SampleRejected::TimeNotIncreasing));
+
+    // The refusals left no trace: the same stream with and without them agrees.
+    let mut clean = estimator();
+    let mut run2 = Run::new(0.0, 1);
+    for i in 0..8 {
+        clean
+            .update(&run2.sample(i as f64 * DT, 0.1 + i as f64 * 0.1, 0.0))
+            .unwrap();
+    }
+    // (Compared as text: NaN fields are equal only that way.)
+    assert_eq!(
+        format!("{:?}", est.update(&good)),
+        format!("{:?}", clean.update(&good))
+    );
+}
+
+#[test]
+fn too_short_until_both_rings_fill_and_again_after_a_gap() {
+    let mut est = estimator();
+    let mut run = Run::new(0.0, 1);
+    let short_for = EstimatorConfig::DEFAULT.smoothing_window + EstimatorConfig::DEFAULT.slope_window - 2;
+    for i in 0..40 {
+        let e = est
+            .update(&run.sample(i as f64 * DT, 0.05 + i as f64 * 0.1, 0.0))
+            .unwrap();
+        assert_eq!(e.status == EstimateStatus::TooShort, i < short_for, "sample {i}");
+    }
+    // One second without telemetry: the slope must not span the outage.
+    let e = est.update(&run.sample(5.0, 3.0, 0.0)).unwrap();
+    assert_eq!(e.status, EstimateStatus::TooShort);
+}
+
+#[test]
+fn invalid_settings_are_refused_with_the_limit() {
+    let t = Profile::builtin().unwrap().traversability;
+    let bad = EstimatorConfig {
+        slope_window: MAX_WINDOW + 1,
+        ..EstimatorConfig::DEFAULT
+    };
+    let err = SlipEstimator::new(t.rover, t.curves.clone(), bad).unwrap_err();
+    assert!(err.to_string().contains("slope_window"), "{err}");
+    let bad = EstimatorConfig {
+        enter_confidence: 0.9,
+        leave_confidence: 0.95,
+        ..EstimatorConfig::DEFAULT
+    };
+    assert!(matches!(
+        SlipEstimator::new(t.rover, t.curves, bad),
+        Err(EstimatorError::Confidence { .. })
+    ));
+}
+
+#[test]
+fn normal_cdf_matches_known_values() {
+    assert!((normal_cdf(0.0) - 0.5).abs() < 1e-7);
+    assert!((normal_cdf(1.0) - 0.841_344_746).abs() < 2e-7);
+    assert!((normal_cdf(-1.96) - 0.024_997_895).abs() < 2e-7);
+}
