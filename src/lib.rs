@@ -11,4 +11,5 @@ pub mod measure;
 pub mod model;
 pub mod plan;
 pub mod rng;
+pub mod sim;
 pub mod terrain;

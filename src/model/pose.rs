@@ -34,10 +34,22 @@ pub fn pose_facing(
     rover: &RoverParams,
     row: usize,
     col: usize,
+    sin_cos: (f64, f64),
+) -> Option<Pose> {
+    pose_at_point(dem, rover, dem.cell_centre_m(row, col), sin_cos)
+}
+
+/// The pose with the body centre at any map-frame point `centre_m` (the
+/// simulated rover between cell centres), heading as `(sin, cos)`.
+#[inline]
+pub fn pose_at_point(
+    dem: &Dem,
+    rover: &RoverParams,
+    centre_m: [f64; 2],
     (sin, cos): (f64, f64),
 ) -> Option<Pose> {
     let res = dem.resolution_m();
-    let [cx, cy] = dem.cell_centre_m(row, col);
+    let [cx, cy] = centre_m;
     let half_track = rover.track_m / 2.0;
     let wheel = |forward: f64, left: f64| {
         let x = cx + cos * forward - sin * left;

@@ -1,0 +1,407 @@
+//! A ground-truth rover, pure (no clock, no I/O): it stands in for the
+//! paper's dynamics simulator. It follows the published plan over the true
+//! terrain at the profile's wheel angular velocity and emits rover state and
+//! wheel telemetry every `dt_s` of sim time (10 Hz by default) with seeded
+//! noise.
+//!
+//! Slip. At pitch `theta` (eq. 9-14 at the rover's point and heading) and
+//! slip rate `sdot`, the true curve set gives a quasi-static slip
+//! `s*(theta, sdot)`: each curve `k` at its own per-wheel force `F_k` (eq. 7,
+//! MODEL.md section 3), interpolated linearly in slip rate between the two
+//! curves whose rates bracket `sdot` (the end curves beyond the ends). The
+//! true slip follows it with a first-order lag of time constant
+//! `slip_time_constant_s` (tau):
+//!
+//! `tau * ds/dt = s*(theta, ds/dt) - s`,
+//!
+//! solved for `ds/dt` at each step (by bisection: the right side is bounded
+//! in [0, 1], so a root exists in `[-1/tau, 1/tau]` and more), then
+//! `s += ds/dt * dt`. The slip rate is therefore real and non-zero where the
+//! slope changes, and zero on steady ground, where the slip settles at the
+//! curves' value at rate 0 (midway between the -1 and +1 curves of Table 2).
+//! The body velocity is `v = r w (1 - s)` (eq. 1, driving).
+//!
+//! How it differs from the paper's simulator: no wheel-soil terramechanics,
+//! no sinkage or body dynamics; the rover turns in place towards the next
+//! waypoint and drives straight at it; one slip for all wheels.
+
+use crate::model::{CurveSet, RoverParams, pose_at_point};
+use crate::rng::Gaussian;
+use crate::terrain::Dem;
+use thiserror::Error;
+
+/// Simulator settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Sim time per step, seconds (0.1 = 10 Hz telemetry).
+    pub dt_s: f64,
+    /// Time constant of the slip transient, seconds.
+    pub slip_time_constant_s: f64,
+    /// Wheel encoder noise, standard deviation as a fraction of `w`.
+    pub wheel_noise_fraction: f64,
+    /// Odometry velocity noise, standard deviation as a fraction of `r w`.
+    pub odometry_noise_fraction: f64,
+    /// IMU pitch noise, standard deviation, radians.
+    pub pitch_noise_rad: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+impl SimConfig {
+    /// 10 Hz, tau = 1 s, 0.2 % encoder and 0.5 % odometry noise, 0.001 rad pitch noise.
+    pub const DEFAULT: Self = Self {
+        dt_s: 0.1,
+        slip_time_constant_s: 1.0,
+        wheel_noise_fraction: 0.002,
+        odometry_noise_fraction: 0.005,
+        pitch_noise_rad: 0.001,
+        seed: 1,
+    };
+}
+
+/// The simulator could not be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum SimError {
+    #[error("sim step must be positive and at most the slip time constant, got dt {dt_s} s, tau {tau_s} s")]
+    Step { dt_s: f64, tau_s: f64 },
+    #[error("sim noise must be finite and non-negative")]
+    Noise,
+    #[error("rover start ({x_m}, {y_m}) m is not on the true terrain")]
+    StartOffMap { x_m: f64, y_m: f64 },
+    #[error("the rover's wheel angular velocity must be positive, got {0} rad/s")]
+    WheelSpeed(f64),
+}
+
+/// What the simulated rover is doing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RoverStatus {
+    /// No plan yet: the sim clock has not started.
+    Waiting,
+    /// Following a plan.
+    Driving,
+    /// Told to hold: standing.
+    Holding,
+    /// At the goal of its plan.
+    Arrived,
+    /// Its pose on the true terrain is invalid: it cannot move.
+    Stuck,
+}
+
+/// Ground truth after a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrueState {
+    pub time_s: f64,
+    pub position_m: [f64; 2],
+    pub heading_rad: f64,
+    pub forward_velocity_m_s: f64,
+    pub pitch_rad: f64,
+    pub roll_rad: f64,
+    pub odometer_m: f64,
+    pub slip: f64,
+    pub slip_rate_per_s: f64,
+    pub status: RoverStatus,
+    /// Mean and max true slip and mean |slip rate| over the driving steps so far.
+    pub slip_mean: f64,
+    pub slip_max: f64,
+    pub slip_rate_mean_abs_per_s: f64,
+}
+
+/// Telemetry of a step, with noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelReading {
+    pub time_s: f64,
+    /// Per wheel, rad/s (the first `wheel_count` entries are used).
+    pub wheel_angular_velocity_rad_s: [f64; MAX_SIM_WHEELS],
+    pub wheel_count: usize,
+    pub body_forward_velocity_m_s: f64,
+    pub pitch_rad: f64,
+}
+
+/// Wheels the simulator reports at most.
+pub const MAX_SIM_WHEELS: usize = 8;
+
+/// The simulated rover; memory is fixed at construction.
+#[derive(Debug)]
+pub struct SimRover {
+    terrain: Dem,
+    rover: RoverParams,
+    curves: CurveSet,
+    /// Curve indices sorted by slip rate.
+    by_rate: Vec<usize>,
+    config: SimConfig,
+    noise: Gaussian,
+    position_m: [f64; 2],
+    heading_rad: f64,
+    slip: f64,
+    slip_rate_per_s: f64,
+    time_s: f64,
+    odometer_m: f64,
+    /// The plan being followed (capacity fixed at construction).
+    path: Vec<[f64; 2]>,
+    next: usize,
+    status: RoverStatus,
+    last_pose: (f64, f64),
+    driving_steps: u64,
+    slip_sum: f64,
+    slip_max: f64,
+    rate_abs_sum: f64,
+}
+
+impl SimRover {
+    /// A rover at `start_m` facing `heading_rad` on the true `terrain`,
+    /// with the true `curves` (which may differ from the planner's).
+    pub fn new(
+        terrain: Dem,
+        rover: RoverParams,
+        curves: CurveSet,
+        config: SimConfig,
+        start_m: [f64; 2],
+        heading_rad: f64,
+    ) -> Result<Self, SimError> {
+        let tau = config.slip_time_constant_s;
+        if !(config.dt_s > 0.0 && tau.is_finite() && config.dt_s <= tau) {
+            return Err(SimError::Step {
+                dt_s: config.dt_s,
+                tau_s: tau,
+            });
+        }
+        let noise_ok = |x: f64| x.is_finite() && x >= 0.0;
+        if !(noise_ok(config.wheel_noise_fraction)
+            && noise_ok(config.odometry_noise_fraction)
+            && noise_ok(config.pitch_noise_rad))
+        {
+            return Err(SimError::Noise);
+        }
+        if !(rover.wheel_angular_velocity_rad_s.is_finite() && rover.wheel_angular_velocity_rad_s > 0.0) {
+            return Err(SimError::WheelSpeed(rover.wheel_angular_velocity_rad_s));
+        }
+        if pose_at_point(&terrain, &rover, start_m, heading_rad.sin_cos()).is_none() {
+            return Err(SimError::StartOffMap {
+                x_m: start_m[0],
+                y_m: start_m[1],
+            });
+        }
+        let rates: Vec<f64> = curves.curves().iter().map(|c| c.slip_rate_per_s()).collect();
+        let mut by_rate: Vec<usize> = (0..rates.len()).collect();
+        by_rate.sort_by(|&a, &b| rates[a].total_cmp(&rates[b]));
+        let capacity = terrain.cell_count();
+        let mut sim = Self {
+            terrain,
+            rover,
+            curves,
+            by_rate,
+            config,
+            noise: Gaussian::new(config.seed),
+            position_m: start_m,
+            heading_rad,
+            slip: 0.0,
+            slip_rate_per_s: 0.0,
+            time_s: 0.0,
+            odometer_m: 0.0,
+            path: Vec::with_capacity(capacity),
+            next: 0,
+            status: RoverStatus::Waiting,
+            last_pose: (0.0, 0.0),
+            driving_steps: 0,
+            slip_sum: 0.0,
+            slip_max: 0.0,
+            rate_abs_sum: 0.0,
+        };
+        // Start settled: the slip the ground under the rover gives at rate 0.
+        sim.last_pose = sim.pose_here().unwrap_or((0.0, 0.0));
+        sim.slip = sim.quasi_static_slip(sim.last_pose.1, 0.0);
+        Ok(sim)
+    }
+
+    pub fn terrain(&self) -> &Dem {
+        &self.terrain
+    }
+
+    pub fn status(&self) -> RoverStatus {
+        self.status
+    }
+
+    pub fn position_m(&self) -> [f64; 2] {
+        self.position_m
+    }
+
+    /// Follows `waypoints` (map metres, from the rover's cell to the goal)
+    /// from now on; an empty plan means hold. Waypoints beyond the capacity
+    /// fixed at construction (one per map cell) are dropped.
+    pub fn set_path(&mut self, waypoints: impl IntoIterator<Item = [f64; 2]>) {
+        self.path.clear();
+        let capacity = self.path.capacity();
+        for point in waypoints.into_iter().take(capacity) {
+            self.path.push(point);
+        }
+        // The first waypoint is the rover's own cell: head for the next one
+        // unless the rover is still far from its own cell's centre.
+        self.next = usize::from(self.path.len() > 1);
+        match self.status {
+            RoverStatus::Stuck => {}
+            _ if self.path.is_empty() => {
+                if self.status != RoverStatus::Waiting {
+                    self.status = RoverStatus::Holding;
+                }
+            }
+            _ => self.status = RoverStatus::Driving,
+        }
+    }
+
+    /// Quasi-static slip at `pitch_rad` and slip rate `rate`: the curves
+    /// interpolated linearly in slip rate (see the module doc).
+    pub fn quasi_static_slip(&self, pitch_rad: f64, rate: f64) -> f64 {
+        let slip_of = |p: usize| {
+            self.curves
+                .slip_of(&self.rover, self.by_rate[p], pitch_rad)
+                .unwrap_or(1.0)
+        };
+        let rate_of = |p: usize| self.curves.curves()[self.by_rate[p]].slip_rate_per_s();
+        let last = self.by_rate.len() - 1;
+        if self.by_rate.len() == 1 || rate <= rate_of(0) {
+            return slip_of(0);
+        }
+        if rate >= rate_of(last) {
+            return slip_of(last);
+        }
+        let hi = (1..=last).find(|&p| rate_of(p) >= rate).unwrap_or(last);
+        let lo = hi - 1;
+        let f = (rate - rate_of(lo)) / (rate_of(hi) - rate_of(lo));
+        slip_of(lo) * (1.0 - f) + slip_of(hi) * f
+    }
+
+    /// `tau * sdot = s*(pitch, sdot) - s` for `sdot`, by bisection.
+    fn slip_rate_at(&self, pitch_rad: f64) -> f64 {
+        let tau = self.config.slip_time_constant_s;
+        let excess = |rate: f64| tau * rate - self.quasi_static_slip(pitch_rad, rate) + self.slip;
+        // s* and s lie in [0, 1], so the root is within +-2/tau.
+        let (mut lo, mut hi) = (-2.0 / tau, 2.0 / tau);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if excess(mid) > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// `(roll, pitch)` at the rover's point and heading, `None` when invalid.
+    fn pose_here(&self) -> Option<(f64, f64)> {
+        pose_at_point(
+            &self.terrain,
+            &self.rover,
+            self.position_m,
+            self.heading_rad.sin_cos(),
+        )
+        .map(|p| (p.roll_rad, p.pitch_rad))
+    }
+
+    /// Advances one step of `dt_s` and returns the truth and the telemetry.
+    pub fn step(&mut self) -> (TrueState, WheelReading) {
+        let dt = self.config.dt_s;
+        let mut velocity = 0.0;
+        let mut wheel_speed = 0.0;
+        if self.status != RoverStatus::Waiting {
+            self.time_s += dt;
+        }
+        if self.status == RoverStatus::Driving {
+            self.drive(dt, &mut velocity, &mut wheel_speed);
+        }
+        let truth = TrueState {
+            time_s: self.time_s,
+            position_m: self.position_m,
+            heading_rad: self.heading_rad,
+            forward_velocity_m_s: velocity,
+            pitch_rad: self.last_pose.1,
+            roll_rad: self.last_pose.0,
+            odometer_m: self.odometer_m,
+            slip: self.slip,
+            slip_rate_per_s: if velocity > 0.0 { self.slip_rate_per_s } else { 0.0 },
+            status: self.status,
+            slip_mean: if self.driving_steps > 0 {
+                self.slip_sum / self.driving_steps as f64
+            } else {
+                0.0
+            },
+            slip_max: self.slip_max,
+            slip_rate_mean_abs_per_s: if self.driving_steps > 0 {
+                self.rate_abs_sum / self.driving_steps as f64
+            } else {
+                0.0
+            },
+        };
+        let reading = self.telemetry(wheel_speed, velocity);
+        (truth, reading)
+    }
+
+    fn drive(&mut self, dt: f64, velocity: &mut f64, wheel_speed: &mut f64) {
+        // Waypoints already reached are passed (a tenth of a cell).
+        let reach = 0.1 * self.terrain.resolution_m();
+        while let Some(&target) = self.path.get(self.next) {
+            if distance(self.position_m, target) > reach {
+                break;
+            }
+            self.next += 1;
+        }
+        let Some(&target) = self.path.get(self.next) else {
+            self.status = RoverStatus::Arrived;
+            return;
+        };
+        self.heading_rad = (target[1] - self.position_m[1]).atan2(target[0] - self.position_m[0]);
+        let Some((roll, pitch)) = self.pose_here() else {
+            self.status = RoverStatus::Stuck;
+            return;
+        };
+        self.last_pose = (roll, pitch);
+        self.slip_rate_per_s = self.slip_rate_at(pitch);
+        self.slip = (self.slip + self.slip_rate_per_s * dt).clamp(0.0, 1.0);
+        let w = self.rover.wheel_angular_velocity_rad_s;
+        let v = self.rover.wheel_radius_m * w * (1.0 - self.slip);
+        let step = (v * dt).min(distance(self.position_m, target));
+        let (sin, cos) = self.heading_rad.sin_cos();
+        let next = [self.position_m[0] + cos * step, self.position_m[1] + sin * step];
+        // The wheels never leave valid terrain: a move onto an invalid pose
+        // (off the map, onto no-data) does not happen.
+        if pose_at_point(&self.terrain, &self.rover, next, (sin, cos)).is_none() {
+            self.status = RoverStatus::Stuck;
+            return;
+        }
+        self.position_m = next;
+        self.odometer_m += step;
+        *velocity = v;
+        *wheel_speed = w;
+        self.driving_steps += 1;
+        self.slip_sum += self.slip;
+        self.slip_max = self.slip_max.max(self.slip);
+        self.rate_abs_sum += self.slip_rate_per_s.abs();
+    }
+
+    fn telemetry(&mut self, wheel_speed: f64, velocity: f64) -> WheelReading {
+        let wheel_count = (self.rover.wheel_count as usize).min(MAX_SIM_WHEELS);
+        let mut wheels = [0.0; MAX_SIM_WHEELS];
+        for w in wheels.iter_mut().take(wheel_count) {
+            *w = wheel_speed * (1.0 + self.config.wheel_noise_fraction * self.noise.next_standard());
+        }
+        let rim = self.rover.rim_speed_m_s();
+        let moving = wheel_speed > 0.0;
+        let odometry_noise = rim * self.config.odometry_noise_fraction * self.noise.next_standard();
+        let pitch_noise = self.config.pitch_noise_rad * self.noise.next_standard();
+        WheelReading {
+            time_s: self.time_s,
+            wheel_angular_velocity_rad_s: wheels,
+            wheel_count,
+            body_forward_velocity_m_s: if moving { velocity + odometry_noise } else { 0.0 },
+            pitch_rad: self.last_pose.1 + pitch_noise,
+        }
+    }
+}
+
+fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+#[cfg(test)]
+mod tests;

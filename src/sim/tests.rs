@@ -1,0 +1,182 @@
+use super::*;
+use crate::config::Profile;
+
+const RES: f64 = 0.1;
+
+/// `rows x cols` cells whose elevation is `height(x_m)`.
+fn dem_of(rows: usize, cols: usize, height: impl Fn(f64) -> f64) -> Dem {
+    let mut z = Vec::with_capacity(rows * cols);
+    for _ in 0..rows {
+        for c in 0..cols {
+            z.push(height(c as f64 * RES) as f32);
+        }
+    }
+    Dem::new(rows, cols, RES, z).unwrap()
+}
+
+fn sim_on(dem: Dem, start: [f64; 2], heading: f64, seed: u64) -> SimRover {
+    let t = Profile::builtin().unwrap().traversability;
+    let config = SimConfig {
+        seed,
+        ..SimConfig::DEFAULT
+    };
+    SimRover::new(dem, t.rover, t.curves, config, start, heading).unwrap()
+}
+
+/// A straight line of waypoints at `y` from `x0` to `x1`, one per cell.
+fn line(x0: f64, x1: f64, y: f64) -> Vec<[f64; 2]> {
+    let n = ((x1 - x0).abs() / RES).round() as usize;
+    let dir = (x1 - x0).signum();
+    (0..=n).map(|i| [x0 + dir * i as f64 * RES, y]).collect()
+}
+
+/// Elevation of a ramp of `deg` degrees that starts at `x_start` and ends at `x_end`.
+fn ramp(deg: f64, x_start: f64, x_end: f64) -> impl Fn(f64) -> f64 {
+    move |x: f64| (x.clamp(x_start, x_end) - x_start) * deg.to_radians().tan()
+}
+
+#[test]
+fn on_level_ground_the_true_slip_settles_at_the_curve_value() {
+    // Start on a 6 degree climb, then level ground from x = 1.5 m.
+    let dem = dem_of(20, 80, |x| -(x.min(1.5)) * 6f64.to_radians().tan());
+    let mut sim = sim_on(dem, [0.6, 1.0], 0.0, 1);
+    let on_ramp = sim.slip;
+    sim.set_path(line(0.6, 7.0, 1.0));
+    let mut last = None;
+    for _ in 0..4000 {
+        let (truth, _) = sim.step();
+        last = Some(truth);
+        if truth.position_m[0] > 4.0 {
+            break;
+        }
+    }
+    let truth = last.unwrap();
+    assert!(truth.position_m[0] > 4.0, "rover did not reach level ground");
+    // The Table 2 curves at rate 0 and level ground: midway between -1 and +1.
+    let profile = Profile::builtin().unwrap();
+    let t = profile.traversability;
+    let index = |rate: f64| {
+        t.curves
+            .curves()
+            .iter()
+            .position(|c| c.slip_rate_per_s() == rate)
+            .unwrap()
+    };
+    let level = 0.5
+        * (t.curves.slip_of(&t.rover, index(-1.0), 0.0).unwrap()
+            + t.curves.slip_of(&t.rover, index(1.0), 0.0).unwrap());
+    assert!(
+        (on_ramp - level).abs() > 0.05,
+        "the ramp must start from another slip"
+    );
+    assert!(
+        (truth.slip - level).abs() < 1e-4,
+        "slip {} vs curve value {level}",
+        truth.slip
+    );
+    assert!(truth.slip_rate_per_s.abs() < 1e-4);
+}
+
+#[test]
+fn onto_a_climb_the_slip_rate_is_positive_and_onto_a_descent_negative() {
+    // Level to x = 2 m, then a 6 degree rise to x = 4 m, then level.
+    let dem = dem_of(20, 70, ramp(6.0, 2.0, 4.0));
+    for (start, end, heading, climbing) in [(0.8, 3.0, 0.0, true), (6.0, 3.0, std::f64::consts::PI, false)] {
+        let mut sim = sim_on(dem.clone(), [start, 1.0], heading, 1);
+        sim.set_path(line(start, end, 1.0));
+        let (mut max_rate, mut min_rate) = (f64::NEG_INFINITY, f64::INFINITY);
+        for _ in 0..3000 {
+            let (truth, _) = sim.step();
+            max_rate = max_rate.max(truth.slip_rate_per_s);
+            min_rate = min_rate.min(truth.slip_rate_per_s);
+            if truth.status == RoverStatus::Arrived {
+                break;
+            }
+        }
+        assert_eq!(sim.status(), RoverStatus::Arrived);
+        if climbing {
+            assert!(max_rate > 1e-3, "climb onset: max rate {max_rate}");
+            assert!(min_rate > -1e-6, "climb onset: slip fell at {min_rate}");
+        } else {
+            // Descending from the upper level (heading west) onto the slope.
+            assert!(min_rate < -1e-3, "descent onset: min rate {min_rate}");
+            assert!(max_rate < 1e-6, "descent onset: slip rose at {max_rate}");
+        }
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run_and_another_seed_other_noise() {
+    let dem = dem_of(30, 60, ramp(5.0, 1.5, 3.5));
+    let run = |seed: u64| {
+        let mut sim = sim_on(dem.clone(), [0.5, 1.5], 0.0, seed);
+        sim.set_path(line(0.5, 5.0, 1.5));
+        (0..500).map(|_| sim.step()).collect::<Vec<_>>()
+    };
+    let (a, b, c) = (run(7), run(7), run(8));
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    // The truth itself carries no noise: only the telemetry differs.
+    let truths = |r: &Vec<(TrueState, WheelReading)>| r.iter().map(|(t, _)| *t).collect::<Vec<_>>();
+    assert_eq!(truths(&a), truths(&c));
+}
+
+#[test]
+fn the_rover_arrives_at_the_speed_eq_1_gives() {
+    let dem = Dem::flat(20, 60, RES, 0.0).unwrap();
+    let mut sim = sim_on(dem, [0.5, 1.0], 0.0, 1);
+    sim.set_path(line(0.5, 4.5, 1.0));
+    let slip = sim.slip;
+    let mut arrived_at = None;
+    for _ in 0..10_000 {
+        let (truth, reading) = sim.step();
+        if truth.status == RoverStatus::Driving {
+            assert_eq!(reading.wheel_count, 4);
+        }
+        if truth.status == RoverStatus::Arrived {
+            arrived_at = Some(truth.time_s);
+            break;
+        }
+    }
+    let t = Profile::builtin().unwrap().traversability;
+    let speed = t.rover.rim_speed_m_s() * (1.0 - slip);
+    let expected = 4.0 / speed;
+    let at = arrived_at.expect("arrived");
+    // The last waypoint counts as reached a tenth of a cell early, plus one step.
+    let tolerance = 0.1 * RES / speed + SimConfig::DEFAULT.dt_s;
+    assert!(
+        (at - expected).abs() <= tolerance,
+        "arrived at {at} s, expected {expected} s"
+    );
+}
+
+#[test]
+fn a_path_off_the_terrain_leaves_the_rover_stuck_at_the_edge() {
+    let dem = Dem::flat(20, 30, RES, 0.0).unwrap();
+    let mut sim = sim_on(dem, [1.0, 1.0], 0.0, 1);
+    sim.set_path(line(1.0, 6.0, 1.0));
+    for _ in 0..5000 {
+        sim.step();
+    }
+    assert_eq!(sim.status(), RoverStatus::Stuck);
+    // Stopped with the front wheels within a step of the map's edge (x = 2.9 m).
+    let x = sim.position_m()[0];
+    assert!(x <= 2.9 - 0.2 && x > 2.9 - 0.2 - 0.01, "stopped at x = {x}");
+}
+
+#[test]
+fn waiting_does_not_advance_the_clock_and_holding_stands_still() {
+    let dem = Dem::flat(20, 30, RES, 0.0).unwrap();
+    let mut sim = sim_on(dem, [1.0, 1.0], 0.0, 1);
+    let (truth, _) = sim.step();
+    assert_eq!((truth.status, truth.time_s), (RoverStatus::Waiting, 0.0));
+    sim.set_path(line(1.0, 2.0, 1.0));
+    sim.step();
+    sim.set_path(std::iter::empty());
+    let (truth, reading) = sim.step();
+    assert_eq!(truth.status, RoverStatus::Holding);
+    assert!(truth.time_s > 0.0);
+    assert_eq!(reading.wheel_angular_velocity_rad_s[0], 0.0);
+    let (later, _) = sim.step();
+    assert_eq!(later.position_m, truth.position_m);
+}
