@@ -9,6 +9,7 @@ pub mod estimate;
 pub mod fit;
 pub mod measure;
 pub mod model;
+pub mod nodes;
 pub mod plan;
 pub mod rng;
 pub mod sim;

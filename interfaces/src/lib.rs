@@ -63,7 +63,7 @@ pub const EVENT_SENT_SAMPLE: usize = 1;
 pub const EVENT_RESYNC_REQUEST: usize = 2;
 
 /// Head of every message.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[repr(C)]
 #[type_name("slipnav.Stamp.v2")]
 pub struct Stamp {
@@ -100,7 +100,7 @@ pub const MAP_KIND_PATCH: u32 = 1;
 
 /// User header of `terrain/map`: the payload is `rows * cols` elevations in
 /// metres, row-major, row 0 southernmost (MODEL.md section 1), NaN = no data.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[repr(C)]
 #[type_name("slipnav.MapHeader.v2")]
 pub struct MapHeader {
@@ -141,7 +141,7 @@ pub const ROVER_STUCK: u32 = 4;
 
 /// `rover/state`: pose, velocities, and (from the simulator only) the
 /// ground truth of slip that a real rover cannot know (NaN otherwise).
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[repr(C)]
 #[type_name("slipnav.RoverState.v2")]
 pub struct RoverState {
@@ -175,7 +175,7 @@ pub struct RoverState {
 }
 
 /// `rover/wheels`: wheel telemetry at 10 Hz (sim time in the stamp).
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[repr(C)]
 #[type_name("slipnav.WheelTelemetry.v2")]
 pub struct WheelTelemetry {
@@ -208,7 +208,7 @@ pub const ESTIMATE_NONE_TOO_NOISY: u32 = 1;
 pub const ESTIMATE_CONFIDENT: u32 = 2;
 
 /// `slip/estimate`: the online slip estimate (MODEL.md section 3, online mode).
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[repr(C)]
 #[type_name("slipnav.SlipEstimate.v2")]
 pub struct SlipEstimate {
@@ -236,7 +236,7 @@ pub struct SlipEstimate {
 }
 
 /// `planner/goal`: where the rover should go, map metres.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[repr(C)]
 #[type_name("slipnav.Goal.v2")]
 pub struct Goal {
@@ -260,7 +260,7 @@ pub const PLAN_DEGRADED: u32 = 1 << 4;
 pub const PLAN_WAITING: u32 = 1 << 5;
 
 /// One waypoint of a plan: a cell centre.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[repr(C)]
 #[type_name("slipnav.Waypoint.v2")]
 pub struct Waypoint {
@@ -272,7 +272,7 @@ pub struct Waypoint {
 
 /// User header of `planner/plan`: the payload is `waypoint_count`
 /// [`Waypoint`]s from the rover's cell to the goal.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[repr(C)]
 #[type_name("slipnav.PlanHeader.v2")]
 pub struct PlanHeader {
@@ -357,7 +357,7 @@ pub const REJECT_TIME_BACKWARDS: usize = 14;
 pub const REJECT_FROZEN: usize = 15;
 
 /// `slipnav/health/<role>`: a role's heartbeat.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[repr(C)]
 #[type_name("slipnav.Heartbeat.v2")]
 pub struct Heartbeat {
@@ -543,7 +543,7 @@ fn fnv_word(hash: u64, word: u32) -> u64 {
 /// Checksum of a map message: FNV-1a (64 bit) taken over 32-bit words, the
 /// geometry (`kind`, origin, rows, cols, map rows, map cols) and then every
 /// elevation's bit pattern. It detects corruption, not forgery.
-pub fn map_checksum(header: &MapHeader, elevations_m: &[f32]) -> u64 {
+pub fn map_checksum(header: &MapHeader, elevations_m: impl IntoIterator<Item = f32>) -> u64 {
     let geometry = [
         header.kind,
         header.origin_row,
@@ -583,21 +583,21 @@ mod tests {
             checksum: 0,
         };
         let z = [0.0f32, 1.0, 2.0, 3.0];
-        let base = map_checksum(&header, &z);
+        let base = map_checksum(&header, z);
         let mut changed = z;
         changed[2] = f32::from_bits(2.0f32.to_bits() ^ 1);
-        assert_ne!(map_checksum(&header, &changed), base);
+        assert_ne!(map_checksum(&header, changed), base);
         let moved = MapHeader {
             origin_col: 5,
             ..header
         };
-        assert_ne!(map_checksum(&moved, &z), base);
+        assert_ne!(map_checksum(&moved, z), base);
         // The stamp is not covered: a republished map keeps its checksum.
         let restamped = MapHeader {
             stamp: Stamp::new(9, 9, 1.0),
             ..header
         };
-        assert_eq!(map_checksum(&restamped, &z), base);
+        assert_eq!(map_checksum(&restamped, z), base);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 use super::edges::EdgeCosts;
 use super::grid::{direction_between, step_length_m};
-use crate::model::{SlipStats, Traversability};
+use crate::model::{Pose, SlipStats, Traversability};
 use crate::terrain::Dem;
 
 /// What a path is expected to do to the rover.
@@ -19,6 +19,37 @@ pub struct PathEvaluation {
     pub slip_along: Vec<f64>,
     pub max_roll_rad: f64,
     pub max_pitch_rad: f64,
+}
+
+/// Expected slip of the step `from -> to` in direction `dir` (the mean slip
+/// of the edge in the profile's curve mode) and the pose at `to`; `None`
+/// when the pose at `to` is invalid.
+#[inline]
+pub fn step_expected_slip(
+    dem: &Dem,
+    traversability: &Traversability,
+    from: (usize, usize),
+    to: (usize, usize),
+    dir: usize,
+) -> Option<(f64, Pose)> {
+    let pose = EdgeCosts::pose_for(dem, traversability, to.0, to.1, dir)?;
+    let pitch_from = EdgeCosts::pose_for(dem, traversability, from.0, from.1, dir).map(|p| p.pitch_rad);
+    Some((traversability.edge_slip_stats(pitch_from, pose.pitch_rad).mean, pose))
+}
+
+/// Expected slip over a path of neighbouring cells, start first, without
+/// collecting anything (for a running planner): `(stats, length_m)`. A step
+/// that is not a neighbour move or has no valid pose is left out.
+pub fn expected_slip_of_path<I>(dem: &Dem, traversability: &Traversability, cells: I) -> (SlipStats, f64)
+where
+    I: Iterator<Item = (usize, usize)> + Clone,
+{
+    let steps = cells.clone().zip(cells.skip(1)).filter_map(|(from, to)| {
+        let dir = direction_between(from, to)?;
+        Some((dir, step_expected_slip(dem, traversability, from, to, dir)?.0))
+    });
+    let length_m = steps.clone().map(|(dir, _)| step_length_m(dir, dem.resolution_m())).sum();
+    (SlipStats::of(steps.map(|(_, slip)| slip)), length_m)
 }
 
 /// Evaluates a path of neighbouring cells, start first. A step between
@@ -43,12 +74,11 @@ pub fn evaluate_path(
         };
         length_m += step_length_m(dir, dem.resolution_m());
         cost += f64::from(costs.cost(from.0 * dem.cols() + from.1, dir));
-        let Some(pose) = EdgeCosts::pose_for(dem, traversability, to.0, to.1, dir) else {
+        let Some((slip, pose)) = step_expected_slip(dem, traversability, from, to, dir) else {
             cost = f64::INFINITY;
             continue;
         };
-        let pitch_from = EdgeCosts::pose_for(dem, traversability, from.0, from.1, dir).map(|p| p.pitch_rad);
-        slip_along.push(traversability.edge_slip_stats(pitch_from, pose.pitch_rad).mean);
+        slip_along.push(slip);
         max_roll_rad = max_roll_rad.max(pose.roll_rad.abs());
         max_pitch_rad = max_pitch_rad.max(pose.pitch_rad.abs());
     }

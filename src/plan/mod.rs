@@ -17,7 +17,7 @@ pub mod scenario;
 pub use astar::{AStar, PlanError, PlannedPath};
 pub use baseline::{pathfinding_astar, pathfinding_astar_counted};
 pub use edges::{EdgeCosts, TransientWindow};
-pub use evaluate::{PathEvaluation, evaluate_path};
+pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
 pub use incremental::{ElevationPatch, IncrementalPlanner, PlannerError, ReplanReport, ReplanStatus};
 
 use crate::model::{CostModel, Traversability};

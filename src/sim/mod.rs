@@ -304,7 +304,8 @@ impl SimRover {
         let dt = self.config.dt_s;
         let mut velocity = 0.0;
         let mut wheel_speed = 0.0;
-        if self.status != RoverStatus::Waiting {
+        // The clock runs from the first plan on, and stops at the goal.
+        if matches!(self.status, RoverStatus::Driving | RoverStatus::Holding) {
             self.time_s += dt;
         }
         if self.status == RoverStatus::Driving {

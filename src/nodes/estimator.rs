@@ -1,0 +1,115 @@
+//! Role `estimator`: wheel telemetry in (`rover/wheels`, 10 Hz sim time),
+//! the online slip estimate out (`slip/estimate`), one per sample
+//! (ARCHITECTURE.md, "Roles"; the estimator itself is `crate::estimate`).
+//!
+//! A sample the estimator refuses (NaN, time going backwards) is counted by
+//! reason and changes nothing. Samples with the wheels stopped (the rover
+//! holding) carry no slip and produce no estimate; they are not errors.
+
+use super::ipc::{ESTIMATE_QOS, Endpoint, IpcError, Receiver, Sender, WHEELS_QOS, init_logging, monotonic_ns};
+use super::{RoleError, RunUntil, wait_once, waitset};
+use crate::estimate::{
+    Estimate, EstimateStatus, EstimatorConfig, SampleRejected, SlipEstimator, TelemetrySample,
+};
+use crate::model::{CurveSet, RoverParams};
+use slipnav_interfaces::{
+    ESTIMATE_CONFIDENT, ESTIMATE_NONE_TOO_NOISY, ESTIMATE_NONE_TOO_SHORT, MAX_REJECT_REASONS,
+    REJECT_TELEMETRY_INVALID, REJECT_TIME_BACKWARDS, SlipEstimate, WheelTelemetry, service,
+};
+use std::time::Duration;
+
+/// What the estimator estimates with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EstimatorOptions {
+    pub endpoint: Endpoint,
+    pub rover: RoverParams,
+    pub curves: CurveSet,
+    pub config: EstimatorConfig,
+}
+
+/// The telemetry message as the estimator's input; `None` without wheels.
+pub fn sample_of(message: &WheelTelemetry) -> Option<TelemetrySample> {
+    let wheels = message.wheels();
+    if wheels.is_empty() {
+        return None;
+    }
+    Some(TelemetrySample {
+        time_s: message.stamp.sim_time_s,
+        wheel_angular_velocity_rad_s: wheels.iter().sum::<f64>() / wheels.len() as f64,
+        body_forward_velocity_m_s: message.body_forward_velocity_m_s,
+        pitch_rad: message.pitch_rad,
+    })
+}
+
+/// The estimate as a message body (the stamp is the caller's).
+pub fn message_of(
+    estimate: &Estimate,
+    curves: &CurveSet,
+    telemetry_seq: u64,
+    stamp: slipnav_interfaces::Stamp,
+) -> SlipEstimate {
+    SlipEstimate {
+        stamp,
+        telemetry_seq,
+        slip_ratio: estimate.slip_ratio,
+        slip_rate_per_s: estimate.slip_rate_per_s,
+        slip_rate_std_per_s: estimate.slip_rate_std_per_s,
+        selected_slip_rate_per_s: estimate
+            .selected_curve
+            .and_then(|k| curves.curves().get(k))
+            .map_or(f64::NAN, |c| c.slip_rate_per_s()),
+        confidence: estimate.confidence,
+        residual: estimate.residual,
+        curve_switches: estimate.curve_switches,
+        selected_curve: estimate
+            .selected_curve
+            .and_then(|k| i32::try_from(k).ok())
+            .unwrap_or(-1),
+        status: match estimate.status {
+            EstimateStatus::TooShort => ESTIMATE_NONE_TOO_SHORT,
+            EstimateStatus::TooNoisy => ESTIMATE_NONE_TOO_NOISY,
+            EstimateStatus::Confident => ESTIMATE_CONFIDENT,
+        },
+    }
+}
+
+/// Runs the estimator role until SIGINT or SIGTERM.
+pub fn run(options: &EstimatorOptions, until: &RunUntil) -> Result<(), RoleError> {
+    init_logging();
+    until.arm();
+    let mut estimator = SlipEstimator::new(options.rover, options.curves.clone(), options.config)
+        .map_err(|e| RoleError::Setup(e.to_string()))?;
+    let endpoint = &options.endpoint;
+    let node = endpoint.node("slipnav-estimator")?;
+    let wheels: Receiver<WheelTelemetry> = Receiver::open(&node, endpoint, service::ROVER_WHEELS, WHEELS_QOS)?;
+    let estimates: Sender<SlipEstimate> = Sender::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
+    let waitset = waitset()?;
+    let _guard = waitset
+        .attach_notification(wheels.listener())
+        .map_err(|e| IpcError::new("attach", e))?;
+    let mut rejected = [0u64; MAX_REJECT_REASONS];
+    let started_ns = monotonic_ns();
+    loop {
+        if !wait_once(&waitset, Duration::from_millis(200))? || until.expired(started_ns) {
+            break;
+        }
+        let _ = wheels.events();
+        for _ in 0..4 * WHEELS_QOS.buffer {
+            let Some(message) = wheels.receive()? else { break };
+            let Some(sample) = sample_of(&message) else {
+                rejected[REJECT_TELEMETRY_INVALID] += 1;
+                continue;
+            };
+            match estimator.update(&sample) {
+                Ok(estimate) => {
+                    let stamp = estimates.stamps.next(message.stamp.sim_time_s);
+                    estimates.send(message_of(&estimate, &options.curves, message.stamp.seq, stamp))?;
+                }
+                Err(SampleRejected::WheelNotTurning) => {}
+                Err(SampleRejected::TimeNotIncreasing) => rejected[REJECT_TIME_BACKWARDS] += 1,
+                Err(_) => rejected[REJECT_TELEMETRY_INVALID] += 1,
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,468 @@
+//! The iceoryx2 edge shared by every role: node creation (with stale
+//! resources of dead nodes removed), service names under a prefix, one
+//! quality of service per stream so that every participant opens a stream
+//! the same way, and small typed senders and receivers that pair each
+//! publish-subscribe stream with its event service (same name) so that a
+//! WaitSet can wake on it (ARCHITECTURE.md, "Services").
+//!
+//! Ports stay on the thread that made them: `ipc::Service` ports are not
+//! `Send`, and every role runs its loop on its main thread.
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use slipnav_interfaces::{EVENT_RESYNC_REQUEST, EVENT_SENT_SAMPLE, Stamp};
+use std::fmt::Debug;
+use thiserror::Error;
+
+/// The iceoryx2 service variant of every slipnav port.
+pub type Ipc = ipc::Service;
+
+/// An iceoryx2 operation failed.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("iceoryx2: {what} failed: {detail}")]
+pub struct IpcError {
+    pub what: String,
+    pub detail: String,
+}
+
+impl IpcError {
+    pub fn new(what: impl Into<String>, detail: impl Debug) -> Self {
+        Self {
+            what: what.into(),
+            detail: format!("{detail:?}"),
+        }
+    }
+}
+
+/// Now on the system-wide monotonic clock (`CLOCK_MONOTONIC`), nanoseconds:
+/// the clock every message stamp uses, so latencies compare across processes.
+pub fn monotonic_ns() -> u64 {
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::Monotonic);
+    // Both parts are non-negative on CLOCK_MONOTONIC.
+    (t.tv_sec as u64).saturating_mul(1_000_000_000).saturating_add(t.tv_nsec as u64)
+}
+
+/// Where a role's services live: the service-name prefix and the iceoryx2
+/// domain (the file prefix of every iceoryx2 resource; `None` keeps
+/// iceoryx2's own default, so C and C++ peers with a default configuration
+/// see the same services).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Endpoint {
+    pub service_prefix: String,
+    pub domain: Option<String>,
+}
+
+impl Default for Endpoint {
+    fn default() -> Self {
+        Self {
+            service_prefix: slipnav_interfaces::service::DEFAULT_PREFIX.to_string(),
+            domain: None,
+        }
+    }
+}
+
+impl Endpoint {
+    /// `<prefix>/<suffix>` as an iceoryx2 service name.
+    pub fn service_name(&self, suffix: &str) -> Result<ServiceName, IpcError> {
+        let name = format!("{}/{}", self.service_prefix, suffix);
+        ServiceName::new(&name).map_err(|e| IpcError::new(format!("service name '{name}'"), e))
+    }
+
+    /// The iceoryx2 configuration of this endpoint.
+    fn config(&self) -> Result<Config, IpcError> {
+        let mut config = Config::default();
+        if let Some(domain) = &self.domain {
+            config.global.prefix =
+                FileName::new(domain.as_bytes()).map_err(|e| IpcError::new(format!("domain '{domain}'"), e))?;
+        }
+        Ok(config)
+    }
+
+    /// A node for `role`. Creating a node removes the resources of dead
+    /// nodes (a peer killed with SIGKILL leaves its files behind); the
+    /// explicit call makes that independent of the configuration.
+    pub fn node(&self, role: &str) -> Result<Node<Ipc>, IpcError> {
+        let config = self.config()?;
+        let name = NodeName::new(role).map_err(|e| IpcError::new(format!("node name '{role}'"), e))?;
+        let node = NodeBuilder::new()
+            .name(&name)
+            .config(&config)
+            .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
+            .create::<Ipc>()
+            .map_err(|e| IpcError::new(format!("node '{role}'"), e))?;
+        let _ = node.try_cleanup_dead_nodes();
+        Ok(node)
+    }
+}
+
+/// Quiets iceoryx2's own logging to errors unless `IOX2_LOG_LEVEL` says
+/// otherwise (it warns once per process that no config file exists).
+pub fn init_logging() {
+    set_log_level_from_env_or(LogLevel::Error);
+}
+
+/// Quality of service of one stream, the same for every participant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Qos {
+    /// Samples a late subscriber receives on connecting.
+    pub history: usize,
+    /// Samples a subscriber holds before the oldest is overwritten.
+    pub buffer: usize,
+    pub max_publishers: usize,
+    pub max_subscribers: usize,
+}
+
+/// Maps: one full map plus patches queue up while the planner replans; a
+/// subscriber that loses one asks for a full map again (`EVENT_RESYNC_REQUEST`).
+pub const MAP_QOS: Qos = Qos {
+    history: 1,
+    buffer: 8,
+    max_publishers: 2,
+    max_subscribers: 4,
+};
+/// Rover state at 10 Hz sim time, up to a few kHz wall time with `--speed-up`.
+pub const STATE_QOS: Qos = Qos {
+    history: 1,
+    buffer: 64,
+    max_publishers: 2,
+    max_subscribers: 8,
+};
+/// Wheel telemetry, same rates as the state.
+pub const WHEELS_QOS: Qos = Qos {
+    history: 0,
+    buffer: 64,
+    max_publishers: 2,
+    max_subscribers: 4,
+};
+/// Slip estimates, one per telemetry sample.
+pub const ESTIMATE_QOS: Qos = Qos {
+    history: 1,
+    buffer: 64,
+    max_publishers: 2,
+    max_subscribers: 4,
+};
+/// Goals: rare; the newest counts.
+pub const GOAL_QOS: Qos = Qos {
+    history: 1,
+    buffer: 4,
+    max_publishers: 4,
+    max_subscribers: 4,
+};
+/// Plans: a late subscriber gets the current one at once.
+pub const PLAN_QOS: Qos = Qos {
+    history: 1,
+    buffer: 8,
+    max_publishers: 2,
+    max_subscribers: 6,
+};
+/// Heartbeats at a few Hz per role.
+pub const HEALTH_QOS: Qos = Qos {
+    history: 1,
+    buffer: 16,
+    max_publishers: 2,
+    max_subscribers: 6,
+};
+
+/// Slice length a plan publisher starts with (it grows for longer paths).
+pub const PLAN_INITIAL_WAYPOINTS: usize = 4096;
+
+/// The event service paired with stream `name`.
+fn event_ports(node: &Node<Ipc>, name: &ServiceName) -> Result<(Notifier<Ipc>, Listener<Ipc>), IpcError> {
+    let service = node
+        .service_builder(name)
+        .event()
+        .max_notifiers(16)
+        .max_listeners(16)
+        .open_or_create()
+        .map_err(|e| IpcError::new(format!("event service '{name}'"), e))?;
+    let notifier = service
+        .notifier_builder()
+        .create()
+        .map_err(|e| IpcError::new(format!("notifier on '{name}'"), e))?;
+    let listener = service
+        .listener_builder()
+        .create()
+        .map_err(|e| IpcError::new(format!("listener on '{name}'"), e))?;
+    Ok((notifier, listener))
+}
+
+/// Events seen on a stream's event service since the last drain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Events {
+    pub samples: bool,
+    pub resync_requested: bool,
+}
+
+fn drain_events(listener: &Listener<Ipc>) -> Events {
+    let mut events = Events::default();
+    let _ = listener.try_wait(|activation| match activation.id.as_value() {
+        EVENT_SENT_SAMPLE => events.samples = true,
+        EVENT_RESYNC_REQUEST => events.resync_requested = true,
+        _ => {}
+    });
+    events
+}
+
+/// Builds the publish-subscribe service of a stream.
+macro_rules! pubsub_service {
+    ($node:expr, $name:expr, $qos:expr, $builder:expr) => {
+        $builder
+            .history_size($qos.history)
+            .subscriber_max_buffer_size($qos.buffer)
+            .max_publishers($qos.max_publishers)
+            .max_subscribers($qos.max_subscribers)
+            .open_or_create()
+            .map_err(|e| IpcError::new(format!("service '{}'", $name), e))?
+    };
+}
+
+/// Stamps for one publisher: sequence numbers from 1, monotonic time. (A
+/// cell, because a WaitSet guard keeps its sender borrowed.)
+#[derive(Debug, Default)]
+pub struct Sequencer {
+    seq: std::cell::Cell<u64>,
+}
+
+impl Sequencer {
+    /// The next stamp, taken now.
+    pub fn next(&self, sim_time_s: f64) -> Stamp {
+        let seq = self.seq.get() + 1;
+        self.seq.set(seq);
+        Stamp::new(seq, monotonic_ns(), sim_time_s)
+    }
+
+    /// The last sequence number handed out.
+    pub fn last(&self) -> u64 {
+        self.seq.get()
+    }
+}
+
+/// Publisher of a fixed-size message, with its notifier.
+#[derive(Debug)]
+pub struct Sender<T: Debug + ZeroCopySend + Copy + 'static> {
+    publisher: Publisher<Ipc, T, ()>,
+    notifier: Notifier<Ipc>,
+    listener: Listener<Ipc>,
+    pub stamps: Sequencer,
+}
+
+impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
+    pub fn open(node: &Node<Ipc>, endpoint: &Endpoint, suffix: &str, qos: Qos) -> Result<Self, IpcError> {
+        let name = endpoint.service_name(suffix)?;
+        let service = pubsub_service!(node, name, qos, node.service_builder(&name).publish_subscribe::<T>());
+        let publisher = service
+            .publisher_builder()
+            .create()
+            .map_err(|e| IpcError::new(format!("publisher on '{name}'"), e))?;
+        let (notifier, listener) = event_ports(node, &name)?;
+        Ok(Self {
+            publisher,
+            notifier,
+            listener,
+            stamps: Sequencer::default(),
+        })
+    }
+
+    /// Publishes `message` and wakes the stream's listeners.
+    pub fn send(&self, message: T) -> Result<(), IpcError> {
+        self.publisher
+            .send_copy(message)
+            .map_err(|e| IpcError::new("send", e))?;
+        let _ = self
+            .notifier
+            .notify_with_custom_event_id(EventId::new(EVENT_SENT_SAMPLE));
+        Ok(())
+    }
+
+    /// Events on this stream (for example resync requests from subscribers).
+    pub fn events(&self) -> Events {
+        drain_events(&self.listener)
+    }
+
+    pub fn listener(&self) -> &Listener<Ipc> {
+        &self.listener
+    }
+}
+
+/// Subscriber of a fixed-size message, with its listener.
+#[derive(Debug)]
+pub struct Receiver<T: Debug + ZeroCopySend + Copy + 'static> {
+    subscriber: Subscriber<Ipc, T, ()>,
+    listener: Listener<Ipc>,
+    notifier: Notifier<Ipc>,
+}
+
+impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
+    pub fn open(node: &Node<Ipc>, endpoint: &Endpoint, suffix: &str, qos: Qos) -> Result<Self, IpcError> {
+        let name = endpoint.service_name(suffix)?;
+        let service = pubsub_service!(node, name, qos, node.service_builder(&name).publish_subscribe::<T>());
+        let subscriber = service
+            .subscriber_builder()
+            .create()
+            .map_err(|e| IpcError::new(format!("subscriber on '{name}'"), e))?;
+        let (notifier, listener) = event_ports(node, &name)?;
+        Ok(Self {
+            subscriber,
+            listener,
+            notifier,
+        })
+    }
+
+    /// The next queued message, copied out; `Ok(None)` when none is queued.
+    pub fn receive(&self) -> Result<Option<T>, IpcError> {
+        match self.subscriber.receive() {
+            Ok(Some(sample)) => Ok(Some(*sample.payload())),
+            Ok(None) => Ok(None),
+            Err(e) => Err(IpcError::new("receive", e)),
+        }
+    }
+
+    /// Drains the wake-up events (call before draining the messages).
+    pub fn events(&self) -> Events {
+        drain_events(&self.listener)
+    }
+
+    pub fn listener(&self) -> &Listener<Ipc> {
+        &self.listener
+    }
+
+    /// Asks the publishers to resend their current state.
+    pub fn request_resync(&self) {
+        let _ = self
+            .notifier
+            .notify_with_custom_event_id(EventId::new(EVENT_RESYNC_REQUEST));
+    }
+}
+
+/// Publisher of a slice of `E` with a user header `H` (maps, plans).
+#[derive(Debug)]
+pub struct SliceSender<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static> {
+    publisher: Publisher<Ipc, [E], H>,
+    notifier: Notifier<Ipc>,
+    listener: Listener<Ipc>,
+    pub stamps: Sequencer,
+}
+
+impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static> SliceSender<E, H> {
+    pub fn open(
+        node: &Node<Ipc>,
+        endpoint: &Endpoint,
+        suffix: &str,
+        qos: Qos,
+        initial_len: usize,
+    ) -> Result<Self, IpcError> {
+        let name = endpoint.service_name(suffix)?;
+        let service = pubsub_service!(
+            node,
+            name,
+            qos,
+            node.service_builder(&name).publish_subscribe::<[E]>().user_header::<H>()
+        );
+        let publisher = service
+            .publisher_builder()
+            .initial_max_slice_len(initial_len.max(1))
+            .allocation_strategy(AllocationStrategy::PowerOfTwo)
+            .create()
+            .map_err(|e| IpcError::new(format!("publisher on '{name}'"), e))?;
+        let (notifier, listener) = event_ports(node, &name)?;
+        Ok(Self {
+            publisher,
+            notifier,
+            listener,
+            stamps: Sequencer::default(),
+        })
+    }
+
+    /// Publishes `len` elements made by `element(i)`, with `header`.
+    pub fn send_with(&self, header: H, len: usize, element: impl FnMut(usize) -> E) -> Result<(), IpcError> {
+        let mut sample = self
+            .publisher
+            .loan_slice_uninit(len)
+            .map_err(|e| IpcError::new("loan", e))?;
+        *sample.user_header_mut() = header;
+        sample
+            .write_from_fn(element)
+            .send()
+            .map_err(|e| IpcError::new("send", e))?;
+        let _ = self
+            .notifier
+            .notify_with_custom_event_id(EventId::new(EVENT_SENT_SAMPLE));
+        Ok(())
+    }
+
+    /// Publishes `data` with `header`.
+    pub fn send(&self, header: H, data: &[E]) -> Result<(), IpcError> {
+        self.send_with(header, data.len(), |i| data[i])
+    }
+
+    /// Events on this stream (resync requests from subscribers).
+    pub fn events(&self) -> Events {
+        drain_events(&self.listener)
+    }
+
+    pub fn listener(&self) -> &Listener<Ipc> {
+        &self.listener
+    }
+}
+
+/// Subscriber of a slice of `E` with a user header `H`.
+#[derive(Debug)]
+pub struct SliceReceiver<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static> {
+    subscriber: Subscriber<Ipc, [E], H>,
+    listener: Listener<Ipc>,
+    notifier: Notifier<Ipc>,
+}
+
+impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static> SliceReceiver<E, H> {
+    pub fn open(node: &Node<Ipc>, endpoint: &Endpoint, suffix: &str, qos: Qos) -> Result<Self, IpcError> {
+        let name = endpoint.service_name(suffix)?;
+        let service = pubsub_service!(
+            node,
+            name,
+            qos,
+            node.service_builder(&name).publish_subscribe::<[E]>().user_header::<H>()
+        );
+        let subscriber = service
+            .subscriber_builder()
+            .create()
+            .map_err(|e| IpcError::new(format!("subscriber on '{name}'"), e))?;
+        let (notifier, listener) = event_ports(node, &name)?;
+        Ok(Self {
+            subscriber,
+            listener,
+            notifier,
+        })
+    }
+
+    /// Hands the next queued sample to `read` in place (zero copy);
+    /// `Ok(false)` when none is queued.
+    pub fn receive_with(&self, read: impl FnOnce(&H, &[E])) -> Result<bool, IpcError> {
+        match self.subscriber.receive() {
+            Ok(Some(sample)) => {
+                read(sample.user_header(), sample.payload());
+                Ok(true)
+            }
+            Ok(None) => Ok(false),
+            Err(e) => Err(IpcError::new("receive", e)),
+        }
+    }
+
+    /// Drains the wake-up events (call before draining the samples).
+    pub fn events(&self) -> Events {
+        drain_events(&self.listener)
+    }
+
+    pub fn listener(&self) -> &Listener<Ipc> {
+        &self.listener
+    }
+
+    /// Asks the publishers to resend their current state (a full map).
+    pub fn request_resync(&self) {
+        let _ = self
+            .notifier
+            .notify_with_custom_event_id(EventId::new(EVENT_RESYNC_REQUEST));
+    }
+}

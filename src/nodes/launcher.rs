@@ -1,0 +1,293 @@
+//! The launcher of `slipnav run`: starts the four roles as child processes
+//! of itself (the `slipnav` binary with a role subcommand each), publishes
+//! the goal, watches the plan, state and estimate streams until the rover
+//! arrives or a timeout, then stops the roles with SIGTERM (SIGKILL after a
+//! grace period) and reaps them. What it saw comes back as a [`RunRecord`].
+
+use super::ipc::{
+    ESTIMATE_QOS, Endpoint, GOAL_QOS, IpcError, PLAN_QOS, Receiver, STATE_QOS, Sender, SliceReceiver, init_logging,
+    monotonic_ns,
+};
+use super::{RoleError, wait_once, waitset};
+use slipnav_interfaces::{
+    Goal, PlanHeader, ROVER_ARRIVED, ROVER_STUCK, RoverState, SlipEstimate, Waypoint, service,
+};
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+/// The four roles, in start order (consumers first, so nothing is missed).
+pub const ROLES: [&str; 4] = ["planner", "estimator", "map-producer", "sim-rover"];
+
+/// How to launch the system.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LaunchOptions {
+    /// The `slipnav` executable.
+    pub exe: PathBuf,
+    pub endpoint: Endpoint,
+    /// Arguments every role gets (profile, map source, mission, ...), after its subcommand.
+    pub common_args: Vec<String>,
+    /// Extra arguments per role, in [`ROLES`] order.
+    pub role_args: [Vec<String>; 4],
+    /// Goal to publish, map metres.
+    pub goal_m: [f64; 2],
+    /// Give up after this much wall time.
+    pub timeout: Duration,
+    /// Grace period between SIGTERM and SIGKILL when stopping.
+    pub stop_grace: Duration,
+}
+
+/// One point of the driven track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackPoint {
+    pub position_m: [f64; 2],
+    pub odometer_m: f64,
+    pub true_slip: f64,
+    /// Curve the planner used inside the window then (-1 = the mean).
+    pub curve: i32,
+}
+
+/// End-to-end latency of one patch-triggered plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Latency {
+    /// Patch published to plan published.
+    pub total_ns: u64,
+    /// Of it, publication to the planner taking the patch in while idle
+    /// (IPC and wake-up).
+    pub ipc_ns: u64,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RunRecord {
+    pub reached_goal: bool,
+    pub stuck: bool,
+    pub timed_out: bool,
+    pub interrupted: bool,
+    pub distance_m: f64,
+    pub duration_s: f64,
+    pub wall_s: f64,
+    pub true_slip_mean: f64,
+    pub true_slip_max: f64,
+    pub true_slip_rate_mean_abs_per_s: f64,
+    /// Plan messages seen, and the planner's replan count at the last one.
+    pub plans_seen: u64,
+    pub replans: u64,
+    /// Sequence numbers of the plans seen, in order.
+    pub plan_seqs: Vec<u64>,
+    /// Map sequence numbers the plans say they used.
+    pub map_seqs_used: Vec<u64>,
+    /// Curve switches the estimator reported (its own counter).
+    pub curve_switches: u64,
+    /// Changes of the curve the planner used, with where the rover was.
+    pub curve_changes: Vec<TrackPoint>,
+    pub latency: Vec<Latency>,
+    pub track: Vec<TrackPoint>,
+    /// The first valid plan, map metres.
+    pub first_plan: Vec<[f64; 2]>,
+    /// Roles that exited before the end: (role, exit status text).
+    pub role_failures: Vec<(String, String)>,
+}
+
+/// Samples kept for the picture: one per this much travel.
+const TRACK_STEP_M: f64 = 0.02;
+
+fn spawn(options: &LaunchOptions, index: usize) -> Result<Child, RoleError> {
+    let role = ROLES[index];
+    let mut command = Command::new(&options.exe);
+    command
+        .arg(role)
+        .args(["--service-prefix", &options.endpoint.service_prefix, "--exit-with-parent"])
+        .args(&options.common_args)
+        .args(&options.role_args[index])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::inherit());
+    if let Some(domain) = &options.endpoint.domain {
+        command.args(["--domain", domain]);
+    }
+    command
+        .spawn()
+        .map_err(|e| RoleError::Setup(format!("cannot start {role} ({}): {e}", options.exe.display())))
+}
+
+/// Sends SIGTERM, waits up to `grace`, then SIGKILL; always reaps.
+fn stop(children: &mut [(usize, Child)], grace: Duration) {
+    for (_, child) in children.iter() {
+        let _ = rustix::process::kill_process(rustix::process::Pid::from_child(child), rustix::process::Signal::TERM);
+    }
+    let deadline = monotonic_ns() + grace.as_nanos() as u64;
+    for (_, child) in children.iter_mut() {
+        loop {
+            match child.try_wait() {
+                Ok(Some(_)) | Err(_) => break,
+                Ok(None) if monotonic_ns() >= deadline => {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    break;
+                }
+                Ok(None) => std::thread::sleep(Duration::from_millis(10)),
+            }
+        }
+    }
+}
+
+/// Launches the roles, runs the mission and stops everything.
+pub fn launch(options: &LaunchOptions) -> Result<RunRecord, RoleError> {
+    init_logging();
+    let endpoint = &options.endpoint;
+    let started_ns = monotonic_ns();
+    let mut record = RunRecord::default();
+    let outcome = {
+        let node = endpoint.node("slipnav-launcher")?;
+        let plans: SliceReceiver<Waypoint, PlanHeader> =
+            SliceReceiver::open(&node, endpoint, service::PLANNER_PLAN, PLAN_QOS)?;
+        let states: Receiver<RoverState> = Receiver::open(&node, endpoint, service::ROVER_STATE, STATE_QOS)?;
+        let estimates: Receiver<SlipEstimate> =
+            Receiver::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
+        let goals: Sender<Goal> = Sender::open(&node, endpoint, service::PLANNER_GOAL, GOAL_QOS)?;
+        let mut children = Vec::with_capacity(ROLES.len());
+        for index in 0..ROLES.len() {
+            match spawn(options, index) {
+                Ok(child) => children.push((index, child)),
+                Err(e) => {
+                    stop(&mut children, options.stop_grace);
+                    return Err(e);
+                }
+            }
+        }
+        let waitset = waitset()?;
+        let _tick = waitset
+            .attach_interval(Duration::from_millis(10))
+            .map_err(|e| IpcError::new("attach", e))?;
+        let result = watch(options, &plans, &states, &estimates, &goals, &waitset, &mut children, &mut record);
+        stop(&mut children, options.stop_grace);
+        result
+    };
+    record.wall_s = monotonic_ns().saturating_sub(started_ns) as f64 * 1e-9;
+    outcome.map(|()| record)
+}
+
+#[expect(clippy::too_many_arguments, reason = "the ports of one loop, borrowed for its duration")]
+fn watch(
+    options: &LaunchOptions,
+    plans: &SliceReceiver<Waypoint, PlanHeader>,
+    states: &Receiver<RoverState>,
+    estimates: &Receiver<SlipEstimate>,
+    goals: &Sender<Goal>,
+    waitset: &iceoryx2::prelude::WaitSet<super::ipc::Ipc>,
+    children: &mut [(usize, Child)],
+    record: &mut RunRecord,
+) -> Result<(), RoleError> {
+    let started_ns = monotonic_ns();
+    let deadline = started_ns + options.timeout.as_nanos() as u64;
+    let mut last_goal_ns = 0u64;
+    let mut planner_curve = -1i32;
+    let mut last_state: Option<RoverState> = None;
+    loop {
+        if !wait_once(waitset, Duration::from_millis(50))? {
+            record.interrupted = true;
+            return Ok(());
+        }
+        let now = monotonic_ns();
+        if now >= deadline {
+            record.timed_out = true;
+            return Ok(());
+        }
+        // The goal again every half second until plans come: history reaches
+        // a late subscriber only with a later send.
+        if record.plans_seen == 0 && now.saturating_sub(last_goal_ns) >= 500_000_000 {
+            let stamp = goals.stamps.next(f64::NAN);
+            goals.send(Goal {
+                stamp,
+                x_m: options.goal_m[0],
+                y_m: options.goal_m[1],
+            })?;
+            last_goal_ns = now;
+        }
+        let _ = (plans.events(), states.events(), estimates.events());
+        for _ in 0..4 * PLAN_QOS.buffer {
+            let taken = plans.receive_with(|header, waypoints| {
+                record.plans_seen += 1;
+                record.replans = header.replan_count;
+                record.plan_seqs.push(header.stamp.seq);
+                record.map_seqs_used.push(header.map_seq);
+                if header.trigger_map_ns != 0 {
+                    let total = header.stamp.monotonic_ns.saturating_sub(header.trigger_map_ns);
+                    let planner = header
+                        .stamp
+                        .monotonic_ns
+                        .saturating_sub(header.trigger_received_ns)
+                        .saturating_add(header.trigger_queued_ns);
+                    record.latency.push(Latency {
+                        total_ns: total,
+                        ipc_ns: total.saturating_sub(planner),
+                    });
+                }
+                if record.first_plan.is_empty() && header.status & slipnav_interfaces::PLAN_VALID != 0 {
+                    let count = (header.waypoint_count as usize).min(waypoints.len());
+                    record.first_plan = waypoints[..count]
+                        .iter()
+                        .map(|w| [f64::from(w.x_m), f64::from(w.y_m)])
+                        .collect();
+                }
+                if header.selected_curve != planner_curve {
+                    planner_curve = header.selected_curve;
+                    if let Some(state) = last_state {
+                        record.curve_changes.push(track_point(&state, planner_curve));
+                    }
+                }
+            })?;
+            if !taken {
+                break;
+            }
+        }
+        for _ in 0..4 * ESTIMATE_QOS.buffer {
+            let Some(estimate) = estimates.receive()? else { break };
+            record.curve_switches = record.curve_switches.max(estimate.curve_switches);
+        }
+        for _ in 0..4 * STATE_QOS.buffer {
+            let Some(state) = states.receive()? else { break };
+            let moved = record
+                .track
+                .last()
+                .is_none_or(|p| state.odometer_m - p.odometer_m >= TRACK_STEP_M);
+            if moved && state.odometer_m > 0.0 {
+                record.track.push(track_point(&state, planner_curve));
+            }
+            last_state = Some(state);
+        }
+        if let Some(state) = last_state {
+            record.distance_m = state.odometer_m;
+            record.duration_s = state.stamp.sim_time_s;
+            record.true_slip_mean = state.true_slip_mean;
+            record.true_slip_max = state.true_slip_max;
+            record.true_slip_rate_mean_abs_per_s = state.true_slip_rate_mean_abs_per_s;
+            if state.status == ROVER_ARRIVED {
+                record.reached_goal = true;
+                return Ok(());
+            }
+            if state.status == ROVER_STUCK {
+                record.stuck = true;
+                return Ok(());
+            }
+        }
+        for (index, child) in children.iter_mut() {
+            if let Ok(Some(status)) = child.try_wait() {
+                record.role_failures.push((ROLES[*index].to_string(), status.to_string()));
+            }
+        }
+        if !record.role_failures.is_empty() {
+            return Ok(());
+        }
+    }
+}
+
+fn track_point(state: &RoverState, curve: i32) -> TrackPoint {
+    TrackPoint {
+        position_m: [state.x_m, state.y_m],
+        odometer_m: state.odometer_m,
+        true_slip: state.true_slip,
+        curve,
+    }
+}

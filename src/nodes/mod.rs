@@ -1,0 +1,80 @@
+//! The roles of the running system (ARCHITECTURE.md, "Roles"), one file
+//! each, and the only code that touches iceoryx2. Each adapts a pure core
+//! (`plan`, `estimate`, `sim`) to its services:
+//!
+//! - [`map_producer`]: the prior map, then patches of true terrain ahead of the rover;
+//! - [`planner`]: incremental replanning with the slip-rate cost;
+//! - [`estimator`]: the online slip estimate from wheel telemetry;
+//! - [`sim_rover`]: the simulated vehicle;
+//! - [`launcher`]: starts, watches and stops the four as child processes.
+
+pub mod estimator;
+pub mod ipc;
+pub mod launcher;
+pub mod map_producer;
+pub mod planner;
+pub mod sim_rover;
+
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+use ipc::{Ipc, IpcError, monotonic_ns};
+use std::time::Duration;
+use thiserror::Error;
+
+/// A role stopped with an error.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum RoleError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    #[error("{0}")]
+    Setup(String),
+}
+
+/// Optional limits on how long a role runs: a wall-clock bound, and
+/// stopping when the process that started it is gone (so no role outlives
+/// a launcher that was killed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RunUntil {
+    /// Stop after this much wall time.
+    pub max_runtime: Option<Duration>,
+    /// Stop once the parent process has exited.
+    pub exit_with_parent: bool,
+}
+
+impl RunUntil {
+    /// Arranges for SIGTERM when the parent dies (Linux), if asked.
+    pub fn arm(&self) {
+        if self.exit_with_parent {
+            let _ = rustix::process::set_parent_process_death_signal(Some(rustix::process::Signal::TERM));
+        }
+    }
+
+    /// True once the limits say stop.
+    pub fn expired(&self, started_ns: u64) -> bool {
+        let over_time = self
+            .max_runtime
+            .is_some_and(|limit| monotonic_ns().saturating_sub(started_ns) >= limit.as_nanos() as u64);
+        // Re-parented to init (or a subreaper) means the launcher is gone.
+        let orphaned = self.exit_with_parent && rustix::process::getppid().is_none_or(|p| p.as_raw_nonzero().get() == 1);
+        over_time || orphaned
+    }
+}
+
+/// Waits on `waitset` for an event or `timeout`; `Ok(false)` when SIGINT or
+/// SIGTERM asks the role to stop.
+pub fn wait_once(waitset: &WaitSet<Ipc>, timeout: Duration) -> Result<bool, IpcError> {
+    match waitset.wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, timeout) {
+        Ok(WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt) => Ok(false),
+        Ok(_) => Ok(true),
+        Err(e) => Err(IpcError::new("waitset wait", e)),
+    }
+}
+
+/// A WaitSet that turns SIGINT and SIGTERM into a stop.
+pub fn waitset() -> Result<WaitSet<Ipc>, IpcError> {
+    WaitSetBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
+        .create::<Ipc>()
+        .map_err(|e| IpcError::new("waitset", e))
+}

@@ -1,0 +1,171 @@
+//! Role `sim-rover`: the simulated vehicle (`crate::sim`). It follows the
+//! newest plan (`planner/plan`) and publishes rover state (`rover/state`)
+//! and wheel telemetry (`rover/wheels`) every sim step (10 Hz sim time).
+//!
+//! Sim time runs `speed_up` times faster than wall time: at the paper's
+//! 10 deg/s the rover drives under 2 cm/s, so the 20 m demo mission would
+//! take 40 minutes in real time. Steps are paced against the wall clock
+//! (a late wake-up runs the missed steps, at most [`MAX_CATCH_UP_STEPS`] at
+//! once), so sim time stays proportional to wall time under load. The sim
+//! clock starts with the first plan.
+
+use super::ipc::{
+    Endpoint, IpcError, PLAN_QOS, STATE_QOS, Sender, SliceReceiver, WHEELS_QOS, init_logging, monotonic_ns,
+};
+use super::{RoleError, RunUntil, wait_once, waitset};
+use crate::model::{CurveSet, RoverParams};
+use crate::sim::{RoverStatus, SimConfig, SimRover, TrueState, WheelReading};
+use crate::terrain::Dem;
+use slipnav_interfaces::{
+    MAX_WHEELS, PLAN_NO_PATH, PLAN_VALID, PlanHeader, ROVER_ARRIVED, ROVER_DRIVING, ROVER_HOLDING, ROVER_STUCK,
+    ROVER_WAITING, RoverState, Stamp, WheelTelemetry, Waypoint, service,
+};
+use std::time::Duration;
+
+/// Steps run at most per wake-up when the role fell behind the wall clock.
+pub const MAX_CATCH_UP_STEPS: u64 = 200;
+
+/// How the simulated rover runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimRoverOptions {
+    pub endpoint: Endpoint,
+    pub rover: RoverParams,
+    /// The true curve set (the sand as it is, which may differ from the planner's belief).
+    pub true_curves: CurveSet,
+    pub config: SimConfig,
+    pub start_m: [f64; 2],
+    /// Initial heading, radians (towards the goal by default).
+    pub heading_rad: f64,
+    /// Sim seconds per wall second.
+    pub speed_up: f64,
+}
+
+/// The state message of a step.
+pub fn state_message(truth: &TrueState, stamp: Stamp, plan_seq: u64) -> RoverState {
+    RoverState {
+        stamp,
+        x_m: truth.position_m[0],
+        y_m: truth.position_m[1],
+        heading_rad: truth.heading_rad,
+        forward_velocity_m_s: truth.forward_velocity_m_s,
+        pitch_rad: truth.pitch_rad,
+        roll_rad: truth.roll_rad,
+        odometer_m: truth.odometer_m,
+        true_slip: truth.slip,
+        true_slip_rate_per_s: truth.slip_rate_per_s,
+        true_slip_mean: truth.slip_mean,
+        true_slip_max: truth.slip_max,
+        true_slip_rate_mean_abs_per_s: truth.slip_rate_mean_abs_per_s,
+        plan_seq,
+        status: match truth.status {
+            RoverStatus::Waiting => ROVER_WAITING,
+            RoverStatus::Driving => ROVER_DRIVING,
+            RoverStatus::Holding => ROVER_HOLDING,
+            RoverStatus::Arrived => ROVER_ARRIVED,
+            RoverStatus::Stuck => ROVER_STUCK,
+        },
+        reserved: 0,
+    }
+}
+
+/// The telemetry message of a step.
+pub fn wheels_message(reading: &WheelReading, stamp: Stamp) -> WheelTelemetry {
+    let count = reading.wheel_count.min(MAX_WHEELS);
+    let mut wheels = [0.0; MAX_WHEELS];
+    wheels[..count].copy_from_slice(&reading.wheel_angular_velocity_rad_s[..count]);
+    WheelTelemetry {
+        stamp,
+        body_forward_velocity_m_s: reading.body_forward_velocity_m_s,
+        pitch_rad: reading.pitch_rad,
+        wheel_count: count as u32,
+        reserved: 0,
+        wheel_angular_velocity_rad_s: wheels,
+    }
+}
+
+/// Runs the simulated rover on the true `terrain` until SIGINT or SIGTERM.
+pub fn run(options: &SimRoverOptions, terrain: Dem, until: &RunUntil) -> Result<(), RoleError> {
+    init_logging();
+    until.arm();
+    if !(options.speed_up.is_finite() && options.speed_up > 0.0) {
+        return Err(RoleError::Setup(format!("speed-up must be positive, got {}", options.speed_up)));
+    }
+    let mut sim = SimRover::new(
+        terrain,
+        options.rover,
+        options.true_curves.clone(),
+        options.config,
+        options.start_m,
+        options.heading_rad,
+    )
+    .map_err(|e| RoleError::Setup(e.to_string()))?;
+    let endpoint = &options.endpoint;
+    let node = endpoint.node("slipnav-sim-rover")?;
+    let plans: SliceReceiver<Waypoint, PlanHeader> =
+        SliceReceiver::open(&node, endpoint, service::PLANNER_PLAN, PLAN_QOS)?;
+    let states: Sender<RoverState> = Sender::open(&node, endpoint, service::ROVER_STATE, STATE_QOS)?;
+    let wheels: Sender<WheelTelemetry> = Sender::open(&node, endpoint, service::ROVER_WHEELS, WHEELS_QOS)?;
+    let step_ns = options.config.dt_s / options.speed_up * 1e9;
+    let tick = Duration::from_nanos(step_ns.clamp(100_000.0, 100_000_000.0) as u64);
+    let waitset = waitset()?;
+    let _tick_guard = waitset.attach_interval(tick).map_err(|e| IpcError::new("attach", e))?;
+    let _plan_guard = waitset
+        .attach_notification(plans.listener())
+        .map_err(|e| IpcError::new("attach", e))?;
+    let started_ns = monotonic_ns();
+    let mut clock_started_ns: Option<u64> = None;
+    let mut steps_done: u64 = 0;
+    let mut plan_seq = 0u64;
+    let mut last_idle_state_ns = 0u64;
+    loop {
+        if !wait_once(&waitset, tick)? || until.expired(started_ns) {
+            break;
+        }
+        let _ = plans.events();
+        for _ in 0..4 * PLAN_QOS.buffer {
+            let taken = plans.receive_with(|header, waypoints| {
+                if header.stamp.seq <= plan_seq && header.stamp.seq != 1 {
+                    return;
+                }
+                plan_seq = header.stamp.seq;
+                let count = (header.waypoint_count as usize).min(waypoints.len());
+                if header.status & PLAN_VALID != 0 && count > 0 {
+                    sim.set_path(waypoints[..count].iter().map(|w| [f64::from(w.x_m), f64::from(w.y_m)]));
+                } else if header.status & PLAN_NO_PATH != 0 {
+                    sim.set_path(std::iter::empty());
+                }
+            })?;
+            if !taken {
+                break;
+            }
+        }
+        let now = monotonic_ns();
+        if sim.status() == RoverStatus::Waiting {
+            // Tell the planner where the rover is, ten times a second.
+            if now.saturating_sub(last_idle_state_ns) >= 100_000_000 {
+                let (truth, _) = sim.step();
+                let stamp = states.stamps.next(truth.time_s);
+                states.send(state_message(&truth, stamp, plan_seq))?;
+                last_idle_state_ns = now;
+            }
+            continue;
+        }
+        let clock_start = *clock_started_ns.get_or_insert(now);
+        let due = ((now.saturating_sub(clock_start)) as f64 / step_ns) as u64;
+        let behind = due.saturating_sub(steps_done);
+        let steps = behind.min(MAX_CATCH_UP_STEPS);
+        for _ in 0..steps {
+            let (truth, reading) = sim.step();
+            let stamp = states.stamps.next(truth.time_s);
+            states.send(state_message(&truth, stamp, plan_seq))?;
+            if truth.forward_velocity_m_s > 0.0 {
+                let stamp = wheels.stamps.next(reading.time_s);
+                wheels.send(wheels_message(&reading, stamp))?;
+            }
+        }
+        // Steps that could not be caught up are dropped from the schedule
+        // (sim time then runs slower than speed-up times the wall clock).
+        steps_done = if behind > steps { due } else { steps_done + steps };
+    }
+    Ok(())
+}
