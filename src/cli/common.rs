@@ -57,6 +57,9 @@ pub struct MapArgs {
     /// DEM file: ESRI ASCII grid (.asc) or single-band GeoTIFF (.tif, .tiff).
     #[arg(long, value_name = "FILE", conflicts_with_all = ["kind", "seed", "size_m"])]
     pub dem: Option<PathBuf>,
+    /// Band of a multi-band GeoTIFF --dem, 1-based as in GDAL.
+    #[arg(long, value_name = "N", requires = "dem")]
+    pub band: Option<usize>,
     #[command(flatten)]
     pub generated: GeneratedArgs,
 }
@@ -66,6 +69,7 @@ impl MapArgs {
     pub fn generated(kind: TerrainKind, seed: u64) -> Self {
         Self {
             dem: None,
+            band: None,
             generated: GeneratedArgs::of(kind, seed),
         }
     }
@@ -124,14 +128,14 @@ pub fn map_label(args: &MapArgs) -> String {
 /// Reads or generates the DEM.
 pub fn load_map(args: &MapArgs, profile: &Profile) -> Result<Dem, Box<dyn std::error::Error>> {
     if let Some(path) = &args.dem {
-        return Ok(read_dem(path, args.generated.resolution_m)?);
+        return Ok(read_dem(path, args.generated.resolution_m, args.band)?);
     }
     terrain::generate(&args.generated.spec(profile))
         .map_err(|e| format!("cannot generate terrain: {e}").into())
 }
 
 /// Reads a DEM file by extension, with the file named in any error.
-pub fn read_dem(path: &Path, resolution_m: Option<f64>) -> Result<Dem, String> {
+pub fn read_dem(path: &Path, resolution_m: Option<f64>, band: Option<usize>) -> Result<Dem, String> {
     let shown = path.display();
     let ext = path
         .extension()
@@ -141,9 +145,13 @@ pub fn read_dem(path: &Path, resolution_m: Option<f64>) -> Result<Dem, String> {
     let dem = match ext.as_str() {
         "tif" | "tiff" => {
             let file = File::open(path).map_err(|e| format!("cannot open DEM {shown}: {e}"))?;
-            terrain::read_geotiff(BufReader::new(file), resolution_m)
+            let options = terrain::GeoTiffOptions { resolution_m, band };
+            terrain::read_geotiff_with(BufReader::new(file), &options)
         }
         _ => {
+            if let Some(n) = band.filter(|&n| n != 1) {
+                return Err(format!("DEM {shown}: --band {n} but an ASCII grid has one band"));
+            }
             if let Some(r) = resolution_m {
                 return Err(format!(
                     "DEM {shown}: --resolution-m {r} does not apply to an ASCII grid (its cellsize is in the file)"
@@ -154,6 +162,17 @@ pub fn read_dem(path: &Path, resolution_m: Option<f64>) -> Result<Dem, String> {
         }
     };
     dem.map_err(|e| format!("DEM {shown}: {e}"))
+}
+
+/// The CRS and units a DEM file was read in, for the map line; empty for
+/// a generated map.
+pub fn reference_note(dem: &Dem) -> String {
+    dem.spatial_reference().map_or_else(String::new, |r| {
+        format!(
+            "; CRS {}, horizontal unit {}, elevations in {}",
+            r.crs, r.horizontal_unit, r.vertical_unit
+        )
+    })
 }
 
 /// Snaps a point to its cell and checks it can be used as `which`.

@@ -117,10 +117,11 @@ fn describe(dem: &Dem, label: &str) -> String {
         format!(", cell (0, 0) centred at map origin ({x}, {y}) m")
     };
     format!(
-        "{label}: {} x {} cells at {} m{origin}",
+        "{label}: {} x {} cells at {} m{origin}{}",
         dem.rows(),
         dem.cols(),
-        dem.resolution_m()
+        dem.resolution_m(),
+        super::common::reference_note(dem)
     )
 }
 

@@ -3,7 +3,7 @@
 //! Files store the northernmost row first; the grid keeps row 0 south, so
 //! file row 0 becomes grid row `rows-1`. `NODATA_value` cells become NaN.
 
-use super::{Dem, DemError};
+use super::{Dem, DemError, SpatialReference};
 use std::fmt::Write as _;
 
 /// Value written for NaN cells.
@@ -16,14 +16,32 @@ fn parse_err(line: usize, message: impl Into<String>) -> DemError {
     }
 }
 
-/// Parses an ESRI ASCII grid from text.
+/// A number as ESRI and GDAL write it, with a decimal comma named as such.
+fn parse_number(word: &str, what: impl Fn() -> String) -> Result<f64, String> {
+    word.parse::<f64>().map_err(|_| {
+        if word.contains(',') && word.replace(',', ".").parse::<f64>().is_ok() {
+            format!(
+                "{} '{word}' has a decimal comma; write a decimal point ({})",
+                what(),
+                word.replace(',', ".")
+            )
+        } else {
+            format!("{} '{word}' is not a number", what())
+        }
+    })
+}
+
+/// Parses an ESRI ASCII grid from text (a UTF-8 byte-order mark allowed).
 pub fn read_ascii_grid(text: &str) -> Result<Dem, DemError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut ncols: Option<usize> = None;
     let mut nrows: Option<usize> = None;
     let mut cellsize: Option<f64> = None;
+    let (mut dx, mut dy): (Option<f64>, Option<f64>) = (None, None);
     let mut xll = 0.0;
     let mut yll = 0.0;
-    let mut centre_registered = false;
+    // Corner or centre registration, per axis (a file may mix them).
+    let (mut x_centre, mut y_centre) = (false, false);
     let mut nodata: Option<f64> = None;
     let mut lines = text.lines().enumerate().peekable();
 
@@ -34,19 +52,24 @@ pub fn read_ascii_grid(text: &str) -> Result<Dem, DemError> {
             lines.next();
             continue;
         };
-        if key.parse::<f64>().is_ok() || key.eq_ignore_ascii_case("nan") {
+        let numeric = key.starts_with(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+' | '.'));
+        if numeric || key.eq_ignore_ascii_case("nan") {
             break;
         }
         let line_no = index + 1;
         let value = words
             .next()
             .ok_or_else(|| parse_err(line_no, format!("header key '{key}' has no value")))?;
-        let number: f64 = value
-            .parse()
-            .map_err(|_| parse_err(line_no, format!("header '{key}' value '{value}' is not a number")))?;
+        let number =
+            parse_number(value, || format!("header '{key}' value")).map_err(|m| parse_err(line_no, m))?;
         let whole = |n: f64| -> Result<usize, DemError> {
-            if n.fract() == 0.0 && (1.0..1e9).contains(&n) {
-                Ok(n as usize)
+            if n.fract() == 0.0 && n >= 1.0 {
+                // Beyond usize the size cap refuses it with the numbers.
+                Ok(if n >= usize::MAX as f64 {
+                    usize::MAX
+                } else {
+                    n as usize
+                })
             } else {
                 Err(parse_err(
                     line_no,
@@ -58,16 +81,12 @@ pub fn read_ascii_grid(text: &str) -> Result<Dem, DemError> {
             "ncols" => ncols = Some(whole(number)?),
             "nrows" => nrows = Some(whole(number)?),
             "cellsize" => cellsize = Some(number),
-            "xllcorner" => xll = number,
-            "yllcorner" => yll = number,
-            "xllcenter" => {
-                xll = number;
-                centre_registered = true;
-            }
-            "yllcenter" => {
-                yll = number;
-                centre_registered = true;
-            }
+            "dx" => dx = Some(number),
+            "dy" => dy = Some(number),
+            "xllcorner" => (xll, x_centre) = (number, false),
+            "yllcorner" => (yll, y_centre) = (number, false),
+            "xllcenter" | "xllcentre" => (xll, x_centre) = (number, true),
+            "yllcenter" | "yllcentre" => (yll, y_centre) = (number, true),
             "nodata_value" => nodata = Some(number),
             _ => return Err(parse_err(line_no, format!("unknown header key '{key}'"))),
         }
@@ -75,7 +94,26 @@ pub fn read_ascii_grid(text: &str) -> Result<Dem, DemError> {
     }
     let ncols = ncols.ok_or_else(|| parse_err(1, "header has no 'ncols'"))?;
     let nrows = nrows.ok_or_else(|| parse_err(1, "header has no 'nrows'"))?;
-    let cellsize = cellsize.ok_or_else(|| parse_err(1, "header has no 'cellsize'"))?;
+    let cellsize = match (cellsize, dx, dy) {
+        (Some(c), None, None) => c,
+        (c, Some(x), Some(y)) => {
+            let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+            if !same(x, y) {
+                return Err(parse_err(
+                    1,
+                    format!("cells are not square (dx {x}, dy {y}); resample to square cells first"),
+                ));
+            }
+            if let Some(c) = c.filter(|&c| !same(c, x)) {
+                return Err(parse_err(1, format!("cellsize {c} contradicts dx {x}")));
+            }
+            x
+        }
+        (_, Some(_), None) | (_, None, Some(_)) => {
+            return Err(parse_err(1, "header has only one of 'dx' and 'dy'"));
+        }
+        (None, None, None) => return Err(parse_err(1, "header has no 'cellsize' (or 'dx' and 'dy')")),
+    };
     if !(cellsize.is_finite() && cellsize > 0.0) {
         return Err(DemError::BadResolution(cellsize));
     }
@@ -110,10 +148,9 @@ pub fn read_ascii_grid(text: &str) -> Result<Dem, DemError> {
                     format!("more than nrows x ncols = {cells} values"),
                 ));
             }
-            let value: f64 = word
-                .parse()
-                .map_err(|_| parse_err(last_line, format!("'{word}' is not a number")))?;
-            let is_nodata = nodata.is_some_and(|nd| value == nd) || !value.is_finite();
+            let value = parse_number(word, || "value".to_string()).map_err(|m| parse_err(last_line, m))?;
+            // Cells are f32: no-data is compared in f32 too.
+            let is_nodata = nodata.is_some_and(|nd| value as f32 == nd as f32) || !value.is_finite();
             let file_row = read / ncols;
             let col = read % ncols;
             let row = nrows - 1 - file_row;
@@ -129,8 +166,14 @@ pub fn read_ascii_grid(text: &str) -> Result<Dem, DemError> {
     }
     // Corner registration puts the lower-left corner half a cell outside
     // the first cell centre.
-    let half = if centre_registered { 0.0 } else { cellsize / 2.0 };
-    Ok(Dem::new(nrows, ncols, cellsize, z)?.with_origin([xll + half, yll + half]))
+    let half = |centre: bool| if centre { 0.0 } else { cellsize / 2.0 };
+    Ok(Dem::new(nrows, ncols, cellsize, z)?
+        .with_origin([xll + half(x_centre), yll + half(y_centre)])
+        .with_spatial_reference(SpatialReference {
+            crs: "none".into(),
+            horizontal_unit: "metre (assumed)".into(),
+            vertical_unit: "metre (assumed)".into(),
+        }))
 }
 
 /// Writes a DEM as an ESRI ASCII grid, northernmost row first.
@@ -210,5 +253,51 @@ mod tests {
             Err(DemError::Parse { line: 1, .. })
         ));
         assert!(read_ascii_grid("").is_err());
+    }
+
+    #[test]
+    fn a_bom_dx_dy_and_mixed_registration_read_as_gis_tools_write_them() {
+        let bom = format!("\u{feff}{SMALL}");
+        let (a, b) = (read_ascii_grid(&bom).unwrap(), read_ascii_grid(SMALL).unwrap());
+        assert_eq!(a.origin_m(), b.origin_m());
+        let bits = |d: &Dem| d.elevations_m().iter().map(|z| z.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&b));
+        let dxdy = "ncols 2\nnrows 2\ndx 0.5\ndy 0.5\n1 2\n3 4\n";
+        assert_eq!(read_ascii_grid(dxdy).unwrap().resolution_m(), 0.5);
+        let skewed = "ncols 2\nnrows 2\ndx 0.5\ndy 0.25\n1 2\n3 4\n";
+        assert!(
+            matches!(read_ascii_grid(skewed), Err(DemError::Parse { message, .. }) if message.contains("not square"))
+        );
+        let mixed = "ncols 2\nnrows 2\nxllcenter 10\nyllcorner 20\ncellsize 1\n1 2\n3 4\n";
+        assert_eq!(read_ascii_grid(mixed).unwrap().origin_m(), [10.0, 20.5]);
+    }
+
+    #[test]
+    fn a_decimal_comma_and_an_oversized_header_get_their_real_reason() {
+        let comma = "ncols 2\nnrows 2\ncellsize 0,5\n1 2\n3 4\n";
+        let e = read_ascii_grid(comma).unwrap_err().to_string();
+        assert!(e.contains("decimal comma") && e.contains("(0.5)"), "{e}");
+        let data_comma = "ncols 2\nnrows 2\ncellsize 0.5\n1,5 2\n3 4\n";
+        let e = read_ascii_grid(data_comma).unwrap_err().to_string();
+        assert!(e.contains("line 4") && e.contains("decimal comma"), "{e}");
+        let huge = "ncols 40\nnrows 1000000000\ncellsize 1\n1 2\n";
+        assert_eq!(
+            read_ascii_grid(huge),
+            Err(DemError::TooLarge {
+                rows: 1_000_000_000,
+                cols: 40,
+                limit: crate::terrain::MAX_CELLS
+            })
+        );
+        let e = read_ascii_grid("ncols 1e30\nnrows 2\ncellsize 1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("larger than the supported"), "{e}");
+    }
+
+    #[test]
+    fn nodata_matches_cells_in_f32() {
+        let text = "ncols 2\nnrows 2\ncellsize 1\nNODATA_value 0.001\n0.0010000000001 2\n3 4\n";
+        assert!(read_ascii_grid(text).unwrap().get(1, 0).unwrap().is_nan());
     }
 }

@@ -10,7 +10,7 @@ mod geotiff;
 
 pub use ascii::{read_ascii_grid, write_ascii_grid};
 pub use generate::{TerrainKind, TerrainSpec, generate};
-pub use geotiff::read_geotiff;
+pub use geotiff::{GeoTiffOptions, read_geotiff, read_geotiff_with};
 
 use thiserror::Error;
 
@@ -40,6 +40,19 @@ pub enum DemError {
 /// Largest grid the planners index with `u32` (with room for a sentinel).
 pub const MAX_CELLS: usize = (u32::MAX - 1) as usize;
 
+/// The coordinate reference system a DEM file was given in, and the units
+/// its numbers were converted from (reported, not used in planning: the
+/// grid itself is always metres).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SpatialReference {
+    /// The CRS as the file names it, e.g. `EPSG:32633`, or `none`.
+    pub crs: String,
+    /// Unit of the file's cell size and origin, e.g. `US survey foot`.
+    pub horizontal_unit: String,
+    /// Unit of the file's elevations and the rule that chose it.
+    pub vertical_unit: String,
+}
+
 /// A digital elevation model on a square grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dem {
@@ -49,6 +62,8 @@ pub struct Dem {
     /// Map-frame position of cell (0, 0) (`xllcorner`, `yllcorner`);
     /// reported, not used in planning.
     origin_m: [f64; 2],
+    /// Where a DEM file's numbers came from; `None` for generated maps.
+    spatial_reference: Option<SpatialReference>,
     elevations_m: Vec<f32>,
 }
 
@@ -85,6 +100,7 @@ impl Dem {
             cols,
             resolution_m,
             origin_m: [0.0, 0.0],
+            spatial_reference: None,
             elevations_m,
         })
     }
@@ -100,6 +116,18 @@ impl Dem {
     pub fn with_origin(mut self, origin_m: [f64; 2]) -> Self {
         self.origin_m = origin_m;
         self
+    }
+
+    /// Records the file's CRS and units (reported, not used in planning).
+    #[must_use]
+    pub fn with_spatial_reference(mut self, reference: SpatialReference) -> Self {
+        self.spatial_reference = Some(reference);
+        self
+    }
+
+    /// The file's CRS and units, `None` for a generated map.
+    pub fn spatial_reference(&self) -> Option<&SpatialReference> {
+        self.spatial_reference.as_ref()
     }
 
     pub fn rows(&self) -> usize {
