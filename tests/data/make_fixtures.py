@@ -95,7 +95,7 @@ def main():
 
     # --- no-data: NaN and -9999 mark the same holes -------------------------
     holes = Z.copy()
-    holes[5:9, 30:34] = np.nan
+    holes[10:14, 4:8] = np.nan
     write("holes_nan.tif", holes, nodata=float("nan"), compress="deflate")
     write("holes_9999.tif", np.where(np.isnan(holes), -9999.0, holes), nodata=-9999.0,
           compress="lzw", predictor=3)
@@ -110,7 +110,7 @@ def main():
 
     # --- an internal mask (no no-data value): zero under the masked cells ---
     mask = np.full(Z.shape, 255, dtype="uint8")
-    mask[5:9, 30:34] = 0
+    mask[10:14, 4:8] = 0
     write("f32_mask.tif", Z, compress="deflate", mask=mask)
 
     # --- scaled integers and a scaled float --------------------------------
