@@ -1,22 +1,13 @@
 //! The command line as users script it: the JSON contract of
 //! ARCHITECTURE.md, and bad input giving one clear line on stderr, a
 //! non-zero exit and no panic.
-#![expect(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    reason = "test helpers: a failed set-up aborts the test"
-)]
+#![expect(clippy::unwrap_used, reason = "test helpers: a failed set-up aborts the test")]
 
+mod common;
+
+use common::{fails_cleanly, slipnav};
 use serde_json::Value;
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn slipnav(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_slipnav"))
-        .args(args)
-        .output()
-        .expect("run slipnav")
-}
 
 /// A fresh scratch directory for one test.
 fn scratch(name: &str) -> PathBuf {
@@ -28,16 +19,6 @@ fn scratch(name: &str) -> PathBuf {
 
 fn path_str(p: &std::path::Path) -> &str {
     p.to_str().unwrap()
-}
-
-/// Asserts a clean failure and returns the stderr line.
-fn fails_cleanly(out: &Output) -> String {
-    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!out.status.success(), "expected failure, stderr: {stderr}");
-    assert!(!stderr.contains("panicked"), "panic: {stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "not one line: {stderr:?}");
-    assert!(stderr.starts_with("slipnav: "), "{stderr}");
-    stderr
 }
 
 fn read_json(path: &std::path::Path) -> Value {

@@ -5,18 +5,20 @@
 //! every refusal is one clear line with a non-zero exit.
 #![expect(
     clippy::unwrap_used,
-    clippy::expect_used,
     clippy::panic,
     reason = "test helpers: a failed set-up aborts the test"
 )]
 
+mod common;
+
+use common::{fails_cleanly, slipnav};
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
 use slipnav::plan::{AStar, EdgeCosts};
 use slipnav::terrain::{Dem, GeoTiffOptions, read_ascii_grid, read_geotiff_with};
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn data(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
@@ -308,22 +310,6 @@ fn a_dem_above_the_old_256_mib_decode_limit_reads() {
 }
 
 // ---- the command line: one line and a non-zero exit for each refusal ----
-
-fn slipnav(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_slipnav"))
-        .args(args)
-        .output()
-        .expect("run slipnav")
-}
-
-fn fails_cleanly(out: &Output) -> String {
-    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!out.status.success(), "expected failure, stderr: {stderr}");
-    assert!(!stderr.contains("panicked"), "panic: {stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "not one line: {stderr:?}");
-    assert!(stderr.starts_with("slipnav: "), "{stderr}");
-    stderr
-}
 
 fn plan_cli(name: &str, extra: &[&str]) -> Output {
     let path = data(name);
