@@ -9,6 +9,7 @@ mod fit;
 mod picture;
 mod plan;
 mod profile;
+mod roles;
 mod run;
 mod sweep;
 mod terrain;
@@ -33,7 +34,7 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run the whole job on built-in defaults (today: the offline comparison).
+    /// Run the whole system: the four roles over iceoryx2, a mission, a summary and a picture.
     Run(run::RunArgs),
     /// Generate a test terrain and write it as an ESRI ASCII grid.
     Terrain(terrain::TerrainArgs),
@@ -51,6 +52,14 @@ pub enum Command {
     Fit(fit::FitArgs),
     /// Print the resolved profile with every default filled in.
     Profile(profile::ProfileArgs),
+    /// Role: publish the prior map, then patches of true terrain ahead of the rover.
+    MapProducer(roles::MapProducerArgs),
+    /// Role: replan incrementally with the slip-rate cost and publish the plan.
+    Planner(roles::PlannerArgs),
+    /// Role: estimate slip and slip rate from wheel telemetry, select the curve.
+    Estimator(roles::EstimatorArgs),
+    /// Role: the simulated rover that follows the plan over the true terrain.
+    SimRover(roles::SimRoverArgs),
 }
 
 /// Folds an error message onto one line.
@@ -87,6 +96,10 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::run(args, profile),
         Command::Fit(args) => fit::run(args, profile),
         Command::Profile(args) => profile::run(args, profile),
+        Command::MapProducer(args) => roles::run_map_producer(args, profile),
+        Command::Planner(args) => roles::run_planner(args, profile),
+        Command::Estimator(args) => roles::run_estimator(args, profile),
+        Command::SimRover(args) => roles::run_sim_rover(args, profile),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,5 +1,10 @@
 //! The checked-in C header is what cbindgen makes of the Rust types, and a C
 //! compiler sees the same sizes, alignments and field offsets as Rust.
+#![expect(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "test helpers: a failed set-up aborts the test"
+)]
 
 use slipnav_interfaces::LAYOUTS;
 use std::fmt::Write as _;

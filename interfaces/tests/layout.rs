@@ -3,8 +3,11 @@
 
 use slipnav_interfaces::{LAYOUTS, WIRE_VERSION};
 
-/// `(type, size, align, [(field, offset)])`, as shipped with wire version 2.
-const PINNED: &[(&str, usize, usize, &[(&str, usize)])] = &[
+/// `(type, size, align, [(field, offset)])`.
+type Pinned = (&'static str, usize, usize, &'static [(&'static str, usize)]);
+
+/// As shipped with wire version 2.
+const PINNED: &[Pinned] = &[
     (
         "Stamp",
         32,

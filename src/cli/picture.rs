@@ -5,6 +5,7 @@
 use super::plan::{Comparison, ModelRun};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use slipnav::nodes::launcher::RunRecord;
 use slipnav::plan::grid::{direction_between, step_length_m};
 use slipnav::terrain::Dem;
 use std::path::Path;
@@ -87,27 +88,15 @@ fn slip_profile(dem: &Dem, run: &ModelRun) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, cmp: &Comparison) -> Result<(), String> {
-    let dem = &cmp.dem;
-    root.fill(&WHITE).map_err(drawing_error)?;
-    let (left, right) = root.split_horizontally(640);
-    let res = dem.resolution_m();
-    let width_m = (dem.cols() - 1) as f64 * res;
-    let height_m = (dem.rows() - 1) as f64 * res;
-    let mut map = ChartBuilder::on(&left)
-        .caption(format!("{} - paths", cmp.label), ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(44)
-        .build_cartesian_2d(0.0..width_m, 0.0..height_m)
-        .map_err(drawing_error)?;
-    map.configure_mesh()
-        .disable_mesh()
-        .x_desc("x [m]")
-        .y_desc("y [m]")
-        .draw()
-        .map_err(drawing_error)?;
+type MapChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
 
+/// Shaded terrain tiles, at most [`MAX_TILES_PER_SIDE`] a side.
+fn draw_terrain<DB: DrawingBackend>(map: &mut MapChart<'_, DB>, dem: &Dem) -> Result<(), String> {
+    let res = dem.resolution_m();
     let finite = dem.elevations_m().iter().copied().filter(|z| z.is_finite());
     let lo = f64::from(finite.clone().fold(f32::INFINITY, f32::min));
     let hi = f64::from(finite.fold(f32::NEG_INFINITY, f32::max));
@@ -128,6 +117,40 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, cmp: &Comparison) -> 
         })
     });
     map.draw_series(tiles).map_err(drawing_error)?;
+    Ok(())
+}
+
+/// The map panel's chart over the whole DEM, with axes and terrain.
+fn map_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    dem: &Dem,
+    caption: String,
+) -> Result<MapChart<'a, DB>, String> {
+    let res = dem.resolution_m();
+    let width_m = (dem.cols() - 1) as f64 * res;
+    let height_m = (dem.rows() - 1) as f64 * res;
+    let mut map = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(44)
+        .build_cartesian_2d(0.0..width_m, 0.0..height_m)
+        .map_err(drawing_error)?;
+    map.configure_mesh()
+        .disable_mesh()
+        .x_desc("x [m]")
+        .y_desc("y [m]")
+        .draw()
+        .map_err(drawing_error)?;
+    draw_terrain(&mut map, dem)?;
+    Ok(map)
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, cmp: &Comparison) -> Result<(), String> {
+    let dem = &cmp.dem;
+    root.fill(&WHITE).map_err(drawing_error)?;
+    let (left, right) = root.split_horizontally(640);
+    let mut map = map_chart(&left, dem, format!("{} - paths", cmp.label))?;
     for (run, colour) in [(&cmp.classical, CLASSICAL), (&cmp.proposed, PROPOSED)] {
         map.draw_series(LineSeries::new(path_points(dem, run), colour.stroke_width(3)))
             .map_err(drawing_error)?
@@ -214,4 +237,162 @@ pub(crate) use draw_to_file;
 /// Draws the comparison to `path` (.png, otherwise SVG).
 pub fn draw_comparison(path: &Path, cmp: &Comparison) -> Result<(), String> {
     draw_to_file!(path, (1280, 640), draw(cmp)).map_err(|e| format!("{e} ({})", path.display()))
+}
+
+/// Slip colour: green at 0 through yellow to red at `max`.
+fn slip_colour(slip: f64, max: f64) -> RGBColor {
+    let t = (slip / max.max(1e-9)).clamp(0.0, 1.0);
+    let (r, g) = if t < 0.5 {
+        (2.0 * t, 1.0)
+    } else {
+        (1.0, 2.0 * (1.0 - t))
+    };
+    RGBColor((r * 220.0) as u8, (g * 180.0) as u8, 30)
+}
+
+/// Colour of the curve in use: grey for the mean, one hue per curve.
+fn curve_colour(curve: i32) -> RGBColor {
+    const HUES: [RGBColor; 10] = [
+        RGBColor(228, 26, 28),
+        RGBColor(55, 126, 184),
+        RGBColor(77, 175, 74),
+        RGBColor(152, 78, 163),
+        RGBColor(255, 127, 0),
+        RGBColor(166, 86, 40),
+        RGBColor(247, 129, 191),
+        RGBColor(0, 139, 139),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    usize::try_from(curve).map_or(RGBColor(150, 150, 150), |k| HUES[k % HUES.len()])
+}
+
+/// How a curve index reads in the picture: its slip rate, or "mean".
+fn curve_label(curve: i32, rates: &[f64]) -> String {
+    usize::try_from(curve)
+        .ok()
+        .and_then(|k| rates.get(k))
+        .map_or_else(|| "mean".to_string(), |r| format!("{r:+} /s"))
+}
+
+fn draw_run_panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    dem: &Dem,
+    record: &RunRecord,
+    label: &str,
+    rates: &[f64],
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(drawing_error)?;
+    let (left, right) = root.split_horizontally(640);
+    let mut map = map_chart(&left, dem, format!("{label} - driven path"))?;
+    let max_slip = record.track.iter().map(|p| p.true_slip).fold(0.05, f64::max);
+    if !record.first_plan.is_empty() {
+        let planned: Vec<(f64, f64)> = record.first_plan.iter().map(|p| (p[0], p[1])).collect();
+        map.draw_series(LineSeries::new(planned, CLASSICAL.mix(0.8).stroke_width(2)))
+            .map_err(drawing_error)?
+            .label("first plan")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], CLASSICAL.stroke_width(2)));
+    }
+    let segments = record.track.windows(2).map(|pair| {
+        let from = (pair[0].position_m[0], pair[0].position_m[1]);
+        let to = (pair[1].position_m[0], pair[1].position_m[1]);
+        PathElement::new(
+            vec![from, to],
+            slip_colour(pair[1].true_slip, max_slip).stroke_width(4),
+        )
+    });
+    map.draw_series(segments)
+        .map_err(drawing_error)?
+        .label(format!("driven; true slip green 0 .. red {max_slip:.2}"))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], slip_colour(0.5, 1.0).stroke_width(4)));
+    let changes = record.curve_changes.iter().map(|c| {
+        Circle::new(
+            (c.position_m[0], c.position_m[1]),
+            4,
+            curve_colour(c.curve).filled(),
+        )
+    });
+    map.draw_series(changes)
+        .map_err(drawing_error)?
+        .label("curve change (colour: curve now in use)")
+        .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
+    if let Some(first) = record.track.first() {
+        map.draw_series([Circle::new(
+            (first.position_m[0], first.position_m[1]),
+            7,
+            GREEN.filled(),
+        )])
+        .map_err(drawing_error)?
+        .label("start")
+        .legend(|(x, y)| Circle::new((x + 10, y), 5, GREEN.filled()));
+    }
+    map.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(drawing_error)?;
+
+    let distance = record.track.last().map_or(1.0, |p| p.odometer_m.max(1.0));
+    let top = max_slip * 1.2;
+    let mut slip = ChartBuilder::on(&right)
+        .caption("true slip; strip: the curve the planner used", ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..distance, 0.0..top)
+        .map_err(drawing_error)?;
+    slip.configure_mesh()
+        .x_desc("distance travelled [m]")
+        .y_desc("true slip ratio")
+        .draw()
+        .map_err(drawing_error)?;
+    // A strip along the top: the curve the planner used, distance by distance.
+    let strip = record.track.windows(2).map(|pair| {
+        Rectangle::new(
+            [(pair[0].odometer_m, top * 0.93), (pair[1].odometer_m, top)],
+            curve_colour(pair[1].curve).filled(),
+        )
+    });
+    slip.draw_series(strip).map_err(drawing_error)?;
+    let mut used: Vec<i32> = record.track.iter().map(|p| p.curve).collect();
+    used.sort_unstable();
+    used.dedup();
+    for curve in used {
+        let colour = curve_colour(curve);
+        slip.draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+            .map_err(drawing_error)?
+            .label(format!("in use: {}", curve_label(curve, rates)))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], colour.filled()));
+    }
+    let mean = record.true_slip_mean;
+    slip.draw_series(LineSeries::new(
+        record.track.iter().map(|p| (p.odometer_m, p.true_slip)),
+        PROPOSED.stroke_width(2),
+    ))
+    .map_err(drawing_error)?
+    .label(format!(
+        "true slip (mean {mean:.3}, max {:.3})",
+        record.true_slip_max
+    ))
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PROPOSED.stroke_width(2)));
+    slip.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(drawing_error)?;
+    root.present().map_err(drawing_error)
+}
+
+/// Draws a `slipnav run`: the driven path over the terrain coloured by the
+/// true slip, the first plan, and the curve the planner used where it changed.
+pub fn draw_run(
+    path: &Path,
+    dem: &Dem,
+    record: &RunRecord,
+    label: &str,
+    rates: &[f64],
+) -> Result<(), String> {
+    draw_to_file!(path, (1280, 640), draw_run_panels(dem, record, label, rates))
 }

@@ -1,49 +1,247 @@
-//! `slipnav run`: the most complete job the project can do today, on
-//! built-in defaults: the proposed-vs-classical comparison on the default
-//! crater map, with its table and picture. It grows into the multi-process
-//! system (ARCHITECTURE.md, "Roles") when the roles exist.
+//! `slipnav run`: the whole system on built-in defaults (ARCHITECTURE.md,
+//! "Roles"): the four roles as child processes over iceoryx2, a mission on
+//! the default crater, a summary, a picture and, for scripts, a JSON record.
 
 use super::CliResult;
-use super::common::{MapArgs, MissionArgs, load_profile, write_json};
+use super::common::{
+    MapArgs, MissionArgs, load_map, load_profile, map_label, mission, parse_cost_model, write_json,
+};
 use super::picture;
-use super::plan::compare;
+use super::roles::{DEFAULT_SPEED_UP, map_args_to_cli, mission_to_cli};
 use clap::Args;
-use slipnav::terrain::TerrainKind;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::{Value, json};
+use slipnav::model::CostModel;
+use slipnav::nodes::ipc::Endpoint;
+use slipnav::nodes::launcher::{LaunchOptions, RunRecord, launch};
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// No interactive output (accepted for the system's contract; the
-    /// offline comparison never has any).
+    /// No progress display (for scripts).
     #[arg(long)]
     pub headless: bool,
-    /// Write the comparison as JSON.
+    /// Write the run record as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// Where to draw the picture (.svg or .png).
     #[arg(long, value_name = "FILE", default_value = "slipnav-run.svg")]
     pub svg: PathBuf,
-    /// Seed of the crater terrain.
+    #[command(flatten)]
+    pub map: MapArgs,
+    #[command(flatten)]
+    pub mission: MissionArgs,
+    /// Cost model of the planner: proposed or classical.
+    #[arg(long, value_name = "M", default_value = "proposed", value_parser = parse_cost_model)]
+    pub cost: CostModel,
+    /// Profile whose curves are the true sand for the simulated rover.
+    #[arg(long, value_name = "FILE")]
+    pub truth: Option<PathBuf>,
+    /// Sim seconds per wall second.
+    #[arg(long, value_name = "X", default_value_t = DEFAULT_SPEED_UP)]
+    pub speed_up: f64,
+    /// Seed of the telemetry noise.
     #[arg(long, value_name = "N", default_value_t = 1)]
-    pub seed: u64,
+    pub noise_seed: u64,
+    /// Give up after this many seconds of wall time.
+    #[arg(long, value_name = "S", default_value_t = 300.0)]
+    pub timeout_s: f64,
+    /// Prefix of every service name.
+    #[arg(long, value_name = "P", default_value = slipnav_interfaces::service::DEFAULT_PREFIX)]
+    pub service_prefix: String,
+    /// iceoryx2 domain (file prefix of its resources).
+    #[arg(long, value_name = "NAME")]
+    pub domain: Option<String>,
+}
+
+/// Nearest-rank percentile `q` of sorted values (0 when empty).
+fn nearest_rank(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    sorted[((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1]
+}
+
+/// p50, p99 and max of a set of nanosecond samples, in milliseconds.
+fn latency_ms(samples: impl Iterator<Item = u64>) -> [f64; 3] {
+    let mut ms: Vec<f64> = samples.map(|ns| ns as f64 * 1e-6).collect();
+    ms.sort_by(f64::total_cmp);
+    [
+        nearest_rank(&ms, 0.5),
+        nearest_rank(&ms, 0.99),
+        ms.last().copied().unwrap_or(0.0),
+    ]
+}
+
+/// The `run --json` object (ARCHITECTURE.md keys, then more).
+pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
+    let [p50, p99, max] = latency_ms(record.latency.iter().map(|l| l.total_ns));
+    let [ipc_p50, ipc_p99, ipc_max] = latency_ms(record.latency.iter().map(|l| l.ipc_ns));
+    json!({
+        "cost_model": cost.name(),
+        "reached_goal": record.reached_goal,
+        "distance_m": record.distance_m,
+        "duration_s": record.duration_s,
+        "wall_s": record.wall_s,
+        "true_slip": {
+            "mean": record.true_slip_mean,
+            "max": record.true_slip_max,
+            "rate_mean": record.true_slip_rate_mean_abs_per_s,
+        },
+        "replans": record.replans,
+        "curve_switches": record.curve_switches,
+        "latency_ms": {
+            "p50": p50, "p99": p99, "max": max,
+            "ipc_p50": ipc_p50, "ipc_p99": ipc_p99, "ipc_max": ipc_max,
+            "samples": record.latency.len(),
+            "each": record.latency.iter().map(|l| [l.total_ns as f64 * 1e-6, l.ipc_ns as f64 * 1e-6]).collect::<Vec<_>>(),
+        },
+        "faults": {
+            "role_restarts": 0,
+            "stale_plans": 0,
+            "degraded_plans": 0,
+            "rejected_inputs": 0,
+        },
+        "plans_seen": record.plans_seen,
+        "track": record.track.iter().map(|p| json!({
+            "x_m": p.position_m[0], "y_m": p.position_m[1], "odometer_m": p.odometer_m,
+            "true_slip": p.true_slip, "curve": p.curve,
+        })).collect::<Vec<_>>(),
+        "planner_curve_changes": record.curve_changes.len(),
+        "stuck": record.stuck,
+        "timed_out": record.timed_out,
+        "role_failures": record.role_failures.iter().map(|(r, s)| json!({"role": r, "status": s})).collect::<Vec<_>>(),
+    })
+}
+
+fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64) {
+    let outcome = if record.reached_goal {
+        "reached the goal".to_string()
+    } else if record.stuck {
+        "stuck (its pose on the true terrain became invalid)".to_string()
+    } else if record.timed_out {
+        "timed out before the goal".to_string()
+    } else if record.interrupted {
+        "interrupted".to_string()
+    } else {
+        "stopped before the goal".to_string()
+    };
+    println!(
+        "slipnav run: {label}, {} cost, 4 roles over iceoryx2",
+        cost.name()
+    );
+    println!("rover {outcome}");
+    println!(
+        "distance {:.2} m in {:.1} s sim time ({:.1} s wall, speed-up {speed_up})",
+        record.distance_m, record.duration_s, record.wall_s
+    );
+    println!(
+        "true slip: mean {:.4}, max {:.4}; mean |slip rate| {:.5} /s",
+        record.true_slip_mean, record.true_slip_max, record.true_slip_rate_mean_abs_per_s
+    );
+    println!(
+        "replans {}, curve switches (estimator) {}, curve changes used by the planner {}",
+        record.replans,
+        record.curve_switches,
+        record.curve_changes.len()
+    );
+    let [p50, p99, max] = latency_ms(record.latency.iter().map(|l| l.total_ns));
+    let [ipc50, ipc99, ipc_max] = latency_ms(record.latency.iter().map(|l| l.ipc_ns));
+    println!(
+        "patch -> plan latency over {} patches: p50 {p50:.3} ms, p99 {p99:.3} ms, max {max:.3} ms",
+        record.latency.len()
+    );
+    println!("  of which IPC and wake-up: p50 {ipc50:.3} ms, p99 {ipc99:.3} ms, max {ipc_max:.3} ms");
+    for (role, status) in &record.role_failures {
+        println!("role {role} exited early: {status}");
+    }
 }
 
 pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     let profile = load_profile(profile_path)?;
-    let map = MapArgs::generated(TerrainKind::Crater, args.seed);
-    let mission = MissionArgs {
-        start: None,
-        goal: None,
+    if !(args.timeout_s.is_finite() && args.timeout_s > 0.0 && args.timeout_s < 1e7) {
+        return Err(format!(
+            "--timeout-s must be a positive number of seconds, got {}",
+            args.timeout_s
+        )
+        .into());
+    }
+    if !(args.speed_up.is_finite() && args.speed_up > 0.0 && args.speed_up < 1e6) {
+        return Err(format!(
+            "--speed-up must be a positive number below 1e6, got {}",
+            args.speed_up
+        )
+        .into());
+    }
+    // Load the map here too: a bad map fails with one line before any role starts.
+    let dem = load_map(&args.map, &profile)?;
+    let (start_m, goal_m) = mission(&args.mission, &profile);
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find the slipnav executable: {e}"))?;
+    let mut common_args = Vec::new();
+    if let Some(path) = profile_path {
+        common_args.extend(["--profile".to_string(), path.display().to_string()]);
+    }
+    let mission_args = mission_to_cli(start_m, goal_m);
+    let map_args = map_args_to_cli(&args.map);
+    let mut planner_args = mission_args.clone();
+    planner_args.extend(["--cost".to_string(), args.cost.name().to_string()]);
+    let mut sim_args = map_args.clone();
+    sim_args.extend(mission_args);
+    sim_args.extend(["--speed-up".to_string(), args.speed_up.to_string()]);
+    sim_args.extend(["--noise-seed".to_string(), args.noise_seed.to_string()]);
+    if let Some(truth) = &args.truth {
+        sim_args.extend(["--truth".to_string(), truth.display().to_string()]);
+    }
+    let options = LaunchOptions {
+        exe,
+        endpoint: Endpoint {
+            service_prefix: args.service_prefix.clone(),
+            domain: args.domain.clone(),
+        },
+        common_args,
+        role_args: [planner_args, Vec::new(), map_args, sim_args],
+        goal_m,
+        timeout: Duration::from_secs_f64(args.timeout_s),
+        stop_grace: Duration::from_secs(5),
     };
-    let comparison = compare(&map, &mission, None, &profile)?;
-    println!("slipnav run (offline comparison; the multi-process system is not built yet)");
-    comparison.print_table();
-    picture::draw_comparison(&args.svg, &comparison)?;
+    let bar = (!args.headless).then(|| {
+        let bar = ProgressBar::new_spinner();
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        bar.set_message("starting the roles");
+        bar
+    });
+    let mut progress = |record: &RunRecord| {
+        if let Some(bar) = &bar {
+            bar.set_message(format!(
+                "driving: {:.1} m, sim time {:.0} s, {} replans",
+                record.distance_m, record.duration_s, record.replans
+            ));
+            bar.tick();
+        }
+    };
+    let record = launch(&options, &mut progress)?;
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    print_summary(&record, &map_label(&args.map), args.cost, args.speed_up);
+    let rates: Vec<f64> = profile
+        .traversability
+        .curves
+        .curves()
+        .iter()
+        .map(|c| c.slip_rate_per_s())
+        .collect();
+    picture::draw_run(&args.svg, &dem, &record, &map_label(&args.map), &rates)?;
     println!("picture: {}", args.svg.display());
     if let Some(path) = &args.json {
-        let mut value = comparison.json();
-        value["mode"] = serde_json::json!("offline-compare");
-        write_json(path, &value)?;
+        write_json(path, &record_json(&record, args.cost))?;
+    }
+    if !record.role_failures.is_empty() {
+        return Err("a role exited before the end of the run".into());
     }
     Ok(())
 }

@@ -23,17 +23,18 @@
 //!   neighbours. The confidence is the probability that the true rate lies
 //!   in that interval, for a normal error with the slope's standard error.
 //!   It is reported as confident when it reaches `enter_confidence`, and
-//!   stays so until it falls below `leave_confidence`.
+//!   stays so until it has been below `leave_confidence` for
+//!   `hysteresis_count` estimates in a row.
 //! - **Hysteresis.** The selected curve changes only after
-//!   `hysteresis_count` confident estimates in a row name the same other
-//!   curve (unconfident estimates neither count nor break the run). A
+//!   `hysteresis_count` estimates at `enter_confidence` or above name the
+//!   same other curve (weaker estimates neither count nor break the run). A
 //!   selection therefore first appears after `smoothing_window - 1 +
 //!   slope_window - 1 + hysteresis_count` samples:
 //!   [`EstimatorConfig::first_selection_samples`], 33 samples (3.3 s at
 //!   10 Hz) with the defaults. The strict confidence and the long run are
 //!   measured, not guessed: on a zero slip rate (level driving, 1 % noise)
 //!   a 0.95 threshold with 5 votes switches 66 times in 10 minutes; these
-//!   defaults, 6 times in 100 minutes.
+//!   defaults, 2 to 5 times in 100 minutes (three seeds).
 //! - **Gaps.** Missing samples are fine (the slope uses the real sample
 //!   times); a gap longer than `max_gap_s` restarts the rings, so a slope
 //!   never spans an outage.
@@ -222,6 +223,8 @@ pub struct SlipEstimator {
     noise_count: usize,
     last_time_s: Option<f64>,
     confident: bool,
+    /// Consecutive estimates below `leave_confidence` while confident.
+    low_run: usize,
     selected: Option<usize>,
     pending: Option<usize>,
     pending_count: usize,
@@ -268,6 +271,7 @@ impl SlipEstimator {
             noise_count: 0,
             last_time_s: None,
             confident: false,
+            low_run: 0,
             selected: None,
             pending: None,
             pending_count: 0,
@@ -350,11 +354,19 @@ impl SlipEstimator {
         let nearest = self.curves.nearest(slope);
         let confidence = nearest.map_or(0.0, |k| self.probability_in_interval(k, slope, slope_std));
         self.confident = if self.confident {
-            confidence >= self.config.leave_confidence
+            // Leaving takes as many low estimates in a row as a switch does.
+            self.low_run = if confidence >= self.config.leave_confidence {
+                0
+            } else {
+                self.low_run + 1
+            };
+            self.low_run < self.config.hysteresis_count
         } else {
+            self.low_run = 0;
             confidence >= self.config.enter_confidence
         };
-        if self.confident {
+        // Only strong evidence votes for a switch.
+        if confidence >= self.config.enter_confidence {
             self.vote(nearest);
         }
         let status = if self.confident && self.selected.is_some() {

@@ -6,7 +6,9 @@
 //! reason and changes nothing. Samples with the wheels stopped (the rover
 //! holding) carry no slip and produce no estimate; they are not errors.
 
-use super::ipc::{ESTIMATE_QOS, Endpoint, IpcError, Receiver, Sender, WHEELS_QOS, init_logging, monotonic_ns};
+use super::ipc::{
+    ESTIMATE_QOS, Endpoint, IpcError, Receiver, Sender, WHEELS_QOS, init_logging, monotonic_ns,
+};
 use super::{RoleError, RunUntil, wait_once, waitset};
 use crate::estimate::{
     Estimate, EstimateStatus, EstimatorConfig, SampleRejected, SlipEstimator, TelemetrySample,
@@ -81,8 +83,10 @@ pub fn run(options: &EstimatorOptions, until: &RunUntil) -> Result<(), RoleError
         .map_err(|e| RoleError::Setup(e.to_string()))?;
     let endpoint = &options.endpoint;
     let node = endpoint.node("slipnav-estimator")?;
-    let wheels: Receiver<WheelTelemetry> = Receiver::open(&node, endpoint, service::ROVER_WHEELS, WHEELS_QOS)?;
-    let estimates: Sender<SlipEstimate> = Sender::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
+    let wheels: Receiver<WheelTelemetry> =
+        Receiver::open(&node, endpoint, service::ROVER_WHEELS, WHEELS_QOS)?;
+    let estimates: Sender<SlipEstimate> =
+        Sender::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
     let waitset = waitset()?;
     let _guard = waitset
         .attach_notification(wheels.listener())

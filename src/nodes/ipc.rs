@@ -42,7 +42,9 @@ impl IpcError {
 pub fn monotonic_ns() -> u64 {
     let t = rustix::time::clock_gettime(rustix::time::ClockId::Monotonic);
     // Both parts are non-negative on CLOCK_MONOTONIC.
-    (t.tv_sec as u64).saturating_mul(1_000_000_000).saturating_add(t.tv_nsec as u64)
+    (t.tv_sec as u64)
+        .saturating_mul(1_000_000_000)
+        .saturating_add(t.tv_nsec as u64)
 }
 
 /// Where a role's services live: the service-name prefix and the iceoryx2
@@ -75,8 +77,8 @@ impl Endpoint {
     fn config(&self) -> Result<Config, IpcError> {
         let mut config = Config::default();
         if let Some(domain) = &self.domain {
-            config.global.prefix =
-                FileName::new(domain.as_bytes()).map_err(|e| IpcError::new(format!("domain '{domain}'"), e))?;
+            config.global.prefix = FileName::new(domain.as_bytes())
+                .map_err(|e| IpcError::new(format!("domain '{domain}'"), e))?;
         }
         Ok(config)
     }
@@ -252,7 +254,12 @@ pub struct Sender<T: Debug + ZeroCopySend + Copy + 'static> {
 impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
     pub fn open(node: &Node<Ipc>, endpoint: &Endpoint, suffix: &str, qos: Qos) -> Result<Self, IpcError> {
         let name = endpoint.service_name(suffix)?;
-        let service = pubsub_service!(node, name, qos, node.service_builder(&name).publish_subscribe::<T>());
+        let service = pubsub_service!(
+            node,
+            name,
+            qos,
+            node.service_builder(&name).publish_subscribe::<T>()
+        );
         let publisher = service
             .publisher_builder()
             .create()
@@ -298,7 +305,12 @@ pub struct Receiver<T: Debug + ZeroCopySend + Copy + 'static> {
 impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
     pub fn open(node: &Node<Ipc>, endpoint: &Endpoint, suffix: &str, qos: Qos) -> Result<Self, IpcError> {
         let name = endpoint.service_name(suffix)?;
-        let service = pubsub_service!(node, name, qos, node.service_builder(&name).publish_subscribe::<T>());
+        let service = pubsub_service!(
+            node,
+            name,
+            qos,
+            node.service_builder(&name).publish_subscribe::<T>()
+        );
         let subscriber = service
             .subscriber_builder()
             .create()
@@ -339,14 +351,19 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
 
 /// Publisher of a slice of `E` with a user header `H` (maps, plans).
 #[derive(Debug)]
-pub struct SliceSender<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static> {
+pub struct SliceSender<
+    E: Debug + ZeroCopySend + Copy + 'static,
+    H: Debug + ZeroCopySend + Copy + Default + 'static,
+> {
     publisher: Publisher<Ipc, [E], H>,
     notifier: Notifier<Ipc>,
     listener: Listener<Ipc>,
     pub stamps: Sequencer,
 }
 
-impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static> SliceSender<E, H> {
+impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static>
+    SliceSender<E, H>
+{
     pub fn open(
         node: &Node<Ipc>,
         endpoint: &Endpoint,
@@ -359,7 +376,9 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
             node,
             name,
             qos,
-            node.service_builder(&name).publish_subscribe::<[E]>().user_header::<H>()
+            node.service_builder(&name)
+                .publish_subscribe::<[E]>()
+                .user_header::<H>()
         );
         let publisher = service
             .publisher_builder()
@@ -410,20 +429,27 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
 
 /// Subscriber of a slice of `E` with a user header `H`.
 #[derive(Debug)]
-pub struct SliceReceiver<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static> {
+pub struct SliceReceiver<
+    E: Debug + ZeroCopySend + Copy + 'static,
+    H: Debug + ZeroCopySend + Copy + Default + 'static,
+> {
     subscriber: Subscriber<Ipc, [E], H>,
     listener: Listener<Ipc>,
     notifier: Notifier<Ipc>,
 }
 
-impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static> SliceReceiver<E, H> {
+impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static>
+    SliceReceiver<E, H>
+{
     pub fn open(node: &Node<Ipc>, endpoint: &Endpoint, suffix: &str, qos: Qos) -> Result<Self, IpcError> {
         let name = endpoint.service_name(suffix)?;
         let service = pubsub_service!(
             node,
             name,
             qos,
-            node.service_builder(&name).publish_subscribe::<[E]>().user_header::<H>()
+            node.service_builder(&name)
+                .publish_subscribe::<[E]>()
+                .user_header::<H>()
         );
         let subscriber = service
             .subscriber_builder()

@@ -5,12 +5,12 @@
 //! grace period) and reaps them. What it saw comes back as a [`RunRecord`].
 
 use super::ipc::{
-    ESTIMATE_QOS, Endpoint, GOAL_QOS, IpcError, PLAN_QOS, Receiver, STATE_QOS, Sender, SliceReceiver, init_logging,
-    monotonic_ns,
+    ESTIMATE_QOS, Endpoint, GOAL_QOS, IpcError, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender,
+    SliceReceiver, init_logging, monotonic_ns,
 };
 use super::{RoleError, wait_once, waitset};
 use slipnav_interfaces::{
-    Goal, PlanHeader, ROVER_ARRIVED, ROVER_STUCK, RoverState, SlipEstimate, Waypoint, service,
+    Goal, MapHeader, PlanHeader, ROVER_ARRIVED, ROVER_STUCK, RoverState, SlipEstimate, Waypoint, service,
 };
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
@@ -77,6 +77,8 @@ pub struct RunRecord {
     pub plan_seqs: Vec<u64>,
     /// Map sequence numbers the plans say they used.
     pub map_seqs_used: Vec<u64>,
+    /// Map messages seen on the map stream: (sequence number, `MAP_KIND_*`).
+    pub maps_seen: Vec<(u64, u32)>,
     /// Curve switches the estimator reported (its own counter).
     pub curve_switches: u64,
     /// Changes of the curve the planner used, with where the rover was.
@@ -97,7 +99,11 @@ fn spawn(options: &LaunchOptions, index: usize) -> Result<Child, RoleError> {
     let mut command = Command::new(&options.exe);
     command
         .arg(role)
-        .args(["--service-prefix", &options.endpoint.service_prefix, "--exit-with-parent"])
+        .args([
+            "--service-prefix",
+            &options.endpoint.service_prefix,
+            "--exit-with-parent",
+        ])
         .args(&options.common_args)
         .args(&options.role_args[index])
         .stdin(Stdio::null())
@@ -114,7 +120,10 @@ fn spawn(options: &LaunchOptions, index: usize) -> Result<Child, RoleError> {
 /// Sends SIGTERM, waits up to `grace`, then SIGKILL; always reaps.
 fn stop(children: &mut [(usize, Child)], grace: Duration) {
     for (_, child) in children.iter() {
-        let _ = rustix::process::kill_process(rustix::process::Pid::from_child(child), rustix::process::Signal::TERM);
+        let _ = rustix::process::kill_process(
+            rustix::process::Pid::from_child(child),
+            rustix::process::Signal::TERM,
+        );
     }
     let deadline = monotonic_ns() + grace.as_nanos() as u64;
     for (_, child) in children.iter_mut() {
@@ -132,8 +141,9 @@ fn stop(children: &mut [(usize, Child)], grace: Duration) {
     }
 }
 
-/// Launches the roles, runs the mission and stops everything.
-pub fn launch(options: &LaunchOptions) -> Result<RunRecord, RoleError> {
+/// Launches the roles, runs the mission and stops everything; `progress`
+/// sees the record about twice a second.
+pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> Result<RunRecord, RoleError> {
     init_logging();
     let endpoint = &options.endpoint;
     let started_ns = monotonic_ns();
@@ -142,6 +152,8 @@ pub fn launch(options: &LaunchOptions) -> Result<RunRecord, RoleError> {
         let node = endpoint.node("slipnav-launcher")?;
         let plans: SliceReceiver<Waypoint, PlanHeader> =
             SliceReceiver::open(&node, endpoint, service::PLANNER_PLAN, PLAN_QOS)?;
+        let maps: SliceReceiver<f32, MapHeader> =
+            SliceReceiver::open(&node, endpoint, service::TERRAIN_MAP, MAP_QOS)?;
         let states: Receiver<RoverState> = Receiver::open(&node, endpoint, service::ROVER_STATE, STATE_QOS)?;
         let estimates: Receiver<SlipEstimate> =
             Receiver::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
@@ -160,7 +172,15 @@ pub fn launch(options: &LaunchOptions) -> Result<RunRecord, RoleError> {
         let _tick = waitset
             .attach_interval(Duration::from_millis(10))
             .map_err(|e| IpcError::new("attach", e))?;
-        let result = watch(options, &plans, &states, &estimates, &goals, &waitset, &mut children, &mut record);
+        let ports = Ports {
+            plans: &plans,
+            maps: &maps,
+            states: &states,
+            estimates: &estimates,
+            goals: &goals,
+            waitset: &waitset,
+        };
+        let result = watch(options, &ports, &mut children, &mut record, progress);
         stop(&mut children, options.stop_grace);
         result
     };
@@ -168,18 +188,33 @@ pub fn launch(options: &LaunchOptions) -> Result<RunRecord, RoleError> {
     outcome.map(|()| record)
 }
 
-#[expect(clippy::too_many_arguments, reason = "the ports of one loop, borrowed for its duration")]
+/// The launcher's ports, borrowed for the watch loop.
+struct Ports<'a> {
+    plans: &'a SliceReceiver<Waypoint, PlanHeader>,
+    maps: &'a SliceReceiver<f32, MapHeader>,
+    states: &'a Receiver<RoverState>,
+    estimates: &'a Receiver<SlipEstimate>,
+    goals: &'a Sender<Goal>,
+    waitset: &'a iceoryx2::prelude::WaitSet<super::ipc::Ipc>,
+}
+
 fn watch(
     options: &LaunchOptions,
-    plans: &SliceReceiver<Waypoint, PlanHeader>,
-    states: &Receiver<RoverState>,
-    estimates: &Receiver<SlipEstimate>,
-    goals: &Sender<Goal>,
-    waitset: &iceoryx2::prelude::WaitSet<super::ipc::Ipc>,
+    ports: &Ports<'_>,
     children: &mut [(usize, Child)],
     record: &mut RunRecord,
+    progress: &mut dyn FnMut(&RunRecord),
 ) -> Result<(), RoleError> {
+    let Ports {
+        plans,
+        maps,
+        states,
+        estimates,
+        goals,
+        waitset,
+    } = *ports;
     let started_ns = monotonic_ns();
+    let mut last_progress_ns = started_ns;
     let deadline = started_ns + options.timeout.as_nanos() as u64;
     let mut last_goal_ns = 0u64;
     let mut planner_curve = -1i32;
@@ -205,7 +240,12 @@ fn watch(
             })?;
             last_goal_ns = now;
         }
-        let _ = (plans.events(), states.events(), estimates.events());
+        let _ = (plans.events(), maps.events(), states.events(), estimates.events());
+        for _ in 0..4 * MAP_QOS.buffer {
+            if !maps.receive_with(|header, _| record.maps_seen.push((header.stamp.seq, header.kind)))? {
+                break;
+            }
+        }
         for _ in 0..4 * PLAN_QOS.buffer {
             let taken = plans.receive_with(|header, waypoints| {
                 record.plans_seen += 1;
@@ -243,7 +283,9 @@ fn watch(
             }
         }
         for _ in 0..4 * ESTIMATE_QOS.buffer {
-            let Some(estimate) = estimates.receive()? else { break };
+            let Some(estimate) = estimates.receive()? else {
+                break;
+            };
             record.curve_switches = record.curve_switches.max(estimate.curve_switches);
         }
         for _ in 0..4 * STATE_QOS.buffer {
@@ -272,9 +314,15 @@ fn watch(
                 return Ok(());
             }
         }
+        if now.saturating_sub(last_progress_ns) >= 500_000_000 {
+            progress(record);
+            last_progress_ns = now;
+        }
         for (index, child) in children.iter_mut() {
             if let Ok(Some(status)) = child.try_wait() {
-                record.role_failures.push((ROLES[*index].to_string(), status.to_string()));
+                record
+                    .role_failures
+                    .push((ROLES[*index].to_string(), status.to_string()));
             }
         }
         if !record.role_failures.is_empty() {

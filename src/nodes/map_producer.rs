@@ -12,10 +12,10 @@
 
 use super::ipc::{Endpoint, IpcError, MAP_QOS, Receiver, STATE_QOS, SliceSender, init_logging, monotonic_ns};
 use super::{RoleError, RunUntil, wait_once, waitset};
+use crate::terrain::Dem;
 use slipnav_interfaces::{
     MAP_KIND_FULL, MAP_KIND_PATCH, MapHeader, NO_SIM_TIME, RoverState, map_checksum, service,
 };
-use crate::terrain::Dem;
 use std::time::Duration;
 
 /// What the producer sees and sends.
@@ -131,7 +131,8 @@ pub fn run(options: &MapProducerOptions, truth: Dem, until: &RunUntil) -> Result
     let cells = world.known.cell_count();
     let maps: SliceSender<f32, MapHeader> =
         SliceSender::open(&node, &options.endpoint, service::TERRAIN_MAP, MAP_QOS, cells)?;
-    let states: Receiver<RoverState> = Receiver::open(&node, &options.endpoint, service::ROVER_STATE, STATE_QOS)?;
+    let states: Receiver<RoverState> =
+        Receiver::open(&node, &options.endpoint, service::ROVER_STATE, STATE_QOS)?;
     let waitset = waitset()?;
     let _state_guard = waitset
         .attach_notification(states.listener())
@@ -157,12 +158,16 @@ pub fn run(options: &MapProducerOptions, truth: Dem, until: &RunUntil) -> Result
         }
         let Some(state) = newest else { continue };
         let here = [state.x_m, state.y_m];
-        let moved = last_patch_at.is_none_or(|at| (here[0] - at[0]).hypot(here[1] - at[1]) >= options.patch_step_m);
+        let moved =
+            last_patch_at.is_none_or(|at| (here[0] - at[0]).hypot(here[1] - at[1]) >= options.patch_step_m);
         if !moved {
             continue;
         }
         let (sin, cos) = state.heading_rad.sin_cos();
-        let centre = [here[0] + cos * options.lookahead_m, here[1] + sin * options.lookahead_m];
+        let centre = [
+            here[0] + cos * options.lookahead_m,
+            here[1] + sin * options.lookahead_m,
+        ];
         if let Some(rect) = world.patch_around(centre, options.patch_size_m) {
             world.reveal(rect);
             publish(&maps, &world.known, MAP_KIND_PATCH, rect, state.stamp.sim_time_s)?;

@@ -56,7 +56,8 @@ impl RunUntil {
             .max_runtime
             .is_some_and(|limit| monotonic_ns().saturating_sub(started_ns) >= limit.as_nanos() as u64);
         // Re-parented to init (or a subreaper) means the launcher is gone.
-        let orphaned = self.exit_with_parent && rustix::process::getppid().is_none_or(|p| p.as_raw_nonzero().get() == 1);
+        let orphaned =
+            self.exit_with_parent && rustix::process::getppid().is_none_or(|p| p.as_raw_nonzero().get() == 1);
         over_time || orphaned
     }
 }

@@ -24,22 +24,20 @@
 //! full map is requested again.
 
 use super::ipc::{
-    ESTIMATE_QOS, Endpoint, GOAL_QOS, IpcError, MAP_QOS, PLAN_INITIAL_WAYPOINTS, PLAN_QOS, Receiver, STATE_QOS,
-    SliceReceiver, SliceSender, init_logging, monotonic_ns,
+    ESTIMATE_QOS, Endpoint, GOAL_QOS, IpcError, MAP_QOS, PLAN_INITIAL_WAYPOINTS, PLAN_QOS, Receiver,
+    STATE_QOS, SliceReceiver, SliceSender, init_logging, monotonic_ns,
 };
 use super::{RoleError, RunUntil, wait_once, waitset};
 use crate::model::{CostModel, Traversability};
 use crate::plan::budget::PlannerConfig;
-use crate::plan::{
-    ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow, expected_slip_of_path,
-};
+use crate::plan::{ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow, expected_slip_of_path};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
     ESTIMATE_CONFIDENT, Goal, MAP_KIND_FULL, MAP_KIND_PATCH, MAX_REJECT_REASONS, MapHeader, NO_SIM_TIME,
     PLAN_BUDGET_EXHAUSTED, PLAN_NO_PATH, PLAN_VALID, PLAN_WAITING, PlanHeader, REJECT_GOAL_INVALID,
     REJECT_MAP_CHECKSUM, REJECT_MAP_DIMENSIONS, REJECT_MAP_NON_FINITE, REJECT_MAP_PATCH_OUTSIDE,
-    REJECT_MAP_RESOLUTION, REJECT_MAP_SLICE_MISMATCH, REJECT_SEQ_GAP, REJECT_SEQ_REGRESSION, REJECT_WIRE_VERSION,
-    RoverState, SlipEstimate, Stamp, WIRE_VERSION, Waypoint, map_checksum, service,
+    REJECT_MAP_RESOLUTION, REJECT_MAP_SLICE_MISMATCH, REJECT_SEQ_GAP, REJECT_SEQ_REGRESSION,
+    REJECT_WIRE_VERSION, RoverState, SlipEstimate, Stamp, WIRE_VERSION, Waypoint, map_checksum, service,
 };
 use std::time::Duration;
 
@@ -178,7 +176,9 @@ impl PlannerCore {
             return Err(REJECT_MAP_SLICE_MISMATCH);
         }
         match header.kind {
-            MAP_KIND_FULL if (rows, cols, header.origin_row, header.origin_col) != (map_rows, map_cols, 0, 0) => {
+            MAP_KIND_FULL
+                if (rows, cols, header.origin_row, header.origin_col) != (map_rows, map_cols, 0, 0) =>
+            {
                 return Err(REJECT_MAP_SLICE_MISMATCH);
             }
             MAP_KIND_FULL => {}
@@ -213,7 +213,12 @@ impl PlannerCore {
 
     /// Takes in a map message; `trigger` is its latency bookkeeping.
     /// Err: the `REJECT_*` reason (counted; nothing applied).
-    pub fn on_map(&mut self, header: &MapHeader, data: &[f32], trigger: Trigger) -> Result<MapOutcome, usize> {
+    pub fn on_map(
+        &mut self,
+        header: &MapHeader,
+        data: &[f32],
+        trigger: Trigger,
+    ) -> Result<MapOutcome, usize> {
         let checked = self.check_map(header, data);
         if let Err(reason) = checked {
             self.count_rejection(reason);
@@ -243,7 +248,12 @@ impl PlannerCore {
         if self.planner.is_some() {
             self.map_seq = Some(seq);
             self.dirty = true;
-            self.trigger.get_or_insert(trigger);
+            // Latency is measured from patches once planning has begun (a
+            // full map, or a patch that waited for the first full build,
+            // measures start-up, not replanning).
+            if header.kind == MAP_KIND_PATCH && self.replans > 0 {
+                self.trigger.get_or_insert(trigger);
+            }
         }
         Ok(outcome)
     }
@@ -312,10 +322,10 @@ impl PlannerCore {
         }
         self.rover_m = [state.x_m, state.y_m];
         self.state_seq = state.stamp.seq;
-        if let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_ref()) {
-            if dem.nearest_cell(state.x_m, state.y_m) != Some(planner.start()) {
-                self.dirty = true;
-            }
+        if let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_ref())
+            && dem.nearest_cell(state.x_m, state.y_m) != Some(planner.start())
+        {
+            self.dirty = true;
         }
     }
 
@@ -385,14 +395,22 @@ impl PlannerCore {
                     ReplanStatus::Exhausted { .. } => {
                         // Not settled: go on next time.
                         self.dirty = true;
-                        let valid = if planner.published_path().is_empty() { 0 } else { PLAN_VALID };
+                        let valid = if planner.published_path().is_empty() {
+                            0
+                        } else {
+                            PLAN_VALID
+                        };
                         PLAN_BUDGET_EXHAUSTED | valid
                     }
                 };
                 (status, report.expansions, report.published_cost)
             }
             Err(_) => {
-                let valid = if planner.published_path().is_empty() { 0 } else { PLAN_VALID };
+                let valid = if planner.published_path().is_empty() {
+                    0
+                } else {
+                    PLAN_VALID
+                };
                 (PLAN_BUDGET_EXHAUSTED | valid, 0, f64::INFINITY)
             }
         };
@@ -449,7 +467,12 @@ impl PlannerCore {
     /// Waypoint `i` of the published path (0 = the rover's cell).
     pub fn waypoint(&self, i: usize) -> Waypoint {
         let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_ref()) else {
-            return Waypoint { x_m: 0.0, y_m: 0.0, row: 0, col: 0 };
+            return Waypoint {
+                x_m: 0.0,
+                y_m: 0.0,
+                row: 0,
+                col: 0,
+            };
         };
         let path = planner.published_path();
         let (row, col) = path.get(i).map_or((0, 0), |&c| planner.cell_of(c));
@@ -470,14 +493,25 @@ pub fn run(options: &PlannerOptions, until: &RunUntil) -> Result<(), RoleError> 
     until.arm();
     let endpoint = &options.endpoint;
     let node = endpoint.node("slipnav-planner")?;
-    let maps: SliceReceiver<f32, MapHeader> = SliceReceiver::open(&node, endpoint, service::TERRAIN_MAP, MAP_QOS)?;
+    let maps: SliceReceiver<f32, MapHeader> =
+        SliceReceiver::open(&node, endpoint, service::TERRAIN_MAP, MAP_QOS)?;
     let states: Receiver<RoverState> = Receiver::open(&node, endpoint, service::ROVER_STATE, STATE_QOS)?;
-    let estimates: Receiver<SlipEstimate> = Receiver::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
+    let estimates: Receiver<SlipEstimate> =
+        Receiver::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
     let goals: Receiver<Goal> = Receiver::open(&node, endpoint, service::PLANNER_GOAL, GOAL_QOS)?;
-    let plans: SliceSender<Waypoint, PlanHeader> =
-        SliceSender::open(&node, endpoint, service::PLANNER_PLAN, PLAN_QOS, PLAN_INITIAL_WAYPOINTS)?;
+    let plans: SliceSender<Waypoint, PlanHeader> = SliceSender::open(
+        &node,
+        endpoint,
+        service::PLANNER_PLAN,
+        PLAN_QOS,
+        PLAN_INITIAL_WAYPOINTS,
+    )?;
     let waitset = waitset()?;
-    let attach = |listener| waitset.attach_notification(listener).map_err(|e| IpcError::new("attach", e));
+    let attach = |listener| {
+        waitset
+            .attach_notification(listener)
+            .map_err(|e| IpcError::new("attach", e))
+    };
     let _guards = [
         attach(maps.listener())?,
         attach(states.listener())?,

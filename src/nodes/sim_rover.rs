@@ -17,8 +17,8 @@ use crate::model::{CurveSet, RoverParams};
 use crate::sim::{RoverStatus, SimConfig, SimRover, TrueState, WheelReading};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
-    MAX_WHEELS, PLAN_NO_PATH, PLAN_VALID, PlanHeader, ROVER_ARRIVED, ROVER_DRIVING, ROVER_HOLDING, ROVER_STUCK,
-    ROVER_WAITING, RoverState, Stamp, WheelTelemetry, Waypoint, service,
+    MAX_WHEELS, PLAN_NO_PATH, PLAN_VALID, PlanHeader, ROVER_ARRIVED, ROVER_DRIVING, ROVER_HOLDING,
+    ROVER_STUCK, ROVER_WAITING, RoverState, Stamp, Waypoint, WheelTelemetry, service,
 };
 use std::time::Duration;
 
@@ -88,7 +88,10 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, until: &RunUntil) -> Result<
     init_logging();
     until.arm();
     if !(options.speed_up.is_finite() && options.speed_up > 0.0) {
-        return Err(RoleError::Setup(format!("speed-up must be positive, got {}", options.speed_up)));
+        return Err(RoleError::Setup(format!(
+            "speed-up must be positive, got {}",
+            options.speed_up
+        )));
     }
     let mut sim = SimRover::new(
         terrain,
@@ -108,7 +111,9 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, until: &RunUntil) -> Result<
     let step_ns = options.config.dt_s / options.speed_up * 1e9;
     let tick = Duration::from_nanos(step_ns.clamp(100_000.0, 100_000_000.0) as u64);
     let waitset = waitset()?;
-    let _tick_guard = waitset.attach_interval(tick).map_err(|e| IpcError::new("attach", e))?;
+    let _tick_guard = waitset
+        .attach_interval(tick)
+        .map_err(|e| IpcError::new("attach", e))?;
     let _plan_guard = waitset
         .attach_notification(plans.listener())
         .map_err(|e| IpcError::new("attach", e))?;
@@ -130,7 +135,11 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, until: &RunUntil) -> Result<
                 plan_seq = header.stamp.seq;
                 let count = (header.waypoint_count as usize).min(waypoints.len());
                 if header.status & PLAN_VALID != 0 && count > 0 {
-                    sim.set_path(waypoints[..count].iter().map(|w| [f64::from(w.x_m), f64::from(w.y_m)]));
+                    sim.set_path(
+                        waypoints[..count]
+                            .iter()
+                            .map(|w| [f64::from(w.x_m), f64::from(w.y_m)]),
+                    );
                 } else if header.status & PLAN_NO_PATH != 0 {
                     sim.set_path(std::iter::empty());
                 }

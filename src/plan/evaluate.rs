@@ -34,7 +34,10 @@ pub fn step_expected_slip(
 ) -> Option<(f64, Pose)> {
     let pose = EdgeCosts::pose_for(dem, traversability, to.0, to.1, dir)?;
     let pitch_from = EdgeCosts::pose_for(dem, traversability, from.0, from.1, dir).map(|p| p.pitch_rad);
-    Some((traversability.edge_slip_stats(pitch_from, pose.pitch_rad).mean, pose))
+    Some((
+        traversability.edge_slip_stats(pitch_from, pose.pitch_rad).mean,
+        pose,
+    ))
 }
 
 /// Expected slip over a path of neighbouring cells, start first, without
@@ -48,7 +51,10 @@ where
         let dir = direction_between(from, to)?;
         Some((dir, step_expected_slip(dem, traversability, from, to, dir)?.0))
     });
-    let length_m = steps.clone().map(|(dir, _)| step_length_m(dir, dem.resolution_m())).sum();
+    let length_m = steps
+        .clone()
+        .map(|(dir, _)| step_length_m(dir, dem.resolution_m()))
+        .sum();
     (SlipStats::of(steps.map(|(_, slip)| slip)), length_m)
 }
 

@@ -14,11 +14,15 @@
 //!
 //! `tau * ds/dt = s*(theta, ds/dt) - s`,
 //!
-//! solved for `ds/dt` at each step (by bisection: the right side is bounded
-//! in [0, 1], so a root exists in `[-1/tau, 1/tau]` and more), then
-//! `s += ds/dt * dt`. The slip rate is therefore real and non-zero where the
-//! slope changes, and zero on steady ground, where the slip settles at the
-//! curves' value at rate 0 (midway between the -1 and +1 curves of Table 2).
+//! stepped explicitly with the slip rate of the step before inside `s*`:
+//! `ds/dt_n = (s*(theta_n, ds/dt_(n-1)) - s_(n-1)) / tau`, then
+//! `s_n = s_(n-1) + ds/dt_n * dt` (with `dt <= tau`, a convex step, so `s`
+//! stays within the curves' [0, 1]). Solving the implicit equation instead
+//! is ill-posed: Table 2's curves are not monotonic in slip rate, the
+//! equation then has several roots, and the slip would jump between them.
+//! The slip rate is real and non-zero where the slope changes, and zero on
+//! steady ground, where the slip settles at the curves' value at rate 0
+//! (midway between the -1 and +1 curves of Table 2).
 //! The body velocity is `v = r w (1 - s)` (eq. 1, driving).
 //!
 //! How it differs from the paper's simulator: no wheel-soil terramechanics,
@@ -117,6 +121,9 @@ pub struct WheelReading {
     pub body_forward_velocity_m_s: f64,
     pub pitch_rad: f64,
 }
+
+/// Waypoints of a new plan searched for the one nearest the rover.
+const LOOK_AHEAD_WAYPOINTS: usize = 16;
 
 /// Wheels the simulator reports at most.
 pub const MAX_SIM_WHEELS: usize = 8;
@@ -235,9 +242,15 @@ impl SimRover {
         for point in waypoints.into_iter().take(capacity) {
             self.path.push(point);
         }
-        // The first waypoint is the rover's own cell: head for the next one
-        // unless the rover is still far from its own cell's centre.
-        self.next = usize::from(self.path.len() > 1);
+        // The plan starts at the cell the planner last knew the rover in,
+        // which may lie behind it by now: head for the waypoint after the
+        // nearest one (looked for among the first few), never back.
+        let nearest = (0..self.path.len().min(LOOK_AHEAD_WAYPOINTS))
+            .min_by(|&a, &b| {
+                distance(self.path[a], self.position_m).total_cmp(&distance(self.path[b], self.position_m))
+            })
+            .unwrap_or(0);
+        self.next = (nearest + 1).min(self.path.len().saturating_sub(1));
         match self.status {
             RoverStatus::Stuck => {}
             _ if self.path.is_empty() => {
@@ -269,23 +282,6 @@ impl SimRover {
         let lo = hi - 1;
         let f = (rate - rate_of(lo)) / (rate_of(hi) - rate_of(lo));
         slip_of(lo) * (1.0 - f) + slip_of(hi) * f
-    }
-
-    /// `tau * sdot = s*(pitch, sdot) - s` for `sdot`, by bisection.
-    fn slip_rate_at(&self, pitch_rad: f64) -> f64 {
-        let tau = self.config.slip_time_constant_s;
-        let excess = |rate: f64| tau * rate - self.quasi_static_slip(pitch_rad, rate) + self.slip;
-        // s* and s lie in [0, 1], so the root is within +-2/tau.
-        let (mut lo, mut hi) = (-2.0 / tau, 2.0 / tau);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if excess(mid) > 0.0 {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        0.5 * (lo + hi)
     }
 
     /// `(roll, pitch)` at the rover's point and heading, `None` when invalid.
@@ -357,7 +353,8 @@ impl SimRover {
             return;
         };
         self.last_pose = (roll, pitch);
-        self.slip_rate_per_s = self.slip_rate_at(pitch);
+        let settled = self.quasi_static_slip(pitch, self.slip_rate_per_s);
+        self.slip_rate_per_s = (settled - self.slip) / self.config.slip_time_constant_s;
         self.slip = (self.slip + self.slip_rate_per_s * dt).clamp(0.0, 1.0);
         let w = self.rover.wheel_angular_velocity_rad_s;
         let v = self.rover.wheel_radius_m * w * (1.0 - self.slip);

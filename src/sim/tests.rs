@@ -180,3 +180,25 @@ fn waiting_does_not_advance_the_clock_and_holding_stands_still() {
     let (later, _) = sim.step();
     assert_eq!(later.position_m, truth.position_m);
 }
+
+#[test]
+fn a_plan_that_starts_behind_the_rover_does_not_turn_it_back() {
+    let dem = Dem::flat(20, 60, RES, 0.0).unwrap();
+    let mut sim = sim_on(dem, [1.0, 1.0], 0.0, 1);
+    sim.set_path(line(1.0, 4.0, 1.0));
+    while sim.position_m()[0] < 1.46 {
+        sim.step();
+    }
+    // A stale plan from x = 1.2 m, two cells back.
+    sim.set_path(line(1.2, 4.0, 1.0));
+    let mut x = sim.position_m()[0];
+    for _ in 0..200 {
+        let (truth, _) = sim.step();
+        assert!(
+            truth.position_m[0] >= x,
+            "moved back from {x} to {}",
+            truth.position_m[0]
+        );
+        x = truth.position_m[0];
+    }
+}
