@@ -587,3 +587,151 @@ pub(super) fn newest<T: std::fmt::Debug + iceoryx2::prelude::ZeroCopySend + Copy
     }
     Ok(last)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Profile;
+    use slipnav_interfaces::{MAP_KIND_FULL, MAP_KIND_PATCH};
+
+    const ROWS: usize = 30;
+    const COLS: usize = 40;
+
+    fn core() -> PlannerCore {
+        let profile = Profile::builtin().unwrap();
+        PlannerCore::new(&PlannerOptions {
+            endpoint: Endpoint::default(),
+            traversability: profile.traversability,
+            cost_model: CostModel::Proposed,
+            config: profile.planner,
+            goal_m: [3.5, 2.5],
+            start_m: [0.5, 0.5],
+        })
+    }
+
+    fn header(kind: u32, seq: u64, rect: (u32, u32, u32, u32), data: &[f32]) -> MapHeader {
+        let mut h = MapHeader {
+            stamp: Stamp::new(seq, 0, NO_SIM_TIME),
+            kind,
+            origin_row: rect.0,
+            origin_col: rect.1,
+            rows: rect.2,
+            cols: rect.3,
+            map_rows: ROWS as u32,
+            map_cols: COLS as u32,
+            reserved: 0,
+            resolution_m: 0.1,
+            checksum: 0,
+        };
+        h.checksum = map_checksum(&h, data.iter().copied());
+        h
+    }
+
+    fn with_map() -> PlannerCore {
+        let mut core = core();
+        let flat = vec![0.0f32; ROWS * COLS];
+        let h = header(MAP_KIND_FULL, 1, (0, 0, ROWS as u32, COLS as u32), &flat);
+        assert_eq!(core.on_map(&h, &flat, Trigger::default()), Ok(MapOutcome::Applied));
+        let plan = core.replan().expect("a first plan");
+        assert_ne!(plan.header.status & PLAN_VALID, 0);
+        core
+    }
+
+    fn snapshot(core: &PlannerCore) -> (Vec<f32>, Vec<f32>) {
+        (
+            core.dem.as_ref().unwrap().elevations_m().to_vec(),
+            core.planner.as_ref().unwrap().edge_costs().to_vec(),
+        )
+    }
+
+    #[test]
+    fn a_patch_that_does_not_match_its_slice_is_refused_counted_and_not_applied() {
+        let mut core = with_map();
+        let before = snapshot(&core);
+        let bump = vec![0.05f32; 16];
+        // The header says 5 x 4 cells, the slice has 16.
+        let mut h = header(MAP_KIND_PATCH, 2, (10, 10, 5, 4), &bump);
+        h.checksum = map_checksum(&h, bump.iter().copied());
+        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Err(REJECT_MAP_SLICE_MISMATCH));
+        assert_eq!(core.rejected()[REJECT_MAP_SLICE_MISMATCH], 1);
+        assert_eq!(snapshot(&core), before);
+        assert!(core.replan().is_none(), "nothing changed, nothing to replan");
+    }
+
+    #[test]
+    fn a_patch_outside_the_map_is_refused_counted_and_not_applied() {
+        let mut core = with_map();
+        let before = snapshot(&core);
+        let bump = vec![0.05f32; 16];
+        let h = header(MAP_KIND_PATCH, 2, (ROWS as u32 - 2, 10, 4, 4), &bump);
+        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Err(REJECT_MAP_PATCH_OUTSIDE));
+        // Offsets that would overflow are outside too, not a panic.
+        let h = header(MAP_KIND_PATCH, 2, (u32::MAX, u32::MAX, 4, 4), &bump);
+        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Err(REJECT_MAP_PATCH_OUTSIDE));
+        assert_eq!(core.rejected()[REJECT_MAP_PATCH_OUTSIDE], 2);
+        assert_eq!(snapshot(&core), before);
+    }
+
+    #[test]
+    fn a_corrupted_patch_fails_its_checksum_and_a_good_one_is_applied() {
+        let mut core = with_map();
+        let before = snapshot(&core);
+        let bump = vec![0.05f32; 16];
+        let mut h = header(MAP_KIND_PATCH, 2, (10, 10, 4, 4), &bump);
+        h.checksum ^= 1;
+        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Err(REJECT_MAP_CHECKSUM));
+        assert_eq!(snapshot(&core), before);
+        let h = header(MAP_KIND_PATCH, 2, (10, 10, 4, 4), &bump);
+        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Ok(MapOutcome::Applied));
+        let (z, _) = snapshot(&core);
+        assert_eq!(z[10 * COLS + 10], 0.05);
+        assert!(core.replan().is_some());
+    }
+
+    #[test]
+    fn an_old_patch_is_refused_and_a_lost_one_asks_for_a_full_map() {
+        let mut core = with_map();
+        let _ = core.take_resync_request();
+        let bump = vec![0.02f32; 4];
+        let h = header(MAP_KIND_PATCH, 3, (5, 5, 2, 2), &bump);
+        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Ok(MapOutcome::AppliedAfterGap));
+        assert_eq!(core.rejected()[REJECT_SEQ_GAP], 1);
+        assert!(core.take_resync_request());
+        let h = header(MAP_KIND_PATCH, 3, (5, 5, 2, 2), &bump);
+        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Err(REJECT_SEQ_REGRESSION));
+    }
+
+    #[test]
+    fn a_map_of_another_size_is_refused() {
+        let mut core = with_map();
+        let before = snapshot(&core);
+        let other = vec![0.0f32; 10 * 10];
+        let mut h = header(MAP_KIND_FULL, 9, (0, 0, 10, 10), &other);
+        h.map_rows = 10;
+        h.map_cols = 10;
+        h.checksum = map_checksum(&h, other.iter().copied());
+        assert_eq!(core.on_map(&h, &other, Trigger::default()), Err(REJECT_MAP_DIMENSIONS));
+        assert_eq!(snapshot(&core), before);
+    }
+
+    #[test]
+    fn a_confident_estimate_puts_its_curve_in_the_window_and_an_unconfident_one_takes_it_out() {
+        let mut core = with_map();
+        let estimate = |curve: i32, status: u32| SlipEstimate {
+            selected_curve: curve,
+            status,
+            ..SlipEstimate::default()
+        };
+        core.on_estimate(&estimate(2, ESTIMATE_CONFIDENT));
+        let plan = core.replan().expect("the curve changed");
+        assert_eq!(plan.header.selected_curve, 2);
+        assert_eq!(core.planner().unwrap().window().map(|w| w.curve), Some(2));
+        core.on_estimate(&estimate(2, slipnav_interfaces::ESTIMATE_NONE_TOO_NOISY));
+        let plan = core.replan().expect("the window went away");
+        assert_eq!(plan.header.selected_curve, -1);
+        assert!(core.planner().unwrap().window().is_none());
+        // An index beyond the curve set is not a curve.
+        core.on_estimate(&estimate(99, ESTIMATE_CONFIDENT));
+        assert!(core.replan().is_none());
+    }
+}
