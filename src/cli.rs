@@ -5,6 +5,7 @@
 mod bench;
 mod common;
 mod curves;
+mod faults;
 mod fit;
 mod picture;
 mod plan;
@@ -60,6 +61,12 @@ pub enum Command {
     Estimator(roles::EstimatorArgs),
     /// Role: the simulated rover that follows the plan over the true terrain.
     SimRover(roles::SimRoverArgs),
+    /// Print the roles' heartbeats live.
+    Health(faults::HealthArgs),
+    /// Feed a recorded planner run through the planner core; check every plan.
+    Replay(faults::ReplayArgs),
+    /// A misbehaving peer for fault-injection harnesses.
+    Inject(faults::InjectArgs),
 }
 
 /// Folds an error message onto one line.
@@ -100,6 +107,9 @@ pub fn main() -> ExitCode {
         Command::Planner(args) => roles::run_planner(args, profile),
         Command::Estimator(args) => roles::run_estimator(args, profile),
         Command::SimRover(args) => roles::run_sim_rover(args, profile),
+        Command::Health(args) => faults::run_health(args),
+        Command::Replay(args) => faults::run_replay(args),
+        Command::Inject(args) => faults::run_inject(args, profile),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

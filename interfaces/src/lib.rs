@@ -64,6 +64,7 @@ pub const EVENT_RESYNC_REQUEST: usize = 2;
 
 /// Head of every message.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
 #[type_name("slipnav.Stamp.v2")]
 pub struct Stamp {
@@ -101,6 +102,7 @@ pub const MAP_KIND_PATCH: u32 = 1;
 /// User header of `terrain/map`: the payload is `rows * cols` elevations in
 /// metres, row-major, row 0 southernmost (MODEL.md section 1), NaN = no data.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
 #[type_name("slipnav.MapHeader.v2")]
 pub struct MapHeader {
@@ -142,6 +144,7 @@ pub const ROVER_STUCK: u32 = 4;
 /// `rover/state`: pose, velocities, and (from the simulator only) the
 /// ground truth of slip that a real rover cannot know (NaN otherwise).
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
 #[type_name("slipnav.RoverState.v2")]
 pub struct RoverState {
@@ -176,6 +179,7 @@ pub struct RoverState {
 
 /// `rover/wheels`: wheel telemetry at 10 Hz (sim time in the stamp).
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
 #[type_name("slipnav.WheelTelemetry.v2")]
 pub struct WheelTelemetry {
@@ -209,6 +213,7 @@ pub const ESTIMATE_CONFIDENT: u32 = 2;
 
 /// `slip/estimate`: the online slip estimate (MODEL.md section 3, online mode).
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
 #[type_name("slipnav.SlipEstimate.v2")]
 pub struct SlipEstimate {
@@ -237,6 +242,7 @@ pub struct SlipEstimate {
 
 /// `planner/goal`: where the rover should go, map metres.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
 #[type_name("slipnav.Goal.v2")]
 pub struct Goal {
@@ -261,6 +267,7 @@ pub const PLAN_WAITING: u32 = 1 << 5;
 
 /// One waypoint of a plan: a cell centre.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
 #[type_name("slipnav.Waypoint.v2")]
 pub struct Waypoint {
@@ -273,6 +280,7 @@ pub struct Waypoint {
 /// User header of `planner/plan`: the payload is `waypoint_count`
 /// [`Waypoint`]s from the rover's cell to the goal.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
 #[type_name("slipnav.PlanHeader.v2")]
 pub struct PlanHeader {
@@ -358,6 +366,7 @@ pub const REJECT_FROZEN: usize = 15;
 
 /// `slipnav/health/<role>`: a role's heartbeat.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
 #[type_name("slipnav.Heartbeat.v2")]
 pub struct Heartbeat {

@@ -247,17 +247,8 @@ impl Comparison {
     }
 }
 
-/// Plans both cost models on the map `args` names.
-pub fn compare(
-    map: &MapArgs,
-    mission_args: &MissionArgs,
-    ws: Option<f64>,
-    profile: &Profile,
-) -> Result<Comparison, Box<dyn std::error::Error>> {
-    compare_with_risk(map, mission_args, (ws, None), profile)
-}
-
-/// [`compare`] with `--ws` and `--risk-std` overrides.
+/// Plans both cost models on the map `args` names, with `--ws` and
+/// `--risk-std` overrides.
 pub fn compare_with_risk(
     map: &MapArgs,
     mission_args: &MissionArgs,

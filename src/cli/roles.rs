@@ -10,6 +10,7 @@ use slipnav::config::Profile;
 use slipnav::estimate::EstimatorConfig;
 use slipnav::model::CostModel;
 use slipnav::nodes::ipc::Endpoint;
+use slipnav::nodes::recorder::RecordOptions;
 use slipnav::nodes::{RunUntil, estimator, map_producer, planner, sim_rover};
 use slipnav::sim::SimConfig;
 use std::path::{Path, PathBuf};
@@ -57,10 +58,105 @@ impl IpcArgs {
     }
 }
 
+/// The flight recorder of a role.
+#[derive(Debug, Clone, Args)]
+pub struct RecordArgs {
+    /// Record every input and output message into a ring of files in DIR.
+    #[arg(long, value_name = "DIR")]
+    pub record: Option<PathBuf>,
+    /// Most the ring may hold on disk, MiB.
+    #[arg(long, value_name = "MIB", default_value_t = 256)]
+    pub record_max_mib: u64,
+    /// Files in the ring.
+    #[arg(long, value_name = "N", default_value_t = 8)]
+    pub record_files: usize,
+}
+
+impl RecordArgs {
+    pub fn options(&self) -> Result<Option<RecordOptions>, String> {
+        let Some(dir) = &self.record else { return Ok(None) };
+        if !(1..=1_048_576).contains(&self.record_max_mib) || !(2..=10_000).contains(&self.record_files) {
+            return Err(format!(
+                "--record-max-mib must be 1..=1048576 and --record-files 2..=10000, got {} and {}",
+                self.record_max_mib, self.record_files
+            ));
+        }
+        Ok(Some(RecordOptions {
+            dir: dir.clone(),
+            max_bytes: self.record_max_mib * 1024 * 1024,
+            files: self.record_files,
+        }))
+    }
+}
+
+/// The degraded-mode rules of the planner (seconds on the monotonic clock
+/// unless said otherwise).
+#[derive(Debug, Clone, Args)]
+pub struct RuleArgs {
+    /// No map message or producer heartbeat for this long: the map is stale.
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    pub map_deadline_s: f64,
+    /// No estimate or estimator heartbeat for this long: the estimator is silent.
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    pub estimate_deadline_s: f64,
+    /// Model mismatch: |residual| above this ...
+    #[arg(long, value_name = "R", default_value_t = 0.25)]
+    pub mismatch_residual: f64,
+    /// ... for this many seconds of sim time.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    pub mismatch_duration_s: f64,
+    /// The risk-averse slip term under mismatch (kappa of cost.risk-std).
+    #[arg(long, value_name = "K", default_value_t = 1.0)]
+    pub mismatch_risk_std: f64,
+}
+
+impl RuleArgs {
+    pub fn rules(&self) -> Result<planner::FaultRules, String> {
+        let seconds = |name: &str, s: f64| {
+            if s.is_finite() && s > 0.0 && s <= 3600.0 {
+                Ok((s * 1e9) as u64)
+            } else {
+                Err(format!(
+                    "--{name} must be a positive number of seconds up to 3600, got {s}"
+                ))
+            }
+        };
+        let map_deadline_ns = seconds("map-deadline-s", self.map_deadline_s)?;
+        let estimate_deadline_ns = seconds("estimate-deadline-s", self.estimate_deadline_s)?;
+        seconds("mismatch-duration-s", self.mismatch_duration_s)?;
+        if !(self.mismatch_residual.is_finite()
+            && self.mismatch_residual > 0.0
+            && self.mismatch_residual <= 1.0)
+        {
+            return Err(format!(
+                "--mismatch-residual must be in (0, 1], got {}",
+                self.mismatch_residual
+            ));
+        }
+        if !(self.mismatch_risk_std.is_finite() && (0.0..=10.0).contains(&self.mismatch_risk_std)) {
+            return Err(format!(
+                "--mismatch-risk-std must be in [0, 10], got {}",
+                self.mismatch_risk_std
+            ));
+        }
+        Ok(planner::FaultRules {
+            map_deadline_ns,
+            estimate_deadline_ns,
+            republish_ns: (map_deadline_ns / 4).max(10_000_000),
+            mismatch_residual: self.mismatch_residual,
+            mismatch_duration_s: self.mismatch_duration_s,
+            mismatch_risk_std: self.mismatch_risk_std,
+            ..planner::FaultRules::DEFAULT
+        })
+    }
+}
+
 #[derive(Debug, Args)]
 pub struct MapProducerArgs {
     #[command(flatten)]
     pub ipc: IpcArgs,
+    #[command(flatten)]
+    pub record: RecordArgs,
     #[command(flatten)]
     pub map: MapArgs,
     /// Side of the square patch seen ahead of the rover, metres.
@@ -79,6 +175,10 @@ pub struct PlannerArgs {
     #[command(flatten)]
     pub ipc: IpcArgs,
     #[command(flatten)]
+    pub record: RecordArgs,
+    #[command(flatten)]
+    pub rules: RuleArgs,
+    #[command(flatten)]
     pub mission: MissionArgs,
     /// Cost model: proposed (slip, the paper's) or classical (roll and pitch).
     #[arg(long, value_name = "M", default_value = "proposed", value_parser = parse_cost_model)]
@@ -89,12 +189,16 @@ pub struct PlannerArgs {
 pub struct EstimatorArgs {
     #[command(flatten)]
     pub ipc: IpcArgs,
+    #[command(flatten)]
+    pub record: RecordArgs,
 }
 
 #[derive(Debug, Args)]
 pub struct SimRoverArgs {
     #[command(flatten)]
     pub ipc: IpcArgs,
+    #[command(flatten)]
+    pub record: RecordArgs,
     #[command(flatten)]
     pub map: MapArgs,
     #[command(flatten)]
@@ -142,31 +246,30 @@ pub fn run_map_producer(args: &MapProducerArgs, profile_path: Option<&Path>) -> 
         patch_step_m: args.patch_step_m,
         ..map_producer::MapProducerOptions::new(args.ipc.endpoint())
     };
-    map_producer::run(&options, truth, &args.ipc.until()?)?;
+    map_producer::run(
+        &options,
+        truth,
+        &args.ipc.until()?,
+        args.record.options()?.as_ref(),
+        &profile.to_toml(),
+    )?;
     Ok(())
-}
-
-pub fn planner_options(
-    profile: &Profile,
-    endpoint: Endpoint,
-    mission_args: &MissionArgs,
-    cost: CostModel,
-) -> planner::PlannerOptions {
-    let (start_m, goal_m) = mission(mission_args, profile);
-    planner::PlannerOptions {
-        endpoint,
-        traversability: profile.traversability.clone(),
-        cost_model: cost,
-        config: profile.planner,
-        goal_m,
-        start_m,
-    }
 }
 
 pub fn run_planner(args: &PlannerArgs, profile_path: Option<&Path>) -> CliResult {
     let profile = load_profile(profile_path)?;
-    let options = planner_options(&profile, args.ipc.endpoint(), &args.mission, args.cost);
-    planner::run(&options, &args.ipc.until()?)?;
+    let (start_m, goal_m) = mission(&args.mission, &profile);
+    let options = planner::PlannerOptions {
+        endpoint: args.ipc.endpoint(),
+        traversability: profile.traversability.clone(),
+        cost_model: args.cost,
+        config: profile.planner,
+        goal_m,
+        start_m,
+        rules: args.rules.rules()?,
+    };
+    let record = args.record.options()?;
+    planner::run(&options, &args.ipc.until()?, record.as_ref(), &profile.to_toml())?;
     Ok(())
 }
 
@@ -178,7 +281,12 @@ pub fn run_estimator(args: &EstimatorArgs, profile_path: Option<&Path>) -> CliRe
         curves: profile.traversability.curves.clone(),
         config: EstimatorConfig::DEFAULT,
     };
-    estimator::run(&options, &args.ipc.until()?)?;
+    estimator::run(
+        &options,
+        &args.ipc.until()?,
+        args.record.options()?.as_ref(),
+        &profile.to_toml(),
+    )?;
     Ok(())
 }
 
@@ -203,7 +311,13 @@ pub fn run_sim_rover(args: &SimRoverArgs, profile_path: Option<&Path>) -> CliRes
         heading_rad: (goal_m[1] - start_m[1]).atan2(goal_m[0] - start_m[0]),
         speed_up: args.speed_up,
     };
-    sim_rover::run(&options, terrain, &args.ipc.until()?)?;
+    sim_rover::run(
+        &options,
+        terrain,
+        &args.ipc.until()?,
+        args.record.options()?.as_ref(),
+        &truth.to_toml(),
+    )?;
     Ok(())
 }
 

@@ -53,6 +53,9 @@ pub struct RunArgs {
     /// iceoryx2 domain (file prefix of its resources).
     #[arg(long, value_name = "NAME")]
     pub domain: Option<String>,
+    /// Every role records its messages into DIR (a bounded ring per role).
+    #[arg(long, value_name = "DIR")]
+    pub record: Option<PathBuf>,
 }
 
 /// Nearest-rank percentile `q` of sorted values (0 when empty).
@@ -72,6 +75,20 @@ fn latency_ms(samples: impl Iterator<Item = u64>) -> [f64; 3] {
         nearest_rank(&ms, 0.99),
         ms.last().copied().unwrap_or(0.0),
     ]
+}
+
+/// Non-zero rejection counters by reason name.
+fn rejected_by_reason(record: &RunRecord) -> Value {
+    let mut out = serde_json::Map::new();
+    for (reason, &count) in record.rejected_by_reason.iter().enumerate() {
+        if count > 0 {
+            out.insert(
+                slipnav::nodes::health::reject_name(reason).to_string(),
+                json!(count),
+            );
+        }
+    }
+    Value::Object(out)
 }
 
 /// The `run --json` object (ARCHITECTURE.md keys, then more).
@@ -98,10 +115,12 @@ pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
             "each": record.latency.iter().map(|l| [l.total_ns as f64 * 1e-6, l.ipc_ns as f64 * 1e-6]).collect::<Vec<_>>(),
         },
         "faults": {
-            "role_restarts": 0,
-            "stale_plans": 0,
-            "degraded_plans": 0,
-            "rejected_inputs": 0,
+            "role_restarts": record.role_restarts,
+            "stale_plans": record.stale_plans,
+            "degraded_plans": record.degraded_plans,
+            "rejected_inputs": record.rejected_inputs,
+            "rejected_by_reason": rejected_by_reason(record),
+            "role_exits": record.role_exits.iter().map(|(r, s)| json!({"role": r, "status": s})).collect::<Vec<_>>(),
         },
         "plans_seen": record.plans_seen,
         "track": record.track.iter().map(|p| json!({
@@ -153,8 +172,15 @@ fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64
         record.latency.len()
     );
     println!("  of which IPC and wake-up: p50 {ipc50:.3} ms, p99 {ipc99:.3} ms, max {ipc_max:.3} ms");
+    println!(
+        "faults: {} role restarts, {} stale plans, {} degraded plans, {} rejected inputs",
+        record.role_restarts, record.stale_plans, record.degraded_plans, record.rejected_inputs
+    );
+    for (role, status) in &record.role_exits {
+        println!("  role {role} exited: {status}");
+    }
     for (role, status) in &record.role_failures {
-        println!("role {role} exited early: {status}");
+        println!("role {role} given up after too many restarts: {status}");
     }
 }
 
@@ -181,6 +207,9 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     let mut common_args = Vec::new();
     if let Some(path) = profile_path {
         common_args.extend(["--profile".to_string(), path.display().to_string()]);
+    }
+    if let Some(dir) = &args.record {
+        common_args.extend(["--record".to_string(), dir.display().to_string()]);
     }
     let mission_args = mission_to_cli(start_m, goal_m);
     let map_args = map_args_to_cli(&args.map);
@@ -241,7 +270,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         write_json(path, &record_json(&record, args.cost))?;
     }
     if !record.role_failures.is_empty() {
-        return Err("a role exited before the end of the run".into());
+        return Err("a role kept dying and the launcher gave up on it".into());
     }
     Ok(())
 }

@@ -172,7 +172,29 @@ pub enum SampleRejected {
     WheelNotTurning,
     #[error("sim time does not increase")]
     TimeNotIncreasing,
+    #[error("telemetry outside the physical range (wheel speed, body velocity or pitch)")]
+    OutOfRange,
+    #[error("telemetry frozen: the same values {0} samples in a row")]
+    Frozen(usize),
 }
+
+/// Samples in a row whose time does not increase after which the clock is
+/// taken to have been restarted (a restarted rover or simulator): the rings
+/// restart and the sample is taken.
+pub const CLOCK_RESTART_SAMPLES: usize = 10;
+
+/// Identical samples in a row that count as frozen telemetry (real sensors
+/// always carry some noise).
+pub const FROZEN_SAMPLES: usize = 5;
+
+/// Plausible wheel speeds are within this factor of the profile's.
+pub const WHEEL_RANGE_FACTOR: f64 = 10.0;
+
+/// Plausible body speeds are within this factor of the profile's rim speed
+/// `r w`. It is wide on purpose: eq. 1 gives slip ratios far beyond 1 for a
+/// body sliding backwards, and the test-bed-like runs drive it there. The
+/// check catches garbage and unit errors, not physics.
+pub const SPEED_RANGE_FACTOR: f64 = 200.0;
 
 /// What the estimate can be used for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -222,6 +244,11 @@ pub struct SlipEstimator {
     noise_variance: f64,
     noise_count: usize,
     last_time_s: Option<f64>,
+    /// Samples in a row refused for time not increasing.
+    backwards: usize,
+    /// The last accepted `(wheel speed, velocity)` bit patterns and how often in a row.
+    last_values: (u64, u64),
+    repeats: usize,
     confident: bool,
     /// Consecutive estimates below `leave_confidence` while confident.
     low_run: usize,
@@ -270,6 +297,9 @@ impl SlipEstimator {
             noise_variance: 0.0,
             noise_count: 0,
             last_time_s: None,
+            last_values: (0, 0),
+            repeats: 0,
+            backwards: 0,
             confident: false,
             low_run: 0,
             selected: None,
@@ -301,16 +331,45 @@ impl SlipEstimator {
         if w <= 0.0 {
             return Err(SampleRejected::WheelNotTurning);
         }
-        if let Some(last) = self.last_time_s {
-            if time_s <= last {
+        let rim = self.rover.rim_speed_m_s().abs();
+        let in_range = w <= WHEEL_RANGE_FACTOR * self.rover.wheel_angular_velocity_rad_s.abs()
+            && v.abs() <= SPEED_RANGE_FACTOR * rim
+            && pitch_rad.abs() <= std::f64::consts::FRAC_PI_2;
+        if !in_range {
+            return Err(SampleRejected::OutOfRange);
+        }
+        let values = (w.to_bits(), v.to_bits());
+        let repeats = if values == self.last_values {
+            self.repeats + 1
+        } else {
+            0
+        };
+        if repeats + 1 >= FROZEN_SAMPLES {
+            self.repeats = repeats;
+            return Err(SampleRejected::Frozen(repeats + 1));
+        }
+        if let Some(last) = self.last_time_s
+            && time_s <= last
+        {
+            self.backwards += 1;
+            if self.backwards < CLOCK_RESTART_SAMPLES {
                 return Err(SampleRejected::TimeNotIncreasing);
             }
-            if time_s - last > self.config.max_gap_s {
-                self.raw.clear();
-                self.smoothed.clear();
-            }
+            // A restarted clock: start over from this sample.
+            self.raw.clear();
+            self.smoothed.clear();
+            self.last_time_s = None;
+        }
+        self.backwards = 0;
+        if let Some(last) = self.last_time_s
+            && time_s - last > self.config.max_gap_s
+        {
+            self.raw.clear();
+            self.smoothed.clear();
         }
         self.last_time_s = Some(time_s);
+        self.last_values = values;
+        self.repeats = repeats;
 
         let slip = slip_ratio(v, self.rover.wheel_radius_m, w);
         let m = self.config.smoothing_window;

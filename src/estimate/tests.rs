@@ -307,3 +307,47 @@ fn normal_cdf_matches_known_values() {
     assert!((normal_cdf(1.0) - 0.841_344_746).abs() < 2e-7);
     assert!((normal_cdf(-1.96) - 0.024_997_895).abs() < 2e-7);
 }
+
+#[test]
+fn out_of_range_and_frozen_telemetry_is_refused() {
+    let mut est = estimator();
+    let mut run = Run::new(0.01, 1);
+    let good = run.sample(0.0, 0.1, 0.0);
+    let mut fast = good;
+    fast.wheel_angular_velocity_rad_s *= 100.0;
+    assert_eq!(est.update(&fast), Err(SampleRejected::OutOfRange));
+    let mut flipped = good;
+    flipped.pitch_rad = 2.0;
+    assert_eq!(est.update(&flipped), Err(SampleRejected::OutOfRange));
+    // The same values again and again (only the time moves on): frozen.
+    let mut outcomes = Vec::new();
+    for i in 0..8 {
+        let mut same = good;
+        same.time_s = i as f64 * DT;
+        outcomes.push(est.update(&same).is_ok());
+    }
+    assert_eq!(outcomes, [true, true, true, true, false, false, false, false]);
+    // Live values are taken again at once.
+    assert!(est.update(&run.sample(0.8, 0.1, 0.0)).is_ok());
+}
+
+#[test]
+fn a_clock_that_restarts_is_refused_briefly_then_followed() {
+    let mut est = estimator();
+    let mut run = Run::new(0.01, 4);
+    for i in 0..50 {
+        est.update(&run.sample(100.0 + i as f64 * DT, 0.1, 0.0)).unwrap();
+    }
+    // The rover's clock restarts at 0: the first samples are refused ...
+    let mut refused = 0;
+    for i in 0..40 {
+        match est.update(&run.sample(i as f64 * DT, 0.1, 0.0)) {
+            Err(SampleRejected::TimeNotIncreasing) => refused += 1,
+            Ok(_) => {}
+            Err(e) => panic!("{e}"),
+        }
+    }
+    // ... until the restart is plain, then the new clock is followed.
+    assert_eq!(refused, CLOCK_RESTART_SAMPLES - 1);
+    assert!(est.update(&run.sample(4.0, 0.1, 0.0)).is_ok());
+}

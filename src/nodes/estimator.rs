@@ -2,21 +2,27 @@
 //! the online slip estimate out (`slip/estimate`), one per sample
 //! (ARCHITECTURE.md, "Roles"; the estimator itself is `crate::estimate`).
 //!
-//! A sample the estimator refuses (NaN, time going backwards) is counted by
-//! reason and changes nothing. Samples with the wheels stopped (the rover
-//! holding) carry no slip and produce no estimate; they are not errors.
+//! A sample the estimator refuses is counted by reason and changes nothing:
+//! NaN or infinite values, wheels not turning, values outside the physical
+//! range (`TELEMETRY_INVALID`), sim time not increasing (`TIME_BACKWARDS`),
+//! the same values five times in a row (`FROZEN`), and a stamp of another
+//! wire version (`WIRE_VERSION`). The simulated rover sends no telemetry
+//! while it stands, so zero wheel speed from a peer is a fault.
 
+use super::health::HealthReporter;
 use super::ipc::{
     ESTIMATE_QOS, Endpoint, IpcError, Receiver, Sender, WHEELS_QOS, init_logging, monotonic_ns,
 };
+use super::recorder::{Frame, RecordOptions, record_or_stop, start_recording};
 use super::{RoleError, RunUntil, wait_once, waitset};
 use crate::estimate::{
     Estimate, EstimateStatus, EstimatorConfig, SampleRejected, SlipEstimator, TelemetrySample,
 };
 use crate::model::{CurveSet, RoverParams};
 use slipnav_interfaces::{
-    ESTIMATE_CONFIDENT, ESTIMATE_NONE_TOO_NOISY, ESTIMATE_NONE_TOO_SHORT, MAX_REJECT_REASONS,
-    REJECT_TELEMETRY_INVALID, REJECT_TIME_BACKWARDS, SlipEstimate, WheelTelemetry, service,
+    ESTIMATE_CONFIDENT, ESTIMATE_NONE_TOO_NOISY, ESTIMATE_NONE_TOO_SHORT, MAX_REJECT_REASONS, REJECT_FROZEN,
+    REJECT_TELEMETRY_INVALID, REJECT_TIME_BACKWARDS, REJECT_WIRE_VERSION, ROLE_ESTIMATOR, SlipEstimate,
+    WIRE_VERSION, WheelTelemetry, service,
 };
 use std::time::Duration;
 
@@ -75,8 +81,22 @@ pub fn message_of(
     }
 }
 
+/// The `REJECT_*` reason of a refused sample.
+pub fn reject_reason(rejected: SampleRejected) -> usize {
+    match rejected {
+        SampleRejected::TimeNotIncreasing => REJECT_TIME_BACKWARDS,
+        SampleRejected::Frozen(_) => REJECT_FROZEN,
+        _ => REJECT_TELEMETRY_INVALID,
+    }
+}
+
 /// Runs the estimator role until SIGINT or SIGTERM.
-pub fn run(options: &EstimatorOptions, until: &RunUntil) -> Result<(), RoleError> {
+pub fn run(
+    options: &EstimatorOptions,
+    until: &RunUntil,
+    record: Option<&RecordOptions>,
+    profile_toml: &str,
+) -> Result<(), RoleError> {
     init_logging();
     until.arm();
     let mut estimator = SlipEstimator::new(options.rover, options.curves.clone(), options.config)
@@ -87,19 +107,33 @@ pub fn run(options: &EstimatorOptions, until: &RunUntil) -> Result<(), RoleError
         Receiver::open(&node, endpoint, service::ROVER_WHEELS, WHEELS_QOS)?;
     let estimates: Sender<SlipEstimate> =
         Sender::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
+    let mut health = HealthReporter::open(&node, endpoint, ROLE_ESTIMATOR, 5_000_000)?;
+    let mut recorder = start_recording(record, "estimator", profile_toml, "", 4096)
+        .map_err(|e| RoleError::Setup(e.to_string()))?;
     let waitset = waitset()?;
     let _guard = waitset
         .attach_notification(wheels.listener())
         .map_err(|e| IpcError::new("attach", e))?;
+    let _tick = waitset
+        .attach_interval(Duration::from_millis(100))
+        .map_err(|e| IpcError::new("attach", e))?;
     let mut rejected = [0u64; MAX_REJECT_REASONS];
     let started_ns = monotonic_ns();
+    let mut mode = ESTIMATE_NONE_TOO_SHORT;
     loop {
         if !wait_once(&waitset, Duration::from_millis(200))? || until.expired(started_ns) {
             break;
         }
+        let woke_ns = monotonic_ns();
         let _ = wheels.events();
         for _ in 0..4 * WHEELS_QOS.buffer {
             let Some(message) = wheels.receive()? else { break };
+            health.messages_in += 1;
+            record_or_stop(&mut recorder, "estimator", &Frame::WheelsIn(message));
+            if message.stamp.version != WIRE_VERSION {
+                rejected[REJECT_WIRE_VERSION] += 1;
+                continue;
+            }
             let Some(sample) = sample_of(&message) else {
                 rejected[REJECT_TELEMETRY_INVALID] += 1;
                 continue;
@@ -107,13 +141,18 @@ pub fn run(options: &EstimatorOptions, until: &RunUntil) -> Result<(), RoleError
             match estimator.update(&sample) {
                 Ok(estimate) => {
                     let stamp = estimates.stamps.next(message.stamp.sim_time_s);
-                    estimates.send(message_of(&estimate, &options.curves, message.stamp.seq, stamp))?;
+                    let out = message_of(&estimate, &options.curves, message.stamp.seq, stamp);
+                    mode = out.status;
+                    estimates.send(out)?;
+                    health.messages_out += 1;
+                    record_or_stop(&mut recorder, "estimator", &Frame::EstimateOut(out));
                 }
-                Err(SampleRejected::WheelNotTurning) => {}
-                Err(SampleRejected::TimeNotIncreasing) => rejected[REJECT_TIME_BACKWARDS] += 1,
-                Err(_) => rejected[REJECT_TELEMETRY_INVALID] += 1,
+                Err(reason) => rejected[reject_reason(reason)] += 1,
             }
         }
+        let now = monotonic_ns();
+        health.cycle(now.saturating_sub(woke_ns));
+        health.beat_if_due(now, mode, &rejected)?;
     }
     Ok(())
 }

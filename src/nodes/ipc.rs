@@ -332,6 +332,15 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
         }
     }
 
+    /// The next queued message with its publisher's id (`u128`).
+    pub fn receive_with_origin(&self) -> Result<Option<(u128, T)>, IpcError> {
+        match self.subscriber.receive() {
+            Ok(Some(sample)) => Ok(Some((sample.origin().value(), *sample.payload()))),
+            Ok(None) => Ok(None),
+            Err(e) => Err(IpcError::new("receive", e)),
+        }
+    }
+
     /// Drains the wake-up events (call before draining the messages).
     pub fn events(&self) -> Events {
         drain_events(&self.listener)
@@ -466,9 +475,14 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
     /// Hands the next queued sample to `read` in place (zero copy);
     /// `Ok(false)` when none is queued.
     pub fn receive_with(&self, read: impl FnOnce(&H, &[E])) -> Result<bool, IpcError> {
+        self.receive_with_origin(|_, header, data| read(header, data))
+    }
+
+    /// [`receive_with`](Self::receive_with), with the publisher's id (`u128`).
+    pub fn receive_with_origin(&self, read: impl FnOnce(u128, &H, &[E])) -> Result<bool, IpcError> {
         match self.subscriber.receive() {
             Ok(Some(sample)) => {
-                read(sample.user_header(), sample.payload());
+                read(sample.origin().value(), sample.user_header(), sample.payload());
                 Ok(true)
             }
             Ok(None) => Ok(false),

@@ -1,16 +1,23 @@
 //! The launcher of `slipnav run`: starts the four roles as child processes
 //! of itself (the `slipnav` binary with a role subcommand each), publishes
-//! the goal, watches the plan, state and estimate streams until the rover
-//! arrives or a timeout, then stops the roles with SIGTERM (SIGKILL after a
-//! grace period) and reaps them. What it saw comes back as a [`RunRecord`].
+//! the goal, watches the plan, state, estimate, map and health streams
+//! until the rover arrives or a timeout, then stops the roles with SIGTERM
+//! (SIGKILL after a grace period) and reaps them. What it saw comes back as
+//! a [`RunRecord`].
+//!
+//! A role that dies is reaped and started again after a back-off: 100 ms,
+//! doubling per restart of that role up to 5 s, back to 100 ms after a
+//! minute without a restart. After [`MAX_RESTARTS`] restarts of one role
+//! the run stops.
 
 use super::ipc::{
-    ESTIMATE_QOS, Endpoint, GOAL_QOS, IpcError, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender,
+    ESTIMATE_QOS, Endpoint, GOAL_QOS, HEALTH_QOS, IpcError, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender,
     SliceReceiver, init_logging, monotonic_ns,
 };
 use super::{RoleError, wait_once, waitset};
 use slipnav_interfaces::{
-    Goal, MapHeader, PlanHeader, ROVER_ARRIVED, ROVER_STUCK, RoverState, SlipEstimate, Waypoint, service,
+    Goal, Heartbeat, MapHeader, PLAN_DEGRADED, PLAN_STALE, PlanHeader, ROVER_ARRIVED, ROVER_STUCK,
+    RoverState, SlipEstimate, Waypoint, service,
 };
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
@@ -18,6 +25,13 @@ use std::time::Duration;
 
 /// The four roles, in start order (consumers first, so nothing is missed).
 pub const ROLES: [&str; 4] = ["planner", "estimator", "map-producer", "sim-rover"];
+
+/// Restarts of one role after which the launcher gives up.
+pub const MAX_RESTARTS: u32 = 1000;
+
+const FIRST_BACKOFF_NS: u64 = 100_000_000;
+const MAX_BACKOFF_NS: u64 = 5_000_000_000;
+const BACKOFF_RESET_NS: u64 = 60_000_000_000;
 
 /// How to launch the system.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,8 +101,57 @@ pub struct RunRecord {
     pub track: Vec<TrackPoint>,
     /// The first valid plan, map metres.
     pub first_plan: Vec<[f64; 2]>,
-    /// Roles that exited before the end: (role, exit status text).
+    /// Roles the launcher gave up on: (role, last exit status).
     pub role_failures: Vec<(String, String)>,
+    /// Every unexpected exit of a role: (role, exit status), in order.
+    pub role_exits: Vec<(String, String)>,
+    /// Restarts of dead roles.
+    pub role_restarts: u64,
+    /// Plans seen flagged stale, and flagged degraded.
+    pub stale_plans: u64,
+    pub degraded_plans: u64,
+    /// Inputs the roles refused (their heartbeat counters, over every process of each role).
+    pub rejected_inputs: u64,
+    /// The same by `REJECT_*` reason.
+    pub rejected_by_reason: [u64; slipnav_interfaces::MAX_REJECT_REASONS],
+}
+
+/// One role's process and its restart bookkeeping.
+#[derive(Debug)]
+struct RoleProcess {
+    index: usize,
+    child: Option<Child>,
+    restarts: u32,
+    restart_at_ns: Option<u64>,
+    last_restart_ns: u64,
+    backoff_ns: u64,
+}
+
+/// A role's rejection counters: the finished processes' sum and the live one's.
+#[derive(Debug, Clone, Copy, Default)]
+struct RejectTally {
+    pid: u32,
+    live: [u64; slipnav_interfaces::MAX_REJECT_REASONS],
+    finished: [u64; slipnav_interfaces::MAX_REJECT_REASONS],
+}
+
+impl RejectTally {
+    fn note(&mut self, beat: &Heartbeat) {
+        if beat.pid != self.pid {
+            for (total, live) in self.finished.iter_mut().zip(self.live) {
+                *total += live;
+            }
+            self.pid = beat.pid;
+            self.live = [0; slipnav_interfaces::MAX_REJECT_REASONS];
+        }
+        for (live, &count) in self.live.iter_mut().zip(beat.rejected_counts()) {
+            *live = count;
+        }
+    }
+
+    fn total(&self, reason: usize) -> u64 {
+        self.finished[reason] + self.live[reason]
+    }
 }
 
 /// Samples kept for the picture: one per this much travel.
@@ -118,15 +181,15 @@ fn spawn(options: &LaunchOptions, index: usize) -> Result<Child, RoleError> {
 }
 
 /// Sends SIGTERM, waits up to `grace`, then SIGKILL; always reaps.
-fn stop(children: &mut [(usize, Child)], grace: Duration) {
-    for (_, child) in children.iter() {
+fn stop(children: &mut [RoleProcess], grace: Duration) {
+    for child in children.iter().filter_map(|p| p.child.as_ref()) {
         let _ = rustix::process::kill_process(
             rustix::process::Pid::from_child(child),
             rustix::process::Signal::TERM,
         );
     }
     let deadline = monotonic_ns() + grace.as_nanos() as u64;
-    for (_, child) in children.iter_mut() {
+    for child in children.iter_mut().filter_map(|p| p.child.as_mut()) {
         loop {
             match child.try_wait() {
                 Ok(Some(_)) | Err(_) => break,
@@ -158,10 +221,21 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
         let estimates: Receiver<SlipEstimate> =
             Receiver::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
         let goals: Sender<Goal> = Sender::open(&node, endpoint, service::PLANNER_GOAL, GOAL_QOS)?;
+        let health: Vec<Receiver<Heartbeat>> = ROLES
+            .iter()
+            .map(|role| super::health::open_health_receiver(&node, endpoint, role))
+            .collect::<Result<_, _>>()?;
         let mut children = Vec::with_capacity(ROLES.len());
         for index in 0..ROLES.len() {
             match spawn(options, index) {
-                Ok(child) => children.push((index, child)),
+                Ok(child) => children.push(RoleProcess {
+                    index,
+                    child: Some(child),
+                    restarts: 0,
+                    restart_at_ns: None,
+                    last_restart_ns: 0,
+                    backoff_ns: FIRST_BACKOFF_NS,
+                }),
                 Err(e) => {
                     stop(&mut children, options.stop_grace);
                     return Err(e);
@@ -173,6 +247,7 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
             .attach_interval(Duration::from_millis(10))
             .map_err(|e| IpcError::new("attach", e))?;
         let ports = Ports {
+            health: &health,
             plans: &plans,
             maps: &maps,
             states: &states,
@@ -190,6 +265,7 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
 
 /// The launcher's ports, borrowed for the watch loop.
 struct Ports<'a> {
+    health: &'a [Receiver<Heartbeat>],
     plans: &'a SliceReceiver<Waypoint, PlanHeader>,
     maps: &'a SliceReceiver<f32, MapHeader>,
     states: &'a Receiver<RoverState>,
@@ -201,11 +277,12 @@ struct Ports<'a> {
 fn watch(
     options: &LaunchOptions,
     ports: &Ports<'_>,
-    children: &mut [(usize, Child)],
+    children: &mut [RoleProcess],
     record: &mut RunRecord,
     progress: &mut dyn FnMut(&RunRecord),
 ) -> Result<(), RoleError> {
     let Ports {
+        health,
         plans,
         maps,
         states,
@@ -215,6 +292,7 @@ fn watch(
     } = *ports;
     let started_ns = monotonic_ns();
     let mut last_progress_ns = started_ns;
+    let mut tallies = [RejectTally::default(); ROLES.len()];
     let deadline = started_ns + options.timeout.as_nanos() as u64;
     let mut last_goal_ns = 0u64;
     let mut planner_curve = -1i32;
@@ -250,6 +328,8 @@ fn watch(
             let taken = plans.receive_with(|header, waypoints| {
                 record.plans_seen += 1;
                 record.replans = header.replan_count;
+                record.stale_plans += u64::from(header.status & PLAN_STALE != 0);
+                record.degraded_plans += u64::from(header.status & PLAN_DEGRADED != 0);
                 record.plan_seqs.push(header.stamp.seq);
                 record.map_seqs_used.push(header.map_seq);
                 if header.trigger_map_ns != 0 {
@@ -318,17 +398,57 @@ fn watch(
             progress(record);
             last_progress_ns = now;
         }
-        for (index, child) in children.iter_mut() {
-            if let Ok(Some(status)) = child.try_wait() {
-                record
-                    .role_failures
-                    .push((ROLES[*index].to_string(), status.to_string()));
+        for (receiver, tally) in health.iter().zip(tallies.iter_mut()) {
+            let _ = receiver.events();
+            for _ in 0..4 * HEALTH_QOS.buffer {
+                let Some(beat) = receiver.receive()? else { break };
+                tally.note(&beat);
             }
         }
-        if !record.role_failures.is_empty() {
+        for reason in 0..record.rejected_by_reason.len() {
+            record.rejected_by_reason[reason] = tallies.iter().map(|t| t.total(reason)).sum();
+        }
+        record.rejected_inputs = record.rejected_by_reason.iter().sum();
+        if let Some((role, status)) = supervise(options, children, now, record)? {
+            record.role_failures.push((role, status));
             return Ok(());
         }
     }
+}
+
+/// Reaps dead roles and starts them again after their back-off; the role
+/// given up on, if any.
+fn supervise(
+    options: &LaunchOptions,
+    children: &mut [RoleProcess],
+    now: u64,
+    record: &mut RunRecord,
+) -> Result<Option<(String, String)>, RoleError> {
+    for process in children.iter_mut() {
+        let role = ROLES[process.index];
+        if let Some(child) = process.child.as_mut()
+            && let Ok(Some(status)) = child.try_wait()
+        {
+            process.child = None;
+            record.role_exits.push((role.to_string(), status.to_string()));
+            if process.restarts >= MAX_RESTARTS {
+                return Ok(Some((role.to_string(), status.to_string())));
+            }
+            if now.saturating_sub(process.last_restart_ns) > BACKOFF_RESET_NS {
+                process.backoff_ns = FIRST_BACKOFF_NS;
+            }
+            process.restart_at_ns = Some(now + process.backoff_ns);
+            process.backoff_ns = (process.backoff_ns * 2).min(MAX_BACKOFF_NS);
+        }
+        if process.child.is_none() && process.restart_at_ns.is_some_and(|at| now >= at) {
+            process.child = Some(spawn(options, process.index)?);
+            process.restart_at_ns = None;
+            process.restarts += 1;
+            process.last_restart_ns = now;
+            record.role_restarts += 1;
+        }
+    }
+    Ok(None)
 }
 
 fn track_point(state: &RoverState, curve: i32) -> TrackPoint {

@@ -10,12 +10,16 @@
 //! subscriber that asks for a resync (a planner that started late or lost a
 //! message) gets the whole current knowledge as a full map.
 
+use super::health::HealthReporter;
 use super::ipc::{Endpoint, IpcError, MAP_QOS, Receiver, STATE_QOS, SliceSender, init_logging, monotonic_ns};
+use super::recorder::{Frame, RecordOptions, Recorder, record_or_stop, start_recording};
 use super::{RoleError, RunUntil, wait_once, waitset};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
-    MAP_KIND_FULL, MAP_KIND_PATCH, MapHeader, NO_SIM_TIME, RoverState, map_checksum, service,
+    MAP_KIND_FULL, MAP_KIND_PATCH, MAX_REJECT_REASONS, MapHeader, NO_SIM_TIME, REJECT_WIRE_VERSION,
+    ROLE_MAP_PRODUCER, RoverState, WIRE_VERSION, map_checksum, service,
 };
+use std::borrow::Cow;
 use std::time::Duration;
 
 /// What the producer sees and sends.
@@ -102,13 +106,14 @@ fn header(kind: u32, rect: (usize, usize, usize, usize), dem: &Dem) -> MapHeader
     }
 }
 
-/// Publishes the known map or a rectangle of it.
+/// Publishes the known map or a rectangle of it (and records it).
 fn publish(
     sender: &SliceSender<f32, MapHeader>,
     known: &Dem,
     kind: u32,
     rect: (usize, usize, usize, usize),
     sim_time_s: f64,
+    recorder: &mut Option<Recorder>,
 ) -> Result<(), IpcError> {
     let (row0, col0, rows, cols) = rect;
     let map_cols = known.cols();
@@ -117,11 +122,27 @@ fn publish(
     let mut h = header(kind, rect, known);
     h.checksum = map_checksum(&h, (0..rows * cols).map(at));
     h.stamp = sender.stamps.next(sim_time_s);
-    sender.send_with(h, rows * cols, at)
+    sender.send_with(h, rows * cols, at)?;
+    if recorder.is_some() {
+        // Recording is opt-in; the copy of the rectangle is its price.
+        let elevations: Vec<f32> = (0..rows * cols).map(at).collect();
+        let frame = Frame::MapOut {
+            header: h,
+            elevations_m: Cow::Owned(elevations),
+        };
+        record_or_stop(recorder, "map-producer", &frame);
+    }
+    Ok(())
 }
 
 /// Runs the producer on `truth` until SIGINT or SIGTERM.
-pub fn run(options: &MapProducerOptions, truth: Dem, until: &RunUntil) -> Result<(), RoleError> {
+pub fn run(
+    options: &MapProducerOptions,
+    truth: Dem,
+    until: &RunUntil,
+    record: Option<&RecordOptions>,
+    profile_toml: &str,
+) -> Result<(), RoleError> {
     init_logging();
     until.arm();
     let prior = crate::plan::scenario::smoothed(&truth, options.prior_smoothing_cells)
@@ -133,7 +154,13 @@ pub fn run(options: &MapProducerOptions, truth: Dem, until: &RunUntil) -> Result
         SliceSender::open(&node, &options.endpoint, service::TERRAIN_MAP, MAP_QOS, cells)?;
     let states: Receiver<RoverState> =
         Receiver::open(&node, &options.endpoint, service::ROVER_STATE, STATE_QOS)?;
+    let mut health = HealthReporter::open(&node, &options.endpoint, ROLE_MAP_PRODUCER, 50_000_000)?;
+    let mut recorder = start_recording(record, "map-producer", profile_toml, "", cells * 4 + 4096)
+        .map_err(|e| RoleError::Setup(e.to_string()))?;
     let waitset = waitset()?;
+    let _tick = waitset
+        .attach_interval(Duration::from_millis(100))
+        .map_err(|e| IpcError::new("attach", e))?;
     let _state_guard = waitset
         .attach_notification(states.listener())
         .map_err(|e| IpcError::new("attach", e))?;
@@ -141,38 +168,71 @@ pub fn run(options: &MapProducerOptions, truth: Dem, until: &RunUntil) -> Result
         .attach_notification(maps.listener())
         .map_err(|e| IpcError::new("attach", e))?;
     let full = (0, 0, world.known.rows(), world.known.cols());
-    publish(&maps, &world.known, MAP_KIND_FULL, full, NO_SIM_TIME)?;
+    publish(
+        &maps,
+        &world.known,
+        MAP_KIND_FULL,
+        full,
+        NO_SIM_TIME,
+        &mut recorder,
+    )?;
     let mut last_patch_at: Option<[f64; 2]> = None;
+    let mut rejected = [0u64; MAX_REJECT_REASONS];
     let started_ns = monotonic_ns();
     loop {
         if !wait_once(&waitset, Duration::from_millis(200))? || until.expired(started_ns) {
             break;
         }
+        let woke_ns = monotonic_ns();
         if maps.events().resync_requested {
-            publish(&maps, &world.known, MAP_KIND_FULL, full, NO_SIM_TIME)?;
+            publish(
+                &maps,
+                &world.known,
+                MAP_KIND_FULL,
+                full,
+                NO_SIM_TIME,
+                &mut recorder,
+            )?;
+            health.messages_out += 1;
         }
         let _ = states.events();
         let mut newest: Option<RoverState> = None;
-        while let Some(state) = states.receive()? {
+        for _ in 0..4 * STATE_QOS.buffer {
+            let Some(state) = states.receive()? else { break };
+            health.messages_in += 1;
+            record_or_stop(&mut recorder, "map-producer", &Frame::StateIn(state));
+            if state.stamp.version != WIRE_VERSION {
+                rejected[REJECT_WIRE_VERSION] += 1;
+                continue;
+            }
             newest = Some(state);
         }
-        let Some(state) = newest else { continue };
-        let here = [state.x_m, state.y_m];
-        let moved =
-            last_patch_at.is_none_or(|at| (here[0] - at[0]).hypot(here[1] - at[1]) >= options.patch_step_m);
-        if !moved {
-            continue;
+        if let Some(state) = newest {
+            let here = [state.x_m, state.y_m];
+            let moved = last_patch_at
+                .is_none_or(|at| (here[0] - at[0]).hypot(here[1] - at[1]) >= options.patch_step_m);
+            let (sin, cos) = state.heading_rad.sin_cos();
+            let centre = [
+                here[0] + cos * options.lookahead_m,
+                here[1] + sin * options.lookahead_m,
+            ];
+            if moved && let Some(rect) = world.patch_around(centre, options.patch_size_m) {
+                world.reveal(rect);
+                publish(
+                    &maps,
+                    &world.known,
+                    MAP_KIND_PATCH,
+                    rect,
+                    state.stamp.sim_time_s,
+                    &mut recorder,
+                )?;
+                health.messages_out += 1;
+                last_patch_at = Some(here);
+            }
         }
-        let (sin, cos) = state.heading_rad.sin_cos();
-        let centre = [
-            here[0] + cos * options.lookahead_m,
-            here[1] + sin * options.lookahead_m,
-        ];
-        if let Some(rect) = world.patch_around(centre, options.patch_size_m) {
-            world.reveal(rect);
-            publish(&maps, &world.known, MAP_KIND_PATCH, rect, state.stamp.sim_time_s)?;
-            last_patch_at = Some(here);
-        }
+        let now = monotonic_ns();
+        health.cycle(now.saturating_sub(woke_ns));
+        health.beat_if_due(now, 0, &rejected)?;
     }
     Ok(())
 }

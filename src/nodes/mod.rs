@@ -9,10 +9,14 @@
 //! - [`launcher`]: starts, watches and stops the four as child processes.
 
 pub mod estimator;
+pub mod health;
+pub mod inject;
 pub mod ipc;
 pub mod launcher;
 pub mod map_producer;
 pub mod planner;
+pub mod recorder;
+pub mod replay;
 pub mod sim_rover;
 
 use iceoryx2::prelude::*;

@@ -1,45 +1,115 @@
 //! Role `planner`: incremental replanning (D* Lite, `IncrementalPlanner`)
 //! with the slip-rate cost, driven by a WaitSet on the map, estimate, state
-//! and goal streams (ARCHITECTURE.md, "Roles").
+//! and goal streams and the producer's and estimator's heartbeats
+//! (ARCHITECTURE.md, "Roles").
 //!
 //! [`PlannerCore`] is the role without iceoryx2 and without a clock: it
-//! takes decoded messages and the times they were taken in, checks them,
-//! applies them to the planner and produces plans. [`run`] feeds it from the
-//! services and publishes what it produces; a recorded run can be fed
-//! through the core again.
+//! takes [`PlannerInput`]s (each message with the time it was taken in, and
+//! a `Decide` step with the time) and produces plans. [`run`] feeds it from
+//! the services, and the flight recorder writes the same inputs, so that
+//! `slipnav replay` feeds a recorded run through the core again.
 //!
-//! Inputs, applied before each replan:
+//! Inputs, checked before anything is applied (a refused input is counted
+//! by `REJECT_*` reason and changes nothing):
 //! - a full map builds the planner (first time; all memory is reserved
 //!   then) or replaces every elevation; a patch is written into the map and
-//!   only the edges it touches are recomputed;
-//! - the rover state moves the start to the rover's cell, and the
-//!   transient window (MODEL.md section 3) with it;
-//! - a confident estimate selects the curve used inside the window; without
-//!   one the window is off and every edge uses the mean;
-//! - a goal moves the search's goal.
+//!   only the edges it touches are recomputed. Checks: wire version, counts
+//!   against the slice, the map's bounds and the planner's grid, the
+//!   resolution, infinite elevations (and NaN in a patch: no-data may come
+//!   only with a full map), the checksum, the sequence per publisher (an
+//!   old one is refused; a gap is counted, applied, and a full map is
+//!   requested), and the stamp (from the future, or older than the map
+//!   deadline);
+//! - the rover state moves the start to the rover's cell, and the transient
+//!   window (MODEL.md section 3) with it;
+//! - a fresh confident estimate selects the curve used inside the window;
+//!   without one the window is off and every edge uses the mean. Checks:
+//!   version, status, curve index, finite values, sequence, stamp;
+//! - a goal moves the search's goal. Checks: on the map, and on a cell that
+//!   some move reaches.
 //!
-//! A map message that does not match its own header, the planner's grid or
-//! the map's bounds is refused and counted by reason, and nothing of it is
-//! applied. A lost map message (a gap in sequence numbers) is counted and a
-//! full map is requested again.
+//! Degraded modes (each `Decide`):
+//! - the map is stale when neither a map message nor the producer's
+//!   heartbeat came within `map_deadline_ns`: the plan is republished
+//!   flagged `PLAN_STALE`, and again every `republish_ns` until a map comes;
+//! - the estimator is silent (no estimate, no heartbeat within
+//!   `estimate_deadline_ns`) or its last estimates were refused: the window
+//!   is off (the mean curves, the paper's mode) and plans are flagged
+//!   `PLAN_DEGRADED`;
+//! - model mismatch: the estimator's residual stays above
+//!   `mismatch_residual` for `mismatch_duration_s` of sim time; plans are
+//!   flagged `PLAN_DEGRADED` and the slip term becomes risk-averse
+//!   (`risk-std` = `mismatch_risk_std`) until the residual has been below
+//!   the threshold as long again;
+//! - no path: `PLAN_NO_PATH` with no waypoints (the rover holds);
+//! - the expansion bound reached: the last valid path stays, flagged
+//!   `PLAN_BUDGET_EXHAUSTED`.
 
+use super::health::HealthReporter;
 use super::ipc::{
     ESTIMATE_QOS, Endpoint, GOAL_QOS, IpcError, MAP_QOS, PLAN_INITIAL_WAYPOINTS, PLAN_QOS, Receiver,
     STATE_QOS, SliceReceiver, SliceSender, init_logging, monotonic_ns,
 };
+use super::recorder::{Frame, RecordOptions, Recorder, record_or_stop, start_recording};
 use super::{RoleError, RunUntil, wait_once, waitset};
 use crate::model::{CostModel, Traversability};
 use crate::plan::budget::PlannerConfig;
-use crate::plan::{ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow, expected_slip_of_path};
-use crate::terrain::Dem;
-use slipnav_interfaces::{
-    ESTIMATE_CONFIDENT, Goal, MAP_KIND_FULL, MAP_KIND_PATCH, MAX_REJECT_REASONS, MapHeader, NO_SIM_TIME,
-    PLAN_BUDGET_EXHAUSTED, PLAN_NO_PATH, PLAN_VALID, PLAN_WAITING, PlanHeader, REJECT_GOAL_INVALID,
-    REJECT_MAP_CHECKSUM, REJECT_MAP_DIMENSIONS, REJECT_MAP_NON_FINITE, REJECT_MAP_PATCH_OUTSIDE,
-    REJECT_MAP_RESOLUTION, REJECT_MAP_SLICE_MISMATCH, REJECT_SEQ_GAP, REJECT_SEQ_REGRESSION,
-    REJECT_WIRE_VERSION, RoverState, SlipEstimate, Stamp, WIRE_VERSION, Waypoint, map_checksum, service,
+use crate::plan::grid::{DIRECTIONS, neighbour, opposite};
+use crate::plan::{
+    EdgeCosts, ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow, expected_slip_of_path,
 };
+use crate::terrain::Dem;
+use serde::{Deserialize, Serialize};
+use slipnav_interfaces::{
+    ESTIMATE_CONFIDENT, ESTIMATE_NONE_TOO_NOISY, ESTIMATE_NONE_TOO_SHORT, Goal, Heartbeat, MAP_KIND_FULL,
+    MAP_KIND_PATCH, MAX_REJECT_REASONS, MapHeader, NO_SIM_TIME, PLAN_BUDGET_EXHAUSTED, PLAN_DEGRADED,
+    PLAN_NO_PATH, PLAN_STALE, PLAN_VALID, PLAN_WAITING, PlanHeader, REJECT_ESTIMATE_INVALID,
+    REJECT_GOAL_INVALID, REJECT_MAP_CHECKSUM, REJECT_MAP_DIMENSIONS, REJECT_MAP_NON_FINITE,
+    REJECT_MAP_PATCH_OUTSIDE, REJECT_MAP_RESOLUTION, REJECT_MAP_SLICE_MISMATCH, REJECT_SEQ_GAP,
+    REJECT_SEQ_REGRESSION, REJECT_STAMP_IN_FUTURE, REJECT_STAMP_TOO_OLD, REJECT_WIRE_VERSION, ROLE_ESTIMATOR,
+    ROLE_MAP_PRODUCER, ROLE_PLANNER, RoverState, SlipEstimate, Stamp, WIRE_VERSION, Waypoint, map_checksum,
+    service,
+};
+use std::borrow::Cow;
 use std::time::Duration;
+
+/// The rules of the degraded modes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FaultRules {
+    /// No map message and no producer heartbeat for this long: the map is stale.
+    pub map_deadline_ns: u64,
+    /// No estimate and no estimator heartbeat for this long: the estimator is
+    /// silent; an estimate older than this is not fresh.
+    pub estimate_deadline_ns: u64,
+    /// While stale or degraded, the plan is republished at least this often.
+    pub republish_ns: u64,
+    /// A stamp this far ahead of the planner's clock is refused.
+    pub future_tolerance_ns: u64,
+    /// Refused estimates in a row that make the estimator distrusted.
+    pub rejected_estimates_for_degraded: u32,
+    /// Model mismatch: |residual| above this ...
+    pub mismatch_residual: f64,
+    /// ... for this long in sim time.
+    pub mismatch_duration_s: f64,
+    /// The risk-averse slip term used under mismatch (`cost.risk-std`).
+    pub mismatch_risk_std: f64,
+}
+
+impl FaultRules {
+    /// 1 s map and estimate deadlines, republish every 0.25 s, 50 ms of
+    /// clock tolerance, 3 refused estimates, mismatch above 0.25 for 10 s of
+    /// sim time, then kappa = 1.
+    pub const DEFAULT: Self = Self {
+        map_deadline_ns: 1_000_000_000,
+        estimate_deadline_ns: 1_000_000_000,
+        republish_ns: 250_000_000,
+        future_tolerance_ns: 50_000_000,
+        rejected_estimates_for_degraded: 3,
+        mismatch_residual: 0.25,
+        mismatch_duration_s: 10.0,
+        mismatch_risk_std: 1.0,
+    };
+}
 
 /// How the planner plans.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,17 +122,43 @@ pub struct PlannerOptions {
     pub goal_m: [f64; 2],
     /// Start until a rover state arrives, map metres.
     pub start_m: [f64; 2],
+    pub rules: FaultRules,
 }
 
-/// The latency bookkeeping of the map message that triggered a plan.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Trigger {
-    /// Publication stamp of the map message.
-    pub map_ns: u64,
-    /// When the planner took it in.
-    pub received_ns: u64,
-    /// Part of the wait during which the planner was busy with earlier work.
-    pub queued_ns: u64,
+/// One input to the planner core, as taken in (the unit of recording and replay).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum PlannerInput<'a> {
+    /// A map message from publisher `origin`; `queued_ns` of its wait the
+    /// planner was busy with earlier work.
+    Map {
+        origin: u128,
+        header: MapHeader,
+        data: Cow<'a, [f32]>,
+        received_ns: u64,
+        queued_ns: u64,
+    },
+    State {
+        state: RoverState,
+        received_ns: u64,
+    },
+    Estimate {
+        origin: u128,
+        estimate: SlipEstimate,
+        received_ns: u64,
+    },
+    Goal {
+        goal: Goal,
+        received_ns: u64,
+    },
+    /// A heartbeat of a peer role.
+    PeerAlive {
+        role: u32,
+        received_ns: u64,
+    },
+    /// Apply what came in, check the deadlines, replan or republish.
+    Decide {
+        now_ns: u64,
+    },
 }
 
 /// What a map message did.
@@ -86,21 +182,70 @@ pub struct PlanOutput {
     pub header: PlanHeader,
 }
 
+/// The latency bookkeeping of the patch that triggered a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+struct Trigger {
+    map_ns: u64,
+    received_ns: u64,
+    queued_ns: u64,
+}
+
+/// Last sequence numbers per publisher (a few publishers share a stream).
+#[derive(Debug, Clone, Copy, Default)]
+struct SeqTable {
+    slots: [(u128, u64, u64); 4],
+    used: u64,
+}
+
+impl SeqTable {
+    /// Sequence number last accepted from `origin`.
+    fn last(&self, origin: u128) -> Option<u64> {
+        self.slots.iter().find(|s| s.0 == origin && s.2 > 0).map(|s| s.1)
+    }
+
+    fn set(&mut self, origin: u128, seq: u64) {
+        self.used += 1;
+        let slot = match self.slots.iter().position(|s| s.0 == origin && s.2 > 0) {
+            Some(i) => i,
+            // Replace the least recently used slot.
+            None => (0..self.slots.len())
+                .min_by_key(|&i| self.slots[i].2)
+                .unwrap_or(0),
+        };
+        self.slots[slot] = (origin, seq, self.used);
+    }
+}
+
 /// The planner role without IPC and clock.
 #[derive(Debug)]
 pub struct PlannerCore {
     traversability: Traversability,
     cost_model: CostModel,
     config: PlannerConfig,
+    rules: FaultRules,
     dem: Option<Dem>,
     planner: Option<IncrementalPlanner>,
     goal_m: [f64; 2],
     goal_seq: u64,
     rover_m: [f64; 2],
     state_seq: u64,
+    /// Curve of the newest confident estimate and when it came.
+    estimate_curve: Option<usize>,
+    estimate_at_ns: u64,
+    /// Curve in use in the window.
     curve: Option<usize>,
     estimate_seq: u64,
-    map_seq: Option<u64>,
+    map_seqs: SeqTable,
+    estimate_seqs: SeqTable,
+    /// Newest map sequence number applied (for the plan header).
+    map_seq: u64,
+    map_alive_ns: u64,
+    estimator_alive_ns: u64,
+    started_ns: Option<u64>,
+    rejected_estimates_in_row: u32,
+    mismatch_since_s: Option<f64>,
+    mismatch_clear_since_s: Option<f64>,
+    mismatch: bool,
     /// Something changed since the last replan (or the last one did not settle).
     dirty: bool,
     trigger: Option<Trigger>,
@@ -108,6 +253,11 @@ pub struct PlannerCore {
     rejected: [u64; MAX_REJECT_REASONS],
     replans: u64,
     unplannable: Option<Unplannable>,
+    /// The base status of the last plan (valid, no path, exhausted) and its cost.
+    last_status: u32,
+    last_cost: f64,
+    last_flags: u32,
+    last_publish_ns: u64,
 }
 
 impl PlannerCore {
@@ -116,21 +266,37 @@ impl PlannerCore {
             traversability: options.traversability.clone(),
             cost_model: options.cost_model,
             config: options.config,
+            rules: options.rules,
             dem: None,
             planner: None,
             goal_m: options.goal_m,
             goal_seq: 0,
             rover_m: options.start_m,
             state_seq: 0,
+            estimate_curve: None,
+            estimate_at_ns: 0,
             curve: None,
             estimate_seq: 0,
-            map_seq: None,
+            map_seqs: SeqTable::default(),
+            estimate_seqs: SeqTable::default(),
+            map_seq: 0,
+            map_alive_ns: 0,
+            estimator_alive_ns: 0,
+            started_ns: None,
+            rejected_estimates_in_row: 0,
+            mismatch_since_s: None,
+            mismatch_clear_since_s: None,
+            mismatch: false,
             dirty: false,
             trigger: None,
             resync_wanted: true,
             rejected: [0; MAX_REJECT_REASONS],
             replans: 0,
             unplannable: None,
+            last_status: 0,
+            last_cost: f64::INFINITY,
+            last_flags: 0,
+            last_publish_ns: 0,
         }
     }
 
@@ -139,8 +305,7 @@ impl PlannerCore {
         &self.rejected
     }
 
-    /// Counts a rejection by reason (also used by the IPC edge).
-    pub fn count_rejection(&mut self, reason: usize) {
+    fn count_rejection(&mut self, reason: usize) {
         if let Some(count) = self.rejected.get_mut(reason) {
             *count += 1;
         }
@@ -151,7 +316,7 @@ impl PlannerCore {
         std::mem::take(&mut self.resync_wanted)
     }
 
-    /// True while no map has been applied.
+    /// True once a map has been applied.
     pub fn has_map(&self) -> bool {
         self.planner.is_some()
     }
@@ -165,11 +330,68 @@ impl PlannerCore {
         self.planner.as_ref()
     }
 
-    /// Checks a map message against itself and the planner's grid.
-    fn check_map(&self, header: &MapHeader, data: &[f32]) -> Result<(), usize> {
-        if header.stamp.version != WIRE_VERSION {
+    /// True while model mismatch holds.
+    pub fn in_mismatch(&self) -> bool {
+        self.mismatch
+    }
+
+    /// Status bits of the last plan, flags included.
+    pub fn mode(&self) -> u32 {
+        self.last_status | self.last_flags
+    }
+
+    /// Takes in one input; `Ok(Some(plan))` when a plan is to be published,
+    /// `Err(reason)` when the input was refused (counted, nothing applied).
+    pub fn step(&mut self, input: &PlannerInput<'_>) -> Result<Option<PlanOutput>, usize> {
+        match input {
+            PlannerInput::Map {
+                origin,
+                header,
+                data,
+                received_ns,
+                queued_ns,
+            } => self
+                .on_map(*origin, header, data, *received_ns, *queued_ns)
+                .map(|_| None),
+            PlannerInput::State { state, .. } => {
+                self.on_state(state);
+                Ok(None)
+            }
+            PlannerInput::Estimate {
+                origin,
+                estimate,
+                received_ns,
+            } => self.on_estimate(*origin, estimate, *received_ns).map(|()| None),
+            PlannerInput::Goal { goal, .. } => self.on_goal(goal).map(|()| None),
+            PlannerInput::PeerAlive { role, received_ns } => {
+                match *role {
+                    ROLE_MAP_PRODUCER => self.map_alive_ns = self.map_alive_ns.max(*received_ns),
+                    ROLE_ESTIMATOR => self.estimator_alive_ns = self.estimator_alive_ns.max(*received_ns),
+                    _ => {}
+                }
+                Ok(None)
+            }
+            PlannerInput::Decide { now_ns } => Ok(self.decide(*now_ns)),
+        }
+    }
+
+    /// Checks a stamp against the planner's clock.
+    fn check_stamp(&self, stamp: &Stamp, received_ns: u64, max_age_ns: u64) -> Result<(), usize> {
+        if stamp.version != WIRE_VERSION {
             return Err(REJECT_WIRE_VERSION);
         }
+        if stamp.monotonic_ns > received_ns.saturating_add(self.rules.future_tolerance_ns) {
+            return Err(REJECT_STAMP_IN_FUTURE);
+        }
+        if received_ns.saturating_sub(stamp.monotonic_ns) > max_age_ns {
+            return Err(REJECT_STAMP_TOO_OLD);
+        }
+        Ok(())
+    }
+
+    /// Checks a map message against itself and the planner's grid.
+    fn check_map(&self, header: &MapHeader, data: &[f32], received_ns: u64) -> Result<(), usize> {
+        self.check_stamp(&header.stamp, received_ns, self.rules.map_deadline_ns)?;
         let (rows, cols) = (header.rows as usize, header.cols as usize);
         let (map_rows, map_cols) = (header.map_rows as usize, header.map_cols as usize);
         if rows.checked_mul(cols) != Some(data.len()) || rows == 0 || cols == 0 {
@@ -202,7 +424,8 @@ impl PlannerCore {
                 return Err(REJECT_MAP_RESOLUTION);
             }
         }
-        if data.iter().any(|z| z.is_infinite()) {
+        let bad = |z: &f32| z.is_infinite() || (header.kind == MAP_KIND_PATCH && z.is_nan());
+        if data.iter().any(bad) {
             return Err(REJECT_MAP_NON_FINITE);
         }
         if map_checksum(header, data.iter().copied()) != header.checksum {
@@ -211,16 +434,15 @@ impl PlannerCore {
         Ok(())
     }
 
-    /// Takes in a map message; `trigger` is its latency bookkeeping.
-    /// Err: the `REJECT_*` reason (counted; nothing applied).
-    pub fn on_map(
+    fn on_map(
         &mut self,
+        origin: u128,
         header: &MapHeader,
         data: &[f32],
-        trigger: Trigger,
+        received_ns: u64,
+        queued_ns: u64,
     ) -> Result<MapOutcome, usize> {
-        let checked = self.check_map(header, data);
-        if let Err(reason) = checked {
+        if let Err(reason) = self.check_map(header, data, received_ns) {
             self.count_rejection(reason);
             return Err(reason);
         }
@@ -230,29 +452,41 @@ impl PlannerCore {
             // A full map restarts the sequence (a restarted producer counts from 1).
             self.apply_full(header, data);
         } else {
-            let Some(last) = self.map_seq else {
+            if self.planner.is_none() {
                 self.resync_wanted = true;
                 return Ok(MapOutcome::NoMapYet);
-            };
-            if seq <= last {
-                self.count_rejection(REJECT_SEQ_REGRESSION);
-                return Err(REJECT_SEQ_REGRESSION);
             }
-            if seq > last + 1 {
-                self.count_rejection(REJECT_SEQ_GAP);
-                self.resync_wanted = true;
-                outcome = MapOutcome::AppliedAfterGap;
+            match self.map_seqs.last(origin) {
+                Some(last) if seq <= last => {
+                    self.count_rejection(REJECT_SEQ_REGRESSION);
+                    return Err(REJECT_SEQ_REGRESSION);
+                }
+                Some(last) if seq > last + 1 => {
+                    self.count_rejection(REJECT_SEQ_GAP);
+                    self.resync_wanted = true;
+                    outcome = MapOutcome::AppliedAfterGap;
+                }
+                // A patch from a publisher never seen with a full map: its
+                // earlier messages may be lost.
+                None => self.resync_wanted = true,
+                Some(_) => {}
             }
             self.apply_patch(header, data);
         }
+        self.map_seqs.set(origin, seq);
+        self.map_alive_ns = self.map_alive_ns.max(received_ns);
         if self.planner.is_some() {
-            self.map_seq = Some(seq);
+            self.map_seq = seq;
             self.dirty = true;
             // Latency is measured from patches once planning has begun (a
             // full map, or a patch that waited for the first full build,
             // measures start-up, not replanning).
             if header.kind == MAP_KIND_PATCH && self.replans > 0 {
-                self.trigger.get_or_insert(trigger);
+                self.trigger.get_or_insert(Trigger {
+                    map_ns: header.stamp.monotonic_ns,
+                    received_ns,
+                    queued_ns,
+                });
             }
         }
         Ok(outcome)
@@ -316,7 +550,7 @@ impl PlannerCore {
     }
 
     /// The newest rover state; a replan is due when the rover changed cell.
-    pub fn on_state(&mut self, state: &RoverState) {
+    fn on_state(&mut self, state: &RoverState) {
         if !(state.x_m.is_finite() && state.y_m.is_finite()) {
             return;
         }
@@ -329,26 +563,99 @@ impl PlannerCore {
         }
     }
 
-    /// The newest slip estimate: a confident one selects the window's curve.
-    pub fn on_estimate(&mut self, estimate: &SlipEstimate) {
-        let curves = self.traversability.curves.len();
-        let curve = usize::try_from(estimate.selected_curve)
-            .ok()
-            .filter(|&k| k < curves && estimate.status == ESTIMATE_CONFIDENT);
-        self.estimate_seq = estimate.stamp.seq;
-        if curve != self.curve {
-            self.curve = curve;
-            self.dirty = true;
+    fn check_estimate(&self, origin: u128, e: &SlipEstimate, received_ns: u64) -> Result<(), usize> {
+        self.check_stamp(&e.stamp, received_ns, self.rules.estimate_deadline_ns)?;
+        if self
+            .estimate_seqs
+            .last(origin)
+            .is_some_and(|last| e.stamp.seq <= last)
+        {
+            return Err(REJECT_SEQ_REGRESSION);
+        }
+        let curves = self.traversability.curves.len() as i64;
+        let known_status = [
+            ESTIMATE_NONE_TOO_SHORT,
+            ESTIMATE_NONE_TOO_NOISY,
+            ESTIMATE_CONFIDENT,
+        ]
+        .contains(&e.status);
+        let curve_ok = (-1..curves).contains(&i64::from(e.selected_curve));
+        let confidence_ok = (0.0..=1.0).contains(&e.confidence);
+        let confident_ok = e.status != ESTIMATE_CONFIDENT
+            || (e.selected_curve >= 0 && e.slip_rate_per_s.is_finite() && e.slip_ratio.is_finite());
+        let residual_ok = !e.residual.is_infinite();
+        if known_status && curve_ok && confidence_ok && confident_ok && residual_ok {
+            Ok(())
+        } else {
+            Err(REJECT_ESTIMATE_INVALID)
         }
     }
 
-    /// A goal request; Err when it is not on the map.
-    pub fn on_goal(&mut self, goal: &Goal) -> Result<(), usize> {
-        let on_map = self
-            .dem
-            .as_ref()
-            .is_none_or(|dem| dem.nearest_cell(goal.x_m, goal.y_m).is_some());
-        if !(goal.x_m.is_finite() && goal.y_m.is_finite() && on_map) {
+    /// A slip estimate: a confident one selects the window's curve while fresh.
+    fn on_estimate(&mut self, origin: u128, estimate: &SlipEstimate, received_ns: u64) -> Result<(), usize> {
+        if let Err(reason) = self.check_estimate(origin, estimate, received_ns) {
+            self.count_rejection(reason);
+            self.rejected_estimates_in_row = self.rejected_estimates_in_row.saturating_add(1);
+            return Err(reason);
+        }
+        self.rejected_estimates_in_row = 0;
+        self.estimate_seqs.set(origin, estimate.stamp.seq);
+        self.estimate_seq = estimate.stamp.seq;
+        self.estimator_alive_ns = self.estimator_alive_ns.max(received_ns);
+        self.estimate_curve = usize::try_from(estimate.selected_curve)
+            .ok()
+            .filter(|_| estimate.status == ESTIMATE_CONFIDENT);
+        self.estimate_at_ns = received_ns;
+        self.track_mismatch(estimate);
+        Ok(())
+    }
+
+    /// Model mismatch with hysteresis in sim time.
+    fn track_mismatch(&mut self, estimate: &SlipEstimate) {
+        let t = estimate.stamp.sim_time_s;
+        if !(t.is_finite() && estimate.residual.is_finite()) {
+            return;
+        }
+        let above = estimate.residual.abs() > self.rules.mismatch_residual;
+        if above {
+            self.mismatch_clear_since_s = None;
+            let since = *self.mismatch_since_s.get_or_insert(t);
+            if !self.mismatch && t - since >= self.rules.mismatch_duration_s {
+                self.set_mismatch(true);
+            }
+        } else {
+            self.mismatch_since_s = None;
+            let since = *self.mismatch_clear_since_s.get_or_insert(t);
+            if self.mismatch && t - since >= self.rules.mismatch_duration_s {
+                self.set_mismatch(false);
+            }
+        }
+    }
+
+    fn set_mismatch(&mut self, on: bool) {
+        self.mismatch = on;
+        self.dirty = true;
+        let kappa = if on {
+            self.rules.mismatch_risk_std
+        } else {
+            self.traversability.cost.risk_std
+        };
+        if let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_mut()) {
+            let mut traversability = self.traversability.clone();
+            traversability.cost.risk_std = kappa;
+            let _ = planner.set_traversability(dem, traversability, self.cost_model);
+        }
+    }
+
+    /// A goal request; refused when it is off the map or no move reaches it.
+    fn on_goal(&mut self, goal: &Goal) -> Result<(), usize> {
+        let reachable = match self.dem.as_ref() {
+            None => goal.x_m.is_finite() && goal.y_m.is_finite(),
+            Some(dem) => dem
+                .nearest_cell(goal.x_m, goal.y_m)
+                .is_some_and(|cell| self.has_entry(dem, cell)),
+        };
+        if !reachable {
             self.count_rejection(REJECT_GOAL_INVALID);
             return Err(REJECT_GOAL_INVALID);
         }
@@ -358,12 +665,59 @@ impl PlannerCore {
         Ok(())
     }
 
-    /// Applies the start, window and goal, replans if anything changed, and
-    /// returns the plan to publish.
-    pub fn replan(&mut self) -> Option<PlanOutput> {
-        if !self.dirty {
-            return None;
+    /// True when some move into `cell` exists (MODEL.md section 4).
+    fn has_entry(&self, dem: &Dem, (row, col): (usize, usize)) -> bool {
+        (0..DIRECTIONS).any(|dir| {
+            neighbour(dem.rows(), dem.cols(), row, col, opposite(dir)).is_some_and(|from| {
+                EdgeCosts::compute_edge(dem, &self.traversability, self.cost_model, None, from, dir)
+                    .is_finite()
+            })
+        })
+    }
+
+    /// Applies the start, window and goal, checks the deadlines, and replans
+    /// if anything changed, or republishes when a flag changed or is due.
+    fn decide(&mut self, now_ns: u64) -> Option<PlanOutput> {
+        let started = *self.started_ns.get_or_insert(now_ns);
+        let deadline_passed =
+            |alive: u64, deadline: u64| now_ns.saturating_sub(alive.max(started)) > deadline;
+        let stale = self.planner.is_some() && deadline_passed(self.map_alive_ns, self.rules.map_deadline_ns);
+        let estimator_silent = deadline_passed(self.estimator_alive_ns, self.rules.estimate_deadline_ns);
+        let distrusted = self.rejected_estimates_in_row >= self.rules.rejected_estimates_for_degraded;
+        let fresh = now_ns.saturating_sub(self.estimate_at_ns) <= self.rules.estimate_deadline_ns;
+        let curve = self.estimate_curve.filter(|_| fresh && !distrusted);
+        if curve != self.curve {
+            self.curve = curve;
+            self.dirty = true;
         }
+        let mut flags = 0;
+        if stale {
+            flags |= PLAN_STALE;
+        }
+        if estimator_silent || distrusted || self.mismatch {
+            flags |= PLAN_DEGRADED;
+        }
+        self.planner.as_ref()?;
+        let output = if self.dirty {
+            self.replan()
+        } else if flags != self.last_flags
+            || (flags != 0 && now_ns.saturating_sub(self.last_publish_ns) >= self.rules.republish_ns)
+        {
+            // Nothing to replan: the last plan again, from where the rover is.
+            Some(self.output(self.last_status, 0, self.last_cost))
+        } else {
+            None
+        };
+        self.last_flags = flags;
+        output.map(|mut plan| {
+            plan.header.status |= flags;
+            self.last_publish_ns = now_ns;
+            plan
+        })
+    }
+
+    /// Applies the start, window and goal and replans.
+    fn replan(&mut self) -> Option<PlanOutput> {
         let (Some(dem), Some(planner)) = (self.dem.as_mut(), self.planner.as_mut()) else {
             return None;
         };
@@ -371,6 +725,7 @@ impl PlannerCore {
         let rover_cell = dem.nearest_cell(self.rover_m[0], self.rover_m[1]);
         let goal_cell = dem.nearest_cell(self.goal_m[0], self.goal_m[1]);
         let (Some(start), Some(goal)) = (rover_cell, goal_cell) else {
+            self.last_status = PLAN_NO_PATH;
             return Some(self.output(PLAN_NO_PATH, 0, f64::INFINITY));
         };
         // Both inside the map (nearest_cell): neither call can refuse.
@@ -414,6 +769,8 @@ impl PlannerCore {
                 (PLAN_BUDGET_EXHAUSTED | valid, 0, f64::INFINITY)
             }
         };
+        self.last_status = status;
+        self.last_cost = cost;
         Some(self.output(status, expansions, cost))
     }
 
@@ -431,7 +788,7 @@ impl PlannerCore {
             slip_mean: f64::NAN,
             slip_max: f64::NAN,
             slip_std: f64::NAN,
-            map_seq: self.map_seq.unwrap_or(0),
+            map_seq: self.map_seq,
             estimate_seq: self.estimate_seq,
             state_seq: self.state_seq,
             goal_seq: self.goal_seq,
@@ -467,12 +824,7 @@ impl PlannerCore {
     /// Waypoint `i` of the published path (0 = the rover's cell).
     pub fn waypoint(&self, i: usize) -> Waypoint {
         let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_ref()) else {
-            return Waypoint {
-                x_m: 0.0,
-                y_m: 0.0,
-                row: 0,
-                col: 0,
-            };
+            return Waypoint::default();
         };
         let path = planner.published_path();
         let (row, col) = path.get(i).map_or((0, 0), |&c| planner.cell_of(c));
@@ -487,8 +839,73 @@ impl PlannerCore {
     }
 }
 
-/// Runs the planner role until SIGINT or SIGTERM.
-pub fn run(options: &PlannerOptions, until: &RunUntil) -> Result<(), RoleError> {
+/// Options as `key=value` lines for the recording's start frame.
+pub fn options_text(options: &PlannerOptions) -> String {
+    let r = &options.rules;
+    format!(
+        "cost={}\ngoal={},{}\nstart={},{}\nmap_deadline_ns={}\nestimate_deadline_ns={}\nrepublish_ns={}\nfuture_tolerance_ns={}\nrejected_estimates_for_degraded={}\nmismatch_residual={}\nmismatch_duration_s={}\nmismatch_risk_std={}\n",
+        options.cost_model.name(),
+        options.goal_m[0],
+        options.goal_m[1],
+        options.start_m[0],
+        options.start_m[1],
+        r.map_deadline_ns,
+        r.estimate_deadline_ns,
+        r.republish_ns,
+        r.future_tolerance_ns,
+        r.rejected_estimates_for_degraded,
+        r.mismatch_residual,
+        r.mismatch_duration_s,
+        r.mismatch_risk_std,
+    )
+}
+
+/// The planner options of a recording's start frame (see [`options_text`]).
+pub fn parse_options_text(text: &str) -> Result<(CostModel, [f64; 2], [f64; 2], FaultRules), String> {
+    let mut cost = None;
+    let (mut goal, mut start) = (None, None);
+    let mut rules = FaultRules::DEFAULT;
+    let point = |v: &str| -> Option<[f64; 2]> {
+        let (x, y) = v.split_once(',')?;
+        Some([x.parse().ok()?, y.parse().ok()?])
+    };
+    for line in text.lines().filter(|l| !l.trim().is_empty()) {
+        let (key, value) = line
+            .split_once('=')
+            .ok_or_else(|| format!("options line '{line}' is not key=value"))?;
+        let bad = || format!("options: bad value '{value}' for {key}");
+        let int = || value.parse::<u64>().map_err(|_| bad());
+        let real = || value.parse::<f64>().map_err(|_| bad());
+        match key {
+            "cost" => cost = Some(CostModel::from_name(value).ok_or_else(bad)?),
+            "goal" => goal = Some(point(value).ok_or_else(bad)?),
+            "start" => start = Some(point(value).ok_or_else(bad)?),
+            "map_deadline_ns" => rules.map_deadline_ns = int()?,
+            "estimate_deadline_ns" => rules.estimate_deadline_ns = int()?,
+            "republish_ns" => rules.republish_ns = int()?,
+            "future_tolerance_ns" => rules.future_tolerance_ns = int()?,
+            "rejected_estimates_for_degraded" => {
+                rules.rejected_estimates_for_degraded = u32::try_from(int()?).map_err(|_| bad())?;
+            }
+            "mismatch_residual" => rules.mismatch_residual = real()?,
+            "mismatch_duration_s" => rules.mismatch_duration_s = real()?,
+            "mismatch_risk_std" => rules.mismatch_risk_std = real()?,
+            _ => return Err(format!("options: unknown key '{key}'")),
+        }
+    }
+    match (cost, goal, start) {
+        (Some(cost), Some(goal), Some(start)) => Ok((cost, goal, start, rules)),
+        _ => Err("options: cost, goal and start are required".to_string()),
+    }
+}
+
+/// Runs the planner role until SIGINT or SIGTERM; `profile_toml` goes into a recording.
+pub fn run(
+    options: &PlannerOptions,
+    until: &RunUntil,
+    record: Option<&RecordOptions>,
+    profile_toml: &str,
+) -> Result<(), RoleError> {
     init_logging();
     until.arm();
     let endpoint = &options.endpoint;
@@ -499,6 +916,8 @@ pub fn run(options: &PlannerOptions, until: &RunUntil) -> Result<(), RoleError> 
     let estimates: Receiver<SlipEstimate> =
         Receiver::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
     let goals: Receiver<Goal> = Receiver::open(&node, endpoint, service::PLANNER_GOAL, GOAL_QOS)?;
+    let producer_health = super::health::open_health_receiver(&node, endpoint, "map-producer")?;
+    let estimator_health = super::health::open_health_receiver(&node, endpoint, "estimator")?;
     let plans: SliceSender<Waypoint, PlanHeader> = SliceSender::open(
         &node,
         endpoint,
@@ -506,6 +925,9 @@ pub fn run(options: &PlannerOptions, until: &RunUntil) -> Result<(), RoleError> 
         PLAN_QOS,
         PLAN_INITIAL_WAYPOINTS,
     )?;
+    let mut health = HealthReporter::open(&node, endpoint, ROLE_PLANNER, 50_000_000)?;
+    let mut recorder = start_recording(record, "planner", profile_toml, &options_text(options), 64 << 20)
+        .map_err(|e| RoleError::Setup(e.to_string()))?;
     let waitset = waitset()?;
     let attach = |listener| {
         waitset
@@ -517,29 +939,65 @@ pub fn run(options: &PlannerOptions, until: &RunUntil) -> Result<(), RoleError> 
         attach(states.listener())?,
         attach(estimates.listener())?,
         attach(goals.listener())?,
+        attach(producer_health.listener())?,
+        attach(estimator_health.listener())?,
     ];
+    let _tick = waitset
+        .attach_interval(Duration::from_nanos(
+            options.rules.republish_ns.clamp(10_000_000, 1_000_000_000) / 2,
+        ))
+        .map_err(|e| IpcError::new("attach", e))?;
     let mut core = PlannerCore::new(options);
     let started_ns = monotonic_ns();
     let mut busy_until_ns = started_ns;
     let mut last_resync_ns = 0u64;
     let mut sim_time_s = NO_SIM_TIME;
+    let mut plan_waypoints: Vec<Waypoint> = Vec::with_capacity(if recorder.is_some() {
+        PLAN_INITIAL_WAYPOINTS
+    } else {
+        0
+    });
+    // Feeds one input to the core, recording it first.
+    let feed = |core: &mut PlannerCore, input: PlannerInput<'_>, recorder: &mut Option<Recorder>| {
+        if recorder.is_some() {
+            record_or_stop(recorder, "planner", &Frame::Planner(input.clone()));
+        }
+        core.step(&input)
+    };
     loop {
         if !wait_once(&waitset, Duration::from_millis(100))? || until.expired(started_ns) {
             break;
         }
         let received_ns = monotonic_ns();
         let _ = (maps.events(), states.events(), estimates.events(), goals.events());
+        let _ = (producer_health.events(), estimator_health.events());
+        for (receiver, role) in [
+            (&producer_health, ROLE_MAP_PRODUCER),
+            (&estimator_health, ROLE_ESTIMATOR),
+        ] {
+            if newest::<Heartbeat>(receiver)?.is_some() {
+                let _ = feed(
+                    &mut core,
+                    PlannerInput::PeerAlive { role, received_ns },
+                    &mut recorder,
+                );
+            }
+        }
         // Every map message in order (bounded by the subscriber's buffer).
         for _ in 0..4 * MAP_QOS.buffer {
-            let taken = maps.receive_with(|header, data| {
-                let waited_from = header.stamp.monotonic_ns.max(busy_until_ns.min(received_ns));
-                let trigger = Trigger {
-                    map_ns: header.stamp.monotonic_ns,
+            let taken = maps.receive_with_origin(|origin, header, data| {
+                let stamp = header.stamp.monotonic_ns;
+                let waited_from = stamp.max(busy_until_ns.min(received_ns));
+                let map = PlannerInput::Map {
+                    origin,
+                    header: *header,
+                    data: Cow::Borrowed(data),
                     received_ns,
-                    queued_ns: waited_from.saturating_sub(header.stamp.monotonic_ns),
+                    queued_ns: waited_from.saturating_sub(stamp),
                 };
-                let _ = core.on_map(header, data, trigger);
+                let _ = feed(&mut core, map, &mut recorder);
             })?;
+            health.messages_in += u64::from(taken);
             if !taken {
                 break;
             }
@@ -555,21 +1013,53 @@ pub fn run(options: &PlannerOptions, until: &RunUntil) -> Result<(), RoleError> 
         }
         if let Some(state) = newest(&states)? {
             sim_time_s = state.stamp.sim_time_s;
-            core.on_state(&state);
+            let _ = feed(
+                &mut core,
+                PlannerInput::State { state, received_ns },
+                &mut recorder,
+            );
         }
-        if let Some(estimate) = newest(&estimates)? {
-            core.on_estimate(&estimate);
+        for _ in 0..4 * ESTIMATE_QOS.buffer {
+            let Some((origin, estimate)) = estimates.receive_with_origin()? else {
+                break;
+            };
+            let input = PlannerInput::Estimate {
+                origin,
+                estimate,
+                received_ns,
+            };
+            let _ = feed(&mut core, input, &mut recorder);
         }
         while let Some(goal) = goals.receive()? {
-            let _ = core.on_goal(&goal);
+            let _ = feed(&mut core, PlannerInput::Goal { goal, received_ns }, &mut recorder);
         }
-        if let Some(mut output) = core.replan() {
+        let decide_ns = monotonic_ns();
+        if let Ok(Some(mut output)) = feed(
+            &mut core,
+            PlannerInput::Decide { now_ns: decide_ns },
+            &mut recorder,
+        ) {
             let count = output.header.waypoint_count as usize;
             output.header.stamp = plans.stamps.next(sim_time_s);
             output.header.cycle_ns = output.header.stamp.monotonic_ns.saturating_sub(received_ns);
             plans.send_with(output.header, count, |i| core.waypoint(i))?;
+            health.messages_out += 1;
+            health.cycle(output.header.cycle_ns);
+            if recorder.is_some() {
+                plan_waypoints.clear();
+                plan_waypoints.extend((0..count).map(|i| core.waypoint(i)));
+                let frame = Frame::PlanOut {
+                    header: output.header,
+                    waypoints: Cow::Borrowed(&plan_waypoints),
+                };
+                record_or_stop(&mut recorder, "planner", &frame);
+            }
         }
         busy_until_ns = monotonic_ns();
+        health.beat_if_due(busy_until_ns, core.mode(), core.rejected())?;
+    }
+    if let Some(rec) = recorder.as_mut() {
+        let _ = rec.flush();
     }
     Ok(())
 }
@@ -589,149 +1079,4 @@ pub(super) fn newest<T: std::fmt::Debug + iceoryx2::prelude::ZeroCopySend + Copy
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::config::Profile;
-    use slipnav_interfaces::{MAP_KIND_FULL, MAP_KIND_PATCH};
-
-    const ROWS: usize = 30;
-    const COLS: usize = 40;
-
-    fn core() -> PlannerCore {
-        let profile = Profile::builtin().unwrap();
-        PlannerCore::new(&PlannerOptions {
-            endpoint: Endpoint::default(),
-            traversability: profile.traversability,
-            cost_model: CostModel::Proposed,
-            config: profile.planner,
-            goal_m: [3.5, 2.5],
-            start_m: [0.5, 0.5],
-        })
-    }
-
-    fn header(kind: u32, seq: u64, rect: (u32, u32, u32, u32), data: &[f32]) -> MapHeader {
-        let mut h = MapHeader {
-            stamp: Stamp::new(seq, 0, NO_SIM_TIME),
-            kind,
-            origin_row: rect.0,
-            origin_col: rect.1,
-            rows: rect.2,
-            cols: rect.3,
-            map_rows: ROWS as u32,
-            map_cols: COLS as u32,
-            reserved: 0,
-            resolution_m: 0.1,
-            checksum: 0,
-        };
-        h.checksum = map_checksum(&h, data.iter().copied());
-        h
-    }
-
-    fn with_map() -> PlannerCore {
-        let mut core = core();
-        let flat = vec![0.0f32; ROWS * COLS];
-        let h = header(MAP_KIND_FULL, 1, (0, 0, ROWS as u32, COLS as u32), &flat);
-        assert_eq!(core.on_map(&h, &flat, Trigger::default()), Ok(MapOutcome::Applied));
-        let plan = core.replan().expect("a first plan");
-        assert_ne!(plan.header.status & PLAN_VALID, 0);
-        core
-    }
-
-    fn snapshot(core: &PlannerCore) -> (Vec<f32>, Vec<f32>) {
-        (
-            core.dem.as_ref().unwrap().elevations_m().to_vec(),
-            core.planner.as_ref().unwrap().edge_costs().to_vec(),
-        )
-    }
-
-    #[test]
-    fn a_patch_that_does_not_match_its_slice_is_refused_counted_and_not_applied() {
-        let mut core = with_map();
-        let before = snapshot(&core);
-        let bump = vec![0.05f32; 16];
-        // The header says 5 x 4 cells, the slice has 16.
-        let mut h = header(MAP_KIND_PATCH, 2, (10, 10, 5, 4), &bump);
-        h.checksum = map_checksum(&h, bump.iter().copied());
-        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Err(REJECT_MAP_SLICE_MISMATCH));
-        assert_eq!(core.rejected()[REJECT_MAP_SLICE_MISMATCH], 1);
-        assert_eq!(snapshot(&core), before);
-        assert!(core.replan().is_none(), "nothing changed, nothing to replan");
-    }
-
-    #[test]
-    fn a_patch_outside_the_map_is_refused_counted_and_not_applied() {
-        let mut core = with_map();
-        let before = snapshot(&core);
-        let bump = vec![0.05f32; 16];
-        let h = header(MAP_KIND_PATCH, 2, (ROWS as u32 - 2, 10, 4, 4), &bump);
-        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Err(REJECT_MAP_PATCH_OUTSIDE));
-        // Offsets that would overflow are outside too, not a panic.
-        let h = header(MAP_KIND_PATCH, 2, (u32::MAX, u32::MAX, 4, 4), &bump);
-        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Err(REJECT_MAP_PATCH_OUTSIDE));
-        assert_eq!(core.rejected()[REJECT_MAP_PATCH_OUTSIDE], 2);
-        assert_eq!(snapshot(&core), before);
-    }
-
-    #[test]
-    fn a_corrupted_patch_fails_its_checksum_and_a_good_one_is_applied() {
-        let mut core = with_map();
-        let before = snapshot(&core);
-        let bump = vec![0.05f32; 16];
-        let mut h = header(MAP_KIND_PATCH, 2, (10, 10, 4, 4), &bump);
-        h.checksum ^= 1;
-        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Err(REJECT_MAP_CHECKSUM));
-        assert_eq!(snapshot(&core), before);
-        let h = header(MAP_KIND_PATCH, 2, (10, 10, 4, 4), &bump);
-        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Ok(MapOutcome::Applied));
-        let (z, _) = snapshot(&core);
-        assert_eq!(z[10 * COLS + 10], 0.05);
-        assert!(core.replan().is_some());
-    }
-
-    #[test]
-    fn an_old_patch_is_refused_and_a_lost_one_asks_for_a_full_map() {
-        let mut core = with_map();
-        let _ = core.take_resync_request();
-        let bump = vec![0.02f32; 4];
-        let h = header(MAP_KIND_PATCH, 3, (5, 5, 2, 2), &bump);
-        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Ok(MapOutcome::AppliedAfterGap));
-        assert_eq!(core.rejected()[REJECT_SEQ_GAP], 1);
-        assert!(core.take_resync_request());
-        let h = header(MAP_KIND_PATCH, 3, (5, 5, 2, 2), &bump);
-        assert_eq!(core.on_map(&h, &bump, Trigger::default()), Err(REJECT_SEQ_REGRESSION));
-    }
-
-    #[test]
-    fn a_map_of_another_size_is_refused() {
-        let mut core = with_map();
-        let before = snapshot(&core);
-        let other = vec![0.0f32; 10 * 10];
-        let mut h = header(MAP_KIND_FULL, 9, (0, 0, 10, 10), &other);
-        h.map_rows = 10;
-        h.map_cols = 10;
-        h.checksum = map_checksum(&h, other.iter().copied());
-        assert_eq!(core.on_map(&h, &other, Trigger::default()), Err(REJECT_MAP_DIMENSIONS));
-        assert_eq!(snapshot(&core), before);
-    }
-
-    #[test]
-    fn a_confident_estimate_puts_its_curve_in_the_window_and_an_unconfident_one_takes_it_out() {
-        let mut core = with_map();
-        let estimate = |curve: i32, status: u32| SlipEstimate {
-            selected_curve: curve,
-            status,
-            ..SlipEstimate::default()
-        };
-        core.on_estimate(&estimate(2, ESTIMATE_CONFIDENT));
-        let plan = core.replan().expect("the curve changed");
-        assert_eq!(plan.header.selected_curve, 2);
-        assert_eq!(core.planner().unwrap().window().map(|w| w.curve), Some(2));
-        core.on_estimate(&estimate(2, slipnav_interfaces::ESTIMATE_NONE_TOO_NOISY));
-        let plan = core.replan().expect("the window went away");
-        assert_eq!(plan.header.selected_curve, -1);
-        assert!(core.planner().unwrap().window().is_none());
-        // An index beyond the curve set is not a curve.
-        core.on_estimate(&estimate(99, ESTIMATE_CONFIDENT));
-        assert!(core.replan().is_none());
-    }
-}
+mod tests;

@@ -9,17 +9,21 @@
 //! once), so sim time stays proportional to wall time under load. The sim
 //! clock starts with the first plan.
 
+use super::health::HealthReporter;
 use super::ipc::{
     Endpoint, IpcError, PLAN_QOS, STATE_QOS, Sender, SliceReceiver, WHEELS_QOS, init_logging, monotonic_ns,
 };
+use super::recorder::{Frame, RecordOptions, record_or_stop, start_recording};
 use super::{RoleError, RunUntil, wait_once, waitset};
 use crate::model::{CurveSet, RoverParams};
 use crate::sim::{RoverStatus, SimConfig, SimRover, TrueState, WheelReading};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
-    MAX_WHEELS, PLAN_NO_PATH, PLAN_VALID, PlanHeader, ROVER_ARRIVED, ROVER_DRIVING, ROVER_HOLDING,
-    ROVER_STUCK, ROVER_WAITING, RoverState, Stamp, Waypoint, WheelTelemetry, service,
+    MAX_REJECT_REASONS, MAX_WHEELS, PLAN_NO_PATH, PLAN_VALID, PlanHeader, REJECT_SEQ_REGRESSION,
+    REJECT_WIRE_VERSION, ROLE_SIM_ROVER, ROVER_ARRIVED, ROVER_DRIVING, ROVER_HOLDING, ROVER_STUCK,
+    ROVER_WAITING, RoverState, Stamp, WIRE_VERSION, Waypoint, WheelTelemetry, service,
 };
+use std::borrow::Cow;
 use std::time::Duration;
 
 /// Steps run at most per wake-up when the role fell behind the wall clock.
@@ -57,14 +61,19 @@ pub fn state_message(truth: &TrueState, stamp: Stamp, plan_seq: u64) -> RoverSta
         true_slip_max: truth.slip_max,
         true_slip_rate_mean_abs_per_s: truth.slip_rate_mean_abs_per_s,
         plan_seq,
-        status: match truth.status {
-            RoverStatus::Waiting => ROVER_WAITING,
-            RoverStatus::Driving => ROVER_DRIVING,
-            RoverStatus::Holding => ROVER_HOLDING,
-            RoverStatus::Arrived => ROVER_ARRIVED,
-            RoverStatus::Stuck => ROVER_STUCK,
-        },
+        status: status_code(truth.status),
         reserved: 0,
+    }
+}
+
+/// The `ROVER_*` code of a status.
+pub fn status_code(status: RoverStatus) -> u32 {
+    match status {
+        RoverStatus::Waiting => ROVER_WAITING,
+        RoverStatus::Driving => ROVER_DRIVING,
+        RoverStatus::Holding => ROVER_HOLDING,
+        RoverStatus::Arrived => ROVER_ARRIVED,
+        RoverStatus::Stuck => ROVER_STUCK,
     }
 }
 
@@ -84,7 +93,13 @@ pub fn wheels_message(reading: &WheelReading, stamp: Stamp) -> WheelTelemetry {
 }
 
 /// Runs the simulated rover on the true `terrain` until SIGINT or SIGTERM.
-pub fn run(options: &SimRoverOptions, terrain: Dem, until: &RunUntil) -> Result<(), RoleError> {
+pub fn run(
+    options: &SimRoverOptions,
+    terrain: Dem,
+    until: &RunUntil,
+    record: Option<&RecordOptions>,
+    profile_toml: &str,
+) -> Result<(), RoleError> {
     init_logging();
     until.arm();
     if !(options.speed_up.is_finite() && options.speed_up > 0.0) {
@@ -108,6 +123,10 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, until: &RunUntil) -> Result<
         SliceReceiver::open(&node, endpoint, service::PLANNER_PLAN, PLAN_QOS)?;
     let states: Sender<RoverState> = Sender::open(&node, endpoint, service::ROVER_STATE, STATE_QOS)?;
     let wheels: Sender<WheelTelemetry> = Sender::open(&node, endpoint, service::ROVER_WHEELS, WHEELS_QOS)?;
+    let mut health = HealthReporter::open(&node, endpoint, ROLE_SIM_ROVER, 5_000_000)?;
+    let mut recorder = start_recording(record, "sim-rover", profile_toml, "", 1 << 20)
+        .map_err(|e| RoleError::Setup(e.to_string()))?;
+    let mut rejected = [0u64; MAX_REJECT_REASONS];
     let step_ns = options.config.dt_s / options.speed_up * 1e9;
     let tick = Duration::from_nanos(step_ns.clamp(100_000.0, 100_000_000.0) as u64);
     let waitset = waitset()?;
@@ -121,6 +140,7 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, until: &RunUntil) -> Result<
     let mut clock_started_ns: Option<u64> = None;
     let mut steps_done: u64 = 0;
     let mut plan_seq = 0u64;
+    let mut plan_origin = 0u128;
     let mut last_idle_state_ns = 0u64;
     loop {
         if !wait_once(&waitset, tick)? || until.expired(started_ns) {
@@ -128,10 +148,23 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, until: &RunUntil) -> Result<
         }
         let _ = plans.events();
         for _ in 0..4 * PLAN_QOS.buffer {
-            let taken = plans.receive_with(|header, waypoints| {
-                if header.stamp.seq <= plan_seq && header.stamp.seq != 1 {
+            let taken = plans.receive_with_origin(|origin, header, waypoints| {
+                health.messages_in += 1;
+                let frame = Frame::PlanIn {
+                    header: *header,
+                    waypoints: Cow::Borrowed(waypoints),
+                };
+                record_or_stop(&mut recorder, "sim-rover", &frame);
+                if header.stamp.version != WIRE_VERSION {
+                    rejected[REJECT_WIRE_VERSION] += 1;
                     return;
                 }
+                // A restarted planner is a new publisher and counts from 1 again.
+                if origin == plan_origin && header.stamp.seq <= plan_seq {
+                    rejected[REJECT_SEQ_REGRESSION] += 1;
+                    return;
+                }
+                plan_origin = origin;
                 plan_seq = header.stamp.seq;
                 let count = (header.waypoint_count as usize).min(waypoints.len());
                 if header.status & PLAN_VALID != 0 && count > 0 {
@@ -149,12 +182,15 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, until: &RunUntil) -> Result<
             }
         }
         let now = monotonic_ns();
+        health.beat_if_due(now, status_code(sim.status()), &rejected)?;
         if sim.status() == RoverStatus::Waiting {
             // Tell the planner where the rover is, ten times a second.
             if now.saturating_sub(last_idle_state_ns) >= 100_000_000 {
                 let (truth, _) = sim.step();
                 let stamp = states.stamps.next(truth.time_s);
-                states.send(state_message(&truth, stamp, plan_seq))?;
+                let message = state_message(&truth, stamp, plan_seq);
+                states.send(message)?;
+                record_or_stop(&mut recorder, "sim-rover", &Frame::StateOut(message));
                 last_idle_state_ns = now;
             }
             continue;
@@ -166,12 +202,22 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, until: &RunUntil) -> Result<
         for _ in 0..steps {
             let (truth, reading) = sim.step();
             let stamp = states.stamps.next(truth.time_s);
-            states.send(state_message(&truth, stamp, plan_seq))?;
+            let message = state_message(&truth, stamp, plan_seq);
+            states.send(message)?;
+            record_or_stop(&mut recorder, "sim-rover", &Frame::StateOut(message));
+            health.messages_out += 1;
             if truth.forward_velocity_m_s > 0.0 {
                 let stamp = wheels.stamps.next(reading.time_s);
-                wheels.send(wheels_message(&reading, stamp))?;
+                let message = wheels_message(&reading, stamp);
+                wheels.send(message)?;
+                record_or_stop(&mut recorder, "sim-rover", &Frame::WheelsOut(message));
+                health.messages_out += 1;
             }
         }
+        if behind > MAX_CATCH_UP_STEPS {
+            health.missed_deadline();
+        }
+        health.cycle(monotonic_ns().saturating_sub(now));
         // Steps that could not be caught up are dropped from the schedule
         // (sim time then runs slower than speed-up times the wall clock).
         steps_done = if behind > steps { due } else { steps_done + steps };

@@ -1,0 +1,429 @@
+//! The planner core on its own: every refused input is counted under its
+//! reason and leaves the state as it was; the degraded modes follow their
+//! rules. No IPC and no clock: times are given.
+
+use super::*;
+use crate::config::Profile;
+
+const ROWS: usize = 30;
+const COLS: usize = 40;
+const PRODUCER: u128 = 7;
+const ESTIMATOR: u128 = 9;
+const MS: u64 = 1_000_000;
+/// A start time well clear of zero, so that "too old" is checkable.
+const T0: u64 = 10_000 * MS;
+
+fn core_with(rules: FaultRules) -> PlannerCore {
+    let profile = Profile::builtin().unwrap();
+    PlannerCore::new(&PlannerOptions {
+        endpoint: Endpoint::default(),
+        traversability: profile.traversability,
+        cost_model: CostModel::Proposed,
+        config: profile.planner,
+        goal_m: [3.5, 2.5],
+        start_m: [0.5, 0.5],
+        rules,
+    })
+}
+
+fn header(kind: u32, seq: u64, at_ns: u64, rect: (u32, u32, u32, u32), data: &[f32]) -> MapHeader {
+    let mut h = MapHeader {
+        stamp: Stamp::new(seq, at_ns, NO_SIM_TIME),
+        kind,
+        origin_row: rect.0,
+        origin_col: rect.1,
+        rows: rect.2,
+        cols: rect.3,
+        map_rows: ROWS as u32,
+        map_cols: COLS as u32,
+        reserved: 0,
+        resolution_m: 0.1,
+        checksum: 0,
+    };
+    h.checksum = map_checksum(&h, data.iter().copied());
+    h
+}
+
+fn map<'a>(h: &MapHeader, data: &'a [f32], now_ns: u64) -> PlannerInput<'a> {
+    PlannerInput::Map {
+        origin: PRODUCER,
+        header: *h,
+        data: Cow::Borrowed(data),
+        received_ns: now_ns,
+        queued_ns: 0,
+    }
+}
+
+fn alive(core: &mut PlannerCore, role: u32, now_ns: u64) {
+    core.step(&PlannerInput::PeerAlive {
+        role,
+        received_ns: now_ns,
+    })
+    .unwrap();
+}
+
+fn decide(core: &mut PlannerCore, now_ns: u64) -> Option<PlanOutput> {
+    core.step(&PlannerInput::Decide { now_ns }).unwrap()
+}
+
+/// A core with a flat map and a first plan at `T0`.
+fn with_map() -> PlannerCore {
+    let mut core = core_with(FaultRules::DEFAULT);
+    let flat = vec![0.0f32; ROWS * COLS];
+    let h = header(MAP_KIND_FULL, 1, T0, (0, 0, ROWS as u32, COLS as u32), &flat);
+    core.step(&map(&h, &flat, T0)).unwrap();
+    alive(&mut core, ROLE_ESTIMATOR, T0);
+    let plan = decide(&mut core, T0).expect("a first plan");
+    assert_ne!(plan.header.status & PLAN_VALID, 0);
+    core
+}
+
+fn snapshot(core: &PlannerCore) -> (Vec<f32>, Vec<u32>, [f64; 2]) {
+    let planner = core.planner.as_ref().unwrap();
+    (
+        core.dem.as_ref().unwrap().elevations_m().to_vec(),
+        planner.published_path().to_vec(),
+        core.goal_m,
+    )
+}
+
+/// Asserts that `input` is refused for `reason`, counted once, and changes nothing.
+fn refused(core: &mut PlannerCore, input: &PlannerInput<'_>, reason: usize) {
+    let before = snapshot(core);
+    let count = core.rejected()[reason];
+    assert_eq!(core.step(input), Err(reason));
+    assert_eq!(core.rejected()[reason], count + 1);
+    assert_eq!(snapshot(core), before);
+    assert!(!core.dirty, "a refused input must not ask for a replan");
+}
+
+#[test]
+fn a_patch_that_does_not_match_its_slice_is_refused() {
+    let mut core = with_map();
+    let bump = vec![0.05f32; 16];
+    // The header says 5 x 4 cells, the slice has 16.
+    let h = header(MAP_KIND_PATCH, 2, T0, (10, 10, 5, 4), &bump);
+    refused(&mut core, &map(&h, &bump, T0), REJECT_MAP_SLICE_MISMATCH);
+}
+
+#[test]
+fn a_patch_outside_the_map_is_refused_even_with_overflowing_offsets() {
+    let mut core = with_map();
+    let bump = vec![0.05f32; 16];
+    let h = header(MAP_KIND_PATCH, 2, T0, (ROWS as u32 - 2, 10, 4, 4), &bump);
+    refused(&mut core, &map(&h, &bump, T0), REJECT_MAP_PATCH_OUTSIDE);
+    let h = header(MAP_KIND_PATCH, 2, T0, (u32::MAX, u32::MAX, 4, 4), &bump);
+    refused(&mut core, &map(&h, &bump, T0), REJECT_MAP_PATCH_OUTSIDE);
+}
+
+#[test]
+fn a_corrupted_patch_fails_its_checksum_and_the_good_one_is_applied() {
+    let mut core = with_map();
+    let bump = vec![0.05f32; 16];
+    let mut h = header(MAP_KIND_PATCH, 2, T0, (10, 10, 4, 4), &bump);
+    h.checksum ^= 1;
+    refused(&mut core, &map(&h, &bump, T0), REJECT_MAP_CHECKSUM);
+    let h = header(MAP_KIND_PATCH, 2, T0, (10, 10, 4, 4), &bump);
+    assert_eq!(core.step(&map(&h, &bump, T0)), Ok(None));
+    assert_eq!(snapshot(&core).0[10 * COLS + 10], 0.05);
+    assert!(decide(&mut core, T0).is_some());
+}
+
+#[test]
+fn a_map_of_another_size_or_resolution_is_refused() {
+    let mut core = with_map();
+    let other = vec![0.0f32; 10 * 10];
+    let mut h = header(MAP_KIND_FULL, 9, T0, (0, 0, 10, 10), &other);
+    h.map_rows = 10;
+    h.map_cols = 10;
+    h.checksum = map_checksum(&h, other.iter().copied());
+    refused(&mut core, &map(&h, &other, T0), REJECT_MAP_DIMENSIONS);
+    let bump = vec![0.05f32; 4];
+    let mut h = header(MAP_KIND_PATCH, 2, T0, (5, 5, 2, 2), &bump);
+    h.resolution_m = 0.2;
+    refused(&mut core, &map(&h, &bump, T0), REJECT_MAP_RESOLUTION);
+    h.resolution_m = f64::NAN;
+    refused(&mut core, &map(&h, &bump, T0), REJECT_MAP_RESOLUTION);
+}
+
+#[test]
+fn infinite_elevations_and_no_data_in_a_patch_are_refused() {
+    let mut core = with_map();
+    let inf = vec![0.0, f32::INFINITY, 0.0, 0.0];
+    let h = header(MAP_KIND_PATCH, 2, T0, (5, 5, 2, 2), &inf);
+    refused(&mut core, &map(&h, &inf, T0), REJECT_MAP_NON_FINITE);
+    let nan = vec![0.0, f32::NAN, 0.0, 0.0];
+    let h = header(MAP_KIND_PATCH, 2, T0, (5, 5, 2, 2), &nan);
+    refused(&mut core, &map(&h, &nan, T0), REJECT_MAP_NON_FINITE);
+}
+
+#[test]
+fn another_wire_version_and_stamps_from_the_future_or_too_old_are_refused() {
+    let mut core = with_map();
+    let bump = vec![0.05f32; 4];
+    let mut h = header(MAP_KIND_PATCH, 2, T0, (5, 5, 2, 2), &bump);
+    h.stamp.version = WIRE_VERSION + 1;
+    refused(&mut core, &map(&h, &bump, T0), REJECT_WIRE_VERSION);
+    let h = header(MAP_KIND_PATCH, 2, T0 + 500 * MS, (5, 5, 2, 2), &bump);
+    refused(&mut core, &map(&h, &bump, T0), REJECT_STAMP_IN_FUTURE);
+    let h = header(MAP_KIND_PATCH, 2, T0 - 2_000 * MS, (5, 5, 2, 2), &bump);
+    refused(&mut core, &map(&h, &bump, T0), REJECT_STAMP_TOO_OLD);
+}
+
+#[test]
+fn an_old_patch_is_refused_and_a_lost_one_asks_for_a_full_map() {
+    let mut core = with_map();
+    let _ = core.take_resync_request();
+    let bump = vec![0.02f32; 4];
+    let h = header(MAP_KIND_PATCH, 3, T0, (5, 5, 2, 2), &bump);
+    assert_eq!(core.step(&map(&h, &bump, T0)), Ok(None));
+    assert_eq!(core.rejected()[REJECT_SEQ_GAP], 1);
+    assert!(core.take_resync_request());
+    let _ = decide(&mut core, T0);
+    let h = header(MAP_KIND_PATCH, 3, T0, (5, 5, 2, 2), &bump);
+    refused(&mut core, &map(&h, &bump, T0), REJECT_SEQ_REGRESSION);
+    // Another publisher's numbering is its own.
+    let other = PlannerInput::Map {
+        origin: PRODUCER + 1,
+        header: header(MAP_KIND_PATCH, 1, T0, (5, 5, 2, 2), &bump),
+        data: Cow::Borrowed(&bump),
+        received_ns: T0,
+        queued_ns: 0,
+    };
+    assert_eq!(core.step(&other), Ok(None));
+}
+
+fn estimate(seq: u64, at_ns: u64, curve: i32, status: u32) -> SlipEstimate {
+    SlipEstimate {
+        stamp: Stamp::new(seq, at_ns, seq as f64 * 0.1),
+        selected_curve: curve,
+        status,
+        confidence: 1.0,
+        residual: 0.0,
+        ..SlipEstimate::default()
+    }
+}
+
+fn est_input(e: SlipEstimate, now_ns: u64) -> PlannerInput<'static> {
+    PlannerInput::Estimate {
+        origin: ESTIMATOR,
+        estimate: e,
+        received_ns: now_ns,
+    }
+}
+
+#[test]
+fn a_fresh_confident_estimate_puts_its_curve_in_the_window_and_a_stale_one_does_not() {
+    let mut core = with_map();
+    core.step(&est_input(estimate(1, T0, 2, ESTIMATE_CONFIDENT), T0))
+        .unwrap();
+    let plan = decide(&mut core, T0 + MS).expect("the curve changed");
+    assert_eq!(plan.header.selected_curve, 2);
+    assert_eq!(core.planner().unwrap().window().map(|w| w.curve), Some(2));
+    core.step(&est_input(
+        estimate(2, T0 + MS, 2, ESTIMATE_NONE_TOO_NOISY),
+        T0 + MS,
+    ))
+    .unwrap();
+    let plan = decide(&mut core, T0 + 2 * MS).expect("the window went away");
+    assert_eq!(plan.header.selected_curve, -1);
+    assert!(core.planner().unwrap().window().is_none());
+    // Confident again, then no estimate for longer than the deadline: the mean.
+    core.step(&est_input(
+        estimate(3, T0 + 2 * MS, 4, ESTIMATE_CONFIDENT),
+        T0 + 2 * MS,
+    ))
+    .unwrap();
+    assert_eq!(decide(&mut core, T0 + 3 * MS).unwrap().header.selected_curve, 4);
+    alive(&mut core, ROLE_ESTIMATOR, T0 + 1_500 * MS);
+    alive(&mut core, ROLE_MAP_PRODUCER, T0 + 1_500 * MS);
+    let plan = decide(&mut core, T0 + 1_500 * MS).expect("the estimate went stale");
+    assert_eq!(plan.header.selected_curve, -1);
+}
+
+#[test]
+fn invalid_estimates_are_refused_and_three_in_a_row_degrade_the_plan() {
+    let mut core = with_map();
+    let bad_curve = estimate(1, T0, 99, ESTIMATE_CONFIDENT);
+    refused(&mut core, &est_input(bad_curve, T0), REJECT_ESTIMATE_INVALID);
+    let mut nan = estimate(1, T0, 2, ESTIMATE_CONFIDENT);
+    nan.confidence = f64::NAN;
+    refused(&mut core, &est_input(nan, T0), REJECT_ESTIMATE_INVALID);
+    let unknown_status = estimate(1, T0, 2, 77);
+    refused(&mut core, &est_input(unknown_status, T0), REJECT_ESTIMATE_INVALID);
+    let plan = decide(&mut core, T0 + MS).expect("degraded is news");
+    assert_ne!(plan.header.status & PLAN_DEGRADED, 0);
+    assert_eq!(plan.header.selected_curve, -1);
+    // A good one clears it; an older one after it is refused.
+    core.step(&est_input(estimate(5, T0 + MS, 2, ESTIMATE_CONFIDENT), T0 + MS))
+        .unwrap();
+    let plan = decide(&mut core, T0 + 2 * MS).unwrap();
+    assert_eq!(plan.header.status & PLAN_DEGRADED, 0);
+    refused(
+        &mut core,
+        &est_input(estimate(4, T0 + 2 * MS, 2, ESTIMATE_CONFIDENT), T0 + 2 * MS),
+        REJECT_SEQ_REGRESSION,
+    );
+}
+
+#[test]
+fn a_silent_map_producer_makes_the_plan_stale_until_it_speaks_again() {
+    let mut core = with_map();
+    let deadline = FaultRules::DEFAULT.map_deadline_ns;
+    alive(&mut core, ROLE_ESTIMATOR, T0 + deadline);
+    assert!(
+        decide(&mut core, T0 + deadline).is_none(),
+        "not stale at the deadline"
+    );
+    let later = T0 + deadline + MS;
+    alive(&mut core, ROLE_ESTIMATOR, later);
+    let plan = decide(&mut core, later).expect("republished as stale");
+    assert_ne!(plan.header.status & PLAN_STALE, 0);
+    assert_ne!(plan.header.status & PLAN_VALID, 0, "the last path stays");
+    assert!(plan.header.waypoint_count > 0);
+    // Republished while stale, every republish period.
+    let again = later + FaultRules::DEFAULT.republish_ns;
+    alive(&mut core, ROLE_ESTIMATOR, again);
+    assert!(decide(&mut core, again).is_some());
+    // The producer's heartbeat clears it.
+    alive(&mut core, ROLE_MAP_PRODUCER, again + MS);
+    let plan = decide(&mut core, again + MS).expect("no longer stale");
+    assert_eq!(plan.header.status & PLAN_STALE, 0);
+}
+
+#[test]
+fn a_silent_estimator_degrades_the_plan_and_turns_the_window_off() {
+    let mut core = with_map();
+    core.step(&est_input(estimate(1, T0, 2, ESTIMATE_CONFIDENT), T0))
+        .unwrap();
+    assert_eq!(decide(&mut core, T0 + MS).unwrap().header.selected_curve, 2);
+    let later = T0 + FaultRules::DEFAULT.estimate_deadline_ns + 10 * MS;
+    alive(&mut core, ROLE_MAP_PRODUCER, later);
+    let plan = decide(&mut core, later).expect("degraded");
+    assert_ne!(plan.header.status & PLAN_DEGRADED, 0);
+    assert_eq!(plan.header.selected_curve, -1);
+    assert!(core.planner().unwrap().window().is_none());
+}
+
+#[test]
+fn a_lasting_model_mismatch_degrades_and_a_lasting_match_clears_it() {
+    let mut core = with_map();
+    let rules = FaultRules::DEFAULT;
+    let mut seq = 0;
+    let mut feed = |core: &mut PlannerCore, residual: f64, seconds: f64| {
+        // 10 Hz estimates over `seconds` of sim time, fresh on the wall clock.
+        for _ in 0..(seconds * 10.0) as usize {
+            seq += 1;
+            let mut e = estimate(seq, T0, -1, ESTIMATE_NONE_TOO_NOISY);
+            e.residual = residual;
+            core.step(&est_input(e, T0)).unwrap();
+        }
+    };
+    feed(&mut core, 0.3, rules.mismatch_duration_s * 0.5);
+    assert!(!core.in_mismatch(), "half the duration is not yet a mismatch");
+    feed(&mut core, 0.3, rules.mismatch_duration_s);
+    assert!(core.in_mismatch());
+    let plan = decide(&mut core, T0 + MS).expect("replanned with kappa");
+    assert_ne!(plan.header.status & PLAN_DEGRADED, 0);
+    feed(&mut core, 0.01, rules.mismatch_duration_s * 0.5);
+    assert!(core.in_mismatch(), "the way back has the same hysteresis");
+    feed(&mut core, 0.01, rules.mismatch_duration_s);
+    assert!(!core.in_mismatch());
+    let plan = decide(&mut core, T0 + 2 * MS).expect("replanned without kappa");
+    assert_eq!(plan.header.status & PLAN_DEGRADED, 0);
+}
+
+#[test]
+fn goals_off_the_map_or_on_an_unreachable_cell_are_refused() {
+    let mut core = with_map();
+    let goal = |x: f64, y: f64| PlannerInput::Goal {
+        goal: Goal {
+            stamp: Stamp::new(1, T0, NO_SIM_TIME),
+            x_m: x,
+            y_m: y,
+        },
+        received_ns: T0,
+    };
+    refused(&mut core, &goal(50.0, 1.0), REJECT_GOAL_INVALID);
+    refused(&mut core, &goal(f64::NAN, 1.0), REJECT_GOAL_INVALID);
+    // A 30 degree bank from x = 1.5 to 2.5 m: in any heading the pose at
+    // its middle exceeds the 10 degree limits, so no move reaches it.
+    let mut core = core_with(FaultRules::DEFAULT);
+    let mut z = vec![0.0f32; ROWS * COLS];
+    for row in 0..ROWS {
+        for col in 0..COLS {
+            let x = col as f64 * 0.1;
+            z[row * COLS + col] = ((x.clamp(1.5, 2.5) - 1.5) * 30f64.to_radians().tan()) as f32;
+        }
+    }
+    let h = header(MAP_KIND_FULL, 1, T0, (0, 0, ROWS as u32, COLS as u32), &z);
+    core.step(&map(&h, &z, T0)).unwrap();
+    let _ = decide(&mut core, T0);
+    refused(&mut core, &goal(2.0, 1.5), REJECT_GOAL_INVALID);
+    assert_eq!(core.step(&goal(3.0, 1.0)), Ok(None));
+}
+
+#[test]
+fn no_path_is_published_as_no_path_with_no_waypoints() {
+    let mut core = core_with(FaultRules::DEFAULT);
+    // A wall of 1 m across the whole map between start and goal.
+    let mut z = vec![0.0f32; ROWS * COLS];
+    for row in 0..ROWS {
+        z[row * COLS + 20] = 1.0;
+    }
+    let h = header(MAP_KIND_FULL, 1, T0, (0, 0, ROWS as u32, COLS as u32), &z);
+    core.step(&map(&h, &z, T0)).unwrap();
+    let plan = decide(&mut core, T0).expect("a plan message");
+    assert_ne!(plan.header.status & PLAN_NO_PATH, 0);
+    assert_eq!(plan.header.status & PLAN_VALID, 0);
+    assert_eq!(plan.header.waypoint_count, 0);
+}
+
+mod fuzz {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+        /// Arbitrary headers and payloads never panic the checks, and are
+        /// never taken as a map unless they are self-consistent.
+        #[test]
+        fn arbitrary_map_messages_never_panic_and_are_never_taken_blindly(
+            kind in 0u32..4,
+            origin_row in prop_oneof![0u32..40, any::<u32>()],
+            origin_col in prop_oneof![0u32..40, any::<u32>()],
+            rows in prop_oneof![0u32..8, any::<u32>()],
+            cols in prop_oneof![0u32..8, any::<u32>()],
+            resolution_m in prop_oneof![Just(0.1), any::<f64>()],
+            checksum in any::<u64>(),
+            seq in any::<u64>(),
+            at_ns in prop_oneof![Just(T0), any::<u64>()],
+            data in proptest::collection::vec(any::<f32>(), 0..80),
+        ) {
+            let mut core = with_map();
+            let before = snapshot(&core);
+            let header = MapHeader {
+                stamp: Stamp::new(seq, at_ns, NO_SIM_TIME),
+                kind,
+                origin_row,
+                origin_col,
+                rows,
+                cols,
+                map_rows: ROWS as u32,
+                map_cols: COLS as u32,
+                reserved: 0,
+                resolution_m,
+                checksum,
+            };
+            let accepted = core.step(&map(&header, &data, T0)).is_ok();
+            if accepted {
+                // Only a message consistent in every respect gets in.
+                prop_assert_eq!(map_checksum(&header, data.iter().copied()), checksum);
+                prop_assert_eq!(rows as usize * cols as usize, data.len());
+            } else {
+                prop_assert_eq!(snapshot(&core), before);
+            }
+        }
+    }
+}
