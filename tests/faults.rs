@@ -37,19 +37,19 @@ fn exe() -> PathBuf {
 /// Four roles of one system, started and restarted by the test.
 struct System {
     endpoint: Endpoint,
-    extra: Vec<String>,
+    deadline_s: f64,
     children: [Option<Child>; 4],
 }
 
 impl System {
-    fn start(name: &str, extra: &[&str]) -> Self {
+    fn start(name: &str, deadline_s: f64) -> Self {
         let endpoint = Endpoint {
             service_prefix: format!("{name}{}", std::process::id()),
             domain: Some(TEST_DOMAIN.to_string()),
         };
         let mut system = Self {
             endpoint,
-            extra: extra.iter().map(|s| s.to_string()).collect(),
+            deadline_s,
             children: [None, None, None, None],
         };
         for i in 0..ROLES.len() {
@@ -61,9 +61,18 @@ impl System {
     fn role_args(&self, role: &str) -> Vec<String> {
         let map = ["--kind", "rough", "--seed", "3", "--size-m", "6"];
         let mission = ["--start", "1,1", "--goal", "5,5"];
-        let deadline = DEADLINE_S.to_string();
-        let mut args: Vec<String> = vec![role.into(), "--service-prefix".into(), self.endpoint.service_prefix.clone()];
-        args.extend(["--domain".to_string(), TEST_DOMAIN.to_string(), "--max-runtime-s".into(), "600".into()]);
+        let deadline = self.deadline_s.to_string();
+        let mut args: Vec<String> = vec![
+            role.into(),
+            "--service-prefix".into(),
+            self.endpoint.service_prefix.clone(),
+        ];
+        args.extend([
+            "--domain".to_string(),
+            TEST_DOMAIN.to_string(),
+            "--max-runtime-s".into(),
+            "600".into(),
+        ]);
         match role {
             "planner" => {
                 args.extend(mission.map(String::from));
@@ -77,9 +86,6 @@ impl System {
                 args.extend(["--speed-up".into(), "10".into()]);
             }
             _ => {}
-        }
-        if role == "planner" {
-            args.extend(self.extra.iter().cloned());
         }
         args
     }
@@ -188,10 +194,12 @@ fn ms(ns: u64) -> f64 {
 #[test]
 fn killing_the_map_producer_fifty_times_never_stops_the_planner() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let mut system = System::start("faultmap", &[]);
+    let mut system = System::start("faultmap", DEADLINE_S);
     let watch = PlanWatch::new(&system.endpoint);
     watch
-        .wait_for(STARTUP, |h| h.status & PLAN_VALID != 0 && h.status & PLAN_STALE == 0)
+        .wait_for(STARTUP, |h| {
+            h.status & PLAN_VALID != 0 && h.status & PLAN_STALE == 0
+        })
         .expect("a first valid plan");
     let mut rng = SplitMix64::new(2026);
     let (mut worst_stale_ms, mut worst_fresh_ms) = (0.0f64, 0.0f64);
@@ -204,7 +212,11 @@ fn killing_the_map_producer_fifty_times_never_stops_the_planner() {
         let (stale, at) = watch
             .wait_for(WAIT, |h| h.status & PLAN_STALE != 0)
             .unwrap_or_else(|| panic!("round {round}: no stale plan after the producer died"));
-        assert_ne!(stale.status & PLAN_VALID, 0, "round {round}: the last valid path stays");
+        assert_ne!(
+            stale.status & PLAN_VALID,
+            0,
+            "round {round}: the last valid path stays"
+        );
         worst_stale_ms = worst_stale_ms.max(ms(at - killed));
         system.assert_alive();
         assert_eq!(system.pid("planner"), planner_pid);
@@ -227,9 +239,11 @@ fn killing_the_map_producer_fifty_times_never_stops_the_planner() {
 #[test]
 fn killing_the_estimator_falls_back_to_the_mean_curves() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let mut system = System::start("faultest", &[]);
+    let mut system = System::start("faultest", DEADLINE_S);
     let watch = PlanWatch::new(&system.endpoint);
-    watch.wait_for(STARTUP, |h| h.status & PLAN_VALID != 0).expect("a first plan");
+    watch
+        .wait_for(STARTUP, |h| h.status & PLAN_VALID != 0)
+        .expect("a first plan");
     let mut rng = SplitMix64::new(7);
     for round in 0..10 {
         std::thread::sleep(Duration::from_millis(50 + rng.next_u64() % 200));
@@ -237,7 +251,10 @@ fn killing_the_estimator_falls_back_to_the_mean_curves() {
         let (degraded, _) = watch
             .wait_for(WAIT, |h| h.status & PLAN_DEGRADED != 0)
             .unwrap_or_else(|| panic!("round {round}: no degraded plan without the estimator"));
-        assert_eq!(degraded.selected_curve, -1, "round {round}: the mean curves without an estimator");
+        assert_eq!(
+            degraded.selected_curve, -1,
+            "round {round}: the mean curves without an estimator"
+        );
         system.assert_alive();
         system.restart("estimator");
         watch
@@ -250,9 +267,11 @@ fn killing_the_estimator_falls_back_to_the_mean_curves() {
 #[test]
 fn a_killed_planner_restarts_cleans_up_and_plans_again() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let mut system = System::start("faultplan", &[]);
+    let mut system = System::start("faultplan", DEADLINE_S);
     let watch = PlanWatch::new(&system.endpoint);
-    watch.wait_for(STARTUP, |h| h.status & PLAN_VALID != 0).expect("a first plan");
+    watch
+        .wait_for(STARTUP, |h| h.status & PLAN_VALID != 0)
+        .expect("a first plan");
     let mut rng = SplitMix64::new(11);
     let mut worst_ms = 0.0f64;
     for round in 0..10 {
@@ -287,27 +306,46 @@ fn rss_kib(pid: u32) -> u64 {
 #[test]
 fn a_flood_of_maps_and_corrupt_ones_leave_the_planner_on_the_newest_map() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let system = System::start("faultflood", &[]);
+    // Deadlines of 5 s: a busy debug-build planner must not see the corrupt
+    // maps as too old before it sees their checksums.
+    let system = System::start("faultflood", 5.0);
     let watch = PlanWatch::new(&system.endpoint);
-    watch.wait_for(STARTUP, |h| h.status & PLAN_VALID != 0).expect("a first plan");
-    let target = ["--service-prefix", &system.endpoint.service_prefix, "--domain", TEST_DOMAIN];
+    watch
+        .wait_for(STARTUP, |h| h.status & PLAN_VALID != 0)
+        .expect("a first plan");
+    let target = [
+        "--service-prefix",
+        &system.endpoint.service_prefix,
+        "--domain",
+        TEST_DOMAIN,
+    ];
     // Corrupt maps are refused and counted in the planner's heartbeat.
     let mut args = vec!["inject"];
     args.extend(target);
-    args.extend(["map", "--corrupt", "checksum", "--count", "4", "--interval-s", "0.05"]);
+    args.extend([
+        "map",
+        "--corrupt",
+        "checksum",
+        "--count",
+        "4",
+        "--interval-s",
+        "0.05",
+    ]);
     slipnav_ok(&args);
     let node = system.endpoint.node("slipnav-faulttest-health").unwrap();
     let beats = open_health_receiver(&node, &system.endpoint, "planner").unwrap();
     let end = monotonic_ns() + WAIT.as_nanos() as u64;
     let mut counted = 0;
+    let mut last = Vec::new();
     while monotonic_ns() < end && counted < 4 {
         while let Some(beat) = beats.receive().unwrap() {
             let beat: Heartbeat = beat;
             counted = beat.rejected_counts()[REJECT_MAP_CHECKSUM];
+            last = beat.rejected_counts().to_vec();
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    assert_eq!(counted, 4, "the planner counted the corrupt maps");
+    assert_eq!(counted, 4, "the planner counted the corrupt maps: {last:?}");
 
     // A flood at 10 times the normal rate (the rover here drives 0.16 m/s
     // wall time: a patch every 0.5 m is 0.3 Hz, so 10x is 3 Hz; at the demo's
@@ -328,7 +366,10 @@ fn a_flood_of_maps_and_corrupt_ones_leave_the_planner_on_the_newest_map() {
         "flood: {sent} patches at 30 Hz; planner RSS {before} -> {after} KiB; last cycle {:.2} ms",
         ms(plan.cycle_ns)
     );
-    assert!(after <= before + 2048, "planner memory grew from {before} to {after} KiB");
+    assert!(
+        after <= before + 2048,
+        "planner memory grew from {before} to {after} KiB"
+    );
 }
 
 #[test]
@@ -342,9 +383,30 @@ fn a_recorded_run_replays_bit_for_bit() {
     let json = dir.join("run.json");
     let svg = dir.join("run.svg");
     slipnav_ok(&[
-        "run", "--kind", "rough", "--seed", "4", "--size-m", "6", "--start", "1,1", "--goal", "5,4",
-        "--speed-up", "200", "--headless", "--service-prefix", &prefix, "--domain", TEST_DOMAIN,
-        "--record", rec.to_str().unwrap(), "--json", json.to_str().unwrap(), "--svg", svg.to_str().unwrap(),
+        "run",
+        "--kind",
+        "rough",
+        "--seed",
+        "4",
+        "--size-m",
+        "6",
+        "--start",
+        "1,1",
+        "--goal",
+        "5,4",
+        "--speed-up",
+        "200",
+        "--headless",
+        "--service-prefix",
+        &prefix,
+        "--domain",
+        TEST_DOMAIN,
+        "--record",
+        rec.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
     ]);
     let out = slipnav_ok(&["replay", rec.to_str().unwrap()]);
     // "replayed N inputs: K of K plans identical"
@@ -363,7 +425,10 @@ fn a_recorded_run_replays_bit_for_bit() {
     let n = bytes.len();
     bytes.truncate(n - n / 3);
     std::fs::write(&file, &bytes).unwrap();
-    let tampered = Command::new(exe()).args(["replay", rec.to_str().unwrap()]).output().unwrap();
+    let tampered = Command::new(exe())
+        .args(["replay", rec.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert!(!tampered.status.success());
     let stderr = String::from_utf8_lossy(&tampered.stderr);
     assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");

@@ -88,6 +88,10 @@ impl EstimateCorruption {
     ];
 }
 
+/// How long the injector keeps its publishers after the last send, so that
+/// slow subscribers still read what it sent before it goes away.
+const LINGER: Duration = Duration::from_millis(500);
+
 /// Waits up to `timeout` for a full map on the map stream (asking for one).
 fn current_map(
     node: &iceoryx2::prelude::Node<super::ipc::Ipc>,
@@ -211,6 +215,7 @@ pub fn corrupt_maps(
         }
         sender.send(h, &d)?;
     }
+    std::thread::sleep(LINGER);
     Ok(count)
 }
 
@@ -246,6 +251,7 @@ pub fn flood_maps(
             std::thread::sleep(Duration::from_nanos(next - now));
         }
     }
+    std::thread::sleep(LINGER);
     Ok(sent)
 }
 
@@ -290,6 +296,7 @@ pub fn corrupt_telemetry(
         sender.send(m)?;
         std::thread::sleep(interval);
     }
+    std::thread::sleep(LINGER);
     Ok(count)
 }
 
@@ -321,6 +328,7 @@ pub fn corrupt_estimates(
         sender.send(e)?;
         std::thread::sleep(interval);
     }
+    std::thread::sleep(LINGER);
     Ok(count)
 }
 
