@@ -75,6 +75,26 @@ impl MapArgs {
     }
 }
 
+/// Which system's services: the service-name prefix and the iceoryx2 domain.
+#[derive(Debug, Clone, Args)]
+pub struct EndpointArgs {
+    /// Prefix of every service name (two systems with different prefixes never meet).
+    #[arg(long, value_name = "P", default_value = slipnav_interfaces::service::DEFAULT_PREFIX)]
+    pub service_prefix: String,
+    /// iceoryx2 domain: the prefix of every iceoryx2 file (default: iceoryx2's own, iox2_).
+    #[arg(long, value_name = "NAME")]
+    pub domain: Option<String>,
+}
+
+impl EndpointArgs {
+    pub fn endpoint(&self) -> slipnav::nodes::ipc::Endpoint {
+        slipnav::nodes::ipc::Endpoint {
+            service_prefix: self.service_prefix.clone(),
+            domain: self.domain.clone(),
+        }
+    }
+}
+
 /// Start and goal in map metres (profile defaults: 1,1 and 18,18).
 #[derive(Debug, Clone, Args)]
 pub struct MissionArgs {

@@ -3,7 +3,7 @@
 //! misbehaving peer for harnesses).
 
 use super::CliResult;
-use super::common::load_profile;
+use super::common::{EndpointArgs, load_profile};
 use clap::{Args, Subcommand};
 use serde_json::json;
 use slipnav::nodes::health::{HealthView, reject_name, watch};
@@ -11,35 +11,14 @@ use slipnav::nodes::inject::{
     EstimateCorruption, MapCorruption, TelemetryCorruption, corrupt_estimates, corrupt_maps,
     corrupt_telemetry, flood_maps, signal_role,
 };
-use slipnav::nodes::ipc::Endpoint;
 use slipnav::nodes::replay::{load, replay};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-/// The system to talk to.
-#[derive(Debug, Clone, Args)]
-pub struct TargetArgs {
-    /// Service-name prefix of the running system.
-    #[arg(long, value_name = "P", default_value = slipnav_interfaces::service::DEFAULT_PREFIX)]
-    pub service_prefix: String,
-    /// iceoryx2 domain of the running system.
-    #[arg(long, value_name = "NAME")]
-    pub domain: Option<String>,
-}
-
-impl TargetArgs {
-    fn endpoint(&self) -> Endpoint {
-        Endpoint {
-            service_prefix: self.service_prefix.clone(),
-            domain: self.domain.clone(),
-        }
-    }
-}
-
 #[derive(Debug, Args)]
 pub struct HealthArgs {
     #[command(flatten)]
-    pub target: TargetArgs,
+    pub target: EndpointArgs,
     /// Seconds between refreshes.
     #[arg(long, value_name = "S", default_value_t = 1.0)]
     pub interval_s: f64,
@@ -142,7 +121,7 @@ pub fn run_replay(args: &ReplayArgs) -> CliResult {
 #[derive(Debug, Args)]
 pub struct InjectArgs {
     #[command(flatten)]
-    pub target: TargetArgs,
+    pub target: EndpointArgs,
     #[command(subcommand)]
     pub action: InjectAction,
 }

@@ -4,27 +4,25 @@
 //! "Command line").
 
 use super::CliResult;
-use super::common::{MapArgs, MissionArgs, load_map, load_profile, mission, parse_cost_model};
+use super::common::{EndpointArgs, MapArgs, MissionArgs, load_map, load_profile, mission, parse_cost_model};
 use clap::Args;
 use slipnav::config::Profile;
 use slipnav::estimate::EstimatorConfig;
 use slipnav::model::CostModel;
 use slipnav::nodes::ipc::Endpoint;
 use slipnav::nodes::recorder::RecordOptions;
-use slipnav::nodes::{RunUntil, estimator, map_producer, planner, sim_rover};
+use slipnav::nodes::{RoleRun, RunUntil, estimator, map_producer, planner, sim_rover};
 use slipnav::sim::SimConfig;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-/// Where a role's services live and how long it runs.
+/// Where a role's services live, how long it runs, what it records.
 #[derive(Debug, Clone, Args)]
 pub struct IpcArgs {
-    /// Prefix of every service name (two systems with different prefixes never meet).
-    #[arg(long, value_name = "P", default_value = slipnav_interfaces::service::DEFAULT_PREFIX)]
-    pub service_prefix: String,
-    /// iceoryx2 domain: the prefix of every iceoryx2 file (default: iceoryx2's own, iox2_).
-    #[arg(long, value_name = "NAME")]
-    pub domain: Option<String>,
+    #[command(flatten)]
+    pub target: EndpointArgs,
+    #[command(flatten)]
+    pub record: RecordArgs,
     /// Stop after this many seconds of wall time.
     #[arg(long, value_name = "S")]
     pub max_runtime_s: Option<f64>,
@@ -35,10 +33,20 @@ pub struct IpcArgs {
 
 impl IpcArgs {
     pub fn endpoint(&self) -> Endpoint {
-        Endpoint {
-            service_prefix: self.service_prefix.clone(),
-            domain: self.domain.clone(),
-        }
+        self.target.endpoint()
+    }
+
+    /// The role's limits and recorder, with the profile it records.
+    pub fn role_run<'a>(
+        &self,
+        record: &'a Option<RecordOptions>,
+        profile_toml: &'a str,
+    ) -> Result<RoleRun<'a>, String> {
+        Ok(RoleRun {
+            until: self.until()?,
+            record: record.as_ref(),
+            profile_toml,
+        })
     }
 
     pub fn until(&self) -> Result<RunUntil, String> {
@@ -156,8 +164,6 @@ pub struct MapProducerArgs {
     #[command(flatten)]
     pub ipc: IpcArgs,
     #[command(flatten)]
-    pub record: RecordArgs,
-    #[command(flatten)]
     pub map: MapArgs,
     /// Side of the square patch seen ahead of the rover, metres.
     #[arg(long, value_name = "M", default_value_t = 3.2)]
@@ -175,8 +181,6 @@ pub struct PlannerArgs {
     #[command(flatten)]
     pub ipc: IpcArgs,
     #[command(flatten)]
-    pub record: RecordArgs,
-    #[command(flatten)]
     pub rules: RuleArgs,
     #[command(flatten)]
     pub mission: MissionArgs,
@@ -189,16 +193,12 @@ pub struct PlannerArgs {
 pub struct EstimatorArgs {
     #[command(flatten)]
     pub ipc: IpcArgs,
-    #[command(flatten)]
-    pub record: RecordArgs,
 }
 
 #[derive(Debug, Args)]
 pub struct SimRoverArgs {
     #[command(flatten)]
     pub ipc: IpcArgs,
-    #[command(flatten)]
-    pub record: RecordArgs,
     #[command(flatten)]
     pub map: MapArgs,
     #[command(flatten)]
@@ -246,13 +246,8 @@ pub fn run_map_producer(args: &MapProducerArgs, profile_path: Option<&Path>) -> 
         patch_step_m: args.patch_step_m,
         ..map_producer::MapProducerOptions::new(args.ipc.endpoint())
     };
-    map_producer::run(
-        &options,
-        truth,
-        &args.ipc.until()?,
-        args.record.options()?.as_ref(),
-        &profile.to_toml(),
-    )?;
+    let (record, toml) = (args.ipc.record.options()?, profile.to_toml());
+    map_producer::run(&options, truth, &args.ipc.role_run(&record, &toml)?)?;
     Ok(())
 }
 
@@ -268,8 +263,8 @@ pub fn run_planner(args: &PlannerArgs, profile_path: Option<&Path>) -> CliResult
         start_m,
         rules: args.rules.rules()?,
     };
-    let record = args.record.options()?;
-    planner::run(&options, &args.ipc.until()?, record.as_ref(), &profile.to_toml())?;
+    let (record, toml) = (args.ipc.record.options()?, profile.to_toml());
+    planner::run(&options, &args.ipc.role_run(&record, &toml)?)?;
     Ok(())
 }
 
@@ -281,12 +276,8 @@ pub fn run_estimator(args: &EstimatorArgs, profile_path: Option<&Path>) -> CliRe
         curves: profile.traversability.curves.clone(),
         config: EstimatorConfig::DEFAULT,
     };
-    estimator::run(
-        &options,
-        &args.ipc.until()?,
-        args.record.options()?.as_ref(),
-        &profile.to_toml(),
-    )?;
+    let (record, toml) = (args.ipc.record.options()?, profile.to_toml());
+    estimator::run(&options, &args.ipc.role_run(&record, &toml)?)?;
     Ok(())
 }
 
@@ -311,13 +302,8 @@ pub fn run_sim_rover(args: &SimRoverArgs, profile_path: Option<&Path>) -> CliRes
         heading_rad: (goal_m[1] - start_m[1]).atan2(goal_m[0] - start_m[0]),
         speed_up: args.speed_up,
     };
-    sim_rover::run(
-        &options,
-        terrain,
-        &args.ipc.until()?,
-        args.record.options()?.as_ref(),
-        &truth.to_toml(),
-    )?;
+    let (record, toml) = (args.ipc.record.options()?, truth.to_toml());
+    sim_rover::run(&options, terrain, &args.ipc.role_run(&record, &toml)?)?;
     Ok(())
 }
 

@@ -4,7 +4,8 @@
 
 use super::CliResult;
 use super::common::{
-    MapArgs, MissionArgs, load_map, load_profile, map_label, mission, parse_cost_model, write_json,
+    EndpointArgs, MapArgs, MissionArgs, load_map, load_profile, map_label, mission, parse_cost_model,
+    write_json,
 };
 use super::picture;
 use super::roles::{DEFAULT_SPEED_UP, map_args_to_cli, mission_to_cli};
@@ -12,7 +13,6 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Value, json};
 use slipnav::model::CostModel;
-use slipnav::nodes::ipc::Endpoint;
 use slipnav::nodes::launcher::{LaunchOptions, RunRecord, launch};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -47,12 +47,8 @@ pub struct RunArgs {
     /// Give up after this many seconds of wall time.
     #[arg(long, value_name = "S", default_value_t = 300.0)]
     pub timeout_s: f64,
-    /// Prefix of every service name.
-    #[arg(long, value_name = "P", default_value = slipnav_interfaces::service::DEFAULT_PREFIX)]
-    pub service_prefix: String,
-    /// iceoryx2 domain (file prefix of its resources).
-    #[arg(long, value_name = "NAME")]
-    pub domain: Option<String>,
+    #[command(flatten)]
+    pub target: EndpointArgs,
     /// Every role records its messages into DIR (a bounded ring per role).
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,
@@ -224,10 +220,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     }
     let options = LaunchOptions {
         exe,
-        endpoint: Endpoint {
-            service_prefix: args.service_prefix.clone(),
-            domain: args.domain.clone(),
-        },
+        endpoint: args.target.endpoint(),
         common_args,
         role_args: [planner_args, Vec::new(), map_args, sim_args],
         goal_m,

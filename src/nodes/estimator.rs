@@ -10,11 +10,9 @@
 //! while it stands, so zero wheel speed from a peer is a fault.
 
 use super::health::HealthReporter;
-use super::ipc::{
-    ESTIMATE_QOS, Endpoint, IpcError, Receiver, Sender, WHEELS_QOS, init_logging, monotonic_ns,
-};
-use super::recorder::{Frame, RecordOptions, record_or_stop, start_recording};
-use super::{RoleError, RunUntil, wait_once, waitset};
+use super::ipc::{ESTIMATE_QOS, Endpoint, Receiver, Sender, WHEELS_QOS, monotonic_ns};
+use super::recorder::{Frame, record_or_stop};
+use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::estimate::{
     Estimate, EstimateStatus, EstimatorConfig, SampleRejected, SlipEstimator, TelemetrySample,
 };
@@ -91,14 +89,8 @@ pub fn reject_reason(rejected: SampleRejected) -> usize {
 }
 
 /// Runs the estimator role until SIGINT or SIGTERM.
-pub fn run(
-    options: &EstimatorOptions,
-    until: &RunUntil,
-    record: Option<&RecordOptions>,
-    profile_toml: &str,
-) -> Result<(), RoleError> {
-    init_logging();
-    until.arm();
+pub fn run(options: &EstimatorOptions, run: &RoleRun<'_>) -> Result<(), RoleError> {
+    let until = &run.until;
     let mut estimator = SlipEstimator::new(options.rover, options.curves.clone(), options.config)
         .map_err(|e| RoleError::Setup(e.to_string()))?;
     let endpoint = &options.endpoint;
@@ -108,15 +100,10 @@ pub fn run(
     let estimates: Sender<SlipEstimate> =
         Sender::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
     let mut health = HealthReporter::open(&node, endpoint, ROLE_ESTIMATOR, 5_000_000)?;
-    let mut recorder = start_recording(record, "estimator", profile_toml, "", 4096)
-        .map_err(|e| RoleError::Setup(e.to_string()))?;
+    let mut recorder = run.begin("estimator", "", 4096)?;
     let waitset = waitset()?;
-    let _guard = waitset
-        .attach_notification(wheels.listener())
-        .map_err(|e| IpcError::new("attach", e))?;
-    let _tick = waitset
-        .attach_interval(Duration::from_millis(100))
-        .map_err(|e| IpcError::new("attach", e))?;
+    let _guard = attach(&waitset, wheels.listener())?;
+    let _tick = attach_tick(&waitset, Duration::from_millis(100))?;
     let mut rejected = [0u64; MAX_REJECT_REASONS];
     let started_ns = monotonic_ns();
     let mut mode = ESTIMATE_NONE_TOO_SHORT;

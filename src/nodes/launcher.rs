@@ -6,9 +6,9 @@
 //! a [`RunRecord`].
 //!
 //! A role that dies is reaped and started again after a back-off: 100 ms,
-//! doubling per restart of that role up to 5 s, back to 100 ms after a
-//! minute without a restart. After [`MAX_RESTARTS`] restarts of one role
-//! the run stops.
+//! doubling each time it dies within a second of starting (a crash loop) up
+//! to 5 s, and back to 100 ms once it has run a second. After
+//! [`MAX_RESTARTS`] restarts of one role the run stops.
 
 use super::ipc::{
     ESTIMATE_QOS, Endpoint, GOAL_QOS, HEALTH_QOS, IpcError, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender,
@@ -31,7 +31,8 @@ pub const MAX_RESTARTS: u32 = 1000;
 
 const FIRST_BACKOFF_NS: u64 = 100_000_000;
 const MAX_BACKOFF_NS: u64 = 5_000_000_000;
-const BACKOFF_RESET_NS: u64 = 60_000_000_000;
+/// A role that ran this long before dying is not in a crash loop.
+const HEALTHY_RUN_NS: u64 = 1_000_000_000;
 
 /// How to launch the system.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,7 +124,7 @@ struct RoleProcess {
     child: Option<Child>,
     restarts: u32,
     restart_at_ns: Option<u64>,
-    last_restart_ns: u64,
+    spawned_ns: u64,
     backoff_ns: u64,
 }
 
@@ -233,7 +234,7 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
                     child: Some(child),
                     restarts: 0,
                     restart_at_ns: None,
-                    last_restart_ns: 0,
+                    spawned_ns: monotonic_ns(),
                     backoff_ns: FIRST_BACKOFF_NS,
                 }),
                 Err(e) => {
@@ -434,7 +435,7 @@ fn supervise(
             if process.restarts >= MAX_RESTARTS {
                 return Ok(Some((role.to_string(), status.to_string())));
             }
-            if now.saturating_sub(process.last_restart_ns) > BACKOFF_RESET_NS {
+            if now.saturating_sub(process.spawned_ns) >= HEALTHY_RUN_NS {
                 process.backoff_ns = FIRST_BACKOFF_NS;
             }
             process.restart_at_ns = Some(now + process.backoff_ns);
@@ -444,7 +445,7 @@ fn supervise(
             process.child = Some(spawn(options, process.index)?);
             process.restart_at_ns = None;
             process.restarts += 1;
-            process.last_restart_ns = now;
+            process.spawned_ns = now;
             record.role_restarts += 1;
         }
     }

@@ -11,9 +11,9 @@
 //! message) gets the whole current knowledge as a full map.
 
 use super::health::HealthReporter;
-use super::ipc::{Endpoint, IpcError, MAP_QOS, Receiver, STATE_QOS, SliceSender, init_logging, monotonic_ns};
-use super::recorder::{Frame, RecordOptions, Recorder, record_or_stop, start_recording};
-use super::{RoleError, RunUntil, wait_once, waitset};
+use super::ipc::{Endpoint, IpcError, MAP_QOS, Receiver, STATE_QOS, SliceSender, monotonic_ns};
+use super::recorder::{Frame, Recorder, record_or_stop};
+use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
     MAP_KIND_FULL, MAP_KIND_PATCH, MAX_REJECT_REASONS, MapHeader, NO_SIM_TIME, REJECT_WIRE_VERSION,
@@ -136,15 +136,8 @@ fn publish(
 }
 
 /// Runs the producer on `truth` until SIGINT or SIGTERM.
-pub fn run(
-    options: &MapProducerOptions,
-    truth: Dem,
-    until: &RunUntil,
-    record: Option<&RecordOptions>,
-    profile_toml: &str,
-) -> Result<(), RoleError> {
-    init_logging();
-    until.arm();
+pub fn run(options: &MapProducerOptions, truth: Dem, run: &RoleRun<'_>) -> Result<(), RoleError> {
+    let until = &run.until;
     let prior = crate::plan::scenario::smoothed(&truth, options.prior_smoothing_cells)
         .map_err(|e| RoleError::Setup(format!("prior map: {e}")))?;
     let mut world = Knowledge { known: prior, truth };
@@ -155,18 +148,11 @@ pub fn run(
     let states: Receiver<RoverState> =
         Receiver::open(&node, &options.endpoint, service::ROVER_STATE, STATE_QOS)?;
     let mut health = HealthReporter::open(&node, &options.endpoint, ROLE_MAP_PRODUCER, 50_000_000)?;
-    let mut recorder = start_recording(record, "map-producer", profile_toml, "", cells * 4 + 4096)
-        .map_err(|e| RoleError::Setup(e.to_string()))?;
+    let mut recorder = run.begin("map-producer", "", cells * 4 + 4096)?;
     let waitset = waitset()?;
-    let _tick = waitset
-        .attach_interval(Duration::from_millis(100))
-        .map_err(|e| IpcError::new("attach", e))?;
-    let _state_guard = waitset
-        .attach_notification(states.listener())
-        .map_err(|e| IpcError::new("attach", e))?;
-    let _map_guard = waitset
-        .attach_notification(maps.listener())
-        .map_err(|e| IpcError::new("attach", e))?;
+    let _tick = attach_tick(&waitset, Duration::from_millis(100))?;
+    let _state_guard = attach(&waitset, states.listener())?;
+    let _map_guard = attach(&waitset, maps.listener())?;
     let full = (0, 0, world.known.rows(), world.known.cols());
     publish(
         &maps,

@@ -66,6 +66,51 @@ impl RunUntil {
     }
 }
 
+/// How a role runs: its limits, its flight recorder, and the profile it
+/// records.
+#[derive(Debug, Clone, Copy)]
+pub struct RoleRun<'a> {
+    pub until: RunUntil,
+    pub record: Option<&'a recorder::RecordOptions>,
+    pub profile_toml: &'a str,
+}
+
+impl RoleRun<'_> {
+    /// The start of every role: logging, the parent-death signal, and the
+    /// recorder (with its start frame) if asked for.
+    pub fn begin(
+        &self,
+        role: &str,
+        options_text: &str,
+        frame_capacity: usize,
+    ) -> Result<Option<recorder::Recorder>, RoleError> {
+        ipc::init_logging();
+        self.until.arm();
+        recorder::start_recording(self.record, role, self.profile_toml, options_text, frame_capacity)
+            .map_err(|e| RoleError::Setup(e.to_string()))
+    }
+}
+
+/// Attaches a listener to a WaitSet.
+pub fn attach<'w, 'a>(
+    waitset: &'w WaitSet<Ipc>,
+    listener: &'a iceoryx2::port::listener::Listener<Ipc>,
+) -> Result<WaitSetGuard<'w, 'a, Ipc>, IpcError> {
+    waitset
+        .attach_notification(listener)
+        .map_err(|e| IpcError::new("attach", e))
+}
+
+/// Attaches a periodic wake-up to a WaitSet.
+pub fn attach_tick(
+    waitset: &WaitSet<Ipc>,
+    period: Duration,
+) -> Result<WaitSetGuard<'_, 'static, Ipc>, IpcError> {
+    waitset
+        .attach_interval(period)
+        .map_err(|e| IpcError::new("attach", e))
+}
+
 /// Waits on `waitset` for an event or `timeout`; `Ok(false)` when SIGINT or
 /// SIGTERM asks the role to stop.
 pub fn wait_once(waitset: &WaitSet<Ipc>, timeout: Duration) -> Result<bool, IpcError> {

@@ -48,10 +48,10 @@
 use super::health::HealthReporter;
 use super::ipc::{
     ESTIMATE_QOS, Endpoint, GOAL_QOS, IpcError, MAP_QOS, PLAN_INITIAL_WAYPOINTS, PLAN_QOS, Receiver,
-    STATE_QOS, SliceReceiver, SliceSender, init_logging, monotonic_ns,
+    STATE_QOS, SliceReceiver, SliceSender, monotonic_ns,
 };
-use super::recorder::{Frame, RecordOptions, Recorder, record_or_stop, start_recording};
-use super::{RoleError, RunUntil, wait_once, waitset};
+use super::recorder::{Frame, Recorder, record_or_stop};
+use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::model::{CostModel, Traversability};
 use crate::plan::budget::PlannerConfig;
 use crate::plan::grid::{DIRECTIONS, neighbour, opposite};
@@ -900,14 +900,8 @@ pub fn parse_options_text(text: &str) -> Result<(CostModel, [f64; 2], [f64; 2], 
 }
 
 /// Runs the planner role until SIGINT or SIGTERM; `profile_toml` goes into a recording.
-pub fn run(
-    options: &PlannerOptions,
-    until: &RunUntil,
-    record: Option<&RecordOptions>,
-    profile_toml: &str,
-) -> Result<(), RoleError> {
-    init_logging();
-    until.arm();
+pub fn run(options: &PlannerOptions, run: &RoleRun<'_>) -> Result<(), RoleError> {
+    let until = &run.until;
     let endpoint = &options.endpoint;
     let node = endpoint.node("slipnav-planner")?;
     let maps: SliceReceiver<f32, MapHeader> =
@@ -926,27 +920,18 @@ pub fn run(
         PLAN_INITIAL_WAYPOINTS,
     )?;
     let mut health = HealthReporter::open(&node, endpoint, ROLE_PLANNER, 50_000_000)?;
-    let mut recorder = start_recording(record, "planner", profile_toml, &options_text(options), 64 << 20)
-        .map_err(|e| RoleError::Setup(e.to_string()))?;
+    let mut recorder = run.begin("planner", &options_text(options), 64 << 20)?;
     let waitset = waitset()?;
-    let attach = |listener| {
-        waitset
-            .attach_notification(listener)
-            .map_err(|e| IpcError::new("attach", e))
-    };
     let _guards = [
-        attach(maps.listener())?,
-        attach(states.listener())?,
-        attach(estimates.listener())?,
-        attach(goals.listener())?,
-        attach(producer_health.listener())?,
-        attach(estimator_health.listener())?,
+        attach(&waitset, maps.listener())?,
+        attach(&waitset, states.listener())?,
+        attach(&waitset, estimates.listener())?,
+        attach(&waitset, goals.listener())?,
+        attach(&waitset, producer_health.listener())?,
+        attach(&waitset, estimator_health.listener())?,
     ];
-    let _tick = waitset
-        .attach_interval(Duration::from_nanos(
-            options.rules.republish_ns.clamp(10_000_000, 1_000_000_000) / 2,
-        ))
-        .map_err(|e| IpcError::new("attach", e))?;
+    let tick = Duration::from_nanos(options.rules.republish_ns.clamp(10_000_000, 1_000_000_000) / 2);
+    let _tick = attach_tick(&waitset, tick)?;
     let mut core = PlannerCore::new(options);
     let started_ns = monotonic_ns();
     let mut busy_until_ns = started_ns;

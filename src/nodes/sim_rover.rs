@@ -10,11 +10,9 @@
 //! clock starts with the first plan.
 
 use super::health::HealthReporter;
-use super::ipc::{
-    Endpoint, IpcError, PLAN_QOS, STATE_QOS, Sender, SliceReceiver, WHEELS_QOS, init_logging, monotonic_ns,
-};
-use super::recorder::{Frame, RecordOptions, record_or_stop, start_recording};
-use super::{RoleError, RunUntil, wait_once, waitset};
+use super::ipc::{Endpoint, PLAN_QOS, STATE_QOS, Sender, SliceReceiver, WHEELS_QOS, monotonic_ns};
+use super::recorder::{Frame, record_or_stop};
+use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::model::{CurveSet, RoverParams};
 use crate::sim::{RoverStatus, SimConfig, SimRover, TrueState, WheelReading};
 use crate::terrain::Dem;
@@ -93,15 +91,8 @@ pub fn wheels_message(reading: &WheelReading, stamp: Stamp) -> WheelTelemetry {
 }
 
 /// Runs the simulated rover on the true `terrain` until SIGINT or SIGTERM.
-pub fn run(
-    options: &SimRoverOptions,
-    terrain: Dem,
-    until: &RunUntil,
-    record: Option<&RecordOptions>,
-    profile_toml: &str,
-) -> Result<(), RoleError> {
-    init_logging();
-    until.arm();
+pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result<(), RoleError> {
+    let until = &run.until;
     if !(options.speed_up.is_finite() && options.speed_up > 0.0) {
         return Err(RoleError::Setup(format!(
             "speed-up must be positive, got {}",
@@ -124,18 +115,13 @@ pub fn run(
     let states: Sender<RoverState> = Sender::open(&node, endpoint, service::ROVER_STATE, STATE_QOS)?;
     let wheels: Sender<WheelTelemetry> = Sender::open(&node, endpoint, service::ROVER_WHEELS, WHEELS_QOS)?;
     let mut health = HealthReporter::open(&node, endpoint, ROLE_SIM_ROVER, 5_000_000)?;
-    let mut recorder = start_recording(record, "sim-rover", profile_toml, "", 1 << 20)
-        .map_err(|e| RoleError::Setup(e.to_string()))?;
+    let mut recorder = run.begin("sim-rover", "", 1 << 20)?;
     let mut rejected = [0u64; MAX_REJECT_REASONS];
     let step_ns = options.config.dt_s / options.speed_up * 1e9;
     let tick = Duration::from_nanos(step_ns.clamp(100_000.0, 100_000_000.0) as u64);
     let waitset = waitset()?;
-    let _tick_guard = waitset
-        .attach_interval(tick)
-        .map_err(|e| IpcError::new("attach", e))?;
-    let _plan_guard = waitset
-        .attach_notification(plans.listener())
-        .map_err(|e| IpcError::new("attach", e))?;
+    let _tick_guard = attach_tick(&waitset, tick)?;
+    let _plan_guard = attach(&waitset, plans.listener())?;
     let started_ns = monotonic_ns();
     let mut clock_started_ns: Option<u64> = None;
     let mut steps_done: u64 = 0;

@@ -427,3 +427,50 @@ mod fuzz {
         }
     }
 }
+
+#[test]
+fn an_exhausted_expansion_bound_keeps_the_last_path_flagged_and_resumes() {
+    let profile = Profile::builtin().unwrap();
+    let mut config = profile.planner;
+    config.max_expansions_per_replan = 50;
+    let mut core = PlannerCore::new(&PlannerOptions {
+        endpoint: Endpoint::default(),
+        traversability: profile.traversability,
+        cost_model: CostModel::Proposed,
+        config,
+        goal_m: [3.5, 2.5],
+        start_m: [0.5, 0.5],
+        rules: FaultRules::DEFAULT,
+    });
+    let flat = vec![0.0f32; ROWS * COLS];
+    let h = header(MAP_KIND_FULL, 1, T0, (0, 0, ROWS as u32, COLS as u32), &flat);
+    core.step(&map(&h, &flat, T0)).unwrap();
+    alive(&mut core, ROLE_ESTIMATOR, T0);
+    let first = decide(&mut core, T0).expect("a plan message");
+    assert_ne!(first.header.status & PLAN_BUDGET_EXHAUSTED, 0);
+    assert_eq!(first.header.status & PLAN_VALID, 0, "no path is known yet");
+    // Each Decide resumes the same repair until it settles.
+    let mut decides = 1;
+    let settled = loop {
+        decides += 1;
+        let plan = decide(&mut core, T0).expect("still working");
+        if plan.header.status & PLAN_BUDGET_EXHAUSTED == 0 {
+            break plan;
+        }
+        assert!(decides < 10_000, "never settled");
+    };
+    assert_ne!(settled.header.status & PLAN_VALID, 0);
+    assert!(
+        decides > 2,
+        "a 50-expansion bound cannot settle {} cells at once",
+        ROWS * COLS
+    );
+    // A patch on the path: the bound runs out again, the known path stays, flagged.
+    let bump: Vec<f32> = (0..20 * 30).map(|i| 0.01 * (i % 7) as f32).collect();
+    let h = header(MAP_KIND_PATCH, 2, T0, (0, 0, 20, 30), &bump);
+    core.step(&map(&h, &bump, T0)).unwrap();
+    let plan = decide(&mut core, T0).unwrap();
+    assert_ne!(plan.header.status & PLAN_BUDGET_EXHAUSTED, 0);
+    assert_ne!(plan.header.status & PLAN_VALID, 0, "the last valid path stays");
+    assert!(plan.header.waypoint_count > 0);
+}
