@@ -160,8 +160,10 @@ pub fn watch(
 ) -> Result<(), IpcError> {
     super::ipc::init_logging();
     let node = endpoint.node("slipnav-health")?;
+    // The four roles (the launcher sends no heartbeat of its own).
     let receivers: Vec<(&'static str, Receiver<Heartbeat>)> = ROLES
         .iter()
+        .filter(|&&(role, _)| role != ROLE_LAUNCHER)
         .map(|&(_, name)| open_health_receiver(&node, endpoint, name).map(|r| (name, r)))
         .collect::<Result<_, _>>()?;
     let waitset = super::waitset()?;

@@ -971,14 +971,18 @@ pub fn run(options: &PlannerOptions, run: &RoleRun<'_>) -> Result<(), RoleError>
         // Every map message in order (bounded by the subscriber's buffer).
         for _ in 0..4 * MAP_QOS.buffer {
             let taken = maps.receive_with_origin(|origin, header, data| {
+                // Of the wait from publication to take-in, only the time the
+                // planner sat idle (between its last work and this wake-up)
+                // is IPC and wake-up; the rest it was busy: queueing.
                 let stamp = header.stamp.monotonic_ns;
-                let waited_from = stamp.max(busy_until_ns.min(received_ns));
+                let taken_ns = monotonic_ns();
+                let idle = received_ns.min(taken_ns).saturating_sub(stamp.max(busy_until_ns));
                 let map = PlannerInput::Map {
                     origin,
                     header: *header,
                     data: Cow::Borrowed(data),
-                    received_ns,
-                    queued_ns: waited_from.saturating_sub(stamp),
+                    received_ns: taken_ns,
+                    queued_ns: taken_ns.saturating_sub(stamp).saturating_sub(idle),
                 };
                 let _ = feed(&mut core, map, &mut recorder);
             })?;
@@ -1011,7 +1015,7 @@ pub fn run(options: &PlannerOptions, run: &RoleRun<'_>) -> Result<(), RoleError>
             let input = PlannerInput::Estimate {
                 origin,
                 estimate,
-                received_ns,
+                received_ns: monotonic_ns(),
             };
             let _ = feed(&mut core, input, &mut recorder);
         }
