@@ -16,6 +16,11 @@ use thiserror::Error;
 /// The built-in profile.
 pub const PAPER_ROVER_TOML: &str = include_str!("../profiles/paper-rover.toml");
 
+/// Largest `cost.risk-std` (kappa) accepted: beyond it the spread term
+/// outweighs the slip itself by an order of magnitude (the curves' std is
+/// at most 0.5), which is a typo rather than a risk attitude.
+pub const MAX_RISK_STD: f64 = 10.0;
+
 /// Why a profile could not be used.
 #[derive(Debug, Error)]
 pub enum ProfileError {
@@ -82,6 +87,7 @@ struct CostFile {
     classical_w_pitch: f64,
     transient_radius_m: f64,
     curve_mode: String,
+    risk_std: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -290,6 +296,7 @@ impl Profile {
                 .to_radians(),
             transient_radius_m: c.non_negative("cost.transient-radius-m", k.transient_radius_m)?,
             curve_mode,
+            risk_std: c.within("cost.risk-std", k.risk_std, 0.0, MAX_RISK_STD, false)?,
         };
         let mut curves = Vec::with_capacity(file.curves.len());
         for (i, cf) in file.curves.iter().enumerate() {
@@ -418,6 +425,7 @@ impl Profile {
                 "classical_w_pitch": k.classical_w_pitch,
                 "transient_radius_m": k.transient_radius_m,
                 "curve_mode": k.curve_mode.name(),
+                "risk_std": k.risk_std,
             },
             "map": {
                 "size_m": self.map.size_m,
@@ -482,7 +490,7 @@ impl Profile {
              l-rear-m = {:?}\ntrack-m = {:?}\nbody-height-m = {:?}\nwheel-angular-velocity-deg-s = {:?}\n\
              gravity-m-s2 = {:?}\n\n[limits]\nmax-roll-deg = {:?}\nmax-pitch-deg = {:?}\n\n[cost]\n\
              w-distance = {:?}\nw-slip = {:?}\nn-slip = {:?}\nclassical-w-roll = {:?}\nclassical-w-pitch = {:?}\n\
-             transient-radius-m = {:?}\ncurve-mode = \"{}\"\n\n[map]\nsize-m = {:?}\nresolution-m = {:?}\n\
+             transient-radius-m = {:?}\ncurve-mode = \"{}\"\nrisk-std = {:?}\n\n[map]\nsize-m = {:?}\nresolution-m = {:?}\n\
              start-m = [{:?}, {:?}]\ngoal-m = [{:?}, {:?}]\n\n[planner]\nmemory-budget-mib = {:?}\n\
              hysteresis-fraction = {:?}\nmax-expansions-per-replan = {}\n\n{}",
             self.name,
@@ -504,6 +512,7 @@ impl Profile {
             k.classical_w_pitch,
             k.transient_radius_m,
             k.curve_mode.name(),
+            k.risk_std,
             m.size_m,
             m.resolution_m,
             m.start_m[0],
@@ -535,6 +544,7 @@ mod tests {
         assert_eq!(j["cost"]["w_slip"], 0.5);
         assert_eq!(j["cost"]["curve_mode"], "signed");
         assert_eq!(j["cost"]["transient_radius_m"], 2.0);
+        assert_eq!(j["cost"]["risk_std"], 0.0);
         let curves = j["curves"].as_array().unwrap();
         assert_eq!(curves.len(), 10);
         assert_eq!(curves[7]["slip_rate_per_s"], -5.0);
@@ -585,6 +595,10 @@ mod tests {
         assert!(e.contains("limits.max-roll-deg"), "{e}");
         let e = error_of("[cost]\nw-slip = 1.5\n");
         assert!(e.contains("cost.w-slip"), "{e}");
+        let e = error_of("[cost]\nrisk-std = -0.5\n");
+        assert!(e.contains("cost.risk-std") && e.contains("[0, 10]"), "{e}");
+        let e = error_of("[cost]\nrisk-std = 11\n");
+        assert!(e.contains("cost.risk-std") && e.contains("got 11"), "{e}");
         let e = error_of("curves = []\n");
         assert!(e.contains("empty"), "{e}");
         let e = error_of("[[curves]]\nslip-rate-per-s = 1\nmodel = \"spline\"\ncoefficients = [1]\n");
@@ -631,7 +645,7 @@ mod tests {
     #[test]
     fn the_printed_profile_reads_back_as_the_same_profile() {
         let p = Profile::from_toml_str(
-            "[cost]\nw-slip = 0.7\n[planner]\nmax-expansions-per-replan = 500\n",
+            "[cost]\nw-slip = 0.7\nrisk-std = 1.5\n[planner]\nmax-expansions-per-replan = 500\n",
             "t",
         )
         .unwrap();

@@ -8,7 +8,7 @@ use super::common::{
 use super::picture;
 use clap::Args;
 use serde_json::{Value, json};
-use slipnav::config::Profile;
+use slipnav::config::{MAX_RISK_STD, Profile};
 use slipnav::model::{CostModel, Traversability};
 use slipnav::plan::{AStar, EdgeCosts, PlanError, PlanReport, evaluate_path};
 use slipnav::terrain::Dem;
@@ -27,6 +27,9 @@ pub struct PlanArgs {
     /// Slip weight W_s of the proposed cost (profile default 0.5).
     #[arg(long, value_name = "W")]
     pub ws: Option<f64>,
+    /// Risk weight kappa: the slip term becomes s_mean + kappa * s_std (profile default 0).
+    #[arg(long, value_name = "K")]
+    pub risk_std: Option<f64>,
     /// Write the plan as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -41,6 +44,9 @@ pub struct CompareArgs {
     /// Slip weight W_s of the proposed cost (profile default 0.5).
     #[arg(long, value_name = "W")]
     pub ws: Option<f64>,
+    /// Risk weight kappa: the slip term becomes s_mean + kappa * s_std (profile default 0).
+    #[arg(long, value_name = "K")]
+    pub risk_std: Option<f64>,
     /// Draw terrain, both paths and the expected slip along them (.svg or .png).
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
@@ -68,14 +74,20 @@ impl ModelRun {
     }
 }
 
-/// Applies `--ws` to the profile's traversability.
-pub fn with_ws(profile: &Profile, ws: Option<f64>) -> Result<Traversability, String> {
+/// Applies `--ws` and `--risk-std` to the profile's traversability.
+pub fn with_ws(profile: &Profile, ws: Option<f64>, risk_std: Option<f64>) -> Result<Traversability, String> {
     let mut t = profile.traversability.clone();
     if let Some(w) = ws {
         if !(0.0..=1.0).contains(&w) {
             return Err(format!("--ws must be in [0, 1], got {w}"));
         }
         t.cost.w_slip = w;
+    }
+    if let Some(k) = risk_std {
+        if !(0.0..=MAX_RISK_STD).contains(&k) {
+            return Err(format!("--risk-std must be in [0, {MAX_RISK_STD}], got {k}"));
+        }
+        t.cost.risk_std = k;
     }
     Ok(t)
 }
@@ -148,15 +160,16 @@ fn print_run(run: &ModelRun) {
 
 pub fn run_plan(args: &PlanArgs, profile_path: Option<&Path>) -> CliResult {
     let profile = load_profile(profile_path)?;
-    let traversability = with_ws(&profile, args.ws)?;
+    let traversability = with_ws(&profile, args.ws, args.risk_std)?;
     let dem = load_map(&args.map, &profile)?;
     let (start_m, goal_m) = mission(&args.mission, &profile);
     let run = run_model(&dem, &traversability, args.cost, start_m, goal_m)?;
     println!("{}", describe(&dem, &map_label(&args.map)));
     println!(
-        "{} cost (W_s {}), start ({}, {}) m -> goal ({}, {}) m",
+        "{} cost (W_s {}, risk-std {}), start ({}, {}) m -> goal ({}, {}) m",
         args.cost.name(),
         traversability.cost.w_slip,
+        traversability.cost.risk_std,
         start_m[0],
         start_m[1],
         goal_m[0],
@@ -240,7 +253,17 @@ pub fn compare(
     ws: Option<f64>,
     profile: &Profile,
 ) -> Result<Comparison, Box<dyn std::error::Error>> {
-    let traversability = with_ws(profile, ws)?;
+    compare_with_risk(map, mission_args, (ws, None), profile)
+}
+
+/// [`compare`] with `--ws` and `--risk-std` overrides.
+pub fn compare_with_risk(
+    map: &MapArgs,
+    mission_args: &MissionArgs,
+    (ws, risk_std): (Option<f64>, Option<f64>),
+    profile: &Profile,
+) -> Result<Comparison, Box<dyn std::error::Error>> {
+    let traversability = with_ws(profile, ws, risk_std)?;
     let dem = load_map(map, profile)?;
     let (start_m, goal_m) = mission(mission_args, profile);
     let proposed = run_model(&dem, &traversability, CostModel::Proposed, start_m, goal_m)?;
@@ -255,7 +278,7 @@ pub fn compare(
 
 pub fn run_compare(args: &CompareArgs, profile_path: Option<&Path>) -> CliResult {
     let profile = load_profile(profile_path)?;
-    let comparison = compare(&args.map, &args.mission, args.ws, &profile)?;
+    let comparison = compare_with_risk(&args.map, &args.mission, (args.ws, args.risk_std), &profile)?;
     comparison.print_table();
     if let Some(path) = &args.json {
         write_json(path, &comparison.json())?;

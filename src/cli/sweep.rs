@@ -28,6 +28,9 @@ pub struct SweepArgs {
         value_delimiter = ','
     )]
     pub ws: Vec<f64>,
+    /// Risk weight kappa of every proposed row: slip term s_mean + kappa * s_std (profile default 0).
+    #[arg(long, value_name = "K")]
+    pub risk_std: Option<f64>,
     #[command(flatten)]
     pub mission: MissionArgs,
     /// Write the table as JSON.
@@ -86,7 +89,7 @@ pub fn run(args: &SweepArgs, profile_path: Option<&Path>) -> CliResult {
     let traversabilities: Vec<_> = args
         .ws
         .iter()
-        .map(|&w| with_ws(&profile, Some(w)))
+        .map(|&w| with_ws(&profile, Some(w), args.risk_std))
         .collect::<Result<_, _>>()?;
     let (start_m, goal_m) = mission(&args.mission, &profile);
     let bar = ProgressBar::new(total).with_style(
@@ -116,8 +119,13 @@ pub fn run(args: &SweepArgs, profile_path: Option<&Path>) -> CliResult {
     bar.finish_and_clear();
 
     println!(
-        "expected slip per W_s, averaged over seeds 1..={} (start ({}, {}) m, goal ({}, {}) m)",
-        args.seeds, start_m[0], start_m[1], goal_m[0], goal_m[1]
+        "expected slip per W_s, averaged over seeds 1..={} (start ({}, {}) m, goal ({}, {}) m, risk-std {})",
+        args.seeds,
+        start_m[0],
+        start_m[1],
+        goal_m[0],
+        goal_m[1],
+        traversabilities.first().map_or(0.0, |t| t.cost.risk_std)
     );
     let mut header = format!("{:<10}", "W_s");
     for kind in &args.kinds {

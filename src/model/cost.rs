@@ -58,6 +58,9 @@ pub struct CostParams {
     /// Radius around the rover where the selected curve replaces the mean.
     pub transient_radius_m: f64,
     pub curve_mode: CurveMode,
+    /// `kappa` of the risk term: where the cost uses the mean slip it uses
+    /// `s_mean + kappa * s_std` (MODEL.md section 3); 0 = the paper's cost.
+    pub risk_std: f64,
 }
 
 impl CostParams {
@@ -149,12 +152,15 @@ impl Traversability {
         self.curves.stats_at(&self.rover, indices, pitch_to_rad)
     }
 
-    /// Mean slip of the applicable curves (the `s_j` of mean mode).
+    /// The slip term of mean mode over the applicable curves:
+    /// `s_mean + kappa * s_std` (MODEL.md section 3, "Risk from the
+    /// curves' spread"; not clamped), the plain mean when `kappa = 0`.
     #[inline]
     fn edge_mean_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64) -> f64 {
         let climbing = climb_not_decreasing(pitch_from_rad, pitch_to_rad);
         let indices = self.curves.applicable(self.cost.curve_mode, climbing);
-        self.curves.mean_at(&self.rover, indices, pitch_to_rad)
+        self.curves
+            .risk_at(&self.rover, indices, pitch_to_rad, self.cost.risk_std)
     }
 
     /// Whether the slip an edge's cost uses depends on the pitch at its
@@ -214,6 +220,7 @@ mod tests {
             max_pitch_rad: 10f64.to_radians(),
             transient_radius_m: 2.0,
             curve_mode: CurveMode::Signed,
+            risk_std: 0.0,
         }
     }
 
@@ -264,6 +271,74 @@ mod tests {
         };
         for model in [CostModel::Proposed, CostModel::Classical] {
             assert!((edge_cost(model, &p, 0.1, level, 0.0).unwrap() - 0.02).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn kappa_raises_the_cost_by_exactly_its_share_of_the_curves_spread() {
+        let base = crate::config::Profile::builtin().unwrap().traversability;
+        let length = 0.1 * 2f64.sqrt();
+        let pose = Pose {
+            roll_rad: 3f64.to_radians(),
+            pitch_rad: -6f64.to_radians(),
+        };
+        for (kappa, pitch_from) in [
+            (1.0, Some(-2f64.to_radians())),
+            (2.5, Some(-8f64.to_radians())),
+            (0.7, None),
+        ] {
+            let mut risky = base.clone();
+            risky.cost.risk_std = kappa;
+            let plain = base
+                .edge_from_poses(
+                    CostModel::Proposed,
+                    length,
+                    pitch_from,
+                    Some(pose),
+                    SlipSource::Mean,
+                )
+                .unwrap();
+            let raised = risky
+                .edge_from_poses(
+                    CostModel::Proposed,
+                    length,
+                    pitch_from,
+                    Some(pose),
+                    SlipSource::Mean,
+                )
+                .unwrap();
+            // The population std by hand over the curves that apply.
+            let climbing = climb_not_decreasing(pitch_from, pose.pitch_rad);
+            let slips: Vec<f64> = base
+                .curves
+                .applicable(CurveMode::Signed, climbing)
+                .iter()
+                .map(|&k| base.curves.slip_of(&base.rover, k, pose.pitch_rad).unwrap())
+                .collect();
+            let mean = slips.iter().sum::<f64>() / slips.len() as f64;
+            let std = (slips.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / slips.len() as f64).sqrt();
+            assert!(std > 0.01, "the curves disagree here: std {std}");
+            assert!((plain.slip - mean).abs() < 1e-12);
+            assert!((raised.slip - (mean + kappa * std)).abs() < 1e-12);
+            let closed_form = length * base.cost.w_slip * kappa * std / base.cost.n_slip;
+            assert!(
+                ((raised.cost - plain.cost) - closed_form).abs() < 1e-12,
+                "kappa {kappa}: {} vs {closed_form}",
+                raised.cost - plain.cost
+            );
+            // A selected curve has no spread: kappa changes nothing there.
+            let selected = |t: &Traversability| {
+                t.edge_from_poses(
+                    CostModel::Proposed,
+                    length,
+                    pitch_from,
+                    Some(pose),
+                    SlipSource::Curve(3),
+                )
+                .unwrap()
+                .cost
+            };
+            assert_eq!(selected(&base).to_bits(), selected(&risky).to_bits());
         }
     }
 

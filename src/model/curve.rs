@@ -429,6 +429,17 @@ impl CurveSet {
         if count == 0 { 0.0 } else { sum / count as f64 }
     }
 
+    /// `s_mean + kappa * s_std` over the applicable curves (the risk-averse
+    /// slip term, MODEL.md section 3); the one-pass mean when `kappa = 0`.
+    #[inline]
+    pub fn risk_at(&self, rover: &RoverParams, indices: &[usize], pitch_rad: f64, kappa: f64) -> f64 {
+        if kappa == 0.0 {
+            return self.mean_at(rover, indices, pitch_rad);
+        }
+        let stats = self.stats_at(rover, indices, pitch_rad);
+        stats.mean + kappa * stats.std
+    }
+
     /// Slip of one curve at pitch `pitch_rad`.
     pub fn slip_of(&self, rover: &RoverParams, curve: usize, pitch_rad: f64) -> Option<f64> {
         let c = self.curves.get(curve)?;
