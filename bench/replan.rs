@@ -1,12 +1,16 @@
-//! `cargo bench --bench replan`: one run of the replanning scenario
-//! (`slipnav::plan::scenario`, issue 3) at 512 x 512 cells with 32 x 32
+//! `cargo bench --bench replan`: the replanning scenarios of
+//! `bench/scenario.rs` (issues 3 and 8) at 512 x 512 cells with 32 x 32
 //! patches, timed with `std::time::Instant`, heap allocations inside the
 //! incremental planner's measured steps counted by this binary's global
-//! allocator. Same numbers as `slipnav bench replan`; arguments after `--`:
-//! `[size] [patch] [steps] [seed]`.
+//! allocator. Same numbers as `slipnav bench replan --scenario all`;
+//! arguments after `--`: `[size] [patch] [steps] [seed] [worker threads]`.
+
+#[path = "scenario.rs"]
+mod scenario;
+
+use scenario::{Scenario, ScenarioSpec};
 use slipnav::config::Profile;
 use slipnav::measure::{ClockMeter, CountingAllocator};
-use slipnav::plan::scenario::{self, ScenarioSpec};
 use std::process::ExitCode;
 
 #[global_allocator]
@@ -17,13 +21,6 @@ fn main() -> ExitCode {
     let numbers: Vec<u64> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
     let arg = |i: usize, default: u64| numbers.get(i).copied().unwrap_or(default);
     let d = ScenarioSpec::DEFAULT;
-    let spec = ScenarioSpec {
-        size_cells: arg(0, d.size_cells as u64) as usize,
-        patch_cells: arg(1, d.patch_cells as u64) as usize,
-        steps: arg(2, d.steps as u64) as usize,
-        seed: arg(3, d.seed),
-        ..d
-    };
     let profile = match Profile::builtin() {
         Ok(p) => p,
         Err(e) => {
@@ -31,19 +28,33 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    match scenario::run(&spec, &profile.traversability, profile.planner, &mut ClockMeter) {
-        Ok(report) => {
-            print!("{}", report.to_text());
-            if report.cost_mismatches() == 0 && report.cache_mismatches == 0 {
-                ExitCode::SUCCESS
-            } else {
-                eprintln!("replan bench: incremental and from-scratch costs disagree");
-                ExitCode::FAILURE
+    let mut config = profile.planner;
+    config.worker_threads = arg(4, config.worker_threads as u64) as usize;
+    let mut ok = true;
+    for scenario in Scenario::ALL {
+        let spec = ScenarioSpec {
+            scenario,
+            size_cells: arg(0, d.size_cells as u64) as usize,
+            patch_cells: arg(1, d.patch_cells as u64) as usize,
+            steps: arg(2, d.steps as u64) as usize,
+            seed: arg(3, d.seed),
+            ..d
+        };
+        match scenario::run(&spec, &profile.traversability, config, &mut ClockMeter) {
+            Ok(report) => {
+                print!("{}", report.to_text());
+                ok &= report.cost_mismatches() == 0 && report.cache_mismatches == 0;
+            }
+            Err(e) => {
+                eprintln!("replan bench: {e}");
+                return ExitCode::FAILURE;
             }
         }
-        Err(e) => {
-            eprintln!("replan bench: {e}");
-            ExitCode::FAILURE
-        }
+    }
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!("replan bench: incremental and from-scratch costs disagree");
+        ExitCode::FAILURE
     }
 }

@@ -54,6 +54,7 @@ struct PlannerFile {
     memory_budget_mib: f64,
     hysteresis_fraction: f64,
     max_expansions_per_replan: i64,
+    worker_threads: i64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -368,10 +369,20 @@ impl Profile {
                 ),
             )
         })?;
+        let worker_threads = match pl.worker_threads {
+            1 | 2 => pl.worker_threads as usize,
+            n => {
+                return Err(c.fail(
+                    "planner.worker-threads",
+                    format!("must be 1 or 2 (the flight computer has 2 cores), got {n}"),
+                ));
+            }
+        };
         let planner = PlannerConfig {
             memory_budget_bytes: (budget_mib * MIB as f64) as u64,
             hysteresis_fraction,
             max_expansions_per_replan,
+            worker_threads,
         };
         Ok(Self {
             name: file.name,
@@ -437,6 +448,7 @@ impl Profile {
                 "memory_budget_mib": self.planner.memory_budget_bytes as f64 / MIB as f64,
                 "hysteresis_fraction": self.planner.hysteresis_fraction,
                 "max_expansions_per_replan": self.planner.max_expansions_per_replan,
+                "worker_threads": self.planner.worker_threads,
             },
             "curves": curves,
         })
@@ -492,7 +504,7 @@ impl Profile {
              w-distance = {:?}\nw-slip = {:?}\nn-slip = {:?}\nclassical-w-roll = {:?}\nclassical-w-pitch = {:?}\n\
              transient-radius-m = {:?}\ncurve-mode = \"{}\"\nrisk-std = {:?}\n\n[map]\nsize-m = {:?}\nresolution-m = {:?}\n\
              start-m = [{:?}, {:?}]\ngoal-m = [{:?}, {:?}]\n\n[planner]\nmemory-budget-mib = {:?}\n\
-             hysteresis-fraction = {:?}\nmax-expansions-per-replan = {}\n\n{}",
+             hysteresis-fraction = {:?}\nmax-expansions-per-replan = {}\nworker-threads = {}\n\n{}",
             self.name,
             r.mass_kg,
             r.wheel_count,
@@ -522,6 +534,7 @@ impl Profile {
             self.planner.memory_budget_bytes as f64 / MIB as f64,
             self.planner.hysteresis_fraction,
             self.planner.max_expansions_per_replan,
+            self.planner.worker_threads,
             curve_entries_toml(t.curves.curves()),
         )
     }
@@ -622,6 +635,8 @@ mod tests {
             e.contains("planner.max-expansions-per-replan") && e.contains(">= 0"),
             "{e}"
         );
+        let e = error_of("[planner]\nworker-threads = 3\n");
+        assert!(e.contains("planner.worker-threads") && e.contains("1 or 2"), "{e}");
         let e = error_of("[planner]\nmemory-budget = 3\n");
         assert!(e.contains("memory-budget"), "{e}");
         let e = error_of("[rover\n");
@@ -645,7 +660,7 @@ mod tests {
     #[test]
     fn the_printed_profile_reads_back_as_the_same_profile() {
         let p = Profile::from_toml_str(
-            "[cost]\nw-slip = 0.7\nrisk-std = 1.5\n[planner]\nmax-expansions-per-replan = 500\n",
+            "[cost]\nw-slip = 0.7\nrisk-std = 1.5\n[planner]\nmax-expansions-per-replan = 500\nworker-threads = 2\n",
             "t",
         )
         .unwrap();

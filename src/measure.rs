@@ -11,7 +11,6 @@
     reason = "GlobalAlloc is an unsafe trait; every call is forwarded unchanged to System"
 )]
 
-use crate::plan::scenario::{Measured, Meter};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::time::Instant;
@@ -60,6 +59,30 @@ unsafe impl GlobalAlloc for CountingAllocator {
         note();
         // SAFETY: `ptr` came from `System` with `layout`.
         unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+/// What one measurement returned.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Measured {
+    pub elapsed_ms: f64,
+    /// Heap allocations during the closure (0 when the meter cannot count).
+    pub allocations: u64,
+}
+
+/// Times closures: the benchmark driver (`bench/scenario.rs`) decides what
+/// runs inside each measurement, the meter how it is measured.
+pub trait Meter {
+    fn measure<R>(&mut self, work: impl FnOnce() -> R) -> (R, Measured);
+}
+
+/// A meter that measures nothing (tests).
+#[derive(Debug, Default)]
+pub struct NoMeter;
+
+impl Meter for NoMeter {
+    fn measure<R>(&mut self, work: impl FnOnce() -> R) -> (R, Measured) {
+        (work(), Measured::default())
     }
 }
 

@@ -1,20 +1,25 @@
 //! `slipnav bench replan`: replanning latency of the incremental planner
-//! against from-scratch A* and `pathfinding::astar` on the scenario of
-//! `slipnav::plan::scenario` (issue 3). Timing happens here, with
-//! `std::time::Instant`; the scenario itself is pure.
+//! against from-scratch A* and `pathfinding::astar` on the scenarios of
+//! `bench/scenario.rs` (issues 3 and 8). Timing happens here, with
+//! `std::time::Instant` (`slipnav::measure::ClockMeter`); the scenarios
+//! themselves never touch the clock.
 //!
 //! Allocation counting: this module installs the binary's global
 //! allocator, `slipnav::measure::CountingAllocator`, a pass-through to the
 //! system allocator that bumps a thread-local counter per allocation. The
 //! meter reads it before and after each measured closure, so
 //! `allocations_in_loop` counts exactly the heap allocations made inside
-//! the incremental planner's measured steps.
+//! the incremental planner's measured steps on the planner's thread.
+
+#[path = "../../bench/scenario.rs"]
+mod scenario;
 
 use super::CliResult;
 use clap::{Args, Subcommand};
+use scenario::{Scenario, ScenarioSpec};
+use serde_json::{Value, json};
 use slipnav::config::Profile;
 use slipnav::measure::{ClockMeter, CountingAllocator};
-use slipnav::plan::scenario::{self, ScenarioSpec};
 use std::path::{Path, PathBuf};
 
 #[global_allocator]
@@ -40,18 +45,39 @@ pub struct ReplanArgs {
     /// Patch side, cells.
     #[arg(long, default_value_t = 32)]
     pub patch: usize,
-    /// Most drive steps (0.5 m each, 1 to 100000); the run also ends at the goal.
+    /// Most steps (1 to 100000); drive scenarios also end at the goal.
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub steps: u32,
     /// Terrain seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// A slip-curve switch step after every N drive steps (0 = none).
-    #[arg(long, default_value_t = 4)]
-    pub switch_every: usize,
+    /// ahead, anywhere, curve, window, goal, same-goal, no-path, or all
+    /// (every one, plus ahead with 64 x 64 patches).
+    #[arg(long, default_value = "ahead", value_parser = parse_scenarios)]
+    pub scenario: ScenarioChoice,
+    /// Planner worker threads (profile planner.worker-threads by default).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=2))]
+    pub worker_threads: Option<u32>,
     /// Write the results as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+}
+
+/// One scenario or all of them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScenarioChoice {
+    One(Scenario),
+    All,
+}
+
+fn parse_scenarios(s: &str) -> Result<ScenarioChoice, String> {
+    if s == "all" {
+        return Ok(ScenarioChoice::All);
+    }
+    Scenario::from_name(s).map(ScenarioChoice::One).ok_or_else(|| {
+        let names: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
+        format!("unknown scenario '{s}' (want one of {}, or all)", names.join(", "))
+    })
 }
 
 pub fn run(args: &BenchArgs, profile: Option<&Path>) -> CliResult {
@@ -62,18 +88,58 @@ pub fn run(args: &BenchArgs, profile: Option<&Path>) -> CliResult {
 
 fn replan(args: &ReplanArgs, profile: Option<&Path>) -> CliResult {
     let profile = Profile::load_or_builtin(profile)?;
-    let spec = ScenarioSpec {
+    let mut config = profile.planner;
+    if let Some(n) = args.worker_threads {
+        config.worker_threads = n as usize;
+    }
+    let base = ScenarioSpec {
         size_cells: args.size,
         patch_cells: args.patch,
         steps: args.steps as usize,
         seed: args.seed,
-        switch_every: args.switch_every,
         ..ScenarioSpec::DEFAULT
     };
-    let report = scenario::run(&spec, &profile.traversability, profile.planner, &mut ClockMeter)?;
-    print!("{}", report.to_text());
+    let runs: Vec<(String, ScenarioSpec)> = match args.scenario {
+        ScenarioChoice::One(s) => vec![(s.name().to_string(), ScenarioSpec { scenario: s, ..base })],
+        ScenarioChoice::All => {
+            let mut runs: Vec<(String, ScenarioSpec)> = Scenario::ALL
+                .iter()
+                .map(|&s| (s.name().to_string(), ScenarioSpec { scenario: s, ..base }))
+                .collect();
+            let wide = 64.min(args.size);
+            if wide != args.patch {
+                runs.insert(
+                    1,
+                    (
+                        format!("ahead-{wide}"),
+                        ScenarioSpec {
+                            scenario: Scenario::Ahead,
+                            patch_cells: wide,
+                            ..base
+                        },
+                    ),
+                );
+            }
+            runs
+        }
+    };
+    let mut first: Option<Value> = None;
+    let mut all = serde_json::Map::new();
+    for (name, spec) in &runs {
+        let report = scenario::run(spec, &profile.traversability, config, &mut ClockMeter)?;
+        print!("{}", report.to_text());
+        let j = report.to_json();
+        first.get_or_insert_with(|| j.clone());
+        all.insert(name.clone(), j);
+    }
     if let Some(path) = &args.json {
-        let text = serde_json::to_string_pretty(&report.to_json())?;
+        let mut doc = first.unwrap_or_else(|| json!({}));
+        if runs.len() > 1
+            && let Some(map) = doc.as_object_mut()
+        {
+            map.insert("scenarios".to_string(), Value::Object(all));
+        }
+        let text = serde_json::to_string_pretty(&doc)?;
         super::common::write_text(path, &(text + "\n"))?;
     }
     Ok(())

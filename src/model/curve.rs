@@ -440,6 +440,14 @@ impl CurveSet {
         stats.mean + kappa * stats.std
     }
 
+    /// One curve's output as a ratio before the clamp (what the slip
+    /// tables interpolate), at pitch `pitch_rad`.
+    pub fn raw_ratio_of(&self, rover: &RoverParams, curve: usize, pitch_rad: f64) -> Option<f64> {
+        let c = self.curves.get(curve)?;
+        let force = TractionAtPitch::new(rover, pitch_rad).force_n(c.slip_rate_per_s);
+        Some(c.output.to_ratio(c.raw(force)))
+    }
+
     /// Slip of one curve at pitch `pitch_rad`.
     pub fn slip_of(&self, rover: &RoverParams, curve: usize, pitch_rad: f64) -> Option<f64> {
         let c = self.curves.get(curve)?;

@@ -7,9 +7,11 @@ pub mod curve;
 pub mod pose;
 pub mod rover;
 pub mod slip;
+pub mod table;
 pub mod traction;
 
 pub use cost::{CostModel, CostParams, EdgeEval, SlipSource, Traversability, edge_cost};
 pub use curve::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, SlipStats};
 pub use pose::{Pose, pose_at, pose_facing};
 pub use rover::RoverParams;
+pub use table::{CostTable, EdgeRecord};

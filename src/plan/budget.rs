@@ -4,20 +4,25 @@
 //! "A memory budget is configuration plus a typed failure, never growth").
 //!
 //! Per cell (MODEL.md section 1: 8 moves per cell):
-//! - edge-cost cache, `f32 x 8` (outgoing moves, `cell * 8 + dir`): 32 B
+//! - edge records, `u32 x 8` (outgoing moves, `cell * 8 + dir`: the
+//!   quantized destination pose and the signed-mode bit, `model::table`): 32 B
 //! - `g` and `rhs`, `f32` each: 8 B
 //! - open list: position `u32` (4 B) + slot `{k1: f32, k2: f32, cell: u32}`
 //!   (12 B), one slot per cell because a cell is queued at most once: 16 B
 //! - published path, `u32` per cell (a path visits a cell at most once): 4 B
 //!
-//! Total 60 B per cell, plus 8 B per map row (the patch pass's touched
-//! column span per row, two `u32`), plus the pose cache shared by the edges
-//! of one repair (`pose_cache.rs`): about 2 B per cell, at most 512 KiB. The DEM itself (4 B per cell) belongs to the map
-//! owner and is not counted here.
+//! Total 60 B per cell, plus the slip source code of each cell (2 bits,
+//! `edge_store.rs`), 8 B per map row (the patch pass's touched column span
+//! per row, two `u32`), the pose cache shared by the edges of one repair
+//! (`pose_cache.rs`: about 2 B per cell, at most 512 KiB) and the slip
+//! tables (`model::table`: 16 KiB per curve set, 213 KB for Table 2). The
+//! DEM itself (4 B per cell) belongs to the map owner and is not counted.
 
+use super::edge_store::EdgeStore;
 use super::grid::DIRECTIONS;
 use super::heap::IndexedHeap;
 use super::pose_cache::PoseCache;
+use crate::model::CostTable;
 use thiserror::Error;
 
 /// One mebibyte.
@@ -33,14 +38,18 @@ pub struct PlannerConfig {
     pub hysteresis_fraction: f64,
     /// Vertex expansions allowed per replan; 0 = unbounded.
     pub max_expansions_per_replan: u64,
+    /// Threads that compute a patch's edge records: 1 = the caller's only,
+    /// 2 = the caller's and one worker started in `new`.
+    pub worker_threads: usize,
 }
 
 impl PlannerConfig {
-    /// The `paper-rover` defaults: 64 MiB, 2 %, unbounded.
+    /// The `paper-rover` defaults: 64 MiB, 2 %, unbounded, one thread.
     pub const DEFAULT: Self = Self {
         memory_budget_bytes: 64 * MIB,
         hysteresis_fraction: 0.02,
         max_expansions_per_replan: 0,
+        worker_threads: 1,
     };
 }
 
@@ -66,6 +75,10 @@ pub struct MemoryLayout {
     pub path_bytes: u64,
     pub row_span_bytes: u64,
     pub pose_cache_bytes: u64,
+    /// Slip source codes (2 bits per cell).
+    pub source_code_bytes: u64,
+    /// Slip tables (fixed per curve set).
+    pub table_bytes: u64,
 }
 
 impl MemoryLayout {
@@ -77,12 +90,15 @@ impl MemoryLayout {
     /// Bytes per map row (touched spans).
     pub const BYTES_PER_ROW: u64 = 2 * size_of::<u32>() as u64;
 
-    /// The layout for a `rows x cols` grid (saturating: a huge grid just
-    /// fails the budget).
-    pub fn for_grid(rows: usize, cols: usize) -> Self {
+    /// The layout for a `rows x cols` grid and `curve_count` curves
+    /// (saturating: a huge grid just fails the budget).
+    pub fn for_grid(rows: usize, cols: usize, curve_count: usize) -> Self {
         let cells = rows.saturating_mul(cols);
         let n = cells as u64;
         Self {
+            source_code_bytes: EdgeStore::bytes_for(cells)
+                .saturating_sub(n.saturating_mul((DIRECTIONS * size_of::<u32>()) as u64)),
+            table_bytes: CostTable::bytes_for(curve_count) as u64,
             row_span_bytes: (rows as u64).saturating_mul(Self::BYTES_PER_ROW),
             cells,
             edge_cost_bytes: n.saturating_mul((DIRECTIONS * size_of::<f32>()) as u64),
@@ -101,6 +117,8 @@ impl MemoryLayout {
             .saturating_add(self.path_bytes)
             .saturating_add(self.row_span_bytes)
             .saturating_add(self.pose_cache_bytes)
+            .saturating_add(self.source_code_bytes)
+            .saturating_add(self.table_bytes)
     }
 
     /// Refuses the layout if it does not fit `budget_bytes`.
@@ -124,24 +142,31 @@ mod tests {
     #[test]
     fn the_layout_is_sixty_bytes_per_cell() {
         assert_eq!(MemoryLayout::BYTES_PER_CELL, 60);
-        let l = MemoryLayout::for_grid(512, 512);
+        let l = MemoryLayout::for_grid(512, 512, 10);
         assert_eq!(PoseCache::bytes_for(512 * 512), 512 * 1024);
-        assert_eq!(l.total_bytes(), 60 * 512 * 512 + 8 * 512 + 512 * 1024);
+        assert_eq!(l.source_code_bytes, 512 * 512 / 4);
+        assert_eq!(l.table_bytes, 13 * 4097 * 4 + 10 * 8);
+        assert_eq!(
+            l.total_bytes(),
+            60 * 512 * 512 + 512 * 512 / 4 + 8 * 512 + 512 * 1024 + 13 * 4097 * 4 + 80
+        );
+        // Within 64 B per cell on the benchmark's grid.
+        assert!(l.total_bytes() <= 64 * 512 * 512);
         assert!(l.check(64 * MIB).is_ok());
     }
 
     #[test]
     fn a_small_budget_is_refused_naming_both_sizes() {
-        let e = MemoryLayout::for_grid(512, 512).check(MIB).unwrap_err();
+        let e = MemoryLayout::for_grid(512, 512, 10).check(MIB).unwrap_err();
         assert_eq!(
             e,
             BudgetExceeded {
-                needed: 16_257_024,
+                needed: 16_535_684,
                 limit: 1_048_576
             }
         );
         let text = e.to_string();
-        assert!(text.contains("16257024 bytes (15.50 MiB)"), "{text}");
+        assert!(text.contains("16535684 bytes (15.77 MiB)"), "{text}");
         assert!(text.contains("1048576 bytes (1.00 MiB)"), "{text}");
     }
 }

@@ -1,12 +1,17 @@
-//! Edge-cost table: the cost of every move `(cell, dir)` on flat arrays,
-//! `f32::INFINITY` where the edge does not exist (MODEL.md section 4).
+//! Edge costs (MODEL.md section 4): [`EdgeEvaluator`], the one edge-cost
+//! function (a record of the destination pose, then the cost from the slip
+//! tables of `model::table`), and [`EdgeCosts`], the cost of every move
+//! `(cell, dir)` on flat arrays for the from-scratch searches,
+//! `f32::INFINITY` where the edge does not exist.
 //!
 //! Costs are computed in f64 and stored as f32 rounded up, so a stored cost
-//! is never below the true one and the heuristic `w_d * euclid` stays
+//! is never below the value computed and the heuristic `w_d * euclid` stays
 //! admissible against the stored values.
 
 use super::grid::{DIRECTIONS, HEADING_SIN_COS, neighbour, step_length_m};
-use crate::model::{CostModel, Pose, SlipSource, Traversability};
+use crate::model::cost::climb_not_decreasing;
+use crate::model::table::round_up_f32;
+use crate::model::{CostModel, CostTable, EdgeRecord, Pose, SlipSource, Traversability};
 use crate::terrain::Dem;
 
 /// The online window (MODEL.md section 3): inside `radius_m` of the rover,
@@ -32,16 +37,14 @@ impl TransientWindow {
             _ => SlipSource::Mean,
         }
     }
-}
 
-/// f64 -> f32, rounding towards +infinity.
-#[inline]
-fn round_up_f32(value: f64) -> f32 {
-    let rounded = value as f32;
-    if f64::from(rounded) < value {
-        rounded.next_up()
-    } else {
-        rounded
+    /// The selected curve for an edge ending at `to_m`, `None` for the mean.
+    #[inline]
+    pub fn curve_at(window: Option<&Self>, to_m: [f64; 2]) -> Option<usize> {
+        match Self::source_at(window, to_m) {
+            SlipSource::Curve(k) => Some(k),
+            SlipSource::Mean => None,
+        }
     }
 }
 
@@ -54,7 +57,49 @@ pub struct EdgeCosts {
     costs: Vec<f32>,
 }
 
-impl EdgeCosts {
+/// Evaluates edges for one rover, cost model and cell size: the record of
+/// an edge (its destination pose, quantized, and the signed-mode bit) and
+/// its cost from the slip tables ([`CostTable`], MODEL.md sections 3-4).
+/// This is the one edge-cost function of the planners.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EdgeEvaluator {
+    traversability: Traversability,
+    table: CostTable,
+}
+
+impl EdgeEvaluator {
+    /// Builds the slip tables (a few milliseconds: once per profile).
+    pub fn new(traversability: &Traversability, model: CostModel, resolution_m: f64) -> Self {
+        Self {
+            table: CostTable::new(traversability, model, resolution_m),
+            traversability: traversability.clone(),
+        }
+    }
+
+    pub fn traversability(&self) -> &Traversability {
+        &self.traversability
+    }
+
+    pub fn table(&self) -> &CostTable {
+        &self.table
+    }
+
+    pub fn model(&self) -> CostModel {
+        self.table.model()
+    }
+
+    /// New parameters in place (a profile change); see [`CostTable::refill`].
+    pub fn set_traversability(&mut self, traversability: Traversability, model: CostModel, resolution_m: f64) {
+        self.table.refill(&traversability, model, resolution_m);
+        self.traversability = traversability;
+    }
+
+    /// A new risk weight `kappa` (MODEL.md section 3): the mean tables change.
+    pub fn set_risk_std(&mut self, kappa: f64) {
+        self.traversability.cost.risk_std = kappa;
+        self.table.set_risk_std(&self.traversability);
+    }
+
     /// The pose every edge computation uses: at `(row, col)` facing
     /// direction `dir`, `None` on a no-data cell or an invalid pose.
     #[inline]
@@ -71,60 +116,99 @@ impl EdgeCosts {
         traversability.pose_facing(dem, row, col, HEADING_SIN_COS[dir % DIRECTIONS])
     }
 
+    /// The record of edge `(row, col) -> dir`, with the poses supplied by
+    /// `pose_of(row, col, dir)`, which must return what
+    /// [`pose_for`](Self::pose_for) returns (a cache or a shared buffer).
+    #[inline]
+    pub fn record_with(
+        &self,
+        dem: &Dem,
+        (row, col): (usize, usize),
+        dir: usize,
+        mut pose_of: impl FnMut(usize, usize, usize) -> Option<Pose>,
+    ) -> EdgeRecord {
+        let Some(to) = neighbour(dem.rows(), dem.cols(), row, col, dir) else {
+            return EdgeRecord::NONE;
+        };
+        if !dem.is_valid_cell(row, col) || !dem.is_valid_cell(to.0, to.1) {
+            return EdgeRecord::NONE;
+        }
+        // Beyond the limits (checked exactly) the edge does not exist.
+        let Some(pose_to) = pose_of(to.0, to.1, dir).filter(|&p| self.traversability.cost.within_limits(p))
+        else {
+            return EdgeRecord::NONE;
+        };
+        // The source pose only chooses the curves of the mean in mode
+        // `signed`; the comparison is made on the exact poses.
+        let climbing = !self.table.needs_climb_bit()
+            || climb_not_decreasing(pose_of(row, col, dir).map(|p| p.pitch_rad), pose_to.pitch_rad);
+        self.table.encode(pose_to, climbing)
+    }
+
+    /// The record of one edge, its poses evaluated on the DEM.
+    #[inline]
+    pub fn record(&self, dem: &Dem, at: (usize, usize), dir: usize) -> EdgeRecord {
+        self.record_with(dem, at, dir, |r, c, d| Self::pose_for(dem, &self.traversability, r, c, d))
+    }
+
+    /// Cost of an edge from its record, with the window's curve when the
+    /// destination `to` lies inside it.
+    #[inline]
+    pub fn cost_of(
+        &self,
+        record: EdgeRecord,
+        dem: &Dem,
+        window: Option<&TransientWindow>,
+        (row, col): (usize, usize),
+        dir: usize,
+    ) -> f32 {
+        if !record.exists() {
+            return f32::INFINITY;
+        }
+        let (dr, dc) = super::grid::OFFSETS[dir % DIRECTIONS];
+        let to = dem.cell_centre_m(row.wrapping_add_signed(dr), col.wrapping_add_signed(dc));
+        self.table.cost(record, dir, TransientWindow::curve_at(window, to))
+    }
+
     /// Cost of one edge evaluated on the DEM, `INFINITY` if it does not exist.
     #[inline]
     pub fn compute_edge(
+        &self,
         dem: &Dem,
-        traversability: &Traversability,
-        model: CostModel,
         window: Option<&TransientWindow>,
         at: (usize, usize),
         dir: usize,
     ) -> f32 {
-        Self::compute_edge_with(dem, traversability, model, window, at, dir, |r, c, d| {
-            Self::pose_for(dem, traversability, r, c, d)
-        })
+        self.cost_of(self.record(dem, at, dir), dem, window, at, dir)
     }
 
-    /// [`compute_edge`](Self::compute_edge) with the poses supplied by
-    /// `pose_of(row, col, dir)`, which must return what
-    /// [`pose_for`](Self::pose_for) returns (a cache or a shared buffer).
-    #[inline]
-    pub fn compute_edge_with(
+    /// The same edge with the exact model (MODEL.md sections 2-4 in f64, no
+    /// tables): the reference the table-based costs are checked against.
+    pub fn compute_edge_exact(
+        &self,
         dem: &Dem,
-        traversability: &Traversability,
-        model: CostModel,
         window: Option<&TransientWindow>,
         (row, col): (usize, usize),
         dir: usize,
-        mut pose_of: impl FnMut(usize, usize, usize) -> Option<Pose>,
     ) -> f32 {
+        let t = &self.traversability;
         let Some(to) = neighbour(dem.rows(), dem.cols(), row, col, dir) else {
             return f32::INFINITY;
         };
         if !dem.is_valid_cell(row, col) || !dem.is_valid_cell(to.0, to.1) {
             return f32::INFINITY;
         }
-        let pose_to = pose_of(to.0, to.1, dir);
-        // Beyond the limits the edge does not exist: skip the source pose.
-        if !pose_to.is_some_and(|p| traversability.cost.within_limits(p)) {
-            return f32::INFINITY;
-        }
+        let pose_to = Self::pose_for(dem, t, to.0, to.1, dir);
         let source = TransientWindow::source_at(window, dem.cell_centre_m(to.0, to.1));
-        // The source pose only chooses the curves of the mean in mode
-        // `signed`; skip it where the slip does not depend on it.
-        let pitch_from = if traversability.slip_needs_source_pitch(model, source) {
-            pose_of(row, col, dir).map(|p| p.pitch_rad)
-        } else {
-            None
-        };
+        let pitch_from = Self::pose_for(dem, t, row, col, dir).map(|p| p.pitch_rad);
         let length = step_length_m(dir, dem.resolution_m());
-        traversability
-            .edge_from_poses(model, length, pitch_from, pose_to, source)
+        t.edge_from_poses(self.model(), length, pitch_from, pose_to, source)
             .map_or(f32::INFINITY, |e| round_up_f32(e.cost))
     }
+}
 
-    /// Computes every edge of the DEM with `compute_edge_with`, each pose
+impl EdgeCosts {
+    /// Computes every edge of the DEM with [`EdgeEvaluator`], each pose
     /// computed once per heading and shared by the edge arriving at its
     /// cell and the edge leaving it.
     pub fn build(
@@ -133,26 +217,51 @@ impl EdgeCosts {
         model: CostModel,
         window: Option<&TransientWindow>,
     ) -> Self {
+        let evaluator = EdgeEvaluator::new(traversability, model, dem.resolution_m());
+        Self::build_with(&evaluator, dem, window)
+    }
+
+    /// [`build`](Self::build) with an evaluator the caller keeps.
+    pub fn build_with(evaluator: &EdgeEvaluator, dem: &Dem, window: Option<&TransientWindow>) -> Self {
         let cols = dem.cols();
         let cells = dem.cell_count();
+        let t = evaluator.traversability();
         let mut costs = vec![f32::INFINITY; cells * DIRECTIONS];
         let mut poses = vec![None; cells];
         for dir in 0..DIRECTIONS {
             for (cell, pose) in poses.iter_mut().enumerate() {
-                *pose = Self::pose_for(dem, traversability, cell / cols, cell % cols, dir);
+                *pose = EdgeEvaluator::pose_for(dem, t, cell / cols, cell % cols, dir);
             }
             for cell in 0..cells {
-                costs[cell * DIRECTIONS + dir] = Self::compute_edge_with(
-                    dem,
-                    traversability,
-                    model,
-                    window,
-                    (cell / cols, cell % cols),
-                    dir,
-                    |r, c, _| poses.get(r * cols + c).copied().flatten(),
-                );
+                let at = (cell / cols, cell % cols);
+                let record = evaluator.record_with(dem, at, dir, |r, c, _| poses.get(r * cols + c).copied().flatten());
+                costs[cell * DIRECTIONS + dir] = evaluator.cost_of(record, dem, window, at, dir);
             }
         }
+        Self {
+            rows: dem.rows(),
+            cols,
+            resolution_m: dem.resolution_m(),
+            costs,
+        }
+    }
+
+    /// Every edge with the exact model ([`EdgeEvaluator::compute_edge_exact`]):
+    /// the MODEL.md reference for oracles, about 3x slower than [`build`](Self::build).
+    pub fn build_exact(
+        dem: &Dem,
+        traversability: &Traversability,
+        model: CostModel,
+        window: Option<&TransientWindow>,
+    ) -> Self {
+        let evaluator = EdgeEvaluator::new(traversability, model, dem.resolution_m());
+        let cols = dem.cols();
+        let costs = (0..dem.cell_count() * DIRECTIONS)
+            .map(|edge| {
+                let cell = edge / DIRECTIONS;
+                evaluator.compute_edge_exact(dem, window, (cell / cols, cell % cols), edge % DIRECTIONS)
+            })
+            .collect();
         Self {
             rows: dem.rows(),
             cols,
@@ -235,6 +344,36 @@ mod tests {
     use super::*;
 
     #[test]
+    fn table_costs_stay_within_1e4_of_the_exact_model_on_a_crater() {
+        let spec = crate::terrain::TerrainSpec {
+            kind: crate::terrain::TerrainKind::Crater,
+            seed: 3,
+            size_m: 4.0,
+            resolution_m: 0.1,
+        };
+        let dem = crate::terrain::generate(&spec).unwrap();
+        let t = &crate::config::Profile::builtin().unwrap().traversability;
+        let window = TransientWindow {
+            centre_m: [2.0, 2.0],
+            radius_m: 1.0,
+            curve: 4,
+        };
+        for model in [CostModel::Proposed, CostModel::Classical] {
+            let table = EdgeCosts::build(&dem, t, model, Some(&window));
+            let exact = EdgeCosts::build_exact(&dem, t, model, Some(&window));
+            let mut finite = 0;
+            for (a, b) in table.as_slice().iter().zip(exact.as_slice()) {
+                assert_eq!(a.is_finite(), b.is_finite(), "existence is decided exactly");
+                if a.is_finite() {
+                    finite += 1;
+                    assert!((f64::from(*a) - f64::from(*b)).abs() <= 1e-4 * f64::from(*b), "{a} vs {b}");
+                }
+            }
+            assert!(finite > 1000, "{finite}");
+        }
+    }
+
+    #[test]
     fn the_table_holds_exactly_what_compute_edge_computes() {
         let spec = crate::terrain::TerrainSpec {
             kind: crate::terrain::TerrainKind::Crater,
@@ -255,11 +394,12 @@ mod tests {
         for model in [CostModel::Proposed, CostModel::Classical] {
             for w in [None, Some(&window)] {
                 let table = EdgeCosts::build(&dem, t, model, w);
+                let evaluator = EdgeEvaluator::new(t, model, dem.resolution_m());
                 let mut finite = 0;
                 for cell in 0..dem.cell_count() {
                     for dir in 0..DIRECTIONS {
                         let at = (cell / dem.cols(), cell % dem.cols());
-                        let one = EdgeCosts::compute_edge(&dem, t, model, w, at, dir);
+                        let one = evaluator.compute_edge(&dem, w, at, dir);
                         assert_eq!(table.cost(cell, dir).to_bits(), one.to_bits(), "{at:?} dir {dir}");
                         finite += usize::from(one.is_finite());
                     }
@@ -269,14 +409,6 @@ mod tests {
         }
     }
 
-    #[test]
-    fn rounding_up_never_lowers_a_cost() {
-        for v in [0.1, 0.02, 1.0 / 3.0, 0.141_421_356_237_309_5, 123.456_789] {
-            let r = round_up_f32(v);
-            assert!(f64::from(r) >= v);
-            assert!(f64::from(r) - v < 1e-6 * v.max(1.0));
-        }
-    }
 
     #[test]
     fn transient_window_applies_only_inside_its_radius() {

@@ -2,7 +2,7 @@
 //! mean slip of the edge `p_{i-1} -> p_i` in the profile's curve mode, the
 //! same for both cost models so that their paths compare.
 
-use super::edges::EdgeCosts;
+use super::edges::{EdgeCosts, EdgeEvaluator};
 use super::grid::{direction_between, step_length_m};
 use crate::model::{SlipStats, Traversability};
 use crate::terrain::Dem;
@@ -43,11 +43,11 @@ pub fn evaluate_path(
         };
         length_m += step_length_m(dir, dem.resolution_m());
         cost += f64::from(costs.cost(from.0 * dem.cols() + from.1, dir));
-        let Some(pose) = EdgeCosts::pose_for(dem, traversability, to.0, to.1, dir) else {
+        let Some(pose) = EdgeEvaluator::pose_for(dem, traversability, to.0, to.1, dir) else {
             cost = f64::INFINITY;
             continue;
         };
-        let pitch_from = EdgeCosts::pose_for(dem, traversability, from.0, from.1, dir).map(|p| p.pitch_rad);
+        let pitch_from = EdgeEvaluator::pose_for(dem, traversability, from.0, from.1, dir).map(|p| p.pitch_rad);
         slip_along.push(traversability.edge_slip_stats(pitch_from, pose.pitch_rad).mean);
         max_roll_rad = max_roll_rad.max(pose.roll_rad.abs());
         max_pitch_rad = max_pitch_rad.max(pose.pitch_rad.abs());

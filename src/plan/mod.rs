@@ -1,24 +1,34 @@
 //! Path planning over the 8-connected grid with the MODEL.md costs:
-//! edge-cost tables, the from-scratch A*, the incremental D* Lite planner
-//! on a fixed memory budget, and path evaluation (MODEL.md section 5).
-//! No IPC, no clocks.
+//! edge costs (`edges.rs`), the from-scratch A* (`astar.rs`), the
+//! incremental planner on a fixed memory budget (API in `incremental.rs`,
+//! the D* Lite core in `dstar.rs`, its edge records in `edge_store.rs`,
+//! change tracking in `changes.rs`, publication in `publish.rs`), and path
+//! evaluation (MODEL.md section 5). No IPC, no clocks, no benchmark
+//! driver (that is `bench/scenario.rs`).
 
 mod astar;
 mod baseline;
 pub mod budget;
+mod changes;
+mod dstar;
+mod edge_store;
 mod edges;
 mod evaluate;
 pub mod grid;
 pub mod heap;
 pub mod incremental;
 mod pose_cache;
-pub mod scenario;
+mod publish;
+pub mod tolerance;
 
 pub use astar::{AStar, PlanError, PlannedPath};
 pub use baseline::{pathfinding_astar, pathfinding_astar_counted};
-pub use edges::{EdgeCosts, TransientWindow};
+pub use edges::{EdgeCosts, EdgeEvaluator, TransientWindow};
 pub use evaluate::{PathEvaluation, evaluate_path};
-pub use incremental::{ElevationPatch, IncrementalPlanner, PlannerError, ReplanReport, ReplanStatus};
+pub use incremental::{
+    ChangeEffect, ElevationPatch, IncrementalPlanner, PlannerError, ReplanError, ReplanReport, ReplanStatus,
+    footprint_cells,
+};
 
 use crate::model::{CostModel, Traversability};
 use crate::terrain::Dem;

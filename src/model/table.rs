@@ -1,0 +1,459 @@
+//! Table-based edge costs (issue 8): eq. 8 and 16 (MODEL.md section 4) from
+//! a compact record of the destination pose and a lookup table of the slip
+//! term per curve set (section 3), instead of five `exp` per edge.
+//!
+//! Once the curve set of an edge is chosen (positive or negative rates in
+//! mode `signed`, every curve in mode `all`, or the selected curve inside the
+//! transient window) its slip is a function of one number, the destination
+//! pitch, over `[-max_pitch, max_pitch]` (beyond it the edge does not exist).
+//!
+//! - **Record** (4 bytes per edge): pitch as a 16-bit code over the
+//!   traversable range (steps of `2 max_pitch / 65535`, 5.3e-6 rad at 10
+//!   degrees), `|roll|` as a 15-bit code over `[0, max_roll]`, and the
+//!   signed-mode bit `theta_y(j) <= theta_y(i)` computed from the exact f64
+//!   poses, so the discontinuous choice of curves is made at full precision.
+//! - **Table**: per set, 4097 nodes, one every 16 pitch codes, linearly
+//!   interpolated. Mean sets hold `s_mean + kappa * s_std` over the clamped
+//!   curves; a single curve's table holds its raw ratio and is clamped after
+//!   the interpolation, so the clamp's kink costs no interpolation error.
+//!
+//! Error against the exact model (stated bound, checked by the tests in
+//! this file for every curve model and by `tests/plan_oracle.rs` on plans):
+//! the slip term is within [`slip_term_bound`]`(kappa) = 2.5e-5 (1 + kappa)`
+//! (about 1.4e-5 is the pitch code's rounding, the rest interpolation across
+//! the kinks that clamps put into means and spreads), `|roll|` within
+//! half a roll step (2.7e-6 rad at 10 degrees). For the paper rover with
+//! `kappa <= 1` this keeps every edge cost within 1e-4 of the exact cost,
+//! relatively (`W_s * bound / w_d` plus the roll term's share), so optimal
+//! plans agree with the exact optimum within 1e-4.
+
+use super::cost::{CostModel, Traversability};
+use super::curve::CurveMode;
+use super::pose::Pose;
+
+/// Largest pitch code: codes `0..=65535` cover `[-max_pitch, max_pitch]`.
+pub const PITCH_CODE_MAX: u32 = 0xFFFF;
+/// Largest `|roll|` code (`0x7FFF` is reserved for "no edge").
+pub const ROLL_CODE_MAX: u32 = 0x7FFE;
+/// Pitch codes per table node (a power of two).
+const CODES_PER_NODE_SHIFT: u32 = 4;
+/// Nodes per set: one every 16 codes, plus the end node.
+pub const TABLE_NODES: usize = ((PITCH_CODE_MAX >> CODES_PER_NODE_SHIFT) + 2) as usize;
+/// Mean sets before the single-curve sets: positive, negative, every curve.
+const MEAN_SETS: usize = 3;
+/// Bound on `|table slip term - exact slip term|` at `kappa = 0` for curves
+/// whose slip changes by at most [`SLOPE_LIMIT_PER_RAD`] per radian of
+/// pitch (Table 2: at most 5.2 per radian; the tests check it for every
+/// curve model).
+pub const SLIP_TERM_BOUND: f64 = 2.5e-5;
+
+/// The bound at risk weight `kappa`: the spread's kinks scale with it.
+pub fn slip_term_bound(kappa: f64) -> f64 {
+    SLIP_TERM_BOUND * (1.0 + kappa)
+}
+/// The slope of slip against pitch that [`SLIP_TERM_BOUND`] assumes.
+pub const SLOPE_LIMIT_PER_RAD: f64 = 6.0;
+
+/// One edge: quantized destination pose and the signed-mode bit, or none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EdgeRecord(u32);
+
+impl EdgeRecord {
+    /// The edge does not exist (invalid pose, beyond the limits, off the map).
+    pub const NONE: Self = Self(u32::MAX);
+
+    #[inline]
+    pub fn exists(self) -> bool {
+        self != Self::NONE
+    }
+
+    #[inline]
+    pub fn bits(self) -> u32 {
+        self.0
+    }
+
+    #[inline]
+    fn pitch_code(self) -> u32 {
+        self.0 & PITCH_CODE_MAX
+    }
+
+    #[inline]
+    fn roll_code(self) -> u32 {
+        (self.0 >> 16) & 0x7FFF
+    }
+
+    /// The climbed inclination does not decrease (MODEL.md section 3).
+    #[inline]
+    pub fn climbing(self) -> bool {
+        self.0 >> 31 != 0
+    }
+}
+
+/// f64 -> f32, rounding towards +infinity, so that a stored cost is never
+/// below the value computed and `w_d * euclid` stays admissible.
+#[inline]
+pub fn round_up_f32(value: f64) -> f32 {
+    let rounded = value as f32;
+    if f64::from(rounded) < value {
+        rounded.next_up()
+    } else {
+        rounded
+    }
+}
+
+/// Edge costs of one rover and cost model from [`EdgeRecord`]s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CostTable {
+    model: CostModel,
+    curve_mode: CurveMode,
+    curve_count: usize,
+    /// Edge length of axis and diagonal moves, metres.
+    length_m: [f64; 2],
+    w_distance: f64,
+    /// `W_s / N_s`.
+    slip_weight: f64,
+    /// Proposed: `(1 - W_s) / N_roll` per roll code.
+    roll_weight_per_code: f64,
+    /// Classical: `W_roll / N_roll` per roll code and `W_pitch / N_pitch` per radian.
+    classical_roll_per_code: f64,
+    classical_pitch_per_rad: f64,
+    max_pitch_rad: f64,
+    pitch_step_rad: f64,
+    roll_step_rad: f64,
+    /// `[set][node]`: mean sets, then one raw-ratio set per curve.
+    nodes: Vec<f32>,
+    /// Clamp of each curve's set, as a ratio.
+    clamps: Vec<[f32; 2]>,
+}
+
+impl CostTable {
+    /// Builds the tables for `traversability` on cells of `resolution_m`.
+    pub fn new(traversability: &Traversability, model: CostModel, resolution_m: f64) -> Self {
+        let mut table = Self {
+            model,
+            curve_mode: CurveMode::Signed,
+            curve_count: 0,
+            length_m: [0.0; 2],
+            w_distance: 0.0,
+            slip_weight: 0.0,
+            roll_weight_per_code: 0.0,
+            classical_roll_per_code: 0.0,
+            classical_pitch_per_rad: 0.0,
+            max_pitch_rad: 0.0,
+            pitch_step_rad: 0.0,
+            roll_step_rad: 0.0,
+            nodes: Vec::new(),
+            clamps: Vec::new(),
+        };
+        table.refill(traversability, model, resolution_m);
+        table
+    }
+
+    /// Rebuilds the tables in place for new parameters; allocates only when
+    /// the new curve set is larger than any before.
+    pub fn refill(&mut self, traversability: &Traversability, model: CostModel, resolution_m: f64) {
+        let c = &traversability.cost;
+        let curve_count = traversability.curves.len();
+        let pitch_step_rad = 2.0 * c.max_pitch_rad / f64::from(PITCH_CODE_MAX);
+        let roll_step_rad = c.max_roll_rad / f64::from(ROLL_CODE_MAX);
+        self.model = model;
+        self.curve_mode = c.curve_mode;
+        self.curve_count = curve_count;
+        self.length_m = [resolution_m, resolution_m * std::f64::consts::SQRT_2];
+        self.w_distance = c.w_distance;
+        self.slip_weight = c.w_slip / c.n_slip;
+        self.roll_weight_per_code = (1.0 - c.w_slip) / c.max_roll_rad * roll_step_rad;
+        self.classical_roll_per_code = c.classical_w_roll / c.max_roll_rad * roll_step_rad;
+        self.classical_pitch_per_rad = c.classical_w_pitch / c.max_pitch_rad;
+        self.max_pitch_rad = c.max_pitch_rad;
+        self.pitch_step_rad = pitch_step_rad;
+        self.roll_step_rad = roll_step_rad;
+        self.nodes.clear();
+        self.nodes.resize((MEAN_SETS + curve_count) * TABLE_NODES, 0.0);
+        self.clamps.clear();
+        self.clamps
+            .extend(traversability.curves.curves().iter().map(|k| k.clamp().map(|v| v as f32)));
+        self.fill_curve_sets(traversability);
+        self.fill_mean_sets(traversability, c.risk_std);
+    }
+
+    /// Pitch of node `j`, radians.
+    fn node_pitch(&self, j: usize) -> f64 {
+        -self.max_pitch_rad + (j << CODES_PER_NODE_SHIFT) as f64 * self.pitch_step_rad
+    }
+
+    fn fill_curve_sets(&mut self, t: &Traversability) {
+        // (curves) x TABLE_NODES evaluations.
+        for k in 0..self.curve_count {
+            for j in 0..TABLE_NODES {
+                let pitch = self.node_pitch(j);
+                let raw = t.curves.raw_ratio_of(&t.rover, k, pitch).unwrap_or(f64::NAN);
+                self.nodes[(MEAN_SETS + k) * TABLE_NODES + j] = raw as f32;
+            }
+        }
+    }
+
+    /// (Re)fills the mean sets with `s_mean + kappa * s_std`.
+    fn fill_mean_sets(&mut self, t: &Traversability, kappa: f64) {
+        let sets = [
+            t.curves.applicable(CurveMode::Signed, true),
+            t.curves.applicable(CurveMode::Signed, false),
+            t.curves.applicable(CurveMode::All, true),
+        ];
+        // 3 x TABLE_NODES evaluations of every applicable curve.
+        for (set, indices) in sets.iter().enumerate() {
+            for j in 0..TABLE_NODES {
+                let pitch = self.node_pitch(j);
+                let v = t.curves.risk_at(&t.rover, indices, pitch, kappa);
+                self.nodes[set * TABLE_NODES + j] = v as f32;
+            }
+        }
+    }
+
+    /// A new risk weight `kappa`: only the mean sets change.
+    pub fn set_risk_std(&mut self, traversability: &Traversability) {
+        self.fill_mean_sets(traversability, traversability.cost.risk_std);
+    }
+
+    /// Bytes the tables hold.
+    pub fn reserved_bytes(&self) -> usize {
+        self.nodes.capacity() * size_of::<f32>() + self.clamps.capacity() * size_of::<[f32; 2]>()
+    }
+
+    /// Bytes [`new`](Self::new) reserves for a set of `curve_count` curves.
+    pub fn bytes_for(curve_count: usize) -> usize {
+        (MEAN_SETS + curve_count) * TABLE_NODES * size_of::<f32>() + curve_count * size_of::<[f32; 2]>()
+    }
+
+    /// The record of an existing edge: `pose_to` within the limits (the
+    /// caller checks them exactly), `climbing` from the exact poses.
+    #[inline]
+    pub fn encode(&self, pose_to: Pose, climbing: bool) -> EdgeRecord {
+        // Both quotients are >= 0 within the limits: `+ 0.5` then truncation rounds.
+        let pitch = ((pose_to.pitch_rad + self.max_pitch_rad) / self.pitch_step_rad + 0.5)
+            .clamp(0.0, f64::from(PITCH_CODE_MAX)) as u32;
+        let roll =
+            (pose_to.roll_rad.abs() / self.roll_step_rad + 0.5).clamp(0.0, f64::from(ROLL_CODE_MAX)) as u32;
+        EdgeRecord(pitch | roll << 16 | u32::from(climbing) << 31)
+    }
+
+    /// The pose a record stands for (quantized).
+    pub fn decode(&self, record: EdgeRecord) -> Option<Pose> {
+        record.exists().then(|| Pose {
+            roll_rad: f64::from(record.roll_code()) * self.roll_step_rad,
+            pitch_rad: -self.max_pitch_rad + f64::from(record.pitch_code()) * self.pitch_step_rad,
+        })
+    }
+
+    /// The slip term `s_j` of an existing edge: the selected curve `curve`
+    /// (inside the window) or the mean set (`s_mean + kappa * s_std`).
+    #[inline]
+    pub fn slip(&self, record: EdgeRecord, curve: Option<usize>) -> f64 {
+        let set = match curve {
+            Some(k) if k < self.curve_count => MEAN_SETS + k,
+            _ => match self.curve_mode {
+                CurveMode::All => 2,
+                CurveMode::Signed => usize::from(!record.climbing()),
+            },
+        };
+        let q = record.pitch_code();
+        let at = set * TABLE_NODES + (q >> CODES_PER_NODE_SHIFT) as usize;
+        let frac = (q & ((1 << CODES_PER_NODE_SHIFT) - 1)) as f32 * (1.0 / (1 << CODES_PER_NODE_SHIFT) as f32);
+        let (a, b) = (self.nodes[at], self.nodes[at + 1]);
+        let v = a + frac * (b - a);
+        if set < MEAN_SETS {
+            return f64::from(v);
+        }
+        let [lo, hi] = self.clamps[set - MEAN_SETS];
+        // A non-finite curve output counts as the upper clamp (curve.rs).
+        f64::from(if v.is_finite() { v.clamp(lo, hi) } else { hi })
+    }
+
+    /// Cost of the edge in direction `dir` (odd: diagonal) with `record`;
+    /// `INFINITY` when it does not exist. `curve`: the selected curve when
+    /// the destination is inside the transient window.
+    #[inline]
+    pub fn cost(&self, record: EdgeRecord, dir: usize, curve: Option<usize>) -> f32 {
+        if !record.exists() {
+            return f32::INFINITY;
+        }
+        let roll_code = f64::from(record.roll_code());
+        let per_metre = match self.model {
+            CostModel::Proposed => {
+                self.w_distance + self.slip_weight * self.slip(record, curve) + self.roll_weight_per_code * roll_code
+            }
+            CostModel::Classical => {
+                let pitch = (-self.max_pitch_rad + f64::from(record.pitch_code()) * self.pitch_step_rad).abs();
+                self.w_distance + self.classical_roll_per_code * roll_code + self.classical_pitch_per_rad * pitch
+            }
+        };
+        round_up_f32(self.length_m[dir & 1] * per_metre)
+    }
+
+    /// Whether the cost uses the signed-mode bit (and so the source pose).
+    pub fn needs_climb_bit(&self) -> bool {
+        self.model == CostModel::Proposed && self.curve_mode == CurveMode::Signed
+    }
+
+    pub fn model(&self) -> CostModel {
+        self.model
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Profile;
+    use crate::model::{Curve, CurveModel, CurveSet, OutputUnit, SlipSource};
+
+    /// Every pitch code (in steps) against the exact model, each mean set and
+    /// each curve, for the slip term; returns the worst error.
+    fn worst_slip_error(t: &Traversability) -> f64 {
+        let table = CostTable::new(t, CostModel::Proposed, 0.1);
+        let max = t.cost.max_pitch_rad;
+        let mut worst: f64 = 0.0;
+        // 65536 / 3 codes, each compared with the exact slip at the pitch
+        // itself and half a code step either side (the rounding of `encode`).
+        for q in (0..=PITCH_CODE_MAX).step_by(3) {
+            let pitch = -max + f64::from(q) * table.pitch_step_rad;
+            for climbing in [true, false] {
+                let record = EdgeRecord(q | u32::from(climbing) << 31);
+                let from = if climbing { Some(pitch + 1.0) } else { Some(pitch - 1.0) };
+                for source in std::iter::once(SlipSource::Mean).chain((0..t.curves.len()).map(SlipSource::Curve)) {
+                    let curve = match source {
+                        SlipSource::Curve(k) => Some(k),
+                        SlipSource::Mean => None,
+                    };
+                    let got = table.slip(record, curve);
+                    for shift in [-0.5, 0.0, 0.5] {
+                        let p = (pitch + shift * table.pitch_step_rad).clamp(-max, max);
+                        let exact = t.edge_slip(from, p, source);
+                        worst = worst.max((got - exact).abs());
+                    }
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn the_table_slip_is_within_its_bound_for_table2_with_and_without_risk() {
+        for kappa in [0.0, 1.0, 3.0] {
+            let mut t = Profile::builtin().unwrap().traversability;
+            t.cost.risk_std = kappa;
+            let worst = worst_slip_error(&t);
+            assert!(worst <= slip_term_bound(kappa), "kappa {kappa}: {worst:e}");
+            assert!(worst > 0.0, "a table is not exact");
+        }
+    }
+
+    #[test]
+    fn the_table_slip_is_within_its_bound_for_every_curve_model() {
+        // One curve of each model, with coefficients that keep the slip's
+        // slope against pitch within SLOPE_LIMIT_PER_RAD over +-10 degrees.
+        let specs: [(CurveModel, &[f64]); 6] = [
+            (CurveModel::Sigmoid, &[99.64, -110.6, 0.1409, 13.72]),
+            (CurveModel::Hill, &[2.0, 90.0, 12.0, 2.5]),
+            (CurveModel::Boltzmann, &[5.0, 85.0, 10.0, 6.0]),
+            (CurveModel::FiveParameterSigmoid, &[99.64, -110.6, 0.1409, 13.72, 1.3]),
+            (CurveModel::Logistic, &[90.0, 0.12, 9.0]),
+            (CurveModel::Polynomial, &[10.0, 1.5, 0.02]),
+        ];
+        for (i, (model, k)) in specs.iter().enumerate() {
+            let mut t = Profile::builtin().unwrap().traversability;
+            let curves = vec![
+                Curve::new(1.0 + i as f64, *model, k, OutputUnit::Percent, [0.0, 1.0]).unwrap(),
+                Curve::new(-1.0 - i as f64, *model, k, OutputUnit::Percent, [0.0, 1.0]).unwrap(),
+            ];
+            t.curves = CurveSet::new(curves, CurveMode::Signed).unwrap();
+            t.cost.risk_std = 1.0;
+            let worst = worst_slip_error(&t);
+            assert!(worst <= slip_term_bound(1.0), "{model}: {worst:e}");
+        }
+    }
+
+    #[test]
+    fn table_costs_are_within_1e4_of_the_exact_cost_for_the_paper_rover() {
+        let t = Profile::builtin().unwrap().traversability;
+        let table = CostTable::new(&t, CostModel::Proposed, 0.1);
+        let max_p = t.cost.max_pitch_rad;
+        let max_r = t.cost.max_roll_rad;
+        let mut worst: f64 = 0.0;
+        // A grid of poses over the traversable range, both climb bits, every source.
+        for i in 0..=200 {
+            for j in 0..=20 {
+                let pose = Pose {
+                    pitch_rad: -max_p + 2.0 * max_p * f64::from(i) / 200.0,
+                    roll_rad: max_r * f64::from(j) / 20.0 * if j % 2 == 0 { 1.0 } else { -1.0 },
+                };
+                for climbing in [true, false] {
+                    let from = Some(pose.pitch_rad + if climbing { 0.01 } else { -0.01 });
+                    let record = table.encode(pose, climbing);
+                    for (source, curve) in [(SlipSource::Mean, None), (SlipSource::Curve(7), Some(7))] {
+                        for dir in [0, 1] {
+                            let l = if dir == 0 { 0.1 } else { 0.1 * 2f64.sqrt() };
+                            let exact = t
+                                .edge_from_poses(CostModel::Proposed, l, from, Some(pose), source)
+                                .unwrap()
+                                .cost;
+                            let got = f64::from(table.cost(record, dir, curve));
+                            worst = worst.max((got - exact).abs() / exact);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(worst < 1e-4, "{worst:e}");
+    }
+
+    #[test]
+    fn rounding_up_never_lowers_a_cost() {
+        for v in [0.1, 0.02, 1.0 / 3.0, 0.141_421_356_237_309_5, 123.456_789] {
+            let r = round_up_f32(v);
+            assert!(f64::from(r) >= v);
+            assert!(f64::from(r) - v < 1e-6 * v.max(1.0));
+        }
+    }
+
+    #[test]
+    fn records_round_trip_to_within_half_a_step_and_none_is_distinct() {
+        let t = Profile::builtin().unwrap().traversability;
+        let table = CostTable::new(&t, CostModel::Classical, 0.1);
+        let pose = Pose {
+            roll_rad: -0.1234,
+            pitch_rad: 0.0567,
+        };
+        let back = table.decode(table.encode(pose, false)).unwrap();
+        assert!((back.pitch_rad - pose.pitch_rad).abs() <= table.pitch_step_rad / 2.0 + 1e-15);
+        assert!((back.roll_rad - pose.roll_rad.abs()).abs() <= table.roll_step_rad / 2.0 + 1e-15);
+        let extreme = Pose {
+            roll_rad: t.cost.max_roll_rad,
+            pitch_rad: t.cost.max_pitch_rad,
+        };
+        assert!(table.encode(extreme, true).exists());
+        assert_eq!(table.cost(EdgeRecord::NONE, 0, None), f32::INFINITY);
+        assert_eq!(table.decode(EdgeRecord::NONE), None);
+    }
+
+    #[test]
+    fn a_new_kappa_changes_only_the_mean_sets() {
+        let mut t = Profile::builtin().unwrap().traversability;
+        let mut table = CostTable::new(&t, CostModel::Proposed, 0.1);
+        let record = table.encode(
+            Pose {
+                roll_rad: 0.0,
+                pitch_rad: -0.05,
+            },
+            true,
+        );
+        let (mean0, curve0) = (table.slip(record, None), table.slip(record, Some(2)));
+        t.cost.risk_std = 2.0;
+        table.set_risk_std(&t);
+        assert_eq!(table, CostTable::new(&t, CostModel::Proposed, 0.1));
+        let mut other = CostTable::new(&t, CostModel::Classical, 0.5);
+        other.refill(&t, CostModel::Proposed, 0.1);
+        assert_eq!(other, table);
+        assert!(table.slip(record, None) > mean0);
+        assert_eq!(table.slip(record, Some(2)), curve0);
+    }
+}

@@ -1,0 +1,385 @@
+//! Map and window change tracking of the incremental planner (issues 3
+//! and 8): which edge records a patch invalidates, which cells' slip
+//! sources a window move or curve switch changes, and the D* Lite edge
+//! updates they cause.
+//!
+//! Patches. In mode `signed` (MODEL.md section 3) an edge `i -> j` depends
+//! on the pose at *both* ends, so an elevation patch invalidates every edge
+//! whose source or destination pose has a wheel on a changed cell: a pose
+//! at `c` reads the DEM within `footprint_cells` of `c`. Only cells whose
+//! elevation actually changes count (re-sent terrain costs nothing); the
+//! touched region is kept as one column span per map row.
+//!
+//! Window. The transient window selects the slip source by the
+//! *destination* cell. A move or curve switch re-codes the cells whose
+//! source changes, one at a time, and re-prices their 8 incoming edges
+//! from the records: no pose is evaluated.
+//!
+//! Changes covering more than [`FULL_REPLAN_FRACTION`] of the map (a new
+//! map, new weights, a huge patch or window) recompute every record and
+//! restart the search in place (never a reallocation).
+
+use super::edges::TransientWindow;
+use super::grid::{DIRECTIONS, neighbour, opposite};
+use super::incremental::{ChangeEffect, ElevationPatch, FULL_REPLAN_FRACTION, IncrementalPlanner, PlannerError};
+use crate::terrain::Dem;
+
+/// Inclusive cell rectangle.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Rect {
+    r0: usize,
+    r1: usize,
+    c0: usize,
+    c1: usize,
+}
+
+impl Rect {
+    fn area(&self) -> usize {
+        (self.r1 - self.r0 + 1) * (self.c1 - self.c0 + 1)
+    }
+
+    fn union(&self, other: &Self) -> Self {
+        Self {
+            r0: self.r0.min(other.r0),
+            r1: self.r1.max(other.r1),
+            c0: self.c0.min(other.c0),
+            c1: self.c1.max(other.c1),
+        }
+    }
+}
+
+impl IncrementalPlanner {
+    /// Recomputes every edge record, re-codes the window and restarts the search.
+    pub(super) fn rebuild_all(&mut self, dem: &Dem) {
+        let cols = self.cols;
+        self.poses.begin_batch();
+        // Heading-major, so the poses an edge shares with its neighbours
+        // along the heading are still in the cache.
+        for dir in 0..DIRECTIONS {
+            for cell in 0..self.rows * cols {
+                let record = self.record_of(dem, (cell / cols, cell % cols), dir);
+                self.store.records[cell * DIRECTIONS + dir] = record;
+            }
+        }
+        self.store.clear_codes();
+        self.window_code = 0;
+        if let Some(w) = self.window {
+            let code = self.store.code_for(w.curve, 0);
+            self.window_code = code;
+            let area = self.window_rect(&w);
+            for row in area.r0..=area.r1 {
+                for col in area.c0..=area.c1 {
+                    if self.inside(Some(&w), row, col) {
+                        self.store.set_code(row * cols + col, code);
+                    }
+                }
+            }
+        }
+        self.restart_search();
+        self.full_replans += 1;
+    }
+
+    /// One edge's record, with poses from this repair's cache (call
+    /// `poses.begin_batch()` after the DEM changes).
+    fn record_of(&mut self, dem: &Dem, at: (usize, usize), dir: usize) -> crate::model::EdgeRecord {
+        let (store, poses, cols) = (&self.store, &mut self.poses, self.cols);
+        let evaluator = &store.evaluator;
+        evaluator.record_with(dem, at, dir, |r, c, d| {
+            let key = ((r * cols + c) * DIRECTIONS + d) as u64;
+            poses.get_or(key, || {
+                super::edges::EdgeEvaluator::pose_for(dem, evaluator.traversability(), r, c, d)
+            })
+        })
+    }
+
+    /// Whether the centre of `(row, col)` lies inside `window`.
+    #[inline]
+    fn inside(&self, window: Option<&TransientWindow>, row: usize, col: usize) -> bool {
+        let centre = [col as f64 * self.resolution_m, row as f64 * self.resolution_m];
+        TransientWindow::curve_at(window, centre).is_some()
+    }
+
+    /// Writes `patch` into `dem` (the map the planner was built on) and
+    /// recomputes every edge whose source or destination pose reads a cell
+    /// whose elevation changed.
+    pub fn apply_patch(&mut self, dem: &mut Dem, patch: &ElevationPatch<'_>) -> Result<ChangeEffect, PlannerError> {
+        self.apply_changes(dem, self.window, Some(patch))
+    }
+
+    /// Moves the transient window and/or switches its curve (MODEL.md
+    /// section 3): the cells whose slip source changes are re-coded and
+    /// their incoming edges re-priced (no pose is evaluated).
+    pub fn set_window(&mut self, dem: &Dem, window: Option<TransientWindow>) -> Result<ChangeEffect, PlannerError> {
+        self.check_map(dem)?;
+        let old_window = self.window;
+        self.window = window;
+        self.recompute_changes(dem, old_window, None, ChangeEffect::default())
+            .map_err(PlannerError::from)
+    }
+
+    /// One batch of map changes: the new `window` and an optional `patch`.
+    /// 1. the patch is written; per map row, the columns whose poses read a
+    ///    changed cell (changed cells dilated by `footprint_cells`) are kept
+    ///    as one span (`touched`), and every edge whose source or
+    ///    destination is touched gets a new record;
+    /// 2. the cells whose slip source changes with the window are re-coded.
+    pub fn apply_changes(
+        &mut self,
+        dem: &mut Dem,
+        window: Option<TransientWindow>,
+        patch: Option<&ElevationPatch<'_>>,
+    ) -> Result<ChangeEffect, PlannerError> {
+        self.check_map(dem)?;
+        if let Some(patch) = patch {
+            self.check_patch(patch)?;
+        }
+        let old_window = self.window;
+        self.window = window;
+        let mut effect = ChangeEffect::default();
+        let touched_rows = match patch {
+            Some(patch) => self.write_patch(dem, patch, &mut effect),
+            None => None,
+        };
+        self.recompute_changes(dem, old_window, touched_rows, effect)
+            .map_err(PlannerError::from)
+    }
+
+    /// Steps 1 and 2 of [`apply_changes`](Self::apply_changes) once the
+    /// patch is written and the new window set, or the full fallback.
+    fn recompute_changes(
+        &mut self,
+        dem: &Dem,
+        old_window: Option<TransientWindow>,
+        touched_rows: Option<(usize, usize)>,
+        mut effect: ChangeEffect,
+    ) -> Result<ChangeEffect, super::heap::HeapFull> {
+        let window = self.window;
+        let changed = old_window != window;
+        let window_area = match (
+            old_window.filter(|_| changed).map(|w| self.window_rect(&w)),
+            window.filter(|_| changed).map(|w| self.window_rect(&w)),
+        ) {
+            (Some(a), Some(b)) => Some(a.union(&b)),
+            (Some(a), None) | (None, Some(a)) => Some(a),
+            (None, None) => None,
+        };
+        let touched_cells: usize = touched_rows.map_or(0, |(r0, r1)| (r0..=r1).map(|r| self.span_width(r)).sum());
+        let window_cells = window_area.map_or(0, |a| a.area());
+        if (touched_cells + window_cells) as f64 > FULL_REPLAN_FRACTION * (self.rows * self.cols) as f64 {
+            self.clear_spans(touched_rows);
+            self.rebuild_all(dem);
+            effect.full_replan = true;
+            effect.edges_recomputed = self.store.records.len();
+            return Ok(effect);
+        }
+        // The DEM is final for this repair: poses cached now stay true
+        // until the next call.
+        self.poses.begin_batch();
+        let outcome = match touched_rows {
+            Some((r0, r1)) => self.recompute_touched(dem, r0, r1, &mut effect),
+            None => Ok(()),
+        };
+        self.clear_spans(touched_rows);
+        outcome?;
+        if let Some(area) = window_area {
+            self.recode_window(area, &mut effect)?;
+        }
+        Ok(effect)
+    }
+
+    fn check_patch(&self, patch: &ElevationPatch<'_>) -> Result<(), PlannerError> {
+        let fits = patch.rows > 0
+            && patch.cols > 0
+            && patch.row0.checked_add(patch.rows).is_some_and(|r| r <= self.rows)
+            && patch.col0.checked_add(patch.cols).is_some_and(|c| c <= self.cols);
+        if !fits {
+            return Err(PlannerError::PatchOutside {
+                row0: patch.row0,
+                col0: patch.col0,
+                rows: patch.rows,
+                cols: patch.cols,
+                map_rows: self.rows,
+                map_cols: self.cols,
+            });
+        }
+        if patch.elevations_m.len() != patch.rows * patch.cols {
+            return Err(PlannerError::PatchLength {
+                rows: patch.rows,
+                cols: patch.cols,
+                found: patch.elevations_m.len(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Writes the patch and fills the touched spans; returns the touched
+    /// row range, `None` when no elevation changed.
+    fn write_patch(&mut self, dem: &mut Dem, patch: &ElevationPatch<'_>, effect: &mut ChangeEffect) -> Option<(usize, usize)> {
+        let cols = self.cols;
+        let reach = self.footprint_cells;
+        let z = dem.elevations_m_mut();
+        let mut rows_touched: Option<(usize, usize)> = None;
+        // patch.rows x patch.cols cells, then 2 * reach + 1 span updates per row.
+        for pr in 0..patch.rows {
+            let row = patch.row0 + pr;
+            let mut changed: Option<(usize, usize)> = None;
+            for pc in 0..patch.cols {
+                let col = patch.col0 + pc;
+                let value = patch.elevations_m[pr * patch.cols + pc];
+                let slot = &mut z[row * cols + col];
+                if slot.to_bits() != value.to_bits() {
+                    *slot = value;
+                    effect.changed_cells += 1;
+                    changed = Some(changed.map_or((col, col), |(lo, _)| (lo, col)));
+                }
+            }
+            let Some((lo, hi)) = changed else {
+                continue;
+            };
+            let (lo, hi) = (lo.saturating_sub(reach), (hi + reach).min(cols - 1));
+            let (r0, r1) = (row.saturating_sub(reach), (row + reach).min(self.rows - 1));
+            for r in r0..=r1 {
+                self.span_lo[r] = self.span_lo[r].min(lo as u32);
+                self.span_hi[r] = self.span_hi[r].max(hi as u32);
+            }
+            rows_touched = Some(rows_touched.map_or((r0, r1), |(a, b)| (a.min(r0), b.max(r1))));
+        }
+        rows_touched
+    }
+
+    /// Columns in the touched span of `row` (0 when empty).
+    #[inline]
+    fn span_width(&self, row: usize) -> usize {
+        let (lo, hi) = (self.span_lo[row], self.span_hi[row]);
+        if lo <= hi { (hi - lo + 1) as usize } else { 0 }
+    }
+
+    #[inline]
+    fn touched(&self, row: usize, col: usize) -> bool {
+        self.span_lo.get(row).is_some_and(|&lo| lo as usize <= col)
+            && self.span_hi.get(row).is_some_and(|&hi| col <= hi as usize)
+    }
+
+    fn clear_spans(&mut self, rows: Option<(usize, usize)>) {
+        if let Some((r0, r1)) = rows {
+            // One reset per touched row.
+            for r in r0..=r1 {
+                self.span_lo[r] = u32::MAX;
+                self.span_hi[r] = 0;
+            }
+        }
+    }
+
+    /// New records for every edge whose source or destination is touched,
+    /// each change handed to D* Lite with its old and new cost.
+    fn recompute_touched(
+        &mut self,
+        dem: &Dem,
+        r0: usize,
+        r1: usize,
+        effect: &mut ChangeEffect,
+    ) -> Result<(), super::heap::HeapFull> {
+        let (rows, cols) = (self.rows, self.cols);
+        let first = r0.saturating_sub(1);
+        let last = (r1 + 1).min(rows - 1);
+        // Source rows of touched cells' edges: the touched rows +- 1.
+        for row in first..=last {
+            // Source columns: touched spans of rows row-1..=row+1, +- 1.
+            let mut lo = usize::MAX;
+            let mut hi = 0usize;
+            for r in row.saturating_sub(1)..=(row + 1).min(rows - 1) {
+                if self.span_width(r) > 0 {
+                    lo = lo.min((self.span_lo[r] as usize).saturating_sub(1));
+                    hi = hi.max((self.span_hi[r] as usize + 1).min(cols - 1));
+                }
+            }
+            if lo > hi {
+                continue;
+            }
+            for col in lo..=hi {
+                let source_touched = self.touched(row, col);
+                for dir in 0..DIRECTIONS {
+                    let Some((tr, tc)) = neighbour(rows, cols, row, col, dir) else {
+                        continue;
+                    };
+                    if !source_touched && !self.touched(tr, tc) {
+                        continue;
+                    }
+                    let record = self.record_of(dem, (row, col), dir);
+                    effect.edges_recomputed += 1;
+                    let s = row * cols + col;
+                    let edge = s * DIRECTIONS + dir;
+                    let old = self.store.records[edge];
+                    if old == record {
+                        continue;
+                    }
+                    let code = self.store.code(tr * cols + tc);
+                    let c_old = self.store.cost_with(edge, code);
+                    self.store.records[edge] = record;
+                    let c_new = self.store.cost_with(edge, code);
+                    effect.edges_changed += 1;
+                    self.search.edge_changed(&self.store, s, dir, c_old, c_new)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Re-codes the cells of `area` whose slip source changed with the
+    /// window and re-prices their incoming edges, one cell at a time.
+    fn recode_window(&mut self, area: Rect, effect: &mut ChangeEffect) -> Result<(), super::heap::HeapFull> {
+        let (rows, cols) = (self.rows, self.cols);
+        let window = self.window;
+        let code = match window {
+            Some(w) => self.store.code_for(w.curve, self.window_code),
+            None => 0,
+        };
+        // Bounded by the window rectangle, 8 incoming edges per cell.
+        for row in area.r0..=area.r1 {
+            for col in area.c0..=area.c1 {
+                let cell = row * cols + col;
+                let want = if self.inside(window.as_ref(), row, col) { code } else { 0 };
+                let have = self.store.code(cell);
+                if want == have {
+                    continue;
+                }
+                effect.changed_cells += 1;
+                let mut old = [f32::INFINITY; DIRECTIONS];
+                for (k, slot) in old.iter_mut().enumerate() {
+                    if let Some((sr, sc)) = neighbour(rows, cols, row, col, k) {
+                        *slot = self.store.cost_with((sr * cols + sc) * DIRECTIONS + opposite(k), have);
+                    }
+                }
+                self.store.set_code(cell, want);
+                for (k, &c_old) in old.iter().enumerate() {
+                    if !c_old.is_finite() {
+                        continue;
+                    }
+                    let Some((sr, sc)) = neighbour(rows, cols, row, col, k) else {
+                        continue;
+                    };
+                    let (s, dir) = (sr * cols + sc, opposite(k));
+                    let c_new = self.store.cost_with(s * DIRECTIONS + dir, want);
+                    effect.edges_changed += 1;
+                    self.search.edge_changed(&self.store, s, dir, c_old, c_new)?;
+                }
+            }
+        }
+        self.window_code = code;
+        Ok(())
+    }
+
+    /// Cells whose centre can lie within the window, clipped to the map.
+    fn window_rect(&self, w: &TransientWindow) -> Rect {
+        let res = self.resolution_m;
+        let span = |centre_m: f64, max: usize| {
+            let lo = ((centre_m - w.radius_m) / res).floor() - 1.0;
+            let hi = ((centre_m + w.radius_m) / res).ceil() + 1.0;
+            let top = (max - 1) as f64;
+            (lo.clamp(0.0, top) as usize, hi.clamp(0.0, top) as usize)
+        };
+        let (c0, c1) = span(w.centre_m[0], self.cols);
+        let (r0, r1) = span(w.centre_m[1], self.rows);
+        Rect { r0, r1, c0, c1 }
+    }
+}

@@ -1,0 +1,332 @@
+//! The D* Lite core (Koenig & Likhachev, "D* Lite", AAAI 2002, Fig. 4, the
+//! optimized form with the key modifier `km`) over the records of an
+//! [`EdgeStore`]: `g`, `rhs`, the open list, `CalculateKey`,
+//! `UpdateVertex`, `ComputeShortestPath`, the edge-change step and the walk
+//! down the `g` gradient. It searches from the goal towards the rover.
+//!
+//! Arithmetic. `g`, `rhs` and the keys are `f32`, like the edge costs:
+//! `rhs(s) = min(c(s, s') + g(s'))` is computed the same way every time, so
+//! the equality tests (`rhs(s) == c_old + g(s')`) are exact. The heuristic
+//! `h = w_d * euclid` (MODEL.md section 4) is computed in f64 from row and
+//! column differences (no division) and rounded down.
+
+use super::edge_store::EdgeStore;
+use super::grid::{DIRECTIONS, OFFSETS};
+use super::heap::{HeapFull, IndexedHeap, Key};
+
+/// Where a search stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SearchEnd {
+    Settled,
+    /// The expansion limit was reached.
+    Exhausted,
+}
+
+/// A search that broke its iteration bound or the open list's capacity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SearchFault {
+    OpenListFull(HeapFull),
+    IterationBound { bound: usize },
+}
+
+impl From<HeapFull> for SearchFault {
+    fn from(e: HeapFull) -> Self {
+        Self::OpenListFull(e)
+    }
+}
+
+/// Bit-exact equality of two f32 values (no NaN arises here).
+#[inline]
+pub fn same(a: f32, b: f32) -> bool {
+    a.to_bits() == b.to_bits()
+}
+
+/// D* Lite state for one grid.
+#[derive(Debug)]
+pub struct DStar {
+    cols: usize,
+    /// Row-major index offset of each direction.
+    delta: [isize; DIRECTIONS],
+    /// `w_d * res`: heuristic per cell of Euclidean distance.
+    pub h_per_cell: f64,
+    pub g: Vec<f32>,
+    pub rhs: Vec<f32>,
+    pub open: IndexedHeap,
+    pub km: f32,
+    pub start: u32,
+    start_rc: (usize, usize),
+    pub goal: u32,
+    pub last: u32,
+}
+
+impl DStar {
+    pub fn new(rows: usize, cols: usize, h_per_cell: f64, start: u32, goal: u32) -> Self {
+        let cells = rows * cols;
+        let mut delta = [0isize; DIRECTIONS];
+        for (d, &(dr, dc)) in OFFSETS.iter().enumerate() {
+            delta[d] = dr * cols as isize + dc;
+        }
+        Self {
+            cols,
+            delta,
+            h_per_cell,
+            g: vec![f32::INFINITY; cells],
+            rhs: vec![f32::INFINITY; cells],
+            open: IndexedHeap::new(cells),
+            km: 0.0,
+            start,
+            start_rc: (start as usize / cols, start as usize % cols),
+            goal,
+            last: start,
+        }
+    }
+
+    pub fn reserved_bytes(&self) -> usize {
+        (self.g.capacity() + self.rhs.capacity()) * size_of::<f32>() + self.open.reserved_bytes()
+    }
+
+    #[inline]
+    pub fn cell_of(&self, index: u32) -> (usize, usize) {
+        (index as usize / self.cols, index as usize % self.cols)
+    }
+
+    /// Moves the search's start (the rover); `km` is the caller's business.
+    pub fn set_start(&mut self, start: u32) {
+        self.start = start;
+        self.start_rc = self.cell_of(start);
+    }
+
+    /// `w_d * euclid` for a row and column difference, rounded down to f32.
+    #[inline]
+    fn h_of(&self, dr: usize, dc: usize) -> f32 {
+        let (dr, dc) = (dr as f64, dc as f64);
+        let h = self.h_per_cell * (dr * dr + dc * dc).sqrt();
+        let down = h as f32;
+        if f64::from(down) > h { down.next_down() } else { down }
+    }
+
+    /// `h(a, b)` between two cells.
+    #[inline]
+    pub fn heuristic(&self, a: u32, b: u32) -> f32 {
+        let (ar, ac) = self.cell_of(a);
+        let (br, bc) = self.cell_of(b);
+        self.h_of(ar.abs_diff(br), ac.abs_diff(bc))
+    }
+
+    /// `CalculateKey(s)` for the cell `s` at `(row, col)`.
+    #[inline]
+    fn key_at(&self, s: usize, (row, col): (usize, usize)) -> Key {
+        let m = self.g[s].min(self.rhs[s]);
+        let h = self.h_of(row.abs_diff(self.start_rc.0), col.abs_diff(self.start_rc.1));
+        Key {
+            k1: m + h + self.km,
+            k2: m,
+        }
+    }
+
+    #[inline]
+    fn key(&self, s: u32) -> Key {
+        self.key_at(s as usize, self.cell_of(s))
+    }
+
+    /// `UpdateVertex(u)` for `u` at `rc`.
+    #[inline]
+    fn update_vertex_at(&mut self, u: usize, rc: (usize, usize)) -> Result<(), HeapFull> {
+        if same(self.g[u], self.rhs[u]) {
+            self.open.remove(u as u32);
+            Ok(())
+        } else {
+            let key = self.key_at(u, rc);
+            self.open.insert_or_update(u as u32, key)
+        }
+    }
+
+    #[inline]
+    pub fn update_vertex(&mut self, u: usize) -> Result<(), HeapFull> {
+        self.update_vertex_at(u, self.cell_of(u as u32))
+    }
+
+    /// The neighbour of `s` in `dir` (only meaningful where an edge exists:
+    /// a record exists only between cells of the grid).
+    #[inline]
+    pub fn successor(&self, s: usize, dir: usize) -> usize {
+        s.wrapping_add_signed(self.delta[dir])
+    }
+
+    /// `min over s' of c(s, s') + g(s')`.
+    #[inline]
+    pub fn min_successor(&self, store: &EdgeStore, s: usize) -> f32 {
+        let mut best = f32::INFINITY;
+        for dir in 0..DIRECTIONS {
+            let edge = s * DIRECTIONS + dir;
+            if !store.exists(edge) {
+                continue;
+            }
+            let t = self.successor(s, dir);
+            if let Some(&g) = self.g.get(t) {
+                best = best.min(store.cost_with(edge, store.code(t)) + g);
+            }
+        }
+        best
+    }
+
+    /// D* Lite's edge-change step for edge `u -> dir` whose cost went from
+    /// `c_old` to `c_new` (both as the search sees them).
+    #[inline]
+    pub fn edge_changed(
+        &mut self,
+        store: &EdgeStore,
+        u: usize,
+        dir: usize,
+        c_old: f32,
+        c_new: f32,
+    ) -> Result<(), HeapFull> {
+        if u == self.goal as usize || same(c_old, c_new) {
+            return Ok(());
+        }
+        let Some(&g_v) = self.g.get(self.successor(u, dir)) else {
+            return Ok(());
+        };
+        if c_new < c_old {
+            let candidate = c_new + g_v;
+            if candidate < self.rhs[u] {
+                self.rhs[u] = candidate;
+                self.update_vertex(u)?;
+            }
+        } else if same(self.rhs[u], c_old + g_v) {
+            self.rhs[u] = self.min_successor(store, u);
+            self.update_vertex(u)?;
+        }
+        Ok(())
+    }
+
+    /// Restarts the search in place: every `g`, `rhs` to infinity, open list
+    /// emptied, `km = 0`, the goal queued.
+    pub fn reinit(&mut self) {
+        self.g.fill(f32::INFINITY);
+        self.rhs.fill(f32::INFINITY);
+        self.open.clear();
+        self.km = 0.0;
+        self.last = self.start;
+        let goal = self.goal as usize;
+        if let Some(r) = self.rhs.get_mut(goal) {
+            *r = 0.0;
+        }
+        let key = self.key(self.goal);
+        // The open list was just emptied and holds a slot per cell.
+        let _ = self.open.insert_or_update(self.goal, key);
+    }
+
+    /// Whether the rover's cell has an edge out at all.
+    pub fn start_has_exit(&self, store: &EdgeStore) -> bool {
+        let base = self.start as usize * DIRECTIONS;
+        (base..base + DIRECTIONS).any(|e| store.exists(e))
+    }
+
+    /// `ComputeShortestPath` with an expansion limit (0 = none).
+    pub fn compute_shortest_path(
+        &mut self,
+        store: &EdgeStore,
+        limit: u64,
+    ) -> Result<(SearchEnd, usize), SearchFault> {
+        let mut expansions = 0usize;
+        let start = self.start as usize;
+        // Each vertex is expanded at most twice per call (once over-, once
+        // underconsistent) and re-keyed at most once per expansion.
+        let bound = 4 * self.g.len() + 16;
+        for _ in 0..bound {
+            let Some((k_old, u)) = self.open.top() else {
+                return Ok((SearchEnd::Settled, expansions));
+            };
+            if !(k_old.less(&self.key_at(start, self.start_rc)) || self.rhs[start] > self.g[start]) {
+                return Ok((SearchEnd::Settled, expansions));
+            }
+            if limit > 0 && expansions as u64 >= limit {
+                return Ok((SearchEnd::Exhausted, expansions));
+            }
+            let ui = u as usize;
+            let rc = self.cell_of(u);
+            let k_new = self.key_at(ui, rc);
+            if k_old.less(&k_new) {
+                self.open.insert_or_update(u, k_new)?;
+                continue;
+            }
+            expansions += 1;
+            let code = store.code(ui);
+            let overconsistent = self.g[ui] > self.rhs[ui];
+            let g_old = self.g[ui];
+            if overconsistent {
+                self.g[ui] = self.rhs[ui];
+                self.open.remove(u);
+            } else {
+                self.g[ui] = f32::INFINITY;
+            }
+            let g_u = self.g[ui];
+            for (dir, &(dr, dc)) in OFFSETS.iter().enumerate() {
+                // Predecessor s with the edge s -> u in direction `dir`.
+                let Some(s) = ui.checked_add_signed(-self.delta[dir]) else {
+                    continue;
+                };
+                let edge = s * DIRECTIONS + dir;
+                if s == self.goal as usize || !store.exists(edge) {
+                    continue;
+                }
+                let c = store.cost_with(edge, code);
+                // The edge exists, so s is the true neighbour of u.
+                let s_rc = (rc.0.wrapping_add_signed(-dr), rc.1.wrapping_add_signed(-dc));
+                if overconsistent {
+                    let candidate = c + g_u;
+                    if candidate < self.rhs[s] {
+                        self.rhs[s] = candidate;
+                        self.update_vertex_at(s, s_rc)?;
+                    }
+                } else if same(self.rhs[s], c + g_old) {
+                    self.rhs[s] = self.min_successor(store, s);
+                    self.update_vertex_at(s, s_rc)?;
+                }
+            }
+            if !overconsistent {
+                self.update_vertex_at(ui, rc)?;
+            }
+        }
+        Err(SearchFault::IterationBound { bound })
+    }
+
+    /// Follows `argmin c(s, s') + g(s')` from the rover to the goal, summing
+    /// the f32 edge costs in f64 from the rover on (as A* does). Writes the
+    /// cells into `out` when given. `Ok(None)`: no path; `Err(capacity)`:
+    /// longer than `capacity` cells.
+    pub fn walk(&self, store: &EdgeStore, mut out: Option<&mut [u32]>) -> Result<Option<(f64, usize)>, usize> {
+        let capacity = self.g.len();
+        let mut at = self.start as usize;
+        let mut cost = 0.0f64;
+        // A simple path visits each cell at most once.
+        for len in 0..capacity {
+            if let Some(slot) = out.as_deref_mut().and_then(|o| o.get_mut(len)) {
+                *slot = at as u32;
+            }
+            if at == self.goal as usize {
+                return Ok(Some((cost, len + 1)));
+            }
+            let mut best = (f32::INFINITY, 0usize, 0f32);
+            for dir in 0..DIRECTIONS {
+                let edge = at * DIRECTIONS + dir;
+                if !store.exists(edge) {
+                    continue;
+                }
+                let next = self.successor(at, dir);
+                let c = store.cost_with(edge, store.code(next));
+                let total = c + self.g.get(next).copied().unwrap_or(f32::INFINITY);
+                if total < best.0 {
+                    best = (total, next, c);
+                }
+            }
+            if !best.0.is_finite() {
+                return Ok(None);
+            }
+            cost += f64::from(best.2);
+            at = best.1;
+        }
+        Err(capacity)
+    }
+}

@@ -1,0 +1,138 @@
+//! The incremental planner's view of the costs (issue 8): one
+//! [`EdgeRecord`] per move `cell * 8 + dir` (4 bytes: the destination pose,
+//! quantized, and the signed-mode bit, `model::table`) and a 2-bit slip
+//! source per cell, so that an edge cost is a table lookup computed where
+//! the search needs it (MODEL.md sections 3-4).
+//!
+//! Sources: code 0 is the mean; codes 1 and 2 name the two curve slots. A
+//! curve switch moves the window's cells from one slot to the other one
+//! cell at a time, so every cost the search reads is consistent with the
+//! cell's current code while the change is applied (D* Lite processes each
+//! changed edge against the costs as they then are).
+
+use super::grid::DIRECTIONS;
+use super::edges::EdgeEvaluator;
+use crate::model::EdgeRecord;
+
+/// Cells per 64-bit word of source codes.
+const CODES_PER_WORD: usize = 32;
+
+/// Records, source codes and the tables that turn them into costs.
+#[derive(Debug)]
+pub struct EdgeStore {
+    pub records: Vec<EdgeRecord>,
+    /// 2 bits per cell: 0 = mean, 1 / 2 = curve slot 0 / 1.
+    codes: Vec<u64>,
+    /// Curve of each slot.
+    slots: [usize; 2],
+    /// The edge-cost function and its slip tables.
+    pub evaluator: EdgeEvaluator,
+}
+
+impl EdgeStore {
+    /// Bytes for a grid of `cells` (records and codes; the tables apart).
+    pub fn bytes_for(cells: usize) -> u64 {
+        (cells as u64).saturating_mul((DIRECTIONS * size_of::<EdgeRecord>()) as u64)
+            + (cells.div_ceil(CODES_PER_WORD) * size_of::<u64>()) as u64
+    }
+
+    pub fn new(cells: usize, evaluator: EdgeEvaluator) -> Self {
+        Self {
+            records: vec![EdgeRecord::NONE; cells * DIRECTIONS],
+            codes: vec![0; cells.div_ceil(CODES_PER_WORD)],
+            slots: [0, 0],
+            evaluator,
+        }
+    }
+
+    /// Every cell back to the mean.
+    pub fn clear_codes(&mut self) {
+        self.codes.fill(0);
+    }
+
+    pub fn reserved_bytes(&self) -> usize {
+        self.records.capacity() * size_of::<EdgeRecord>()
+            + self.codes.capacity() * size_of::<u64>()
+            + self.evaluator.table().reserved_bytes()
+    }
+
+    /// Source code of a cell.
+    #[inline]
+    pub fn code(&self, cell: usize) -> u8 {
+        let word = self.codes.get(cell / CODES_PER_WORD).copied().unwrap_or(0);
+        ((word >> ((cell % CODES_PER_WORD) * 2)) & 3) as u8
+    }
+
+    #[inline]
+    pub fn set_code(&mut self, cell: usize, code: u8) {
+        if let Some(word) = self.codes.get_mut(cell / CODES_PER_WORD) {
+            let shift = (cell % CODES_PER_WORD) * 2;
+            *word = (*word & !(3 << shift)) | (u64::from(code & 3) << shift);
+        }
+    }
+
+    /// The curve a code stands for.
+    #[inline]
+    pub fn curve_of(&self, code: u8) -> Option<usize> {
+        match code {
+            1 => Some(self.slots[0]),
+            2 => Some(self.slots[1]),
+            _ => None,
+        }
+    }
+
+    /// The code for curve `curve`, given the code the window uses now
+    /// (`current`, 0 when none): the same slot when the curve is unchanged,
+    /// else the other slot, which no cell uses once a change is applied.
+    pub fn code_for(&mut self, curve: usize, current: u8) -> u8 {
+        if current != 0 && self.curve_of(current) == Some(curve) {
+            return current;
+        }
+        let code = if current == 1 { 2 } else { 1 };
+        self.slots[usize::from(code - 1)] = curve;
+        code
+    }
+
+    /// Cost of edge `edge = cell * 8 + dir` into a cell of source code `code`.
+    #[inline]
+    pub fn cost_with(&self, edge: usize, code: u8) -> f32 {
+        match self.records.get(edge) {
+            Some(&r) if r.exists() => self
+                .evaluator
+                .table()
+                .cost(r, edge % DIRECTIONS, self.curve_of(code)),
+            _ => f32::INFINITY,
+        }
+    }
+
+    /// Whether edge `edge` exists.
+    #[inline]
+    pub fn exists(&self, edge: usize) -> bool {
+        self.records.get(edge).is_some_and(|r| r.exists())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Profile;
+    use crate::model::CostModel;
+
+    #[test]
+    fn codes_pack_two_bits_per_cell_and_slots_alternate() {
+        let t = Profile::builtin().unwrap().traversability;
+        let mut store = EdgeStore::new(100, EdgeEvaluator::new(&t, CostModel::Proposed, 0.1));
+        for cell in 0..100 {
+            store.set_code(cell, (cell % 3) as u8);
+        }
+        for cell in 0..100 {
+            assert_eq!(store.code(cell), (cell % 3) as u8, "{cell}");
+        }
+        let a = store.code_for(4, 0);
+        assert_eq!(store.code_for(4, a), a, "same curve, same slot");
+        let b = store.code_for(7, a);
+        assert_ne!(a, b);
+        assert_eq!((store.curve_of(a), store.curve_of(b)), (Some(4), Some(7)));
+        assert_eq!(store.curve_of(0), None);
+    }
+}

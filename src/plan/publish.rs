@@ -1,0 +1,99 @@
+//! Path publication with hysteresis (issue 3). After each search the
+//! optimal path's cost `c_new` (the search's own optimum, which is what
+//! tests compare) is checked against the published path re-costed on the
+//! current map from the rover's cell, `c_pub`. The new path is published
+//! iff the published one is no longer valid (an edge became impassable,
+//! the rover left it, the goal changed) or `c_new < c_pub * (1 -
+//! hysteresis_fraction)`. The candidate path is never stored: it is walked
+//! once to price it, and a second time, into the buffer, only if it
+//! replaces the published one.
+
+use super::dstar::DStar;
+use super::edge_store::EdgeStore;
+use super::grid::{DIRECTIONS, neighbour};
+use super::incremental::{IncrementalPlanner, ReplanError};
+
+/// The published path: `path[at..len]` runs from the rover to `goal`.
+#[derive(Debug)]
+pub struct Published {
+    path: Vec<u32>,
+    len: usize,
+    at: usize,
+    goal: u32,
+}
+
+impl Published {
+    /// One slot per cell: a simple path visits a cell at most once.
+    pub fn new(cells: usize) -> Self {
+        Self {
+            path: vec![0; cells],
+            len: 0,
+            at: 0,
+            goal: u32::MAX,
+        }
+    }
+
+    pub fn reserved_bytes(&self) -> usize {
+        self.path.capacity() * size_of::<u32>()
+    }
+
+    /// The path from the rover on, if it leads to `goal`.
+    pub fn view(&self, goal: u32) -> &[u32] {
+        if self.goal == goal && self.at < self.len {
+            self.path.get(self.at..self.len).unwrap_or(&[])
+        } else {
+            &[]
+        }
+    }
+
+    pub fn clear(&mut self) {
+        self.len = 0;
+        self.at = 0;
+    }
+
+    /// The rover moved to `s`: follow it along the path; off it, the path is void.
+    pub fn follow(&mut self, s: u32) {
+        let from = self.at.min(self.len);
+        match self.path[from..self.len].iter().position(|&c| c == s) {
+            Some(k) => self.at = from + k,
+            None => self.at = self.len,
+        }
+    }
+
+    /// The published path's cost from the rover on the current map;
+    /// infinite when there is none, the rover left it or an edge vanished.
+    pub fn cost_now(&self, planner: &IncrementalPlanner) -> f64 {
+        let path = self.view(planner.search.goal);
+        if path.first() != Some(&planner.search.start) {
+            return f64::INFINITY;
+        }
+        let (rows, cols) = (planner.rows, planner.cols);
+        let mut cost = 0.0;
+        // One step per path edge.
+        for pair in path.windows(2) {
+            let (a, b) = (pair[0] as usize, pair[1] as usize);
+            let Some(dir) = (0..DIRECTIONS)
+                .find(|&d| neighbour(rows, cols, a / cols, a % cols, d).is_some_and(|(r, c)| r * cols + c == b))
+            else {
+                return f64::INFINITY;
+            };
+            cost += f64::from(planner.edge_cost(a, dir));
+        }
+        cost
+    }
+
+    /// Publishes the search's optimal path; its cost, or `None` without one.
+    pub fn replace(&mut self, search: &DStar, store: &EdgeStore) -> Result<Option<f64>, ReplanError> {
+        let walked = search
+            .walk(store, Some(&mut self.path))
+            .map_err(|capacity| ReplanError::PathTooLong { capacity })?;
+        let Some((cost, len)) = walked else {
+            self.clear();
+            return Ok(None);
+        };
+        self.len = len;
+        self.at = 0;
+        self.goal = search.goal;
+        Ok(Some(cost))
+    }
+}

@@ -1,0 +1,32 @@
+//! When two optimal path costs agree: the incremental and from-scratch
+//! searches sum the same f32 edge costs in different orders and may pick
+//! different paths among near-ties (MODEL.md section 4).
+
+/// Float tolerance between two optimal path costs: each f32 addition along
+/// a path of `edges` edges may round by half an f32 epsilon of the running
+/// sum (at most `cost`), and near-ties may then pick different paths.
+pub fn cost_tolerance(cost: f64, edges: usize) -> f64 {
+    (edges as f64 + 1.0) * f64::from(f32::EPSILON) * cost.abs().max(1.0)
+}
+
+/// Whether two optimal results disagree beyond [`cost_tolerance`].
+pub fn costs_disagree(a: Option<f64>, b: Option<f64>, edges: usize) -> bool {
+    match (a, b) {
+        (Some(a), Some(b)) => (a - b).abs() > cost_tolerance(b, edges),
+        (None, None) => false,
+        _ => true,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn costs_disagree_beyond_the_tolerance_or_when_only_one_exists() {
+        assert!(!costs_disagree(Some(10.0), Some(10.0 + 1e-6), 10));
+        assert!(costs_disagree(Some(10.0), Some(10.01), 10));
+        assert!(costs_disagree(Some(1.0), None, 3));
+        assert!(!costs_disagree(None, None, 0));
+    }
+}
