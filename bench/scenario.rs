@@ -36,8 +36,8 @@ use slipnav::plan::budget::{MemoryLayout, PlannerConfig};
 use slipnav::plan::grid::{DIRECTIONS, direction_between, step_length_m};
 use slipnav::plan::tolerance::costs_disagree;
 use slipnav::plan::{
-    AStar, EdgeCosts, EdgeEvaluator, ElevationPatch, IncrementalPlanner, PlanError, PlannerError, ReplanError,
-    ReplanReport, ReplanStatus, TransientWindow, footprint_cells, pathfinding_astar_counted,
+    AStar, EdgeCosts, EdgeEvaluator, ElevationPatch, IncrementalPlanner, PlanError, PlannerError,
+    ReplanError, ReplanReport, ReplanStatus, TransientWindow, footprint_cells, pathfinding_astar_counted,
 };
 use slipnav::terrain::{Dem, DemError, TerrainKind, TerrainSpec, generate};
 use thiserror::Error;
@@ -357,7 +357,12 @@ impl Baselines {
 
 /// Start and goal a margin in from opposite corners, moved along the
 /// diagonal until they are connected on the true terrain (a few tries).
-fn endpoints(truth: &Dem, t: &Traversability, size: usize, footprint: usize) -> Option<((usize, usize), (usize, usize))> {
+fn endpoints(
+    truth: &Dem,
+    t: &Traversability,
+    size: usize,
+    footprint: usize,
+) -> Option<((usize, usize), (usize, usize))> {
     let costs = EdgeCosts::build(truth, t, CostModel::Proposed, None);
     let m = (size / 16).max(footprint + 2).min(size / 2);
     let index = |(r, c): (usize, usize)| r * size + c;
@@ -365,7 +370,11 @@ fn endpoints(truth: &Dem, t: &Traversability, size: usize, footprint: usize) -> 
         (0..size / 4)
             .map(move |k| {
                 let d = m + k;
-                if from_low { (d, d) } else { (size - 1 - d, size - 1 - d) }
+                if from_low {
+                    (d, d)
+                } else {
+                    (size - 1 - d, size - 1 - d)
+                }
             })
             .filter(|&cell| costs.has_exit(index(cell)))
             .take(4)
@@ -443,8 +452,11 @@ impl Run<'_> {
     /// The area whose edges a change of `patch` and the windows touches.
     fn sources(&self, patch: Option<Area>, windows: [&TransientWindow; 2]) -> Area {
         let (rows, cols, res) = (self.prior.rows(), self.prior.cols(), self.spec.resolution_m);
-        let w = Area::of_window(windows[0], res, rows, cols).union(Area::of_window(windows[1], res, rows, cols));
-        patch.map_or(w, |p| p.union(w)).grown(self.footprint + 1, rows, cols)
+        let w =
+            Area::of_window(windows[0], res, rows, cols).union(Area::of_window(windows[1], res, rows, cols));
+        patch
+            .map_or(w, |p| p.union(w))
+            .grown(self.footprint + 1, rows, cols)
     }
 
     /// One measured step: `change` is the planner's input calls; `sources`
@@ -452,7 +464,10 @@ impl Run<'_> {
     fn step<M: Meter>(
         &mut self,
         meter: &mut M,
-        change: impl FnOnce(&mut IncrementalPlanner, &mut Dem) -> Result<slipnav::plan::ChangeEffect, PlannerError>,
+        change: impl FnOnce(
+            &mut IncrementalPlanner,
+            &mut Dem,
+        ) -> Result<slipnav::plan::ChangeEffect, PlannerError>,
         sources: Option<Area>,
     ) -> Result<StepSample, ScenarioError> {
         let (planner, prior) = (&mut self.planner, &mut self.prior);
@@ -474,7 +489,8 @@ impl Run<'_> {
             expansions: report.expansions,
             cost: report.search_cost,
         };
-        let edges = (astar.cost.unwrap_or(0.0) / (self.t.cost.w_distance * self.spec.resolution_m)) as usize + 1;
+        let edges =
+            (astar.cost.unwrap_or(0.0) / (self.t.cost.w_distance * self.spec.resolution_m)) as usize + 1;
         let cost_mismatch = !matches!(report.status, ReplanStatus::Exhausted { .. })
             && (costs_disagree(incremental.cost, astar.cost, edges)
                 || costs_disagree(pathfinding.cost, astar.cost, edges));
@@ -500,7 +516,8 @@ impl Run<'_> {
             return false;
         };
         let (a, b) = (self.rover, next);
-        self.distance_m += ((a.0 as f64 - b.0 as f64).hypot(a.1 as f64 - b.1 as f64)) * self.spec.resolution_m;
+        self.distance_m +=
+            ((a.0 as f64 - b.0 as f64).hypot(a.1 as f64 - b.1 as f64)) * self.spec.resolution_m;
         self.rover = next;
         true
     }
@@ -561,7 +578,10 @@ impl Run<'_> {
             Scenario::Anywhere => self.drive_with_patch(meter, |run| {
                 let len = run.planner.published_path().len();
                 let k = (run.rng.next_f64() * len as f64) as usize;
-                run.planner.published_path().get(k).map(|&c| run.planner.cell_of(c))
+                run.planner
+                    .published_path()
+                    .get(k)
+                    .map(|&c| run.planner.cell_of(c))
             }),
             Scenario::Window => {
                 if !self.advance() {
@@ -589,8 +609,12 @@ impl Run<'_> {
                 self.window = self.window_at(self.rover, self.curve);
                 let window = self.window;
                 let sources = self.sources(None, [&old, &window]);
-                self.step(meter, |planner, prior| planner.set_window(prior, Some(window)), Some(sources))
-                    .map(Some)
+                self.step(
+                    meter,
+                    |planner, prior| planner.set_window(prior, Some(window)),
+                    Some(sources),
+                )
+                .map(Some)
             }
             Scenario::Goal => {
                 let n = self.prior.rows();
@@ -697,7 +721,10 @@ pub fn run<M: Meter>(
     let n = spec.size_cells;
     let p = spec.patch_cells;
     if spec.steps > MAX_STEPS {
-        return Err(ScenarioError::Spec(format!("at most {MAX_STEPS} steps, got {}", spec.steps)));
+        return Err(ScenarioError::Spec(format!(
+            "at most {MAX_STEPS} steps, got {}",
+            spec.steps
+        )));
     }
     if n < 16 || p == 0 || p > n {
         return Err(ScenarioError::Spec(format!(
@@ -737,7 +764,15 @@ pub fn run<M: Meter>(
         radius_m: t.cost.transient_radius_m,
         curve: 0,
     };
-    let planner = IncrementalPlanner::new(&prior, t.clone(), CostModel::Proposed, config, start, goal, Some(window))?;
+    let planner = IncrementalPlanner::new(
+        &prior,
+        t.clone(),
+        CostModel::Proposed,
+        config,
+        start,
+        goal,
+        Some(window),
+    )?;
     let evaluator = EdgeEvaluator::new(t, CostModel::Proposed, res);
     let table = EdgeCosts::build_with(&evaluator, &prior, Some(&window));
     let mut run = Run {
@@ -828,7 +863,10 @@ impl ScenarioReport {
 
     /// Heap allocations counted inside the incremental measurements.
     pub fn allocations_in_loop(&self) -> u64 {
-        self.samples.iter().map(|s| s.incremental.measured.allocations).sum()
+        self.samples
+            .iter()
+            .map(|s| s.incremental.measured.allocations)
+            .sum()
     }
 
     pub fn cost_mismatches(&self) -> usize {
@@ -848,7 +886,10 @@ impl ScenarioReport {
         let steps = self.samples.len().max(1) as f64;
         let edges: f64 = self.samples.iter().map(|s| s.edges_recomputed as f64).sum();
         let update_ms: f64 = self.samples.iter().map(|s| s.update_ms).sum();
-        (edges / steps, if edges > 0.0 { update_ms * 1e6 / edges } else { 0.0 })
+        (
+            edges / steps,
+            if edges > 0.0 { update_ms * 1e6 / edges } else { 0.0 },
+        )
     }
 
     /// The `bench replan --json` document (ARCHITECTURE.md keys first).
@@ -936,11 +977,16 @@ impl ScenarioReport {
             inc.p99_ms / a.p99_ms
         );
         let (edges, ns) = self.edge_figures();
-        let _ = writeln!(out, "  edges recomputed per step {edges:.0}, update {ns:.0} ns per edge");
+        let _ = writeln!(
+            out,
+            "  edges recomputed per step {edges:.0}, update {ns:.0} ns per edge"
+        );
         let _ = writeln!(
             out,
             "initial full plan: incremental {:.1} ms, astar {:.1} ms, pathfinding {:.1} ms",
-            self.initial[0].measured.elapsed_ms, self.initial[1].measured.elapsed_ms, self.initial[2].measured.elapsed_ms
+            self.initial[0].measured.elapsed_ms,
+            self.initial[1].measured.elapsed_ms,
+            self.initial[2].measured.elapsed_ms
         );
         let _ = writeln!(
             out,

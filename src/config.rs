@@ -636,7 +636,10 @@ mod tests {
             "{e}"
         );
         let e = error_of("[planner]\nworker-threads = 3\n");
-        assert!(e.contains("planner.worker-threads") && e.contains("1 or 2"), "{e}");
+        assert!(
+            e.contains("planner.worker-threads") && e.contains("1 or 2"),
+            "{e}"
+        );
         let e = error_of("[planner]\nmemory-budget = 3\n");
         assert!(e.contains("memory-budget"), "{e}");
         let e = error_of("[rover\n");

@@ -7,7 +7,6 @@
 use slipnav::config::Profile;
 use slipnav::measure::{CountingAllocator, allocations_on_this_thread};
 use slipnav::model::CostModel;
-use slipnav::plan::scenario::smoothed;
 use slipnav::plan::{ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow};
 use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
 
@@ -24,7 +23,21 @@ fn hundreds_of_replans_allocate_nothing_after_start_up() {
         resolution_m: 0.1,
     })
     .unwrap();
-    let mut prior = smoothed(&truth, 4).unwrap();
+    // The prior: the truth averaged over 3 x 3 cells (edges clamped).
+    let z = truth.elevations_m();
+    let at =
+        |r: isize, c: isize| z[r.clamp(0, n as isize - 1) as usize * n + c.clamp(0, n as isize - 1) as usize];
+    let averaged = (0..n * n)
+        .map(|i| {
+            let (r, c) = ((i / n) as isize, (i % n) as isize);
+            (-1..=1)
+                .flat_map(|dr| (-1..=1).map(move |dc| (dr, dc)))
+                .map(|(dr, dc)| at(r + dr, c + dc))
+                .sum::<f32>()
+                / 9.0
+        })
+        .collect();
+    let mut prior = slipnav::terrain::Dem::new(n, n, 0.1, averaged).unwrap();
     let profile = Profile::builtin().unwrap();
     let t = profile.traversability.clone();
     let curves = t.curves.len();

@@ -58,8 +58,64 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
     assert_eq!(j["allocations_in_loop"], 0);
     assert_eq!(j["cost_mismatches"], 0);
     assert_eq!(j["cache_mismatches"], 0);
-    assert_eq!(j["reserved_bytes"], 60 * 96 * 96 + 8 * 96 + 512 * 32);
-    assert!(j["curve_switch"]["steps"].as_u64().unwrap() > 0);
+    // 60 B per cell, 2-bit source codes, 8 B per row, 512 pose-cache slots
+    // of 32 B and the slip tables of 10 curves.
+    assert_eq!(
+        j["reserved_bytes"],
+        60 * 96 * 96 + (96 * 96usize).div_ceil(32) * 8 + 8 * 96 + 512 * 32 + 13 * (4097 * 4 + 8)
+    );
+    assert_eq!(j["scenario"], "ahead");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn every_scenario_runs_in_one_invocation_and_agrees_with_astar() {
+    let dir = scratch("all");
+    let json = dir.join("all.json");
+    let out = slipnav(&[
+        "bench",
+        "replan",
+        "--size",
+        "80",
+        "--patch",
+        "12",
+        "--steps",
+        "5",
+        "--scenario",
+        "all",
+        "--worker-threads",
+        "2",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let scenarios = j["scenarios"].as_object().unwrap();
+    for name in [
+        "ahead",
+        "ahead-64",
+        "anywhere",
+        "curve",
+        "window",
+        "goal",
+        "same-goal",
+        "no-path",
+    ] {
+        let s = &scenarios[name];
+        assert!(s["steps"].as_u64().unwrap() > 0, "{name}");
+        assert_eq!(s["cost_mismatches"], 0, "{name}");
+        assert_eq!(s["cache_mismatches"], 0, "{name}");
+        assert_eq!(s["allocations_in_loop"], 0, "{name}");
+        assert_eq!(s["worker_threads"], 2, "{name}");
+    }
+    // No path at the rover is found without a search.
+    assert_eq!(scenarios["no-path"]["incremental"]["mean_expansions"], 0.0);
+    assert!(scenarios["no-path"]["published"]["no_path"].as_u64().unwrap() > 0);
+    // An unchanged goal costs no expansions.
+    assert_eq!(scenarios["same-goal"]["incremental"]["mean_expansions"], 0.0);
+    let bad = slipnav(&["bench", "replan", "--scenario", "sideways"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown scenario 'sideways'"));
     std::fs::remove_dir_all(dir).unwrap();
 }
 
@@ -81,8 +137,10 @@ fn a_budget_below_the_map_is_refused_at_start_in_one_line() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    // 128 x 128 cells: 60 B per cell + 8 B per row + a pose cache of 1024 slots of 32 B.
-    assert!(err.contains("1016832 bytes"), "{err}");
+    // 128 x 128 cells: 60 B per cell + 2-bit codes + 8 B per row + a pose
+    // cache of 1024 slots of 32 B + the tables.
+    let needed = 60 * 128 * 128 + 128 * 128 / 4 + 8 * 128 + 1024 * 32 + 13 * (4097 * 4 + 8);
+    assert!(err.contains(&format!("{needed} bytes")), "{err}");
     assert!(err.contains("524288 bytes"), "{err}");
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -10,7 +10,7 @@ use slipnav::config::Profile;
 use slipnav::model::CostModel;
 use slipnav::plan::budget::PlannerConfig;
 use slipnav::plan::grid::direction_between;
-use slipnav::plan::scenario::{cost_tolerance, costs_disagree};
+use slipnav::plan::tolerance::{cost_tolerance, costs_disagree};
 use slipnav::plan::{AStar, EdgeCosts, ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow};
 use slipnav::terrain::Dem;
 

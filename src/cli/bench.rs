@@ -76,7 +76,10 @@ fn parse_scenarios(s: &str) -> Result<ScenarioChoice, String> {
     }
     Scenario::from_name(s).map(ScenarioChoice::One).ok_or_else(|| {
         let names: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
-        format!("unknown scenario '{s}' (want one of {}, or all)", names.join(", "))
+        format!(
+            "unknown scenario '{s}' (want one of {}, or all)",
+            names.join(", ")
+        )
     })
 }
 

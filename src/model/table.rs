@@ -89,6 +89,11 @@ impl EdgeRecord {
     }
 }
 
+/// Factor on `w_d` in every heuristic: table costs are computed in f32 with
+/// round-to-nearest, so a cost may fall below `w_d * l` by a few ulps
+/// (under 3e-7, relatively); `w_d * (1 - 1e-6) * euclid` stays consistent.
+pub const HEURISTIC_SCALE: f64 = 1.0 - 1e-6;
+
 /// f64 -> f32, rounding towards +infinity, so that a stored cost is never
 /// below the value computed and `w_d * euclid` stays admissible.
 #[inline]
@@ -122,9 +127,29 @@ pub struct CostTable {
     roll_step_rad: f64,
     /// `[set][node]`: mean sets, then one raw-ratio set per curve.
     nodes: Vec<f32>,
-    /// Clamp of each curve's set, as a ratio.
+    /// Clamp of each set, as a ratio (the mean sets: none).
     clamps: Vec<[f32; 2]>,
+    /// The mean set for a record's signed-mode bit `[falling, climbing]`.
+    mean_set: [u32; 2],
+    /// f32 copies of the weights for the hot path.
+    hot: HotWeights,
 }
+
+/// Weights in f32, what [`CostTable::cost_in`] multiplies with.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct HotWeights {
+    length_m: [f32; 2],
+    w_distance: f32,
+    slip_weight: f32,
+    roll_per_code: f32,
+    classical_roll_per_code: f32,
+    classical_pitch_per_rad: f32,
+    max_pitch_rad: f32,
+    pitch_step_rad: f32,
+}
+
+/// The set index that means "the mean set of the record's signed-mode bit".
+pub const MEAN_SET: u32 = u32::MAX;
 
 impl CostTable {
     /// Builds the tables for `traversability` on cells of `resolution_m`.
@@ -144,6 +169,8 @@ impl CostTable {
             roll_step_rad: 0.0,
             nodes: Vec::new(),
             clamps: Vec::new(),
+            mean_set: [1, 0],
+            hot: HotWeights::default(),
         };
         table.refill(traversability, model, resolution_m);
         table
@@ -171,8 +198,31 @@ impl CostTable {
         self.nodes.clear();
         self.nodes.resize((MEAN_SETS + curve_count) * TABLE_NODES, 0.0);
         self.clamps.clear();
-        self.clamps
-            .extend(traversability.curves.curves().iter().map(|k| k.clamp().map(|v| v as f32)));
+        self.clamps.extend([[f32::MIN, f32::MAX]; MEAN_SETS]);
+        self.clamps.extend(
+            traversability
+                .curves
+                .curves()
+                .iter()
+                .map(|k| k.clamp().map(|v| v as f32)),
+        );
+        self.mean_set = match c.curve_mode {
+            CurveMode::Signed => [1, 0],
+            CurveMode::All => [2, 2],
+        };
+        self.hot = HotWeights {
+            length_m: self.length_m.map(|l| l as f32),
+            w_distance: self.w_distance as f32,
+            slip_weight: self.slip_weight as f32,
+            roll_per_code: match model {
+                CostModel::Proposed => self.roll_weight_per_code as f32,
+                CostModel::Classical => self.classical_roll_per_code as f32,
+            },
+            classical_roll_per_code: self.classical_roll_per_code as f32,
+            classical_pitch_per_rad: self.classical_pitch_per_rad as f32,
+            max_pitch_rad: self.max_pitch_rad as f32,
+            pitch_step_rad: self.pitch_step_rad as f32,
+        };
         self.fill_curve_sets(traversability);
         self.fill_mean_sets(traversability, c.risk_std);
     }
@@ -187,8 +237,9 @@ impl CostTable {
         for k in 0..self.curve_count {
             for j in 0..TABLE_NODES {
                 let pitch = self.node_pitch(j);
-                let raw = t.curves.raw_ratio_of(&t.rover, k, pitch).unwrap_or(f64::NAN);
-                self.nodes[(MEAN_SETS + k) * TABLE_NODES + j] = raw as f32;
+                let raw = t.curves.raw_ratio_of(&t.rover, k, pitch).unwrap_or(f64::NAN) as f32;
+                // A non-finite output counts as the upper clamp (curve.rs).
+                self.nodes[(MEAN_SETS + k) * TABLE_NODES + j] = if raw.is_finite() { raw } else { f32::MAX };
             }
         }
     }
@@ -222,7 +273,7 @@ impl CostTable {
 
     /// Bytes [`new`](Self::new) reserves for a set of `curve_count` curves.
     pub fn bytes_for(curve_count: usize) -> usize {
-        (MEAN_SETS + curve_count) * TABLE_NODES * size_of::<f32>() + curve_count * size_of::<[f32; 2]>()
+        (MEAN_SETS + curve_count) * (TABLE_NODES * size_of::<f32>() + size_of::<[f32; 2]>())
     }
 
     /// The record of an existing edge: `pose_to` within the limits (the
@@ -245,28 +296,43 @@ impl CostTable {
         })
     }
 
+    /// The table set of a source: the selected curve's (inside the
+    /// window), or [`MEAN_SET`] (the mean set the record's bit picks).
+    #[inline]
+    pub fn set_for(&self, curve: Option<usize>) -> u32 {
+        match curve {
+            Some(k) if k < self.curve_count => (MEAN_SETS + k) as u32,
+            _ => MEAN_SET,
+        }
+    }
+
+    /// The slip term interpolated in set `set` (not [`MEAN_SET`]), clamped.
+    #[inline]
+    fn interpolate(&self, set: usize, q: u32) -> f32 {
+        let at = set * TABLE_NODES + (q >> CODES_PER_NODE_SHIFT) as usize;
+        let frac =
+            (q & ((1 << CODES_PER_NODE_SHIFT) - 1)) as f32 * (1.0 / (1 << CODES_PER_NODE_SHIFT) as f32);
+        let (a, b) = match self.nodes.get(at..at + 2) {
+            Some(&[a, b]) => (a, b),
+            _ => (f32::MAX, f32::MAX),
+        };
+        let [lo, hi] = self.clamps.get(set).copied().unwrap_or([0.0, 1.0]);
+        (a + frac * (b - a)).max(lo).min(hi)
+    }
+
+    #[inline]
+    fn resolve(&self, record: EdgeRecord, set: u32) -> usize {
+        if set == MEAN_SET {
+            self.mean_set[usize::from(record.climbing())] as usize
+        } else {
+            set as usize
+        }
+    }
+
     /// The slip term `s_j` of an existing edge: the selected curve `curve`
     /// (inside the window) or the mean set (`s_mean + kappa * s_std`).
-    #[inline]
     pub fn slip(&self, record: EdgeRecord, curve: Option<usize>) -> f64 {
-        let set = match curve {
-            Some(k) if k < self.curve_count => MEAN_SETS + k,
-            _ => match self.curve_mode {
-                CurveMode::All => 2,
-                CurveMode::Signed => usize::from(!record.climbing()),
-            },
-        };
-        let q = record.pitch_code();
-        let at = set * TABLE_NODES + (q >> CODES_PER_NODE_SHIFT) as usize;
-        let frac = (q & ((1 << CODES_PER_NODE_SHIFT) - 1)) as f32 * (1.0 / (1 << CODES_PER_NODE_SHIFT) as f32);
-        let (a, b) = (self.nodes[at], self.nodes[at + 1]);
-        let v = a + frac * (b - a);
-        if set < MEAN_SETS {
-            return f64::from(v);
-        }
-        let [lo, hi] = self.clamps[set - MEAN_SETS];
-        // A non-finite curve output counts as the upper clamp (curve.rs).
-        f64::from(if v.is_finite() { v.clamp(lo, hi) } else { hi })
+        f64::from(self.interpolate(self.resolve(record, self.set_for(curve)), record.pitch_code()))
     }
 
     /// Cost of the edge in direction `dir` (odd: diagonal) with `record`;
@@ -274,20 +340,29 @@ impl CostTable {
     /// the destination is inside the transient window.
     #[inline]
     pub fn cost(&self, record: EdgeRecord, dir: usize, curve: Option<usize>) -> f32 {
+        self.cost_in(record, dir, self.set_for(curve))
+    }
+
+    /// [`cost`](Self::cost) with the source given as a table set
+    /// ([`set_for`](Self::set_for)): the search's hot path, in f32.
+    #[inline]
+    pub fn cost_in(&self, record: EdgeRecord, dir: usize, set: u32) -> f32 {
         if !record.exists() {
             return f32::INFINITY;
         }
-        let roll_code = f64::from(record.roll_code());
+        let h = &self.hot;
+        let roll = record.roll_code() as f32;
         let per_metre = match self.model {
             CostModel::Proposed => {
-                self.w_distance + self.slip_weight * self.slip(record, curve) + self.roll_weight_per_code * roll_code
+                let slip = self.interpolate(self.resolve(record, set), record.pitch_code());
+                h.w_distance + h.slip_weight * slip + h.roll_per_code * roll
             }
             CostModel::Classical => {
-                let pitch = (-self.max_pitch_rad + f64::from(record.pitch_code()) * self.pitch_step_rad).abs();
-                self.w_distance + self.classical_roll_per_code * roll_code + self.classical_pitch_per_rad * pitch
+                let pitch = (record.pitch_code() as f32 * h.pitch_step_rad - h.max_pitch_rad).abs();
+                h.w_distance + h.roll_per_code * roll + h.classical_pitch_per_rad * pitch
             }
         };
-        round_up_f32(self.length_m[dir & 1] * per_metre)
+        per_metre * h.length_m[dir & 1]
     }
 
     /// Whether the cost uses the signed-mode bit (and so the source pose).
@@ -318,8 +393,14 @@ mod tests {
             let pitch = -max + f64::from(q) * table.pitch_step_rad;
             for climbing in [true, false] {
                 let record = EdgeRecord(q | u32::from(climbing) << 31);
-                let from = if climbing { Some(pitch + 1.0) } else { Some(pitch - 1.0) };
-                for source in std::iter::once(SlipSource::Mean).chain((0..t.curves.len()).map(SlipSource::Curve)) {
+                let from = if climbing {
+                    Some(pitch + 1.0)
+                } else {
+                    Some(pitch - 1.0)
+                };
+                for source in
+                    std::iter::once(SlipSource::Mean).chain((0..t.curves.len()).map(SlipSource::Curve))
+                {
                     let curve = match source {
                         SlipSource::Curve(k) => Some(k),
                         SlipSource::Mean => None,
@@ -355,7 +436,10 @@ mod tests {
             (CurveModel::Sigmoid, &[99.64, -110.6, 0.1409, 13.72]),
             (CurveModel::Hill, &[2.0, 90.0, 12.0, 2.5]),
             (CurveModel::Boltzmann, &[5.0, 85.0, 10.0, 6.0]),
-            (CurveModel::FiveParameterSigmoid, &[99.64, -110.6, 0.1409, 13.72, 1.3]),
+            (
+                CurveModel::FiveParameterSigmoid,
+                &[99.64, -110.6, 0.1409, 13.72, 1.3],
+            ),
             (CurveModel::Logistic, &[90.0, 0.12, 9.0]),
             (CurveModel::Polynomial, &[10.0, 1.5, 0.02]),
         ];

@@ -1,5 +1,6 @@
 //! Optimal A* over the 8-connected grid on flat preallocated arrays
-//! (MODEL.md sections 1 and 4). Heuristic `h = w_d * euclid(n, goal)`,
+//! (MODEL.md sections 1 and 4). Heuristic `h = w_d * euclid(n, goal)`
+//! (scaled by `HEURISTIC_SCALE` for the f32 rounding of the costs),
 //! consistent because every edge costs at least `w_d * l`.
 //!
 //! The search state is reused between calls: per-cell arrays carry a
@@ -7,6 +8,7 @@
 
 use super::edges::EdgeCosts;
 use super::grid::{DIRECTIONS, OFFSETS, OutsideMap, check_inside};
+use crate::model::table::HEURISTIC_SCALE;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use thiserror::Error;
@@ -133,11 +135,11 @@ impl AStar {
         self.open.clear();
         let reached = 2 * self.generation;
         let expanded = reached + 1;
-        let res = costs.resolution_m();
+        let per_cell = w_distance * costs.resolution_m() * HEURISTIC_SCALE;
         let heuristic = |row: isize, col: isize| {
             let dr = (row - goal.0 as isize) as f64;
             let dc = (col - goal.1 as isize) as f64;
-            w_distance * res * (dr * dr + dc * dc).sqrt()
+            per_cell * (dr * dr + dc * dc).sqrt()
         };
         // A finite edge cost implies the neighbour exists (edges off the map
         // are INFINITY), so a neighbour is the cell index plus an offset.

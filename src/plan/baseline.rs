@@ -4,6 +4,7 @@
 
 use super::edges::EdgeCosts;
 use super::grid::DIRECTIONS;
+use crate::model::table::HEURISTIC_SCALE;
 use ordered_float::OrderedFloat;
 use std::cell::Cell;
 
@@ -27,7 +28,7 @@ pub fn pathfinding_astar_counted(
     w_distance: f64,
 ) -> (Option<(Vec<usize>, f64)>, usize) {
     let cols = costs.cols();
-    let res = costs.resolution_m();
+    let per_cell = w_distance * costs.resolution_m() * HEURISTIC_SCALE;
     let goal_i = goal.0 * cols + goal.1;
     let expansions = Cell::new(0usize);
     let found = pathfinding::directed::astar::astar(
@@ -47,7 +48,7 @@ pub fn pathfinding_astar_counted(
         |&cell| {
             let dr = (cell / cols) as f64 - goal.0 as f64;
             let dc = (cell % cols) as f64 - goal.1 as f64;
-            OrderedFloat(w_distance * res * (dr * dr + dc * dc).sqrt())
+            OrderedFloat(per_cell * (dr * dr + dc * dc).sqrt())
         },
         |&cell| cell == goal_i,
     );

@@ -145,10 +145,10 @@ mod tests {
         let l = MemoryLayout::for_grid(512, 512, 10);
         assert_eq!(PoseCache::bytes_for(512 * 512), 512 * 1024);
         assert_eq!(l.source_code_bytes, 512 * 512 / 4);
-        assert_eq!(l.table_bytes, 13 * 4097 * 4 + 10 * 8);
+        assert_eq!(l.table_bytes, 13 * (4097 * 4 + 8));
         assert_eq!(
             l.total_bytes(),
-            60 * 512 * 512 + 512 * 512 / 4 + 8 * 512 + 512 * 1024 + 13 * 4097 * 4 + 80
+            60 * 512 * 512 + 512 * 512 / 4 + 8 * 512 + 512 * 1024 + 13 * (4097 * 4 + 8)
         );
         // Within 64 B per cell on the benchmark's grid.
         assert!(l.total_bytes() <= 64 * 512 * 512);
@@ -161,12 +161,12 @@ mod tests {
         assert_eq!(
             e,
             BudgetExceeded {
-                needed: 16_535_684,
+                needed: 16_535_708,
                 limit: 1_048_576
             }
         );
         let text = e.to_string();
-        assert!(text.contains("16535684 bytes (15.77 MiB)"), "{text}");
+        assert!(text.contains("16535708 bytes (15.77 MiB)"), "{text}");
         assert!(text.contains("1048576 bytes (1.00 MiB)"), "{text}");
     }
 }

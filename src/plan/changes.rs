@@ -21,7 +21,9 @@
 
 use super::edges::TransientWindow;
 use super::grid::{DIRECTIONS, neighbour, opposite};
-use super::incremental::{ChangeEffect, ElevationPatch, FULL_REPLAN_FRACTION, IncrementalPlanner, PlannerError};
+use super::incremental::{
+    ChangeEffect, ElevationPatch, FULL_REPLAN_FRACTION, IncrementalPlanner, PlannerError,
+};
 use crate::terrain::Dem;
 
 /// Inclusive cell rectangle.
@@ -102,14 +104,22 @@ impl IncrementalPlanner {
     /// Writes `patch` into `dem` (the map the planner was built on) and
     /// recomputes every edge whose source or destination pose reads a cell
     /// whose elevation changed.
-    pub fn apply_patch(&mut self, dem: &mut Dem, patch: &ElevationPatch<'_>) -> Result<ChangeEffect, PlannerError> {
+    pub fn apply_patch(
+        &mut self,
+        dem: &mut Dem,
+        patch: &ElevationPatch<'_>,
+    ) -> Result<ChangeEffect, PlannerError> {
         self.apply_changes(dem, self.window, Some(patch))
     }
 
     /// Moves the transient window and/or switches its curve (MODEL.md
     /// section 3): the cells whose slip source changes are re-coded and
     /// their incoming edges re-priced (no pose is evaluated).
-    pub fn set_window(&mut self, dem: &Dem, window: Option<TransientWindow>) -> Result<ChangeEffect, PlannerError> {
+    pub fn set_window(
+        &mut self,
+        dem: &Dem,
+        window: Option<TransientWindow>,
+    ) -> Result<ChangeEffect, PlannerError> {
         self.check_map(dem)?;
         let old_window = self.window;
         self.window = window;
@@ -163,7 +173,8 @@ impl IncrementalPlanner {
             (Some(a), None) | (None, Some(a)) => Some(a),
             (None, None) => None,
         };
-        let touched_cells: usize = touched_rows.map_or(0, |(r0, r1)| (r0..=r1).map(|r| self.span_width(r)).sum());
+        let touched_cells: usize =
+            touched_rows.map_or(0, |(r0, r1)| (r0..=r1).map(|r| self.span_width(r)).sum());
         let window_cells = window_area.map_or(0, |a| a.area());
         if (touched_cells + window_cells) as f64 > FULL_REPLAN_FRACTION * (self.rows * self.cols) as f64 {
             self.clear_spans(touched_rows);
@@ -214,7 +225,12 @@ impl IncrementalPlanner {
 
     /// Writes the patch and fills the touched spans; returns the touched
     /// row range, `None` when no elevation changed.
-    fn write_patch(&mut self, dem: &mut Dem, patch: &ElevationPatch<'_>, effect: &mut ChangeEffect) -> Option<(usize, usize)> {
+    fn write_patch(
+        &mut self,
+        dem: &mut Dem,
+        patch: &ElevationPatch<'_>,
+        effect: &mut ChangeEffect,
+    ) -> Option<(usize, usize)> {
         let cols = self.cols;
         let reach = self.footprint_cells;
         let z = dem.elevations_m_mut();
@@ -338,7 +354,11 @@ impl IncrementalPlanner {
         for row in area.r0..=area.r1 {
             for col in area.c0..=area.c1 {
                 let cell = row * cols + col;
-                let want = if self.inside(window.as_ref(), row, col) { code } else { 0 };
+                let want = if self.inside(window.as_ref(), row, col) {
+                    code
+                } else {
+                    0
+                };
                 let have = self.store.code(cell);
                 if want == have {
                     continue;
@@ -347,7 +367,9 @@ impl IncrementalPlanner {
                 let mut old = [f32::INFINITY; DIRECTIONS];
                 for (k, slot) in old.iter_mut().enumerate() {
                     if let Some((sr, sc)) = neighbour(rows, cols, row, col, k) {
-                        *slot = self.store.cost_with((sr * cols + sc) * DIRECTIONS + opposite(k), have);
+                        *slot = self
+                            .store
+                            .cost_with((sr * cols + sc) * DIRECTIONS + opposite(k), have);
                     }
                 }
                 self.store.set_code(cell, want);

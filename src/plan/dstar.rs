@@ -13,6 +13,7 @@
 use super::edge_store::EdgeStore;
 use super::grid::{DIRECTIONS, OFFSETS};
 use super::heap::{HeapFull, IndexedHeap, Key};
+use crate::model::table::HEURISTIC_SCALE;
 
 /// Where a search stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,8 +48,8 @@ pub struct DStar {
     cols: usize,
     /// Row-major index offset of each direction.
     delta: [isize; DIRECTIONS],
-    /// `w_d * res`: heuristic per cell of Euclidean distance.
-    pub h_per_cell: f64,
+    /// `w_d * res * HEURISTIC_SCALE`: heuristic per cell of Euclidean distance.
+    h_per_cell: f64,
     pub g: Vec<f32>,
     pub rhs: Vec<f32>,
     pub open: IndexedHeap,
@@ -57,6 +58,8 @@ pub struct DStar {
     start_rc: (usize, usize),
     pub goal: u32,
     pub last: u32,
+    /// Restarted and not searched since: the next search is a fresh one.
+    fresh: bool,
 }
 
 impl DStar {
@@ -69,7 +72,7 @@ impl DStar {
         Self {
             cols,
             delta,
-            h_per_cell,
+            h_per_cell: h_per_cell * HEURISTIC_SCALE,
             g: vec![f32::INFINITY; cells],
             rhs: vec![f32::INFINITY; cells],
             open: IndexedHeap::new(cells),
@@ -78,6 +81,7 @@ impl DStar {
             start_rc: (start as usize / cols, start as usize % cols),
             goal,
             last: start,
+            fresh: true,
         }
     }
 
@@ -88,6 +92,11 @@ impl DStar {
     #[inline]
     pub fn cell_of(&self, index: u32) -> (usize, usize) {
         (index as usize / self.cols, index as usize % self.cols)
+    }
+
+    /// A new `w_d * res` (a profile change).
+    pub fn set_h_per_cell(&mut self, h_per_cell: f64) {
+        self.h_per_cell = h_per_cell * HEURISTIC_SCALE;
     }
 
     /// Moves the search's start (the rover); `km` is the caller's business.
@@ -102,7 +111,11 @@ impl DStar {
         let (dr, dc) = (dr as f64, dc as f64);
         let h = self.h_per_cell * (dr * dr + dc * dc).sqrt();
         let down = h as f32;
-        if f64::from(down) > h { down.next_down() } else { down }
+        if f64::from(down) > h {
+            down.next_down()
+        } else {
+            down
+        }
     }
 
     /// `h(a, b)` between two cells.
@@ -215,6 +228,7 @@ impl DStar {
         let key = self.key(self.goal);
         // The open list was just emptied and holds a slot per cell.
         let _ = self.open.insert_or_update(self.goal, key);
+        self.fresh = true;
     }
 
     /// Whether the rover's cell has an edge out at all.
@@ -223,12 +237,17 @@ impl DStar {
         (base..base + DIRECTIONS).any(|e| store.exists(e))
     }
 
-    /// `ComputeShortestPath` with an expansion limit (0 = none).
+    /// `ComputeShortestPath` with an expansion limit (0 = none); right
+    /// after a restart, the [`fresh_search`](Self::fresh_search).
     pub fn compute_shortest_path(
         &mut self,
         store: &EdgeStore,
         limit: u64,
     ) -> Result<(SearchEnd, usize), SearchFault> {
+        if self.fresh {
+            self.fresh = false;
+            return self.fresh_search(store, limit);
+        }
         let mut expansions = 0usize;
         let start = self.start as usize;
         // Each vertex is expanded at most twice per call (once over-, once
@@ -292,11 +311,95 @@ impl DStar {
         Err(SearchFault::IterationBound { bound })
     }
 
+    /// The first search after a restart, as cheap as a from-scratch A*: a
+    /// backward A* from the goal (every vertex is overconsistent, so D* Lite
+    /// only ever settles `g = rhs` and lowers predecessors' `rhs`) over the
+    /// open list's slots in lazy mode (duplicates instead of decrease-key).
+    /// It stops once the rover's cell is settled. What is left open is the
+    /// frontier (`g = inf`, `rhs` finite) and becomes D* Lite's open list
+    /// with the keys `[rhs + h + km, rhs]`, so later repairs go on from a
+    /// state that satisfies D* Lite's invariants. With a consistent
+    /// heuristic a settled vertex is final, as in A*.
+    fn fresh_search(&mut self, store: &EdgeStore, limit: u64) -> Result<(SearchEnd, usize), SearchFault> {
+        self.open.clear();
+        let goal = self.goal as usize;
+        let start = self.start as usize;
+        let key = self.key(self.goal);
+        self.open.lazy_push(self.goal, key)?;
+        let mut expansions = 0usize;
+        let mut end = None;
+        // Each pop settles a vertex or drops a duplicate; a settled vertex
+        // pushes at most 8, so the heap empties within 9 * cells + 1 pops.
+        let bound = 9 * self.g.len() + 16;
+        for _ in 0..bound {
+            let Some((key, u)) = self.open.lazy_pop() else {
+                end = Some(SearchEnd::Settled);
+                break;
+            };
+            let ui = u as usize;
+            if self.g[ui].is_finite() || !same(key.k2, self.rhs[ui]) {
+                continue; // settled already, or a stale duplicate
+            }
+            if limit > 0 && expansions as u64 >= limit {
+                self.open.lazy_push(u, key)?;
+                end = Some(SearchEnd::Exhausted);
+                break;
+            }
+            expansions += 1;
+            let g_u = self.rhs[ui];
+            self.g[ui] = g_u;
+            if ui == start {
+                end = Some(SearchEnd::Settled);
+                break;
+            }
+            let rc = self.cell_of(u);
+            let code = store.code(ui);
+            for (dir, &(dr, dc)) in OFFSETS.iter().enumerate() {
+                let Some(s) = ui.checked_add_signed(-self.delta[dir]) else {
+                    continue;
+                };
+                if s == goal {
+                    continue;
+                }
+                let c = store.cost_with(s * DIRECTIONS + dir, code);
+                // Not an edge (infinite: then s may lie off the grid), or
+                // no better than what s has.
+                let candidate = c + g_u;
+                if !c.is_finite() || candidate >= self.rhs[s] || self.g[s].is_finite() {
+                    continue;
+                }
+                self.rhs[s] = candidate;
+                let s_rc = (rc.0.wrapping_add_signed(-dr), rc.1.wrapping_add_signed(-dc));
+                let key = self.key_at(s, s_rc);
+                if self.open.lazy_push(s as u32, key).is_err() {
+                    // Full of duplicates: keep the live entries, then push.
+                    let (g, rhs) = (&self.g, &self.rhs);
+                    self.open.lazy_compact(|item, k| {
+                        !g[item as usize].is_finite() && same(k.k2, rhs[item as usize])
+                    });
+                    self.open.lazy_push(s as u32, key)?;
+                }
+            }
+        }
+        // The frontier becomes the indexed open list.
+        let (g, rhs) = (&self.g, &self.rhs);
+        self.open
+            .finish_lazy(|item, k| !g[item as usize].is_finite() && same(k.k2, rhs[item as usize]));
+        match end {
+            Some(end) => Ok((end, expansions)),
+            None => Err(SearchFault::IterationBound { bound }),
+        }
+    }
+
     /// Follows `argmin c(s, s') + g(s')` from the rover to the goal, summing
     /// the f32 edge costs in f64 from the rover on (as A* does). Writes the
     /// cells into `out` when given. `Ok(None)`: no path; `Err(capacity)`:
     /// longer than `capacity` cells.
-    pub fn walk(&self, store: &EdgeStore, mut out: Option<&mut [u32]>) -> Result<Option<(f64, usize)>, usize> {
+    pub fn walk(
+        &self,
+        store: &EdgeStore,
+        mut out: Option<&mut [u32]>,
+    ) -> Result<Option<(f64, usize)>, usize> {
         let capacity = self.g.len();
         let mut at = self.start as usize;
         let mut cost = 0.0f64;

@@ -10,9 +10,10 @@
 //! cell's current code while the change is applied (D* Lite processes each
 //! changed edge against the costs as they then are).
 
-use super::grid::DIRECTIONS;
 use super::edges::EdgeEvaluator;
+use super::grid::DIRECTIONS;
 use crate::model::EdgeRecord;
+use crate::model::table::MEAN_SET;
 
 /// Cells per 64-bit word of source codes.
 const CODES_PER_WORD: usize = 32;
@@ -25,6 +26,8 @@ pub struct EdgeStore {
     codes: Vec<u64>,
     /// Curve of each slot.
     slots: [usize; 2],
+    /// Table set of each code (`MEAN_SET` for 0 and the unused 3).
+    code_sets: [u32; 4],
     /// The edge-cost function and its slip tables.
     pub evaluator: EdgeEvaluator,
 }
@@ -41,6 +44,7 @@ impl EdgeStore {
             records: vec![EdgeRecord::NONE; cells * DIRECTIONS],
             codes: vec![0; cells.div_ceil(CODES_PER_WORD)],
             slots: [0, 0],
+            code_sets: [MEAN_SET; 4],
             evaluator,
         }
     }
@@ -90,18 +94,26 @@ impl EdgeStore {
         }
         let code = if current == 1 { 2 } else { 1 };
         self.slots[usize::from(code - 1)] = curve;
+        self.code_sets[usize::from(code)] = self.evaluator.table().set_for(Some(curve));
         code
     }
 
     /// Cost of edge `edge = cell * 8 + dir` into a cell of source code `code`.
     #[inline]
     pub fn cost_with(&self, edge: usize, code: u8) -> f32 {
-        match self.records.get(edge) {
-            Some(&r) if r.exists() => self
+        let record = self.records.get(edge).copied().unwrap_or(EdgeRecord::NONE);
+        self.evaluator
+            .table()
+            .cost_in(record, edge % DIRECTIONS, self.code_sets[usize::from(code & 3)])
+    }
+
+    /// Refreshes the code sets after the tables changed (a profile change).
+    pub fn refresh_code_sets(&mut self) {
+        for code in 1..3u8 {
+            self.code_sets[usize::from(code)] = self
                 .evaluator
                 .table()
-                .cost(r, edge % DIRECTIONS, self.curve_of(code)),
-            _ => f32::INFINITY,
+                .set_for(Some(self.slots[usize::from(code - 1)]));
         }
     }
 

@@ -89,7 +89,12 @@ impl EdgeEvaluator {
     }
 
     /// New parameters in place (a profile change); see [`CostTable::refill`].
-    pub fn set_traversability(&mut self, traversability: Traversability, model: CostModel, resolution_m: f64) {
+    pub fn set_traversability(
+        &mut self,
+        traversability: Traversability,
+        model: CostModel,
+        resolution_m: f64,
+    ) {
         self.table.refill(&traversability, model, resolution_m);
         self.traversability = traversability;
     }
@@ -148,7 +153,9 @@ impl EdgeEvaluator {
     /// The record of one edge, its poses evaluated on the DEM.
     #[inline]
     pub fn record(&self, dem: &Dem, at: (usize, usize), dir: usize) -> EdgeRecord {
-        self.record_with(dem, at, dir, |r, c, d| Self::pose_for(dem, &self.traversability, r, c, d))
+        self.record_with(dem, at, dir, |r, c, d| {
+            Self::pose_for(dem, &self.traversability, r, c, d)
+        })
     }
 
     /// Cost of an edge from its record, with the window's curve when the
@@ -167,7 +174,8 @@ impl EdgeEvaluator {
         }
         let (dr, dc) = super::grid::OFFSETS[dir % DIRECTIONS];
         let to = dem.cell_centre_m(row.wrapping_add_signed(dr), col.wrapping_add_signed(dc));
-        self.table.cost(record, dir, TransientWindow::curve_at(window, to))
+        self.table
+            .cost(record, dir, TransientWindow::curve_at(window, to))
     }
 
     /// Cost of one edge evaluated on the DEM, `INFINITY` if it does not exist.
@@ -234,7 +242,8 @@ impl EdgeCosts {
             }
             for cell in 0..cells {
                 let at = (cell / cols, cell % cols);
-                let record = evaluator.record_with(dem, at, dir, |r, c, _| poses.get(r * cols + c).copied().flatten());
+                let record =
+                    evaluator.record_with(dem, at, dir, |r, c, _| poses.get(r * cols + c).copied().flatten());
                 costs[cell * DIRECTIONS + dir] = evaluator.cost_of(record, dem, window, at, dir);
             }
         }
@@ -366,7 +375,10 @@ mod tests {
                 assert_eq!(a.is_finite(), b.is_finite(), "existence is decided exactly");
                 if a.is_finite() {
                     finite += 1;
-                    assert!((f64::from(*a) - f64::from(*b)).abs() <= 1e-4 * f64::from(*b), "{a} vs {b}");
+                    assert!(
+                        (f64::from(*a) - f64::from(*b)).abs() <= 1e-4 * f64::from(*b),
+                        "{a} vs {b}"
+                    );
                 }
             }
             assert!(finite > 1000, "{finite}");
@@ -408,7 +420,6 @@ mod tests {
             }
         }
     }
-
 
     #[test]
     fn transient_window_applies_only_inside_its_radius() {

@@ -47,7 +47,8 @@ pub fn evaluate_path(
             cost = f64::INFINITY;
             continue;
         };
-        let pitch_from = EdgeEvaluator::pose_for(dem, traversability, from.0, from.1, dir).map(|p| p.pitch_rad);
+        let pitch_from =
+            EdgeEvaluator::pose_for(dem, traversability, from.0, from.1, dir).map(|p| p.pitch_rad);
         slip_along.push(traversability.edge_slip_stats(pitch_from, pose.pitch_rad).mean);
         max_roll_rad = max_roll_rad.max(pose.roll_rad.abs());
         max_pitch_rad = max_pitch_rad.max(pose.pitch_rad.abs());

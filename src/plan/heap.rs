@@ -240,6 +240,148 @@ impl IndexedHeap {
     }
 }
 
+/// Lazy mode: the same slots as a plain binary heap without positions,
+/// for a fresh search that pushes duplicates instead of updating keys
+/// (issue 8: a from-scratch search as cheap as A*'s). Ties on `k1` go to
+/// the larger `k2` (the deeper vertex), then the smaller item. Only valid
+/// while the indexed heap is empty; [`IndexedHeap::finish_lazy`] turns
+/// what is left into an indexed heap again.
+impl IndexedHeap {
+    #[inline]
+    fn lazy_before(a: &Entry, b: &Entry) -> bool {
+        a.key
+            .k1
+            .total_cmp(&b.key.k1)
+            .then_with(|| b.key.k2.total_cmp(&a.key.k2))
+            .then_with(|| a.item.cmp(&b.item))
+            == Ordering::Less
+    }
+
+    /// Pushes `item` with `key`; hands it back when every slot is taken.
+    #[inline]
+    pub fn lazy_push(&mut self, item: u32, key: Key) -> Result<(), HeapFull> {
+        if self.entries.len() >= self.position.len() {
+            return Err(HeapFull {
+                item,
+                capacity: self.position.len(),
+            });
+        }
+        let mut at = self.entries.len();
+        let new = Entry { key, item };
+        // Within the capacity reserved in `new`: no reallocation.
+        self.entries.push(new);
+        // Hole sift-up: each step halves `at`.
+        while at > 0 {
+            let parent = (at - 1) / 2;
+            if Self::lazy_before(&new, &self.entries[parent]) {
+                self.entries[at] = self.entries[parent];
+                at = parent;
+            } else {
+                break;
+            }
+        }
+        self.entries[at] = new;
+        Ok(())
+    }
+
+    /// Removes and returns the smallest entry in lazy order.
+    #[inline]
+    pub fn lazy_pop(&mut self) -> Option<(Key, u32)> {
+        let top = *self.entries.first()?;
+        let Some(last) = self.entries.pop() else {
+            return Some((top.key, top.item));
+        };
+        let len = self.entries.len();
+        if len > 0 {
+            // Hole sift-down from the root: each step at least doubles `at`.
+            let mut at = 0;
+            loop {
+                let left = 2 * at + 1;
+                if left >= len {
+                    break;
+                }
+                let right = left + 1;
+                let child = if right < len && Self::lazy_before(&self.entries[right], &self.entries[left]) {
+                    right
+                } else {
+                    left
+                };
+                if Self::lazy_before(&self.entries[child], &last) {
+                    self.entries[at] = self.entries[child];
+                    at = child;
+                } else {
+                    break;
+                }
+            }
+            self.entries[at] = last;
+        }
+        Some((top.key, top.item))
+    }
+
+    /// Keeps the entries `keep` accepts (once per item, the first kept) and
+    /// rebuilds the lazy heap; for a full heap of stale duplicates.
+    pub fn lazy_compact(&mut self, mut keep: impl FnMut(u32, Key) -> bool) {
+        self.retain_once(&mut keep);
+        // The positions marked by `retain_once` are not used in lazy mode.
+        for e in &self.entries {
+            if let Some(p) = self.position.get_mut(e.item as usize) {
+                *p = ABSENT;
+            }
+        }
+        let len = self.entries.len();
+        // Floyd's heapify in lazy order: n / 2 sift-downs.
+        for start in (0..len / 2).rev() {
+            let mut at = start;
+            let moving = self.entries[at];
+            loop {
+                let left = 2 * at + 1;
+                if left >= len {
+                    break;
+                }
+                let right = left + 1;
+                let child = if right < len && Self::lazy_before(&self.entries[right], &self.entries[left]) {
+                    right
+                } else {
+                    left
+                };
+                if Self::lazy_before(&self.entries[child], &moving) {
+                    self.entries[at] = self.entries[child];
+                    at = child;
+                } else {
+                    break;
+                }
+            }
+            self.entries[at] = moving;
+        }
+    }
+
+    /// Keeps the first entry per item that `keep` accepts; marks its position.
+    fn retain_once(&mut self, keep: &mut impl FnMut(u32, Key) -> bool) {
+        let mut kept = 0;
+        // One pass over the entries.
+        for i in 0..self.entries.len() {
+            let e = self.entries[i];
+            let fresh = self.position.get(e.item as usize).is_some_and(|&p| p == ABSENT);
+            if fresh && keep(e.item, e.key) {
+                self.position[e.item as usize] = kept as u32;
+                self.entries[kept] = e;
+                kept += 1;
+            }
+        }
+        self.entries.truncate(kept);
+    }
+
+    /// Leaves lazy mode: keeps the entries `keep` accepts (once per item)
+    /// and restores the indexed heap (positions, D* Lite order).
+    pub fn finish_lazy(&mut self, mut keep: impl FnMut(u32, Key) -> bool) {
+        self.retain_once(&mut keep);
+        // Floyd's heapify in indexed order: n / 2 sift-downs.
+        for at in (0..self.entries.len() / 2).rev() {
+            self.sift_down(at);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -304,6 +446,37 @@ mod tests {
             h.clear();
             prop_assert!(h.is_empty());
             prop_assert!((0..32).all(|i| !h.contains(i)));
+        }
+
+        #[test]
+        fn lazy_mode_pops_in_order_and_finishes_as_an_indexed_heap(
+            pushes in proptest::collection::vec((0u32..16, -20i32..20, 0i32..5), 1..60),
+            pops in 0usize..30,
+        ) {
+            let mut h = IndexedHeap::new(64);
+            let mut model: Vec<(f32, f32, u32)> = Vec::new();
+            for &(item, k1, k2) in &pushes {
+                let key = Key { k1: k1 as f32, k2: k2 as f32 };
+                h.lazy_push(item, key).unwrap();
+                model.push((key.k1, key.k2, item));
+            }
+            // Lazy order: k1 up, k2 down, item up.
+            model.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.total_cmp(&a.1)).then(a.2.cmp(&b.2)));
+            for want in model.iter().take(pops) {
+                let (k, i) = h.lazy_pop().unwrap();
+                prop_assert_eq!((k.k1, k.k2, i), *want);
+            }
+            // Keep the items' last-pushed... any rule: here, even items.
+            h.finish_lazy(|item, _| item % 2 == 0);
+            let mut seen = std::collections::HashSet::new();
+            let mut last: Option<Key> = None;
+            while let Some((k, i)) = h.pop() {
+                prop_assert!(i % 2 == 0 && seen.insert(i), "kept once: {}", i);
+                if let Some(l) = last {
+                    prop_assert!(!k.less(&l), "indexed order after finish_lazy");
+                }
+                last = Some(k);
+            }
         }
     }
 }

@@ -291,7 +291,8 @@ impl IncrementalPlanner {
         if !self.store.exists(edge) {
             return f32::INFINITY;
         }
-        self.store.cost_with(edge, self.store.code(self.search.successor(cell, dir)))
+        self.store
+            .cost_with(edge, self.store.code(self.search.successor(cell, dir)))
     }
 
     /// Every edge cost, `cell * 8 + dir` (what `EdgeCosts::build` gives for
@@ -423,10 +424,12 @@ impl IncrementalPlanner {
         model: CostModel,
     ) -> Result<ChangeEffect, PlannerError> {
         self.check_map(dem)?;
-        self.search.h_per_cell = traversability.cost.w_distance * self.resolution_m;
+        self.search
+            .set_h_per_cell(traversability.cost.w_distance * self.resolution_m);
         self.store
             .evaluator
             .set_traversability(traversability, model, self.resolution_m);
+        self.store.refresh_code_sets();
         self.rebuild_all(dem);
         Ok(self.full_effect(self.rows * self.cols))
     }
@@ -462,8 +465,8 @@ impl IncrementalPlanner {
         if !self.fresh_pending {
             // A repair, abandoned for a fresh search once it costs a good
             // share of one.
-            let cap = ((REPAIR_FRACTION * self.last_fresh_expansions as f64) as usize).max(MIN_REPAIR_EXPANSIONS)
-                as u64;
+            let cap = ((REPAIR_FRACTION * self.last_fresh_expansions as f64) as usize)
+                .max(MIN_REPAIR_EXPANSIONS) as u64;
             let bound = if limit > 0 { limit.min(cap) } else { cap };
             let (end, n) = self.search.compute_shortest_path(&self.store, bound)?;
             expansions += n;
@@ -492,7 +495,11 @@ impl IncrementalPlanner {
             self.published.clear();
             return Ok(no_path(expansions));
         }
-        let Some((candidate, _)) = self.search.walk(&self.store, None).map_err(|capacity| ReplanError::PathTooLong { capacity })? else {
+        let Some((candidate, _)) = self
+            .search
+            .walk(&self.store, None)
+            .map_err(|capacity| ReplanError::PathTooLong { capacity })?
+        else {
             self.published.clear();
             return Ok(no_path(expansions));
         };
@@ -534,8 +541,8 @@ mod tests {
     use super::*;
     use crate::config::Profile;
     use crate::plan::AStar;
-    use crate::plan::budget::MIB;
     use crate::plan::EdgeCosts;
+    use crate::plan::budget::MIB;
 
     fn bumpy(n: usize) -> Dem {
         let z = (0..n * n)
@@ -555,7 +562,10 @@ mod tests {
     fn astar_cost(dem: &Dem, p: &IncrementalPlanner) -> Option<f64> {
         let t = Profile::builtin().unwrap().traversability;
         let costs = EdgeCosts::build(dem, &t, CostModel::Proposed, p.window());
-        assert!(costs.as_slice().iter().copied().eq(p.edge_costs()), "cost cache diverged");
+        assert!(
+            costs.as_slice().iter().copied().eq(p.edge_costs()),
+            "cost cache diverged"
+        );
         AStar::new(dem.cell_count())
             .search(&costs, p.start(), p.goal(), t.cost.w_distance)
             .ok()
@@ -575,13 +585,13 @@ mod tests {
         assert_eq!(
             e,
             PlannerError::Budget(BudgetExceeded {
-                needed: 60 * 512 * 512 + 512 * 512 / 4 + 8 * 512 + 512 * 1024 + 13 * 4097 * 4 + 80,
+                needed: 60 * 512 * 512 + 512 * 512 / 4 + 8 * 512 + 512 * 1024 + 13 * (4097 * 4 + 8),
                 limit: 8 * MIB
             })
         );
         let text = e.to_string();
         assert!(
-            text.contains("16535684 bytes") && text.contains("8388608 bytes"),
+            text.contains("16535708 bytes") && text.contains("8388608 bytes"),
             "{text}"
         );
     }
@@ -593,7 +603,10 @@ mod tests {
         assert_eq!(p.reserved_bytes(), p.layout().total_bytes());
         // 1600 cells: the smallest pose cache, 256 slots of 32 B; 50 words
         // of source codes; the tables of 10 curves.
-        assert_eq!(p.reserved_bytes(), 60 * 1600 + 50 * 8 + 8 * 40 + 256 * 32 + 13 * 4097 * 4 + 80);
+        assert_eq!(
+            p.reserved_bytes(),
+            60 * 1600 + 50 * 8 + 8 * 40 + 256 * 32 + 13 * (4097 * 4 + 8)
+        );
         let r = p.replan().unwrap();
         assert_eq!(r.status, ReplanStatus::Replaced);
         let expected = astar_cost(&dem, &p).unwrap();

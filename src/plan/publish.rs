@@ -72,9 +72,9 @@ impl Published {
         // One step per path edge.
         for pair in path.windows(2) {
             let (a, b) = (pair[0] as usize, pair[1] as usize);
-            let Some(dir) = (0..DIRECTIONS)
-                .find(|&d| neighbour(rows, cols, a / cols, a % cols, d).is_some_and(|(r, c)| r * cols + c == b))
-            else {
+            let Some(dir) = (0..DIRECTIONS).find(|&d| {
+                neighbour(rows, cols, a / cols, a % cols, d).is_some_and(|(r, c)| r * cols + c == b)
+            }) else {
                 return f64::INFINITY;
             };
             cost += f64::from(planner.edge_cost(a, dir));
