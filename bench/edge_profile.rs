@@ -12,7 +12,8 @@
 use slipnav::config::Profile;
 use slipnav::model::{CostModel, EdgeRecord, Pose, SlipSource};
 use slipnav::plan::grid::{DIRECTIONS, neighbour, step_length_m};
-use slipnav::plan::{AStar, EdgeCosts, EdgeEvaluator};
+use slipnav::plan::budget::PlannerConfig;
+use slipnav::plan::{AStar, EdgeCosts, EdgeEvaluator, IncrementalPlanner};
 use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
 use std::hint::black_box;
 use std::time::Instant;
@@ -119,6 +120,29 @@ fn main() {
         expanded = p.map_or(1, |p| p.expansions.max(1));
         0.0
     }) / expanded as f64;
+    let mut planner = match IncrementalPlanner::new(
+        &dem,
+        t.clone(),
+        CostModel::Proposed,
+        PlannerConfig::DEFAULT,
+        (m, m),
+        (n - 1 - m, n - 1 - m),
+        None,
+    ) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("planner: {e}");
+            std::process::exit(1);
+        }
+    };
+    let mut fresh_expanded = 1;
+    let fresh_ns = best_ns_per(reps, 1, || {
+        let _ = planner.set_goal((m, n - 1 - m));
+        let _ = planner.set_goal((n - 1 - m, n - 1 - m));
+        let r = planner.replan();
+        fresh_expanded = r.map_or(1, |r| r.expansions.max(1));
+        0.0
+    }) / fresh_expanded as f64;
     println!("edge-cost pipeline, {n} x {n} rough map at 0.1 m, proposed cost, best of {reps}");
     println!("{:<44} {:>10}", "phase", "ns");
     println!("{:<44} {:>10.1}", "pose (eq. 9-14), per pose", pose_ns);
@@ -134,4 +158,6 @@ fn main() {
         "EdgeCosts::build_exact (MODEL.md), per edge", exact_build_ns
     );
     println!("{:<44} {:>10.1}", "A* on the f32 table, per expansion", astar_ns);
+    println!("{:<44} {:>10.1}", "planner fresh search, per expansion", fresh_ns);
+    println!("expansions: A* {expanded}, planner fresh search {fresh_expanded}");
 }

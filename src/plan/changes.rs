@@ -59,7 +59,12 @@ impl IncrementalPlanner {
         // along the heading are still in the cache.
         for dir in 0..DIRECTIONS {
             for cell in 0..self.rows * cols {
-                let record = self.record_of(dem, (cell / cols, cell % cols), dir);
+                // The edge arriving at `cell` in `dir` leaves its neighbour
+                // in the opposite direction.
+                let record = match neighbour(self.rows, cols, cell / cols, cell % cols, opposite(dir)) {
+                    Some(from) => self.record_of(dem, from, dir),
+                    None => crate::model::EdgeRecord::NONE,
+                };
                 self.store.records[cell * DIRECTIONS + dir] = record;
             }
         }
@@ -324,7 +329,7 @@ impl IncrementalPlanner {
                     let record = self.record_of(dem, (row, col), dir);
                     effect.edges_recomputed += 1;
                     let s = row * cols + col;
-                    let edge = s * DIRECTIONS + dir;
+                    let edge = (tr * cols + tc) * DIRECTIONS + dir;
                     let old = self.store.records[edge];
                     if old == record {
                         continue;
@@ -364,24 +369,21 @@ impl IncrementalPlanner {
                     continue;
                 }
                 effect.changed_cells += 1;
+                // The 8 edges into `cell` are recorded at it.
                 let mut old = [f32::INFINITY; DIRECTIONS];
-                for (k, slot) in old.iter_mut().enumerate() {
-                    if let Some((sr, sc)) = neighbour(rows, cols, row, col, k) {
-                        *slot = self
-                            .store
-                            .cost_with((sr * cols + sc) * DIRECTIONS + opposite(k), have);
-                    }
+                for (dir, slot) in old.iter_mut().enumerate() {
+                    *slot = self.store.cost_with(cell * DIRECTIONS + dir, have);
                 }
                 self.store.set_code(cell, want);
-                for (k, &c_old) in old.iter().enumerate() {
+                for (dir, &c_old) in old.iter().enumerate() {
                     if !c_old.is_finite() {
                         continue;
                     }
-                    let Some((sr, sc)) = neighbour(rows, cols, row, col, k) else {
+                    let Some((sr, sc)) = neighbour(rows, cols, row, col, opposite(dir)) else {
                         continue;
                     };
-                    let (s, dir) = (sr * cols + sc, opposite(k));
-                    let c_new = self.store.cost_with(s * DIRECTIONS + dir, want);
+                    let s = sr * cols + sc;
+                    let c_new = self.store.cost_with(cell * DIRECTIONS + dir, want);
                     effect.edges_changed += 1;
                     self.search.edge_changed(&self.store, s, dir, c_old, c_new)?;
                 }

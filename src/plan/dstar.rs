@@ -42,6 +42,26 @@ pub fn same(a: f32, b: f32) -> bool {
     a.to_bits() == b.to_bits()
 }
 
+/// `g` and `rhs` of one cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Node {
+    pub g: f32,
+    pub rhs: f32,
+}
+
+impl Node {
+    const UNSEEN: Self = Self {
+        g: f32::INFINITY,
+        rhs: f32::INFINITY,
+    };
+
+    /// Open in a fresh search: not settled, and `key` is its live entry.
+    #[inline]
+    fn is_frontier(&self, key: Key) -> bool {
+        !self.g.is_finite() && same(key.k2, self.rhs)
+    }
+}
+
 /// D* Lite state for one grid.
 #[derive(Debug)]
 pub struct DStar {
@@ -50,8 +70,8 @@ pub struct DStar {
     delta: [isize; DIRECTIONS],
     /// `w_d * res * HEURISTIC_SCALE`: heuristic per cell of Euclidean distance.
     h_per_cell: f64,
-    pub g: Vec<f32>,
-    pub rhs: Vec<f32>,
+    /// `g` and `rhs` of each cell, side by side (one cache line per visit).
+    pub nodes: Vec<Node>,
     pub open: IndexedHeap,
     pub km: f32,
     pub start: u32,
@@ -73,8 +93,7 @@ impl DStar {
             cols,
             delta,
             h_per_cell: h_per_cell * HEURISTIC_SCALE,
-            g: vec![f32::INFINITY; cells],
-            rhs: vec![f32::INFINITY; cells],
+            nodes: vec![Node::UNSEEN; cells],
             open: IndexedHeap::new(cells),
             km: 0.0,
             start,
@@ -86,7 +105,7 @@ impl DStar {
     }
 
     pub fn reserved_bytes(&self) -> usize {
-        (self.g.capacity() + self.rhs.capacity()) * size_of::<f32>() + self.open.reserved_bytes()
+        self.nodes.capacity() * size_of::<Node>() + self.open.reserved_bytes()
     }
 
     #[inline]
@@ -129,7 +148,7 @@ impl DStar {
     /// `CalculateKey(s)` for the cell `s` at `(row, col)`.
     #[inline]
     fn key_at(&self, s: usize, (row, col): (usize, usize)) -> Key {
-        let m = self.g[s].min(self.rhs[s]);
+        let m = self.nodes[s].g.min(self.nodes[s].rhs);
         let h = self.h_of(row.abs_diff(self.start_rc.0), col.abs_diff(self.start_rc.1));
         Key {
             k1: m + h + self.km,
@@ -145,7 +164,7 @@ impl DStar {
     /// `UpdateVertex(u)` for `u` at `rc`.
     #[inline]
     fn update_vertex_at(&mut self, u: usize, rc: (usize, usize)) -> Result<(), HeapFull> {
-        if same(self.g[u], self.rhs[u]) {
+        if same(self.nodes[u].g, self.nodes[u].rhs) {
             self.open.remove(u as u32);
             Ok(())
         } else {
@@ -159,11 +178,13 @@ impl DStar {
         self.update_vertex_at(u, self.cell_of(u as u32))
     }
 
-    /// The neighbour of `s` in `dir` (only meaningful where an edge exists:
-    /// a record exists only between cells of the grid).
+    /// The edge `s -> dir`: its destination and its record's index (records
+    /// are kept at the destination, `t * 8 + dir`); `None` off the grid's
+    /// index range (an edge that wraps a row has no record either).
     #[inline]
-    pub fn successor(&self, s: usize, dir: usize) -> usize {
-        s.wrapping_add_signed(self.delta[dir])
+    pub fn out_edge(&self, s: usize, dir: usize) -> Option<(usize, usize)> {
+        let t = s.checked_add_signed(self.delta[dir])?;
+        (t < self.nodes.len()).then_some((t, t * DIRECTIONS + dir))
     }
 
     /// `min over s' of c(s, s') + g(s')`.
@@ -171,13 +192,11 @@ impl DStar {
     pub fn min_successor(&self, store: &EdgeStore, s: usize) -> f32 {
         let mut best = f32::INFINITY;
         for dir in 0..DIRECTIONS {
-            let edge = s * DIRECTIONS + dir;
-            if !store.exists(edge) {
+            let Some((t, edge)) = self.out_edge(s, dir) else {
                 continue;
-            }
-            let t = self.successor(s, dir);
-            if let Some(&g) = self.g.get(t) {
-                best = best.min(store.cost_with(edge, store.code(t)) + g);
+            };
+            if store.exists(edge) {
+                best = best.min(store.cost_with(edge, store.code(t)) + self.nodes[t].g);
             }
         }
         best
@@ -197,17 +216,18 @@ impl DStar {
         if u == self.goal as usize || same(c_old, c_new) {
             return Ok(());
         }
-        let Some(&g_v) = self.g.get(self.successor(u, dir)) else {
+        let Some((t, _)) = self.out_edge(u, dir) else {
             return Ok(());
         };
+        let g_v = self.nodes[t].g;
         if c_new < c_old {
             let candidate = c_new + g_v;
-            if candidate < self.rhs[u] {
-                self.rhs[u] = candidate;
+            if candidate < self.nodes[u].rhs {
+                self.nodes[u].rhs = candidate;
                 self.update_vertex(u)?;
             }
-        } else if same(self.rhs[u], c_old + g_v) {
-            self.rhs[u] = self.min_successor(store, u);
+        } else if same(self.nodes[u].rhs, c_old + g_v) {
+            self.nodes[u].rhs = self.min_successor(store, u);
             self.update_vertex(u)?;
         }
         Ok(())
@@ -216,14 +236,13 @@ impl DStar {
     /// Restarts the search in place: every `g`, `rhs` to infinity, open list
     /// emptied, `km = 0`, the goal queued.
     pub fn reinit(&mut self) {
-        self.g.fill(f32::INFINITY);
-        self.rhs.fill(f32::INFINITY);
+        self.nodes.fill(Node::UNSEEN);
         self.open.clear();
         self.km = 0.0;
         self.last = self.start;
         let goal = self.goal as usize;
-        if let Some(r) = self.rhs.get_mut(goal) {
-            *r = 0.0;
+        if let Some(n) = self.nodes.get_mut(goal) {
+            n.rhs = 0.0;
         }
         let key = self.key(self.goal);
         // The open list was just emptied and holds a slot per cell.
@@ -233,8 +252,10 @@ impl DStar {
 
     /// Whether the rover's cell has an edge out at all.
     pub fn start_has_exit(&self, store: &EdgeStore) -> bool {
-        let base = self.start as usize * DIRECTIONS;
-        (base..base + DIRECTIONS).any(|e| store.exists(e))
+        (0..DIRECTIONS).any(|d| {
+            self.out_edge(self.start as usize, d)
+                .is_some_and(|(_, e)| store.exists(e))
+        })
     }
 
     /// `ComputeShortestPath` with an expansion limit (0 = none); right
@@ -252,12 +273,12 @@ impl DStar {
         let start = self.start as usize;
         // Each vertex is expanded at most twice per call (once over-, once
         // underconsistent) and re-keyed at most once per expansion.
-        let bound = 4 * self.g.len() + 16;
+        let bound = 4 * self.nodes.len() + 16;
         for _ in 0..bound {
             let Some((k_old, u)) = self.open.top() else {
                 return Ok((SearchEnd::Settled, expansions));
             };
-            if !(k_old.less(&self.key_at(start, self.start_rc)) || self.rhs[start] > self.g[start]) {
+            if !(k_old.less(&self.key_at(start, self.start_rc)) || self.nodes[start].rhs > self.nodes[start].g) {
                 return Ok((SearchEnd::Settled, expansions));
             }
             if limit > 0 && expansions as u64 >= limit {
@@ -272,35 +293,36 @@ impl DStar {
             }
             expansions += 1;
             let code = store.code(ui);
-            let overconsistent = self.g[ui] > self.rhs[ui];
-            let g_old = self.g[ui];
+            let overconsistent = self.nodes[ui].g > self.nodes[ui].rhs;
+            let g_old = self.nodes[ui].g;
             if overconsistent {
-                self.g[ui] = self.rhs[ui];
+                self.nodes[ui].g = self.nodes[ui].rhs;
                 self.open.remove(u);
             } else {
-                self.g[ui] = f32::INFINITY;
+                self.nodes[ui].g = f32::INFINITY;
             }
-            let g_u = self.g[ui];
+            let g_u = self.nodes[ui].g;
             for (dir, &(dr, dc)) in OFFSETS.iter().enumerate() {
-                // Predecessor s with the edge s -> u in direction `dir`.
-                let Some(s) = ui.checked_add_signed(-self.delta[dir]) else {
+                // Predecessor s with the edge s -> u in direction `dir`,
+                // recorded at u; it exists only between grid neighbours.
+                let edge = ui * DIRECTIONS + dir;
+                if !store.exists(edge) {
                     continue;
-                };
-                let edge = s * DIRECTIONS + dir;
-                if s == self.goal as usize || !store.exists(edge) {
+                }
+                let s = ui.wrapping_add_signed(-self.delta[dir]);
+                if s == self.goal as usize {
                     continue;
                 }
                 let c = store.cost_with(edge, code);
-                // The edge exists, so s is the true neighbour of u.
                 let s_rc = (rc.0.wrapping_add_signed(-dr), rc.1.wrapping_add_signed(-dc));
                 if overconsistent {
                     let candidate = c + g_u;
-                    if candidate < self.rhs[s] {
-                        self.rhs[s] = candidate;
+                    if candidate < self.nodes[s].rhs {
+                        self.nodes[s].rhs = candidate;
                         self.update_vertex_at(s, s_rc)?;
                     }
-                } else if same(self.rhs[s], c + g_old) {
-                    self.rhs[s] = self.min_successor(store, s);
+                } else if same(self.nodes[s].rhs, c + g_old) {
+                    self.nodes[s].rhs = self.min_successor(store, s);
                     self.update_vertex_at(s, s_rc)?;
                 }
             }
@@ -330,14 +352,14 @@ impl DStar {
         let mut end = None;
         // Each pop settles a vertex or drops a duplicate; a settled vertex
         // pushes at most 8, so the heap empties within 9 * cells + 1 pops.
-        let bound = 9 * self.g.len() + 16;
+        let bound = 9 * self.nodes.len() + 16;
         for _ in 0..bound {
             let Some((key, u)) = self.open.lazy_pop() else {
                 end = Some(SearchEnd::Settled);
                 break;
             };
             let ui = u as usize;
-            if self.g[ui].is_finite() || !same(key.k2, self.rhs[ui]) {
+            if self.nodes[ui].g.is_finite() || !same(key.k2, self.nodes[ui].rhs) {
                 continue; // settled already, or a stale duplicate
             }
             if limit > 0 && expansions as u64 >= limit {
@@ -346,8 +368,8 @@ impl DStar {
                 break;
             }
             expansions += 1;
-            let g_u = self.rhs[ui];
-            self.g[ui] = g_u;
+            let g_u = self.nodes[ui].rhs;
+            self.nodes[ui].g = g_u;
             if ui == start {
                 end = Some(SearchEnd::Settled);
                 break;
@@ -355,36 +377,30 @@ impl DStar {
             let rc = self.cell_of(u);
             let code = store.code(ui);
             for (dir, &(dr, dc)) in OFFSETS.iter().enumerate() {
-                let Some(s) = ui.checked_add_signed(-self.delta[dir]) else {
-                    continue;
-                };
-                if s == goal {
+                // The edge s -> u is recorded at u: one cache line for all 8.
+                let c = store.cost_with(ui * DIRECTIONS + dir, code);
+                if !c.is_finite() {
                     continue;
                 }
-                let c = store.cost_with(s * DIRECTIONS + dir, code);
-                // Not an edge (infinite: then s may lie off the grid), or
-                // no better than what s has.
+                let s = ui.wrapping_add_signed(-self.delta[dir]);
                 let candidate = c + g_u;
-                if !c.is_finite() || candidate >= self.rhs[s] || self.g[s].is_finite() {
+                if s == goal || candidate >= self.nodes[s].rhs || self.nodes[s].g.is_finite() {
                     continue;
                 }
-                self.rhs[s] = candidate;
+                self.nodes[s].rhs = candidate;
                 let s_rc = (rc.0.wrapping_add_signed(-dr), rc.1.wrapping_add_signed(-dc));
                 let key = self.key_at(s, s_rc);
                 if self.open.lazy_push(s as u32, key).is_err() {
                     // Full of duplicates: keep the live entries, then push.
-                    let (g, rhs) = (&self.g, &self.rhs);
-                    self.open.lazy_compact(|item, k| {
-                        !g[item as usize].is_finite() && same(k.k2, rhs[item as usize])
-                    });
+                    let nodes = &self.nodes;
+                    self.open.lazy_compact(|item, k| nodes[item as usize].is_frontier(k));
                     self.open.lazy_push(s as u32, key)?;
                 }
             }
         }
         // The frontier becomes the indexed open list.
-        let (g, rhs) = (&self.g, &self.rhs);
-        self.open
-            .finish_lazy(|item, k| !g[item as usize].is_finite() && same(k.k2, rhs[item as usize]));
+        let nodes = &self.nodes;
+        self.open.finish_lazy(|item, k| nodes[item as usize].is_frontier(k));
         match end {
             Some(end) => Ok((end, expansions)),
             None => Err(SearchFault::IterationBound { bound }),
@@ -400,7 +416,7 @@ impl DStar {
         store: &EdgeStore,
         mut out: Option<&mut [u32]>,
     ) -> Result<Option<(f64, usize)>, usize> {
-        let capacity = self.g.len();
+        let capacity = self.nodes.len();
         let mut at = self.start as usize;
         let mut cost = 0.0f64;
         // A simple path visits each cell at most once.
@@ -413,13 +429,14 @@ impl DStar {
             }
             let mut best = (f32::INFINITY, 0usize, 0f32);
             for dir in 0..DIRECTIONS {
-                let edge = at * DIRECTIONS + dir;
+                let Some((next, edge)) = self.out_edge(at, dir) else {
+                    continue;
+                };
                 if !store.exists(edge) {
                     continue;
                 }
-                let next = self.successor(at, dir);
                 let c = store.cost_with(edge, store.code(next));
-                let total = c + self.g.get(next).copied().unwrap_or(f32::INFINITY);
+                let total = c + self.nodes.get(next).map_or(f32::INFINITY, |n| n.g);
                 if total < best.0 {
                     best = (total, next, c);
                 }

@@ -1,6 +1,9 @@
 //! The incremental planner's view of the costs (issue 8): one
-//! [`EdgeRecord`] per move `cell * 8 + dir` (4 bytes: the destination pose,
-//! quantized, and the signed-mode bit, `model::table`) and a 2-bit slip
+//! [`EdgeRecord`] per move (4 bytes: the destination pose, quantized, and
+//! the signed-mode bit, `model::table`), kept at the *destination*: the
+//! edge arriving at `t` in direction `dir` is `records[t * 8 + dir]`, so
+//! the backward search reads the 8 edges into a vertex from one cache
+//! line. Then a 2-bit slip
 //! source per cell, so that an edge cost is a table lookup computed where
 //! the search needs it (MODEL.md sections 3-4).
 //!
@@ -98,7 +101,8 @@ impl EdgeStore {
         code
     }
 
-    /// Cost of edge `edge = cell * 8 + dir` into a cell of source code `code`.
+    /// Cost of edge `edge = t * 8 + dir` (arriving at `t`) where `t` has
+    /// source code `code`.
     #[inline]
     pub fn cost_with(&self, edge: usize, code: u8) -> f32 {
         let record = self.records.get(edge).copied().unwrap_or(EdgeRecord::NONE);

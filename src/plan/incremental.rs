@@ -287,12 +287,10 @@ impl IncrementalPlanner {
     /// The current cost of edge `cell -> dir` as the search sees it.
     #[inline]
     pub fn edge_cost(&self, cell: usize, dir: usize) -> f32 {
-        let edge = cell * DIRECTIONS + dir;
-        if !self.store.exists(edge) {
-            return f32::INFINITY;
+        match self.search.out_edge(cell, dir) {
+            Some((t, edge)) => self.store.cost_with(edge, self.store.code(t)),
+            None => f32::INFINITY,
         }
-        self.store
-            .cost_with(edge, self.store.code(self.search.successor(cell, dir)))
     }
 
     /// Every edge cost, `cell * 8 + dir` (what `EdgeCosts::build` gives for
@@ -301,7 +299,8 @@ impl IncrementalPlanner {
         (0..self.rows * self.cols * DIRECTIONS).map(|e| self.edge_cost(e / DIRECTIONS, e % DIRECTIONS))
     }
 
-    /// The records of every edge, `cell * 8 + dir`.
+    /// The records of every edge, at the destination: `t * 8 + dir` is the
+    /// edge arriving at `t` in direction `dir`.
     pub fn edge_records(&self) -> &[EdgeRecord] {
         &self.store.records
     }
@@ -491,7 +490,7 @@ impl IncrementalPlanner {
             self.fresh_pending = false;
             self.last_fresh_expansions = n;
         }
-        if !self.search.rhs[start as usize].is_finite() && start != self.search.goal {
+        if !self.search.nodes[start as usize].rhs.is_finite() && start != self.search.goal {
             self.published.clear();
             return Ok(no_path(expansions));
         }
