@@ -11,8 +11,8 @@
 
 use slipnav::config::Profile;
 use slipnav::model::{CostModel, EdgeRecord, Pose, SlipSource};
-use slipnav::plan::grid::{DIRECTIONS, neighbour, step_length_m};
 use slipnav::plan::budget::PlannerConfig;
+use slipnav::plan::grid::{DIRECTIONS, neighbour, step_length_m};
 use slipnav::plan::{AStar, EdgeCosts, EdgeEvaluator, IncrementalPlanner};
 use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
 use std::hint::black_box;

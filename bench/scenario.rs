@@ -732,7 +732,7 @@ pub fn run<M: Meter>(
         )));
     }
     // Refuse an over-budget grid before the terrain and baselines allocate.
-    MemoryLayout::for_grid(n, n, traversability.curves.len())
+    MemoryLayout::for_grid(n, n, traversability.curves.len(), config.worker_threads)
         .check(config.memory_budget_bytes)
         .map_err(|e| ScenarioError::Planner(PlannerError::Budget(e)))?;
     let res = spec.resolution_m;

@@ -11,9 +11,8 @@
 //! the path cost a path integral.
 
 use super::curve::{CurveMode, CurveSet, SlipStats};
-use super::pose::{Pose, pose_facing};
+use super::pose::{Heights, Pose, pose_facing};
 use super::rover::RoverParams;
-use crate::terrain::Dem;
 
 /// Which cost function the planner minimises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -140,7 +139,13 @@ pub fn edge_cost(
 impl Traversability {
     /// Pose at a cell facing the heading whose `(sin, cos)` is given.
     #[inline]
-    pub fn pose_facing(&self, dem: &Dem, row: usize, col: usize, sin_cos: (f64, f64)) -> Option<Pose> {
+    pub fn pose_facing(
+        &self,
+        dem: &impl Heights,
+        row: usize,
+        col: usize,
+        sin_cos: (f64, f64),
+    ) -> Option<Pose> {
         pose_facing(dem, &self.rover, row, col, sin_cos)
     }
 

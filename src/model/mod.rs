@@ -12,6 +12,6 @@ pub mod traction;
 
 pub use cost::{CostModel, CostParams, EdgeEval, SlipSource, Traversability, edge_cost};
 pub use curve::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, SlipStats};
-pub use pose::{Pose, pose_at, pose_facing};
+pub use pose::{HeightRegion, Heights, Pose, pose_at, pose_facing};
 pub use rover::RoverParams;
 pub use table::{CostTable, EdgeRecord};

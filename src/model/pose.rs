@@ -5,6 +5,161 @@
 use super::rover::RoverParams;
 use crate::terrain::Dem;
 
+/// Elevations a pose can be evaluated on: the whole DEM, or a copy of a
+/// window of it ([`HeightRegion`], for a worker thread). Coordinates are
+/// always the whole map's, so both give bit-identical poses.
+pub trait Heights {
+    fn rows(&self) -> usize;
+    fn cols(&self) -> usize;
+    fn resolution_m(&self) -> f64;
+    /// Elevation of a cell, `None` off the grid (NaN = no data).
+    fn elevation(&self, row: usize, col: usize) -> Option<f32>;
+
+    /// True when the cell exists and has data.
+    #[inline]
+    fn is_valid_cell(&self, row: usize, col: usize) -> bool {
+        self.elevation(row, col).is_some_and(f32::is_finite)
+    }
+
+    /// Map-frame centre of a cell, metres (MODEL.md section 1).
+    #[inline]
+    fn cell_centre_m(&self, row: usize, col: usize) -> [f64; 2] {
+        let res = self.resolution_m();
+        [col as f64 * res, row as f64 * res]
+    }
+
+    /// Bilinear elevation at cell coordinates `u = x/res`, `v = y/res`
+    /// (MODEL.md section 2): `None` outside `[0, cols-1] x [0, rows-1]` or
+    /// when any of the four interpolation cells is NaN. The same arithmetic
+    /// as `Dem::bilinear`.
+    #[inline]
+    fn bilinear(&self, u: f64, v: f64) -> Option<f64> {
+        let (rows, cols) = (self.rows(), self.cols());
+        if !(u >= 0.0 && v >= 0.0 && u <= (cols - 1) as f64 && v <= (rows - 1) as f64) {
+            return None;
+        }
+        // u, v >= 0 here, so truncation is floor; the base cell stops one
+        // short of the last row/column so the fraction can reach 1.0.
+        let c0 = (u as usize).min(cols - 2);
+        let r0 = (v as usize).min(rows - 2);
+        let fu = u - c0 as f64;
+        let fv = v - r0 as f64;
+        let z00 = f64::from(self.elevation(r0, c0)?);
+        let z01 = f64::from(self.elevation(r0, c0 + 1)?);
+        let z10 = f64::from(self.elevation(r0 + 1, c0)?);
+        let z11 = f64::from(self.elevation(r0 + 1, c0 + 1)?);
+        let z = (z00 * (1.0 - fu) + z01 * fu) * (1.0 - fv) + (z10 * (1.0 - fu) + z11 * fu) * fv;
+        z.is_finite().then_some(z)
+    }
+}
+
+impl Heights for Dem {
+    #[inline]
+    fn rows(&self) -> usize {
+        Dem::rows(self)
+    }
+
+    #[inline]
+    fn cols(&self) -> usize {
+        Dem::cols(self)
+    }
+
+    #[inline]
+    fn resolution_m(&self) -> f64 {
+        Dem::resolution_m(self)
+    }
+
+    #[inline]
+    fn elevation(&self, row: usize, col: usize) -> Option<f32> {
+        self.get(row, col)
+    }
+}
+
+/// A copy of the rectangle `row0.. x col0..` of a map's elevations, with
+/// capacity fixed at creation; cells outside it read as missing.
+#[derive(Debug, Clone)]
+pub struct HeightRegion {
+    map_rows: usize,
+    map_cols: usize,
+    resolution_m: f64,
+    row0: usize,
+    col0: usize,
+    rows: usize,
+    cols: usize,
+    z: Vec<f32>,
+}
+
+impl HeightRegion {
+    /// Room for `capacity` cells of a map of `map_rows x map_cols`.
+    pub fn with_capacity(map_rows: usize, map_cols: usize, resolution_m: f64, capacity: usize) -> Self {
+        Self {
+            map_rows,
+            map_cols,
+            resolution_m,
+            row0: 0,
+            col0: 0,
+            rows: 0,
+            cols: 0,
+            z: Vec::with_capacity(capacity),
+        }
+    }
+
+    pub fn capacity(&self) -> usize {
+        self.z.capacity()
+    }
+
+    pub fn reserved_bytes(&self) -> usize {
+        self.z.capacity() * size_of::<f32>()
+    }
+
+    /// Copies rows `r0..=r1`, columns `c0..=c1` of `dem`; false (and
+    /// nothing copied) when that is more than the capacity or another map.
+    pub fn copy_from(&mut self, dem: &Dem, (r0, r1): (usize, usize), (c0, c1): (usize, usize)) -> bool {
+        let (rows, cols) = (r1 + 1 - r0.min(r1 + 1), c1 + 1 - c0.min(c1 + 1));
+        if rows * cols > self.z.capacity() || dem.rows() != self.map_rows || dem.cols() != self.map_cols {
+            return false;
+        }
+        self.z.clear();
+        let all = dem.elevations_m();
+        // `rows` slices of `cols` cells, within the reserved capacity.
+        for r in r0..r0 + rows {
+            let from = r * self.map_cols + c0;
+            match all.get(from..from + cols) {
+                Some(line) => self.z.extend_from_slice(line),
+                None => return false,
+            }
+        }
+        (self.row0, self.col0, self.rows, self.cols) = (r0, c0, rows, cols);
+        true
+    }
+}
+
+impl Heights for HeightRegion {
+    #[inline]
+    fn rows(&self) -> usize {
+        self.map_rows
+    }
+
+    #[inline]
+    fn cols(&self) -> usize {
+        self.map_cols
+    }
+
+    #[inline]
+    fn resolution_m(&self) -> f64 {
+        self.resolution_m
+    }
+
+    #[inline]
+    fn elevation(&self, row: usize, col: usize) -> Option<f32> {
+        let (r, c) = (row.checked_sub(self.row0)?, col.checked_sub(self.col0)?);
+        if r >= self.rows || c >= self.cols {
+            return None;
+        }
+        self.z.get(r * self.cols + c).copied()
+    }
+}
+
 /// Roll and pitch, radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
@@ -22,7 +177,13 @@ fn checked_asin(x: f64) -> Option<f64> {
 /// (`atan2(d_row, d_col)`), or `None` when a wheel is off the map, touches
 /// no-data, or an `asin` argument leaves [-1, 1].
 #[inline]
-pub fn pose_at(dem: &Dem, rover: &RoverParams, row: usize, col: usize, heading_rad: f64) -> Option<Pose> {
+pub fn pose_at(
+    dem: &impl Heights,
+    rover: &RoverParams,
+    row: usize,
+    col: usize,
+    heading_rad: f64,
+) -> Option<Pose> {
     pose_facing(dem, rover, row, col, heading_rad.sin_cos())
 }
 
@@ -30,7 +191,7 @@ pub fn pose_at(dem: &Dem, rover: &RoverParams, row: usize, col: usize, heading_r
 /// keep them per direction.
 #[inline]
 pub fn pose_facing(
-    dem: &Dem,
+    dem: &impl Heights,
     rover: &RoverParams,
     row: usize,
     col: usize,
@@ -155,6 +316,33 @@ mod tests {
         let pose = pose_from_wheel_heights(&r, z_fl, z_fr, z_rl, z_rr).unwrap();
         assert!((pose.roll_rad - ((z_l - z_r) / 0.4).asin()).abs() < 1e-12);
         assert!((pose.pitch_rad - theta_l / 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_region_copy_gives_the_poses_of_the_whole_map_bit_for_bit() {
+        let n = 21;
+        let z = (0..n * n)
+            .map(|i| (0.03 * ((i % n) as f64 * 0.7).sin() + 0.02 * ((i / n) as f64 * 0.4).cos()) as f32)
+            .collect();
+        let dem = Dem::new(n, n, 0.1, z).unwrap();
+        let mut region = HeightRegion::with_capacity(n, n, 0.1, 15 * 15);
+        assert!(region.copy_from(&dem, (3, 17), (2, 16)));
+        for (row, col) in [(10, 10), (8, 9), (12, 11)] {
+            for k in 0..8 {
+                let psi = k as f64 * FRAC_PI_4;
+                let whole = pose_at(&dem, &paper_rover(), row, col, psi).unwrap();
+                let part = pose_at(&region, &paper_rover(), row, col, psi).unwrap();
+                assert_eq!(whole.roll_rad.to_bits(), part.roll_rad.to_bits());
+                assert_eq!(whole.pitch_rad.to_bits(), part.pitch_rad.to_bits());
+            }
+        }
+        // Outside the copy nothing is known, and a copy beyond the capacity is refused.
+        assert_eq!(pose_at(&region, &paper_rover(), 1, 1, 0.0), None);
+        assert!(!region.copy_from(&dem, (0, 20), (0, 20)));
+        // The trait's bilinear is Dem::bilinear.
+        for (u, v) in [(3.3, 7.9), (20.0, 20.0), (0.0, 0.5)] {
+            assert_eq!(Heights::bilinear(&dem, u, v), dem.bilinear(u, v));
+        }
     }
 
     #[test]

@@ -306,18 +306,23 @@ impl CostTable {
         }
     }
 
-    /// The slip term interpolated in set `set` (not [`MEAN_SET`]), clamped.
+    /// The slip term interpolated in set `set` (not [`MEAN_SET`]); a single
+    /// curve's set is clamped after the interpolation.
     #[inline]
     fn interpolate(&self, set: usize, q: u32) -> f32 {
         let at = set * TABLE_NODES + (q >> CODES_PER_NODE_SHIFT) as usize;
         let frac =
             (q & ((1 << CODES_PER_NODE_SHIFT) - 1)) as f32 * (1.0 / (1 << CODES_PER_NODE_SHIFT) as f32);
-        let (a, b) = match self.nodes.get(at..at + 2) {
-            Some(&[a, b]) => (a, b),
-            _ => (f32::MAX, f32::MAX),
+        // `at + 1` is within the set: the last code's node has a successor.
+        let Some(&[a, b]) = self.nodes.get(at..at + 2) else {
+            return f32::MAX;
         };
+        let v = a + frac * (b - a);
+        if set < MEAN_SETS {
+            return v;
+        }
         let [lo, hi] = self.clamps.get(set).copied().unwrap_or([0.0, 1.0]);
-        (a + frac * (b - a)).max(lo).min(hi)
+        v.max(lo).min(hi)
     }
 
     #[inline]

@@ -22,6 +22,7 @@ use super::edge_store::EdgeStore;
 use super::grid::DIRECTIONS;
 use super::heap::IndexedHeap;
 use super::pose_cache::PoseCache;
+use super::worker::RecordWorker;
 use crate::model::CostTable;
 use thiserror::Error;
 
@@ -79,6 +80,8 @@ pub struct MemoryLayout {
     pub source_code_bytes: u64,
     /// Slip tables (fixed per curve set).
     pub table_bytes: u64,
+    /// The record worker's buffers (0 with one thread).
+    pub worker_bytes: u64,
 }
 
 impl MemoryLayout {
@@ -87,15 +90,20 @@ impl MemoryLayout {
         (DIRECTIONS * size_of::<f32>() + 2 * size_of::<f32>() + IndexedHeap::bytes_for(1) + size_of::<u32>())
             as u64;
 
-    /// Bytes per map row (touched spans).
-    pub const BYTES_PER_ROW: u64 = 2 * size_of::<u32>() as u64;
+    /// Bytes per map row (touched spans and the patch pass's row tasks).
+    pub const BYTES_PER_ROW: u64 = (2 * size_of::<u32>() + 3 * size_of::<u32>()) as u64;
 
-    /// The layout for a `rows x cols` grid and `curve_count` curves
-    /// (saturating: a huge grid just fails the budget).
-    pub fn for_grid(rows: usize, cols: usize, curve_count: usize) -> Self {
+    /// The layout for a `rows x cols` grid, `curve_count` curves and
+    /// `worker_threads` (saturating: a huge grid just fails the budget).
+    pub fn for_grid(rows: usize, cols: usize, curve_count: usize, worker_threads: usize) -> Self {
         let cells = rows.saturating_mul(cols);
         let n = cells as u64;
         Self {
+            worker_bytes: if worker_threads > 1 {
+                RecordWorker::bytes_for(rows)
+            } else {
+                0
+            },
             source_code_bytes: EdgeStore::bytes_for(cells)
                 .saturating_sub(n.saturating_mul((DIRECTIONS * size_of::<u32>()) as u64)),
             table_bytes: CostTable::bytes_for(curve_count) as u64,
@@ -119,6 +127,7 @@ impl MemoryLayout {
             .saturating_add(self.pose_cache_bytes)
             .saturating_add(self.source_code_bytes)
             .saturating_add(self.table_bytes)
+            .saturating_add(self.worker_bytes)
     }
 
     /// Refuses the layout if it does not fit `budget_bytes`.
@@ -142,31 +151,34 @@ mod tests {
     #[test]
     fn the_layout_is_sixty_bytes_per_cell() {
         assert_eq!(MemoryLayout::BYTES_PER_CELL, 60);
-        let l = MemoryLayout::for_grid(512, 512, 10);
-        assert_eq!(PoseCache::bytes_for(512 * 512), 512 * 1024);
+        let l = MemoryLayout::for_grid(512, 512, 10, 1);
+        assert_eq!(PoseCache::bytes_for(512 * 512), 256 * 1024);
         assert_eq!(l.source_code_bytes, 512 * 512 / 4);
         assert_eq!(l.table_bytes, 13 * (4097 * 4 + 8));
         assert_eq!(
             l.total_bytes(),
-            60 * 512 * 512 + 512 * 512 / 4 + 8 * 512 + 512 * 1024 + 13 * (4097 * 4 + 8)
+            60 * 512 * 512 + 512 * 512 / 4 + 20 * 512 + 256 * 1024 + 13 * (4097 * 4 + 8)
         );
-        // Within 64 B per cell on the benchmark's grid.
+        // Within 64 B per cell on the benchmark's grid, with the worker too.
         assert!(l.total_bytes() <= 64 * 512 * 512);
+        let two = MemoryLayout::for_grid(512, 512, 10, 2);
+        assert_eq!(two.worker_bytes, RecordWorker::bytes_for(512));
+        assert!(two.total_bytes() <= 64 * 512 * 512, "{}", two.total_bytes());
         assert!(l.check(64 * MIB).is_ok());
     }
 
     #[test]
     fn a_small_budget_is_refused_naming_both_sizes() {
-        let e = MemoryLayout::for_grid(512, 512, 10).check(MIB).unwrap_err();
+        let e = MemoryLayout::for_grid(512, 512, 10, 1).check(MIB).unwrap_err();
         assert_eq!(
             e,
             BudgetExceeded {
-                needed: 16_535_708,
+                needed: 16_279_708,
                 limit: 1_048_576
             }
         );
         let text = e.to_string();
-        assert!(text.contains("16535708 bytes (15.77 MiB)"), "{text}");
+        assert!(text.contains("16279708 bytes (15.53 MiB)"), "{text}");
         assert!(text.contains("1048576 bytes (1.00 MiB)"), "{text}");
     }
 }

@@ -24,7 +24,11 @@ use super::grid::{DIRECTIONS, neighbour, opposite};
 use super::incremental::{
     ChangeEffect, ElevationPatch, FULL_REPLAN_FRACTION, IncrementalPlanner, PlannerError,
 };
+use super::worker::{RowTask, Spans, touched_edges};
 use crate::terrain::Dem;
+
+/// Fewest source rows worth handing half of to the worker.
+const MIN_WORKER_ROWS: usize = 8;
 
 /// Inclusive cell rectangle.
 #[derive(Debug, Clone, Copy)]
@@ -275,12 +279,6 @@ impl IncrementalPlanner {
         if lo <= hi { (hi - lo + 1) as usize } else { 0 }
     }
 
-    #[inline]
-    fn touched(&self, row: usize, col: usize) -> bool {
-        self.span_lo.get(row).is_some_and(|&lo| lo as usize <= col)
-            && self.span_hi.get(row).is_some_and(|&hi| col <= hi as usize)
-    }
-
     fn clear_spans(&mut self, rows: Option<(usize, usize)>) {
         if let Some((r0, r1)) = rows {
             // One reset per touched row.
@@ -292,7 +290,9 @@ impl IncrementalPlanner {
     }
 
     /// New records for every edge whose source or destination is touched,
-    /// each change handed to D* Lite with its old and new cost.
+    /// each change handed to D* Lite with its old and new cost. With a
+    /// worker, it computes the records of the later half of the rows while
+    /// this thread does the first half; this thread applies both.
     fn recompute_touched(
         &mut self,
         dem: &Dem,
@@ -303,9 +303,11 @@ impl IncrementalPlanner {
         let (rows, cols) = (self.rows, self.cols);
         let first = r0.saturating_sub(1);
         let last = (r1 + 1).min(rows - 1);
-        // Source rows of touched cells' edges: the touched rows +- 1.
+        let mut tasks = std::mem::take(&mut self.row_tasks);
+        tasks.clear();
+        // Source rows of touched cells' edges: the touched rows +- 1; source
+        // columns: touched spans of rows row-1..=row+1, +- 1.
         for row in first..=last {
-            // Source columns: touched spans of rows row-1..=row+1, +- 1.
             let mut lo = usize::MAX;
             let mut hi = 0usize;
             for r in row.saturating_sub(1)..=(row + 1).min(rows - 1) {
@@ -314,36 +316,92 @@ impl IncrementalPlanner {
                     hi = hi.max((self.span_hi[r] as usize + 1).min(cols - 1));
                 }
             }
-            if lo > hi {
-                continue;
-            }
-            for col in lo..=hi {
-                let source_touched = self.touched(row, col);
-                for dir in 0..DIRECTIONS {
-                    let Some((tr, tc)) = neighbour(rows, cols, row, col, dir) else {
-                        continue;
-                    };
-                    if !source_touched && !self.touched(tr, tc) {
-                        continue;
-                    }
-                    let record = self.record_of(dem, (row, col), dir);
-                    effect.edges_recomputed += 1;
-                    let s = row * cols + col;
-                    let edge = (tr * cols + tc) * DIRECTIONS + dir;
-                    let old = self.store.records[edge];
-                    if old == record {
-                        continue;
-                    }
-                    let code = self.store.code(tr * cols + tc);
-                    let c_old = self.store.cost_with(edge, code);
-                    self.store.records[edge] = record;
-                    let c_new = self.store.cost_with(edge, code);
-                    effect.edges_changed += 1;
-                    self.search.edge_changed(&self.store, s, dir, c_old, c_new)?;
-                }
+            if lo <= hi {
+                // One task per map row: within the capacity reserved in `new`.
+                tasks.push(RowTask {
+                    row: row as u32,
+                    lo: lo as u32,
+                    hi: hi as u32,
+                });
             }
         }
-        Ok(())
+        let (span_lo, span_hi) = (
+            std::mem::take(&mut self.span_lo),
+            std::mem::take(&mut self.span_hi),
+        );
+        let spans = Spans {
+            lo: &span_lo,
+            hi: &span_hi,
+            row0: 0,
+        };
+        let half = tasks.len() / 2;
+        let posted = half >= MIN_WORKER_ROWS
+            && self
+                .worker
+                .as_ref()
+                .is_some_and(|w| w.post(dem, &tasks[half..], spans, self.footprint_cells));
+        let mine = if posted { &tasks[..half] } else { &tasks[..] };
+        let mut outcome = Ok(());
+        touched_edges((rows, cols), mine, spans, |at, dir, to| {
+            if outcome.is_ok() {
+                let record = self.record_of(dem, at, dir);
+                outcome = self.apply_record(at, dir, to, record, effect);
+            }
+        });
+        if posted {
+            let theirs = &tasks[half..];
+            let worker = self.worker.take();
+            let done = worker.as_ref().is_some_and(|w| {
+                w.collect(|records| {
+                    let mut next = records.iter();
+                    touched_edges((rows, cols), theirs, spans, |at, dir, to| {
+                        if let (Some(&record), true) = (next.next(), outcome.is_ok()) {
+                            outcome = self.apply_record(at, dir, to, record, effect);
+                        }
+                    });
+                })
+            });
+            self.worker = worker;
+            if !done {
+                // The worker could not do its share: do it here.
+                touched_edges((rows, cols), theirs, spans, |at, dir, to| {
+                    if outcome.is_ok() {
+                        let record = self.record_of(dem, at, dir);
+                        outcome = self.apply_record(at, dir, to, record, effect);
+                    }
+                });
+            }
+        }
+        self.span_lo = span_lo;
+        self.span_hi = span_hi;
+        self.row_tasks = tasks;
+        outcome
+    }
+
+    /// Stores the new record of edge `at -> dir` (arriving at `to`) and
+    /// hands a change of cost to D* Lite.
+    fn apply_record(
+        &mut self,
+        at: (usize, usize),
+        dir: usize,
+        to: (usize, usize),
+        record: crate::model::EdgeRecord,
+        effect: &mut ChangeEffect,
+    ) -> Result<(), super::heap::HeapFull> {
+        let cols = self.cols;
+        effect.edges_recomputed += 1;
+        let t = to.0 * cols + to.1;
+        let edge = t * DIRECTIONS + dir;
+        if self.store.records[edge] == record {
+            return Ok(());
+        }
+        let code = self.store.code(t);
+        let c_old = self.store.cost_with(edge, code);
+        self.store.records[edge] = record;
+        let c_new = self.store.cost_with(edge, code);
+        effect.edges_changed += 1;
+        self.search
+            .edge_changed(&self.store, at.0 * cols + at.1, dir, c_old, c_new)
     }
 
     /// Re-codes the cells of `area` whose slip source changed with the

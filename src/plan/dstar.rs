@@ -55,7 +55,8 @@ impl Node {
         rhs: f32::INFINITY,
     };
 
-    /// Open in a fresh search: not settled, and `key` is its live entry.
+    /// Open in a fresh search: not settled, and `key` is its live entry
+    /// (the entry pushed with the current `rhs`).
     #[inline]
     fn is_frontier(&self, key: Key) -> bool {
         !self.g.is_finite() && same(key.k2, self.rhs)
@@ -278,7 +279,9 @@ impl DStar {
             let Some((k_old, u)) = self.open.top() else {
                 return Ok((SearchEnd::Settled, expansions));
             };
-            if !(k_old.less(&self.key_at(start, self.start_rc)) || self.nodes[start].rhs > self.nodes[start].g) {
+            if !(k_old.less(&self.key_at(start, self.start_rc))
+                || self.nodes[start].rhs > self.nodes[start].g)
+            {
                 return Ok((SearchEnd::Settled, expansions));
             }
             if limit > 0 && expansions as u64 >= limit {
@@ -359,8 +362,11 @@ impl DStar {
                 break;
             };
             let ui = u as usize;
-            if self.nodes[ui].g.is_finite() || !same(key.k2, self.nodes[ui].rhs) {
-                continue; // settled already, or a stale duplicate
+            // `rhs` only falls and each fall pushes a smaller key, so the
+            // first entry of a vertex to pop is its live one; later ones
+            // find it settled.
+            if self.nodes[ui].g.is_finite() {
+                continue;
             }
             if limit > 0 && expansions as u64 >= limit {
                 self.open.lazy_push(u, key)?;
@@ -389,18 +395,24 @@ impl DStar {
                 }
                 self.nodes[s].rhs = candidate;
                 let s_rc = (rc.0.wrapping_add_signed(-dr), rc.1.wrapping_add_signed(-dc));
-                let key = self.key_at(s, s_rc);
+                let h = self.h_of(s_rc.0.abs_diff(self.start_rc.0), s_rc.1.abs_diff(self.start_rc.1));
+                let key = Key {
+                    k1: candidate + h + self.km,
+                    k2: candidate,
+                };
                 if self.open.lazy_push(s as u32, key).is_err() {
                     // Full of duplicates: keep the live entries, then push.
                     let nodes = &self.nodes;
-                    self.open.lazy_compact(|item, k| nodes[item as usize].is_frontier(k));
+                    self.open
+                        .lazy_compact(|item, k| nodes[item as usize].is_frontier(k));
                     self.open.lazy_push(s as u32, key)?;
                 }
             }
         }
         // The frontier becomes the indexed open list.
         let nodes = &self.nodes;
-        self.open.finish_lazy(|item, k| nodes[item as usize].is_frontier(k));
+        self.open
+            .finish_lazy(|item, k| nodes[item as usize].is_frontier(k));
         match end {
             Some(end) => Ok((end, expansions)),
             None => Err(SearchFault::IterationBound { bound }),

@@ -11,7 +11,7 @@
 use super::grid::{DIRECTIONS, HEADING_SIN_COS, neighbour, step_length_m};
 use crate::model::cost::climb_not_decreasing;
 use crate::model::table::round_up_f32;
-use crate::model::{CostModel, CostTable, EdgeRecord, Pose, SlipSource, Traversability};
+use crate::model::{CostModel, CostTable, EdgeRecord, Heights, Pose, SlipSource, Traversability};
 use crate::terrain::Dem;
 
 /// The online window (MODEL.md section 3): inside `radius_m` of the rover,
@@ -109,7 +109,7 @@ impl EdgeEvaluator {
     /// direction `dir`, `None` on a no-data cell or an invalid pose.
     #[inline]
     pub fn pose_for(
-        dem: &Dem,
+        dem: &impl Heights,
         traversability: &Traversability,
         row: usize,
         col: usize,
@@ -127,7 +127,7 @@ impl EdgeEvaluator {
     #[inline]
     pub fn record_with(
         &self,
-        dem: &Dem,
+        dem: &impl Heights,
         (row, col): (usize, usize),
         dir: usize,
         mut pose_of: impl FnMut(usize, usize, usize) -> Option<Pose>,

@@ -242,19 +242,19 @@ impl IndexedHeap {
 
 /// Lazy mode: the same slots as a plain binary heap without positions,
 /// for a fresh search that pushes duplicates instead of updating keys
-/// (issue 8: a from-scratch search as cheap as A*'s). Ties on `k1` go to
-/// the larger `k2` (the deeper vertex), then the smaller item. Only valid
-/// while the indexed heap is empty; [`IndexedHeap::finish_lazy`] turns
-/// what is left into an indexed heap again.
+/// (issue 8: a from-scratch search as cheap as A*'s). Ordered by `k1`,
+/// then item, as one 64-bit integer (`k1 >= 0`, so its bits order like
+/// its value). Only valid while the indexed heap is empty;
+/// [`IndexedHeap::finish_lazy`] turns what is left into an indexed heap.
 impl IndexedHeap {
     #[inline]
+    fn lazy_rank(e: &Entry) -> u64 {
+        (u64::from(e.key.k1.to_bits()) << 32) | u64::from(e.item)
+    }
+
+    #[inline]
     fn lazy_before(a: &Entry, b: &Entry) -> bool {
-        a.key
-            .k1
-            .total_cmp(&b.key.k1)
-            .then_with(|| b.key.k2.total_cmp(&a.key.k2))
-            .then_with(|| a.item.cmp(&b.item))
-            == Ordering::Less
+        Self::lazy_rank(a) < Self::lazy_rank(b)
     }
 
     /// Pushes `item` with `key`; hands it back when every slot is taken.
@@ -450,7 +450,7 @@ mod tests {
 
         #[test]
         fn lazy_mode_pops_in_order_and_finishes_as_an_indexed_heap(
-            pushes in proptest::collection::vec((0u32..16, -20i32..20, 0i32..5), 1..60),
+            pushes in proptest::collection::vec((0u32..16, 0i32..40, 0i32..5), 1..60),
             pops in 0usize..30,
         ) {
             let mut h = IndexedHeap::new(64);
@@ -460,11 +460,11 @@ mod tests {
                 h.lazy_push(item, key).unwrap();
                 model.push((key.k1, key.k2, item));
             }
-            // Lazy order: k1 up, k2 down, item up.
-            model.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.total_cmp(&a.1)).then(a.2.cmp(&b.2)));
+            // Lazy order: k1 up, item up (k2 is not looked at).
+            model.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
             for want in model.iter().take(pops) {
                 let (k, i) = h.lazy_pop().unwrap();
-                prop_assert_eq!((k.k1, k.k2, i), *want);
+                prop_assert_eq!((k.k1, i), (want.0, want.2));
             }
             // Keep the items' last-pushed... any rule: here, even items.
             h.finish_lazy(|item, _| item % 2 == 0);

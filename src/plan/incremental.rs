@@ -40,6 +40,7 @@ use super::grid::{DIRECTIONS, OutsideMap, check_inside};
 use super::heap::HeapFull;
 use super::pose_cache::PoseCache;
 use super::publish::Published;
+use super::worker::{RecordWorker, RowTask};
 use crate::model::{CostModel, EdgeRecord, RoverParams, Traversability};
 use crate::terrain::Dem;
 use thiserror::Error;
@@ -190,6 +191,10 @@ pub struct IncrementalPlanner {
     pub(super) span_hi: Vec<u32>,
     /// Poses shared by the edges of one repair (the DEM is fixed meanwhile).
     pub(super) poses: PoseCache,
+    /// The source rows of a patch repair (scratch, one per map row).
+    pub(super) row_tasks: Vec<RowTask>,
+    /// The second thread for patch records (`worker-threads = 2`).
+    pub(super) worker: Option<RecordWorker>,
     published: Published,
     pub(super) full_replans: usize,
     /// Expansions of the last fresh search (the repair budget's scale).
@@ -215,13 +220,18 @@ impl IncrementalPlanner {
         check_inside(rows, cols, "start", start)?;
         check_inside(rows, cols, "goal", goal)?;
         let cells = dem.cell_count();
-        let layout = MemoryLayout::for_grid(rows, cols, traversability.curves.len());
+        let layout = MemoryLayout::for_grid(rows, cols, traversability.curves.len(), config.worker_threads);
         layout.check(config.memory_budget_bytes)?;
         let footprint_cells = footprint_cells(&traversability.rover, dem.resolution_m());
         let start_i = (start.0 * cols + start.1) as u32;
         let goal_i = (goal.0 * cols + goal.1) as u32;
         let h_per_cell = traversability.cost.w_distance * dem.resolution_m();
         let evaluator = EdgeEvaluator::new(&traversability, model, dem.resolution_m());
+        let worker = if config.worker_threads > 1 {
+            RecordWorker::start(dem, evaluator.clone())
+        } else {
+            None
+        };
         let mut planner = Self {
             rows,
             cols,
@@ -236,6 +246,8 @@ impl IncrementalPlanner {
             span_lo: vec![u32::MAX; rows],
             span_hi: vec![0; rows],
             poses: PoseCache::new(cells),
+            row_tasks: Vec::with_capacity(rows),
+            worker,
             published: Published::new(cells),
             full_replans: 0,
             last_fresh_expansions: 0,
@@ -276,6 +288,8 @@ impl IncrementalPlanner {
             + self.search.reserved_bytes()
             + self.published.reserved_bytes()
             + (self.span_lo.capacity() + self.span_hi.capacity()) * size_of::<u32>()
+            + self.row_tasks.capacity() * size_of::<RowTask>()
+            + self.worker.as_ref().map_or(0, RecordWorker::reserved_bytes)
             + self.poses.reserved_bytes()) as u64
     }
 
@@ -429,6 +443,10 @@ impl IncrementalPlanner {
             .evaluator
             .set_traversability(traversability, model, self.resolution_m);
         self.store.refresh_code_sets();
+        if let Some(w) = &self.worker {
+            // A profile change, not the replanning loop: this clone allocates.
+            w.set_evaluator(&self.store.evaluator);
+        }
         self.rebuild_all(dem);
         Ok(self.full_effect(self.rows * self.cols))
     }
@@ -584,13 +602,13 @@ mod tests {
         assert_eq!(
             e,
             PlannerError::Budget(BudgetExceeded {
-                needed: 60 * 512 * 512 + 512 * 512 / 4 + 8 * 512 + 512 * 1024 + 13 * (4097 * 4 + 8),
+                needed: 60 * 512 * 512 + 512 * 512 / 4 + 20 * 512 + 256 * 1024 + 13 * (4097 * 4 + 8),
                 limit: 8 * MIB
             })
         );
         let text = e.to_string();
         assert!(
-            text.contains("16535708 bytes") && text.contains("8388608 bytes"),
+            text.contains("16279708 bytes") && text.contains("8388608 bytes"),
             "{text}"
         );
     }
@@ -604,7 +622,7 @@ mod tests {
         // of source codes; the tables of 10 curves.
         assert_eq!(
             p.reserved_bytes(),
-            60 * 1600 + 50 * 8 + 8 * 40 + 256 * 32 + 13 * (4097 * 4 + 8)
+            60 * 1600 + 50 * 8 + 20 * 40 + 256 * 32 + 13 * (4097 * 4 + 8)
         );
         let r = p.replan().unwrap();
         assert_eq!(r.status, ReplanStatus::Replaced);

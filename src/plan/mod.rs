@@ -20,6 +20,7 @@ pub mod incremental;
 mod pose_cache;
 mod publish;
 pub mod tolerance;
+mod worker;
 
 pub use astar::{AStar, PlanError, PlannedPath};
 pub use baseline::{pathfinding_astar, pathfinding_astar_counted};

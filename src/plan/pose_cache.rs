@@ -8,8 +8,9 @@
 
 use crate::model::Pose;
 
-/// Most slots: enough for the poses of a 32 x 32 patch repair.
-pub const POSE_CACHE_SLOTS: usize = 1 << 14;
+/// Most slots: enough for one heading's poses of a 64 x 64 patch repair
+/// (repairs go heading by heading).
+pub const POSE_CACHE_SLOTS: usize = 1 << 13;
 /// Fewest slots.
 const MIN_SLOTS: usize = 1 << 8;
 
@@ -35,7 +36,7 @@ pub struct PoseCache {
 
 impl PoseCache {
     /// Slots for a grid of `cells`: a power of two near `cells / 16`
-    /// (2 B per cell), between 256 and [`POSE_CACHE_SLOTS`].
+    /// (2 B per cell), between 256 and [`POSE_CACHE_SLOTS`] (256 KiB).
     pub fn slots_for(cells: usize) -> usize {
         let target = (cells / 16).clamp(MIN_SLOTS, POSE_CACHE_SLOTS);
         // Largest power of two not above the target.
@@ -47,8 +48,18 @@ impl PoseCache {
         (Self::slots_for(cells) * size_of::<Slot>()) as u64
     }
 
+    /// Bytes a cache of `slots` slots reserves.
+    pub fn bytes_for_slots(slots: usize) -> u64 {
+        (slots.next_power_of_two() * size_of::<Slot>()) as u64
+    }
+
     /// Reserves every slot for a grid of `cells`.
     pub fn new(cells: usize) -> Self {
+        Self::with_slots(Self::slots_for(cells))
+    }
+
+    /// A cache of `slots` slots (rounded up to a power of two).
+    pub fn with_slots(slots: usize) -> Self {
         let empty = Slot {
             key: 0,
             batch: 0,
@@ -56,7 +67,7 @@ impl PoseCache {
             roll_rad: 0.0,
             pitch_rad: 0.0,
         };
-        let slots = Self::slots_for(cells);
+        let slots = slots.next_power_of_two().max(2);
         Self {
             slots: vec![empty; slots],
             shift: 64 - slots.trailing_zeros(),
@@ -116,6 +127,7 @@ mod tests {
         assert_eq!(PoseCache::slots_for(512 * 512), POSE_CACHE_SLOTS);
         assert_eq!(PoseCache::slots_for(256 * 256), 4096);
         assert_eq!(PoseCache::slots_for(1024 * 1024), POSE_CACHE_SLOTS);
+        assert_eq!(PoseCache::bytes_for_slots(4096), 4096 * 32);
         assert_eq!(PoseCache::slots_for(10), 256);
         assert_eq!(PoseCache::slots_for(100_000), 4096);
         assert_eq!(size_of::<Slot>(), 32);
