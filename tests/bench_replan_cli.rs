@@ -58,11 +58,16 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
     assert_eq!(j["allocations_in_loop"], 0);
     assert_eq!(j["cost_mismatches"], 0);
     assert_eq!(j["cache_mismatches"], 0);
-    // 60 B per cell, 2-bit source codes, 20 B per row, 512 pose-cache slots
+    // 60 B per cell, 2-bit source codes, 1-bit marks, 20 B per row, 512 pose-cache slots
     // of 32 B and the slip tables of 10 curves.
     assert_eq!(
         j["reserved_bytes"],
-        60 * 96 * 96 + (96 * 96usize).div_ceil(32) * 8 + 20 * 96 + 512 * 32 + 13 * (4097 * 4 + 8)
+        60 * 96 * 96
+            + (96 * 96usize).div_ceil(32) * 8
+            + (96 * 96usize).div_ceil(64) * 8
+            + 20 * 96
+            + 512 * 32
+            + 13 * (4097 * 4 + 8)
     );
     assert_eq!(j["scenario"], "ahead");
     std::fs::remove_dir_all(dir).unwrap();
@@ -137,9 +142,9 @@ fn a_budget_below_the_map_is_refused_at_start_in_one_line() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    // 128 x 128 cells: 60 B per cell + 2-bit codes + 20 B per row + a pose
+    // 128 x 128 cells: 60 B per cell + 2-bit codes + 1-bit marks + 20 B per row + a pose
     // cache of 1024 slots of 32 B + the tables.
-    let needed = 60 * 128 * 128 + 128 * 128 / 4 + 20 * 128 + 1024 * 32 + 13 * (4097 * 4 + 8);
+    let needed = 60 * 128 * 128 + 128 * 128 / 4 + 128 * 128 / 8 + 20 * 128 + 1024 * 32 + 13 * (4097 * 4 + 8);
     assert!(err.contains(&format!("{needed} bytes")), "{err}");
     assert!(err.contains("524288 bytes"), "{err}");
     std::fs::remove_dir_all(dir).unwrap();

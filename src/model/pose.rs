@@ -73,6 +73,12 @@ impl Heights for Dem {
     fn elevation(&self, row: usize, col: usize) -> Option<f32> {
         self.get(row, col)
     }
+
+    /// The DEM's own bilinear (the same arithmetic, one index computation).
+    #[inline]
+    fn bilinear(&self, u: f64, v: f64) -> Option<f64> {
+        Dem::bilinear(self, u, v)
+    }
 }
 
 /// A copy of the rectangle `row0.. x col0..` of a map's elevations, with

@@ -76,7 +76,7 @@ pub struct MemoryLayout {
     pub path_bytes: u64,
     pub row_span_bytes: u64,
     pub pose_cache_bytes: u64,
-    /// Slip source codes (2 bits per cell).
+    /// Slip source codes (2 bits per cell) and change marks (1 bit).
     pub source_code_bytes: u64,
     /// Slip tables (fixed per curve set).
     pub table_bytes: u64,
@@ -104,8 +104,10 @@ impl MemoryLayout {
             } else {
                 0
             },
+            // 2-bit source codes and the 1-bit dirty marks.
             source_code_bytes: EdgeStore::bytes_for(cells)
-                .saturating_sub(n.saturating_mul((DIRECTIONS * size_of::<u32>()) as u64)),
+                .saturating_sub(n.saturating_mul((DIRECTIONS * size_of::<u32>()) as u64))
+                + (cells.div_ceil(64) * size_of::<u64>()) as u64,
             table_bytes: CostTable::bytes_for(curve_count) as u64,
             row_span_bytes: (rows as u64).saturating_mul(Self::BYTES_PER_ROW),
             cells,
@@ -153,11 +155,11 @@ mod tests {
         assert_eq!(MemoryLayout::BYTES_PER_CELL, 60);
         let l = MemoryLayout::for_grid(512, 512, 10, 1);
         assert_eq!(PoseCache::bytes_for(512 * 512), 256 * 1024);
-        assert_eq!(l.source_code_bytes, 512 * 512 / 4);
+        assert_eq!(l.source_code_bytes, 512 * 512 / 4 + 512 * 512 / 8);
         assert_eq!(l.table_bytes, 13 * (4097 * 4 + 8));
         assert_eq!(
             l.total_bytes(),
-            60 * 512 * 512 + 512 * 512 / 4 + 20 * 512 + 256 * 1024 + 13 * (4097 * 4 + 8)
+            60 * 512 * 512 + 512 * 512 / 4 + 512 * 512 / 8 + 20 * 512 + 256 * 1024 + 13 * (4097 * 4 + 8)
         );
         // Within 64 B per cell on the benchmark's grid, with the worker too.
         assert!(l.total_bytes() <= 64 * 512 * 512);
@@ -173,12 +175,12 @@ mod tests {
         assert_eq!(
             e,
             BudgetExceeded {
-                needed: 16_279_708,
+                needed: 16_312_476,
                 limit: 1_048_576
             }
         );
         let text = e.to_string();
-        assert!(text.contains("16279708 bytes (15.53 MiB)"), "{text}");
+        assert!(text.contains("16312476 bytes (15.56 MiB)"), "{text}");
         assert!(text.contains("1048576 bytes (1.00 MiB)"), "{text}");
     }
 }

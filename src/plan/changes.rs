@@ -341,12 +341,9 @@ impl IncrementalPlanner {
                 .as_ref()
                 .is_some_and(|w| w.post(dem, &tasks[half..], spans, self.footprint_cells));
         let mine = if posted { &tasks[..half] } else { &tasks[..] };
-        let mut outcome = Ok(());
         touched_edges((rows, cols), mine, spans, |at, dir, to| {
-            if outcome.is_ok() {
-                let record = self.record_of(dem, at, dir);
-                outcome = self.apply_record(at, dir, to, record, effect);
-            }
+            let record = self.record_of(dem, at, dir);
+            self.apply_record(at, dir, to, record, effect);
         });
         if posted {
             let theirs = &tasks[half..];
@@ -355,8 +352,8 @@ impl IncrementalPlanner {
                 w.collect(|records| {
                     let mut next = records.iter();
                     touched_edges((rows, cols), theirs, spans, |at, dir, to| {
-                        if let (Some(&record), true) = (next.next(), outcome.is_ok()) {
-                            outcome = self.apply_record(at, dir, to, record, effect);
+                        if let Some(&record) = next.next() {
+                            self.apply_record(at, dir, to, record, effect);
                         }
                     });
                 })
@@ -365,21 +362,20 @@ impl IncrementalPlanner {
             if !done {
                 // The worker could not do its share: do it here.
                 touched_edges((rows, cols), theirs, spans, |at, dir, to| {
-                    if outcome.is_ok() {
-                        let record = self.record_of(dem, at, dir);
-                        outcome = self.apply_record(at, dir, to, record, effect);
-                    }
+                    let record = self.record_of(dem, at, dir);
+                    self.apply_record(at, dir, to, record, effect);
                 });
             }
         }
         self.span_lo = span_lo;
         self.span_hi = span_hi;
+        let outcome = self.settle_marked(&tasks);
         self.row_tasks = tasks;
         outcome
     }
 
-    /// Stores the new record of edge `at -> dir` (arriving at `to`) and
-    /// hands a change of cost to D* Lite.
+    /// Stores the new record of edge `at -> dir` (arriving at `to`); a
+    /// changed record marks its source for [`settle_marked`](Self::settle_marked).
     fn apply_record(
         &mut self,
         at: (usize, usize),
@@ -387,25 +383,77 @@ impl IncrementalPlanner {
         to: (usize, usize),
         record: crate::model::EdgeRecord,
         effect: &mut ChangeEffect,
-    ) -> Result<(), super::heap::HeapFull> {
+    ) {
         let cols = self.cols;
         effect.edges_recomputed += 1;
-        let t = to.0 * cols + to.1;
-        let edge = t * DIRECTIONS + dir;
-        if self.store.records[edge] == record {
-            return Ok(());
+        let edge = (to.0 * cols + to.1) * DIRECTIONS + dir;
+        if self.store.records[edge] != record {
+            self.store.records[edge] = record;
+            effect.edges_changed += 1;
+            self.mark(at.0 * cols + at.1);
         }
-        let code = self.store.code(t);
-        let c_old = self.store.cost_with(edge, code);
-        self.store.records[edge] = record;
-        let c_new = self.store.cost_with(edge, code);
-        effect.edges_changed += 1;
-        self.search
-            .edge_changed(&self.store, at.0 * cols + at.1, dir, c_old, c_new)
+    }
+
+    #[inline]
+    fn mark(&mut self, cell: usize) {
+        if let Some(w) = self.dirty.get_mut(cell / 64) {
+            *w |= 1 << (cell % 64);
+        }
+    }
+
+    #[inline]
+    fn marked(&self, cell: usize) -> bool {
+        self.dirty
+            .get(cell / 64)
+            .is_some_and(|w| w >> (cell % 64) & 1 != 0)
+    }
+
+    #[inline]
+    fn unmark(&mut self, cell: usize) {
+        if let Some(w) = self.dirty.get_mut(cell / 64) {
+            *w &= !(1 << (cell % 64));
+        }
+    }
+
+    /// D* Lite's edge-change step, batched: a source `s` whose outgoing
+    /// edges changed gets `rhs(s) = min over s' of c(s, s') + g(s')` once,
+    /// from the new costs (the definition `rhs` always satisfies), and is
+    /// re-queued if that changed it. `sources` yields every cell that may
+    /// be marked (`pick(s)` says whether to settle it).
+    fn settle(
+        &mut self,
+        sources: impl Iterator<Item = usize>,
+        mut pick: impl FnMut(&Self, usize) -> bool,
+    ) -> Result<(), super::heap::HeapFull> {
+        let goal = self.search.goal as usize;
+        for s in sources {
+            if s == goal || !pick(self, s) {
+                continue;
+            }
+            let rhs = self.search.min_successor(&self.store, s);
+            if !super::dstar::same(rhs, self.search.nodes[s].rhs) {
+                self.search.nodes[s].rhs = rhs;
+                self.search.update_vertex(s)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Settles and unmarks the marked sources of `tasks`.
+    fn settle_marked(&mut self, tasks: &[RowTask]) -> Result<(), super::heap::HeapFull> {
+        let cols = self.cols;
+        let cells = tasks
+            .iter()
+            .flat_map(move |t| (t.lo as usize..=t.hi as usize).map(move |c| t.row as usize * cols + c));
+        let outcome = self.settle(cells.clone(), |p, s| p.marked(s));
+        for cell in cells {
+            self.unmark(cell);
+        }
+        outcome
     }
 
     /// Re-codes the cells of `area` whose slip source changed with the
-    /// window and re-prices their incoming edges, one cell at a time.
+    /// window, then settles every source with an edge into one of them.
     fn recode_window(&mut self, area: Rect, effect: &mut ChangeEffect) -> Result<(), super::heap::HeapFull> {
         let (rows, cols) = (self.rows, self.cols);
         let window = self.window;
@@ -413,7 +461,7 @@ impl IncrementalPlanner {
             Some(w) => self.store.code_for(w.curve, self.window_code),
             None => 0,
         };
-        // Bounded by the window rectangle, 8 incoming edges per cell.
+        // Pass 1, bounded by the window rectangle: the new codes.
         for row in area.r0..=area.r1 {
             for col in area.c0..=area.c1 {
                 let cell = row * cols + col;
@@ -422,33 +470,39 @@ impl IncrementalPlanner {
                 } else {
                     0
                 };
-                let have = self.store.code(cell);
-                if want == have {
-                    continue;
-                }
-                effect.changed_cells += 1;
-                // The 8 edges into `cell` are recorded at it.
-                let mut old = [f32::INFINITY; DIRECTIONS];
-                for (dir, slot) in old.iter_mut().enumerate() {
-                    *slot = self.store.cost_with(cell * DIRECTIONS + dir, have);
-                }
-                self.store.set_code(cell, want);
-                for (dir, &c_old) in old.iter().enumerate() {
-                    if !c_old.is_finite() {
-                        continue;
-                    }
-                    let Some((sr, sc)) = neighbour(rows, cols, row, col, opposite(dir)) else {
-                        continue;
-                    };
-                    let s = sr * cols + sc;
-                    let c_new = self.store.cost_with(cell * DIRECTIONS + dir, want);
-                    effect.edges_changed += 1;
-                    self.search.edge_changed(&self.store, s, dir, c_old, c_new)?;
+                if want != self.store.code(cell) {
+                    self.store.set_code(cell, want);
+                    self.mark(cell);
+                    effect.changed_cells += 1;
+                    effect.edges_changed += (0..DIRECTIONS)
+                        .filter(|d| self.store.exists(cell * DIRECTIONS + d))
+                        .count();
                 }
             }
         }
+        // Pass 2: the sources around them, each settled once.
+        let grown = Rect {
+            r0: area.r0.saturating_sub(1),
+            r1: (area.r1 + 1).min(rows - 1),
+            c0: area.c0.saturating_sub(1),
+            c1: (area.c1 + 1).min(cols - 1),
+        };
+        let sources =
+            (grown.r0..=grown.r1).flat_map(move |r| (grown.c0..=grown.c1).map(move |c| r * cols + c));
+        let outcome = self.settle(sources, |p, s| {
+            (0..DIRECTIONS).any(|d| {
+                p.search
+                    .out_edge(s, d)
+                    .is_some_and(|(t, e)| p.store.exists(e) && p.marked(t))
+            })
+        });
+        for row in area.r0..=area.r1 {
+            for col in area.c0..=area.c1 {
+                self.unmark(row * cols + col);
+            }
+        }
         self.window_code = code;
-        Ok(())
+        outcome
     }
 
     /// Cells whose centre can lie within the window, clipped to the map.

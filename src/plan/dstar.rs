@@ -203,37 +203,6 @@ impl DStar {
         best
     }
 
-    /// D* Lite's edge-change step for edge `u -> dir` whose cost went from
-    /// `c_old` to `c_new` (both as the search sees them).
-    #[inline]
-    pub fn edge_changed(
-        &mut self,
-        store: &EdgeStore,
-        u: usize,
-        dir: usize,
-        c_old: f32,
-        c_new: f32,
-    ) -> Result<(), HeapFull> {
-        if u == self.goal as usize || same(c_old, c_new) {
-            return Ok(());
-        }
-        let Some((t, _)) = self.out_edge(u, dir) else {
-            return Ok(());
-        };
-        let g_v = self.nodes[t].g;
-        if c_new < c_old {
-            let candidate = c_new + g_v;
-            if candidate < self.nodes[u].rhs {
-                self.nodes[u].rhs = candidate;
-                self.update_vertex(u)?;
-            }
-        } else if same(self.nodes[u].rhs, c_old + g_v) {
-            self.nodes[u].rhs = self.min_successor(store, u);
-            self.update_vertex(u)?;
-        }
-        Ok(())
-    }
-
     /// Restarts the search in place: every `g`, `rhs` to infinity, open list
     /// emptied, `km = 0`, the goal queued.
     pub fn reinit(&mut self) {

@@ -193,6 +193,8 @@ pub struct IncrementalPlanner {
     pub(super) poses: PoseCache,
     /// The source rows of a patch repair (scratch, one per map row).
     pub(super) row_tasks: Vec<RowTask>,
+    /// One bit per cell: sources or destinations a batch of changes marked.
+    pub(super) dirty: Vec<u64>,
     /// The second thread for patch records (`worker-threads = 2`).
     pub(super) worker: Option<RecordWorker>,
     published: Published,
@@ -247,6 +249,7 @@ impl IncrementalPlanner {
             span_hi: vec![0; rows],
             poses: PoseCache::new(cells),
             row_tasks: Vec::with_capacity(rows),
+            dirty: vec![0; cells.div_ceil(64)],
             worker,
             published: Published::new(cells),
             full_replans: 0,
@@ -289,6 +292,7 @@ impl IncrementalPlanner {
             + self.published.reserved_bytes()
             + (self.span_lo.capacity() + self.span_hi.capacity()) * size_of::<u32>()
             + self.row_tasks.capacity() * size_of::<RowTask>()
+            + self.dirty.capacity() * size_of::<u64>()
             + self.worker.as_ref().map_or(0, RecordWorker::reserved_bytes)
             + self.poses.reserved_bytes()) as u64
     }
@@ -602,13 +606,18 @@ mod tests {
         assert_eq!(
             e,
             PlannerError::Budget(BudgetExceeded {
-                needed: 60 * 512 * 512 + 512 * 512 / 4 + 20 * 512 + 256 * 1024 + 13 * (4097 * 4 + 8),
+                needed: 60 * 512 * 512
+                    + 512 * 512 / 4
+                    + 512 * 512 / 8
+                    + 20 * 512
+                    + 256 * 1024
+                    + 13 * (4097 * 4 + 8),
                 limit: 8 * MIB
             })
         );
         let text = e.to_string();
         assert!(
-            text.contains("16279708 bytes") && text.contains("8388608 bytes"),
+            text.contains("16312476 bytes") && text.contains("8388608 bytes"),
             "{text}"
         );
     }
@@ -618,11 +627,11 @@ mod tests {
         let dem = bumpy(40);
         let mut p = planner(&dem, PlannerConfig::DEFAULT);
         assert_eq!(p.reserved_bytes(), p.layout().total_bytes());
-        // 1600 cells: the smallest pose cache, 256 slots of 32 B; 50 words
+        // 1600 cells: the smallest pose cache, 256 slots of 32 B; 50 words of codes, 25 of marks
         // of source codes; the tables of 10 curves.
         assert_eq!(
             p.reserved_bytes(),
-            60 * 1600 + 50 * 8 + 20 * 40 + 256 * 32 + 13 * (4097 * 4 + 8)
+            60 * 1600 + 50 * 8 + 25 * 8 + 20 * 40 + 256 * 32 + 13 * (4097 * 4 + 8)
         );
         let r = p.replan().unwrap();
         assert_eq!(r.status, ReplanStatus::Replaced);
