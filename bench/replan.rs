@@ -2,8 +2,10 @@
 //! `bench/scenario.rs` (issues 3 and 8) at 512 x 512 cells with 32 x 32
 //! patches, timed with `std::time::Instant`, heap allocations inside the
 //! incremental planner's measured steps counted by this binary's global
-//! allocator. Same numbers as `slipnav bench replan --scenario all`;
-//! arguments after `--`: `[size] [patch] [steps] [seed] [worker threads]`.
+//! allocator. Same numbers as `slipnav bench replan --scenario NAME`;
+//! arguments after `--`: `[size] [patch] [steps] [seed] [worker threads]`
+//! and scenario names (default: every one). The JSON of every run goes to
+//! `target/replan-bench.json`.
 
 #[path = "scenario.rs"]
 mod scenario;
@@ -30,8 +32,18 @@ fn main() -> ExitCode {
     };
     let mut config = profile.planner;
     config.worker_threads = arg(4, config.worker_threads as u64) as usize;
+    let named: Vec<Scenario> = std::env::args()
+        .skip(1)
+        .filter_map(|a| Scenario::from_name(&a))
+        .collect();
+    let chosen = if named.is_empty() {
+        Scenario::ALL.to_vec()
+    } else {
+        named
+    };
     let mut ok = true;
-    for scenario in Scenario::ALL {
+    let mut all = serde_json::Map::new();
+    for scenario in chosen {
         let spec = ScenarioSpec {
             scenario,
             size_cells: arg(0, d.size_cells as u64) as usize,
@@ -44,12 +56,17 @@ fn main() -> ExitCode {
             Ok(report) => {
                 print!("{}", report.to_text());
                 ok &= report.cost_mismatches() == 0 && report.cache_mismatches == 0;
+                all.insert(scenario.name().to_string(), report.to_json());
             }
             Err(e) => {
                 eprintln!("replan bench: {e}");
                 return ExitCode::FAILURE;
             }
         }
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/replan-bench.json");
+    if let Err(e) = std::fs::write(&path, serde_json::Value::Object(all).to_string()) {
+        eprintln!("replan bench: cannot write {}: {e}", path.display());
     }
     if ok {
         ExitCode::SUCCESS

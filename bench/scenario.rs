@@ -185,6 +185,8 @@ pub struct ScenarioReport {
     pub reached_goal: bool,
     pub distance_m: f64,
     pub full_replans: usize,
+    /// Patch repairs the worker thread shared.
+    pub worker_jobs: usize,
 }
 
 /// Latency statistics of one solver over a set of steps.
@@ -838,6 +840,7 @@ pub fn run<M: Meter>(
         reached_goal: run.rover == run.goal,
         distance_m: run.distance_m,
         full_replans: run.planner.full_replans(),
+        worker_jobs: run.planner.worker_jobs(),
     })
 }
 
@@ -930,6 +933,7 @@ impl ScenarioReport {
                 "exhausted": self.count_status(|s| matches!(s, ReplanStatus::Exhausted { .. })),
             },
             "full_replans": self.full_replans,
+            "worker_jobs": self.worker_jobs,
             "mean_edges_recomputed": edges,
             "update_ns_per_edge": ns_per_edge,
             "reached_goal": self.reached_goal,
@@ -998,11 +1002,12 @@ impl ScenarioReport {
         );
         let _ = writeln!(
             out,
-            "allocations in the incremental loop: {}; cost mismatches: {}; cache mismatches: {}; full replans: {}",
+            "allocations in the incremental loop: {}; cost mismatches: {}; cache mismatches: {}; full replans: {}; worker jobs: {}",
             self.allocations_in_loop(),
             self.cost_mismatches(),
             self.cache_mismatches,
-            self.full_replans
+            self.full_replans,
+            self.worker_jobs
         );
         let _ = writeln!(
             out,

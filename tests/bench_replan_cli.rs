@@ -14,6 +14,12 @@ fn slipnav(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// The record worker's buffers for a map of `rows` rows (DEM window,
+/// records, row tasks and spans, pose cache).
+fn worker_bytes(rows: usize) -> usize {
+    128 * 128 * 4 + 32768 * 4 + rows * 20 + 4096 * 32
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("slipnav-bench-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -58,8 +64,9 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
     assert_eq!(j["allocations_in_loop"], 0);
     assert_eq!(j["cost_mismatches"], 0);
     assert_eq!(j["cache_mismatches"], 0);
-    // 60 B per cell, 2-bit source codes, 1-bit marks, 20 B per row, 512 pose-cache slots
-    // of 32 B and the slip tables of 10 curves.
+    // 60 B per cell, 2-bit source codes, 1-bit marks, 20 B per row, 512
+    // pose-cache slots of 32 B, the slip tables of 10 curves and the record
+    // worker (the profile's default of 2 threads).
     assert_eq!(
         j["reserved_bytes"],
         60 * 96 * 96
@@ -68,6 +75,7 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
             + 20 * 96
             + 512 * 32
             + 13 * (4097 * 4 + 8)
+            + worker_bytes(96)
     );
     assert_eq!(j["scenario"], "ahead");
     std::fs::remove_dir_all(dir).unwrap();
@@ -144,7 +152,13 @@ fn a_budget_below_the_map_is_refused_at_start_in_one_line() {
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     // 128 x 128 cells: 60 B per cell + 2-bit codes + 1-bit marks + 20 B per row + a pose
     // cache of 1024 slots of 32 B + the tables.
-    let needed = 60 * 128 * 128 + 128 * 128 / 4 + 128 * 128 / 8 + 20 * 128 + 1024 * 32 + 13 * (4097 * 4 + 8);
+    let needed = 60 * 128 * 128
+        + 128 * 128 / 4
+        + 128 * 128 / 8
+        + 20 * 128
+        + 1024 * 32
+        + 13 * (4097 * 4 + 8)
+        + worker_bytes(128);
     assert!(err.contains(&format!("{needed} bytes")), "{err}");
     assert!(err.contains("524288 bytes"), "{err}");
     std::fs::remove_dir_all(dir).unwrap();

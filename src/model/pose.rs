@@ -90,8 +90,8 @@ pub struct HeightRegion {
     resolution_m: f64,
     row0: usize,
     col0: usize,
-    rows: usize,
-    cols: usize,
+    region_rows: usize,
+    region_cols: usize,
     z: Vec<f32>,
 }
 
@@ -104,8 +104,8 @@ impl HeightRegion {
             resolution_m,
             row0: 0,
             col0: 0,
-            rows: 0,
-            cols: 0,
+            region_rows: 0,
+            region_cols: 0,
             z: Vec::with_capacity(capacity),
         }
     }
@@ -135,7 +135,7 @@ impl HeightRegion {
                 None => return false,
             }
         }
-        (self.row0, self.col0, self.rows, self.cols) = (r0, c0, rows, cols);
+        (self.row0, self.col0, self.region_rows, self.region_cols) = (r0, c0, rows, cols);
         true
     }
 }
@@ -159,10 +159,34 @@ impl Heights for HeightRegion {
     #[inline]
     fn elevation(&self, row: usize, col: usize) -> Option<f32> {
         let (r, c) = (row.checked_sub(self.row0)?, col.checked_sub(self.col0)?);
-        if r >= self.rows || c >= self.cols {
+        if r >= self.region_rows || c >= self.region_cols {
             return None;
         }
-        self.z.get(r * self.cols + c).copied()
+        self.z.get(r * self.region_cols + c).copied()
+    }
+
+    /// The trait's arithmetic with one index computation for the 4 cells.
+    #[inline]
+    fn bilinear(&self, u: f64, v: f64) -> Option<f64> {
+        let (rows, cols) = (self.map_rows, self.map_cols);
+        if !(u >= 0.0 && v >= 0.0 && u <= (cols - 1) as f64 && v <= (rows - 1) as f64) {
+            return None;
+        }
+        let c0 = (u as usize).min(cols - 2);
+        let r0 = (v as usize).min(rows - 2);
+        let fu = u - c0 as f64;
+        let fv = v - r0 as f64;
+        let (r, c) = (r0.checked_sub(self.row0)?, c0.checked_sub(self.col0)?);
+        if r + 1 >= self.region_rows || c + 1 >= self.region_cols {
+            return None;
+        }
+        let i = r * self.region_cols + c;
+        let z00 = f64::from(*self.z.get(i)?);
+        let z01 = f64::from(*self.z.get(i + 1)?);
+        let z10 = f64::from(*self.z.get(i + self.region_cols)?);
+        let z11 = f64::from(*self.z.get(i + self.region_cols + 1)?);
+        let z = (z00 * (1.0 - fu) + z01 * fu) * (1.0 - fv) + (z10 * (1.0 - fu) + z11 * fu) * fv;
+        z.is_finite().then_some(z)
     }
 }
 

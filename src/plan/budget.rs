@@ -45,12 +45,12 @@ pub struct PlannerConfig {
 }
 
 impl PlannerConfig {
-    /// The `paper-rover` defaults: 64 MiB, 2 %, unbounded, one thread.
+    /// The `paper-rover` defaults: 64 MiB, 2 %, unbounded, two threads.
     pub const DEFAULT: Self = Self {
         memory_budget_bytes: 64 * MIB,
         hysteresis_fraction: 0.02,
         max_expansions_per_replan: 0,
-        worker_threads: 1,
+        worker_threads: 2,
     };
 }
 

@@ -27,8 +27,11 @@ use super::incremental::{
 use super::worker::{RowTask, Spans, touched_edges};
 use crate::terrain::Dem;
 
-/// Fewest source rows worth handing half of to the worker.
-const MIN_WORKER_ROWS: usize = 8;
+/// Fewest source rows worth handing to the worker, and keeping.
+const MIN_WORKER_ROWS: usize = 4;
+
+/// Share of a patch's source columns the planner's thread keeps, percent.
+const WORKER_SPLIT_PERCENT: usize = 55;
 
 /// Inclusive cell rectangle.
 #[derive(Debug, Clone, Copy)]
@@ -334,8 +337,20 @@ impl IncrementalPlanner {
             hi: &span_hi,
             row0: 0,
         };
-        let half = tasks.len() / 2;
+        // Split where the columns (about the edges) halve; the worker's
+        // share is a little smaller for its wake-up and the copy.
+        let total: usize = tasks.iter().map(|t| (t.hi - t.lo + 1) as usize).sum();
+        let mut half = tasks.len();
+        let mut seen = 0;
+        for (i, t) in tasks.iter().enumerate() {
+            seen += (t.hi - t.lo + 1) as usize;
+            if seen * 100 >= total * WORKER_SPLIT_PERCENT {
+                half = i + 1;
+                break;
+            }
+        }
         let posted = half >= MIN_WORKER_ROWS
+            && tasks.len() - half >= MIN_WORKER_ROWS
             && self
                 .worker
                 .as_ref()
@@ -359,6 +374,7 @@ impl IncrementalPlanner {
                 })
             });
             self.worker = worker;
+            self.worker_jobs += usize::from(done);
             if !done {
                 // The worker could not do its share: do it here.
                 touched_edges((rows, cols), theirs, spans, |at, dir, to| {

@@ -195,6 +195,8 @@ pub struct IncrementalPlanner {
     pub(super) row_tasks: Vec<RowTask>,
     /// One bit per cell: sources or destinations a batch of changes marked.
     pub(super) dirty: Vec<u64>,
+    /// Patch repairs whose records the worker shared.
+    pub(super) worker_jobs: usize,
     /// The second thread for patch records (`worker-threads = 2`).
     pub(super) worker: Option<RecordWorker>,
     published: Published,
@@ -250,6 +252,7 @@ impl IncrementalPlanner {
             poses: PoseCache::new(cells),
             row_tasks: Vec::with_capacity(rows),
             dirty: vec![0; cells.div_ceil(64)],
+            worker_jobs: 0,
             worker,
             published: Published::new(cells),
             full_replans: 0,
@@ -338,6 +341,16 @@ impl IncrementalPlanner {
 
     pub fn goal(&self) -> (usize, usize) {
         self.cell_of(self.search.goal)
+    }
+
+    /// Whether the record worker runs (`worker-threads = 2` and it started).
+    pub fn has_worker(&self) -> bool {
+        self.worker.is_some()
+    }
+
+    /// Patch repairs whose records the worker shared.
+    pub fn worker_jobs(&self) -> usize {
+        self.worker_jobs
     }
 
     /// Times a change fell back to a full recompute (after `new`).
@@ -565,6 +578,15 @@ mod tests {
     use crate::plan::EdgeCosts;
     use crate::plan::budget::MIB;
 
+    /// The worker's buffers for a map of `rows` rows: a 128 x 128 DEM
+    /// window, 32768 records, a task and two span words per row, 4096
+    /// pose slots of 32 B.
+    fn worker_bytes(rows: u64) -> u64 {
+        128 * 128 * 4 + 32768 * 4 + rows * 20 + 4096 * 32
+    }
+
+    const WORKER_512: u64 = 128 * 128 * 4 + 32768 * 4 + 512 * 20 + 4096 * 32;
+
     fn bumpy(n: usize) -> Dem {
         let z = (0..n * n)
             .map(|i| {
@@ -611,13 +633,14 @@ mod tests {
                     + 512 * 512 / 8
                     + 20 * 512
                     + 256 * 1024
-                    + 13 * (4097 * 4 + 8),
+                    + 13 * (4097 * 4 + 8)
+                    + WORKER_512,
                 limit: 8 * MIB
             })
         );
         let text = e.to_string();
         assert!(
-            text.contains("16312476 bytes") && text.contains("8388608 bytes"),
+            text.contains("16650396 bytes") && text.contains("8388608 bytes"),
             "{text}"
         );
     }
@@ -627,12 +650,23 @@ mod tests {
         let dem = bumpy(40);
         let mut p = planner(&dem, PlannerConfig::DEFAULT);
         assert_eq!(p.reserved_bytes(), p.layout().total_bytes());
-        // 1600 cells: the smallest pose cache, 256 slots of 32 B; 50 words of codes, 25 of marks
-        // of source codes; the tables of 10 curves.
+        // 1600 cells: the smallest pose cache, 256 slots of 32 B; 50 words
+        // of source codes, 25 of marks; the tables of 10 curves; the worker.
+        assert!(p.has_worker());
         assert_eq!(
             p.reserved_bytes(),
-            60 * 1600 + 50 * 8 + 25 * 8 + 20 * 40 + 256 * 32 + 13 * (4097 * 4 + 8)
+            60 * 1600 + 50 * 8 + 25 * 8 + 20 * 40 + 256 * 32 + 13 * (4097 * 4 + 8) + worker_bytes(40)
         );
+        // One thread: no worker, none of its bytes.
+        let single = planner(
+            &dem,
+            PlannerConfig {
+                worker_threads: 1,
+                ..PlannerConfig::DEFAULT
+            },
+        );
+        assert!(!single.has_worker());
+        assert_eq!(p.reserved_bytes() - single.reserved_bytes(), worker_bytes(40));
         let r = p.replan().unwrap();
         assert_eq!(r.status, ReplanStatus::Replaced);
         let expected = astar_cost(&dem, &p).unwrap();
