@@ -632,28 +632,11 @@ impl Run<'_> {
                     }
                 }
                 self.goal = goal;
-                self.step(
-                    meter,
-                    |planner, _| {
-                        planner.set_goal(goal)?;
-                        Ok(Default::default())
-                    },
-                    None,
-                )
-                .map(Some)
+                self.goal_step(meter)
             }
             Scenario::SameGoal => {
                 self.settle_after_move()?;
-                let goal = self.goal;
-                self.step(
-                    meter,
-                    |planner, _| {
-                        planner.set_goal(goal)?;
-                        Ok(Default::default())
-                    },
-                    None,
-                )
-                .map(Some)
+                self.goal_step(meter)
             }
             Scenario::NoPath => {
                 self.settle_after_move()?;
@@ -696,6 +679,16 @@ impl Run<'_> {
                 Ok(Some(sample))
             }
         }
+    }
+
+    /// A measured `set_goal(self.goal)` + replan.
+    fn goal_step<M: Meter>(&mut self, meter: &mut M) -> Result<Option<StepSample>, ScenarioError> {
+        let goal = self.goal;
+        let set = |planner: &mut IncrementalPlanner, _: &mut Dem| {
+            planner.set_goal(goal)?;
+            Ok(Default::default())
+        };
+        self.step(meter, set, None).map(Some)
     }
 
     /// Drives on (unmeasured): move, window follows, replan.

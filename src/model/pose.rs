@@ -40,17 +40,24 @@ pub trait Heights {
         }
         // u, v >= 0 here, so truncation is floor; the base cell stops one
         // short of the last row/column so the fraction can reach 1.0.
-        let c0 = (u as usize).min(cols - 2);
-        let r0 = (v as usize).min(rows - 2);
-        let fu = u - c0 as f64;
-        let fv = v - r0 as f64;
-        let z00 = f64::from(self.elevation(r0, c0)?);
-        let z01 = f64::from(self.elevation(r0, c0 + 1)?);
-        let z10 = f64::from(self.elevation(r0 + 1, c0)?);
-        let z11 = f64::from(self.elevation(r0 + 1, c0 + 1)?);
-        let z = (z00 * (1.0 - fu) + z01 * fu) * (1.0 - fv) + (z10 * (1.0 - fu) + z11 * fu) * fv;
-        z.is_finite().then_some(z)
+        let (r0, c0) = ((v as usize).min(rows - 2), (u as usize).min(cols - 2));
+        let corners = [
+            self.elevation(r0, c0)?,
+            self.elevation(r0, c0 + 1)?,
+            self.elevation(r0 + 1, c0)?,
+            self.elevation(r0 + 1, c0 + 1)?,
+        ];
+        blend(u - c0 as f64, v - r0 as f64, corners)
     }
+}
+
+/// The bilinear blend of 4 corner heights `[z00, z01, z10, z11]` at
+/// fractions `fu`, `fv`; `None` when the result is not finite (no data).
+#[inline]
+fn blend(fu: f64, fv: f64, [z00, z01, z10, z11]: [f32; 4]) -> Option<f64> {
+    let (z00, z01, z10, z11) = (f64::from(z00), f64::from(z01), f64::from(z10), f64::from(z11));
+    let z = (z00 * (1.0 - fu) + z01 * fu) * (1.0 - fv) + (z10 * (1.0 - fu) + z11 * fu) * fv;
+    z.is_finite().then_some(z)
 }
 
 impl Heights for Dem {
@@ -172,21 +179,19 @@ impl Heights for HeightRegion {
         if !(u >= 0.0 && v >= 0.0 && u <= (cols - 1) as f64 && v <= (rows - 1) as f64) {
             return None;
         }
-        let c0 = (u as usize).min(cols - 2);
-        let r0 = (v as usize).min(rows - 2);
-        let fu = u - c0 as f64;
-        let fv = v - r0 as f64;
+        let (r0, c0) = ((v as usize).min(rows - 2), (u as usize).min(cols - 2));
         let (r, c) = (r0.checked_sub(self.row0)?, c0.checked_sub(self.col0)?);
         if r + 1 >= self.region_rows || c + 1 >= self.region_cols {
             return None;
         }
-        let i = r * self.region_cols + c;
-        let z00 = f64::from(*self.z.get(i)?);
-        let z01 = f64::from(*self.z.get(i + 1)?);
-        let z10 = f64::from(*self.z.get(i + self.region_cols)?);
-        let z11 = f64::from(*self.z.get(i + self.region_cols + 1)?);
-        let z = (z00 * (1.0 - fu) + z01 * fu) * (1.0 - fv) + (z10 * (1.0 - fu) + z11 * fu) * fv;
-        z.is_finite().then_some(z)
+        let (i, w) = (r * self.region_cols + c, self.region_cols);
+        let corners = [
+            *self.z.get(i)?,
+            *self.z.get(i + 1)?,
+            *self.z.get(i + w)?,
+            *self.z.get(i + w + 1)?,
+        ];
+        blend(u - c0 as f64, v - r0 as f64, corners)
     }
 }
 

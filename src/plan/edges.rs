@@ -247,9 +247,14 @@ impl EdgeCosts {
                 costs[cell * DIRECTIONS + dir] = evaluator.cost_of(record, dem, window, at, dir);
             }
         }
+        Self::of(dem, costs)
+    }
+
+    /// The table of `dem`'s grid holding `costs`.
+    fn of(dem: &Dem, costs: Vec<f32>) -> Self {
         Self {
             rows: dem.rows(),
-            cols,
+            cols: dem.cols(),
             resolution_m: dem.resolution_m(),
             costs,
         }
@@ -271,12 +276,7 @@ impl EdgeCosts {
                 evaluator.compute_edge_exact(dem, window, (cell / cols, cell % cols), edge % DIRECTIONS)
             })
             .collect();
-        Self {
-            rows: dem.rows(),
-            cols,
-            resolution_m: dem.resolution_m(),
-            costs,
-        }
+        Self::of(dem, costs)
     }
 
     /// A table from raw costs (tests and oracles); `None` on a size mismatch.

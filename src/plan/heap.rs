@@ -291,29 +291,8 @@ impl IndexedHeap {
         let Some(last) = self.entries.pop() else {
             return Some((top.key, top.item));
         };
-        let len = self.entries.len();
-        if len > 0 {
-            // Hole sift-down from the root: each step at least doubles `at`.
-            let mut at = 0;
-            loop {
-                let left = 2 * at + 1;
-                if left >= len {
-                    break;
-                }
-                let right = left + 1;
-                let child = if right < len && Self::lazy_before(&self.entries[right], &self.entries[left]) {
-                    right
-                } else {
-                    left
-                };
-                if Self::lazy_before(&self.entries[child], &last) {
-                    self.entries[at] = self.entries[child];
-                    at = child;
-                } else {
-                    break;
-                }
-            }
-            self.entries[at] = last;
+        if !self.entries.is_empty() {
+            self.lazy_sift_down(0, last);
         }
         Some((top.key, top.item))
     }
@@ -331,28 +310,35 @@ impl IndexedHeap {
         let len = self.entries.len();
         // Floyd's heapify in lazy order: n / 2 sift-downs.
         for start in (0..len / 2).rev() {
-            let mut at = start;
-            let moving = self.entries[at];
-            loop {
-                let left = 2 * at + 1;
-                if left >= len {
-                    break;
-                }
-                let right = left + 1;
-                let child = if right < len && Self::lazy_before(&self.entries[right], &self.entries[left]) {
-                    right
-                } else {
-                    left
-                };
-                if Self::lazy_before(&self.entries[child], &moving) {
-                    self.entries[at] = self.entries[child];
-                    at = child;
-                } else {
-                    break;
-                }
-            }
-            self.entries[at] = moving;
+            let moving = self.entries[start];
+            self.lazy_sift_down(start, moving);
         }
+    }
+
+    /// Places `moving` at the hole `at` or below it, in lazy order; each
+    /// step at least doubles `at`.
+    #[inline]
+    fn lazy_sift_down(&mut self, mut at: usize, moving: Entry) {
+        let len = self.entries.len();
+        loop {
+            let left = 2 * at + 1;
+            if left >= len {
+                break;
+            }
+            let right = left + 1;
+            let child = if right < len && Self::lazy_before(&self.entries[right], &self.entries[left]) {
+                right
+            } else {
+                left
+            };
+            if Self::lazy_before(&self.entries[child], &moving) {
+                self.entries[at] = self.entries[child];
+                at = child;
+            } else {
+                break;
+            }
+        }
+        self.entries[at] = moving;
     }
 
     /// Keeps the first entry per item that `keep` accepts; marks its position.
