@@ -30,6 +30,10 @@ use crate::terrain::Dem;
 /// Fewest source rows worth handing to the worker, and keeping.
 const MIN_WORKER_ROWS: usize = 4;
 
+/// Fewest source columns (about 8 edges each) worth the worker's wake-up
+/// (tens of microseconds): a small repair is faster on one thread.
+const MIN_WORKER_COLUMNS: usize = 512;
+
 /// Share of a patch's source columns the planner's thread keeps, percent.
 const WORKER_SPLIT_PERCENT: usize = 55;
 
@@ -349,7 +353,8 @@ impl IncrementalPlanner {
                 break;
             }
         }
-        let posted = half >= MIN_WORKER_ROWS
+        let posted = total >= MIN_WORKER_COLUMNS
+            && half >= MIN_WORKER_ROWS
             && tasks.len() - half >= MIN_WORKER_ROWS
             && self
                 .worker

@@ -215,6 +215,67 @@ impl EdgeEvaluator {
     }
 }
 
+/// Most threads [`EdgeCosts::build_with`] uses (the flight computer's cores).
+pub const BUILD_THREADS: usize = 2;
+
+/// The costs of rows `row0..` into `out` (`cell * 8 + dir`, from `row0`),
+/// heading by heading; each row's poses of a heading are computed once and
+/// kept while the neighbouring rows need them (3 rows of poses).
+fn build_rows(
+    evaluator: &EdgeEvaluator,
+    dem: &Dem,
+    window: Option<&TransientWindow>,
+    row0: usize,
+    out: &mut [f32],
+) {
+    let cols = dem.cols();
+    let band = out.len() / (cols * DIRECTIONS);
+    let t = evaluator.traversability();
+    let mut slots: [(usize, Vec<Option<Pose>>); 3] = std::array::from_fn(|_| (usize::MAX, vec![None; cols]));
+    for dir in 0..DIRECTIONS {
+        for slot in &mut slots {
+            slot.0 = usize::MAX;
+        }
+        let dr = super::grid::OFFSETS[dir].0;
+        for row in row0..row0 + band {
+            // The source row and the destination row of this heading.
+            for needed in [Some(row), row.checked_add_signed(dr).filter(|&r| r < dem.rows())]
+                .into_iter()
+                .flatten()
+            {
+                if slots.iter().any(|s| s.0 == needed) {
+                    continue;
+                }
+                // Replace the row farthest from this one (no longer needed).
+                let far = (0..slots.len())
+                    .max_by_key(|&i| {
+                        if slots[i].0 == usize::MAX {
+                            usize::MAX
+                        } else {
+                            slots[i].0.abs_diff(row)
+                        }
+                    })
+                    .unwrap_or(0);
+                let slot = &mut slots[far];
+                slot.0 = needed;
+                for (col, pose) in slot.1.iter_mut().enumerate() {
+                    *pose = EdgeEvaluator::pose_for(dem, t, needed, col, dir);
+                }
+            }
+            for col in 0..cols {
+                let at = (row, col);
+                let record =
+                    evaluator.record_with(dem, at, dir, |r, c, d| match slots.iter().find(|s| s.0 == r) {
+                        Some(s) => s.1.get(c).copied().flatten(),
+                        None => EdgeEvaluator::pose_for(dem, t, r, c, d),
+                    });
+                out[((row - row0) * cols + col) * DIRECTIONS + dir] =
+                    evaluator.cost_of(record, dem, window, at, dir);
+            }
+        }
+    }
+}
+
 impl EdgeCosts {
     /// Computes every edge of the DEM with [`EdgeEvaluator`], each pose
     /// computed once per heading and shared by the edge arriving at its
@@ -229,24 +290,21 @@ impl EdgeCosts {
         Self::build_with(&evaluator, dem, window)
     }
 
-    /// [`build`](Self::build) with an evaluator the caller keeps.
+    /// [`build`](Self::build) with an evaluator the caller keeps. The rows
+    /// are split into bands, one per core (at most [`BUILD_THREADS`]); this
+    /// is the offline build, so its scoped threads may allocate.
     pub fn build_with(evaluator: &EdgeEvaluator, dem: &Dem, window: Option<&TransientWindow>) -> Self {
-        let cols = dem.cols();
-        let cells = dem.cell_count();
-        let t = evaluator.traversability();
-        let mut costs = vec![f32::INFINITY; cells * DIRECTIONS];
-        let mut poses = vec![None; cells];
-        for dir in 0..DIRECTIONS {
-            for (cell, pose) in poses.iter_mut().enumerate() {
-                *pose = EdgeEvaluator::pose_for(dem, t, cell / cols, cell % cols, dir);
+        let (rows, cols) = (dem.rows(), dem.cols());
+        let mut costs = vec![f32::INFINITY; dem.cell_count() * DIRECTIONS];
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .clamp(1, BUILD_THREADS);
+        let band = rows.div_ceil(threads).max(1);
+        std::thread::scope(|scope| {
+            for (k, chunk) in costs.chunks_mut(band * cols * DIRECTIONS).enumerate() {
+                scope.spawn(move || build_rows(evaluator, dem, window, k * band, chunk));
             }
-            for cell in 0..cells {
-                let at = (cell / cols, cell % cols);
-                let record =
-                    evaluator.record_with(dem, at, dir, |r, c, _| poses.get(r * cols + c).copied().flatten());
-                costs[cell * DIRECTIONS + dir] = evaluator.cost_of(record, dem, window, at, dir);
-            }
-        }
+        });
         Self::of(dem, costs)
     }
 
