@@ -34,6 +34,12 @@ enum Op {
     Curve {
         k: Option<usize>,
     },
+    /// Set the goal it already has (must change nothing).
+    SameGoal,
+    /// A new risk weight kappa (MODEL.md section 3).
+    Risk {
+        kappa: f64,
+    },
 }
 
 fn op() -> impl Strategy<Value = Op> {
@@ -44,6 +50,8 @@ fn op() -> impl Strategy<Value = Op> {
         3 => frac().prop_map(|to| Op::Move { to }),
         1 => frac().prop_map(|to| Op::Goal { to }),
         2 => proptest::option::weighted(0.8, 0usize..10).prop_map(|k| Op::Curve { k }),
+        1 => Just(Op::SameGoal),
+        1 => prop_oneof![Just(0.0), 0.0..2.0f64].prop_map(|kappa| Op::Risk { kappa }),
     ]
 }
 
@@ -168,7 +176,7 @@ proptest! {
         ops in proptest::collection::vec(op(), 1..14),
     ) {
         let mut dem = dem(rows, cols, seed, amplitude_m);
-        let t = profile(all_curves).traversability;
+        let mut t = profile(all_curves).traversability;
         let model = if classical { CostModel::Classical } else { CostModel::Proposed };
         let config = PlannerConfig { hysteresis_fraction: hysteresis, ..PlannerConfig::DEFAULT };
         let window = |at: (usize, usize), curve: usize| TransientWindow {
@@ -219,6 +227,14 @@ proptest! {
                 Op::Curve { k } => {
                     curve = k.map(|k| k % t.curves.len());
                     planner.set_window(&dem, curve.map(|k| window(rover, k))).unwrap();
+                }
+                Op::SameGoal => {
+                    let goal = planner.goal();
+                    planner.set_goal(goal).unwrap();
+                }
+                Op::Risk { kappa } => {
+                    t.cost.risk_std = kappa;
+                    planner.set_risk_std(&dem, kappa).unwrap();
                 }
             }
             let report = planner.replan().unwrap();

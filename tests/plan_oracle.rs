@@ -99,6 +99,39 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(60))]
+
+    /// The table-based costs (what every planner uses) give optimal plans
+    /// within 1e-4 of the MODEL.md optimum (`EdgeCosts::build_exact`, f64
+    /// with the exact curves), with and without the risk term.
+    #[test]
+    fn table_cost_plans_agree_with_the_exact_model_optimum_within_1e4(
+        dem in dem_strategy(),
+        s in (0usize..1000, 0usize..1000),
+        g in (0usize..1000, 0usize..1000),
+        kappa in prop_oneof![Just(0.0), 0.0..1.0f64],
+        all_curves in any::<bool>(),
+    ) {
+        let text = if all_curves { "[cost]\ncurve-mode = \"all\"\n" } else { "" };
+        let mut t = Profile::from_toml_str(text, "t").unwrap().traversability;
+        t.cost.risk_std = kappa;
+        let table = EdgeCosts::build(&dem, &t, CostModel::Proposed, None);
+        let exact = EdgeCosts::build_exact(&dem, &t, CostModel::Proposed, None);
+        let inner = |v: usize, n: usize| 3 + v % (n - 6);
+        let start = (inner(s.0, dem.rows()), inner(s.1, dem.cols()));
+        let goal = (inner(g.0, dem.rows()), inner(g.1, dem.cols()));
+        let mut search = AStar::new(dem.cell_count());
+        let a = search.search(&table, start, goal, 0.2).map(|p| p.cost);
+        let b = search.search(&exact, start, goal, 0.2).map(|p| p.cost);
+        match (a, b) {
+            (Ok(a), Ok(b)) => prop_assert!((a - b).abs() <= 1e-4 * b, "table {} exact {}", a, b),
+            (Err(_), Err(_)) => {}
+            (a, b) => prop_assert!(false, "table {:?} vs exact {:?}: existence differs", a, b),
+        }
+    }
+}
+
 #[test]
 fn on_the_default_maps_the_proposed_cost_has_less_expected_slip_than_the_classical() {
     let profile = Profile::builtin().unwrap();
