@@ -138,7 +138,7 @@ fn publish(
 /// Runs the producer on `truth` until SIGINT or SIGTERM.
 pub fn run(options: &MapProducerOptions, truth: Dem, run: &RoleRun<'_>) -> Result<(), RoleError> {
     let until = &run.until;
-    let prior = crate::plan::scenario::smoothed(&truth, options.prior_smoothing_cells)
+    let prior = crate::terrain::box_smoothed(&truth, options.prior_smoothing_cells)
         .map_err(|e| RoleError::Setup(format!("prior map: {e}")))?;
     let mut world = Knowledge { known: prior, truth };
     let node = options.endpoint.node("slipnav-map-producer")?;

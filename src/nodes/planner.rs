@@ -55,9 +55,7 @@ use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::model::{CostModel, Traversability};
 use crate::plan::budget::PlannerConfig;
 use crate::plan::grid::{DIRECTIONS, neighbour, opposite};
-use crate::plan::{
-    EdgeCosts, ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow, expected_slip_of_path,
-};
+use crate::plan::{ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow, expected_slip_of_path};
 use crate::terrain::Dem;
 use serde::{Deserialize, Serialize};
 use slipnav_interfaces::{
@@ -641,9 +639,7 @@ impl PlannerCore {
             self.traversability.cost.risk_std
         };
         if let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_mut()) {
-            let mut traversability = self.traversability.clone();
-            traversability.cost.risk_std = kappa;
-            let _ = planner.set_traversability(dem, traversability, self.cost_model);
+            let _ = planner.set_risk_std(dem, kappa);
         }
     }
 
@@ -665,13 +661,15 @@ impl PlannerCore {
         Ok(())
     }
 
-    /// True when some move into `cell` exists (MODEL.md section 4).
+    /// True when some move into `cell` exists (MODEL.md section 4), as the
+    /// planner's current edge costs say.
     fn has_entry(&self, dem: &Dem, (row, col): (usize, usize)) -> bool {
+        let Some(planner) = self.planner.as_ref() else {
+            return false;
+        };
         (0..DIRECTIONS).any(|dir| {
-            neighbour(dem.rows(), dem.cols(), row, col, opposite(dir)).is_some_and(|from| {
-                EdgeCosts::compute_edge(dem, &self.traversability, self.cost_model, None, from, dir)
-                    .is_finite()
-            })
+            neighbour(dem.rows(), dem.cols(), row, col, opposite(dir))
+                .is_some_and(|(r, c)| planner.edge_cost(r * dem.cols() + c, dir).is_finite())
         })
     }
 

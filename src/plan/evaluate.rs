@@ -2,7 +2,7 @@
 //! mean slip of the edge `p_{i-1} -> p_i` in the profile's curve mode, the
 //! same for both cost models so that their paths compare.
 
-use super::edges::EdgeCosts;
+use super::edges::{EdgeCosts, EdgeEvaluator};
 use super::grid::{direction_between, step_length_m};
 use crate::model::{Pose, SlipStats, Traversability};
 use crate::terrain::Dem;
@@ -32,8 +32,8 @@ pub fn step_expected_slip(
     to: (usize, usize),
     dir: usize,
 ) -> Option<(f64, Pose)> {
-    let pose = EdgeCosts::pose_for(dem, traversability, to.0, to.1, dir)?;
-    let pitch_from = EdgeCosts::pose_for(dem, traversability, from.0, from.1, dir).map(|p| p.pitch_rad);
+    let pose = EdgeEvaluator::pose_for(dem, traversability, to.0, to.1, dir)?;
+    let pitch_from = EdgeEvaluator::pose_for(dem, traversability, from.0, from.1, dir).map(|p| p.pitch_rad);
     Some((
         traversability.edge_slip_stats(pitch_from, pose.pitch_rad).mean,
         pose,

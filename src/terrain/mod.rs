@@ -7,10 +7,12 @@
 mod ascii;
 mod generate;
 mod geotiff;
+mod smooth;
 
 pub use ascii::{read_ascii_grid, write_ascii_grid};
 pub use generate::{TerrainKind, TerrainSpec, generate};
 pub use geotiff::{GeoTiffOptions, read_geotiff, read_geotiff_with};
+pub use smooth::box_smoothed;
 
 use thiserror::Error;
 
