@@ -287,7 +287,8 @@ impl PlannerCore {
             mismatch: false,
             dirty: false,
             trigger: None,
-            resync_wanted: true,
+            // The loop asks for a map while it has none.
+            resync_wanted: false,
             rejected: [0; MAX_REJECT_REASONS],
             replans: 0,
             unplannable: None,
@@ -493,9 +494,18 @@ impl PlannerCore {
     fn apply_full(&mut self, header: &MapHeader, data: &[f32]) {
         let (rows, cols) = (header.rows as usize, header.cols as usize);
         if let (Some(dem), Some(planner)) = (self.dem.as_mut(), self.planner.as_mut()) {
-            dem.elevations_m_mut().copy_from_slice(data);
-            // Same grid (checked): set_map cannot fail on it.
-            let _ = planner.set_map(dem);
+            // A resent map that matches what the planner has (the answer to
+            // a resync that crossed the map itself) changes nothing.
+            let same = dem
+                .elevations_m()
+                .iter()
+                .zip(data)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            if !same {
+                dem.elevations_m_mut().copy_from_slice(data);
+                // Same grid (checked): set_map cannot fail on it.
+                let _ = planner.set_map(dem);
+            }
             return;
         }
         let dem = match Dem::new(rows, cols, header.resolution_m, data.to_vec()) {

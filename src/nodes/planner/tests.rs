@@ -474,3 +474,18 @@ fn an_exhausted_expansion_bound_keeps_the_last_path_flagged_and_resumes() {
     assert_ne!(plan.header.status & PLAN_VALID, 0, "the last valid path stays");
     assert!(plan.header.waypoint_count > 0);
 }
+
+#[test]
+fn a_resent_full_map_that_matches_rebuilds_nothing_and_a_changed_one_does() {
+    let mut core = with_map();
+    let rebuilds = core.planner().unwrap().full_replans();
+    let flat = vec![0.0f32; ROWS * COLS];
+    let h = header(MAP_KIND_FULL, 5, T0, (0, 0, ROWS as u32, COLS as u32), &flat);
+    core.step(&map(&h, &flat, T0)).unwrap();
+    assert_eq!(core.planner().unwrap().full_replans(), rebuilds);
+    let mut bumped = flat.clone();
+    bumped[3 * COLS + 4] = 0.01;
+    let h = header(MAP_KIND_FULL, 6, T0, (0, 0, ROWS as u32, COLS as u32), &bumped);
+    core.step(&map(&h, &bumped, T0)).unwrap();
+    assert_eq!(core.planner().unwrap().full_replans(), rebuilds + 1);
+}
