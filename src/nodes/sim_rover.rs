@@ -17,9 +17,9 @@ use crate::model::{CurveSet, RoverParams};
 use crate::sim::{RoverStatus, SimConfig, SimRover, TrueState, WheelReading};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
-    MAX_REJECT_REASONS, MAX_WHEELS, PLAN_NO_PATH, PLAN_VALID, PlanHeader, REJECT_SEQ_REGRESSION,
-    REJECT_WIRE_VERSION, ROLE_SIM_ROVER, ROVER_ARRIVED, ROVER_DRIVING, ROVER_HOLDING, ROVER_STUCK,
-    ROVER_WAITING, RoverState, Stamp, WIRE_VERSION, Waypoint, WheelTelemetry, service,
+    MAX_REJECT_REASONS, MAX_WHEELS, PLAN_NO_PATH, PLAN_VALID, PlanHeader, REJECT_MAP_NON_FINITE,
+    REJECT_SEQ_REGRESSION, REJECT_WIRE_VERSION, ROLE_SIM_ROVER, ROVER_ARRIVED, ROVER_DRIVING, ROVER_HOLDING,
+    ROVER_STUCK, ROVER_WAITING, RoverState, Stamp, WIRE_VERSION, Waypoint, WheelTelemetry, service,
 };
 use std::borrow::Cow;
 use std::time::Duration;
@@ -153,12 +153,18 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
                 plan_origin = origin;
                 plan_seq = header.stamp.seq;
                 let count = (header.waypoint_count as usize).min(waypoints.len());
+                let waypoints = &waypoints[..count];
+                // A plan with a non-finite waypoint is refused whole (counted
+                // with the other non-finite inputs); the rover keeps its plan.
+                if waypoints
+                    .iter()
+                    .any(|w| !(w.x_m.is_finite() && w.y_m.is_finite()))
+                {
+                    rejected[REJECT_MAP_NON_FINITE] += 1;
+                    return;
+                }
                 if header.status & PLAN_VALID != 0 && count > 0 {
-                    sim.set_path(
-                        waypoints[..count]
-                            .iter()
-                            .map(|w| [f64::from(w.x_m), f64::from(w.y_m)]),
-                    );
+                    sim.set_path(waypoints.iter().map(|w| [f64::from(w.x_m), f64::from(w.y_m)]));
                 } else if header.status & PLAN_NO_PATH != 0 {
                     sim.set_path(std::iter::empty());
                 }
