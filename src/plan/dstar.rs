@@ -309,7 +309,7 @@ impl DStar {
     /// backward A* from the goal (every vertex is overconsistent, so D* Lite
     /// only ever settles `g = rhs` and lowers predecessors' `rhs`) over the
     /// open list's slots in lazy mode (duplicates instead of decrease-key).
-    /// It stops once the rover's cell is settled. What is left open is the
+    /// It stops once the rover's cell is expanded. What is left open is the
     /// frontier (`g = inf`, `rhs` finite) and becomes D* Lite's open list
     /// with the keys `[rhs + h + km, rhs]`, so later repairs go on from a
     /// state that satisfies D* Lite's invariants. With a consistent
@@ -345,10 +345,6 @@ impl DStar {
             expansions += 1;
             let g_u = self.nodes[ui].rhs;
             self.nodes[ui].g = g_u;
-            if ui == start {
-                end = Some(SearchEnd::Settled);
-                break;
-            }
             let rc = self.cell_of(u);
             let code = store.code(ui);
             for (dir, &(dr, dc)) in OFFSETS.iter().enumerate() {
@@ -376,6 +372,14 @@ impl DStar {
                         .lazy_compact(|item, k| nodes[item as usize].is_frontier(k));
                     self.open.lazy_push(s as u32, key)?;
                 }
+            }
+            // The rover's cell is expanded like any other before the search
+            // stops: its predecessors' `rhs` must see its `g`, or a rover
+            // that later moves onto one of them (or off the goal it stood
+            // on) finds no live entry to repair from.
+            if ui == start {
+                end = Some(SearchEnd::Settled);
+                break;
             }
         }
         // The frontier becomes the indexed open list.

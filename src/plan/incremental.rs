@@ -615,6 +615,48 @@ mod tests {
             .map(|x| x.cost)
     }
 
+    /// The fresh search used to stop on settling the rover's cell without
+    /// relaxing its predecessors: a rover on the goal left an empty open
+    /// list and its next move reported no path (the proptest regression
+    /// with seed 2051410837271379375), and a rover stepping back onto a
+    /// predecessor of its cell had no live entry priced through it.
+    #[test]
+    fn a_rover_leaving_the_cell_the_fresh_search_stopped_at_still_gets_the_optimum() {
+        let dem = bumpy(40);
+        let t = Profile::builtin().unwrap().traversability;
+        let goal = (35, 33);
+        let mut p = IncrementalPlanner::new(
+            &dem,
+            t,
+            CostModel::Proposed,
+            PlannerConfig::DEFAULT,
+            goal,
+            goal,
+            None,
+        )
+        .unwrap();
+        assert_eq!(p.replan().unwrap().search_cost, Some(0.0));
+        // Off the goal; then a fresh search from (4, 4) and two steps back.
+        for (rover, fresh) in [
+            ((30, 30), false),
+            ((4, 4), true),
+            ((3, 3), false),
+            ((2, 1), false),
+        ] {
+            if fresh {
+                p.restart_search();
+            }
+            p.set_start(rover).unwrap();
+            let r = p.replan().unwrap();
+            let expected = astar_cost(&dem, &p).unwrap();
+            let got = r.search_cost.unwrap_or(f64::INFINITY);
+            assert!(
+                (got - expected).abs() < 1e-4 * expected,
+                "{rover:?}: {r:?} vs {expected}"
+            );
+        }
+    }
+
     #[test]
     fn a_too_small_budget_is_refused_at_start_with_the_needed_size() {
         let dem = Dem::flat(512, 512, 0.1, 0.0).unwrap();
