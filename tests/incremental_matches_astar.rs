@@ -3,7 +3,8 @@
 //! and slip-curve switches on small random DEMs, the planner's cost cache
 //! equals a fresh `EdgeCosts::build`, its optimal cost equals the
 //! from-scratch A* cost (within float tolerance), and the published path is
-//! valid edge by edge and priced as reported.
+//! valid edge by edge and priced as reported. The same holds with a bound
+//! on each replan's expansions once the stopped search has resumed.
 
 use proptest::prelude::*;
 use slipnav::config::Profile;
@@ -145,7 +146,7 @@ fn check(
                 prop_assert!((sum - optimum).abs() <= tol, "replaced by a non-optimal path");
             }
         }
-        ReplanStatus::Exhausted { .. } => prop_assert!(false, "unbounded search exhausted"),
+        ReplanStatus::Exhausted { .. } => prop_assert!(false, "search exhausted where it must settle"),
     }
     Ok(())
 }
@@ -157,6 +158,132 @@ fn profile(all_curves: bool) -> Profile {
     } else {
         Profile::builtin().unwrap()
     }
+}
+
+/// One generated case: the map, the profile switches and the planner's start.
+#[derive(Debug, Clone)]
+struct Case {
+    rows: usize,
+    cols: usize,
+    seed: u64,
+    amplitude_m: f32,
+    classical: bool,
+    all_curves: bool,
+    start: (f64, f64),
+    goal: (f64, f64),
+    ops: Vec<Op>,
+}
+
+/// Runs `case.ops` through a planner built with `config`, checking every
+/// replan that settles against a fresh build and A*. A replan that stops
+/// at the expansion bound is not checked: the next change arrives while
+/// its search is pending, as in the planner role; after the last change
+/// the search is resumed until it settles.
+fn run(case: Case, config: PlannerConfig) -> Result<(), TestCaseError> {
+    let Case {
+        rows,
+        cols,
+        seed,
+        amplitude_m,
+        classical,
+        all_curves,
+        start,
+        goal,
+        ops,
+    } = case;
+    let hysteresis = config.hysteresis_fraction;
+    // Only a bounded planner may stop short; an unbounded one is checked every time.
+    let may_skip = |r: &slipnav::plan::ReplanReport| {
+        config.max_expansions_per_replan > 0 && matches!(r.status, ReplanStatus::Exhausted { .. })
+    };
+    let mut dem = dem(rows, cols, seed, amplitude_m);
+    let mut t = profile(all_curves).traversability;
+    let model = if classical {
+        CostModel::Classical
+    } else {
+        CostModel::Proposed
+    };
+    let window = |at: (usize, usize), curve: usize| TransientWindow {
+        centre_m: dem_centre(at),
+        radius_m: 0.45,
+        curve,
+    };
+    let mut rover = cell_at(&dem, start);
+    let mut curve = Some(0usize);
+    let mut planner = IncrementalPlanner::new(
+        &dem,
+        t.clone(),
+        model,
+        config,
+        rover,
+        cell_at(&dem, goal),
+        curve.map(|k| window(rover, k)),
+    )
+    .unwrap();
+    let mut report = planner.replan().unwrap();
+    if !may_skip(&report) {
+        check(&dem, &planner, &t, model, &report, hysteresis)?;
+    }
+    for op in ops {
+        match op {
+            Op::Patch { at, size, seed, nan } => {
+                let (r0, c0) = cell_at(&dem, at);
+                let (h, w) = (size.0.min(rows - r0), size.1.min(cols - c0));
+                let values: Vec<f32> = (0..h * w)
+                    .map(|i| {
+                        let (r, c) = (r0 + i / w, c0 + i % w);
+                        if nan && i == 0 {
+                            f32::NAN
+                        } else if unit(seed, 1_000 + i as u64) > 0.6 {
+                            dem.get(r, c).unwrap_or(0.0) // unchanged cell
+                        } else {
+                            dem.get(r, c).unwrap_or(0.0) + 0.04 * unit(seed, i as u64)
+                        }
+                    })
+                    .collect();
+                let patch = ElevationPatch {
+                    row0: r0,
+                    col0: c0,
+                    rows: h,
+                    cols: w,
+                    elevations_m: &values,
+                };
+                planner.apply_patch(&mut dem, &patch).unwrap();
+            }
+            Op::Move { to } => {
+                rover = cell_at(&dem, to);
+                planner.set_start(rover).unwrap();
+                planner.set_window(&dem, curve.map(|k| window(rover, k))).unwrap();
+            }
+            Op::Goal { to } => planner.set_goal(cell_at(&dem, to)).unwrap(),
+            Op::Curve { k } => {
+                curve = k.map(|k| k % t.curves.len());
+                planner.set_window(&dem, curve.map(|k| window(rover, k))).unwrap();
+            }
+            Op::SameGoal => {
+                let goal = planner.goal();
+                planner.set_goal(goal).unwrap();
+            }
+            Op::Risk { kappa } => {
+                t.cost.risk_std = kappa;
+                planner.set_risk_std(&dem, kappa).unwrap();
+            }
+        }
+        report = planner.replan().unwrap();
+        if !may_skip(&report) {
+            check(&dem, &planner, &t, model, &report, hysteresis)?;
+        }
+    }
+    // Every bounded replan expands at least one vertex, and a settling
+    // search expands each vertex at most three times (a fresh search once,
+    // a repair twice).
+    for _ in 0..3 * rows * cols + 1 {
+        if !may_skip(&report) {
+            break;
+        }
+        report = planner.replan().unwrap();
+    }
+    check(&dem, &planner, &t, model, &report, hysteresis)
 }
 
 proptest! {
@@ -175,71 +302,33 @@ proptest! {
         goal in (0.0..1.0f64, 0.0..1.0f64),
         ops in proptest::collection::vec(op(), 1..14),
     ) {
-        let mut dem = dem(rows, cols, seed, amplitude_m);
-        let mut t = profile(all_curves).traversability;
-        let model = if classical { CostModel::Classical } else { CostModel::Proposed };
-        let config = PlannerConfig { hysteresis_fraction: hysteresis, ..PlannerConfig::DEFAULT };
-        let window = |at: (usize, usize), curve: usize| TransientWindow {
-            centre_m: dem_centre(at),
-            radius_m: 0.45,
-            curve,
+        let case = Case { rows, cols, seed, amplitude_m, classical, all_curves, start, goal, ops };
+        run(case, PlannerConfig { hysteresis_fraction: hysteresis, ..PlannerConfig::DEFAULT })?;
+    }
+
+    /// The same with a bound on each replan's expansions: fresh searches
+    /// and repairs stop part-way, absorb the next changes and resume.
+    #[test]
+    fn bounded_replans_resume_to_the_from_scratch_astar_cost(
+        rows in 12usize..22,
+        cols in 12usize..22,
+        seed in any::<u64>(),
+        amplitude_m in 0.01f32..0.12,
+        classical in proptest::bool::weighted(0.25),
+        all_curves in proptest::bool::weighted(0.25),
+        hysteresis in prop_oneof![Just(0.0), 0.0..0.3f64],
+        max_expansions in prop_oneof![1u64..8, 8u64..120],
+        start in (0.0..1.0f64, 0.0..1.0f64),
+        goal in (0.0..1.0f64, 0.0..1.0f64),
+        ops in proptest::collection::vec(op(), 1..14),
+    ) {
+        let case = Case { rows, cols, seed, amplitude_m, classical, all_curves, start, goal, ops };
+        let config = PlannerConfig {
+            hysteresis_fraction: hysteresis,
+            max_expansions_per_replan: max_expansions,
+            ..PlannerConfig::DEFAULT
         };
-        let mut rover = cell_at(&dem, start);
-        let mut curve = Some(0usize);
-        let mut planner = IncrementalPlanner::new(
-            &dem,
-            t.clone(),
-            model,
-            config,
-            rover,
-            cell_at(&dem, goal),
-            curve.map(|k| window(rover, k)),
-        )
-        .unwrap();
-        let report = planner.replan().unwrap();
-        check(&dem, &planner, &t, model, &report, hysteresis)?;
-        for op in ops {
-            match op {
-                Op::Patch { at, size, seed, nan } => {
-                    let (r0, c0) = cell_at(&dem, at);
-                    let (h, w) = (size.0.min(rows - r0), size.1.min(cols - c0));
-                    let values: Vec<f32> = (0..h * w)
-                        .map(|i| {
-                            let (r, c) = (r0 + i / w, c0 + i % w);
-                            if nan && i == 0 {
-                                f32::NAN
-                            } else if unit(seed, 1_000 + i as u64) > 0.6 {
-                                dem.get(r, c).unwrap_or(0.0) // unchanged cell
-                            } else {
-                                dem.get(r, c).unwrap_or(0.0) + 0.04 * unit(seed, i as u64)
-                            }
-                        })
-                        .collect();
-                    let patch = ElevationPatch { row0: r0, col0: c0, rows: h, cols: w, elevations_m: &values };
-                    planner.apply_patch(&mut dem, &patch).unwrap();
-                }
-                Op::Move { to } => {
-                    rover = cell_at(&dem, to);
-                    planner.set_start(rover).unwrap();
-                    planner.set_window(&dem, curve.map(|k| window(rover, k))).unwrap();
-                }
-                Op::Goal { to } => planner.set_goal(cell_at(&dem, to)).unwrap(),
-                Op::Curve { k } => {
-                    curve = k.map(|k| k % t.curves.len());
-                    planner.set_window(&dem, curve.map(|k| window(rover, k))).unwrap();
-                }
-                Op::SameGoal => {
-                    let goal = planner.goal();
-                    planner.set_goal(goal).unwrap();
-                }
-                Op::Risk { kappa } => {
-                    t.cost.risk_std = kappa;
-                    planner.set_risk_std(&dem, kappa).unwrap();
-                }
-            }
-            let report = planner.replan().unwrap();
-            check(&dem, &planner, &t, model, &report, hysteresis)?;
-        }
+        run(case, config)?;
     }
 }
 
