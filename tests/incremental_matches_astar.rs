@@ -7,6 +7,7 @@
 //! on each replan's expansions once the stopped search has resumed.
 
 use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
 use slipnav::plan::budget::PlannerConfig;
@@ -179,6 +180,10 @@ struct Case {
 /// at the expansion bound is not checked: the next change arrives while
 /// its search is pending, as in the planner role; after the last change
 /// the search is resumed until it settles.
+#[expect(
+    clippy::unwrap_used,
+    reason = "test driver: the generated inputs are valid by construction and a refused one fails the case"
+)]
 fn run(case: Case, config: PlannerConfig) -> Result<(), TestCaseError> {
     let Case {
         rows,
@@ -286,23 +291,55 @@ fn run(case: Case, config: PlannerConfig) -> Result<(), TestCaseError> {
     check(&dem, &planner, &t, model, &report, hysteresis)
 }
 
+/// Map, profile switches, hysteresis, start, goal and changes, drawn in the
+/// order the saved regression seeds replay.
+fn case_and_hysteresis() -> impl Strategy<Value = (Case, f64)> {
+    (
+        12usize..22,
+        12usize..22,
+        any::<u64>(),
+        0.01f32..0.12,
+        proptest::bool::weighted(0.25),
+        proptest::bool::weighted(0.25),
+        prop_oneof![Just(0.0), 0.0..0.3f64],
+        (0.0..1.0f64, 0.0..1.0f64),
+        (0.0..1.0f64, 0.0..1.0f64),
+        proptest::collection::vec(op(), 1..14),
+    )
+        .prop_map(
+            |(rows, cols, seed, amplitude_m, classical, all_curves, hysteresis, start, goal, ops)| {
+                let case = Case {
+                    rows,
+                    cols,
+                    seed,
+                    amplitude_m,
+                    classical,
+                    all_curves,
+                    start,
+                    goal,
+                    ops,
+                };
+                (case, hysteresis)
+            },
+        )
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    // Integration tests have no lib.rs beside them, so proptest's default
+    // persistence cannot find the saved seeds: name the file directly so
+    // the cases that failed before replay first on every run.
+    #![proptest_config(ProptestConfig {
+        cases: 48,
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+            "tests/incremental_matches_astar.proptest-regressions",
+        ))),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn incremental_cost_equals_from_scratch_astar_after_random_changes(
-        rows in 12usize..22,
-        cols in 12usize..22,
-        seed in any::<u64>(),
-        amplitude_m in 0.01f32..0.12,
-        classical in proptest::bool::weighted(0.25),
-        all_curves in proptest::bool::weighted(0.25),
-        hysteresis in prop_oneof![Just(0.0), 0.0..0.3f64],
-        start in (0.0..1.0f64, 0.0..1.0f64),
-        goal in (0.0..1.0f64, 0.0..1.0f64),
-        ops in proptest::collection::vec(op(), 1..14),
+        (case, hysteresis) in case_and_hysteresis(),
     ) {
-        let case = Case { rows, cols, seed, amplitude_m, classical, all_curves, start, goal, ops };
         run(case, PlannerConfig { hysteresis_fraction: hysteresis, ..PlannerConfig::DEFAULT })?;
     }
 
@@ -310,19 +347,9 @@ proptest! {
     /// and repairs stop part-way, absorb the next changes and resume.
     #[test]
     fn bounded_replans_resume_to_the_from_scratch_astar_cost(
-        rows in 12usize..22,
-        cols in 12usize..22,
-        seed in any::<u64>(),
-        amplitude_m in 0.01f32..0.12,
-        classical in proptest::bool::weighted(0.25),
-        all_curves in proptest::bool::weighted(0.25),
-        hysteresis in prop_oneof![Just(0.0), 0.0..0.3f64],
+        (case, hysteresis) in case_and_hysteresis(),
         max_expansions in prop_oneof![1u64..8, 8u64..120],
-        start in (0.0..1.0f64, 0.0..1.0f64),
-        goal in (0.0..1.0f64, 0.0..1.0f64),
-        ops in proptest::collection::vec(op(), 1..14),
     ) {
-        let case = Case { rows, cols, seed, amplitude_m, classical, all_curves, start, goal, ops };
         let config = PlannerConfig {
             hysteresis_fraction: hysteresis,
             max_expansions_per_replan: max_expansions,
