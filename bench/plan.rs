@@ -7,14 +7,15 @@
 //! compare search alone; the table's build time is printed beside them.
 
 use slipnav::config::Profile;
+use slipnav::measure::nearest_rank;
 use slipnav::model::CostModel;
 use slipnav::plan::{AStar, EdgeCosts, pathfinding_astar};
 use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
 use std::time::Instant;
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
-    sorted[i.min(sorted.len() - 1)]
+/// The nearest-rank percentile every slipnav figure uses (`reps >= 1`).
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    nearest_rank(sorted, q).unwrap_or(f64::NAN)
 }
 
 fn parse_list(args: &[String], flag: &str, default: &[usize]) -> Vec<usize> {
@@ -40,7 +41,7 @@ fn main() {
     let t = &profile.traversability;
     let res = 0.1;
     println!(
-        "from-scratch plan, rough terrain at {res} m, proposed cost, {reps} runs each (median / p90 / max ms)"
+        "from-scratch plan, rough terrain at {res} m, proposed cost, {reps} runs each (nearest-rank p50 / p90 / max ms)"
     );
     println!(
         "{:>6} {:>10} {:>26} {:>26} {:>9} {:>10} {:>12}",
@@ -100,7 +101,7 @@ fn main() {
                 "{:.1} / {:.1} / {:.1}",
                 percentile(v, 0.5),
                 percentile(v, 0.9),
-                v[v.len() - 1]
+                percentile(v, 1.0)
             )
         };
         println!(

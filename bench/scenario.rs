@@ -29,7 +29,7 @@
 //! `EdgeCosts::build`.
 
 use serde_json::{Value, json};
-use slipnav::measure::{Measured, Meter};
+use slipnav::measure::{Measured, Meter, nearest_rank};
 use slipnav::model::{CostModel, Traversability};
 use slipnav::plan::budget::{MemoryLayout, PlannerConfig};
 use slipnav::plan::grid::{DIRECTIONS, direction_between, step_length_m};
@@ -211,11 +211,11 @@ impl LatencySummary {
             return Self::default();
         }
         ms.sort_by(f64::total_cmp);
-        let rank = |q: f64| ms[((q * ms.len() as f64).ceil() as usize).clamp(1, ms.len()) - 1];
+        let rank = |q: f64| nearest_rank(&ms, q).unwrap_or(0.0);
         Self {
             p50_ms: rank(0.5),
             p99_ms: rank(0.99),
-            max_ms: ms[ms.len() - 1],
+            max_ms: rank(1.0),
             mean_expansions: expansions / ms.len() as f64,
         }
     }

@@ -16,6 +16,7 @@ mod sweep;
 mod terrain;
 
 use clap::{Parser, Subcommand};
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -88,7 +89,11 @@ pub fn main() -> ExitCode {
             // clap's first line carries the message; usage follows on others.
             let rendered = e.render().to_string();
             let first = rendered.lines().next().unwrap_or("invalid arguments");
-            eprintln!("slipnav: {}", first.trim_start_matches("error: "));
+            let _ = writeln!(
+                std::io::stderr(),
+                "slipnav: {}",
+                first.trim_start_matches("error: ")
+            );
             return ExitCode::from(2);
         }
     };
@@ -113,9 +118,17 @@ pub fn main() -> ExitCode {
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader of stdout has all it wanted (`slipnav curves | head -1`).
+        Err(e) if e.downcast_ref::<common::StdoutClosed>().is_some() => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("slipnav: error: {}", one_line(&e.to_string()));
+            report_error(&*e);
             ExitCode::FAILURE
         }
     }
+}
+
+/// Writes an error as one line on stderr; if stderr itself is gone there
+/// is nobody left to tell.
+fn report_error(e: &dyn std::error::Error) {
+    let _ = writeln!(std::io::stderr(), "slipnav: error: {}", one_line(&e.to_string()));
 }

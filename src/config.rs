@@ -1,15 +1,22 @@
 //! Profile loader: TOML parameter files (profiles/) into the model's typed
-//! parameters. Strict: unknown keys are refused, every value is validated
-//! with an error naming the key. A profile need only hold the keys it
-//! changes; the rest come from the built-in `paper-rover` profile, which is
-//! `profiles/paper-rover.toml` compiled in.
+//! parameters. Strict: unknown keys are refused, every value is checked
+//! against a plausible range ([`bounds`]) with an error naming the key. A
+//! profile need only hold the keys it changes; the rest come from the
+//! built-in `paper-rover` profile, which is `profiles/paper-rover.toml`
+//! compiled in.
+//!
+//! One description of the file: the `*File` structs below are read and
+//! written by serde (TOML both ways with the `toml` crate, and the
+//! `profile --json` contract, the same keys in snake_case), and
+//! [`Profile::validate`] is the only place that checks them.
 
 use crate::model::{
     CostParams, Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, RoverParams, Traversability,
 };
 use crate::plan::budget::{MIB, PlannerConfig};
-use serde::Deserialize;
-use serde_json::{Value, json};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::fmt;
 use std::path::Path;
 use thiserror::Error;
 
@@ -34,9 +41,147 @@ pub enum ProfileError {
         key: String,
         reason: String,
     },
+    #[error("cannot write profile {name:?}: {reason}")]
+    Write { name: String, reason: String },
 }
 
-#[derive(Debug, Deserialize)]
+/// An interval of plausible values, each end open or closed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    pub lo: f64,
+    pub hi: f64,
+    pub lo_open: bool,
+    pub hi_open: bool,
+}
+
+impl Range {
+    /// `[lo, hi]`.
+    pub const fn closed(lo: f64, hi: f64) -> Self {
+        Self {
+            lo,
+            hi,
+            lo_open: false,
+            hi_open: false,
+        }
+    }
+
+    /// `(lo, hi]`.
+    pub const fn above(lo: f64, hi: f64) -> Self {
+        Self {
+            lo,
+            hi,
+            lo_open: true,
+            hi_open: false,
+        }
+    }
+
+    /// `[lo, hi)`.
+    pub const fn below(lo: f64, hi: f64) -> Self {
+        Self {
+            lo,
+            hi,
+            lo_open: false,
+            hi_open: true,
+        }
+    }
+
+    /// Whether `v` lies in the range (never for NaN).
+    pub fn contains(&self, v: f64) -> bool {
+        let above = if self.lo_open { v > self.lo } else { v >= self.lo };
+        let below = if self.hi_open { v < self.hi } else { v <= self.hi };
+        above && below
+    }
+
+    /// `v` when it is finite and in the range, else why not, as the end of
+    /// a sentence that starts with the value's name.
+    pub fn check(&self, v: f64) -> Result<f64, String> {
+        if !v.is_finite() {
+            Err(format!("must be a finite number, got {v}"))
+        } else if self.contains(v) {
+            Ok(v)
+        } else {
+            Err(format!("must be in {self}, got {}", readable(v)))
+        }
+    }
+}
+
+/// A number as a person reads it: exponent notation when it is very large
+/// or very small (`1e300`, not three hundred zeros).
+fn readable(v: f64) -> String {
+    let magnitude = v.abs();
+    if magnitude >= 1e9 || (magnitude > 0.0 && magnitude < 1e-4) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let open = if self.lo_open { '(' } else { '[' };
+        let close = if self.hi_open { ')' } else { ']' };
+        write!(f, "{open}{}, {}{close}", readable(self.lo), readable(self.hi))
+    }
+}
+
+/// Plausible ranges of the profile's numbers. The upper ends are an order
+/// of magnitude or more beyond any wheeled rover or test bed, so that they
+/// catch typos and unit slips without judging a design; with them, every
+/// size the planner derives from a profile stays far from overflow.
+pub mod bounds {
+    use super::{MAX_RISK_STD, Range};
+
+    /// Rover mass, kg (Perseverance: 1,025 kg).
+    pub const MASS_KG: Range = Range::above(0.0, 10_000.0);
+    /// Wheels sharing the load (MODEL.md section 3).
+    pub const WHEEL_COUNT: [u32; 2] = [1, 16];
+    /// Wheel radius, m.
+    pub const WHEEL_RADIUS_M: Range = Range::above(0.0, 5.0);
+    /// Body centre to an axle, m (`l_f`, `l_r`).
+    pub const AXLE_OFFSET_M: Range = Range::closed(0.0, 20.0);
+    /// Track width `T`, m.
+    pub const TRACK_M: Range = Range::above(0.0, 20.0);
+    /// Body height `H`, m.
+    pub const BODY_HEIGHT_M: Range = Range::closed(0.0, 20.0);
+    /// Wheel angular velocity, deg/s (ten turns a second).
+    pub const WHEEL_ANGULAR_VELOCITY_DEG_S: Range = Range::above(0.0, 3_600.0);
+    /// Gravity, m/s^2 (Jupiter's cloud tops: 24.8).
+    pub const GRAVITY_M_S2: Range = Range::above(0.0, 100.0);
+    /// Roll and pitch limits, deg.
+    pub const LIMIT_DEG: Range = Range::above(0.0, 90.0);
+    /// `w_d`: the distance weight; positive so that the heuristic is admissible.
+    pub const W_DISTANCE: Range = Range::above(0.0, 1_000.0);
+    /// `W_s` of the proposed cost.
+    pub const W_SLIP: Range = Range::closed(0.0, 1.0);
+    /// `N_s`: the slip normaliser (slip ratios are in [0, 1]).
+    pub const N_SLIP: Range = Range::closed(1e-3, 1_000.0);
+    /// `W_roll`, `W_pitch` of the classical cost.
+    pub const CLASSICAL_WEIGHT: Range = Range::closed(0.0, 1_000.0);
+    /// Radius of the transient window, m.
+    pub const TRANSIENT_RADIUS_M: Range = Range::closed(0.0, 1_000.0);
+    /// kappa of the risk term.
+    pub const RISK_STD: Range = Range::closed(0.0, MAX_RISK_STD);
+    /// Side of the default map, m.
+    pub const MAP_SIZE_M: Range = Range::above(0.0, 100_000.0);
+    /// Cell size of the default map, m.
+    pub const RESOLUTION_M: Range = Range::closed(1e-3, 1_000.0);
+    /// A coordinate of the default start or goal, m.
+    pub const POINT_M: Range = Range::closed(-1e6, 1e6);
+    /// The planner's memory budget, MiB (1 TiB).
+    pub const MEMORY_BUDGET_MIB: Range = Range::above(0.0, 1_048_576.0);
+    /// The replacement margin of a new path.
+    pub const HYSTERESIS_FRACTION: Range = Range::below(0.0, 1.0);
+    /// Planner threads (the flight computer has 2 cores).
+    pub const WORKER_THREADS: [i64; 2] = [1, 2];
+    /// A curve's slip rate, 1/s (Table 2 spans -20 to 20).
+    pub const SLIP_RATE_PER_S: Range = Range::closed(-1_000.0, 1_000.0);
+    /// A curve coefficient (Table 2's largest is 2921).
+    pub const COEFFICIENT: Range = Range::closed(-1e12, 1e12);
+}
+
+/// The profile file, every key present (missing ones come from the
+/// built-in profile before this is read).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 struct ProfileFile {
     name: String,
@@ -48,7 +193,7 @@ struct ProfileFile {
     curves: Vec<CurveFile>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 struct PlannerFile {
     memory_budget_mib: f64,
@@ -57,7 +202,7 @@ struct PlannerFile {
     worker_threads: i64,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 struct RoverFile {
     mass_kg: f64,
@@ -71,14 +216,14 @@ struct RoverFile {
     gravity_m_s2: f64,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 struct LimitsFile {
     max_roll_deg: f64,
     max_pitch_deg: f64,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 struct CostFile {
     w_distance: f64,
@@ -91,7 +236,7 @@ struct CostFile {
     risk_std: f64,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 struct MapFile {
     size_m: f64,
@@ -100,16 +245,43 @@ struct MapFile {
     goal_m: [f64; 2],
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 struct CurveFile {
     slip_rate_per_s: f64,
     model: String,
     coefficients: Vec<f64>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     output: Option<String>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     clamp: Option<[f64; 2]>,
+}
+
+impl CurveFile {
+    fn of(c: &Curve) -> Self {
+        Self {
+            slip_rate_per_s: c.slip_rate_per_s(),
+            model: c.model().name().to_string(),
+            coefficients: c.coefficients().to_vec(),
+            output: Some(c.output().name().to_string()),
+            clamp: Some(c.clamp()),
+        }
+    }
+}
+
+/// A curve set alone, as a fragment that `--profile` lays over the
+/// built-in profile.
+#[derive(Debug, Serialize)]
+#[serde(rename_all = "kebab-case")]
+struct CurvesFragment {
+    cost: CurveModeFile,
+    curves: Vec<CurveFile>,
+}
+
+#[derive(Debug, Serialize)]
+#[serde(rename_all = "kebab-case")]
+struct CurveModeFile {
+    curve_mode: &'static str,
 }
 
 /// Default map and mission of a profile (the paper's section 4.3 set-up).
@@ -158,6 +330,7 @@ fn overlay(base: &mut toml::Table, top: toml::Table) {
     }
 }
 
+/// Builds errors that name the profile and the key.
 struct Check<'a> {
     origin: &'a str,
 }
@@ -171,42 +344,66 @@ impl Check<'_> {
         }
     }
 
-    fn finite(&self, key: &str, v: f64) -> Result<f64, ProfileError> {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.fail(key, format!("must be a finite number, got {v}")))
-        }
+    /// `v` if it is finite and in `range`.
+    fn number(&self, key: &str, v: f64, range: Range) -> Result<f64, ProfileError> {
+        range.check(v).map_err(|reason| self.fail(key, reason))
     }
 
-    fn positive(&self, key: &str, v: f64) -> Result<f64, ProfileError> {
-        let v = self.finite(key, v)?;
-        if v > 0.0 {
+    /// `v` if it is in `[lo, hi]`.
+    fn integer<T: PartialOrd + Copy + fmt::Display>(
+        &self,
+        key: &str,
+        v: T,
+        [lo, hi]: [T; 2],
+    ) -> Result<T, ProfileError> {
+        if lo <= v && v <= hi {
             Ok(v)
         } else {
-            Err(self.fail(key, format!("must be > 0, got {v}")))
+            Err(self.fail(key, format!("must be in [{lo}, {hi}], got {v}")))
         }
     }
+}
 
-    fn non_negative(&self, key: &str, v: f64) -> Result<f64, ProfileError> {
-        let v = self.finite(key, v)?;
-        if v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(self.fail(key, format!("must be >= 0, got {v}")))
-        }
+/// Degrees that `to_radians` turns back into exactly `rad`, the shortest
+/// such decimal near `rad.to_degrees()`: a profile written and read again
+/// must give the same bits (`slipnav replay` compares plans bit for bit),
+/// and each conversion rounds once.
+fn degrees_reading_back(rad: f64) -> f64 {
+    let deg = rad.to_degrees();
+    // Nine candidates: `deg`, then its neighbours either side, nearest first.
+    let mut candidates = [deg; 9];
+    let (mut up, mut down) = (deg, deg);
+    for k in 0..4 {
+        up = up.next_up();
+        down = down.next_down();
+        candidates[1 + 2 * k] = up;
+        candidates[2 + 2 * k] = down;
     }
+    candidates
+        .into_iter()
+        .filter(|d| d.to_radians().to_bits() == rad.to_bits())
+        .min_by_key(|d| d.to_string().len())
+        .unwrap_or(deg)
+}
 
-    fn within(&self, key: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<f64, ProfileError> {
-        let v = self.finite(key, v)?;
-        let above = if open_lo { v > lo } else { v >= lo };
-        if above && v <= hi {
-            Ok(v)
-        } else {
-            let bracket = if open_lo { "(" } else { "[" };
-            Err(self.fail(key, format!("must be in {bracket}{lo}, {hi}], got {v}")))
+/// Renames every object key from kebab-case to snake_case (the JSON
+/// contract's spelling of the profile's keys). Iterative.
+fn snake_case_keys(mut value: Value) -> Value {
+    let mut stack: Vec<&mut Value> = vec![&mut value];
+    while let Some(v) = stack.pop() {
+        match v {
+            Value::Object(map) => {
+                let entries = std::mem::take(map);
+                for (key, inner) in entries {
+                    map.insert(key.replace('-', "_"), inner);
+                }
+                stack.extend(map.values_mut());
+            }
+            Value::Array(items) => stack.extend(items.iter_mut()),
+            _ => {}
         }
     }
+    value
 }
 
 impl Profile {
@@ -248,30 +445,31 @@ impl Profile {
         let file: ProfileFile = toml::Value::Table(merged)
             .try_into()
             .map_err(|e| syntax(origin, e))?;
-        Self::validate(file, origin)
+        Self::validate(&file, origin)
     }
 
-    fn validate(file: ProfileFile, origin: &str) -> Result<Self, ProfileError> {
+    /// Every check of a profile: the file's values into typed, validated
+    /// parameters.
+    fn validate(file: &ProfileFile, origin: &str) -> Result<Self, ProfileError> {
+        use bounds::*;
         let c = Check { origin };
         let r = &file.rover;
-        if r.wheel_count == 0 {
-            return Err(c.fail("rover.wheel-count", "must be at least 1"));
-        }
         let rover = RoverParams {
-            mass_kg: c.positive("rover.mass-kg", r.mass_kg)?,
-            wheel_count: r.wheel_count,
-            wheel_radius_m: c.positive("rover.wheel-radius-m", r.wheel_radius_m)?,
-            l_front_m: c.non_negative("rover.l-front-m", r.l_front_m)?,
-            l_rear_m: c.non_negative("rover.l-rear-m", r.l_rear_m)?,
-            track_m: c.positive("rover.track-m", r.track_m)?,
-            body_height_m: c.non_negative("rover.body-height-m", r.body_height_m)?,
+            mass_kg: c.number("rover.mass-kg", r.mass_kg, MASS_KG)?,
+            wheel_count: c.integer("rover.wheel-count", r.wheel_count, WHEEL_COUNT)?,
+            wheel_radius_m: c.number("rover.wheel-radius-m", r.wheel_radius_m, WHEEL_RADIUS_M)?,
+            l_front_m: c.number("rover.l-front-m", r.l_front_m, AXLE_OFFSET_M)?,
+            l_rear_m: c.number("rover.l-rear-m", r.l_rear_m, AXLE_OFFSET_M)?,
+            track_m: c.number("rover.track-m", r.track_m, TRACK_M)?,
+            body_height_m: c.number("rover.body-height-m", r.body_height_m, BODY_HEIGHT_M)?,
             wheel_angular_velocity_rad_s: c
-                .positive(
+                .number(
                     "rover.wheel-angular-velocity-deg-s",
                     r.wheel_angular_velocity_deg_s,
+                    WHEEL_ANGULAR_VELOCITY_DEG_S,
                 )?
                 .to_radians(),
-            gravity_m_s2: c.positive("rover.gravity-m-s2", r.gravity_m_s2)?,
+            gravity_m_s2: c.number("rover.gravity-m-s2", r.gravity_m_s2, GRAVITY_M_S2)?,
         };
         if rover.wheelbase_m() <= 0.0 {
             return Err(c.fail("rover.l-front-m", "plus l-rear-m must be > 0"));
@@ -280,24 +478,29 @@ impl Profile {
         let curve_mode = CurveMode::from_name(&k.curve_mode).ok_or_else(|| {
             c.fail(
                 "cost.curve-mode",
-                format!("must be \"signed\" or \"all\", got \"{}\"", k.curve_mode),
+                format!("must be \"signed\" or \"all\", got {:?}", k.curve_mode),
             )
         })?;
+        let limits = &file.limits;
         let cost = CostParams {
-            w_distance: c.positive("cost.w-distance", k.w_distance)?,
-            w_slip: c.within("cost.w-slip", k.w_slip, 0.0, 1.0, false)?,
-            n_slip: c.positive("cost.n-slip", k.n_slip)?,
-            classical_w_roll: c.non_negative("cost.classical-w-roll", k.classical_w_roll)?,
-            classical_w_pitch: c.non_negative("cost.classical-w-pitch", k.classical_w_pitch)?,
+            w_distance: c.number("cost.w-distance", k.w_distance, W_DISTANCE)?,
+            w_slip: c.number("cost.w-slip", k.w_slip, W_SLIP)?,
+            n_slip: c.number("cost.n-slip", k.n_slip, N_SLIP)?,
+            classical_w_roll: c.number("cost.classical-w-roll", k.classical_w_roll, CLASSICAL_WEIGHT)?,
+            classical_w_pitch: c.number("cost.classical-w-pitch", k.classical_w_pitch, CLASSICAL_WEIGHT)?,
             max_roll_rad: c
-                .within("limits.max-roll-deg", file.limits.max_roll_deg, 0.0, 90.0, true)?
+                .number("limits.max-roll-deg", limits.max_roll_deg, LIMIT_DEG)?
                 .to_radians(),
             max_pitch_rad: c
-                .within("limits.max-pitch-deg", file.limits.max_pitch_deg, 0.0, 90.0, true)?
+                .number("limits.max-pitch-deg", limits.max_pitch_deg, LIMIT_DEG)?
                 .to_radians(),
-            transient_radius_m: c.non_negative("cost.transient-radius-m", k.transient_radius_m)?,
+            transient_radius_m: c.number(
+                "cost.transient-radius-m",
+                k.transient_radius_m,
+                TRANSIENT_RADIUS_M,
+            )?,
             curve_mode,
-            risk_std: c.within("cost.risk-std", k.risk_std, 0.0, MAX_RISK_STD, false)?,
+            risk_std: c.number("cost.risk-std", k.risk_std, RISK_STD)?,
         };
         let mut curves = Vec::with_capacity(file.curves.len());
         for (i, cf) in file.curves.iter().enumerate() {
@@ -306,7 +509,7 @@ impl Profile {
                 let known: Vec<&str> = CurveModel::ALL.iter().map(|m| m.name()).collect();
                 c.fail(
                     &format!("{key}.model"),
-                    format!("\"{}\" is not one of {}", cf.model, known.join(", ")),
+                    format!("{:?} is not one of {}", cf.model, known.join(", ")),
                 )
             })?;
             let output = match cf.output.as_deref() {
@@ -315,10 +518,23 @@ impl Profile {
                 Some(other) => {
                     return Err(c.fail(
                         &format!("{key}.output"),
-                        format!("must be \"percent\" or \"ratio\", got \"{other}\""),
+                        format!("must be \"percent\" or \"ratio\", got {other:?}"),
                     ));
                 }
             };
+            if cf.slip_rate_per_s.is_finite() {
+                c.number(
+                    &format!("{key}.slip-rate-per-s"),
+                    cf.slip_rate_per_s,
+                    SLIP_RATE_PER_S,
+                )?;
+            }
+            for (j, &coefficient) in cf.coefficients.iter().enumerate() {
+                if coefficient.is_finite() {
+                    c.number(&format!("{key}.coefficients[{j}]"), coefficient, COEFFICIENT)?;
+                }
+            }
+            // Non-finite values and the curve's own rules: Curve::new says why.
             let curve = Curve::new(
                 cf.slip_rate_per_s,
                 model,
@@ -333,33 +549,28 @@ impl Profile {
             CurveSet::new(curves, curve_mode).map_err(|e: CurveError| c.fail("curves", e.to_string()))?;
         let m = &file.map;
         let map = MapDefaults {
-            size_m: c.positive("map.size-m", m.size_m)?,
-            resolution_m: c.positive("map.resolution-m", m.resolution_m)?,
+            size_m: c.number("map.size-m", m.size_m, MAP_SIZE_M)?,
+            resolution_m: c.number("map.resolution-m", m.resolution_m, RESOLUTION_M)?,
             start_m: [
-                c.finite("map.start-m", m.start_m[0])?,
-                c.finite("map.start-m", m.start_m[1])?,
+                c.number("map.start-m[0]", m.start_m[0], POINT_M)?,
+                c.number("map.start-m[1]", m.start_m[1], POINT_M)?,
             ],
             goal_m: [
-                c.finite("map.goal-m", m.goal_m[0])?,
-                c.finite("map.goal-m", m.goal_m[1])?,
+                c.number("map.goal-m[0]", m.goal_m[0], POINT_M)?,
+                c.number("map.goal-m[1]", m.goal_m[1], POINT_M)?,
             ],
         };
         let pl = &file.planner;
-        let budget_mib = c.positive("planner.memory-budget-mib", pl.memory_budget_mib)?;
-        // Whole bytes; a budget beyond u64 bytes is no budget at all.
-        if budget_mib * MIB as f64 >= u64::MAX as f64 {
-            return Err(c.fail(
-                "planner.memory-budget-mib",
-                format!("is too large, got {budget_mib}"),
-            ));
-        }
-        let hysteresis_fraction = c.finite("planner.hysteresis-fraction", pl.hysteresis_fraction)?;
-        if !(0.0..1.0).contains(&hysteresis_fraction) {
-            return Err(c.fail(
-                "planner.hysteresis-fraction",
-                format!("must be in [0, 1), got {hysteresis_fraction}"),
-            ));
-        }
+        let budget_mib = c.number(
+            "planner.memory-budget-mib",
+            pl.memory_budget_mib,
+            MEMORY_BUDGET_MIB,
+        )?;
+        let hysteresis_fraction = c.number(
+            "planner.hysteresis-fraction",
+            pl.hysteresis_fraction,
+            HYSTERESIS_FRACTION,
+        )?;
         let max_expansions_per_replan = u64::try_from(pl.max_expansions_per_replan).map_err(|_| {
             c.fail(
                 "planner.max-expansions-per-replan",
@@ -369,89 +580,91 @@ impl Profile {
                 ),
             )
         })?;
-        let worker_threads = match pl.worker_threads {
-            1 | 2 => pl.worker_threads as usize,
-            n => {
-                return Err(c.fail(
-                    "planner.worker-threads",
-                    format!("must be 1 or 2 (the flight computer has 2 cores), got {n}"),
-                ));
-            }
-        };
+        let worker_threads = c.integer("planner.worker-threads", pl.worker_threads, WORKER_THREADS)?;
         let planner = PlannerConfig {
+            // Whole bytes; at most 2^40, so the product is exact.
             memory_budget_bytes: (budget_mib * MIB as f64) as u64,
             hysteresis_fraction,
             max_expansions_per_replan,
-            worker_threads,
+            // 1 or 2, checked above.
+            worker_threads: worker_threads as usize,
         };
         Ok(Self {
-            name: file.name,
+            name: file.name.clone(),
             traversability: Traversability { rover, cost, curves },
             map,
             planner,
         })
     }
 
-    /// The resolved profile as the `profile --json` contract (degrees at the edge).
-    pub fn to_json(&self) -> Value {
+    /// The profile as the file describes it (degrees at the edge), every
+    /// key filled in.
+    fn to_file(&self) -> ProfileFile {
         let t = &self.traversability;
-        let r = &t.rover;
-        let k = &t.cost;
-        let curves: Vec<Value> = t
-            .curves
-            .curves()
-            .iter()
-            .map(|c| {
-                json!({
-                    "slip_rate_per_s": c.slip_rate_per_s(),
-                    "model": c.model().name(),
-                    "coefficients": c.coefficients(),
-                    "output": c.output().name(),
-                    "clamp": c.clamp(),
-                })
-            })
-            .collect();
-        json!({
-            "name": self.name,
-            "rover": {
-                "mass_kg": r.mass_kg,
-                "wheel_count": r.wheel_count,
-                "wheel_radius_m": r.wheel_radius_m,
-                "l_front_m": r.l_front_m,
-                "l_rear_m": r.l_rear_m,
-                "track_m": r.track_m,
-                "body_height_m": r.body_height_m,
-                "wheel_angular_velocity_deg_s": r.wheel_angular_velocity_rad_s.to_degrees(),
-                "gravity_m_s2": r.gravity_m_s2,
+        let (r, k, m, p) = (&t.rover, &t.cost, &self.map, &self.planner);
+        ProfileFile {
+            name: self.name.clone(),
+            rover: RoverFile {
+                mass_kg: r.mass_kg,
+                wheel_count: r.wheel_count,
+                wheel_radius_m: r.wheel_radius_m,
+                l_front_m: r.l_front_m,
+                l_rear_m: r.l_rear_m,
+                track_m: r.track_m,
+                body_height_m: r.body_height_m,
+                wheel_angular_velocity_deg_s: degrees_reading_back(r.wheel_angular_velocity_rad_s),
+                gravity_m_s2: r.gravity_m_s2,
             },
-            "limits": {
-                "max_roll_deg": k.max_roll_rad.to_degrees(),
-                "max_pitch_deg": k.max_pitch_rad.to_degrees(),
+            limits: LimitsFile {
+                max_roll_deg: degrees_reading_back(k.max_roll_rad),
+                max_pitch_deg: degrees_reading_back(k.max_pitch_rad),
             },
-            "cost": {
-                "w_distance": k.w_distance,
-                "w_slip": k.w_slip,
-                "n_slip": k.n_slip,
-                "classical_w_roll": k.classical_w_roll,
-                "classical_w_pitch": k.classical_w_pitch,
-                "transient_radius_m": k.transient_radius_m,
-                "curve_mode": k.curve_mode.name(),
-                "risk_std": k.risk_std,
+            cost: CostFile {
+                w_distance: k.w_distance,
+                w_slip: k.w_slip,
+                n_slip: k.n_slip,
+                classical_w_roll: k.classical_w_roll,
+                classical_w_pitch: k.classical_w_pitch,
+                transient_radius_m: k.transient_radius_m,
+                curve_mode: k.curve_mode.name().to_string(),
+                risk_std: k.risk_std,
             },
-            "map": {
-                "size_m": self.map.size_m,
-                "resolution_m": self.map.resolution_m,
-                "start_m": self.map.start_m,
-                "goal_m": self.map.goal_m,
+            map: MapFile {
+                size_m: m.size_m,
+                resolution_m: m.resolution_m,
+                start_m: m.start_m,
+                goal_m: m.goal_m,
             },
-            "planner": {
-                "memory_budget_mib": self.planner.memory_budget_bytes as f64 / MIB as f64,
-                "hysteresis_fraction": self.planner.hysteresis_fraction,
-                "max_expansions_per_replan": self.planner.max_expansions_per_replan,
-                "worker_threads": self.planner.worker_threads,
+            planner: PlannerFile {
+                // Division by a power of two: exact.
+                memory_budget_mib: p.memory_budget_bytes as f64 / MIB as f64,
+                hysteresis_fraction: p.hysteresis_fraction,
+                max_expansions_per_replan: i64::try_from(p.max_expansions_per_replan).unwrap_or(i64::MAX),
+                worker_threads: i64::try_from(p.worker_threads).unwrap_or(i64::MAX),
             },
-            "curves": curves,
+            curves: t.curves.curves().iter().map(CurveFile::of).collect(),
+        }
+    }
+
+    /// The resolved profile as a complete TOML profile (degrees at the
+    /// edge); [`from_toml_str`](Self::from_toml_str) reads it back to the
+    /// same bits.
+    pub fn to_toml(&self) -> Result<String, ProfileError> {
+        toml::to_string(&self.to_file()).map_err(|e| ProfileError::Write {
+            name: self.name.clone(),
+            reason: one_line(&e.to_string()),
         })
+    }
+
+    /// The resolved profile as the `profile --json` contract: the file's
+    /// keys in snake_case (degrees at the edge).
+    pub fn to_json(&self) -> Result<Value, ProfileError> {
+        serde_json::to_value(self.to_file())
+            .map(snake_case_keys)
+            .map_err(|e| ProfileError::Write {
+                name: self.name.clone(),
+                reason: e.to_string(),
+            })
     }
 }
 
@@ -462,97 +675,35 @@ pub fn one_line(message: &str) -> String {
 
 /// Writes a curve set as a profile fragment that `--profile` accepts
 /// (used by tools that produce curves, e.g. fitting).
-pub fn curves_to_toml(curves: &[Curve], curve_mode: CurveMode) -> String {
-    format!(
-        "[cost]\ncurve-mode = \"{}\"\n\n{}",
-        curve_mode.name(),
-        curve_entries_toml(curves)
-    )
-}
-
-/// The `[[curves]]` entries of a curve set.
-fn curve_entries_toml(curves: &[Curve]) -> String {
-    use std::fmt::Write as _;
-    let mut out = String::new();
-    for c in curves {
-        let coefficients: Vec<String> = c.coefficients().iter().map(|v| format!("{v:?}")).collect();
-        let [lo, hi] = c.clamp();
-        // Writing to a String cannot fail.
-        let _ = writeln!(
-            out,
-            "[[curves]]\nslip-rate-per-s = {:?}\nmodel = \"{}\"\ncoefficients = [{}]\noutput = \"{}\"\nclamp = [{lo:?}, {hi:?}]\n",
-            c.slip_rate_per_s(),
-            c.model().name(),
-            coefficients.join(", "),
-            c.output().name(),
-        );
-    }
-    out
-}
-
-impl Profile {
-    /// The resolved profile as a complete TOML profile (degrees at the edge).
-    pub fn to_toml(&self) -> String {
-        let t = &self.traversability;
-        let r = &t.rover;
-        let k = &t.cost;
-        let m = &self.map;
-        format!(
-            "name = {:?}\n\n[rover]\nmass-kg = {:?}\nwheel-count = {}\nwheel-radius-m = {:?}\nl-front-m = {:?}\n\
-             l-rear-m = {:?}\ntrack-m = {:?}\nbody-height-m = {:?}\nwheel-angular-velocity-deg-s = {:?}\n\
-             gravity-m-s2 = {:?}\n\n[limits]\nmax-roll-deg = {:?}\nmax-pitch-deg = {:?}\n\n[cost]\n\
-             w-distance = {:?}\nw-slip = {:?}\nn-slip = {:?}\nclassical-w-roll = {:?}\nclassical-w-pitch = {:?}\n\
-             transient-radius-m = {:?}\ncurve-mode = \"{}\"\nrisk-std = {:?}\n\n[map]\nsize-m = {:?}\nresolution-m = {:?}\n\
-             start-m = [{:?}, {:?}]\ngoal-m = [{:?}, {:?}]\n\n[planner]\nmemory-budget-mib = {:?}\n\
-             hysteresis-fraction = {:?}\nmax-expansions-per-replan = {}\nworker-threads = {}\n\n{}",
-            self.name,
-            r.mass_kg,
-            r.wheel_count,
-            r.wheel_radius_m,
-            r.l_front_m,
-            r.l_rear_m,
-            r.track_m,
-            r.body_height_m,
-            r.wheel_angular_velocity_rad_s.to_degrees(),
-            r.gravity_m_s2,
-            k.max_roll_rad.to_degrees(),
-            k.max_pitch_rad.to_degrees(),
-            k.w_distance,
-            k.w_slip,
-            k.n_slip,
-            k.classical_w_roll,
-            k.classical_w_pitch,
-            k.transient_radius_m,
-            k.curve_mode.name(),
-            k.risk_std,
-            m.size_m,
-            m.resolution_m,
-            m.start_m[0],
-            m.start_m[1],
-            m.goal_m[0],
-            m.goal_m[1],
-            self.planner.memory_budget_bytes as f64 / MIB as f64,
-            self.planner.hysteresis_fraction,
-            self.planner.max_expansions_per_replan,
-            self.planner.worker_threads,
-            curve_entries_toml(t.curves.curves()),
-        )
-    }
+pub fn curves_to_toml(curves: &[Curve], curve_mode: CurveMode) -> Result<String, ProfileError> {
+    let fragment = CurvesFragment {
+        cost: CurveModeFile {
+            curve_mode: curve_mode.name(),
+        },
+        curves: curves.iter().map(CurveFile::of).collect(),
+    };
+    toml::to_string(&fragment).map_err(|e| ProfileError::Write {
+        name: "curves".to_string(),
+        reason: one_line(&e.to_string()),
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::SplitMix64;
+    use serde_json::json;
 
     #[test]
     fn the_builtin_profile_holds_the_model_md_defaults() {
         let p = Profile::builtin().unwrap();
-        let j = p.to_json();
+        let j = p.to_json().unwrap();
         assert_eq!(j["rover"]["mass_kg"], 38.5);
         assert_eq!(j["rover"]["wheel_count"], 4);
         assert_eq!(j["rover"]["wheel_radius_m"], 0.09);
-        assert!((j["rover"]["wheel_angular_velocity_deg_s"].as_f64().unwrap() - 10.0).abs() < 1e-12);
-        assert!((j["limits"]["max_roll_deg"].as_f64().unwrap() - 10.0).abs() < 1e-12);
+        // Degrees read back exactly, so the shortest decimal is the file's.
+        assert_eq!(j["rover"]["wheel_angular_velocity_deg_s"], 10.0);
+        assert_eq!(j["limits"]["max_roll_deg"], 10.0);
         assert_eq!(j["cost"]["w_distance"], 0.2);
         assert_eq!(j["cost"]["w_slip"], 0.5);
         assert_eq!(j["cost"]["curve_mode"], "signed");
@@ -601,7 +752,7 @@ mod tests {
         let e = error_of("[rover]\nmasss-kg = 3\n");
         assert!(e.contains("masss-kg"), "{e}");
         let e = error_of("[rover]\nmass-kg = -1\n");
-        assert!(e.contains("rover.mass-kg") && e.contains("> 0"), "{e}");
+        assert!(e.contains("rover.mass-kg") && e.contains("(0, 10000]"), "{e}");
         let e = error_of("[rover]\nmass-kg = nan\n");
         assert!(e.contains("rover.mass-kg") && e.contains("finite"), "{e}");
         let e = error_of("[limits]\nmax-roll-deg = 95\n");
@@ -622,7 +773,7 @@ mod tests {
         assert!(e.contains("coefficient 2"), "{e}");
         let e = error_of("[planner]\nmemory-budget-mib = 0\n");
         assert!(
-            e.contains("planner.memory-budget-mib") && e.contains("> 0"),
+            e.contains("planner.memory-budget-mib") && e.contains("got 0"),
             "{e}"
         );
         let e = error_of("[planner]\nhysteresis-fraction = 1.0\n");
@@ -637,7 +788,7 @@ mod tests {
         );
         let e = error_of("[planner]\nworker-threads = 3\n");
         assert!(
-            e.contains("planner.worker-threads") && e.contains("1 or 2"),
+            e.contains("planner.worker-threads") && e.contains("[1, 2]"),
             "{e}"
         );
         let e = error_of("[planner]\nmemory-budget = 3\n");
@@ -667,21 +818,130 @@ mod tests {
             "t",
         )
         .unwrap();
-        let again = Profile::from_toml_str(&p.to_toml(), "printed").unwrap();
-        assert_eq!(again.planner, p.planner);
-        assert_eq!(again.traversability.cost, p.traversability.cost);
-        assert_eq!(again.traversability.curves, p.traversability.curves);
-        assert_eq!(again.map, p.map);
-        let r = (again.traversability.rover, p.traversability.rover);
-        assert!((r.0.wheel_angular_velocity_rad_s - r.1.wheel_angular_velocity_rad_s).abs() < 1e-12);
-        assert_eq!(r.0.mass_kg, r.1.mass_kg);
+        let again = Profile::from_toml_str(&p.to_toml().unwrap(), "printed").unwrap();
+        assert_eq!(again, p);
     }
 
     #[test]
     fn written_curves_read_back_as_a_profile() {
         let p = Profile::builtin().unwrap();
-        let text = curves_to_toml(p.traversability.curves.curves(), CurveMode::Signed);
+        let text = curves_to_toml(p.traversability.curves.curves(), CurveMode::Signed).unwrap();
         let again = Profile::from_toml_str(&text, "t").unwrap();
         assert_eq!(again.traversability.curves, p.traversability.curves);
+    }
+
+    #[test]
+    fn every_number_out_of_its_plausible_range_is_refused_with_its_key() {
+        let cases = [
+            ("[rover]\nmass-kg = 1e7\n", "rover.mass-kg"),
+            ("[rover]\nwheel-count = 0\n", "rover.wheel-count"),
+            ("[rover]\nwheel-count = 40\n", "rover.wheel-count"),
+            ("[rover]\nwheel-radius-m = 90\n", "rover.wheel-radius-m"),
+            ("[rover]\nl-front-m = 1e300\n", "rover.l-front-m"),
+            ("[rover]\nl-rear-m = 25\n", "rover.l-rear-m"),
+            ("[rover]\ntrack-m = 0\n", "rover.track-m"),
+            ("[rover]\nbody-height-m = -0.1\n", "rover.body-height-m"),
+            (
+                "[rover]\nwheel-angular-velocity-deg-s = 1e9\n",
+                "rover.wheel-angular-velocity-deg-s",
+            ),
+            ("[rover]\ngravity-m-s2 = 981\n", "rover.gravity-m-s2"),
+            ("[limits]\nmax-pitch-deg = 0\n", "limits.max-pitch-deg"),
+            ("[cost]\nw-distance = 1e6\n", "cost.w-distance"),
+            ("[cost]\nn-slip = 1e-300\n", "cost.n-slip"),
+            ("[cost]\nclassical-w-roll = 1e4\n", "cost.classical-w-roll"),
+            ("[cost]\nclassical-w-pitch = -1\n", "cost.classical-w-pitch"),
+            ("[cost]\ntransient-radius-m = 1e5\n", "cost.transient-radius-m"),
+            ("[map]\nsize-m = 1e9\n", "map.size-m"),
+            ("[map]\nresolution-m = 1e-9\n", "map.resolution-m"),
+            ("[map]\nstart-m = [1, 1e300]\n", "map.start-m[1]"),
+            ("[map]\ngoal-m = [-1e7, 1]\n", "map.goal-m[0]"),
+            (
+                "[planner]\nmemory-budget-mib = 1e12\n",
+                "planner.memory-budget-mib",
+            ),
+            (
+                "[planner]\nhysteresis-fraction = -0.1\n",
+                "planner.hysteresis-fraction",
+            ),
+            ("[planner]\nworker-threads = 0\n", "planner.worker-threads"),
+            (
+                "[cost]\ncurve-mode = \"all\"\n[[curves]]\nslip-rate-per-s = 5000\nmodel = \"logistic\"\ncoefficients = [80, 0.3, 12]\n",
+                "curves[0].slip-rate-per-s",
+            ),
+            (
+                "[cost]\ncurve-mode = \"all\"\n[[curves]]\nslip-rate-per-s = 5\nmodel = \"logistic\"\ncoefficients = [80, 1e200, 12]\n",
+                "curves[0].coefficients[1]",
+            ),
+        ];
+        for (text, key) in cases {
+            let e = error_of(text);
+            assert!(
+                e.starts_with("profile bad.toml: ") && e.contains(&format!("{key} must be")),
+                "{text:?}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_written_profile_reads_back_to_the_same_bits() {
+        // Values that decimal text cannot hold exactly, and degrees whose
+        // radians do not convert back by plain `to_degrees`.
+        let text = "name = \"odd\"\n[rover]\nmass-kg = 38.49999999999999\nl-front-m = 0.30000000000000004\n\
+                    wheel-angular-velocity-deg-s = 7.123456789012345\n[limits]\nmax-roll-deg = 13.37\n\
+                    max-pitch-deg = 0.1\n[cost]\nw-distance = 0.1\nrisk-std = 0.3333333333333333\n\
+                    [planner]\nmemory-budget-mib = 0.75\nmax-expansions-per-replan = 123456789\n";
+        let p = Profile::from_toml_str(text, "t").unwrap();
+        let written = p.to_toml().unwrap();
+        let again = Profile::from_toml_str(&written, "written").unwrap();
+        assert_eq!(again, p);
+        let r = (&again.traversability, &p.traversability);
+        assert_eq!(
+            r.0.rover.wheel_angular_velocity_rad_s.to_bits(),
+            r.1.rover.wheel_angular_velocity_rad_s.to_bits()
+        );
+        assert_eq!(r.0.cost.max_roll_rad.to_bits(), r.1.cost.max_roll_rad.to_bits());
+        assert_eq!(again.to_toml().unwrap(), written);
+    }
+
+    #[test]
+    fn degrees_are_written_so_that_they_convert_back_exactly() {
+        let mut rng = SplitMix64::new(9);
+        for _ in 0..20_000 {
+            let deg = rng.next_f64() * 3_600.0;
+            let rad = deg.to_radians();
+            assert_eq!(
+                degrees_reading_back(rad).to_radians().to_bits(),
+                rad.to_bits(),
+                "{deg}"
+            );
+        }
+        assert_eq!(degrees_reading_back(10f64.to_radians()), 10.0);
+    }
+
+    #[test]
+    fn any_name_is_written_as_toml_that_loads_back() {
+        let mut p = Profile::builtin().unwrap();
+        p.name = "a \"quoted\" name\u{1}\u{7f}\ttab\nnew line \\ backslash 'single' ]] [x] = #".to_string();
+        let written = p.to_toml().unwrap();
+        let again = Profile::from_toml_str(&written, "written").unwrap();
+        assert_eq!(again.name, p.name);
+        assert_eq!(again, p);
+    }
+
+    #[test]
+    fn json_keys_are_the_file_keys_in_snake_case() {
+        let j = Profile::builtin().unwrap().to_json().unwrap();
+        assert_eq!(j["name"], "paper-rover");
+        assert_eq!(j["cost"]["classical_w_roll"], 0.5);
+        assert_eq!(j["map"]["start_m"], json!([1.0, 1.0]));
+        assert_eq!(j["planner"]["worker_threads"], 2);
+        let keys = |v: &Value| {
+            v.as_object()
+                .map(|m| m.keys().cloned().collect::<Vec<_>>())
+                .unwrap()
+        };
+        assert!(keys(&j["rover"]).iter().all(|k| !k.contains('-')));
+        assert!(keys(&j["curves"][0]).iter().all(|k| !k.contains('-')));
     }
 }

@@ -106,3 +106,40 @@ impl Meter for ClockMeter {
         )
     }
 }
+
+/// Nearest-rank percentile of ascending `sorted` samples: the smallest
+/// sample with at least a fraction `q` of all samples at or below it,
+/// `sorted[ceil(q * n) - 1]` (`q` is clamped to `[0, 1]`, and `q = 0` gives
+/// the minimum). Every figure slipnav reports as p50 or p99 is this one, so
+/// that figures compare. `None` without samples.
+pub fn nearest_rank(sorted: &[f64], q: f64) -> Option<f64> {
+    let n = sorted.len();
+    if n == 0 {
+        return None;
+    }
+    // A NaN q casts to 0 and lands on the minimum.
+    let rank = (q.clamp(0.0, 1.0) * n as f64).ceil() as usize;
+    sorted.get(rank.clamp(1, n) - 1).copied()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_rank_is_the_smallest_sample_covering_the_fraction() {
+        let hundred: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(nearest_rank(&hundred, 0.5), Some(50.0));
+        assert_eq!(nearest_rank(&hundred, 0.99), Some(99.0));
+        assert_eq!(nearest_rank(&hundred, 0.991), Some(100.0));
+        assert_eq!(nearest_rank(&hundred, 1.0), Some(100.0));
+        assert_eq!(nearest_rank(&hundred, 0.0), Some(1.0));
+        let ten: Vec<f64> = (1..=10).map(f64::from).collect();
+        // Fewer than 100 samples: p99 is the maximum, p50 the lower median.
+        assert_eq!(nearest_rank(&ten, 0.99), Some(10.0));
+        assert_eq!(nearest_rank(&ten, 0.5), Some(5.0));
+        assert_eq!(nearest_rank(&ten, f64::NAN), Some(1.0));
+        assert_eq!(nearest_rank(&ten, 7.0), Some(10.0));
+        assert_eq!(nearest_rank(&[], 0.5), None);
+    }
+}

@@ -103,13 +103,13 @@ fn hundreds_of_replans_allocate_nothing_after_start_up() {
         }
         if step % 25 == 0 {
             // A bounded replan first: exhausted, keeps the published path.
-            planner.set_tuning(0.02, 3);
+            planner.set_tuning(0.02, 3).unwrap();
             let r = planner.replan().unwrap();
             replans += 1;
             if matches!(r.status, ReplanStatus::Exhausted { .. }) {
                 exhausted += 1;
             }
-            planner.set_tuning(0.02, 0);
+            planner.set_tuning(0.02, 0).unwrap();
         }
         let r = planner.replan().unwrap();
         replans += 1;

@@ -15,6 +15,7 @@
 mod scenario;
 
 use super::CliResult;
+use super::common::{out, write_text};
 use clap::{Args, Subcommand};
 use scenario::{Scenario, ScenarioSpec};
 use serde_json::{Value, json};
@@ -130,7 +131,7 @@ fn replan(args: &ReplanArgs, profile: Option<&Path>) -> CliResult {
     let mut all = serde_json::Map::new();
     for (name, spec) in &runs {
         let report = scenario::run(spec, &profile.traversability, config, &mut ClockMeter)?;
-        print!("{}", report.to_text());
+        out!("{}", report.to_text());
         let j = report.to_json();
         first.get_or_insert_with(|| j.clone());
         all.insert(name.clone(), j);
@@ -143,7 +144,7 @@ fn replan(args: &ReplanArgs, profile: Option<&Path>) -> CliResult {
             map.insert("scenarios".to_string(), Value::Object(all));
         }
         let text = serde_json::to_string_pretty(&doc)?;
-        super::common::write_text(path, &(text + "\n"))?;
+        write_text(path, &(text + "\n"))?;
     }
     Ok(())
 }

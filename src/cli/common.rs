@@ -1,15 +1,77 @@
 //! What several subcommands share: the map source, the mission, profile
-//! loading, and the `plan --json` object.
+//! loading and its overrides, planning a mission, the `plan --json`
+//! object, writing to stdout and to picture files.
 
 use clap::Args;
 use serde_json::{Value, json};
-use slipnav::config::Profile;
-use slipnav::model::CostModel;
-use slipnav::plan::{EdgeCosts, PlanReport};
+use slipnav::config::{Profile, bounds};
+use slipnav::model::{CostModel, Traversability};
+use slipnav::plan::{EdgeCosts, PlanError, PlanReport, plan_on_dem};
 use slipnav::terrain::{self, Dem, TerrainKind, TerrainSpec};
 use std::fs::File;
-use std::io::BufReader;
+use std::io::{BufReader, Write as _};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Stdout was closed by its reader (`slipnav curves | head -1`): the
+/// command stops, and the process exits 0 as a pipeline expects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StdoutClosed;
+
+impl std::fmt::Display for StdoutClosed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("stdout was closed")
+    }
+}
+
+impl std::error::Error for StdoutClosed {}
+
+/// Writes to stdout and flushes: a closed pipe is [`StdoutClosed`], any
+/// other failure an error that names stdout (never the panic of `print!`).
+pub fn write_stdout(text: std::fmt::Arguments<'_>) -> Result<(), Box<dyn std::error::Error>> {
+    let mut out = std::io::stdout().lock();
+    match out.write_fmt(text).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Box::new(StdoutClosed)),
+        Err(e) => Err(format!("cannot write to stdout: {e}").into()),
+    }
+}
+
+/// `print!` that returns from the enclosing function with an error when
+/// stdout cannot be written (see [`write_stdout`]).
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::common::write_stdout(format_args!($($arg)*))?
+    };
+}
+
+/// `println!` that returns from the enclosing function with an error when
+/// stdout cannot be written (see [`write_stdout`]).
+macro_rules! outln {
+    () => {
+        $crate::cli::common::write_stdout(format_args!("\n"))?
+    };
+    ($($arg:tt)*) => {
+        $crate::cli::common::write_stdout(format_args!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
+/// Calls the backend-generic `$draw(&root, args..)` on a PNG backend when
+/// the file name ends in `.png`, on an SVG backend otherwise.
+macro_rules! draw_to_file {
+    ($path:expr, $size:expr, $draw:ident ( $($arg:expr),* )) => {{
+        let path: &std::path::Path = $path;
+        if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+            let backend = plotters::prelude::BitMapBackend::new(path, $size);
+            $draw(&plotters::prelude::IntoDrawingArea::into_drawing_area(backend), $($arg),*)
+        } else {
+            let backend = plotters::prelude::SVGBackend::new(path, $size);
+            $draw(&plotters::prelude::IntoDrawingArea::into_drawing_area(backend), $($arg),*)
+        }
+    }};
+}
+
+pub(crate) use {draw_to_file, out, outln};
 
 /// A generated terrain: kind, seed and extent (profile defaults fill the rest).
 #[derive(Debug, Clone, Args)]
@@ -195,13 +257,9 @@ pub fn reference_note(dem: &Dem) -> String {
     })
 }
 
-/// Snaps a point to its cell and checks it can be used as `which`.
-pub fn mission_cell(
-    dem: &Dem,
-    costs: &EdgeCosts,
-    point_m: [f64; 2],
-    which: &str,
-) -> Result<(usize, usize), String> {
+/// Snaps a point to its cell and checks that the cell is on the map and
+/// has data.
+pub fn mission_cell(dem: &Dem, point_m: [f64; 2], which: &str) -> Result<(usize, usize), String> {
     let [x, y] = point_m;
     // Rounded to a micrometre so that 199 * 0.1 prints as 19.9.
     let extent = |n: usize| ((n - 1) as f64 * dem.resolution_m() * 1e6).round() / 1e6;
@@ -217,19 +275,89 @@ pub fn mission_cell(
             "{which} ({x}, {y}) m is on a no-data cell ({row}, {col})"
         ));
     }
-    let cell = dem.index(row, col);
-    let usable = if which == "start" {
-        costs.has_exit(cell)
-    } else {
-        costs.has_entry(cell)
-    };
-    if !usable {
-        return Err(format!(
-            "{which} ({x}, {y}) m is on an untraversable cell ({row}, {col}): no move {} it is within the pose limits",
-            if which == "start" { "out of" } else { "into" }
-        ));
-    }
     Ok((row, col))
+}
+
+/// Why no path could start at `start` or end at `goal`, if that is why:
+/// no move out of the start, or into the goal, is within the pose limits.
+fn unusable_end(
+    costs: &EdgeCosts,
+    (start, start_m): ((usize, usize), [f64; 2]),
+    (goal, goal_m): ((usize, usize), [f64; 2]),
+) -> Result<(), String> {
+    let cols = costs.cols();
+    let ends = [
+        (
+            "start",
+            start,
+            start_m,
+            costs.has_exit(start.0 * cols + start.1),
+            "out of",
+        ),
+        (
+            "goal",
+            goal,
+            goal_m,
+            costs.has_entry(goal.0 * cols + goal.1),
+            "into",
+        ),
+    ];
+    for (which, (row, col), [x, y], usable, way) in ends {
+        if !usable {
+            return Err(format!(
+                "{which} ({x}, {y}) m is on an untraversable cell ({row}, {col}): no move {way} it is within the pose limits"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// One cost model planned for a mission, with its wall time.
+#[derive(Debug)]
+pub struct MissionPlan {
+    pub outcome: Result<PlanReport, PlanError>,
+    /// Edge costs and search, milliseconds.
+    pub plan_ms: f64,
+}
+
+/// Snaps start and goal to cells, plans with `plan_on_dem` and evaluates
+/// the path. Start or goal off the map, on no data or on an untraversable
+/// cell is an error; "no path" between usable ends is an outcome.
+pub fn plan_mission(
+    dem: &Dem,
+    traversability: &Traversability,
+    model: CostModel,
+    start_m: [f64; 2],
+    goal_m: [f64; 2],
+) -> Result<MissionPlan, String> {
+    let start = mission_cell(dem, start_m, "start")?;
+    let goal = mission_cell(dem, goal_m, "goal")?;
+    let clock = Instant::now();
+    let outcome = plan_on_dem(dem, traversability, model, start, goal);
+    let plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+    if let Err(PlanError::NoPath { .. }) = outcome {
+        // Only a failed plan pays for the diagnosis.
+        let costs = EdgeCosts::build(dem, traversability, model, None);
+        unusable_end(&costs, (start, start_m), (goal, goal_m))?;
+    }
+    Ok(MissionPlan { outcome, plan_ms })
+}
+
+/// The profile's traversability with `--ws` and `--risk-std` applied,
+/// each checked against the profile's own range for it.
+pub fn traversability_with(
+    profile: &Profile,
+    ws: Option<f64>,
+    risk_std: Option<f64>,
+) -> Result<Traversability, String> {
+    let mut t = profile.traversability.clone();
+    if let Some(w) = ws {
+        t.cost.w_slip = bounds::W_SLIP.check(w).map_err(|e| format!("--ws {e}"))?;
+    }
+    if let Some(k) = risk_std {
+        t.cost.risk_std = bounds::RISK_STD.check(k).map_err(|e| format!("--risk-std {e}"))?;
+    }
+    Ok(t)
 }
 
 /// Start and goal of the mission, profile defaults filled in.
@@ -240,8 +368,26 @@ pub fn mission(args: &MissionArgs, profile: &Profile) -> ([f64; 2], [f64; 2]) {
     )
 }
 
-/// The `plan --json` object of a found path.
-pub fn plan_json(dem: &Dem, report: &PlanReport, plan_ms: f64) -> Value {
+/// The `plan --json` object of a mission's plan, found or not.
+pub fn plan_json(dem: &Dem, plan: &MissionPlan) -> Value {
+    let Ok(report) = &plan.outcome else {
+        let expansions = match plan.outcome {
+            Err(PlanError::NoPath { expansions }) => expansions,
+            _ => 0,
+        };
+        return json!({
+            "found": false,
+            "cost": null,
+            "length_m": null,
+            "path": [],
+            "cells": [],
+            "slip": null,
+            "max_roll_deg": null,
+            "max_pitch_deg": null,
+            "expansions": expansions,
+            "plan_ms": plan.plan_ms,
+        });
+    };
     let res = dem.resolution_m();
     let path: Vec<[f64; 2]> = report
         .path
@@ -261,24 +407,8 @@ pub fn plan_json(dem: &Dem, report: &PlanReport, plan_ms: f64) -> Value {
         "max_roll_deg": e.max_roll_rad.to_degrees(),
         "max_pitch_deg": e.max_pitch_rad.to_degrees(),
         "expansions": report.path.expansions,
-        "plan_ms": plan_ms,
+        "plan_ms": plan.plan_ms,
         "origin_m": dem.origin_m(),
-    })
-}
-
-/// The `plan --json` object when no path exists.
-pub fn no_path_json(expansions: usize, plan_ms: f64) -> Value {
-    json!({
-        "found": false,
-        "cost": null,
-        "length_m": null,
-        "path": [],
-        "cells": [],
-        "slip": null,
-        "max_roll_deg": null,
-        "max_pitch_deg": null,
-        "expansions": expansions,
-        "plan_ms": plan_ms,
     })
 }
 

@@ -1,7 +1,7 @@
 //! `slipnav curves`: the profile's curve set evaluated on a force grid.
 
 use super::CliResult;
-use super::common::{load_profile, write_json};
+use super::common::{load_profile, outln, write_json};
 use clap::Args;
 use serde_json::json;
 use slipnav::model::SlipStats;
@@ -62,24 +62,24 @@ pub fn run(args: &CurvesArgs, profile_path: Option<&Path>) -> CliResult {
             "std": stats.iter().map(|s| s.std).collect::<Vec<_>>(),
         });
         if path.as_os_str() == "-" {
-            println!("{}", serde_json::to_string_pretty(&value)?);
+            outln!("{}", serde_json::to_string_pretty(&value)?);
         } else {
             write_json(path, &value)?;
         }
         return Ok(());
     }
-    println!("slip ratio (clamped) per curve slip rate [1/s] at per-wheel traction force F [N]");
+    outln!("slip ratio (clamped) per curve slip rate [1/s] at per-wheel traction force F [N]");
     let mut header = format!("{:>7}", "F [N]");
     for c in curves {
         header.push_str(&format!("{:>7}", c.slip_rate_per_s()));
     }
-    println!("{header}{:>7}{:>7}", "mean", "std");
+    outln!("{header}{:>7}{:>7}", "mean", "std");
     for (i, f) in forces.iter().enumerate() {
         let mut line = format!("{f:>7.1}");
         for col in &table {
             line.push_str(&format!("{:>7.3}", col[i]));
         }
-        println!("{line}{:>7.3}{:>7.3}", stats[i].mean, stats[i].std);
+        outln!("{line}{:>7.3}{:>7.3}", stats[i].mean, stats[i].std);
     }
     Ok(())
 }

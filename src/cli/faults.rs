@@ -3,7 +3,7 @@
 //! misbehaving peer for harnesses).
 
 use super::CliResult;
-use super::common::{EndpointArgs, load_profile};
+use super::common::{EndpointArgs, StdoutClosed, load_profile, outln};
 use clap::{Args, Subcommand};
 use serde_json::json;
 use slipnav::nodes::health::{HealthView, reject_name, watch};
@@ -44,7 +44,7 @@ fn rejected_text(counts: &[u64]) -> String {
     }
 }
 
-fn print_view(view: &HealthView, now_ns: u64, as_json: bool) {
+fn print_view(view: &HealthView, now_ns: u64, as_json: bool) -> CliResult {
     if as_json {
         let roles: Vec<_> = view
             .iter()
@@ -60,13 +60,13 @@ fn print_view(view: &HealthView, now_ns: u64, as_json: bool) {
                 None => json!({"role": name, "alive": false}),
             })
             .collect();
-        println!("{}", json!({ "roles": roles }));
-        return;
+        outln!("{}", json!({ "roles": roles }));
+        return Ok(());
     }
-    println!("role          pid      mode      age ms  cycle last/max ms  misses      in     out  rejected");
+    outln!("role          pid      mode      age ms  cycle last/max ms  misses      in     out  rejected");
     for (name, beat) in view {
         match beat {
-            Some((b, at)) => println!(
+            Some((b, at)) => outln!(
                 "{name:<12} {:>6}  {:>#8x}  {:>8.0}  {:>8.3}/{:<8.3}  {:>6}  {:>6}  {:>6}  {}",
                 b.pid,
                 b.mode,
@@ -78,10 +78,11 @@ fn print_view(view: &HealthView, now_ns: u64, as_json: bool) {
                 b.messages_out,
                 rejected_text(b.rejected_counts()),
             ),
-            None => println!("{name:<12}      -  (no heartbeat)"),
+            None => outln!("{name:<12}      -  (no heartbeat)"),
         }
     }
-    println!();
+    outln!();
+    Ok(())
 }
 
 pub fn run_health(args: &HealthArgs) -> CliResult {
@@ -90,7 +91,16 @@ pub fn run_health(args: &HealthArgs) -> CliResult {
     }
     let interval = Duration::from_secs_f64(args.interval_s);
     watch(&args.target.endpoint(), interval, args.count, &mut |view, now| {
-        print_view(view, now, args.json);
+        // The watch loop cannot be stopped from here, so a stdout that can
+        // no longer be written ends the process: 0 when its reader closed
+        // it (`slipnav health | head -3`), 1 with the reason otherwise.
+        if let Err(e) = print_view(view, now, args.json) {
+            if e.downcast_ref::<StdoutClosed>().is_some() {
+                std::process::exit(0);
+            }
+            super::report_error(&*e);
+            std::process::exit(1);
+        }
     })?;
     Ok(())
 }
@@ -105,9 +115,11 @@ pub struct ReplayArgs {
 pub fn run_replay(args: &ReplayArgs) -> CliResult {
     let files = load(&args.path)?;
     let report = replay(&files)?;
-    println!(
+    outln!(
         "replayed {} inputs: {} of {} plans identical",
-        report.inputs, report.identical, report.plans
+        report.inputs,
+        report.identical,
+        report.plans
     );
     if let Some((index, what)) = &report.first_difference {
         return Err(format!("plan {index} differs: {what}").into());
@@ -240,7 +252,7 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
             interval_s,
         } => {
             let n = corrupt_maps(&endpoint, *corrupt, *count, seconds("interval-s", *interval_s)?)?;
-            println!("sent {n} corrupt map messages ({corrupt:?})");
+            outln!("sent {n} corrupt map messages ({corrupt:?})");
         }
         InjectAction::Flood {
             rate_hz,
@@ -252,7 +264,7 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
                 return Err("--rate-hz must be in (0, 100000] and --side in 1..=4096".into());
             }
             let n = flood_maps(&endpoint, *rate_hz, seconds("seconds", *s)?, *side)?;
-            println!("sent {n} patches of {side} x {side} cells at {rate_hz} Hz");
+            outln!("sent {n} patches of {side} x {side} cells at {rate_hz} Hz");
         }
         InjectAction::Telemetry {
             corrupt,
@@ -263,7 +275,7 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
             let interval = seconds("interval-s", *interval_s)?;
             let w = rover.wheel_angular_velocity_rad_s;
             let n = corrupt_telemetry(&endpoint, *corrupt, *count, interval, w, rover.rim_speed_m_s())?;
-            println!("sent {n} bad telemetry samples ({corrupt:?})");
+            outln!("sent {n} bad telemetry samples ({corrupt:?})");
         }
         InjectAction::Estimate {
             corrupt,
@@ -271,12 +283,12 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
             interval_s,
         } => {
             let n = corrupt_estimates(&endpoint, *corrupt, *count, seconds("interval-s", *interval_s)?)?;
-            println!("sent {n} bad estimates ({corrupt:?})");
+            outln!("sent {n} bad estimates ({corrupt:?})");
         }
         InjectAction::Silence { role, seconds: s } => {
             let pause = seconds("seconds", *s)?;
             let pid = signal_role(&endpoint, role, rustix::process::Signal::STOP)?;
-            println!("{role} (pid {pid}) stopped for {s} s");
+            outln!("{role} (pid {pid}) stopped for {s} s");
             std::thread::sleep(pause);
             // A stopped role sends no heartbeat: resume it by the pid found.
             let target = i32::try_from(pid)
@@ -285,7 +297,7 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
                 .ok_or_else(|| format!("role {role} reported pid {pid}"))?;
             rustix::process::kill_process(target, rustix::process::Signal::CONT)
                 .map_err(|e| format!("cannot resume {role} (pid {pid}): {e}"))?;
-            println!("{role} (pid {pid}) resumed");
+            outln!("{role} (pid {pid}) resumed");
         }
         InjectAction::Kill { role, hard } => {
             let signal = if *hard {
@@ -294,7 +306,7 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
                 rustix::process::Signal::TERM
             };
             let pid = signal_role(&endpoint, role, signal)?;
-            println!(
+            outln!(
                 "sent {} to {role} (pid {pid})",
                 if *hard { "SIGKILL" } else { "SIGTERM" }
             );

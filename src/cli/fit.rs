@@ -9,6 +9,7 @@
 //! `slipnav::fit` (pure); this file reads and writes the files.
 
 use super::CliResult;
+use super::common::{draw_to_file, out, outln, write_text};
 use clap::Args;
 use serde_json::{Value, json};
 use slipnav::config::{Profile, curves_to_toml};
@@ -122,7 +123,7 @@ pub fn run(args: &FitArgs, profile: Option<&Path>) -> CliResult {
         report.push('\n');
         report.push_str(&table5(&comparison, degree));
     }
-    print!("{report}");
+    out!("{report}");
 
     if let Some(path) = &args.json {
         let mut entries: Vec<Value> = fits.iter().map(|f| group_json(f, degree)).collect();
@@ -140,13 +141,13 @@ pub fn run(args: &FitArgs, profile: Option<&Path>) -> CliResult {
             "groups": entries,
         });
         let text = serde_json::to_string_pretty(&doc)?;
-        super::common::write_text(path, &text)?;
-        println!("wrote {}", path.display());
+        write_text(path, &text)?;
+        outln!("wrote {}", path.display());
     }
     if let Some(path) = &args.svg {
         let title = format!("{}: {}, window {window}", origin, model_label(args.model, degree));
         plot_svg(path, &groups, &fits, &title)?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     if let Some(path) = &args.out {
         let made =
@@ -158,9 +159,12 @@ pub fn run(args: &FitArgs, profile: Option<&Path>) -> CliResult {
              # Slip in percent, clamped to [0, 1] as a ratio (MODEL.md section 3).\n",
             model_label(args.model, degree)
         );
-        text.push_str(&curves_to_toml(&made.curves, made.curve_mode));
-        super::common::write_text(path, &text)?;
-        println!(
+        text.push_str(&curves_to_toml(&made.curves, made.curve_mode)?);
+        // What is written must load as a profile, or nothing is written.
+        Profile::from_toml_str(&text, &path.display().to_string())
+            .map_err(|e| format!("--out {}: {e}; no profile written", path.display()))?;
+        write_text(path, &text)?;
+        outln!(
             "wrote {}: {} curves, curve-mode \"{}\" (use it with --profile {})",
             path.display(),
             made.curves.len(),
@@ -168,7 +172,7 @@ pub fn run(args: &FitArgs, profile: Option<&Path>) -> CliResult {
             path.display()
         );
         for (rate, reason) in &made.left_out {
-            println!("  left out slip rate {rate}: {reason}");
+            outln!("  left out slip rate {rate}: {reason}");
         }
     }
     Ok(())
@@ -192,8 +196,8 @@ fn write_synthetic(args: &FitArgs, profile: Option<&Path>) -> CliResult {
     };
     let curves = profile.traversability.curves.curves();
     let text = synthetic_log(curves, &spec)?;
-    super::common::write_text(out, &text)?;
-    println!(
+    write_text(out, &text)?;
+    outln!(
         "wrote {}: {} runs (one per curve of profile {}), {} s at {} Hz each, force {} .. {} N, \
          slip noise std {} % (seed {})",
         out.display(),
@@ -364,7 +368,7 @@ fn group_json(f: &GroupFit, degree: usize) -> Value {
 /// Figure 7 shape: slip (percent) against traction force (N), the smoothed
 /// data as dots and the fitted curve as a line, one colour per slip rate.
 fn plot_svg(path: &Path, groups: &[Group], fits: &[GroupFit], title: &str) -> CliResult {
-    super::picture::draw_to_file!(path, (960, 640), plot(path, groups, fits, title))
+    draw_to_file!(path, (960, 640), plot(path, groups, fits, title))
 }
 
 /// [`plot_svg`] on any plotters backend.

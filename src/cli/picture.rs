@@ -2,11 +2,14 @@
 //! paths, start and goal, and the expected slip along each path. SVG by
 //! default, PNG when the file name ends in `.png`.
 
-use super::plan::{Comparison, ModelRun};
+use super::common::draw_to_file;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use slipnav::model::CostModel;
 use slipnav::nodes::launcher::RunRecord;
+use slipnav::plan::compare::Comparison;
 use slipnav::plan::grid::{direction_between, step_length_m};
+use slipnav::plan::{PlanError, PlanReport};
 use slipnav::terrain::Dem;
 use std::path::Path;
 
@@ -55,9 +58,12 @@ fn hillshade(dem: &Dem, row: usize, col: usize) -> f64 {
     if shade.is_finite() { shade } else { 0.0 }
 }
 
-fn path_points(dem: &Dem, run: &ModelRun) -> Vec<(f64, f64)> {
+/// One model's plan, as the picture reads it.
+type Outcome = Result<PlanReport, PlanError>;
+
+fn path_points(dem: &Dem, outcome: &Outcome) -> Vec<(f64, f64)> {
     let res = dem.resolution_m();
-    run.outcome
+    outcome
         .as_ref()
         .map(|r| {
             r.path
@@ -70,8 +76,8 @@ fn path_points(dem: &Dem, run: &ModelRun) -> Vec<(f64, f64)> {
 }
 
 /// (distance travelled, expected slip) at `p_1 .. p_n`.
-fn slip_profile(dem: &Dem, run: &ModelRun) -> Vec<(f64, f64)> {
-    let Ok(report) = &run.outcome else {
+fn slip_profile(dem: &Dem, outcome: &Outcome) -> Vec<(f64, f64)> {
+    let Ok(report) = outcome else {
         return Vec::new();
     };
     let mut distance = 0.0;
@@ -146,16 +152,24 @@ fn map_chart<'a, DB: DrawingBackend>(
     Ok(map)
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, cmp: &Comparison) -> Result<(), String> {
-    let dem = &cmp.dem;
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    dem: &Dem,
+    label: &str,
+    cmp: &Comparison,
+) -> Result<(), String> {
     root.fill(&WHITE).map_err(drawing_error)?;
     let (left, right) = root.split_horizontally(640);
-    let mut map = map_chart(&left, dem, format!("{} - paths", cmp.label))?;
-    for (run, colour) in [(&cmp.classical, CLASSICAL), (&cmp.proposed, PROPOSED)] {
-        map.draw_series(LineSeries::new(path_points(dem, run), colour.stroke_width(3)))
-            .map_err(drawing_error)?
-            .label(run.model.name())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3)));
+    let mut map = map_chart(&left, dem, format!("{label} - paths"))?;
+    let models = [(CostModel::Classical, CLASSICAL), (CostModel::Proposed, PROPOSED)];
+    for (model, colour) in models {
+        map.draw_series(LineSeries::new(
+            path_points(dem, cmp.outcome(model)),
+            colour.stroke_width(3),
+        ))
+        .map_err(drawing_error)?
+        .label(model.name())
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3)));
     }
     if let Some(first) = path_points(dem, &cmp.proposed).first().copied() {
         map.draw_series([Circle::new(first, 7, GREEN.filled())])
@@ -200,14 +214,14 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, cmp: &Comparison) -> 
         .y_desc("expected slip ratio")
         .draw()
         .map_err(drawing_error)?;
-    for (points, run, colour) in [
-        (classical, &cmp.classical, CLASSICAL),
-        (proposed, &cmp.proposed, PROPOSED),
-    ] {
-        let mean = run.outcome.as_ref().map_or(0.0, |r| r.evaluation.slip.mean);
+    for ((model, colour), points) in models.into_iter().zip([classical, proposed]) {
+        let mean = cmp
+            .outcome(model)
+            .as_ref()
+            .map_or(0.0, |r| r.evaluation.slip.mean);
         slip.draw_series(LineSeries::new(points, colour.stroke_width(2)))
             .map_err(drawing_error)?
-            .label(format!("{} (mean {mean:.3})", run.model.name()))
+            .label(format!("{} (mean {mean:.3})", model.name()))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
     }
     slip.configure_series_labels()
@@ -218,25 +232,10 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, cmp: &Comparison) -> 
     root.present().map_err(drawing_error)
 }
 
-/// Calls the backend-generic `$draw(&root, args..)` on a PNG backend when
-/// the file name ends in `.png`, on an SVG backend otherwise.
-macro_rules! draw_to_file {
-    ($path:expr, $size:expr, $draw:ident ( $($arg:expr),* )) => {{
-        let path: &std::path::Path = $path;
-        if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
-            let backend = plotters::prelude::BitMapBackend::new(path, $size);
-            $draw(&plotters::prelude::IntoDrawingArea::into_drawing_area(backend), $($arg),*)
-        } else {
-            let backend = plotters::prelude::SVGBackend::new(path, $size);
-            $draw(&plotters::prelude::IntoDrawingArea::into_drawing_area(backend), $($arg),*)
-        }
-    }};
-}
-pub(crate) use draw_to_file;
-
-/// Draws the comparison to `path` (.png, otherwise SVG).
-pub fn draw_comparison(path: &Path, cmp: &Comparison) -> Result<(), String> {
-    draw_to_file!(path, (1280, 640), draw(cmp)).map_err(|e| format!("{e} ({})", path.display()))
+/// Draws the comparison of both cost models on `dem` to `path` (.png,
+/// otherwise SVG).
+pub fn draw_comparison(path: &Path, dem: &Dem, label: &str, cmp: &Comparison) -> Result<(), String> {
+    draw_to_file!(path, (1280, 640), draw(dem, label, cmp)).map_err(|e| format!("{e} ({})", path.display()))
 }
 
 /// Slip colour: green at 0 through yellow to red at `max`.

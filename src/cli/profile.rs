@@ -1,7 +1,7 @@
 //! `slipnav profile`: the resolved profile with every default filled in.
 
 use super::CliResult;
-use super::common::load_profile;
+use super::common::{load_profile, out, outln};
 use clap::Args;
 use std::path::Path;
 
@@ -15,9 +15,9 @@ pub struct ProfileArgs {
 pub fn run(args: &ProfileArgs, profile_path: Option<&Path>) -> CliResult {
     let profile = load_profile(profile_path)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&profile.to_json())?);
+        outln!("{}", serde_json::to_string_pretty(&profile.to_json()?)?);
     } else {
-        print!("{}", profile.to_toml());
+        out!("{}", profile.to_toml()?);
     }
     Ok(())
 }

@@ -246,7 +246,7 @@ pub fn run_map_producer(args: &MapProducerArgs, profile_path: Option<&Path>) -> 
         patch_step_m: args.patch_step_m,
         ..map_producer::MapProducerOptions::new(args.ipc.endpoint())
     };
-    let (record, toml) = (args.ipc.record.options()?, profile.to_toml());
+    let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);
     map_producer::run(&options, truth, &args.ipc.role_run(&record, &toml)?)?;
     Ok(())
 }
@@ -263,7 +263,7 @@ pub fn run_planner(args: &PlannerArgs, profile_path: Option<&Path>) -> CliResult
         start_m,
         rules: args.rules.rules()?,
     };
-    let (record, toml) = (args.ipc.record.options()?, profile.to_toml());
+    let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);
     planner::run(&options, &args.ipc.role_run(&record, &toml)?)?;
     Ok(())
 }
@@ -276,7 +276,7 @@ pub fn run_estimator(args: &EstimatorArgs, profile_path: Option<&Path>) -> CliRe
         curves: profile.traversability.curves.clone(),
         config: EstimatorConfig::DEFAULT,
     };
-    let (record, toml) = (args.ipc.record.options()?, profile.to_toml());
+    let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);
     estimator::run(&options, &args.ipc.role_run(&record, &toml)?)?;
     Ok(())
 }
@@ -302,7 +302,7 @@ pub fn run_sim_rover(args: &SimRoverArgs, profile_path: Option<&Path>) -> CliRes
         heading_rad: (goal_m[1] - start_m[1]).atan2(goal_m[0] - start_m[0]),
         speed_up: args.speed_up,
     };
-    let (record, toml) = (args.ipc.record.options()?, truth.to_toml());
+    let (record, toml) = (args.ipc.record.options()?, truth.to_toml()?);
     sim_rover::run(&options, terrain, &args.ipc.role_run(&record, &toml)?)?;
     Ok(())
 }

@@ -4,7 +4,7 @@
 
 use super::CliResult;
 use super::common::{
-    EndpointArgs, MapArgs, MissionArgs, load_map, load_profile, map_label, mission, parse_cost_model,
+    EndpointArgs, MapArgs, MissionArgs, load_map, load_profile, map_label, mission, outln, parse_cost_model,
     write_json,
 };
 use super::picture;
@@ -12,6 +12,7 @@ use super::roles::{DEFAULT_SPEED_UP, map_args_to_cli, mission_to_cli};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Value, json};
+use slipnav::measure::nearest_rank;
 use slipnav::model::CostModel;
 use slipnav::nodes::launcher::{LaunchOptions, RunRecord, launch};
 use std::path::{Path, PathBuf};
@@ -54,23 +55,12 @@ pub struct RunArgs {
     pub record: Option<PathBuf>,
 }
 
-/// Nearest-rank percentile `q` of sorted values (0 when empty).
-fn nearest_rank(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    sorted[((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1]
-}
-
-/// p50, p99 and max of a set of nanosecond samples, in milliseconds.
+/// Nearest-rank p50, p99 and max of a set of nanosecond samples, in
+/// milliseconds (0 without samples).
 fn latency_ms(samples: impl Iterator<Item = u64>) -> [f64; 3] {
     let mut ms: Vec<f64> = samples.map(|ns| ns as f64 * 1e-6).collect();
     ms.sort_by(f64::total_cmp);
-    [
-        nearest_rank(&ms, 0.5),
-        nearest_rank(&ms, 0.99),
-        ms.last().copied().unwrap_or(0.0),
-    ]
+    [0.5, 0.99, 1.0].map(|q| nearest_rank(&ms, q).unwrap_or(0.0))
 }
 
 /// Non-zero rejection counters by reason name.
@@ -130,7 +120,7 @@ pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
     })
 }
 
-fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64) {
+fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64) -> CliResult {
     let outcome = if record.reached_goal {
         "reached the goal".to_string()
     } else if record.stuck {
@@ -142,20 +132,24 @@ fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64
     } else {
         "stopped before the goal".to_string()
     };
-    println!(
+    outln!(
         "slipnav run: {label}, {} cost, 4 roles over iceoryx2",
         cost.name()
     );
-    println!("rover {outcome}");
-    println!(
+    outln!("rover {outcome}");
+    outln!(
         "distance {:.2} m in {:.1} s sim time ({:.1} s wall, speed-up {speed_up})",
-        record.distance_m, record.duration_s, record.wall_s
+        record.distance_m,
+        record.duration_s,
+        record.wall_s
     );
-    println!(
+    outln!(
         "true slip: mean {:.4}, max {:.4}; mean |slip rate| {:.5} /s",
-        record.true_slip_mean, record.true_slip_max, record.true_slip_rate_mean_abs_per_s
+        record.true_slip_mean,
+        record.true_slip_max,
+        record.true_slip_rate_mean_abs_per_s
     );
-    println!(
+    outln!(
         "replans {}, curve switches (estimator) {}, curve changes used by the planner {}",
         record.replans,
         record.curve_switches,
@@ -163,21 +157,25 @@ fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64
     );
     let [p50, p99, max] = latency_ms(record.latency.iter().map(|l| l.total_ns));
     let [ipc50, ipc99, ipc_max] = latency_ms(record.latency.iter().map(|l| l.ipc_ns));
-    println!(
+    outln!(
         "patch -> plan latency over {} patches: p50 {p50:.3} ms, p99 {p99:.3} ms, max {max:.3} ms",
         record.latency.len()
     );
-    println!("  of which IPC and wake-up: p50 {ipc50:.3} ms, p99 {ipc99:.3} ms, max {ipc_max:.3} ms");
-    println!(
+    outln!("  of which IPC and wake-up: p50 {ipc50:.3} ms, p99 {ipc99:.3} ms, max {ipc_max:.3} ms");
+    outln!(
         "faults: {} role restarts, {} stale plans, {} degraded plans, {} rejected inputs",
-        record.role_restarts, record.stale_plans, record.degraded_plans, record.rejected_inputs
+        record.role_restarts,
+        record.stale_plans,
+        record.degraded_plans,
+        record.rejected_inputs
     );
     for (role, status) in &record.role_exits {
-        println!("  role {role} exited: {status}");
+        outln!("  role {role} exited: {status}");
     }
     for (role, status) in &record.role_failures {
-        println!("role {role} given up after too many restarts: {status}");
+        outln!("role {role} given up after too many restarts: {status}");
     }
+    Ok(())
 }
 
 pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
@@ -249,7 +247,11 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    print_summary(&record, &map_label(&args.map), args.cost, args.speed_up);
+    // The files first: a script's record is written even when its reader
+    // has closed stdout.
+    if let Some(path) = &args.json {
+        write_json(path, &record_json(&record, args.cost))?;
+    }
     let rates: Vec<f64> = profile
         .traversability
         .curves
@@ -257,11 +259,10 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         .iter()
         .map(|c| c.slip_rate_per_s())
         .collect();
-    picture::draw_run(&args.svg, &dem, &record, &map_label(&args.map), &rates)?;
-    println!("picture: {}", args.svg.display());
-    if let Some(path) = &args.json {
-        write_json(path, &record_json(&record, args.cost))?;
-    }
+    let drawn = picture::draw_run(&args.svg, &dem, &record, &map_label(&args.map), &rates);
+    print_summary(&record, &map_label(&args.map), args.cost, args.speed_up)?;
+    drawn?;
+    outln!("picture: {}", args.svg.display());
     if !record.role_failures.is_empty() {
         return Err("a role kept dying and the launcher gave up on it".into());
     }

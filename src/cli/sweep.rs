@@ -3,8 +3,10 @@
 //! classical cost as the reference row.
 
 use super::CliResult;
-use super::common::{MapArgs, MissionArgs, load_map, load_profile, mission, write_json};
-use super::plan::{run_model, with_ws};
+use super::common::{
+    MapArgs, MissionArgs, load_map, load_profile, mission, outln, plan_mission, traversability_with,
+    write_json,
+};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
@@ -89,7 +91,7 @@ pub fn run(args: &SweepArgs, profile_path: Option<&Path>) -> CliResult {
     let traversabilities: Vec<_> = args
         .ws
         .iter()
-        .map(|&w| with_ws(&profile, Some(w), args.risk_std))
+        .map(|&w| traversability_with(&profile, Some(w), args.risk_std))
         .collect::<Result<_, _>>()?;
     let (start_m, goal_m) = mission(&args.mission, &profile);
     let bar = ProgressBar::new(total).with_style(
@@ -108,8 +110,8 @@ pub fn run(args: &SweepArgs, profile_path: Option<&Path>) -> CliResult {
                 .map(|t| (t, CostModel::Proposed))
                 .chain([(&profile.traversability, CostModel::Classical)]);
             for (row, (t, model)) in jobs.enumerate() {
-                let run = run_model(&dem, t, model, start_m, goal_m)?;
-                if let Ok(report) = &run.outcome {
+                let plan = plan_mission(&dem, t, model, start_m, goal_m)?;
+                if let Ok(report) = &plan.outcome {
                     table[k][row].add(report.evaluation.slip);
                 }
                 bar.inc(1);
@@ -118,7 +120,7 @@ pub fn run(args: &SweepArgs, profile_path: Option<&Path>) -> CliResult {
     }
     bar.finish_and_clear();
 
-    println!(
+    outln!(
         "expected slip per W_s, averaged over seeds 1..={} (start ({}, {}) m, goal ({}, {}) m, risk-std {})",
         args.seeds,
         start_m[0],
@@ -131,7 +133,7 @@ pub fn run(args: &SweepArgs, profile_path: Option<&Path>) -> CliResult {
     for kind in &args.kinds {
         header.push_str(&format!("{:>27}", format!("{} mean/max/std", kind.name())));
     }
-    println!("{header}");
+    outln!("{header}");
     let label = |row: usize| {
         args.ws
             .get(row)
@@ -157,7 +159,7 @@ pub fn run(args: &SweepArgs, profile_path: Option<&Path>) -> CliResult {
                 }
             }
         }
-        println!("{line}");
+        outln!("{line}");
         json_rows.push(json!({
             "w_slip": args.ws.get(row),
             "cost_model": if row < args.ws.len() { "proposed" } else { "classical" },

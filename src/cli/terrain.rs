@@ -1,7 +1,7 @@
 //! `slipnav terrain`: generate a test environment and write it as `.asc`.
 
 use super::CliResult;
-use super::common::{GeneratedArgs, load_profile, write_text};
+use super::common::{GeneratedArgs, load_profile, outln, write_text};
 use clap::Args;
 use slipnav::terrain;
 use std::path::{Path, PathBuf};
@@ -23,7 +23,7 @@ pub fn run(args: &TerrainArgs, profile_path: Option<&Path>) -> CliResult {
     let z = dem.elevations_m();
     let lo = z.iter().copied().fold(f32::INFINITY, f32::min);
     let hi = z.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    println!(
+    outln!(
         "wrote {}: {} terrain, seed {}, {} x {} cells at {} m, elevation {:.3} .. {:.3} m",
         args.out.display(),
         spec.kind.name(),

@@ -1,10 +1,13 @@
-//! Single-wheel test-bed logs (paper section 3.3) as CSV text: a header row
-//! naming the columns, then one sample a row. Required columns `time_s`,
-//! `slip_rate_per_s`, `traction_force_n`, and one of `slip_percent` or
-//! `slip_ratio` (converted to percent, the unit the curves are fitted in);
-//! an optional `run` column separates runs. Other columns are ignored.
-//! Blank lines and lines starting with `#` are skipped. Cells are split at
-//! commas and trimmed (no quoting).
+//! Single-wheel test-bed logs (paper section 3.3) as CSV text (RFC 4180,
+//! read with the `csv` crate): a header row naming the columns, then one
+//! sample a row. Required columns `time_s`, `slip_rate_per_s`,
+//! `traction_force_n`, and one of `slip_percent` or `slip_ratio`
+//! (converted to percent, the unit the curves are fitted in); an optional
+//! `run` column separates runs. Other columns are ignored. Header names
+//! match in any letter case, in any order; cells may be quoted (a quoted
+//! cell can hold commas and quotes) and surrounding whitespace is trimmed.
+//! Blank lines and lines starting with `#` are skipped, and a UTF-8 byte
+//! order mark is dropped.
 //!
 //! Runs: with a `run` column, the rows of one run label and one slip rate;
 //! without it, one run per distinct slip rate, in file order. Each run is
@@ -12,6 +15,7 @@
 //! it (`origin`) for the errors, which carry the line and column.
 
 use super::entry_or_push;
+use csv::StringRecord;
 use thiserror::Error;
 
 /// Why a log cannot be read.
@@ -55,6 +59,12 @@ pub enum LogError {
         column: &'static str,
         cell: String,
     },
+    #[error("{origin}:{line}: not CSV: {reason}")]
+    Csv {
+        origin: String,
+        line: usize,
+        reason: String,
+    },
     #[error("{origin}: the log has a header but no data rows")]
     NoRows { origin: String },
 }
@@ -95,12 +105,58 @@ const SLIP_PERCENT: &str = "slip_percent";
 const SLIP_RATIO: &str = "slip_ratio";
 const RUN: &str = "run";
 
-/// Lines that carry content, numbered from 1.
-fn content_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
-    text.lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim_start_matches('\u{feff}').trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'))
+/// The records that carry content, each with the line it starts on
+/// (from 1): blank records and indented `#` comments are left out (lines
+/// that start with `#` never reach here).
+fn content_records(
+    text: &str,
+    origin: &str,
+) -> impl Iterator<Item = Result<(usize, StringRecord), LogError>> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    // The reader's own line count leaves out blank and comment lines, so
+    // lines are counted here: a record's position is where the reader
+    // started looking for it, before the blank and comment lines it skips.
+    let newlines: Vec<usize> = text.match_indices('\n').map(|(at, _)| at).collect();
+    let line_at = move |byte: u64| {
+        let at = usize::try_from(byte).unwrap_or(usize::MAX);
+        let skipped = text
+            .get(at..)
+            .unwrap_or_default()
+            .split('\n')
+            .take_while(|l| {
+                let l = l.strip_suffix('\r').unwrap_or(l);
+                l.is_empty() || l.starts_with('#')
+            })
+            .count();
+        newlines.partition_point(|&n| n < at) + 1 + skipped
+    };
+    let reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        // Rows of the wrong length get this module's error, which names both counts.
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let origin = origin.to_string();
+    reader.into_records().filter_map(move |record| {
+        let record = match record {
+            Ok(r) => r,
+            Err(e) => {
+                return Some(Err(LogError::Csv {
+                    origin: origin.clone(),
+                    line: e.position().map_or(0, |p| line_at(p.byte())),
+                    reason: crate::config::one_line(&e.to_string()),
+                }));
+            }
+        };
+        let blank = record.iter().all(str::is_empty);
+        let comment = record.get(0).is_some_and(|first| first.starts_with('#'));
+        if blank || comment {
+            return None;
+        }
+        let line = record.position().map_or(0, |p| line_at(p.byte()));
+        Some(Ok((line, record)))
+    })
 }
 
 fn number(origin: &str, line: usize, column: &'static str, cell: &str) -> Result<f64, LogError> {
@@ -124,29 +180,32 @@ fn number(origin: &str, line: usize, column: &'static str, cell: &str) -> Result
 
 /// Parses log text; `origin` (the file name) prefixes every error.
 pub fn parse_log(text: &str, origin: &str) -> Result<TestBedLog, LogError> {
-    let mut lines = content_lines(text);
-    let Some((header_line, header)) = lines.next() else {
+    let mut records = content_records(text, origin);
+    let Some(first) = records.next() else {
         return Err(LogError::Empty {
             origin: origin.to_string(),
         });
     };
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let (header_line, header) = first?;
+    // Names as written, for messages; matched in lower case.
+    let shown: Vec<&str> = header.iter().collect();
+    let names: Vec<String> = shown.iter().map(|n| n.to_ascii_lowercase()).collect();
     for (i, name) in names.iter().enumerate() {
         if names[..i].contains(name) {
             return Err(LogError::DuplicateColumn {
                 origin: origin.to_string(),
                 line: header_line,
-                column: (*name).to_string(),
+                column: shown[i].to_string(),
             });
         }
     }
-    let find = |column: &str| names.iter().position(|n| *n == column);
+    let find = |column: &str| names.iter().position(|n| n == column);
     let require = |column: &'static str| {
         find(column).ok_or_else(|| LogError::MissingColumn {
             origin: origin.to_string(),
             line: header_line,
             column,
-            header: names.join(", "),
+            header: shown.join(", "),
         })
     };
     let time = require(TIME)?;
@@ -169,8 +228,8 @@ pub fn parse_log(text: &str, origin: &str) -> Result<TestBedLog, LogError> {
 
     let mut runs: Vec<Run> = Vec::new();
     let mut rows = 0usize;
-    for (line, content) in lines {
-        let cells: Vec<&str> = content.split(',').map(str::trim).collect();
+    for record in records {
+        let (line, cells) = record?;
         if cells.len() != names.len() {
             return Err(LogError::CellCount {
                 origin: origin.to_string(),
@@ -179,15 +238,17 @@ pub fn parse_log(text: &str, origin: &str) -> Result<TestBedLog, LogError> {
                 found: cells.len(),
             });
         }
-        let t = number(origin, line, TIME, cells[time])?;
-        let r = number(origin, line, RATE, cells[rate])?;
-        let f = number(origin, line, FORCE, cells[force])?;
-        let s = number(origin, line, slip_name, cells[slip])?;
+        // The length was checked, so every index is in range.
+        let cell = |i: usize| cells.get(i).unwrap_or_default();
+        let t = number(origin, line, TIME, cell(time))?;
+        let r = number(origin, line, RATE, cell(rate))?;
+        let f = number(origin, line, FORCE, cell(force))?;
+        let s = number(origin, line, slip_name, cell(slip))?;
         let s = match slip_column {
             SlipColumn::Percent => s,
             SlipColumn::Ratio => s * 100.0,
         };
-        let label = run.map_or("", |i| cells[i]);
+        let label = run.map_or("", cell);
         let target = entry_or_push(
             &mut runs,
             |x| x.label == label && x.slip_rate_per_s.total_cmp(&r).is_eq(),
@@ -330,5 +391,68 @@ mod tests {
         ));
         let text = "time_s,slip_rate_per_s,traction_force_n,slip_percent\n";
         assert!(matches!(parse_log(text, "e.csv"), Err(LogError::NoRows { .. })));
+    }
+
+    #[test]
+    fn quoted_cells_keep_their_commas_and_quotes_and_whitespace_is_trimmed() {
+        let text = "\u{feff}  run ,\"time_s\" ,slip_rate_per_s , traction_force_n,slip_percent,note\r\n\
+                    \"wheel 1, sand\", 0.0 ,1,\" 2.5 \" ,10,\"said \"\"ok\"\", then, left\"\r\n\
+                    \r\n\
+                    \"wheel 1, sand\",0.1,1,3.5,12,\r\n\
+                    \x20  # an indented comment, with a comma\r\n\
+                    plain,0.0,1,9,30,\"a\nnote on two lines\"\r\n\
+                    plain,0.1,1,9.5,31,x\r\n";
+        let log = parse_log(text, "q.csv").unwrap();
+        assert_eq!(log.rows, 4);
+        assert!(log.has_run_column);
+        assert_eq!(log.runs.len(), 2);
+        assert_eq!(log.runs[0].label, "wheel 1, sand");
+        assert_eq!(log.runs[0].traction_force_n, [2.5, 3.5]);
+        assert_eq!(log.runs[0].slip_percent, [10.0, 12.0]);
+        assert_eq!(log.runs[1].label, "plain");
+        assert_eq!(log.runs[1].time_s, [0.0, 0.1]);
+        // The quoted note spans a line: the next record's line is still right.
+        let bad = text.replace("plain,0.1,1,9.5,31,x", "plain,0.1,1,nine,31,x");
+        let e = parse_log(&bad, "q.csv").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "q.csv:8: column traction_force_n: 'nine' is not a number"
+        );
+    }
+
+    #[test]
+    #[expect(
+        clippy::float_cmp,
+        reason = "values are parsed from exact decimal text, so they compare exactly"
+    )]
+    fn header_names_match_in_any_case_and_order_and_duplicates_are_refused() {
+        let text = "SLIP_RATIO,Traction_Force_N,Slip_Rate_Per_S,Time_S\n0.25,4,-2,0\n";
+        let log = parse_log(text, "h.csv").unwrap();
+        assert_eq!(log.slip_column, SlipColumn::Ratio);
+        assert_eq!(log.runs[0].slip_rate_per_s, -2.0);
+        assert_eq!(log.runs[0].traction_force_n, [4.0]);
+        assert_eq!(log.runs[0].slip_percent, [25.0]);
+        let e = parse_log(
+            "time_s,Time_S,slip_rate_per_s,traction_force_n,slip_percent\n",
+            "h.csv",
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "h.csv:1: the header names column Time_S twice");
+        let e = parse_log(
+            "# made by the rig\n\ntime,slip_rate_per_s,traction_force_n,slip_percent\n",
+            "h.csv",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("h.csv:3: missing column time_s (the header has: time, "),
+            "{e}"
+        );
+        let e = parse_log(
+            "time_s,slip_rate_per_s,traction_force_n,\"slip_percent\"\n0,1,2,\"\"\n",
+            "h.csv",
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "h.csv:2: column slip_percent: '' is not a number");
     }
 }

@@ -7,8 +7,7 @@
 //! generation stamp so that a new search does not clear them.
 
 use super::edges::EdgeCosts;
-use super::grid::{DIRECTIONS, OFFSETS, OutsideMap, check_inside};
-use crate::model::table::HEURISTIC_SCALE;
+use super::grid::{DIRECTIONS, Heuristic, OFFSETS, OutsideMap, check_inside};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use thiserror::Error;
@@ -135,12 +134,9 @@ impl AStar {
         self.open.clear();
         let reached = 2 * self.generation;
         let expanded = reached + 1;
-        let per_cell = w_distance * costs.resolution_m() * HEURISTIC_SCALE;
-        let heuristic = |row: isize, col: isize| {
-            let dr = (row - goal.0 as isize) as f64;
-            let dc = (col - goal.1 as isize) as f64;
-            per_cell * (dr * dr + dc * dc).sqrt()
-        };
+        let h = Heuristic::new(w_distance, costs.resolution_m());
+        let heuristic =
+            |row: isize, col: isize| h.across((row - goal.0 as isize) as f64, (col - goal.1 as isize) as f64);
         // A finite edge cost implies the neighbour exists (edges off the map
         // are INFINITY), so a neighbour is the cell index plus an offset.
         let step: [isize; DIRECTIONS] = OFFSETS.map(|(dr, dc)| dr * cols as isize + dc);

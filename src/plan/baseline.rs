@@ -3,8 +3,7 @@
 //! replan`) and an independent oracle for tests.
 
 use super::edges::EdgeCosts;
-use super::grid::DIRECTIONS;
-use crate::model::table::HEURISTIC_SCALE;
+use super::grid::{DIRECTIONS, Heuristic};
 use ordered_float::OrderedFloat;
 use std::cell::Cell;
 
@@ -28,7 +27,7 @@ pub fn pathfinding_astar_counted(
     w_distance: f64,
 ) -> (Option<(Vec<usize>, f64)>, usize) {
     let cols = costs.cols();
-    let per_cell = w_distance * costs.resolution_m() * HEURISTIC_SCALE;
+    let h = Heuristic::new(w_distance, costs.resolution_m());
     let goal_i = goal.0 * cols + goal.1;
     let expansions = Cell::new(0usize);
     let found = pathfinding::directed::astar::astar(
@@ -46,9 +45,10 @@ pub fn pathfinding_astar_counted(
             })
         },
         |&cell| {
-            let dr = (cell / cols) as f64 - goal.0 as f64;
-            let dc = (cell % cols) as f64 - goal.1 as f64;
-            OrderedFloat(per_cell * (dr * dr + dc * dc).sqrt())
+            OrderedFloat(h.across(
+                (cell / cols) as f64 - goal.0 as f64,
+                (cell % cols) as f64 - goal.1 as f64,
+            ))
         },
         |&cell| cell == goal_i,
     );

@@ -19,6 +19,29 @@ pub const OFFSETS: [(isize, isize); DIRECTIONS] = [
     (-1, 1),
 ];
 
+/// The search heuristic of MODEL.md section 4, `h = w_d * euclid(n, goal)`
+/// in metres, scaled by `HEURISTIC_SCALE` so that it stays below the f32
+/// rounding of the stored edge costs: admissible and consistent because
+/// every edge costs at least `w_d * l`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heuristic {
+    per_cell: f64,
+}
+
+impl Heuristic {
+    pub fn new(w_distance: f64, resolution_m: f64) -> Self {
+        Self {
+            per_cell: w_distance * resolution_m * crate::model::table::HEURISTIC_SCALE,
+        }
+    }
+
+    /// `h` between cells `d_row` rows and `d_col` columns apart.
+    #[inline]
+    pub fn across(self, d_row: f64, d_col: f64) -> f64 {
+        self.per_cell * (d_row * d_row + d_col * d_col).sqrt()
+    }
+}
+
 /// Heading of direction `dir`, radians.
 #[inline]
 pub fn heading_rad(dir: usize) -> f64 {

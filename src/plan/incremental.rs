@@ -161,14 +161,34 @@ pub struct ChangeEffect {
 
 /// Cells around a pose's centre cell that its wheels can read: wheels sit
 /// within `max(hypot(l_f, T/2), hypot(l_r, T/2))` of the centre (MODEL.md
-/// section 2) and bilinear interpolation reads one cell further.
+/// section 2) and bilinear interpolation reads one cell further. A
+/// footprint wider than any map (cell indices are `u32`), or one that is
+/// not a number, is [`MAX_FOOTPRINT_CELLS`]: every pose of such a rover
+/// reads off the map anyway, and the bound keeps the sums of cell indices
+/// and footprint from overflowing.
 pub fn footprint_cells(rover: &RoverParams, resolution_m: f64) -> usize {
     let half_track = rover.track_m / 2.0;
     let wheel_radius_m = rover
         .l_front_m
         .hypot(half_track)
         .max(rover.l_rear_m.hypot(half_track));
-    (wheel_radius_m / resolution_m).ceil() as usize + 1
+    let cells = (wheel_radius_m / resolution_m).ceil();
+    if cells < MAX_FOOTPRINT_CELLS as f64 {
+        // Below the bound and not NaN: the cast is exact.
+        cells.max(0.0) as usize + 1
+    } else {
+        MAX_FOOTPRINT_CELLS
+    }
+}
+
+/// The widest footprint [`footprint_cells`] reports.
+pub const MAX_FOOTPRINT_CELLS: usize = u32::MAX as usize;
+
+/// Tuning that [`IncrementalPlanner::set_tuning`] refuses.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum TuningError {
+    #[error("hysteresis fraction must be a finite number in [0, 1), got {0}")]
+    HysteresisFraction(f64),
 }
 
 /// D* Lite planner with every buffer reserved up front.
@@ -278,10 +298,20 @@ impl IncrementalPlanner {
         &self.config
     }
 
-    /// Changes hysteresis and expansion bound (the budget is fixed at `new`).
-    pub fn set_tuning(&mut self, hysteresis_fraction: f64, max_expansions_per_replan: u64) {
+    /// Changes hysteresis and expansion bound (the budget is fixed at
+    /// `new`); a hysteresis fraction outside `[0, 1)` is refused and
+    /// nothing changes.
+    pub fn set_tuning(
+        &mut self,
+        hysteresis_fraction: f64,
+        max_expansions_per_replan: u64,
+    ) -> Result<(), TuningError> {
+        if !(0.0..1.0).contains(&hysteresis_fraction) {
+            return Err(TuningError::HysteresisFraction(hysteresis_fraction));
+        }
         self.config.hysteresis_fraction = hysteresis_fraction;
         self.config.max_expansions_per_replan = max_expansions_per_replan;
+        Ok(())
     }
 
     pub fn layout(&self) -> &MemoryLayout {
@@ -687,7 +717,7 @@ mod tests {
         let before: Vec<u32> = p.published_path().to_vec();
         let old_goal = p.search.goal;
         // A new goal needs a full search, far more than 5 expansions.
-        p.set_tuning(0.0, 5);
+        p.set_tuning(0.0, 5).unwrap();
         p.set_goal((30, 8)).unwrap();
         let r = p.replan().unwrap();
         assert_eq!(r.status, ReplanStatus::Exhausted { limit: 5 });
@@ -705,7 +735,7 @@ mod tests {
             elevations_m: &patch,
         };
         p.apply_patch(&mut dem, &view).unwrap();
-        p.set_tuning(0.0, 0);
+        p.set_tuning(0.0, 0).unwrap();
         let r = p.replan().unwrap();
         assert_eq!(r.status, ReplanStatus::Replaced);
         let expected = astar_cost(&dem, &p).unwrap();
@@ -752,7 +782,7 @@ mod tests {
     fn hysteresis_keeps_a_path_that_is_only_slightly_worse() {
         let mut dem = bumpy(40);
         let mut p = planner(&dem, PlannerConfig::DEFAULT);
-        p.set_tuning(0.5, 0);
+        p.set_tuning(0.5, 0).unwrap();
         p.replan().unwrap();
         let before: Vec<u32> = p.published_path().to_vec();
         // Make a cell beside the path slightly cheaper/dearer: the optimum may
@@ -785,5 +815,56 @@ mod tests {
         let rep = p.replan().unwrap();
         assert_eq!(rep.status, ReplanStatus::NoPath);
         assert!(p.published_path().is_empty());
+    }
+
+    #[test]
+    fn a_rover_wider_than_any_map_has_a_bounded_footprint_and_patches_recompute_every_edge() {
+        let mut t = Profile::builtin().unwrap().traversability;
+        t.rover.l_front_m = 1e300;
+        assert_eq!(footprint_cells(&t.rover, 0.1), MAX_FOOTPRINT_CELLS);
+        let mut nan = t.rover;
+        nan.track_m = f64::NAN;
+        assert_eq!(footprint_cells(&nan, 0.1), MAX_FOOTPRINT_CELLS);
+        assert_eq!(footprint_cells(&t.rover, 0.0), MAX_FOOTPRINT_CELLS);
+        let mut dem = bumpy(40);
+        let mut p = IncrementalPlanner::new(
+            &dem,
+            t,
+            CostModel::Proposed,
+            PlannerConfig::DEFAULT,
+            (4, 4),
+            (35, 33),
+            None,
+        )
+        .unwrap();
+        assert_eq!(p.replan().unwrap().status, ReplanStatus::NoPath);
+        // A one-cell patch reaches every cell: no edge is left stale.
+        let patch = [0.2f32];
+        let view = ElevationPatch {
+            row0: 20,
+            col0: 20,
+            rows: 1,
+            cols: 1,
+            elevations_m: &patch,
+        };
+        let effect = p.apply_patch(&mut dem, &view).unwrap();
+        assert!(
+            effect.full_replan || effect.edges_recomputed >= 40 * 40 * DIRECTIONS,
+            "{effect:?}"
+        );
+    }
+
+    #[test]
+    fn tuning_outside_its_range_is_refused_and_changes_nothing() {
+        let dem = bumpy(40);
+        let mut p = planner(&dem, PlannerConfig::DEFAULT);
+        for bad in [1.0, -0.01, f64::NAN, f64::INFINITY] {
+            let e = p.set_tuning(bad, 7).unwrap_err();
+            assert!(matches!(e, TuningError::HysteresisFraction(v) if v.to_bits() == bad.to_bits()));
+            assert_eq!(*p.config(), PlannerConfig::DEFAULT);
+        }
+        p.set_tuning(0.5, 7).unwrap();
+        assert_eq!(p.config().hysteresis_fraction, 0.5);
+        assert_eq!(p.config().max_expansions_per_replan, 7);
     }
 }

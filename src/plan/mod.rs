@@ -10,6 +10,7 @@ mod astar;
 mod baseline;
 pub mod budget;
 mod changes;
+pub mod compare;
 mod dstar;
 mod edge_store;
 mod edges;
@@ -28,7 +29,7 @@ pub use edges::{EdgeCosts, EdgeEvaluator, TransientWindow};
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
 pub use incremental::{
     ChangeEffect, ElevationPatch, IncrementalPlanner, PlannerError, ReplanError, ReplanReport, ReplanStatus,
-    footprint_cells,
+    TuningError, footprint_cells,
 };
 
 use crate::model::{CostModel, Traversability};
