@@ -5,17 +5,8 @@
 
 mod common;
 
-use common::{fails_cleanly, slipnav};
+use common::{fails_cleanly, scratch, slipnav};
 use serde_json::Value;
-use std::path::PathBuf;
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("slipnav-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn path_str(p: &std::path::Path) -> &str {
     p.to_str().unwrap()

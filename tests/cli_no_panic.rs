@@ -7,17 +7,9 @@
 
 mod common;
 
-use common::{fails_cleanly, slipnav};
-use std::path::{Path, PathBuf};
+use common::{fails_cleanly, scratch, slipnav};
+use std::path::Path;
 use std::process::{Command, Stdio};
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("slipnav-nopanic-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let path = dir.join(name);

@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::{fails_cleanly, slipnav};
+use common::{fails_cleanly, scratch, slipnav};
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
 use slipnav::plan::{AStar, EdgeCosts};
@@ -428,8 +428,7 @@ fn tiny_tiff(
 
 #[test]
 fn hostile_headers_are_refused_with_the_numbers() {
-    let dir = std::env::temp_dir().join(format!("slipnav-dem-files-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("dem-files");
     let header_len = 8 + 2 + 10 * 12 + 4;
     let cases: [(&str, Vec<u8>, &[&str]); 4] = [
         (

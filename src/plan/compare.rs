@@ -58,16 +58,20 @@ mod tests {
     use crate::config::Profile;
     use crate::terrain::{TerrainKind, TerrainSpec, generate};
 
+    fn terrain(kind: TerrainKind, size_m: f64) -> Dem {
+        generate(&TerrainSpec {
+            kind,
+            seed: 1,
+            size_m,
+            resolution_m: 0.1,
+        })
+        .unwrap()
+    }
+
     #[test]
     fn the_reduction_compares_the_mean_expected_slip_of_both_paths() {
         let profile = Profile::builtin().unwrap();
-        let dem = generate(&TerrainSpec {
-            kind: TerrainKind::Crater,
-            seed: 1,
-            size_m: 20.0,
-            resolution_m: 0.1,
-        })
-        .unwrap();
+        let dem = terrain(TerrainKind::Crater, 20.0);
         let t = &profile.traversability;
         let cmp = Comparison::on_dem(&dem, t, (10, 10), (180, 180));
         let (Ok(p), Ok(c)) = (&cmp.proposed, &cmp.classical) else {
@@ -86,13 +90,7 @@ mod tests {
     #[test]
     fn no_reduction_without_both_paths_or_without_classical_slip() {
         let profile = Profile::builtin().unwrap();
-        let flat = generate(&TerrainSpec {
-            kind: TerrainKind::Flat,
-            seed: 1,
-            size_m: 4.0,
-            resolution_m: 0.1,
-        })
-        .unwrap();
+        let flat = terrain(TerrainKind::Flat, 4.0);
         let t = &profile.traversability;
         let cmp = Comparison::on_dem(&flat, t, (5, 5), (30, 30));
         let mut none = cmp.clone();

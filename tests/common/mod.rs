@@ -2,6 +2,7 @@
 //! refusal is one clear line with a non-zero exit and no panic.
 #![expect(clippy::expect_used, reason = "test helpers: a failed set-up aborts the test")]
 
+use std::path::PathBuf;
 use std::process::{Command, Output};
 
 pub fn slipnav(args: &[&str]) -> Output {
@@ -19,4 +20,12 @@ pub fn fails_cleanly(out: &Output) -> String {
     assert_eq!(stderr.trim_end().lines().count(), 1, "not one line: {stderr:?}");
     assert!(stderr.starts_with("slipnav: "), "{stderr}");
     stderr
+}
+
+/// A fresh, empty scratch directory for one test of this process.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("slipnav-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create a scratch directory");
+    dir
 }
