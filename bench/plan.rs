@@ -6,10 +6,15 @@
 //! Both searches read one prebuilt `EdgeCosts` table, so the figures
 //! compare search alone; the table's build time is printed beside them.
 
+mod baseline;
+#[expect(dead_code, reason = "this benchmark uses the percentile only, not the meter")]
+mod measure;
+
+use baseline::pathfinding_astar;
+use measure::nearest_rank;
 use slipnav::config::Profile;
-use slipnav::measure::nearest_rank;
 use slipnav::model::CostModel;
-use slipnav::plan::{AStar, EdgeCosts, pathfinding_astar};
+use slipnav::plan::{AStar, EdgeCosts};
 use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
 use std::time::Instant;
 
@@ -85,7 +90,7 @@ fn main() {
             let a = search.search(&costs, start, goal, t.cost.w_distance);
             ours.push(clock.elapsed().as_secs_f64() * 1e3);
             let clock = Instant::now();
-            let b = pathfinding_astar(&costs, start, goal, t.cost.w_distance);
+            let (b, _) = pathfinding_astar(&costs, start, goal, t.cost.w_distance);
             theirs.push(clock.elapsed().as_secs_f64() * 1e3);
             if let (Ok(a), Some((_, b))) = (&a, &b) {
                 expanded = a.expansions;

@@ -7,12 +7,12 @@
 //! and scenario names (default: every one). The JSON of every run goes to
 //! `target/replan-bench.json`.
 
-#[path = "scenario.rs"]
+mod measure;
 mod scenario;
 
+use measure::{ClockMeter, CountingAllocator};
 use scenario::{Scenario, ScenarioSpec};
 use slipnav::config::Profile;
-use slipnav::measure::{ClockMeter, CountingAllocator};
 use std::process::ExitCode;
 
 #[global_allocator]

@@ -28,15 +28,19 @@
 //! agree) and, at the end, the planner's costs edge by edge with a full
 //! `EdgeCosts::build`.
 
+#[path = "baseline.rs"]
+mod baseline;
+
+use crate::measure::{Measured, Meter, nearest_rank};
+use baseline::pathfinding_astar;
 use serde_json::{Value, json};
-use slipnav::measure::{Measured, Meter, nearest_rank};
 use slipnav::model::{CostModel, Traversability};
 use slipnav::plan::budget::{MemoryLayout, PlannerConfig};
 use slipnav::plan::grid::{DIRECTIONS, direction_between, step_length_m};
 use slipnav::plan::tolerance::costs_disagree;
 use slipnav::plan::{
     AStar, EdgeCosts, EdgeEvaluator, ElevationPatch, IncrementalPlanner, PlanError, PlannerError,
-    ReplanError, ReplanReport, ReplanStatus, TransientWindow, footprint_cells, pathfinding_astar_counted,
+    ReplanError, ReplanReport, ReplanStatus, TransientWindow, footprint_cells,
 };
 use slipnav::rng::SplitMix64;
 use slipnav::terrain::{Dem, DemError, TerrainKind, TerrainSpec, generate};
@@ -319,7 +323,7 @@ impl Baselines {
             },
         };
         let ((found, expansions), measured) =
-            meter.measure(|| pathfinding_astar_counted(table, start, goal, w_distance));
+            meter.measure(|| pathfinding_astar(table, start, goal, w_distance));
         let pf = SolverSample {
             measured,
             expansions,

@@ -15,6 +15,7 @@ use crate::model::{
 };
 use crate::plan::budget::{MIB, PlannerConfig};
 use serde::{Deserialize, Serialize};
+#[cfg(feature = "json")]
 use serde_json::Value;
 use std::fmt;
 use std::path::Path;
@@ -388,6 +389,7 @@ fn degrees_reading_back(rad: f64) -> f64 {
 
 /// Renames every object key from kebab-case to snake_case (the JSON
 /// contract's spelling of the profile's keys). Iterative.
+#[cfg(feature = "json")]
 fn snake_case_keys(mut value: Value) -> Value {
     let mut stack: Vec<&mut Value> = vec![&mut value];
     while let Some(v) = stack.pop() {
@@ -658,6 +660,7 @@ impl Profile {
 
     /// The resolved profile as the `profile --json` contract: the file's
     /// keys in snake_case (degrees at the edge).
+    #[cfg(feature = "json")]
     pub fn to_json(&self) -> Result<Value, ProfileError> {
         serde_json::to_value(self.to_file())
             .map(snake_case_keys)

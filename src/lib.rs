@@ -6,9 +6,10 @@
 
 pub mod config;
 pub mod estimate;
+#[cfg(feature = "fit")]
 pub mod fit;
-pub mod measure;
 pub mod model;
+#[cfg(feature = "ipc")]
 pub mod nodes;
 pub mod plan;
 pub mod rng;

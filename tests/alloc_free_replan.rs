@@ -2,10 +2,19 @@
 //! ARCHITECTURE.md "Allocate in `new`, never in `step`"): a counting global
 //! allocator, counting per thread so only this test's thread shows, sees zero allocations
 //! across hundreds of replans with patches, start moves, window moves,
-//! curve switches, goal changes and bounded (exhausted) searches.
+//! curve switches, goal changes and bounded (exhausted) searches. Also the
+//! measuring helpers of bench/measure.rs that the benchmarks report with:
+//! the per-thread counter and the nearest-rank percentile.
 
+#[expect(
+    dead_code,
+    reason = "this test uses the counter and the percentile, not the meter"
+)]
+#[path = "../bench/measure.rs"]
+mod measure;
+
+use measure::{CountingAllocator, allocations_on_this_thread, nearest_rank};
 use slipnav::config::Profile;
-use slipnav::measure::{CountingAllocator, allocations_on_this_thread};
 use slipnav::model::CostModel;
 use slipnav::plan::{ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow};
 use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
@@ -145,4 +154,21 @@ fn the_counter_sees_allocations_on_this_thread_only() {
     let before = allocations_on_this_thread();
     std::thread::spawn(|| 0usize).join().expect("helper thread");
     assert_eq!(allocations_on_this_thread() - before, spawned);
+}
+
+#[test]
+fn nearest_rank_is_the_smallest_sample_covering_the_fraction() {
+    let hundred: Vec<f64> = (1..=100).map(f64::from).collect();
+    assert_eq!(nearest_rank(&hundred, 0.5), Some(50.0));
+    assert_eq!(nearest_rank(&hundred, 0.99), Some(99.0));
+    assert_eq!(nearest_rank(&hundred, 0.991), Some(100.0));
+    assert_eq!(nearest_rank(&hundred, 1.0), Some(100.0));
+    assert_eq!(nearest_rank(&hundred, 0.0), Some(1.0));
+    let ten: Vec<f64> = (1..=10).map(f64::from).collect();
+    // Fewer than 100 samples: p99 is the maximum, p50 the lower median.
+    assert_eq!(nearest_rank(&ten, 0.99), Some(10.0));
+    assert_eq!(nearest_rank(&ten, 0.5), Some(5.0));
+    assert_eq!(nearest_rank(&ten, f64::NAN), Some(1.0));
+    assert_eq!(nearest_rank(&ten, 7.0), Some(10.0));
+    assert_eq!(nearest_rank(&[], 0.5), None);
 }

@@ -4,10 +4,14 @@
 #![expect(clippy::unwrap_used, reason = "test helpers: a failed set-up aborts the test")]
 
 use proptest::prelude::*;
+#[path = "../bench/baseline.rs"]
+mod baseline;
+
+use baseline::pathfinding_astar;
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
 use slipnav::plan::grid::{DIRECTIONS, direction_between};
-use slipnav::plan::{AStar, EdgeCosts, PlanError, pathfinding_astar};
+use slipnav::plan::{AStar, EdgeCosts, PlanError};
 use slipnav::terrain::Dem;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -75,7 +79,7 @@ proptest! {
         let goal_i = dem.index(goal.0, goal.1);
         let oracle = dijkstra(&costs, start_i, goal_i);
         let found = AStar::new(dem.cell_count()).search(&costs, start, goal, 0.2);
-        let crate_astar = pathfinding_astar(&costs, start, goal, 0.2);
+        let crate_astar = pathfinding_astar(&costs, start, goal, 0.2).0;
         match (oracle, found) {
             (None, Err(PlanError::NoPath { .. })) => prop_assert!(crate_astar.is_none()),
             (Some(best), Ok(path)) => {

@@ -1,11 +1,11 @@
 //! `slipnav bench replan`: replanning latency of the incremental planner
 //! against from-scratch A* and `pathfinding::astar` on the scenarios of
 //! `bench/scenario.rs` (issues 3 and 8). Timing happens here, with
-//! `std::time::Instant` (`slipnav::measure::ClockMeter`); the scenarios
+//! `std::time::Instant` (`measure::ClockMeter`, bench/measure.rs); the scenarios
 //! themselves never touch the clock.
 //!
 //! Allocation counting: this module installs the binary's global
-//! allocator, `slipnav::measure::CountingAllocator`, a pass-through to the
+//! allocator, `measure::CountingAllocator`, a pass-through to the
 //! system allocator that bumps a thread-local counter per allocation. The
 //! meter reads it before and after each measured closure, so
 //! `allocations_in_loop` counts exactly the heap allocations made inside
@@ -16,11 +16,11 @@ mod scenario;
 
 use super::CliResult;
 use super::common::{out, write_text};
+use crate::measure::{ClockMeter, CountingAllocator};
 use clap::{Args, Subcommand};
 use scenario::{Scenario, ScenarioSpec};
 use serde_json::{Value, json};
 use slipnav::config::Profile;
-use slipnav::measure::{ClockMeter, CountingAllocator};
 use std::path::{Path, PathBuf};
 
 #[global_allocator]

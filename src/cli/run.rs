@@ -9,10 +9,10 @@ use super::common::{
 };
 use super::picture;
 use super::roles::{DEFAULT_SPEED_UP, map_args_to_cli, mission_to_cli};
+use crate::measure::nearest_rank;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Value, json};
-use slipnav::measure::nearest_rank;
 use slipnav::model::CostModel;
 use slipnav::nodes::launcher::{LaunchOptions, RunRecord, launch};
 use std::path::{Path, PathBuf};

@@ -90,10 +90,12 @@ impl IndexedHeap {
         self.position.len()
     }
 
+    #[cfg(test)]
     pub fn len(&self) -> usize {
         self.entries.len()
     }
 
+    #[cfg(test)]
     pub fn is_empty(&self) -> bool {
         self.entries.is_empty()
     }
@@ -103,7 +105,7 @@ impl IndexedHeap {
         self.entries.capacity() * size_of::<Entry>() + self.position.capacity() * size_of::<u32>()
     }
 
-    #[inline]
+    #[cfg(test)]
     pub fn contains(&self, item: u32) -> bool {
         self.position.get(item as usize).is_some_and(|&p| p != ABSENT)
     }
@@ -112,18 +114,6 @@ impl IndexedHeap {
     #[inline]
     pub fn top(&self) -> Option<(Key, u32)> {
         self.entries.first().map(|e| (e.key, e.item))
-    }
-
-    /// Smallest key, `[inf, inf]` when empty (D* Lite's `U.TopKey()`).
-    #[inline]
-    pub fn top_key(&self) -> Key {
-        self.entries.first().map_or(
-            Key {
-                k1: f32::INFINITY,
-                k2: f32::INFINITY,
-            },
-            |e| e.key,
-        )
     }
 
     /// Empties the heap in `O(len)` without releasing memory.
@@ -181,6 +171,7 @@ impl IndexedHeap {
     }
 
     /// Removes and returns the smallest entry.
+    #[cfg(test)]
     pub fn pop(&mut self) -> Option<(Key, u32)> {
         let (key, item) = self.top()?;
         self.remove(item);

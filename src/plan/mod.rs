@@ -7,7 +7,6 @@
 //! driver (that is `bench/scenario.rs`).
 
 mod astar;
-mod baseline;
 pub mod budget;
 mod changes;
 pub mod compare;
@@ -16,7 +15,7 @@ mod edge_store;
 mod edges;
 mod evaluate;
 pub mod grid;
-pub mod heap;
+mod heap;
 pub mod incremental;
 mod pose_cache;
 mod publish;
@@ -24,9 +23,9 @@ pub mod tolerance;
 mod worker;
 
 pub use astar::{AStar, PlanError, PlannedPath};
-pub use baseline::{pathfinding_astar, pathfinding_astar_counted};
 pub use edges::{EdgeCosts, EdgeEvaluator, TransientWindow};
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
+pub use heap::HeapFull;
 pub use incremental::{
     ChangeEffect, ElevationPatch, IncrementalPlanner, PlannerError, ReplanError, ReplanReport, ReplanStatus,
     TuningError, footprint_cells,

@@ -5,12 +5,16 @@
 //! row grows north, col grows east. Elevations are metres, NaN = no data.
 
 mod ascii;
+#[cfg(feature = "synthetic-terrain")]
 mod generate;
+#[cfg(feature = "geotiff")]
 mod geotiff;
 mod smooth;
 
 pub use ascii::{read_ascii_grid, write_ascii_grid};
+#[cfg(feature = "synthetic-terrain")]
 pub use generate::{TerrainKind, TerrainSpec, generate};
+#[cfg(feature = "geotiff")]
 pub use geotiff::{GeoTiffOptions, read_geotiff, read_geotiff_with};
 pub use smooth::box_smoothed;
 

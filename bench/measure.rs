@@ -1,6 +1,10 @@
-//! Measuring at the edges: a counting global allocator and a wall-clock
-//! meter for the replanning scenario. Not a pure core: the clock lives
-//! here so that `plan` never touches it (ARCHITECTURE.md, "Pure cores").
+//! Measuring at the edges: a counting global allocator, a wall-clock
+//! meter for the replanning scenario and the one percentile definition of
+//! every reported figure. Not a pure core, and not part of the library:
+//! the clock and the `unsafe` allocator live here so that `plan` never
+//! touches them (ARCHITECTURE.md, "Pure cores"). The binary, the
+//! benchmarks and the allocation test include this file as their crate's
+//! `measure` module (`#[path]`).
 //!
 //! A binary or test opts in with
 //! `#[global_allocator] static A: CountingAllocator = CountingAllocator;`.
@@ -65,6 +69,7 @@ unsafe impl GlobalAlloc for CountingAllocator {
 /// What one measurement returned.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Measured {
+    /// Wall time of the closure, milliseconds.
     pub elapsed_ms: f64,
     /// Heap allocations during the closure (0 when the meter cannot count).
     pub allocations: u64,
@@ -73,17 +78,8 @@ pub struct Measured {
 /// Times closures: the benchmark driver (`bench/scenario.rs`) decides what
 /// runs inside each measurement, the meter how it is measured.
 pub trait Meter {
+    /// Runs `work` once and says what it took.
     fn measure<R>(&mut self, work: impl FnOnce() -> R) -> (R, Measured);
-}
-
-/// A meter that measures nothing (tests).
-#[derive(Debug, Default)]
-pub struct NoMeter;
-
-impl Meter for NoMeter {
-    fn measure<R>(&mut self, work: impl FnOnce() -> R) -> (R, Measured) {
-        (work(), Measured::default())
-    }
 }
 
 /// Wall-clock meter with this thread's allocation count.
@@ -120,26 +116,4 @@ pub fn nearest_rank(sorted: &[f64], q: f64) -> Option<f64> {
     // A NaN q casts to 0 and lands on the minimum.
     let rank = (q.clamp(0.0, 1.0) * n as f64).ceil() as usize;
     sorted.get(rank.clamp(1, n) - 1).copied()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn nearest_rank_is_the_smallest_sample_covering_the_fraction() {
-        let hundred: Vec<f64> = (1..=100).map(f64::from).collect();
-        assert_eq!(nearest_rank(&hundred, 0.5), Some(50.0));
-        assert_eq!(nearest_rank(&hundred, 0.99), Some(99.0));
-        assert_eq!(nearest_rank(&hundred, 0.991), Some(100.0));
-        assert_eq!(nearest_rank(&hundred, 1.0), Some(100.0));
-        assert_eq!(nearest_rank(&hundred, 0.0), Some(1.0));
-        let ten: Vec<f64> = (1..=10).map(f64::from).collect();
-        // Fewer than 100 samples: p99 is the maximum, p50 the lower median.
-        assert_eq!(nearest_rank(&ten, 0.99), Some(10.0));
-        assert_eq!(nearest_rank(&ten, 0.5), Some(5.0));
-        assert_eq!(nearest_rank(&ten, f64::NAN), Some(1.0));
-        assert_eq!(nearest_rank(&ten, 7.0), Some(10.0));
-        assert_eq!(nearest_rank(&[], 0.5), None);
-    }
 }

@@ -1,26 +1,18 @@
 //! The `pathfinding` crate's `astar` on the same edge costs and heuristic:
 //! the baseline our planners are measured against (benchmarks, `bench
-//! replan`) and an independent oracle for tests.
+//! replan`) and an independent oracle for tests. Not part of the library:
+//! `pathfinding` is a dependency of the benchmarks, the tests and the
+//! binary's `bench replan` only; each includes this file with `#[path]`.
 
-use super::edges::EdgeCosts;
-use super::grid::{DIRECTIONS, Heuristic};
 use ordered_float::OrderedFloat;
+use slipnav::plan::EdgeCosts;
+use slipnav::plan::grid::{DIRECTIONS, Heuristic};
 use std::cell::Cell;
 
 /// Path (row-major cell indices, start first) and cost from
-/// `pathfinding::directed::astar::astar`, or `None` when there is no path.
+/// `pathfinding::directed::astar::astar` (`None` when there is no path),
+/// and how many nodes the crate expanded (calls of the successor function).
 pub fn pathfinding_astar(
-    costs: &EdgeCosts,
-    start: (usize, usize),
-    goal: (usize, usize),
-    w_distance: f64,
-) -> Option<(Vec<usize>, f64)> {
-    pathfinding_astar_counted(costs, start, goal, w_distance).0
-}
-
-/// [`pathfinding_astar`] that also returns how many nodes the crate
-/// expanded (calls of the successor function).
-pub fn pathfinding_astar_counted(
     costs: &EdgeCosts,
     start: (usize, usize),
     goal: (usize, usize),
