@@ -31,6 +31,7 @@ pub const MAX_RISK_STD: f64 = 10.0;
 
 /// Why a profile could not be used.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ProfileError {
     #[error("cannot read profile {path}: {reason}")]
     Read { path: String, reason: String },

@@ -159,6 +159,7 @@ impl Fitted {
 
 /// Why a group was not fitted.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum FitError {
     #[error("{forces} forces but {slips} slip values")]
     LengthMismatch { forces: usize, slips: usize },

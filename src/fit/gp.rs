@@ -35,6 +35,7 @@ const MIN_LOG_STEP: f64 = 1e-2;
 
 /// Why a Gaussian process could not be fitted.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum GpError {
     #[error("the kernel matrix is not positive definite for any hyperparameters tried")]
     NotPositiveDefinite,

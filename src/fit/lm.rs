@@ -99,6 +99,7 @@ pub struct LmSolution {
 
 /// Why a minimisation gave no answer.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum LmError {
     #[error("no coefficients to fit")]
     NoParameters,

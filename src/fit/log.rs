@@ -20,6 +20,7 @@ use thiserror::Error;
 
 /// Why a log cannot be read.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum LogError {
     #[error("{origin}: the log is empty (no header row)")]
     Empty { origin: String },

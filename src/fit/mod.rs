@@ -118,6 +118,7 @@ pub struct ProfileCurves {
 
 /// Why no profile can be written.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ProfileCurvesError {
     #[error("a Gaussian process is not a closed-form curve model, so it cannot be written into a profile")]
     GaussianProcess,

@@ -10,6 +10,7 @@ use thiserror::Error;
 
 /// Why a series cannot be smoothed.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[non_exhaustive]
 pub enum SmoothError {
     #[error("moving-average window must be at least 1, got 0")]
     ZeroWindow,

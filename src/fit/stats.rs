@@ -24,6 +24,7 @@ pub struct FitStats {
 
 /// Why the statistics are undefined.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum StatsError {
     #[error("{observed} observations but {predicted} predictions")]
     LengthMismatch { observed: usize, predicted: usize },

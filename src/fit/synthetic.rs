@@ -49,6 +49,7 @@ pub const MAX_SAMPLES_PER_RUN: usize = 1_000_000;
 
 /// Why no log was generated.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SyntheticError {
     #[error("no curves to generate logs from")]
     NoCurves,

@@ -150,6 +150,7 @@ impl CurveMode {
 
 /// Why a curve or curve set is not usable.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum CurveError {
     #[error("curve at slip rate {slip_rate_per_s}: model {model} takes {expected} coefficients, got {found}")]
     CoefficientCount {

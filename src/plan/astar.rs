@@ -14,6 +14,7 @@ use thiserror::Error;
 
 /// Why no path came back.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[non_exhaustive]
 pub enum PlanError {
     #[error(transparent)]
     OutsideMap(#[from] OutsideMap),

@@ -58,6 +58,7 @@ const MIN_REPAIR_EXPANSIONS: usize = 2_000;
 
 /// Why the planner could not be built or an input was refused.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum PlannerError {
     #[error(transparent)]
     Budget(#[from] BudgetExceeded),
@@ -89,6 +90,7 @@ pub enum PlannerError {
 
 /// A replan that broke one of its bounds; the published path stays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[non_exhaustive]
 pub enum ReplanError {
     #[error(transparent)]
     OpenListFull(#[from] HeapFull),
@@ -186,6 +188,7 @@ pub const MAX_FOOTPRINT_CELLS: usize = u32::MAX as usize;
 
 /// Tuning that [`IncrementalPlanner::set_tuning`] refuses.
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
+#[non_exhaustive]
 pub enum TuningError {
     #[error("hysteresis fraction must be a finite number in [0, 1), got {0}")]
     HysteresisFraction(f64),

@@ -16,7 +16,7 @@ mod edges;
 mod evaluate;
 pub mod grid;
 mod heap;
-pub mod incremental;
+mod incremental;
 mod pose_cache;
 mod publish;
 pub mod tolerance;
@@ -27,8 +27,8 @@ pub use edges::{EdgeCosts, EdgeEvaluator, TransientWindow};
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
 pub use heap::HeapFull;
 pub use incremental::{
-    ChangeEffect, ElevationPatch, IncrementalPlanner, PlannerError, ReplanError, ReplanReport, ReplanStatus,
-    TuningError, footprint_cells,
+    ChangeEffect, ElevationPatch, IncrementalPlanner, MAX_FOOTPRINT_CELLS, PlannerError, ReplanError,
+    ReplanReport, ReplanStatus, TuningError, footprint_cells,
 };
 
 use crate::model::{CostModel, Traversability};

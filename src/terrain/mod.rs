@@ -22,6 +22,7 @@ use thiserror::Error;
 
 /// Why a DEM could not be built or read.
 #[derive(Debug, Error, PartialEq)]
+#[non_exhaustive]
 pub enum DemError {
     /// Fewer than 2 rows or columns: bilinear interpolation needs 2x2.
     #[error("DEM must be at least 2x2 cells, got {rows}x{cols}")]
