@@ -6,7 +6,7 @@
 
 use ordered_float::OrderedFloat;
 use slipnav::plan::EdgeCosts;
-use slipnav::plan::grid::{DIRECTIONS, Heuristic};
+use slipnav::plan::grid::DIRECTIONS;
 use std::cell::Cell;
 
 /// Path (row-major cell indices, start first) and cost from
@@ -16,10 +16,9 @@ pub fn pathfinding_astar(
     costs: &EdgeCosts,
     start: (usize, usize),
     goal: (usize, usize),
-    w_distance: f64,
 ) -> (Option<(Vec<usize>, f64)>, usize) {
     let cols = costs.cols();
-    let h = Heuristic::new(w_distance, costs.resolution_m());
+    let h = costs.heuristic();
     let goal_i = goal.0 * cols + goal.1;
     let expansions = Cell::new(0usize);
     let found = pathfinding::directed::astar::astar(

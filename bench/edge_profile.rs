@@ -116,7 +116,7 @@ fn main() {
     let mut astar = AStar::new(cells);
     let mut expanded = 1;
     let astar_ns = best_ns_per(reps, 1, || {
-        let p = astar.search(&costs, (m, m), (n - 1 - m, n - 1 - m), t.cost.w_distance);
+        let p = astar.search(&costs, (m, m), (n - 1 - m, n - 1 - m));
         expanded = p.map_or(1, |p| p.expansions.max(1));
         0.0
     }) / expanded as f64;

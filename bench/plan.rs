@@ -68,10 +68,7 @@ fn main() {
             let clock = Instant::now();
             let costs = EdgeCosts::build(&dem, t, CostModel::Proposed, None);
             let build_ms = clock.elapsed().as_secs_f64() * 1e3;
-            if AStar::new(dem.cell_count())
-                .search(&costs, start, goal, t.cost.w_distance)
-                .is_ok()
-            {
+            if AStar::new(dem.cell_count()).search(&costs, start, goal).is_ok() {
                 chosen = Some((costs, build_ms, dem.cell_count()));
                 break;
             }
@@ -87,10 +84,10 @@ fn main() {
         let mut equal = true;
         for _ in 0..reps {
             let clock = Instant::now();
-            let a = search.search(&costs, start, goal, t.cost.w_distance);
+            let a = search.search(&costs, start, goal);
             ours.push(clock.elapsed().as_secs_f64() * 1e3);
             let clock = Instant::now();
-            let (b, _) = pathfinding_astar(&costs, start, goal, t.cost.w_distance);
+            let (b, _) = pathfinding_astar(&costs, start, goal);
             theirs.push(clock.elapsed().as_secs_f64() * 1e3);
             if let (Ok(a), Some((_, b))) = (&a, &b) {
                 expanded = a.expansions;

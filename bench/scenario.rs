@@ -301,11 +301,10 @@ impl Baselines {
         meter: &mut M,
         start: (usize, usize),
         goal: (usize, usize),
-        w_distance: f64,
     ) -> (SolverSample, SolverSample) {
         let table = &self.table;
         let astar = &mut self.astar;
-        let (found, measured) = meter.measure(|| astar.search(table, start, goal, w_distance));
+        let (found, measured) = meter.measure(|| astar.search(table, start, goal));
         let astar_sample = match found {
             Ok(p) => SolverSample {
                 measured,
@@ -322,8 +321,7 @@ impl Baselines {
                 ..SolverSample::default()
             },
         };
-        let ((found, expansions), measured) =
-            meter.measure(|| pathfinding_astar(table, start, goal, w_distance));
+        let ((found, expansions), measured) = meter.measure(|| pathfinding_astar(table, start, goal));
         let pf = SolverSample {
             measured,
             expansions,
@@ -362,7 +360,7 @@ fn endpoints(
     // At most 4 x 4 searches.
     for &start in &candidates(true) {
         for &goal in &candidates(false) {
-            if astar.search(&costs, start, goal, t.cost.w_distance).is_ok() {
+            if astar.search(&costs, start, goal).is_ok() {
                 return Some((start, goal));
             }
         }
@@ -456,9 +454,7 @@ impl Run<'_> {
         if let Some(area) = sources {
             self.baselines.recompute(&self.prior, Some(&self.window), area);
         }
-        let (astar, pathfinding) = self
-            .baselines
-            .solve(meter, self.rover, self.goal, self.t.cost.w_distance);
+        let (astar, pathfinding) = self.baselines.solve(meter, self.rover, self.goal);
         let incremental = SolverSample {
             measured: Measured {
                 elapsed_ms: update.elapsed_ms + search.elapsed_ms,
@@ -773,7 +769,7 @@ pub fn run<M: Meter>(
         expansions: first.expansions,
         cost: first.search_cost,
     };
-    let (a0, pf0) = run.baselines.solve(meter, start, goal, t.cost.w_distance);
+    let (a0, pf0) = run.baselines.solve(meter, start, goal);
     if first.search_cost.is_none() {
         return Err(ScenarioError::NoInitialPath { start, goal });
     }

@@ -66,9 +66,7 @@ fn plan(dem: &Dem) -> (Vec<(usize, usize)>, f64) {
     let costs = EdgeCosts::build(dem, &profile.traversability, CostModel::Proposed, None);
     let start = dem.nearest_cell(0.5, 0.5).unwrap();
     let goal = dem.nearest_cell(3.4, 3.4).unwrap();
-    let path = AStar::new(dem.cell_count())
-        .search(&costs, start, goal, profile.traversability.cost.w_distance)
-        .unwrap();
+    let path = AStar::new(dem.cell_count()).search(&costs, start, goal).unwrap();
     (path.cells, path.cost)
 }
 

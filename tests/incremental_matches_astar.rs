@@ -109,8 +109,7 @@ fn check(
         .zip(planner.edge_costs())
         .position(|(a, b)| a.to_bits() != b.to_bits());
     prop_assert_eq!(diverged, None, "cost cache differs from a fresh build");
-    let astar =
-        AStar::new(dem.cell_count()).search(&costs, planner.start(), planner.goal(), t.cost.w_distance);
+    let astar = AStar::new(dem.cell_count()).search(&costs, planner.start(), planner.goal());
     let (astar_cost, edges) = match &astar {
         Ok(p) => (Some(p.cost), p.cells.len() - 1),
         Err(_) => (None, 0),

@@ -78,8 +78,8 @@ proptest! {
         let start_i = dem.index(start.0, start.1);
         let goal_i = dem.index(goal.0, goal.1);
         let oracle = dijkstra(&costs, start_i, goal_i);
-        let found = AStar::new(dem.cell_count()).search(&costs, start, goal, 0.2);
-        let crate_astar = pathfinding_astar(&costs, start, goal, 0.2).0;
+        let found = AStar::new(dem.cell_count()).search(&costs, start, goal);
+        let crate_astar = pathfinding_astar(&costs, start, goal).0;
         match (oracle, found) {
             (None, Err(PlanError::NoPath { .. })) => prop_assert!(crate_astar.is_none()),
             (Some(best), Ok(path)) => {
@@ -126,8 +126,8 @@ proptest! {
         let start = (inner(s.0, dem.rows()), inner(s.1, dem.cols()));
         let goal = (inner(g.0, dem.rows()), inner(g.1, dem.cols()));
         let mut search = AStar::new(dem.cell_count());
-        let a = search.search(&table, start, goal, 0.2).map(|p| p.cost);
-        let b = search.search(&exact, start, goal, 0.2).map(|p| p.cost);
+        let a = search.search(&table, start, goal).map(|p| p.cost);
+        let b = search.search(&exact, start, goal).map(|p| p.cost);
         match (a, b) {
             (Ok(a), Ok(b)) => prop_assert!((a - b).abs() <= 1e-4 * b, "table {} exact {}", a, b),
             (Err(_), Err(_)) => {}

@@ -6,7 +6,7 @@ use clap::Args;
 use serde_json::{Value, json};
 use slipnav::config::{Profile, bounds};
 use slipnav::model::{CostModel, Traversability};
-use slipnav::plan::{EdgeCosts, PlanError, PlanReport, plan_on_dem};
+use slipnav::plan::{Cell, PlanError, PlanReport, check_on_data, plan_on_dem};
 use slipnav::terrain::{self, Dem, TerrainKind, TerrainSpec};
 use std::fs::File;
 use std::io::{BufReader, Write as _};
@@ -258,58 +258,35 @@ pub fn reference_note(dem: &Dem) -> String {
 }
 
 /// Snaps a point to its cell and checks that the cell is on the map and
-/// has data.
-pub fn mission_cell(dem: &Dem, point_m: [f64; 2], which: &str) -> Result<(usize, usize), String> {
+/// has data (`plan::check_on_data`).
+pub fn mission_cell(dem: &Dem, point_m: [f64; 2], which: &'static str) -> Result<Cell, String> {
     let [x, y] = point_m;
     // Rounded to a micrometre so that 199 * 0.1 prints as 19.9.
     let extent = |n: usize| ((n - 1) as f64 * dem.resolution_m() * 1e6).round() / 1e6;
-    let (row, col) = dem.nearest_cell(x, y).ok_or_else(|| {
+    let cell = dem.nearest_cell(x, y).map(Cell::from).ok_or_else(|| {
         format!(
             "{which} ({x}, {y}) m is outside the map (x 0..{}, y 0..{} m)",
             extent(dem.cols()),
             extent(dem.rows())
         )
     })?;
-    if !dem.is_valid_cell(row, col) {
-        return Err(format!(
-            "{which} ({x}, {y}) m is on a no-data cell ({row}, {col})"
-        ));
-    }
-    Ok((row, col))
+    check_on_data(dem, which, cell).map_err(|e| end_message(&e, point_m))?;
+    Ok(cell)
 }
 
-/// Why no path could start at `start` or end at `goal`, if that is why:
-/// no move out of the start, or into the goal, is within the pose limits.
-fn unusable_end(
-    costs: &EdgeCosts,
-    (start, start_m): ((usize, usize), [f64; 2]),
-    (goal, goal_m): ((usize, usize), [f64; 2]),
-) -> Result<(), String> {
-    let cols = costs.cols();
-    let ends = [
-        (
-            "start",
-            start,
-            start_m,
-            costs.has_exit(start.0 * cols + start.1),
-            "out of",
-        ),
-        (
-            "goal",
-            goal,
-            goal_m,
-            costs.has_entry(goal.0 * cols + goal.1),
-            "into",
-        ),
-    ];
-    for (which, (row, col), [x, y], usable, way) in ends {
-        if !usable {
-            return Err(format!(
-                "{which} ({x}, {y}) m is on an untraversable cell ({row}, {col}): no move {way} it is within the pose limits"
-            ));
+/// The library's refusal of a start or goal cell, with the point it was
+/// snapped from.
+fn end_message(e: &PlanError, [x, y]: [f64; 2]) -> String {
+    match e {
+        PlanError::NoData { which, cell } => format!("{which} ({x}, {y}) m is on a no-data cell {cell}"),
+        PlanError::Untraversable { which, cell } => {
+            let way = if *which == "goal" { "into" } else { "out of" };
+            format!(
+                "{which} ({x}, {y}) m is on an untraversable cell {cell}: no move {way} it is within the pose limits"
+            )
         }
+        other => other.to_string(),
     }
-    Ok(())
 }
 
 /// One cost model planned for a mission, with its wall time.
@@ -335,10 +312,9 @@ pub fn plan_mission(
     let clock = Instant::now();
     let outcome = plan_on_dem(dem, traversability, model, start, goal);
     let plan_ms = clock.elapsed().as_secs_f64() * 1e3;
-    if let Err(PlanError::NoPath { .. }) = outcome {
-        // Only a failed plan pays for the diagnosis.
-        let costs = EdgeCosts::build(dem, traversability, model, None);
-        unusable_end(&costs, (start, start_m), (goal, goal_m))?;
+    if let Err(e @ PlanError::Untraversable { which, .. }) = &outcome {
+        let point = if *which == "goal" { goal_m } else { start_m };
+        return Err(end_message(e, point));
     }
     Ok(MissionPlan { outcome, plan_ms })
 }

@@ -7,7 +7,7 @@
 //! generation stamp so that a new search does not clear them.
 
 use super::edges::EdgeCosts;
-use super::grid::{DIRECTIONS, Heuristic, OFFSETS, OutsideMap, check_inside};
+use super::grid::{Cell, DIRECTIONS, OFFSETS, OutsideMap, check_inside};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use thiserror::Error;
@@ -18,10 +18,32 @@ use thiserror::Error;
 pub enum PlanError {
     #[error(transparent)]
     OutsideMap(#[from] OutsideMap),
+    /// The start or goal cell has no elevation.
+    #[error("{which} cell {cell} has no data")]
+    NoData {
+        /// "start" or "goal".
+        which: &'static str,
+        /// The cell.
+        cell: Cell,
+    },
+    /// No move out of the start, or into the goal, is within the pose
+    /// limits, so no path can begin or end there.
+    #[error("{which} cell {cell} is untraversable: no move {} it is within the pose limits", move_through(.which))]
+    Untraversable {
+        /// "start" or "goal".
+        which: &'static str,
+        /// The cell.
+        cell: Cell,
+    },
     #[error("no path from start to goal ({expansions} cells expanded)")]
     NoPath { expansions: usize },
     #[error("planner sized for {capacity} cells cannot search a map of {cells}")]
     MapTooLarge { cells: usize, capacity: usize },
+}
+
+/// How a path uses an end: it moves out of the start and into the goal.
+fn move_through(which: &str) -> &'static str {
+    if which == "goal" { "into" } else { "out of" }
 }
 
 /// A found path.
@@ -113,14 +135,15 @@ impl AStar {
         }
     }
 
-    /// Least-cost path from `start` to `goal` over `costs`.
+    /// Least-cost path from `start` to `goal` over `costs`, with the
+    /// heuristic of the distance weight the costs were built for.
     pub fn search(
         &mut self,
         costs: &EdgeCosts,
-        start: (usize, usize),
-        goal: (usize, usize),
-        w_distance: f64,
+        start: impl Into<Cell>,
+        goal: impl Into<Cell>,
     ) -> Result<PlannedPath, PlanError> {
+        let (start, goal) = (start.into().pair(), goal.into().pair());
         let (rows, cols) = (costs.rows(), costs.cols());
         let cells = costs.cell_count();
         if cells > self.nodes.len() {
@@ -135,7 +158,7 @@ impl AStar {
         self.open.clear();
         let reached = 2 * self.generation;
         let expanded = reached + 1;
-        let h = Heuristic::new(w_distance, costs.resolution_m());
+        let h = costs.heuristic();
         let heuristic =
             |row: isize, col: isize| h.across((row - goal.0 as isize) as f64, (col - goal.1 as isize) as f64);
         // A finite edge cost implies the neighbour exists (edges off the map
@@ -242,14 +265,14 @@ mod tests {
                 });
             }
         }
-        EdgeCosts::from_raw(rows, cols, 1.0, costs).unwrap()
+        EdgeCosts::from_raw(rows, cols, 1.0, 0.2, costs).unwrap()
     }
 
     #[test]
     fn on_uniform_costs_the_path_is_the_octile_shortest() {
         let costs = uniform(6, 9);
         let mut a = AStar::new(54);
-        let p = a.search(&costs, (0, 0), (3, 8), 0.2).unwrap();
+        let p = a.search(&costs, Cell::new(0, 0), Cell::new(3, 8)).unwrap();
         let octile = 0.2 * (3.0 * std::f64::consts::SQRT_2 + 5.0);
         assert!((p.cost - octile).abs() < 1e-5, "{}", p.cost);
         assert_eq!(p.cells.first(), Some(&(0, 0)));
@@ -270,14 +293,16 @@ mod tests {
                 }
             }
         }
-        let costs = EdgeCosts::from_raw(5, 5, 1.0, raw).unwrap();
+        let costs = EdgeCosts::from_raw(5, 5, 1.0, 0.2, raw).unwrap();
         let mut a = AStar::new(25);
         assert!(matches!(
-            a.search(&costs, (0, 0), (4, 4), 0.2),
+            a.search(&costs, Cell::new(0, 0), Cell::new(4, 4)),
             Err(PlanError::NoPath { .. })
         ));
         // The state is reusable after a failed search.
-        let p = a.search(&uniform(5, 5), (0, 0), (4, 4), 0.2).unwrap();
+        let p = a
+            .search(&uniform(5, 5), Cell::new(0, 0), Cell::new(4, 4))
+            .unwrap();
         assert_eq!(p.cells.len(), 5);
     }
 
@@ -286,22 +311,24 @@ mod tests {
         let costs = uniform(3, 3);
         let mut a = AStar::new(9);
         assert!(matches!(
-            a.search(&costs, (3, 0), (0, 0), 0.2),
+            a.search(&costs, Cell::new(3, 0), Cell::new(0, 0)),
             Err(PlanError::OutsideMap(OutsideMap { which: "start", .. }))
         ));
         assert!(matches!(
-            a.search(&costs, (0, 0), (0, 7), 0.2),
+            a.search(&costs, Cell::new(0, 0), Cell::new(0, 7)),
             Err(PlanError::OutsideMap(OutsideMap { which: "goal", .. }))
         ));
         assert!(matches!(
-            AStar::new(4).search(&costs, (0, 0), (1, 1), 0.2),
+            AStar::new(4).search(&costs, Cell::new(0, 0), Cell::new(1, 1)),
             Err(PlanError::MapTooLarge { .. })
         ));
     }
 
     #[test]
     fn start_equal_to_goal_is_a_one_cell_path() {
-        let p = AStar::new(9).search(&uniform(3, 3), (1, 1), (1, 1), 0.2).unwrap();
+        let p = AStar::new(9)
+            .search(&uniform(3, 3), Cell::new(1, 1), Cell::new(1, 1))
+            .unwrap();
         assert_eq!(p.cells, vec![(1, 1)]);
         assert_eq!(p.cost, 0.0);
     }

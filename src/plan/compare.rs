@@ -3,7 +3,7 @@
 //! means come from [`evaluate_path`](super::evaluate_path) with the same
 //! slip model, so that the paths compare.
 
-use super::{PathEvaluation, PlanError, PlanReport, plan_on_dem};
+use super::{Cell, PathEvaluation, PlanError, PlanReport, plan_on_dem};
 use crate::model::{CostModel, Traversability};
 use crate::terrain::Dem;
 
@@ -19,9 +19,10 @@ impl Comparison {
     pub fn on_dem(
         dem: &Dem,
         traversability: &Traversability,
-        start: (usize, usize),
-        goal: (usize, usize),
+        start: impl Into<Cell>,
+        goal: impl Into<Cell>,
     ) -> Self {
+        let (start, goal) = (start.into(), goal.into());
         Self {
             proposed: plan_on_dem(dem, traversability, CostModel::Proposed, start, goal),
             classical: plan_on_dem(dem, traversability, CostModel::Classical, start, goal),
@@ -73,13 +74,19 @@ mod tests {
         let profile = Profile::builtin().unwrap();
         let dem = terrain(TerrainKind::Crater, 20.0);
         let t = &profile.traversability;
-        let cmp = Comparison::on_dem(&dem, t, (10, 10), (180, 180));
+        let cmp = Comparison::on_dem(&dem, t, Cell::new(10, 10), Cell::new(180, 180));
         let (Ok(p), Ok(c)) = (&cmp.proposed, &cmp.classical) else {
             panic!("both models find a path on the default crater: {cmp:?}");
         };
         assert_eq!(
             cmp.outcome(CostModel::Proposed),
-            &plan_on_dem(&dem, t, CostModel::Proposed, (10, 10), (180, 180))
+            &plan_on_dem(
+                &dem,
+                t,
+                CostModel::Proposed,
+                Cell::new(10, 10),
+                Cell::new(180, 180)
+            )
         );
         let reduction = cmp.reduction().unwrap();
         assert_eq!(reduction, 1.0 - p.evaluation.slip.mean / c.evaluation.slip.mean);
@@ -92,7 +99,7 @@ mod tests {
         let profile = Profile::builtin().unwrap();
         let flat = terrain(TerrainKind::Flat, 4.0);
         let t = &profile.traversability;
-        let cmp = Comparison::on_dem(&flat, t, (5, 5), (30, 30));
+        let cmp = Comparison::on_dem(&flat, t, Cell::new(5, 5), Cell::new(30, 30));
         let mut none = cmp.clone();
         none.classical = Err(PlanError::NoPath { expansions: 3 });
         assert_eq!(none.reduction(), None);

@@ -8,7 +8,7 @@
 //! is never below the value computed and the heuristic `w_d * euclid` stays
 //! admissible against the stored values.
 
-use super::grid::{DIRECTIONS, HEADING_SIN_COS, neighbour, step_length_m};
+use super::grid::{DIRECTIONS, HEADING_SIN_COS, Heuristic, neighbour, step_length_m};
 use crate::model::cost::climb_not_decreasing;
 use crate::model::table::round_up_f32;
 use crate::model::{CostModel, CostTable, EdgeRecord, Heights, Pose, SlipSource, Traversability};
@@ -48,12 +48,16 @@ impl TransientWindow {
     }
 }
 
-/// Outgoing edge costs of every cell, indexed `cell * 8 + dir`.
+/// Outgoing edge costs of every cell, indexed `cell * 8 + dir`, with the
+/// distance weight `w_d` they were computed for: the searches take their
+/// heuristic from the table ([`heuristic`](Self::heuristic)), so it always
+/// matches the costs it must stay below.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EdgeCosts {
     rows: usize,
     cols: usize,
     resolution_m: f64,
+    w_distance: f64,
     costs: Vec<f32>,
 }
 
@@ -305,15 +309,16 @@ impl EdgeCosts {
                 scope.spawn(move || build_rows(evaluator, dem, window, k * band, chunk));
             }
         });
-        Self::of(dem, costs)
+        Self::of(dem, evaluator.traversability(), costs)
     }
 
-    /// The table of `dem`'s grid holding `costs`.
-    fn of(dem: &Dem, costs: Vec<f32>) -> Self {
+    /// The table of `dem`'s grid holding `costs` priced with `traversability`.
+    fn of(dem: &Dem, traversability: &Traversability, costs: Vec<f32>) -> Self {
         Self {
             rows: dem.rows(),
             cols: dem.cols(),
             resolution_m: dem.resolution_m(),
+            w_distance: traversability.cost.w_distance,
             costs,
         }
     }
@@ -334,15 +339,23 @@ impl EdgeCosts {
                 evaluator.compute_edge_exact(dem, window, (cell / cols, cell % cols), edge % DIRECTIONS)
             })
             .collect();
-        Self::of(dem, costs)
+        Self::of(dem, traversability, costs)
     }
 
-    /// A table from raw costs (tests and oracles); `None` on a size mismatch.
-    pub fn from_raw(rows: usize, cols: usize, resolution_m: f64, costs: Vec<f32>) -> Option<Self> {
+    /// A table from raw costs (tests and oracles) whose every edge costs at
+    /// least `w_distance` times its length; `None` on a size mismatch.
+    pub fn from_raw(
+        rows: usize,
+        cols: usize,
+        resolution_m: f64,
+        w_distance: f64,
+        costs: Vec<f32>,
+    ) -> Option<Self> {
         (costs.len() == rows * cols * DIRECTIONS).then_some(Self {
             rows,
             cols,
             resolution_m,
+            w_distance,
             costs,
         })
     }
@@ -361,6 +374,16 @@ impl EdgeCosts {
 
     pub fn resolution_m(&self) -> f64 {
         self.resolution_m
+    }
+
+    /// The distance weight `w_d` the costs were computed with.
+    pub fn w_distance(&self) -> f64 {
+        self.w_distance
+    }
+
+    /// The search heuristic for these costs (MODEL.md section 4).
+    pub fn heuristic(&self) -> Heuristic {
+        Heuristic::new(self.w_distance, self.resolution_m)
     }
 
     /// Cost of the edge leaving `cell` (row-major index) in direction `dir`.

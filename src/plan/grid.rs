@@ -4,6 +4,53 @@
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, SQRT_2};
 use thiserror::Error;
 
+/// A cell of the grid: `row` grows north, `col` grows east (the cell's
+/// centre is at `x = col * res`, `y = row * res` from the map origin).
+///
+/// ```
+/// use slipnav::plan::Cell;
+/// let c = Cell::new(3, 5);
+/// assert_eq!(c, Cell::from((3, 5)));
+/// assert_eq!(<(usize, usize)>::from(c), (3, 5));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub struct Cell {
+    /// Row index, 0 southernmost.
+    pub row: usize,
+    /// Column index, 0 westernmost.
+    pub col: usize,
+}
+
+impl Cell {
+    /// The cell at `row`, `col`.
+    pub const fn new(row: usize, col: usize) -> Self {
+        Self { row, col }
+    }
+
+    /// `(row, col)`.
+    pub const fn pair(self) -> (usize, usize) {
+        (self.row, self.col)
+    }
+}
+
+impl From<(usize, usize)> for Cell {
+    fn from((row, col): (usize, usize)) -> Self {
+        Self { row, col }
+    }
+}
+
+impl From<Cell> for (usize, usize) {
+    fn from(cell: Cell) -> Self {
+        cell.pair()
+    }
+}
+
+impl std::fmt::Display for Cell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "({}, {})", self.row, self.col)
+    }
+}
+
 /// Number of moves per cell.
 pub const DIRECTIONS: usize = 8;
 
@@ -101,8 +148,9 @@ pub fn check_inside(
     rows: usize,
     cols: usize,
     which: &'static str,
-    (row, col): (usize, usize),
+    cell: impl Into<Cell>,
 ) -> Result<(), OutsideMap> {
+    let Cell { row, col } = cell.into();
     if row < rows && col < cols {
         Ok(())
     } else {

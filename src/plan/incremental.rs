@@ -36,7 +36,7 @@ use super::budget::{BudgetExceeded, MemoryLayout, PlannerConfig};
 use super::dstar::{DStar, SearchEnd, SearchFault};
 use super::edge_store::EdgeStore;
 use super::edges::{EdgeEvaluator, TransientWindow};
-use super::grid::{DIRECTIONS, OutsideMap, check_inside};
+use super::grid::{Cell, DIRECTIONS, OutsideMap, check_inside};
 use super::heap::HeapFull;
 use super::pose_cache::PoseCache;
 use super::publish::Published;
@@ -239,10 +239,11 @@ impl IncrementalPlanner {
         traversability: Traversability,
         model: CostModel,
         config: PlannerConfig,
-        start: (usize, usize),
-        goal: (usize, usize),
+        start: impl Into<Cell>,
+        goal: impl Into<Cell>,
         window: Option<TransientWindow>,
     ) -> Result<Self, PlannerError> {
+        let (start, goal) = (start.into().pair(), goal.into().pair());
         let (rows, cols) = (dem.rows(), dem.cols());
         check_inside(rows, cols, "start", start)?;
         check_inside(rows, cols, "goal", goal)?;
@@ -403,9 +404,9 @@ impl IncrementalPlanner {
         (index as usize / self.cols, index as usize % self.cols)
     }
 
-    fn index_checked(&self, which: &'static str, (row, col): (usize, usize)) -> Result<u32, PlannerError> {
-        check_inside(self.rows, self.cols, which, (row, col))?;
-        Ok((row * self.cols + col) as u32)
+    fn index_checked(&self, which: &'static str, cell: Cell) -> Result<u32, PlannerError> {
+        check_inside(self.rows, self.cols, which, cell)?;
+        Ok((cell.row * self.cols + cell.col) as u32)
     }
 
     pub(super) fn check_map(&self, dem: &Dem) -> Result<(), PlannerError> {
@@ -429,8 +430,8 @@ impl IncrementalPlanner {
     // ----- inputs ----------------------------------------------------------
 
     /// The rover moved to `cell` (D* Lite: `km += h(s_last, s_start)`).
-    pub fn set_start(&mut self, cell: (usize, usize)) -> Result<(), PlannerError> {
-        let s = self.index_checked("start", cell)?;
+    pub fn set_start(&mut self, cell: impl Into<Cell>) -> Result<(), PlannerError> {
+        let s = self.index_checked("start", cell.into())?;
         if s == self.search.start {
             return Ok(());
         }
@@ -443,8 +444,8 @@ impl IncrementalPlanner {
 
     /// A new goal: the search restarts from it (in place). The goal it
     /// already has costs nothing.
-    pub fn set_goal(&mut self, cell: (usize, usize)) -> Result<(), PlannerError> {
-        let goal = self.index_checked("goal", cell)?;
+    pub fn set_goal(&mut self, cell: impl Into<Cell>) -> Result<(), PlannerError> {
+        let goal = self.index_checked("goal", cell.into())?;
         if goal == self.search.goal {
             return Ok(());
         }
@@ -643,7 +644,7 @@ mod tests {
             "cost cache diverged"
         );
         AStar::new(dem.cell_count())
-            .search(&costs, p.start(), p.goal(), t.cost.w_distance)
+            .search(&costs, p.start(), p.goal())
             .ok()
             .map(|x| x.cost)
     }

@@ -25,6 +25,7 @@ mod worker;
 pub use astar::{AStar, PlanError, PlannedPath};
 pub use edges::{EdgeCosts, EdgeEvaluator, TransientWindow};
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
+pub use grid::Cell;
 pub use heap::HeapFull;
 pub use incremental::{
     ChangeEffect, ElevationPatch, IncrementalPlanner, MAX_FOOTPRINT_CELLS, PlannerError, ReplanError,
@@ -41,18 +42,110 @@ pub struct PlanReport {
     pub evaluation: PathEvaluation,
 }
 
+/// Refuses a start or goal cell (`which`) that is off `dem` or has no data.
+pub fn check_on_data(dem: &Dem, which: &'static str, cell: Cell) -> Result<(), PlanError> {
+    grid::check_inside(dem.rows(), dem.cols(), which, cell)?;
+    if !dem.is_valid_cell(cell.row, cell.col) {
+        return Err(PlanError::NoData { which, cell });
+    }
+    Ok(())
+}
+
+/// Refuses ends no path can use: a start with no move out of it, or a
+/// goal with no move into it, within the pose limits of `costs` (both
+/// inside its grid). A start that is the goal needs no move.
+pub fn check_usable_ends(costs: &EdgeCosts, start: Cell, goal: Cell) -> Result<(), PlanError> {
+    if start == goal {
+        return Ok(());
+    }
+    let index = |c: Cell| c.row * costs.cols() + c.col;
+    if !costs.has_exit(index(start)) {
+        return Err(PlanError::Untraversable {
+            which: "start",
+            cell: start,
+        });
+    }
+    if !costs.has_entry(index(goal)) {
+        return Err(PlanError::Untraversable {
+            which: "goal",
+            cell: goal,
+        });
+    }
+    Ok(())
+}
+
 /// Builds the edge costs for `model`, plans from `start` to `goal` and
-/// evaluates the path.
+/// evaluates the path. Ends off the map, without data or untraversable
+/// are refused ([`check_on_data`], [`check_usable_ends`]) before any
+/// search; [`PlanError::NoPath`] means usable ends that no path joins.
 pub fn plan_on_dem(
     dem: &Dem,
     traversability: &Traversability,
     model: CostModel,
-    start: (usize, usize),
-    goal: (usize, usize),
+    start: impl Into<Cell>,
+    goal: impl Into<Cell>,
 ) -> Result<PlanReport, PlanError> {
+    let (start, goal) = (start.into(), goal.into());
+    check_on_data(dem, "start", start)?;
+    check_on_data(dem, "goal", goal)?;
     let costs = EdgeCosts::build(dem, traversability, model, None);
+    check_usable_ends(&costs, start, goal)?;
     let mut search = AStar::new(dem.cell_count());
-    let path = search.search(&costs, start, goal, traversability.cost.w_distance)?;
+    let path = search.search(&costs, start, goal)?;
     let evaluation = evaluate_path(dem, traversability, &costs, &path.cells);
     Ok(PlanReport { path, evaluation })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Profile;
+
+    /// A flat 60 x 60 map whose cell (30, 30) is ringed by no-data cells.
+    fn ringed() -> Dem {
+        let mut dem = Dem::flat(60, 60, 0.1, 0.0).unwrap();
+        for (dr, dc) in grid::OFFSETS {
+            let i = dem.index(30usize.wrapping_add_signed(dr), 30usize.wrapping_add_signed(dc));
+            dem.elevations_m_mut()[i] = f32::NAN;
+        }
+        dem
+    }
+
+    #[test]
+    fn unusable_ends_are_typed_errors_before_any_search() {
+        let t = Profile::builtin().unwrap().traversability;
+        let dem = ringed();
+        let plan = |s: (usize, usize), g: (usize, usize)| plan_on_dem(&dem, &t, CostModel::Proposed, s, g);
+        assert!(plan((10, 10), (50, 50)).is_ok());
+        assert!(matches!(
+            plan((10, 10), (60, 5)),
+            Err(PlanError::OutsideMap(grid::OutsideMap { which: "goal", .. }))
+        ));
+        assert_eq!(
+            plan((31, 30), (50, 50)),
+            Err(PlanError::NoData {
+                which: "start",
+                cell: Cell::new(31, 30)
+            })
+        );
+        assert_eq!(
+            plan((30, 30), (50, 50)),
+            Err(PlanError::Untraversable {
+                which: "start",
+                cell: Cell::new(30, 30)
+            })
+        );
+        let into = plan((10, 10), (30, 30));
+        assert_eq!(
+            into,
+            Err(PlanError::Untraversable {
+                which: "goal",
+                cell: Cell::new(30, 30)
+            })
+        );
+        let text = into.unwrap_err().to_string();
+        assert!(text.contains("no move into it"), "{text}");
+        // A start that is the goal needs no move.
+        assert_eq!(plan((30, 30), (30, 30)).map(|r| r.path.cells), Ok(vec![(30, 30)]));
+    }
 }
