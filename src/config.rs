@@ -87,6 +87,15 @@ impl Range {
         }
     }
 
+    /// The same range of angles in radians, from degrees.
+    pub fn to_radians(self) -> Self {
+        Self {
+            lo: self.lo.to_radians(),
+            hi: self.hi.to_radians(),
+            ..self
+        }
+    }
+
     /// Whether `v` lies in the range (never for NaN).
     pub fn contains(&self, v: f64) -> bool {
         let above = if self.lo_open { v > self.lo } else { v >= self.lo };

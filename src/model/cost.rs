@@ -13,6 +13,8 @@
 use super::curve::{CurveMode, CurveSet, SlipStats};
 use super::pose::{Heights, Pose, pose_facing};
 use super::rover::RoverParams;
+use crate::config::Range;
+use thiserror::Error;
 
 /// Which cost function the planner minimises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -62,7 +64,51 @@ pub struct CostParams {
     pub risk_std: f64,
 }
 
+/// A model parameter outside its plausible range ([`crate::config::bounds`]).
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[non_exhaustive]
+pub enum ParamError {
+    /// The named parameter (its field name) and why it is refused.
+    #[error("{name} {reason}")]
+    OutOfRange {
+        /// The field, e.g. `cost.w_slip`.
+        name: &'static str,
+        /// What was wrong, with the range.
+        reason: String,
+    },
+}
+
+/// `value` if it lies in `range`, else an error naming `name`.
+pub(crate) fn in_range(name: &'static str, value: f64, range: Range) -> Result<f64, ParamError> {
+    range
+        .check(value)
+        .map_err(|reason| ParamError::OutOfRange { name, reason })
+}
+
 impl CostParams {
+    /// These parameters if every one is finite and within its plausible
+    /// range (the profile's [`bounds`](crate::config::bounds), limits in
+    /// radians): with `w_d > 0`, `0 <= W_s <= 1`, `N_s > 0` and positive
+    /// limits, every edge cost is at least `w_d * l > 0`, which the
+    /// searches' heuristic relies on.
+    pub fn checked(self) -> Result<Self, ParamError> {
+        use crate::config::bounds::*;
+        in_range("cost.w_distance", self.w_distance, W_DISTANCE)?;
+        in_range("cost.w_slip", self.w_slip, W_SLIP)?;
+        in_range("cost.n_slip", self.n_slip, N_SLIP)?;
+        in_range("cost.classical_w_roll", self.classical_w_roll, CLASSICAL_WEIGHT)?;
+        in_range("cost.classical_w_pitch", self.classical_w_pitch, CLASSICAL_WEIGHT)?;
+        in_range("cost.max_roll_rad", self.max_roll_rad, LIMIT_DEG.to_radians())?;
+        in_range("cost.max_pitch_rad", self.max_pitch_rad, LIMIT_DEG.to_radians())?;
+        in_range(
+            "cost.transient_radius_m",
+            self.transient_radius_m,
+            TRANSIENT_RADIUS_M,
+        )?;
+        in_range("cost.risk_std", self.risk_std, RISK_STD)?;
+        Ok(self)
+    }
+
     /// Whether a pose is within `|roll| <= max_roll`, `|pitch| <= max_pitch`.
     #[inline]
     pub fn within_limits(&self, pose: Pose) -> bool {
@@ -137,6 +183,23 @@ pub fn edge_cost(
 }
 
 impl Traversability {
+    /// The model of one rover, its parameters checked
+    /// ([`RoverParams::checked`], [`CostParams::checked`]).
+    pub fn new(rover: RoverParams, cost: CostParams, curves: CurveSet) -> Result<Self, ParamError> {
+        Ok(Self {
+            rover: rover.checked()?,
+            cost: cost.checked()?,
+            curves,
+        })
+    }
+
+    /// Checks the parameters of a model built field by field.
+    pub fn check(&self) -> Result<(), ParamError> {
+        self.rover.checked()?;
+        self.cost.checked()?;
+        Ok(())
+    }
+
     /// Pose at a cell facing the heading whose `(sin, cos)` is given.
     #[inline]
     pub fn pose_facing(
@@ -227,6 +290,61 @@ mod tests {
             curve_mode: CurveMode::Signed,
             risk_std: 0.0,
         }
+    }
+
+    #[test]
+    fn parameters_out_of_range_are_refused_by_name() {
+        assert_eq!(params().checked(), Ok(params()));
+        let refused = |p: CostParams| match p.checked() {
+            Err(ParamError::OutOfRange { name, .. }) => name,
+            other => panic!("accepted {other:?}"),
+        };
+        assert_eq!(
+            refused(CostParams {
+                w_distance: 0.0,
+                ..params()
+            }),
+            "cost.w_distance"
+        );
+        assert_eq!(
+            refused(CostParams {
+                w_slip: -0.1,
+                ..params()
+            }),
+            "cost.w_slip"
+        );
+        assert_eq!(
+            refused(CostParams {
+                n_slip: f64::NAN,
+                ..params()
+            }),
+            "cost.n_slip"
+        );
+        assert_eq!(
+            refused(CostParams {
+                max_roll_rad: 2.0,
+                ..params()
+            }),
+            "cost.max_roll_rad"
+        );
+        assert_eq!(
+            refused(CostParams {
+                risk_std: f64::INFINITY,
+                ..params()
+            }),
+            "cost.risk_std"
+        );
+        let rover = crate::model::rover::paper_rover();
+        assert_eq!(rover.checked(), Ok(rover));
+        let long = RoverParams {
+            l_front_m: 1e300,
+            ..rover
+        };
+        let e = long.checked().unwrap_err();
+        assert!(e.to_string().starts_with("rover.l_front_m must be in"), "{e}");
+        let curves = crate::config::Profile::builtin().unwrap().traversability.curves;
+        assert!(Traversability::new(long, params(), curves.clone()).is_err());
+        assert!(Traversability::new(rover, params(), curves).is_ok());
     }
 
     #[test]

@@ -1,5 +1,7 @@
 //! Rover parameters used by the traction (eq. 7) and pose (eq. 9-14) models.
 
+use super::cost::{ParamError, in_range};
+
 /// Geometry and drive of the rover. Angles in radians, SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RoverParams {
@@ -20,6 +22,39 @@ pub struct RoverParams {
 }
 
 impl RoverParams {
+    /// These parameters if every one is finite and within its plausible
+    /// range (the profile's [`bounds`](crate::config::bounds), the wheel's
+    /// angular velocity in rad/s) and the wheelbase is positive.
+    pub fn checked(self) -> Result<Self, ParamError> {
+        use crate::config::bounds::*;
+        in_range("rover.mass_kg", self.mass_kg, MASS_KG)?;
+        let [lo, hi] = WHEEL_COUNT;
+        if !(lo..=hi).contains(&self.wheel_count) {
+            return Err(ParamError::OutOfRange {
+                name: "rover.wheel_count",
+                reason: format!("must be in [{lo}, {hi}], got {}", self.wheel_count),
+            });
+        }
+        in_range("rover.wheel_radius_m", self.wheel_radius_m, WHEEL_RADIUS_M)?;
+        in_range("rover.l_front_m", self.l_front_m, AXLE_OFFSET_M)?;
+        in_range("rover.l_rear_m", self.l_rear_m, AXLE_OFFSET_M)?;
+        in_range("rover.track_m", self.track_m, TRACK_M)?;
+        in_range("rover.body_height_m", self.body_height_m, BODY_HEIGHT_M)?;
+        in_range(
+            "rover.wheel_angular_velocity_rad_s",
+            self.wheel_angular_velocity_rad_s,
+            WHEEL_ANGULAR_VELOCITY_DEG_S.to_radians(),
+        )?;
+        in_range("rover.gravity_m_s2", self.gravity_m_s2, GRAVITY_M_S2)?;
+        if self.wheelbase_m() <= 0.0 {
+            return Err(ParamError::OutOfRange {
+                name: "rover.l_front_m",
+                reason: "plus l_rear_m must be > 0".to_string(),
+            });
+        }
+        Ok(self)
+    }
+
     /// Wheelbase `l_f + l_r`.
     pub fn wheelbase_m(&self) -> f64 {
         self.l_front_m + self.l_rear_m

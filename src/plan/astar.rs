@@ -8,6 +8,7 @@
 
 use super::edges::EdgeCosts;
 use super::grid::{Cell, DIRECTIONS, OFFSETS, OutsideMap, check_inside};
+use crate::model::ParamError;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use thiserror::Error;
@@ -18,6 +19,9 @@ use thiserror::Error;
 pub enum PlanError {
     #[error(transparent)]
     OutsideMap(#[from] OutsideMap),
+    /// A model parameter outside its plausible range.
+    #[error(transparent)]
+    Params(#[from] ParamError),
     /// The start or goal cell has no elevation.
     #[error("{which} cell {cell} has no data")]
     NoData {

@@ -41,7 +41,7 @@ use super::heap::HeapFull;
 use super::pose_cache::PoseCache;
 use super::publish::Published;
 use super::worker::{RecordWorker, RowTask};
-use crate::model::{CostModel, EdgeRecord, RoverParams, Traversability};
+use crate::model::{CostModel, EdgeRecord, ParamError, RoverParams, Traversability};
 use crate::terrain::Dem;
 use thiserror::Error;
 
@@ -62,6 +62,9 @@ const MIN_REPAIR_EXPANSIONS: usize = 2_000;
 pub enum PlannerError {
     #[error(transparent)]
     Budget(#[from] BudgetExceeded),
+    /// A model parameter outside its plausible range.
+    #[error(transparent)]
+    Params(#[from] ParamError),
     #[error(transparent)]
     OutsideMap(#[from] OutsideMap),
     #[error("map is {rows}x{cols} but the planner was built for {expected_rows}x{expected_cols}")]
@@ -244,6 +247,7 @@ impl IncrementalPlanner {
         window: Option<TransientWindow>,
     ) -> Result<Self, PlannerError> {
         let (start, goal) = (start.into().pair(), goal.into().pair());
+        traversability.check()?;
         let (rows, cols) = (dem.rows(), dem.cols());
         check_inside(rows, cols, "start", start)?;
         check_inside(rows, cols, "goal", goal)?;
@@ -488,6 +492,7 @@ impl IncrementalPlanner {
         model: CostModel,
     ) -> Result<ChangeEffect, PlannerError> {
         self.check_map(dem)?;
+        traversability.check()?;
         self.search
             .set_h_per_cell(traversability.cost.w_distance * self.resolution_m);
         self.store
@@ -864,7 +869,7 @@ mod tests {
     }
 
     #[test]
-    fn a_rover_wider_than_any_map_has_a_bounded_footprint_and_patches_recompute_every_edge() {
+    fn a_rover_wider_than_the_map_has_a_bounded_footprint_and_patches_recompute_every_edge() {
         let mut t = Profile::builtin().unwrap().traversability;
         t.rover.l_front_m = 1e300;
         assert_eq!(footprint_cells(&t.rover, 0.1), MAX_FOOTPRINT_CELLS);
@@ -873,16 +878,23 @@ mod tests {
         assert_eq!(footprint_cells(&nan, 0.1), MAX_FOOTPRINT_CELLS);
         assert_eq!(footprint_cells(&t.rover, 0.0), MAX_FOOTPRINT_CELLS);
         let mut dem = bumpy(40);
-        let mut p = IncrementalPlanner::new(
-            &dem,
-            t,
-            CostModel::Proposed,
-            PlannerConfig::DEFAULT,
-            (4, 4),
-            (35, 33),
-            None,
-        )
-        .unwrap();
+        let build = |t: Traversability, dem: &Dem| {
+            IncrementalPlanner::new(
+                dem,
+                t,
+                CostModel::Proposed,
+                PlannerConfig::DEFAULT,
+                (4, 4),
+                (35, 33),
+                None,
+            )
+        };
+        // The planner refuses such a rover outright...
+        assert!(matches!(build(t.clone(), &dem), Err(PlannerError::Params(_))));
+        // ...and the widest it accepts still reads past every edge of this map.
+        t.rover.l_front_m = crate::config::bounds::AXLE_OFFSET_M.hi;
+        assert!(footprint_cells(&t.rover, 0.1) > 40);
+        let mut p = build(t, &dem).unwrap();
         assert_eq!(p.replan().unwrap().status, ReplanStatus::NoPath);
         // A one-cell patch reaches every cell: no edge is left stale.
         let patch = [0.2f32];

@@ -75,7 +75,8 @@ pub fn check_usable_ends(costs: &EdgeCosts, start: Cell, goal: Cell) -> Result<(
 }
 
 /// Builds the edge costs for `model`, plans from `start` to `goal` and
-/// evaluates the path. Ends off the map, without data or untraversable
+/// evaluates the path. Parameters out of range
+/// ([`Traversability::check`]), ends off the map, without data or untraversable
 /// are refused ([`check_on_data`], [`check_usable_ends`]) before any
 /// search; [`PlanError::NoPath`] means usable ends that no path joins.
 pub fn plan_on_dem(
@@ -86,6 +87,7 @@ pub fn plan_on_dem(
     goal: impl Into<Cell>,
 ) -> Result<PlanReport, PlanError> {
     let (start, goal) = (start.into(), goal.into());
+    traversability.check()?;
     check_on_data(dem, "start", start)?;
     check_on_data(dem, "goal", goal)?;
     let costs = EdgeCosts::build(dem, traversability, model, None);
