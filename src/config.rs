@@ -304,7 +304,25 @@ pub struct MapDefaults {
     pub goal_m: [f64; 2],
 }
 
-/// A resolved, validated profile.
+/// A resolved, validated profile: the rover, its cost model and curves,
+/// the default map and the planner's budget.
+///
+/// ```
+/// use slipnav::config::Profile;
+///
+/// let builtin = Profile::builtin()?;
+/// // A profile holds only the keys it changes; the rest are built in.
+/// let custom = Profile::from_toml_str("name = \"soft\"\n[cost]\nw-slip = 0.8\n", "example")?;
+/// assert_eq!(custom.traversability.cost.w_slip, 0.8);
+/// assert_eq!(custom.traversability.rover, builtin.traversability.rover);
+/// // It writes back as a complete profile that loads to the same values.
+/// let again = Profile::from_toml_str(&custom.to_toml()?, "round trip")?;
+/// assert_eq!(again, custom);
+/// // A value outside its plausible range is refused by name.
+/// let refused = Profile::from_toml_str("[cost]\nw-slip = 2\n", "bad").unwrap_err();
+/// assert!(refused.to_string().contains("cost.w-slip"), "{refused}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
     pub name: String,

@@ -198,6 +198,42 @@ pub enum TuningError {
 }
 
 /// D* Lite planner with every buffer reserved up front.
+///
+/// Build it once for a map, then in the rover's loop tell it what changed
+/// (the rover's cell, new terrain, the transient window, a new goal) and
+/// [`replan`](Self::replan); nothing allocates after [`new`](Self::new).
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::CostModel;
+/// use slipnav::plan::{Cell, ElevationPatch, IncrementalPlanner, ReplanStatus};
+/// use slipnav::terrain::Dem;
+///
+/// let n = 60;
+/// let mut dem = Dem::new(n, n, 0.1, (0..n * n).map(|i| 0.004 * (i % n) as f32).collect())?;
+/// let profile = Profile::builtin()?;
+/// let mut planner = IncrementalPlanner::new(
+///     &dem,
+///     profile.traversability.clone(),
+///     CostModel::Proposed,
+///     profile.planner,
+///     Cell::new(10, 10),
+///     Cell::new(50, 45),
+///     None,
+/// )?;
+/// assert_eq!(planner.replan()?.status, ReplanStatus::Replaced);
+///
+/// // The rover drives three cells along the path and maps a bump ahead.
+/// let next = planner.cell_of(planner.published_path()[3]);
+/// planner.set_start(next)?;
+/// let bump = [0.3f32; 16];
+/// let patch = ElevationPatch { row0: 30, col0: 30, rows: 4, cols: 4, elevations_m: &bump };
+/// planner.apply_changes(&mut dem, None, Some(&patch))?;
+/// let report = planner.replan()?;
+/// assert!(report.search_cost.is_some());
+/// assert_eq!(planner.cell_of(planner.published_path()[0]), next);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug)]
 pub struct IncrementalPlanner {
     pub(super) rows: usize,

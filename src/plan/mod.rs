@@ -75,10 +75,29 @@ pub fn check_usable_ends(costs: &EdgeCosts, start: Cell, goal: Cell) -> Result<(
 }
 
 /// Builds the edge costs for `model`, plans from `start` to `goal` and
-/// evaluates the path. Parameters out of range
-/// ([`Traversability::check`]), ends off the map, without data or untraversable
-/// are refused ([`check_on_data`], [`check_usable_ends`]) before any
-/// search; [`PlanError::NoPath`] means usable ends that no path joins.
+/// evaluates the path (MODEL.md sections 4 and 5). Parameters out of
+/// range ([`Traversability::check`]), ends off the map, without data or
+/// untraversable are refused ([`check_on_data`], [`check_usable_ends`])
+/// before any search; [`PlanError::NoPath`] means usable ends that no
+/// path joins.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::CostModel;
+/// use slipnav::plan::{Cell, plan_on_dem};
+/// use slipnav::terrain::Dem;
+///
+/// // 60 x 60 cells of 0.1 m, rising gently to the east.
+/// let n = 60;
+/// let dem = Dem::new(n, n, 0.1, (0..n * n).map(|i| 0.004 * (i % n) as f32).collect())?;
+/// let profile = Profile::builtin()?;
+/// let (start, goal) = (Cell::new(10, 10), Cell::new(50, 45));
+/// let report = plan_on_dem(&dem, &profile.traversability, CostModel::Proposed, start, goal)?;
+/// assert_eq!(report.path.cells.first(), Some(&(10, 10)));
+/// assert_eq!(report.path.cells.last(), Some(&(50, 45)));
+/// assert!(report.evaluation.length_m >= 0.1 * 40.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn plan_on_dem(
     dem: &Dem,
     traversability: &Traversability,
