@@ -8,7 +8,7 @@
 //! One description of the file: the `*File` structs below are read and
 //! written by serde (TOML both ways with the `toml` crate, and the
 //! `profile --json` contract, the same keys in snake_case), and
-//! [`Profile::validate`] is the only place that checks them.
+//! `Profile::validate` is the only place that checks them.
 
 use crate::model::{
     CostParams, Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, RoverParams, Traversability,
@@ -33,26 +33,52 @@ pub const MAX_RISK_STD: f64 = 10.0;
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum ProfileError {
+    /// The file could not be read.
     #[error("cannot read profile {path}: {reason}")]
-    Read { path: String, reason: String },
-    #[error("profile {origin}: {reason}")]
-    Syntax { origin: String, reason: String },
-    #[error("profile {origin}: {key} {reason}")]
-    Invalid {
-        origin: String,
-        key: String,
+    Read {
+        /// The file.
+        path: String,
+        /// Why not.
         reason: String,
     },
+    /// Not TOML, an unknown key or a value of the wrong type.
+    #[error("profile {origin}: {reason}")]
+    Syntax {
+        /// Where the text came from (a path, or a name).
+        origin: String,
+        /// What the parser said, on one line.
+        reason: String,
+    },
+    /// A value outside its plausible range, or an inconsistent one.
+    #[error("profile {origin}: {key} {reason}")]
+    Invalid {
+        /// Where the text came from.
+        origin: String,
+        /// The key, e.g. `cost.w-slip`.
+        key: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The profile could not be written as TOML or JSON.
     #[error("cannot write profile {name:?}: {reason}")]
-    Write { name: String, reason: String },
+    Write {
+        /// The profile's name.
+        name: String,
+        /// Why not.
+        reason: String,
+    },
 }
 
 /// An interval of plausible values, each end open or closed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {
+    /// Lower end.
     pub lo: f64,
+    /// Upper end.
     pub hi: f64,
+    /// Whether `lo` itself is excluded.
     pub lo_open: bool,
+    /// Whether `hi` itself is excluded.
     pub hi_open: bool,
 }
 
@@ -298,9 +324,13 @@ struct CurveModeFile {
 /// Default map and mission of a profile (the paper's section 4.3 set-up).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapDefaults {
+    /// Side of a generated map, metres.
     pub size_m: f64,
+    /// Cell size, metres.
     pub resolution_m: f64,
+    /// Start `[x, y]`, metres.
     pub start_m: [f64; 2],
+    /// Goal `[x, y]`, metres.
     pub goal_m: [f64; 2],
 }
 
@@ -325,9 +355,13 @@ pub struct MapDefaults {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
+    /// The profile's name.
     pub name: String,
+    /// The rover, cost and curves.
     pub traversability: Traversability,
+    /// Default map and mission.
     pub map: MapDefaults,
+    /// The incremental planner's budget and tuning.
     pub planner: PlannerConfig,
 }
 

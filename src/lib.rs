@@ -1,15 +1,28 @@
 //! slipnav: slip-rate-aware path planning for wheeled rovers on sandy
 //! terrain, after Sakayori & Ishigami, Frontiers in Robotics and AI (2024).
 //!
-//! Pure cores (`model`, `terrain`, `plan`, `fit`) compute what `MODEL.md`
-//! specifies; `config` builds their parameters from TOML profiles.
+//! Pure cores (`model`, `terrain`, `plan`, `estimate`, `sim`, `fit`)
+//! compute what `MODEL.md` specifies; `config` builds their parameters
+//! from TOML profiles. The library core builds without default features
+//! (README, "Embedding the planner"); `fit` needs the `fit` feature and
+//! `nodes` (the roles over iceoryx2) the `ipc` feature.
+
+#![warn(missing_docs)]
 
 pub mod config;
 pub mod estimate;
 #[cfg(feature = "fit")]
+#[expect(
+    missing_docs,
+    reason = "issue 9: the fitting API's fields and error variants are not documented yet"
+)]
 pub mod fit;
 pub mod model;
 #[cfg(feature = "ipc")]
+#[expect(
+    missing_docs,
+    reason = "issue 9: the roles' items are not documented yet (src/nodes is outside this change)"
+)]
 pub mod nodes;
 pub mod plan;
 pub mod rng;

@@ -8,10 +8,12 @@ pub struct SplitMix64 {
 }
 
 impl SplitMix64 {
+    /// The generator seeded with `seed`.
     pub fn new(seed: u64) -> Self {
         Self { state: seed }
     }
 
+    /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.state;
@@ -34,6 +36,7 @@ pub struct Gaussian {
 }
 
 impl Gaussian {
+    /// The generator seeded with `seed`.
     pub fn new(seed: u64) -> Self {
         Self {
             rng: SplitMix64::new(seed),
@@ -41,6 +44,7 @@ impl Gaussian {
         }
     }
 
+    /// The next variate of mean 0 and standard deviation 1.
     pub fn next_standard(&mut self) -> f64 {
         if let Some(z) = self.spare.take() {
             return z;

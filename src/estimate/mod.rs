@@ -137,14 +137,28 @@ impl EstimatorConfig {
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum EstimatorError {
+    /// A window length out of range.
     #[error(
         "estimator {name} must be 1..={MAX_WINDOW} (slope window at least 3, noise samples up to 1000000), got {value}"
     )]
-    Window { name: &'static str, value: usize },
+    Window {
+        /// The window's setting.
+        name: &'static str,
+        /// The value given.
+        value: usize,
+    },
+    /// Confidence thresholds out of order or outside `[0, 1]`.
     #[error("estimator confidences must satisfy 0 <= leave <= enter <= 1, got enter {enter}, leave {leave}")]
-    Confidence { enter: f64, leave: f64 },
+    Confidence {
+        /// Confidence to enter the confident state.
+        enter: f64,
+        /// Confidence below which it is left.
+        leave: f64,
+    },
+    /// A largest telemetry gap that is not a positive number of seconds.
     #[error("estimator max gap must be a positive number of seconds, got {0}")]
     Gap(f64),
+    /// A wheel radius that is not positive and finite.
     #[error("wheel radius must be positive and finite, got {0}")]
     WheelRadius(f64),
 }
@@ -166,14 +180,19 @@ pub struct TelemetrySample {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
 #[non_exhaustive]
 pub enum SampleRejected {
+    /// A NaN or infinite value.
     #[error("telemetry has a NaN or infinite value")]
     NonFinite,
+    /// The wheels do not turn forward.
     #[error("wheel angular velocity is zero or negative")]
     WheelNotTurning,
+    /// A sample not later than the last.
     #[error("sim time does not increase")]
     TimeNotIncreasing,
+    /// A value outside the physical range.
     #[error("telemetry outside the physical range (wheel speed, body velocity or pitch)")]
     OutOfRange,
+    /// The same values this many samples in a row.
     #[error("telemetry frozen: the same values {0} samples in a row")]
     Frozen(usize),
 }
@@ -210,11 +229,13 @@ pub enum EstimateStatus {
 /// The estimator's output after a sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
+    /// Whether the selected curve applies.
     pub status: EstimateStatus,
     /// Smoothed slip ratio (NaN while the first average is incomplete).
     pub slip_ratio: f64,
     /// Slope of the smoothed slip, 1/s, and its standard error (NaN while too short).
     pub slip_rate_per_s: f64,
+    /// Standard error of `slip_rate_per_s`, 1/s.
     pub slip_rate_std_per_s: f64,
     /// The selected curve (held while unconfident; `None` before the first selection).
     pub selected_curve: Option<usize>,
@@ -309,10 +330,12 @@ impl SlipEstimator {
         })
     }
 
+    /// The estimator's settings.
     pub fn config(&self) -> &EstimatorConfig {
         &self.config
     }
 
+    /// The curves it selects among.
     pub fn curves(&self) -> &CurveSet {
         &self.curves
     }

@@ -26,6 +26,7 @@ pub enum CostModel {
 }
 
 impl CostModel {
+    /// The model's name on the command line and in JSON.
     pub fn name(self) -> &'static str {
         match self {
             CostModel::Proposed => "proposed",
@@ -33,6 +34,7 @@ impl CostModel {
         }
     }
 
+    /// The model of a name, `None` if unknown.
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "proposed" => Some(CostModel::Proposed),
@@ -45,12 +47,15 @@ impl CostModel {
 /// Cost weights, normalisers and limits. Angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CostParams {
+    /// `w_d`, the cost per metre of distance (makes the heuristic admissible).
     pub w_distance: f64,
     /// `W_s` of the proposed cost.
     pub w_slip: f64,
     /// `N_s`.
     pub n_slip: f64,
+    /// `W_roll` of the classical cost.
     pub classical_w_roll: f64,
+    /// `W_pitch` of the classical cost.
     pub classical_w_pitch: f64,
     /// Limit and normaliser `N_roll`.
     pub max_roll_rad: f64,
@@ -58,6 +63,7 @@ pub struct CostParams {
     pub max_pitch_rad: f64,
     /// Radius around the rover where the selected curve replaces the mean.
     pub transient_radius_m: f64,
+    /// Which curves apply to an edge (MODEL.md section 3).
     pub curve_mode: CurveMode,
     /// `kappa` of the risk term: where the cost uses the mean slip it uses
     /// `s_mean + kappa * s_std` (MODEL.md section 3); 0 = the paper's cost.
@@ -128,6 +134,7 @@ pub enum SlipSource {
 /// An evaluated edge.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EdgeEval {
+    /// The edge's cost.
     pub cost: f64,
     /// Slip used by the cost (`s_j`).
     pub slip: f64,
@@ -138,8 +145,11 @@ pub struct EdgeEval {
 /// The slip-and-cost model of one rover: everything an edge cost needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Traversability {
+    /// Geometry and drive of the rover.
     pub rover: RoverParams,
+    /// Weights, normalisers and limits of the cost.
     pub cost: CostParams,
+    /// The slip curves.
     pub curves: CurveSet,
 }
 

@@ -26,15 +26,22 @@ pub const MAX_COEFFICIENTS: usize = 10;
 /// The regression model behind a curve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CurveModel {
+    /// Eq. 15, `k1 + k2 / (1 + exp(k3 (F - k4)))` (the paper's choice).
     Sigmoid,
+    /// Hill (appendix, eq. 17-21).
     Hill,
+    /// Boltzmann (appendix, eq. 17-21).
     Boltzmann,
+    /// Five-parameter sigmoid (appendix, eq. 17-21).
     FiveParameterSigmoid,
+    /// Logistic (appendix, eq. 17-21).
     Logistic,
+    /// A polynomial in the traction force.
     Polynomial,
 }
 
 impl CurveModel {
+    /// Every model.
     pub const ALL: [CurveModel; 6] = [
         CurveModel::Sigmoid,
         CurveModel::Hill,
@@ -101,11 +108,14 @@ impl fmt::Display for CurveModel {
 /// Unit of a curve's raw output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OutputUnit {
+    /// Slip in percent (the paper's curves).
     Percent,
+    /// Slip as a ratio in `[0, 1]`.
     Ratio,
 }
 
 impl OutputUnit {
+    /// The unit's name in a profile.
     pub fn name(self) -> &'static str {
         match self {
             OutputUnit::Percent => "percent",
@@ -132,6 +142,7 @@ pub enum CurveMode {
 }
 
 impl CurveMode {
+    /// The mode's name in a profile.
     pub fn name(self) -> &'static str {
         match self {
             CurveMode::Signed => "signed",
@@ -139,6 +150,7 @@ impl CurveMode {
         }
     }
 
+    /// The mode of a profile name, `None` if unknown.
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "signed" => Some(CurveMode::Signed),
@@ -152,29 +164,58 @@ impl CurveMode {
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum CurveError {
+    /// The wrong number of coefficients for the model.
     #[error("curve at slip rate {slip_rate_per_s}: model {model} takes {expected} coefficients, got {found}")]
     CoefficientCount {
+        /// The curve's slip rate, 1/s.
         slip_rate_per_s: f64,
+        /// Its model.
         model: CurveModel,
+        /// Coefficients the model takes.
         expected: usize,
+        /// Coefficients given.
         found: usize,
     },
+    /// A polynomial with no coefficient or too many.
     #[error(
         "curve at slip rate {slip_rate_per_s}: polynomial takes 1 to {MAX_COEFFICIENTS} coefficients, got {found}"
     )]
-    PolynomialDegree { slip_rate_per_s: f64, found: usize },
+    PolynomialDegree {
+        /// The curve's slip rate, 1/s.
+        slip_rate_per_s: f64,
+        /// Coefficients given.
+        found: usize,
+    },
+    /// A coefficient that is not a finite number.
     #[error("curve at slip rate {slip_rate_per_s}: coefficient {index} is not a finite number")]
-    NonFiniteCoefficient { slip_rate_per_s: f64, index: usize },
+    NonFiniteCoefficient {
+        /// The curve's slip rate, 1/s.
+        slip_rate_per_s: f64,
+        /// Which coefficient, from 0.
+        index: usize,
+    },
+    /// A slip rate that is zero or not finite.
     #[error("curve slip rate must be finite and non-zero, got {0}")]
     BadSlipRate(f64),
+    /// A clamp outside `0 <= lo < hi <= 1`.
     #[error(
         "curve at slip rate {slip_rate_per_s}: clamp [{lo}, {hi}] must satisfy 0 <= lo < hi <= 1 (the positive-slip region; a negative slip would undercut the distance cost)"
     )]
-    BadClamp { slip_rate_per_s: f64, lo: f64, hi: f64 },
+    BadClamp {
+        /// The curve's slip rate, 1/s.
+        slip_rate_per_s: f64,
+        /// Lower end of the clamp.
+        lo: f64,
+        /// Upper end of the clamp.
+        hi: f64,
+    },
+    /// No curve at all.
     #[error("curve set is empty")]
     Empty,
+    /// Two curves at one slip rate.
     #[error("two curves share slip rate {0}")]
     DuplicateSlipRate(f64),
+    /// Mode `signed` without curves of one sign ("positive" or "negative").
     #[error(
         "curve mode 'signed' needs curves of both signs of slip rate; this set has none {0}: use curve-mode = \"all\""
     )]
@@ -251,22 +292,27 @@ impl Curve {
         })
     }
 
+    /// The slip rate the curve was measured at, 1/s.
     pub fn slip_rate_per_s(&self) -> f64 {
         self.slip_rate_per_s
     }
 
+    /// The regression model.
     pub fn model(&self) -> CurveModel {
         self.model
     }
 
+    /// The model's coefficients.
     pub fn coefficients(&self) -> &[f64] {
         &self.coefficients
     }
 
+    /// Unit of the model's raw output.
     pub fn output(&self) -> OutputUnit {
         self.output
     }
 
+    /// `[lo, hi]` the slip ratio is clamped to.
     pub fn clamp(&self) -> [f64; 2] {
         self.clamp
     }
@@ -295,9 +341,13 @@ impl Curve {
 /// Mean, population standard deviation, max and min of slip ratios.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SlipStats {
+    /// Mean.
     pub mean: f64,
+    /// Population standard deviation.
     pub std: f64,
+    /// Largest.
     pub max: f64,
+    /// Smallest.
     pub min: f64,
 }
 
@@ -376,14 +426,17 @@ impl CurveSet {
         })
     }
 
+    /// The curves, in the set's order.
     pub fn curves(&self) -> &[Curve] {
         &self.curves
     }
 
+    /// Number of curves.
     pub fn len(&self) -> usize {
         self.curves.len()
     }
 
+    /// Whether the set has no curve (a validated set never has).
     pub fn is_empty(&self) -> bool {
         self.curves.is_empty()
     }

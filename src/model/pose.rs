@@ -9,8 +9,11 @@ use crate::terrain::Dem;
 /// window of it ([`HeightRegion`], for a worker thread). Coordinates are
 /// always the whole map's, so both give bit-identical poses.
 pub trait Heights {
+    /// Rows of the whole map.
     fn rows(&self) -> usize;
+    /// Columns of the whole map.
     fn cols(&self) -> usize;
+    /// Cell size, metres.
     fn resolution_m(&self) -> f64;
     /// Elevation of a cell, `None` off the grid (NaN = no data).
     fn elevation(&self, row: usize, col: usize) -> Option<f32>;
@@ -117,10 +120,12 @@ impl HeightRegion {
         }
     }
 
+    /// Most cells the region holds.
     pub fn capacity(&self) -> usize {
         self.z.capacity()
     }
 
+    /// Bytes reserved for the elevations.
     pub fn reserved_bytes(&self) -> usize {
         self.z.capacity() * size_of::<f32>()
     }
@@ -198,7 +203,9 @@ impl Heights for HeightRegion {
 /// Roll and pitch, radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
+    /// Roll (eq. 13).
     pub roll_rad: f64,
+    /// Pitch (eq. 14): negative ascending, positive descending.
     pub pitch_rad: f64,
 }
 

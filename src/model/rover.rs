@@ -5,8 +5,11 @@ use super::cost::{ParamError, in_range};
 /// Geometry and drive of the rover. Angles in radians, SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RoverParams {
+    /// Mass `m`, kg.
     pub mass_kg: f64,
+    /// Wheels `n_w` sharing the traction force.
     pub wheel_count: u32,
+    /// Wheel radius `r`, m.
     pub wheel_radius_m: f64,
     /// Distance from the body centre to the front axle (`l_f`).
     pub l_front_m: f64,
@@ -18,6 +21,7 @@ pub struct RoverParams {
     pub body_height_m: f64,
     /// Wheel angular velocity `w`, rad/s.
     pub wheel_angular_velocity_rad_s: f64,
+    /// Gravity `g`, m/s^2.
     pub gravity_m_s2: f64,
 }
 

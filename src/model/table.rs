@@ -62,11 +62,13 @@ impl EdgeRecord {
     /// The edge does not exist (invalid pose, beyond the limits, off the map).
     pub const NONE: Self = Self(u32::MAX);
 
+    /// Whether the edge exists.
     #[inline]
     pub fn exists(self) -> bool {
         self != Self::NONE
     }
 
+    /// The packed record.
     #[inline]
     pub fn bits(self) -> u32 {
         self.0
@@ -375,6 +377,7 @@ impl CostTable {
         self.model == CostModel::Proposed && self.curve_mode == CurveMode::Signed
     }
 
+    /// The cost model the tables price.
     pub fn model(&self) -> CostModel {
         self.model
     }

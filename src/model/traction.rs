@@ -16,6 +16,7 @@ pub struct TractionAtPitch {
 }
 
 impl TractionAtPitch {
+    /// The traction line of `rover` on a slope of `pitch_rad` (eq. 7).
     #[inline]
     pub fn new(rover: &RoverParams, pitch_rad: f64) -> Self {
         let m = rover.mass_kg;

@@ -17,6 +17,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 #[non_exhaustive]
 pub enum PlanError {
+    /// The start or goal cell is off the map.
     #[error(transparent)]
     OutsideMap(#[from] OutsideMap),
     /// A model parameter outside its plausible range.
@@ -39,10 +40,20 @@ pub enum PlanError {
         /// The cell.
         cell: Cell,
     },
+    /// Usable ends, but no path joins them.
     #[error("no path from start to goal ({expansions} cells expanded)")]
-    NoPath { expansions: usize },
+    NoPath {
+        /// Cells the search expanded before it ran out.
+        expansions: usize,
+    },
+    /// The search state is smaller than the map.
     #[error("planner sized for {capacity} cells cannot search a map of {cells}")]
-    MapTooLarge { cells: usize, capacity: usize },
+    MapTooLarge {
+        /// Cells of the map.
+        cells: usize,
+        /// Cells the search state was allocated for.
+        capacity: usize,
+    },
 }
 
 /// How a path uses an end: it moves out of the start and into the goal.

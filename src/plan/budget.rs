@@ -62,19 +62,28 @@ impl PlannerConfig {
     limit_mib = *limit as f64 / MIB as f64
 )]
 pub struct BudgetExceeded {
+    /// Bytes the planner needs for the grid.
     pub needed: u64,
+    /// The memory budget, bytes.
     pub limit: u64,
 }
 
 /// Sizes of every buffer the planner reserves for one grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct MemoryLayout {
+    /// Cells of the grid.
     pub cells: usize,
+    /// Edge records, 8 per cell.
     pub edge_cost_bytes: u64,
+    /// D* Lite's `g` and `rhs`.
     pub g_rhs_bytes: u64,
+    /// The indexed open list.
     pub open_list_bytes: u64,
+    /// The published path.
     pub path_bytes: u64,
+    /// Per-row column spans of a patch being applied.
     pub row_span_bytes: u64,
+    /// Poses shared by the edges of one repair.
     pub pose_cache_bytes: u64,
     /// Slip source codes (2 bits per cell) and change marks (1 bit).
     pub source_code_bytes: u64,

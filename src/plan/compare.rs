@@ -10,7 +10,9 @@ use crate::terrain::Dem;
 /// The proposed and the classical plan between the same start and goal.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Comparison {
+    /// The plan with the slip-rate-aware cost (eq. 16).
     pub proposed: Result<PlanReport, PlanError>,
+    /// The plan with the roll/pitch cost (eq. 8).
     pub classical: Result<PlanReport, PlanError>,
 }
 

@@ -18,8 +18,11 @@ use crate::terrain::Dem;
 /// edges use the selected curve instead of the mean.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TransientWindow {
+    /// Centre `[x, y]` in map metres (the rover).
     pub centre_m: [f64; 2],
+    /// Radius, metres.
     pub radius_m: f64,
+    /// Index of the selected curve in the curve set.
     pub curve: usize,
 }
 
@@ -80,14 +83,17 @@ impl EdgeEvaluator {
         }
     }
 
+    /// The slip-and-cost model the evaluator prices with.
     pub fn traversability(&self) -> &Traversability {
         &self.traversability
     }
 
+    /// The slip tables.
     pub fn table(&self) -> &CostTable {
         &self.table
     }
 
+    /// The cost model.
     pub fn model(&self) -> CostModel {
         self.table.model()
     }
@@ -295,7 +301,7 @@ impl EdgeCosts {
     }
 
     /// [`build`](Self::build) with an evaluator the caller keeps. The rows
-    /// are split into bands, one per core (at most [`BUILD_THREADS`]); this
+    /// are split into bands, one per core (at most `BUILD_THREADS`, 2); this
     /// is the offline build, so its scoped threads may allocate.
     pub fn build_with(evaluator: &EdgeEvaluator, dem: &Dem, window: Option<&TransientWindow>) -> Self {
         let (rows, cols) = (dem.rows(), dem.cols());
@@ -360,18 +366,22 @@ impl EdgeCosts {
         })
     }
 
+    /// Rows of the grid.
     pub fn rows(&self) -> usize {
         self.rows
     }
 
+    /// Columns of the grid.
     pub fn cols(&self) -> usize {
         self.cols
     }
 
+    /// Cells of the grid.
     pub fn cell_count(&self) -> usize {
         self.rows * self.cols
     }
 
+    /// Cell size, metres.
     pub fn resolution_m(&self) -> f64 {
         self.resolution_m
     }

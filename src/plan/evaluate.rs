@@ -10,6 +10,7 @@ use crate::terrain::Dem;
 /// What a path is expected to do to the rover.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathEvaluation {
+    /// Length of the path, metres.
     pub length_m: f64,
     /// Sum of the path's edge costs.
     pub cost: f64,
@@ -17,7 +18,9 @@ pub struct PathEvaluation {
     pub slip: SlipStats,
     /// Expected slip at each point `p_1 .. p_n`.
     pub slip_along: Vec<f64>,
+    /// Largest `|roll|` of the rover along the path.
     pub max_roll_rad: f64,
+    /// Largest `|pitch|` of the rover along the path.
     pub max_pitch_rad: f64,
 }
 

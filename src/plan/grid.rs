@@ -76,6 +76,7 @@ pub struct Heuristic {
 }
 
 impl Heuristic {
+    /// The heuristic of distance weight `w_distance` on cells of `resolution_m`.
     pub fn new(w_distance: f64, resolution_m: f64) -> Self {
         Self {
             per_cell: w_distance * resolution_m * crate::model::table::HEURISTIC_SCALE,
@@ -136,10 +137,15 @@ pub fn neighbour(rows: usize, cols: usize, row: usize, col: usize, dir: usize) -
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
 #[error("{which} cell ({row}, {col}) is outside the {rows}x{cols} map")]
 pub struct OutsideMap {
+    /// "start" or "goal".
     pub which: &'static str,
+    /// Row of the cell.
     pub row: usize,
+    /// Column of the cell.
     pub col: usize,
+    /// Rows of the map.
     pub rows: usize,
+    /// Columns of the map.
     pub cols: usize,
 }
 

@@ -60,7 +60,9 @@ impl Entry {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
 #[error("open list full at {capacity} entries (item {item} refused)")]
 pub struct HeapFull {
+    /// The item that was refused.
     pub item: u32,
+    /// Entries the heap holds at most.
     pub capacity: usize,
 }
 

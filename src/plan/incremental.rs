@@ -60,33 +60,57 @@ const MIN_REPAIR_EXPANSIONS: usize = 2_000;
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum PlannerError {
+    /// The grid does not fit the memory budget.
     #[error(transparent)]
     Budget(#[from] BudgetExceeded),
     /// A model parameter outside its plausible range.
     #[error(transparent)]
     Params(#[from] ParamError),
+    /// A start or goal cell off the map.
     #[error(transparent)]
     OutsideMap(#[from] OutsideMap),
+    /// A map of another size than the planner's.
     #[error("map is {rows}x{cols} but the planner was built for {expected_rows}x{expected_cols}")]
     MapMismatch {
+        /// Rows of the map given.
         rows: usize,
+        /// Columns of the map given.
         cols: usize,
+        /// Rows the planner was built for.
         expected_rows: usize,
+        /// Columns the planner was built for.
         expected_cols: usize,
     },
+    /// A patch that reaches past the map.
     #[error("patch of {rows}x{cols} at ({row0}, {col0}) does not fit the {map_rows}x{map_cols} map")]
     PatchOutside {
+        /// First row of the patch.
         row0: usize,
+        /// First column of the patch.
         col0: usize,
+        /// Rows of the patch.
         rows: usize,
+        /// Columns of the patch.
         cols: usize,
+        /// Rows of the map.
         map_rows: usize,
+        /// Columns of the map.
         map_cols: usize,
     },
+    /// A patch whose elevations do not fill its rectangle.
     #[error("patch of {rows}x{cols} cells carries {found} elevations")]
-    PatchLength { rows: usize, cols: usize, found: usize },
+    PatchLength {
+        /// Rows of the patch.
+        rows: usize,
+        /// Columns of the patch.
+        cols: usize,
+        /// Elevations it carries.
+        found: usize,
+    },
+    /// A risk weight `kappa` that is negative or not a number.
     #[error("risk-std must be a finite number >= 0, got {0}")]
     BadRiskStd(f64),
+    /// The open list reached its reserved size.
     #[error(transparent)]
     OpenListFull(#[from] HeapFull),
 }
@@ -95,12 +119,21 @@ pub enum PlannerError {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
 #[non_exhaustive]
 pub enum ReplanError {
+    /// The open list reached its reserved size.
     #[error(transparent)]
     OpenListFull(#[from] HeapFull),
+    /// The search loop reached its iteration bound (a defect guard).
     #[error("search did not settle within its bound of {bound} iterations")]
-    IterationBound { bound: usize },
+    IterationBound {
+        /// The bound.
+        bound: usize,
+    },
+    /// The path does not fit the reserved path buffer.
     #[error("path longer than the {capacity}-cell path buffer")]
-    PathTooLong { capacity: usize },
+    PathTooLong {
+        /// Cells the buffer holds.
+        capacity: usize,
+    },
 }
 
 impl From<SearchFault> for ReplanError {
@@ -124,12 +157,16 @@ pub enum ReplanStatus {
     NoPath,
     /// The expansion bound was reached before the search settled; the
     /// published path (if any) is kept and the next replan resumes.
-    Exhausted { limit: u64 },
+    Exhausted {
+        /// The expansion bound that was reached.
+        limit: u64,
+    },
 }
 
 /// Result of one replan.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReplanReport {
+    /// What happened to the published path.
     pub status: ReplanStatus,
     /// Vertices expanded by this replan.
     pub expansions: usize,
@@ -144,10 +181,15 @@ pub struct ReplanReport {
 /// A rectangle of new elevations, row-major, row 0 southernmost.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElevationPatch<'a> {
+    /// Map row of the patch's first row.
     pub row0: usize,
+    /// Map column of the patch's first column.
     pub col0: usize,
+    /// Rows of the patch.
     pub rows: usize,
+    /// Columns of the patch.
     pub cols: usize,
+    /// `rows * cols` elevations, metres (NaN = no data).
     pub elevations_m: &'a [f32],
 }
 
@@ -194,6 +236,7 @@ pub const MAX_FOOTPRINT_CELLS: usize = u32::MAX as usize;
 #[non_exhaustive]
 pub enum TuningError {
     #[error("hysteresis fraction must be a finite number in [0, 1), got {0}")]
+    /// A hysteresis fraction outside `[0, 1)`.
     HysteresisFraction(f64),
 }
 
@@ -330,14 +373,17 @@ impl IncrementalPlanner {
 
     // ----- accessors -------------------------------------------------------
 
+    /// Rows of the planner's grid.
     pub fn rows(&self) -> usize {
         self.rows
     }
 
+    /// Columns of the planner's grid.
     pub fn cols(&self) -> usize {
         self.cols
     }
 
+    /// Budget, hysteresis, expansion bound and threads in use.
     pub fn config(&self) -> &PlannerConfig {
         &self.config
     }
@@ -358,6 +404,7 @@ impl IncrementalPlanner {
         Ok(())
     }
 
+    /// The buffers reserved in `new`, by purpose.
     pub fn layout(&self) -> &MemoryLayout {
         &self.layout
     }
@@ -400,6 +447,7 @@ impl IncrementalPlanner {
         &self.store.records
     }
 
+    /// The transient window in use, if any.
     pub fn window(&self) -> Option<&TransientWindow> {
         self.window.as_ref()
     }
@@ -409,10 +457,12 @@ impl IncrementalPlanner {
         self.store.evaluator.traversability()
     }
 
+    /// The rover's cell `(row, col)`.
     pub fn start(&self) -> (usize, usize) {
         self.cell_of(self.search.start)
     }
 
+    /// The goal cell `(row, col)`.
     pub fn goal(&self) -> (usize, usize) {
         self.cell_of(self.search.goal)
     }

@@ -38,7 +38,9 @@ use crate::terrain::Dem;
 /// One complete offline plan: the path and its evaluation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanReport {
+    /// The least-cost path.
     pub path: PlannedPath,
+    /// What the path is expected to do to the rover (MODEL.md section 5).
     pub evaluation: PathEvaluation,
 }
 

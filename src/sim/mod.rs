@@ -67,12 +67,26 @@ impl SimConfig {
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum SimError {
+    /// A step that is not positive or longer than the slip time constant.
     #[error("sim step must be positive and at most the slip time constant, got dt {dt_s} s, tau {tau_s} s")]
-    Step { dt_s: f64, tau_s: f64 },
+    Step {
+        /// The step, seconds.
+        dt_s: f64,
+        /// The slip time constant, seconds.
+        tau_s: f64,
+    },
+    /// Noise that is negative or not finite.
     #[error("sim noise must be finite and non-negative")]
     Noise,
+    /// A start off the true terrain.
     #[error("rover start ({x_m}, {y_m}) m is not on the true terrain")]
-    StartOffMap { x_m: f64, y_m: f64 },
+    StartOffMap {
+        /// Start x, metres.
+        x_m: f64,
+        /// Start y, metres.
+        y_m: f64,
+    },
+    /// A wheel angular velocity that is not positive.
     #[error("the rover's wheel angular velocity must be positive, got {0} rad/s")]
     WheelSpeed(f64),
 }
@@ -95,30 +109,46 @@ pub enum RoverStatus {
 /// Ground truth after a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrueState {
+    /// Sim time, seconds.
     pub time_s: f64,
+    /// Position `[x, y]`, map metres.
     pub position_m: [f64; 2],
+    /// Heading, radians from east, counter-clockwise.
     pub heading_rad: f64,
+    /// Body forward velocity, m/s.
     pub forward_velocity_m_s: f64,
+    /// Pitch, radians (negative ascending).
     pub pitch_rad: f64,
+    /// Roll, radians.
     pub roll_rad: f64,
+    /// Distance driven, metres.
     pub odometer_m: f64,
+    /// True slip ratio.
     pub slip: f64,
+    /// True slip rate, 1/s.
     pub slip_rate_per_s: f64,
+    /// What the rover is doing.
     pub status: RoverStatus,
-    /// Mean and max true slip and mean |slip rate| over the driving steps so far.
+    /// Mean true slip over the driving steps so far.
     pub slip_mean: f64,
+    /// Largest true slip so far.
     pub slip_max: f64,
+    /// Mean `|slip rate|` so far, 1/s.
     pub slip_rate_mean_abs_per_s: f64,
 }
 
 /// Telemetry of a step, with noise.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WheelReading {
+    /// Sim time, seconds.
     pub time_s: f64,
     /// Per wheel, rad/s (the first `wheel_count` entries are used).
     pub wheel_angular_velocity_rad_s: [f64; MAX_SIM_WHEELS],
+    /// Wheels of the rover.
     pub wheel_count: usize,
+    /// Body forward velocity from odometry, m/s.
     pub body_forward_velocity_m_s: f64,
+    /// Body pitch, radians (negative ascending).
     pub pitch_rad: f64,
 }
 
@@ -221,14 +251,17 @@ impl SimRover {
         Ok(sim)
     }
 
+    /// The true terrain.
     pub fn terrain(&self) -> &Dem {
         &self.terrain
     }
 
+    /// What the rover is doing.
     pub fn status(&self) -> RoverStatus {
         self.status
     }
 
+    /// Position `[x, y]`, map metres.
     pub fn position_m(&self) -> [f64; 2] {
         self.position_m
     }

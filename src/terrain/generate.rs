@@ -14,14 +14,19 @@ use std::str::FromStr;
 /// Which environment to generate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TerrainKind {
+    /// Level ground.
     Flat,
+    /// Fractal (fBm) rough terrain.
     Rough,
+    /// A single crater (the paper's first environment).
     Crater,
 }
 
 impl TerrainKind {
+    /// Every kind.
     pub const ALL: [TerrainKind; 3] = [TerrainKind::Flat, TerrainKind::Rough, TerrainKind::Crater];
 
+    /// The kind's name on the command line.
     pub fn name(self) -> &'static str {
         match self {
             TerrainKind::Flat => "flat",
@@ -44,9 +49,13 @@ impl FromStr for TerrainKind {
 /// A generated map: kind, seed and extent.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TerrainSpec {
+    /// Which environment.
     pub kind: TerrainKind,
+    /// Seed of the noise.
     pub seed: u64,
+    /// Side of the square map, metres.
     pub size_m: f64,
+    /// Cell size, metres.
     pub resolution_m: f64,
 }
 

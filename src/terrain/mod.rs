@@ -26,19 +26,41 @@ use thiserror::Error;
 pub enum DemError {
     /// Fewer than 2 rows or columns: bilinear interpolation needs 2x2.
     #[error("DEM must be at least 2x2 cells, got {rows}x{cols}")]
-    TooSmall { rows: usize, cols: usize },
+    TooSmall {
+        /// Rows given.
+        rows: usize,
+        /// Columns given.
+        cols: usize,
+    },
     /// More cells than the planner's 32-bit cell index can address.
     #[error("DEM of {rows}x{cols} cells is larger than the supported {limit} cells")]
-    TooLarge { rows: usize, cols: usize, limit: usize },
+    TooLarge {
+        /// Rows given.
+        rows: usize,
+        /// Columns given.
+        cols: usize,
+        /// Most cells supported.
+        limit: usize,
+    },
     /// Cell size not a positive finite number.
     #[error("cell size must be a positive finite number of metres, got {0}")]
     BadResolution(f64),
     /// Elevation count does not match rows x cols.
     #[error("expected {expected} elevations for the grid, found {found}")]
-    WrongLength { expected: usize, found: usize },
+    WrongLength {
+        /// `rows * cols`.
+        expected: usize,
+        /// Elevations given.
+        found: usize,
+    },
     /// A parse failure at a 1-based line of the file.
     #[error("line {line}: {message}")]
-    Parse { line: usize, message: String },
+    Parse {
+        /// The 1-based line.
+        line: usize,
+        /// What was wrong there.
+        message: String,
+    },
     /// A format-level failure (GeoTIFF tags, sample type).
     #[error("{0}")]
     Format(String),
@@ -137,22 +159,28 @@ impl Dem {
         self.spatial_reference.as_ref()
     }
 
+    /// Rows (south to north).
     pub fn rows(&self) -> usize {
         self.rows
     }
 
+    /// Columns (west to east).
     pub fn cols(&self) -> usize {
         self.cols
     }
 
+    /// `rows * cols`.
     pub fn cell_count(&self) -> usize {
         self.elevations_m.len()
     }
 
+    /// Cell size, metres.
     pub fn resolution_m(&self) -> f64 {
         self.resolution_m
     }
 
+    /// Where cell (0, 0)'s centre lies in the file's map coordinates,
+    /// `[x, y]` metres (`[0, 0]` for a generated map).
     pub fn origin_m(&self) -> [f64; 2] {
         self.origin_m
     }
