@@ -5,17 +5,14 @@
 //! compute what `MODEL.md` specifies; `config` builds their parameters
 //! from TOML profiles. The library core builds without default features
 //! (README, "Embedding the planner"); `fit` needs the `fit` feature and
-//! `nodes` (the roles over iceoryx2) the `ipc` feature.
+//! `nodes` (the roles over iceoryx2) the `ipc` feature. Every public item
+//! is documented except those of `nodes`.
 
 #![warn(missing_docs)]
 
 pub mod config;
 pub mod estimate;
 #[cfg(feature = "fit")]
-#[expect(
-    missing_docs,
-    reason = "issue 9: the fitting API's fields and error variants are not documented yet"
-)]
 pub mod fit;
 pub mod model;
 #[cfg(feature = "ipc")]

@@ -21,7 +21,9 @@ use thiserror::Error;
 /// A model `slipnav fit` can fit: a closed-form curve or a Gaussian process.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FitModel {
+    /// A closed-form curve (MODEL.md section 7).
     Curve(CurveModel),
+    /// A Gaussian process over the traction force.
     GaussianProcess,
 }
 
@@ -45,6 +47,7 @@ impl FitModel {
         }
     }
 
+    /// The model of a name, `None` if unknown.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|m| m.name() == name)
     }
@@ -83,6 +86,7 @@ impl fmt::Display for FitModel {
 pub struct FitOptions {
     /// Degree of the polynomial model (`--degree`).
     pub polynomial_degree: usize,
+    /// Levenberg-Marquardt settings of the closed-form fits.
     pub lm: LmOptions,
 }
 
@@ -98,11 +102,13 @@ impl Default for FitOptions {
 /// A fitted closed-form curve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CurveFit {
+    /// The curve's model.
     pub model: CurveModel,
     /// In `CurveModel::evaluate`'s order (ascending powers for a polynomial).
     pub coefficients: Vec<f64>,
     /// Linearised standard errors, where defined.
     pub standard_errors: Option<Vec<f64>>,
+    /// Goodness of fit.
     pub stats: FitStats,
     /// LM iterations of the kept start (0 for the polynomial).
     pub iterations: usize,
@@ -113,11 +119,14 @@ pub struct CurveFit {
 /// The result of a successful fit.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Fitted {
+    /// A closed-form curve.
     Curve(CurveFit),
+    /// A Gaussian process.
     Gp(GpFit),
 }
 
 impl Fitted {
+    /// Which model was fitted.
     pub fn model(&self) -> FitModel {
         match self {
             Fitted::Curve(c) => FitModel::Curve(c.model),
@@ -125,6 +134,7 @@ impl Fitted {
         }
     }
 
+    /// Goodness of fit.
     pub fn stats(&self) -> &FitStats {
         match self {
             Fitted::Curve(c) => &c.stats,
@@ -141,6 +151,7 @@ impl Fitted {
         }
     }
 
+    /// Standard errors of the coefficients, where defined (not for a GP).
     pub fn standard_errors(&self) -> Option<&[f64]> {
         match self {
             Fitted::Curve(c) => c.standard_errors.as_deref(),
@@ -161,34 +172,81 @@ impl Fitted {
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum FitError {
+    /// Forces and slips of different lengths.
     #[error("{forces} forces but {slips} slip values")]
-    LengthMismatch { forces: usize, slips: usize },
+    LengthMismatch {
+        /// Forces given.
+        forces: usize,
+        /// Slip values given.
+        slips: usize,
+    },
+    /// A point that is not a finite number.
     #[error("point {index} is not a finite number")]
-    NonFinite { index: usize },
+    NonFinite {
+        /// Which point, from 0.
+        index: usize,
+    },
+    /// Fewer points than coefficients plus one.
     #[error("{points} points for {parameters} coefficients (need at least {})", parameters + 1)]
-    TooFewPoints { points: usize, parameters: usize },
+    TooFewPoints {
+        /// Points given.
+        points: usize,
+        /// Coefficients of the model.
+        parameters: usize,
+    },
+    /// One force only: slip is not a function of it.
     #[error("all traction forces are equal ({force_n} N): slip cannot be fitted as a function of force")]
-    AllForcesEqual { force_n: f64 },
+    AllForcesEqual {
+        /// The force, N.
+        force_n: f64,
+    },
+    /// Fewer distinct forces than coefficients.
     #[error("only {distinct} distinct traction forces for {parameters} coefficients")]
-    TooFewDistinctForces { distinct: usize, parameters: usize },
+    TooFewDistinctForces {
+        /// Distinct forces given.
+        distinct: usize,
+        /// Coefficients of the model.
+        parameters: usize,
+    },
+    /// One slip value only: `R^2` is undefined.
     #[error("all slip values are equal ({slip_percent} %): R^2 is undefined")]
-    AllSlipsEqual { slip_percent: f64 },
+    AllSlipsEqual {
+        /// The slip, percent.
+        slip_percent: f64,
+    },
+    /// A polynomial degree a curve cannot hold.
     #[error("polynomial degree {degree} is above {max}, the most a curve can hold")]
-    DegreeTooHigh { degree: usize, max: usize },
+    DegreeTooHigh {
+        /// Degree asked for.
+        degree: usize,
+        /// Largest degree.
+        max: usize,
+    },
+    /// Levenberg-Marquardt was still improving at its iteration bound.
     #[error(
         "did not converge: the best of {starts} starting points (SSE {sse:.4}) was still improving after {iterations} iterations"
     )]
     DidNotConverge {
+        /// Iterations of the best start.
         iterations: usize,
+        /// Starting points tried.
         starts: usize,
+        /// Sum of squared residuals of the best start.
         sse: f64,
     },
+    /// No starting point gave finite residuals.
     #[error("none of {starts} starting points gave finite residuals")]
-    NoUsableStart { starts: usize },
+    NoUsableStart {
+        /// Starting points tried.
+        starts: usize,
+    },
+    /// The polynomial's normal equations have no unique solution.
     #[error("polynomial least squares is rank deficient")]
     RankDeficient,
+    /// The Gaussian process could not be fitted.
     #[error("Gaussian process: {0}")]
     Gp(#[from] GpError),
+    /// The statistics are undefined.
     #[error("{0}")]
     Stats(#[from] StatsError),
 }

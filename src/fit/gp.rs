@@ -37,6 +37,7 @@ const MIN_LOG_STEP: f64 = 1e-2;
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum GpError {
+    /// No hyperparameters tried gave a positive definite kernel matrix.
     #[error("the kernel matrix is not positive definite for any hyperparameters tried")]
     NotPositiveDefinite,
 }
@@ -44,6 +45,7 @@ pub enum GpError {
 /// A fitted Gaussian process.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GpFit {
+    /// Length scale of the squared-exponential kernel, N.
     pub length_scale_n: f64,
     /// Signal variance, percent^2.
     pub signal_variance: f64,
@@ -55,6 +57,7 @@ pub struct GpFit {
     pub log_marginal_likelihood: f64,
     /// Points the final model conditions on.
     pub points_used: usize,
+    /// Goodness of fit.
     pub stats: FitStats,
     train_force_n: Vec<f64>,
     alpha: Vec<f64>,

@@ -87,10 +87,13 @@ pub enum Termination {
 /// A converged minimisation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LmSolution {
+    /// The minimising coefficients.
     pub parameters: Vec<f64>,
+    /// Sum of squared residuals there.
     pub sse: f64,
     /// Outer iterations used.
     pub iterations: usize,
+    /// Which criterion stopped the iteration.
     pub termination: Termination,
     /// Standard errors `sqrt(diag(s^2 (J^T J)^-1))`, `s^2 = SSE / (n - p)`,
     /// at the solution; `None` where `J^T J` is singular or `n == p`.
@@ -101,18 +104,34 @@ pub struct LmSolution {
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum LmError {
+    /// An empty starting point.
     #[error("no coefficients to fit")]
     NoParameters,
+    /// Fewer residuals than coefficients.
     #[error("{residuals} residuals cannot determine {parameters} coefficients")]
-    TooFewResiduals { residuals: usize, parameters: usize },
+    TooFewResiduals {
+        /// Residuals given.
+        residuals: usize,
+        /// Coefficients to fit.
+        parameters: usize,
+    },
+    /// Residuals at the starting point that are not finite.
     #[error("the residuals at the starting point are not finite")]
     NonFiniteStart,
+    /// A Jacobian that is not finite.
     #[error("the Jacobian is not finite at iteration {iteration}")]
-    NonFiniteJacobian { iteration: usize },
+    NonFiniteJacobian {
+        /// The iteration.
+        iteration: usize,
+    },
+    /// Still improving at the iteration bound.
     #[error("did not converge in {iterations} iterations (SSE {sse:.6})")]
     DidNotConverge {
+        /// Iterations used.
         iterations: usize,
+        /// Sum of squared residuals of the last iterate.
         sse: f64,
+        /// The last iterate.
         parameters: Vec<f64>,
     },
 }

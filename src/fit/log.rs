@@ -22,58 +22,102 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum LogError {
+    /// No header row.
     #[error("{origin}: the log is empty (no header row)")]
-    Empty { origin: String },
+    Empty {
+        /// Where the log came from (a path or a name).
+        origin: String,
+    },
+    /// A required column is absent.
     #[error("{origin}:{line}: missing column {column} (the header has: {header})")]
     MissingColumn {
+        /// Where the log came from (a path or a name).
         origin: String,
+        /// The 1-based line of the file.
         line: usize,
+        /// The column.
         column: &'static str,
+        /// The header row as read.
         header: String,
     },
+    /// A column named twice.
     #[error("{origin}:{line}: the header names column {column} twice")]
     DuplicateColumn {
+        /// Where the log came from (a path or a name).
         origin: String,
+        /// The 1-based line of the file.
         line: usize,
+        /// The column.
         column: String,
     },
+    /// Slip given both in percent and as a ratio.
     #[error("{origin}:{line}: both slip_percent and slip_ratio are present; keep one")]
-    AmbiguousSlip { origin: String, line: usize },
+    AmbiguousSlip {
+        /// Where the log came from (a path or a name).
+        origin: String,
+        /// The 1-based line of the file.
+        line: usize,
+    },
+    /// A row with another number of cells than the header.
     #[error("{origin}:{line}: {found} cells, but the header has {expected} columns")]
     CellCount {
+        /// Where the log came from (a path or a name).
         origin: String,
+        /// The 1-based line of the file.
         line: usize,
+        /// Columns of the header.
         expected: usize,
+        /// Cells of the row.
         found: usize,
     },
+    /// A cell that is not a number.
     #[error("{origin}:{line}: column {column}: '{cell}' is not a number")]
     NotANumber {
+        /// Where the log came from (a path or a name).
         origin: String,
+        /// The 1-based line of the file.
         line: usize,
+        /// The column.
         column: &'static str,
+        /// The cell as written.
         cell: String,
     },
+    /// A cell that is not a finite number.
     #[error("{origin}:{line}: column {column}: '{cell}' is not a finite number")]
     NotFinite {
+        /// Where the log came from (a path or a name).
         origin: String,
+        /// The 1-based line of the file.
         line: usize,
+        /// The column.
         column: &'static str,
+        /// The cell as written.
         cell: String,
     },
+    /// Text that is not CSV.
     #[error("{origin}:{line}: not CSV: {reason}")]
     Csv {
+        /// Where the log came from (a path or a name).
         origin: String,
+        /// The 1-based line of the file.
         line: usize,
+        /// What the CSV reader said.
         reason: String,
     },
+    /// A header but no data.
     #[error("{origin}: the log has a header but no data rows")]
-    NoRows { origin: String },
+    NoRows {
+        /// Where the log came from (a path or a name).
+        origin: String,
+    },
 }
 
 /// The unit the log gave slip in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SlipColumn {
+    /// `slip_percent`.
     Percent,
+    /// `slip_ratio`.
     Ratio,
 }
 
@@ -82,18 +126,24 @@ pub enum SlipColumn {
 pub struct Run {
     /// The `run` cell, or empty when the log has no `run` column.
     pub label: String,
+    /// The run's commanded slip rate, 1/s.
     pub slip_rate_per_s: f64,
+    /// Sample times, seconds.
     pub time_s: Vec<f64>,
+    /// Traction force of each sample, N.
     pub traction_force_n: Vec<f64>,
+    /// Slip of each sample, percent.
     pub slip_percent: Vec<f64>,
 }
 
 /// A parsed log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TestBedLog {
+    /// The runs, in order of first appearance.
     pub runs: Vec<Run>,
     /// Data rows read.
     pub rows: usize,
+    /// The unit slip was given in.
     pub slip_column: SlipColumn,
     /// Whether the log had a `run` column.
     pub has_run_column: bool,

@@ -51,10 +51,13 @@ pub(crate) fn entry_or_push<T>(
 /// The smoothed points of one slip rate, over all its runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Group {
+    /// The group's slip rate, 1/s.
     pub slip_rate_per_s: f64,
     /// Runs that contributed.
     pub runs: usize,
+    /// Smoothed traction force of each point, N.
     pub traction_force_n: Vec<f64>,
+    /// Smoothed slip of each point, percent.
     pub slip_percent: Vec<f64>,
 }
 
@@ -86,10 +89,13 @@ pub fn smooth_and_group(log: &TestBedLog, window: usize) -> Result<Vec<Group>, S
 /// One group's outcome.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GroupFit {
+    /// The group's slip rate, 1/s.
     pub slip_rate_per_s: f64,
+    /// The model fitted.
     pub model: FitModel,
     /// Points in the group.
     pub n: usize,
+    /// The fit, or why there is none.
     pub result: Result<Fitted, FitError>,
 }
 
@@ -109,6 +115,7 @@ pub fn fit_groups(groups: &[Group], model: FitModel, options: &FitOptions) -> Ve
 /// Curves a profile can hold, from fits, and the groups left out with why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProfileCurves {
+    /// One curve per fitted group.
     pub curves: Vec<Curve>,
     /// `signed` when both signs of slip rate were fitted, else `all`.
     pub curve_mode: CurveMode,
@@ -120,8 +127,10 @@ pub struct ProfileCurves {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ProfileCurvesError {
+    /// The fits are Gaussian processes, which a profile cannot hold.
     #[error("a Gaussian process is not a closed-form curve model, so it cannot be written into a profile")]
     GaussianProcess,
+    /// No group was fitted.
     #[error("no group was fitted, so there are no curves to write")]
     NothingFitted,
 }

@@ -12,6 +12,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 #[non_exhaustive]
 pub enum SmoothError {
+    /// A window of 0 samples.
     #[error("moving-average window must be at least 1, got 0")]
     ZeroWindow,
 }

@@ -15,10 +15,13 @@ pub struct FitStats {
     pub sse: f64,
     /// Total sum of squares about the mean.
     pub sst: f64,
+    /// `R^2 = 1 - SSE/SST`.
     pub r2: f64,
     /// Degrees of freedom of the error, `n - p`.
     pub dfe: usize,
+    /// Adjusted `R^2 = 1 - (SSE/DFE) / (SST/(n-1))`.
     pub adj_r2: f64,
+    /// `RMSE = sqrt(SSE/DFE)`.
     pub rmse: f64,
 }
 
@@ -26,12 +29,26 @@ pub struct FitStats {
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum StatsError {
+    /// Observations and predictions of different lengths.
     #[error("{observed} observations but {predicted} predictions")]
-    LengthMismatch { observed: usize, predicted: usize },
+    LengthMismatch {
+        /// Observations given.
+        observed: usize,
+        /// Predictions given.
+        predicted: usize,
+    },
+    /// `n <= p`: no degree of freedom is left.
     #[error("{n} points leave no degrees of freedom for {parameters} coefficients (need at least {})", parameters + 1)]
-    NoDegreesOfFreedom { n: usize, parameters: usize },
+    NoDegreesOfFreedom {
+        /// Points.
+        n: usize,
+        /// Coefficients of the model.
+        parameters: usize,
+    },
+    /// `SST = 0`.
     #[error("all slip values are equal, so R^2 is undefined")]
     ZeroTotalVariance,
+    /// A value that is not finite.
     #[error("a prediction or observation is not finite")]
     NonFinite,
 }

@@ -18,16 +18,19 @@ use thiserror::Error;
 /// What to generate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SyntheticSpec {
+    /// Seed of the noise.
     pub seed: u64,
     /// Standard deviation of the slip noise, percentage points.
     pub noise_percent: f64,
-    /// Force ramp of each run, N. The default -20..40 N covers the
+    /// Lower end of the force ramp of each run, N. The default -20..40 N covers the
     /// per-wheel forces the planner asks of the paper rover (|F| <= 19.4 N
     /// within the 10 degree limits at |slip rate| <= 20 /s) with room above.
     pub force_min_n: f64,
+    /// Upper end of the force ramp, N.
     pub force_max_n: f64,
     /// Length of each run, seconds.
     pub duration_s: f64,
+    /// Samples per second.
     pub sample_rate_hz: f64,
 }
 
@@ -51,14 +54,28 @@ pub const MAX_SAMPLES_PER_RUN: usize = 1_000_000;
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum SyntheticError {
+    /// An empty curve set.
     #[error("no curves to generate logs from")]
     NoCurves,
+    /// Noise that is negative or not finite.
     #[error("noise must be a finite number >= 0 percent, got {0}")]
     BadNoise(f64),
+    /// A force ramp that is empty or not finite.
     #[error("force range {min_n} .. {max_n} N must be finite with min < max")]
-    BadForceRange { min_n: f64, max_n: f64 },
+    BadForceRange {
+        /// Lower end, N.
+        min_n: f64,
+        /// Upper end, N.
+        max_n: f64,
+    },
+    /// A run of too few or too many samples.
     #[error("{duration_s} s at {sample_rate_hz} Hz is not 2 to {MAX_SAMPLES_PER_RUN} samples a run")]
-    BadSampling { duration_s: f64, sample_rate_hz: f64 },
+    BadSampling {
+        /// Length of a run, seconds.
+        duration_s: f64,
+        /// Samples per second.
+        sample_rate_hz: f64,
+    },
 }
 
 /// The log text for `curves`: run `i + 1` is curve `i`.
