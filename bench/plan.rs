@@ -6,10 +6,15 @@
 //! Both searches read one prebuilt `EdgeCosts` table, so the figures
 //! compare search alone; the table's build time is printed beside them.
 
+mod baseline;
+#[expect(dead_code, reason = "this benchmark uses the percentile only, not the meter")]
+mod measure;
+
+use baseline::pathfinding_astar;
+use measure::nearest_rank;
 use slipnav::config::Profile;
-use slipnav::measure::nearest_rank;
 use slipnav::model::CostModel;
-use slipnav::plan::{AStar, EdgeCosts, pathfinding_astar};
+use slipnav::plan::{AStar, EdgeCosts};
 use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
 use std::time::Instant;
 
@@ -63,10 +68,7 @@ fn main() {
             let clock = Instant::now();
             let costs = EdgeCosts::build(&dem, t, CostModel::Proposed, None);
             let build_ms = clock.elapsed().as_secs_f64() * 1e3;
-            if AStar::new(dem.cell_count())
-                .search(&costs, start, goal, t.cost.w_distance)
-                .is_ok()
-            {
+            if AStar::new(dem.cell_count()).search(&costs, start, goal).is_ok() {
                 chosen = Some((costs, build_ms, dem.cell_count()));
                 break;
             }
@@ -82,10 +84,10 @@ fn main() {
         let mut equal = true;
         for _ in 0..reps {
             let clock = Instant::now();
-            let a = search.search(&costs, start, goal, t.cost.w_distance);
+            let a = search.search(&costs, start, goal);
             ours.push(clock.elapsed().as_secs_f64() * 1e3);
             let clock = Instant::now();
-            let b = pathfinding_astar(&costs, start, goal, t.cost.w_distance);
+            let (b, _) = pathfinding_astar(&costs, start, goal);
             theirs.push(clock.elapsed().as_secs_f64() * 1e3);
             if let (Ok(a), Some((_, b))) = (&a, &b) {
                 expanded = a.expansions;

@@ -8,13 +8,14 @@
 //! One description of the file: the `*File` structs below are read and
 //! written by serde (TOML both ways with the `toml` crate, and the
 //! `profile --json` contract, the same keys in snake_case), and
-//! [`Profile::validate`] is the only place that checks them.
+//! `Profile::validate` is the only place that checks them.
 
 use crate::model::{
     CostParams, Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, RoverParams, Traversability,
 };
 use crate::plan::budget::{MIB, PlannerConfig};
 use serde::{Deserialize, Serialize};
+#[cfg(feature = "json")]
 use serde_json::Value;
 use std::fmt;
 use std::path::Path;
@@ -30,27 +31,54 @@ pub const MAX_RISK_STD: f64 = 10.0;
 
 /// Why a profile could not be used.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ProfileError {
+    /// The file could not be read.
     #[error("cannot read profile {path}: {reason}")]
-    Read { path: String, reason: String },
-    #[error("profile {origin}: {reason}")]
-    Syntax { origin: String, reason: String },
-    #[error("profile {origin}: {key} {reason}")]
-    Invalid {
-        origin: String,
-        key: String,
+    Read {
+        /// The file.
+        path: String,
+        /// Why not.
         reason: String,
     },
+    /// Not TOML, an unknown key or a value of the wrong type.
+    #[error("profile {origin}: {reason}")]
+    Syntax {
+        /// Where the text came from (a path, or a name).
+        origin: String,
+        /// What the parser said, on one line.
+        reason: String,
+    },
+    /// A value outside its plausible range, or an inconsistent one.
+    #[error("profile {origin}: {key} {reason}")]
+    Invalid {
+        /// Where the text came from.
+        origin: String,
+        /// The key, e.g. `cost.w-slip`.
+        key: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The profile could not be written as TOML or JSON.
     #[error("cannot write profile {name:?}: {reason}")]
-    Write { name: String, reason: String },
+    Write {
+        /// The profile's name.
+        name: String,
+        /// Why not.
+        reason: String,
+    },
 }
 
 /// An interval of plausible values, each end open or closed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {
+    /// Lower end.
     pub lo: f64,
+    /// Upper end.
     pub hi: f64,
+    /// Whether `lo` itself is excluded.
     pub lo_open: bool,
+    /// Whether `hi` itself is excluded.
     pub hi_open: bool,
 }
 
@@ -82,6 +110,15 @@ impl Range {
             hi,
             lo_open: false,
             hi_open: true,
+        }
+    }
+
+    /// The same range of angles in radians, from degrees.
+    pub fn to_radians(self) -> Self {
+        Self {
+            lo: self.lo.to_radians(),
+            hi: self.hi.to_radians(),
+            ..self
         }
     }
 
@@ -287,18 +324,44 @@ struct CurveModeFile {
 /// Default map and mission of a profile (the paper's section 4.3 set-up).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapDefaults {
+    /// Side of a generated map, metres.
     pub size_m: f64,
+    /// Cell size, metres.
     pub resolution_m: f64,
+    /// Start `[x, y]`, metres.
     pub start_m: [f64; 2],
+    /// Goal `[x, y]`, metres.
     pub goal_m: [f64; 2],
 }
 
-/// A resolved, validated profile.
+/// A resolved, validated profile: the rover, its cost model and curves,
+/// the default map and the planner's budget.
+///
+/// ```
+/// use slipnav::config::Profile;
+///
+/// let builtin = Profile::builtin()?;
+/// // A profile holds only the keys it changes; the rest are built in.
+/// let custom = Profile::from_toml_str("name = \"soft\"\n[cost]\nw-slip = 0.8\n", "example")?;
+/// assert_eq!(custom.traversability.cost.w_slip, 0.8);
+/// assert_eq!(custom.traversability.rover, builtin.traversability.rover);
+/// // It writes back as a complete profile that loads to the same values.
+/// let again = Profile::from_toml_str(&custom.to_toml()?, "round trip")?;
+/// assert_eq!(again, custom);
+/// // A value outside its plausible range is refused by name.
+/// let refused = Profile::from_toml_str("[cost]\nw-slip = 2\n", "bad").unwrap_err();
+/// assert!(refused.to_string().contains("cost.w-slip"), "{refused}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
+    /// The profile's name.
     pub name: String,
+    /// The rover, cost and curves.
     pub traversability: Traversability,
+    /// Default map and mission.
     pub map: MapDefaults,
+    /// The incremental planner's budget and tuning.
     pub planner: PlannerConfig,
 }
 
@@ -388,6 +451,7 @@ fn degrees_reading_back(rad: f64) -> f64 {
 
 /// Renames every object key from kebab-case to snake_case (the JSON
 /// contract's spelling of the profile's keys). Iterative.
+#[cfg(feature = "json")]
 fn snake_case_keys(mut value: Value) -> Value {
     let mut stack: Vec<&mut Value> = vec![&mut value];
     while let Some(v) = stack.pop() {
@@ -658,6 +722,7 @@ impl Profile {
 
     /// The resolved profile as the `profile --json` contract: the file's
     /// keys in snake_case (degrees at the edge).
+    #[cfg(feature = "json")]
     pub fn to_json(&self) -> Result<Value, ProfileError> {
         serde_json::to_value(self.to_file())
             .map(snake_case_keys)

@@ -4,6 +4,53 @@
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, SQRT_2};
 use thiserror::Error;
 
+/// A cell of the grid: `row` grows north, `col` grows east (the cell's
+/// centre is at `x = col * res`, `y = row * res` from the map origin).
+///
+/// ```
+/// use slipnav::plan::Cell;
+/// let c = Cell::new(3, 5);
+/// assert_eq!(c, Cell::from((3, 5)));
+/// assert_eq!(<(usize, usize)>::from(c), (3, 5));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub struct Cell {
+    /// Row index, 0 southernmost.
+    pub row: usize,
+    /// Column index, 0 westernmost.
+    pub col: usize,
+}
+
+impl Cell {
+    /// The cell at `row`, `col`.
+    pub const fn new(row: usize, col: usize) -> Self {
+        Self { row, col }
+    }
+
+    /// `(row, col)`.
+    pub const fn pair(self) -> (usize, usize) {
+        (self.row, self.col)
+    }
+}
+
+impl From<(usize, usize)> for Cell {
+    fn from((row, col): (usize, usize)) -> Self {
+        Self { row, col }
+    }
+}
+
+impl From<Cell> for (usize, usize) {
+    fn from(cell: Cell) -> Self {
+        cell.pair()
+    }
+}
+
+impl std::fmt::Display for Cell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "({}, {})", self.row, self.col)
+    }
+}
+
 /// Number of moves per cell.
 pub const DIRECTIONS: usize = 8;
 
@@ -29,6 +76,7 @@ pub struct Heuristic {
 }
 
 impl Heuristic {
+    /// The heuristic of distance weight `w_distance` on cells of `resolution_m`.
     pub fn new(w_distance: f64, resolution_m: f64) -> Self {
         Self {
             per_cell: w_distance * resolution_m * crate::model::table::HEURISTIC_SCALE,
@@ -89,10 +137,15 @@ pub fn neighbour(rows: usize, cols: usize, row: usize, col: usize, dir: usize) -
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
 #[error("{which} cell ({row}, {col}) is outside the {rows}x{cols} map")]
 pub struct OutsideMap {
+    /// "start" or "goal".
     pub which: &'static str,
+    /// Row of the cell.
     pub row: usize,
+    /// Column of the cell.
     pub col: usize,
+    /// Rows of the map.
     pub rows: usize,
+    /// Columns of the map.
     pub cols: usize,
 }
 
@@ -101,8 +154,9 @@ pub fn check_inside(
     rows: usize,
     cols: usize,
     which: &'static str,
-    (row, col): (usize, usize),
+    cell: impl Into<Cell>,
 ) -> Result<(), OutsideMap> {
+    let Cell { row, col } = cell.into();
     if row < rows && col < cols {
         Ok(())
     } else {

@@ -36,12 +36,12 @@ use super::budget::{BudgetExceeded, MemoryLayout, PlannerConfig};
 use super::dstar::{DStar, SearchEnd, SearchFault};
 use super::edge_store::EdgeStore;
 use super::edges::{EdgeEvaluator, TransientWindow};
-use super::grid::{DIRECTIONS, OutsideMap, check_inside};
+use super::grid::{Cell, DIRECTIONS, OutsideMap, check_inside};
 use super::heap::HeapFull;
 use super::pose_cache::PoseCache;
 use super::publish::Published;
 use super::worker::{RecordWorker, RowTask};
-use crate::model::{CostModel, EdgeRecord, RoverParams, Traversability};
+use crate::model::{CostModel, EdgeRecord, ParamError, RoverParams, Traversability};
 use crate::terrain::Dem;
 use thiserror::Error;
 
@@ -58,44 +58,82 @@ const MIN_REPAIR_EXPANSIONS: usize = 2_000;
 
 /// Why the planner could not be built or an input was refused.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum PlannerError {
+    /// The grid does not fit the memory budget.
     #[error(transparent)]
     Budget(#[from] BudgetExceeded),
+    /// A model parameter outside its plausible range.
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    /// A start or goal cell off the map.
     #[error(transparent)]
     OutsideMap(#[from] OutsideMap),
+    /// A map of another size than the planner's.
     #[error("map is {rows}x{cols} but the planner was built for {expected_rows}x{expected_cols}")]
     MapMismatch {
+        /// Rows of the map given.
         rows: usize,
+        /// Columns of the map given.
         cols: usize,
+        /// Rows the planner was built for.
         expected_rows: usize,
+        /// Columns the planner was built for.
         expected_cols: usize,
     },
+    /// A patch that reaches past the map.
     #[error("patch of {rows}x{cols} at ({row0}, {col0}) does not fit the {map_rows}x{map_cols} map")]
     PatchOutside {
+        /// First row of the patch.
         row0: usize,
+        /// First column of the patch.
         col0: usize,
+        /// Rows of the patch.
         rows: usize,
+        /// Columns of the patch.
         cols: usize,
+        /// Rows of the map.
         map_rows: usize,
+        /// Columns of the map.
         map_cols: usize,
     },
+    /// A patch whose elevations do not fill its rectangle.
     #[error("patch of {rows}x{cols} cells carries {found} elevations")]
-    PatchLength { rows: usize, cols: usize, found: usize },
+    PatchLength {
+        /// Rows of the patch.
+        rows: usize,
+        /// Columns of the patch.
+        cols: usize,
+        /// Elevations it carries.
+        found: usize,
+    },
+    /// A risk weight `kappa` that is negative or not a number.
     #[error("risk-std must be a finite number >= 0, got {0}")]
     BadRiskStd(f64),
+    /// The open list reached its reserved size.
     #[error(transparent)]
     OpenListFull(#[from] HeapFull),
 }
 
 /// A replan that broke one of its bounds; the published path stays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[non_exhaustive]
 pub enum ReplanError {
+    /// The open list reached its reserved size.
     #[error(transparent)]
     OpenListFull(#[from] HeapFull),
+    /// The search loop reached its iteration bound (a defect guard).
     #[error("search did not settle within its bound of {bound} iterations")]
-    IterationBound { bound: usize },
+    IterationBound {
+        /// The bound.
+        bound: usize,
+    },
+    /// The path does not fit the reserved path buffer.
     #[error("path longer than the {capacity}-cell path buffer")]
-    PathTooLong { capacity: usize },
+    PathTooLong {
+        /// Cells the buffer holds.
+        capacity: usize,
+    },
 }
 
 impl From<SearchFault> for ReplanError {
@@ -119,12 +157,16 @@ pub enum ReplanStatus {
     NoPath,
     /// The expansion bound was reached before the search settled; the
     /// published path (if any) is kept and the next replan resumes.
-    Exhausted { limit: u64 },
+    Exhausted {
+        /// The expansion bound that was reached.
+        limit: u64,
+    },
 }
 
 /// Result of one replan.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReplanReport {
+    /// What happened to the published path.
     pub status: ReplanStatus,
     /// Vertices expanded by this replan.
     pub expansions: usize,
@@ -139,10 +181,15 @@ pub struct ReplanReport {
 /// A rectangle of new elevations, row-major, row 0 southernmost.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElevationPatch<'a> {
+    /// Map row of the patch's first row.
     pub row0: usize,
+    /// Map column of the patch's first column.
     pub col0: usize,
+    /// Rows of the patch.
     pub rows: usize,
+    /// Columns of the patch.
     pub cols: usize,
+    /// `rows * cols` elevations, metres (NaN = no data).
     pub elevations_m: &'a [f32],
 }
 
@@ -186,12 +233,50 @@ pub const MAX_FOOTPRINT_CELLS: usize = u32::MAX as usize;
 
 /// Tuning that [`IncrementalPlanner::set_tuning`] refuses.
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
+#[non_exhaustive]
 pub enum TuningError {
     #[error("hysteresis fraction must be a finite number in [0, 1), got {0}")]
+    /// A hysteresis fraction outside `[0, 1)`.
     HysteresisFraction(f64),
 }
 
 /// D* Lite planner with every buffer reserved up front.
+///
+/// Build it once for a map, then in the rover's loop tell it what changed
+/// (the rover's cell, new terrain, the transient window, a new goal) and
+/// [`replan`](Self::replan); nothing allocates after [`new`](Self::new).
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::CostModel;
+/// use slipnav::plan::{Cell, ElevationPatch, IncrementalPlanner, ReplanStatus};
+/// use slipnav::terrain::Dem;
+///
+/// let n = 60;
+/// let mut dem = Dem::new(n, n, 0.1, (0..n * n).map(|i| 0.004 * (i % n) as f32).collect())?;
+/// let profile = Profile::builtin()?;
+/// let mut planner = IncrementalPlanner::new(
+///     &dem,
+///     profile.traversability.clone(),
+///     CostModel::Proposed,
+///     profile.planner,
+///     Cell::new(10, 10),
+///     Cell::new(50, 45),
+///     None,
+/// )?;
+/// assert_eq!(planner.replan()?.status, ReplanStatus::Replaced);
+///
+/// // The rover drives three cells along the path and maps a bump ahead.
+/// let next = planner.cell_of(planner.published_path()[3]);
+/// planner.set_start(next)?;
+/// let bump = [0.3f32; 16];
+/// let patch = ElevationPatch { row0: 30, col0: 30, rows: 4, cols: 4, elevations_m: &bump };
+/// planner.apply_changes(&mut dem, None, Some(&patch))?;
+/// let report = planner.replan()?;
+/// assert!(report.search_cost.is_some());
+/// assert_eq!(planner.cell_of(planner.published_path()[0]), next);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug)]
 pub struct IncrementalPlanner {
     pub(super) rows: usize,
@@ -236,10 +321,12 @@ impl IncrementalPlanner {
         traversability: Traversability,
         model: CostModel,
         config: PlannerConfig,
-        start: (usize, usize),
-        goal: (usize, usize),
+        start: impl Into<Cell>,
+        goal: impl Into<Cell>,
         window: Option<TransientWindow>,
     ) -> Result<Self, PlannerError> {
+        let (start, goal) = (start.into().pair(), goal.into().pair());
+        traversability.check()?;
         let (rows, cols) = (dem.rows(), dem.cols());
         check_inside(rows, cols, "start", start)?;
         check_inside(rows, cols, "goal", goal)?;
@@ -286,14 +373,17 @@ impl IncrementalPlanner {
 
     // ----- accessors -------------------------------------------------------
 
+    /// Rows of the planner's grid.
     pub fn rows(&self) -> usize {
         self.rows
     }
 
+    /// Columns of the planner's grid.
     pub fn cols(&self) -> usize {
         self.cols
     }
 
+    /// Budget, hysteresis, expansion bound and threads in use.
     pub fn config(&self) -> &PlannerConfig {
         &self.config
     }
@@ -314,6 +404,7 @@ impl IncrementalPlanner {
         Ok(())
     }
 
+    /// The buffers reserved in `new`, by purpose.
     pub fn layout(&self) -> &MemoryLayout {
         &self.layout
     }
@@ -356,6 +447,7 @@ impl IncrementalPlanner {
         &self.store.records
     }
 
+    /// The transient window in use, if any.
     pub fn window(&self) -> Option<&TransientWindow> {
         self.window.as_ref()
     }
@@ -365,10 +457,12 @@ impl IncrementalPlanner {
         self.store.evaluator.traversability()
     }
 
+    /// The rover's cell `(row, col)`.
     pub fn start(&self) -> (usize, usize) {
         self.cell_of(self.search.start)
     }
 
+    /// The goal cell `(row, col)`.
     pub fn goal(&self) -> (usize, usize) {
         self.cell_of(self.search.goal)
     }
@@ -400,9 +494,9 @@ impl IncrementalPlanner {
         (index as usize / self.cols, index as usize % self.cols)
     }
 
-    fn index_checked(&self, which: &'static str, (row, col): (usize, usize)) -> Result<u32, PlannerError> {
-        check_inside(self.rows, self.cols, which, (row, col))?;
-        Ok((row * self.cols + col) as u32)
+    fn index_checked(&self, which: &'static str, cell: Cell) -> Result<u32, PlannerError> {
+        check_inside(self.rows, self.cols, which, cell)?;
+        Ok((cell.row * self.cols + cell.col) as u32)
     }
 
     pub(super) fn check_map(&self, dem: &Dem) -> Result<(), PlannerError> {
@@ -426,8 +520,8 @@ impl IncrementalPlanner {
     // ----- inputs ----------------------------------------------------------
 
     /// The rover moved to `cell` (D* Lite: `km += h(s_last, s_start)`).
-    pub fn set_start(&mut self, cell: (usize, usize)) -> Result<(), PlannerError> {
-        let s = self.index_checked("start", cell)?;
+    pub fn set_start(&mut self, cell: impl Into<Cell>) -> Result<(), PlannerError> {
+        let s = self.index_checked("start", cell.into())?;
         if s == self.search.start {
             return Ok(());
         }
@@ -440,8 +534,8 @@ impl IncrementalPlanner {
 
     /// A new goal: the search restarts from it (in place). The goal it
     /// already has costs nothing.
-    pub fn set_goal(&mut self, cell: (usize, usize)) -> Result<(), PlannerError> {
-        let goal = self.index_checked("goal", cell)?;
+    pub fn set_goal(&mut self, cell: impl Into<Cell>) -> Result<(), PlannerError> {
+        let goal = self.index_checked("goal", cell.into())?;
         if goal == self.search.goal {
             return Ok(());
         }
@@ -484,6 +578,7 @@ impl IncrementalPlanner {
         model: CostModel,
     ) -> Result<ChangeEffect, PlannerError> {
         self.check_map(dem)?;
+        traversability.check()?;
         self.search
             .set_h_per_cell(traversability.cost.w_distance * self.resolution_m);
         self.store
@@ -640,7 +735,7 @@ mod tests {
             "cost cache diverged"
         );
         AStar::new(dem.cell_count())
-            .search(&costs, p.start(), p.goal(), t.cost.w_distance)
+            .search(&costs, p.start(), p.goal())
             .ok()
             .map(|x| x.cost)
     }
@@ -860,7 +955,7 @@ mod tests {
     }
 
     #[test]
-    fn a_rover_wider_than_any_map_has_a_bounded_footprint_and_patches_recompute_every_edge() {
+    fn a_rover_wider_than_the_map_has_a_bounded_footprint_and_patches_recompute_every_edge() {
         let mut t = Profile::builtin().unwrap().traversability;
         t.rover.l_front_m = 1e300;
         assert_eq!(footprint_cells(&t.rover, 0.1), MAX_FOOTPRINT_CELLS);
@@ -869,16 +964,23 @@ mod tests {
         assert_eq!(footprint_cells(&nan, 0.1), MAX_FOOTPRINT_CELLS);
         assert_eq!(footprint_cells(&t.rover, 0.0), MAX_FOOTPRINT_CELLS);
         let mut dem = bumpy(40);
-        let mut p = IncrementalPlanner::new(
-            &dem,
-            t,
-            CostModel::Proposed,
-            PlannerConfig::DEFAULT,
-            (4, 4),
-            (35, 33),
-            None,
-        )
-        .unwrap();
+        let build = |t: Traversability, dem: &Dem| {
+            IncrementalPlanner::new(
+                dem,
+                t,
+                CostModel::Proposed,
+                PlannerConfig::DEFAULT,
+                (4, 4),
+                (35, 33),
+                None,
+            )
+        };
+        // The planner refuses such a rover outright...
+        assert!(matches!(build(t.clone(), &dem), Err(PlannerError::Params(_))));
+        // ...and the widest it accepts still reads past every edge of this map.
+        t.rover.l_front_m = crate::config::bounds::AXLE_OFFSET_M.hi;
+        assert!(footprint_cells(&t.rover, 0.1) > 40);
+        let mut p = build(t, &dem).unwrap();
         assert_eq!(p.replan().unwrap().status, ReplanStatus::NoPath);
         // A one-cell patch reaches every cell: no edge is left stale.
         let patch = [0.2f32];

@@ -7,7 +7,6 @@
 //! driver (that is `bench/scenario.rs`).
 
 mod astar;
-mod baseline;
 pub mod budget;
 mod changes;
 pub mod compare;
@@ -16,20 +15,21 @@ mod edge_store;
 mod edges;
 mod evaluate;
 pub mod grid;
-pub mod heap;
-pub mod incremental;
+mod heap;
+mod incremental;
 mod pose_cache;
 mod publish;
 pub mod tolerance;
 mod worker;
 
 pub use astar::{AStar, PlanError, PlannedPath};
-pub use baseline::{pathfinding_astar, pathfinding_astar_counted};
 pub use edges::{EdgeCosts, EdgeEvaluator, TransientWindow};
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
+pub use grid::Cell;
+pub use heap::HeapFull;
 pub use incremental::{
-    ChangeEffect, ElevationPatch, IncrementalPlanner, PlannerError, ReplanError, ReplanReport, ReplanStatus,
-    TuningError, footprint_cells,
+    ChangeEffect, ElevationPatch, IncrementalPlanner, MAX_FOOTPRINT_CELLS, PlannerError, ReplanError,
+    ReplanReport, ReplanStatus, TuningError, footprint_cells,
 };
 
 use crate::model::{CostModel, Traversability};
@@ -38,22 +38,137 @@ use crate::terrain::Dem;
 /// One complete offline plan: the path and its evaluation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanReport {
+    /// The least-cost path.
     pub path: PlannedPath,
+    /// What the path is expected to do to the rover (MODEL.md section 5).
     pub evaluation: PathEvaluation,
 }
 
+/// Refuses a start or goal cell (`which`) that is off `dem` or has no data.
+pub fn check_on_data(dem: &Dem, which: &'static str, cell: Cell) -> Result<(), PlanError> {
+    grid::check_inside(dem.rows(), dem.cols(), which, cell)?;
+    if !dem.is_valid_cell(cell.row, cell.col) {
+        return Err(PlanError::NoData { which, cell });
+    }
+    Ok(())
+}
+
+/// Refuses ends no path can use: a start with no move out of it, or a
+/// goal with no move into it, within the pose limits of `costs` (both
+/// inside its grid). A start that is the goal needs no move.
+pub fn check_usable_ends(costs: &EdgeCosts, start: Cell, goal: Cell) -> Result<(), PlanError> {
+    if start == goal {
+        return Ok(());
+    }
+    let index = |c: Cell| c.row * costs.cols() + c.col;
+    if !costs.has_exit(index(start)) {
+        return Err(PlanError::Untraversable {
+            which: "start",
+            cell: start,
+        });
+    }
+    if !costs.has_entry(index(goal)) {
+        return Err(PlanError::Untraversable {
+            which: "goal",
+            cell: goal,
+        });
+    }
+    Ok(())
+}
+
 /// Builds the edge costs for `model`, plans from `start` to `goal` and
-/// evaluates the path.
+/// evaluates the path (MODEL.md sections 4 and 5). Parameters out of
+/// range ([`Traversability::check`]), ends off the map, without data or
+/// untraversable are refused ([`check_on_data`], [`check_usable_ends`])
+/// before any search; [`PlanError::NoPath`] means usable ends that no
+/// path joins.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::CostModel;
+/// use slipnav::plan::{Cell, plan_on_dem};
+/// use slipnav::terrain::Dem;
+///
+/// // 60 x 60 cells of 0.1 m, rising gently to the east.
+/// let n = 60;
+/// let dem = Dem::new(n, n, 0.1, (0..n * n).map(|i| 0.004 * (i % n) as f32).collect())?;
+/// let profile = Profile::builtin()?;
+/// let (start, goal) = (Cell::new(10, 10), Cell::new(50, 45));
+/// let report = plan_on_dem(&dem, &profile.traversability, CostModel::Proposed, start, goal)?;
+/// assert_eq!(report.path.cells.first(), Some(&(10, 10)));
+/// assert_eq!(report.path.cells.last(), Some(&(50, 45)));
+/// assert!(report.evaluation.length_m >= 0.1 * 40.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn plan_on_dem(
     dem: &Dem,
     traversability: &Traversability,
     model: CostModel,
-    start: (usize, usize),
-    goal: (usize, usize),
+    start: impl Into<Cell>,
+    goal: impl Into<Cell>,
 ) -> Result<PlanReport, PlanError> {
+    let (start, goal) = (start.into(), goal.into());
+    traversability.check()?;
+    check_on_data(dem, "start", start)?;
+    check_on_data(dem, "goal", goal)?;
     let costs = EdgeCosts::build(dem, traversability, model, None);
+    check_usable_ends(&costs, start, goal)?;
     let mut search = AStar::new(dem.cell_count());
-    let path = search.search(&costs, start, goal, traversability.cost.w_distance)?;
+    let path = search.search(&costs, start, goal)?;
     let evaluation = evaluate_path(dem, traversability, &costs, &path.cells);
     Ok(PlanReport { path, evaluation })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Profile;
+
+    /// A flat 60 x 60 map whose cell (30, 30) is ringed by no-data cells.
+    fn ringed() -> Dem {
+        let mut dem = Dem::flat(60, 60, 0.1, 0.0).unwrap();
+        for (dr, dc) in grid::OFFSETS {
+            let i = dem.index(30usize.wrapping_add_signed(dr), 30usize.wrapping_add_signed(dc));
+            dem.elevations_m_mut()[i] = f32::NAN;
+        }
+        dem
+    }
+
+    #[test]
+    fn unusable_ends_are_typed_errors_before_any_search() {
+        let t = Profile::builtin().unwrap().traversability;
+        let dem = ringed();
+        let plan = |s: (usize, usize), g: (usize, usize)| plan_on_dem(&dem, &t, CostModel::Proposed, s, g);
+        assert!(plan((10, 10), (50, 50)).is_ok());
+        assert!(matches!(
+            plan((10, 10), (60, 5)),
+            Err(PlanError::OutsideMap(grid::OutsideMap { which: "goal", .. }))
+        ));
+        assert_eq!(
+            plan((31, 30), (50, 50)),
+            Err(PlanError::NoData {
+                which: "start",
+                cell: Cell::new(31, 30)
+            })
+        );
+        assert_eq!(
+            plan((30, 30), (50, 50)),
+            Err(PlanError::Untraversable {
+                which: "start",
+                cell: Cell::new(30, 30)
+            })
+        );
+        let into = plan((10, 10), (30, 30));
+        assert_eq!(
+            into,
+            Err(PlanError::Untraversable {
+                which: "goal",
+                cell: Cell::new(30, 30)
+            })
+        );
+        let text = into.unwrap_err().to_string();
+        assert!(text.contains("no move into it"), "{text}");
+        // A start that is the goal needs no move.
+        assert_eq!(plan((30, 30), (30, 30)).map(|r| r.path.cells), Ok(vec![(30, 30)]));
+    }
 }
