@@ -421,9 +421,11 @@ fn a_recorded_run_replays_bit_for_bit() {
         .map(|e| e.path())
         .find(|p| p.file_name().unwrap().to_string_lossy().starts_with("planner-"))
         .unwrap();
+    // Cut the last frame short by one byte: a cut at a frame boundary
+    // would be a shorter but valid recording, so the cut must land inside
+    // a frame for the replay to have to refuse it.
     let mut bytes = std::fs::read(&file).unwrap();
-    let n = bytes.len();
-    bytes.truncate(n - n / 3);
+    bytes.pop();
     std::fs::write(&file, &bytes).unwrap();
     let tampered = Command::new(exe())
         .args(["replay", rec.to_str().unwrap()])
