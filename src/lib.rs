@@ -6,7 +6,7 @@
 //! from TOML profiles. The library core builds without default features
 //! (README, "Embedding the planner"); `fit` needs the `fit` feature and
 //! `nodes` (the roles over iceoryx2) the `ipc` feature. Every public item
-//! is documented except those of `nodes`.
+//! is documented.
 
 #![warn(missing_docs)]
 
@@ -16,10 +16,6 @@ pub mod estimate;
 pub mod fit;
 pub mod model;
 #[cfg(feature = "ipc")]
-#[expect(
-    missing_docs,
-    reason = "issue 9: the roles' items are not documented yet (src/nodes is outside this change)"
-)]
 pub mod nodes;
 pub mod plan;
 pub mod rng;

@@ -27,9 +27,13 @@ use std::time::Duration;
 /// What the estimator estimates with.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EstimatorOptions {
+    /// Where the role's services live.
     pub endpoint: Endpoint,
+    /// The rover whose wheels report, for the slip ratio.
     pub rover: RoverParams,
+    /// The curves the estimate selects among (the planner's belief).
     pub curves: CurveSet,
+    /// Smoothing, fit and confidence settings of the estimator.
     pub config: EstimatorConfig,
 }
 

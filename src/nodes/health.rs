@@ -79,7 +79,9 @@ pub struct HealthReporter {
     cycle_last_ns: u64,
     cycle_max_ns: u64,
     deadline_misses: u64,
+    /// Messages the role took in so far (sent with each heartbeat).
     pub messages_in: u64,
+    /// Messages the role published so far (sent with each heartbeat).
     pub messages_out: u64,
 }
 

@@ -21,20 +21,32 @@ use std::time::Duration;
 /// Ways to corrupt a map message (each trips one planner check).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MapCorruption {
+    /// The header's row count disagrees with the slice length.
     SliceMismatch,
+    /// The patch reaches past the map's last row.
     Outside,
+    /// The map's column count differs from the planner's grid.
     Dimensions,
+    /// The resolution differs from the planner's grid (doubled).
     Resolution,
+    /// One elevation is infinite.
     NonFinite,
+    /// An elevation changed after the checksum was taken.
     Checksum,
+    /// A sequence number older than this publisher's last.
     SeqRegression,
+    /// A sequence number 1000 ahead (a gap: applied, counted, resync asked).
     SeqGap,
+    /// A stamp 60 s old, past the map deadline.
     Stale,
+    /// A stamp 60 s ahead of the planner's clock.
     Future,
+    /// A stamp of the next wire version.
     Version,
 }
 
 impl MapCorruption {
+    /// Every corruption with its command-line name.
     pub const ALL: [(Self, &'static str); 11] = [
         (Self::SliceMismatch, "slice-mismatch"),
         (Self::Outside, "outside"),
@@ -53,15 +65,22 @@ impl MapCorruption {
 /// Ways to corrupt telemetry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TelemetryCorruption {
+    /// A NaN body velocity.
     Nan,
+    /// Wheels not turning (the sim sends no telemetry while it stands).
     ZeroWheels,
+    /// Wheels turning backwards.
     NegativeWheels,
+    /// Wheel speeds a thousand times the nominal `wheel_rad_s`.
     OutOfRange,
+    /// Sim time negative and decreasing.
     Backwards,
+    /// The same values in every sample.
     Frozen,
 }
 
 impl TelemetryCorruption {
+    /// Every corruption with its command-line name.
     pub const ALL: [(Self, &'static str); 6] = [
         (Self::Nan, "nan"),
         (Self::ZeroWheels, "zero-wheels"),
@@ -75,12 +94,16 @@ impl TelemetryCorruption {
 /// Ways to corrupt an estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EstimateCorruption {
+    /// A NaN confidence.
     Nan,
+    /// A curve index no curve set has.
     BadCurve,
+    /// A status that is no `ESTIMATE_*` code.
     BadStatus,
 }
 
 impl EstimateCorruption {
+    /// Every corruption with its command-line name.
     pub const ALL: [(Self, &'static str); 3] = [
         (Self::Nan, "nan"),
         (Self::BadCurve, "bad-curve"),

@@ -24,11 +24,15 @@ pub type Ipc = ipc::Service;
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 #[error("iceoryx2: {what} failed: {detail}")]
 pub struct IpcError {
+    /// The operation, with the service or port it was on.
     pub what: String,
+    /// iceoryx2's error, as its `Debug` text.
     pub detail: String,
 }
 
 impl IpcError {
+    /// An error of operation `what`; `detail` is iceoryx2's error (kept as text
+    /// so that `IpcError` stays `Clone` and `Eq`).
     pub fn new(what: impl Into<String>, detail: impl Debug) -> Self {
         Self {
             what: what.into(),
@@ -53,7 +57,9 @@ pub fn monotonic_ns() -> u64 {
 /// see the same services).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Endpoint {
+    /// Prefix of every service name (`<prefix>/<suffix>`), so that systems can run side by side.
     pub service_prefix: String,
+    /// The iceoryx2 domain; `None` for iceoryx2's default.
     pub domain: Option<String>,
 }
 
@@ -113,7 +119,9 @@ pub struct Qos {
     pub history: usize,
     /// Samples a subscriber holds before the oldest is overwritten.
     pub buffer: usize,
+    /// Publishers the service admits (room for a restarted or injecting peer).
     pub max_publishers: usize,
+    /// Subscribers the service admits.
     pub max_subscribers: usize,
 }
 
@@ -194,7 +202,9 @@ fn event_ports(node: &Node<Ipc>, name: &ServiceName) -> Result<(Notifier<Ipc>, L
 /// Events seen on a stream's event service since the last drain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Events {
+    /// A publisher announced a new sample.
     pub samples: bool,
+    /// A subscriber asked the publishers to resend their current state.
     pub resync_requested: bool,
 }
 
@@ -248,10 +258,12 @@ pub struct Sender<T: Debug + ZeroCopySend + Copy + 'static> {
     publisher: Publisher<Ipc, T, ()>,
     notifier: Notifier<Ipc>,
     listener: Listener<Ipc>,
+    /// Stamps for this publisher's messages.
     pub stamps: Sequencer,
 }
 
 impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
+    /// Opens (or creates) stream `suffix` with `qos` and its event service, as a publisher.
     pub fn open(node: &Node<Ipc>, endpoint: &Endpoint, suffix: &str, qos: Qos) -> Result<Self, IpcError> {
         let name = endpoint.service_name(suffix)?;
         let service = pubsub_service!(
@@ -289,6 +301,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
         drain_events(&self.listener)
     }
 
+    /// The listener to attach to a WaitSet, to wake on resync requests.
     pub fn listener(&self) -> &Listener<Ipc> {
         &self.listener
     }
@@ -303,6 +316,7 @@ pub struct Receiver<T: Debug + ZeroCopySend + Copy + 'static> {
 }
 
 impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
+    /// Opens (or creates) stream `suffix` with `qos` and its event service, as a subscriber.
     pub fn open(node: &Node<Ipc>, endpoint: &Endpoint, suffix: &str, qos: Qos) -> Result<Self, IpcError> {
         let name = endpoint.service_name(suffix)?;
         let service = pubsub_service!(
@@ -346,6 +360,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
         drain_events(&self.listener)
     }
 
+    /// The listener to attach to a WaitSet, to wake on new messages.
     pub fn listener(&self) -> &Listener<Ipc> {
         &self.listener
     }
@@ -367,12 +382,15 @@ pub struct SliceSender<
     publisher: Publisher<Ipc, [E], H>,
     notifier: Notifier<Ipc>,
     listener: Listener<Ipc>,
+    /// Stamps for this publisher's headers.
     pub stamps: Sequencer,
 }
 
 impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static>
     SliceSender<E, H>
 {
+    /// Opens (or creates) stream `suffix` with `qos` and its event service, as
+    /// a publisher whose first slices hold `initial_len` elements.
     pub fn open(
         node: &Node<Ipc>,
         endpoint: &Endpoint,
@@ -431,6 +449,7 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
         drain_events(&self.listener)
     }
 
+    /// The listener to attach to a WaitSet, to wake on resync requests.
     pub fn listener(&self) -> &Listener<Ipc> {
         &self.listener
     }
@@ -450,6 +469,7 @@ pub struct SliceReceiver<
 impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static>
     SliceReceiver<E, H>
 {
+    /// Opens (or creates) stream `suffix` with `qos` and its event service, as a subscriber.
     pub fn open(node: &Node<Ipc>, endpoint: &Endpoint, suffix: &str, qos: Qos) -> Result<Self, IpcError> {
         let name = endpoint.service_name(suffix)?;
         let service = pubsub_service!(
@@ -495,6 +515,7 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
         drain_events(&self.listener)
     }
 
+    /// The listener to attach to a WaitSet, to wake on new samples.
     pub fn listener(&self) -> &Listener<Ipc> {
         &self.listener
     }

@@ -39,6 +39,7 @@ const HEALTHY_RUN_NS: u64 = 1_000_000_000;
 pub struct LaunchOptions {
     /// The `slipnav` executable.
     pub exe: PathBuf,
+    /// Where the system's services live (passed on to every role).
     pub endpoint: Endpoint,
     /// Arguments every role gets (profile, map source, mission, ...), after its subcommand.
     pub common_args: Vec<String>,
@@ -55,8 +56,11 @@ pub struct LaunchOptions {
 /// One point of the driven track.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackPoint {
+    /// Where the rover was, map metres.
     pub position_m: [f64; 2],
+    /// Distance driven by then, metres.
     pub odometer_m: f64,
+    /// The true slip ratio there (sim ground truth).
     pub true_slip: f64,
     /// Curve the planner used inside the window then (-1 = the mean).
     pub curve: i32,
@@ -75,18 +79,29 @@ pub struct Latency {
 /// What a run did.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RunRecord {
+    /// The rover reported `ROVER_ARRIVED`.
     pub reached_goal: bool,
+    /// The rover reported `ROVER_STUCK`.
     pub stuck: bool,
+    /// The run hit [`LaunchOptions::timeout`] first.
     pub timed_out: bool,
+    /// SIGINT or SIGTERM stopped the launcher first.
     pub interrupted: bool,
+    /// Distance driven (the last state's odometer), metres.
     pub distance_m: f64,
+    /// Sim time of the last state, seconds.
     pub duration_s: f64,
+    /// Wall time of the whole launch, start-up and stop included, seconds.
     pub wall_s: f64,
+    /// Mean true slip over the drive (sim ground truth, last state).
     pub true_slip_mean: f64,
+    /// Largest true slip over the drive.
     pub true_slip_max: f64,
+    /// Mean |true slip rate| over the drive, 1/s.
     pub true_slip_rate_mean_abs_per_s: f64,
-    /// Plan messages seen, and the planner's replan count at the last one.
+    /// Plan messages seen.
     pub plans_seen: u64,
+    /// The planner's replan count at the last plan seen.
     pub replans: u64,
     /// Sequence numbers of the plans seen, in order.
     pub plan_seqs: Vec<u64>,
@@ -98,7 +113,9 @@ pub struct RunRecord {
     pub curve_switches: u64,
     /// Changes of the curve the planner used, with where the rover was.
     pub curve_changes: Vec<TrackPoint>,
+    /// Latency of every patch-triggered plan, in order.
     pub latency: Vec<Latency>,
+    /// The driven track, one point per 2 cm of travel.
     pub track: Vec<TrackPoint>,
     /// The first valid plan, map metres.
     pub first_plan: Vec<[f64; 2]>,
@@ -108,8 +125,9 @@ pub struct RunRecord {
     pub role_exits: Vec<(String, String)>,
     /// Restarts of dead roles.
     pub role_restarts: u64,
-    /// Plans seen flagged stale, and flagged degraded.
+    /// Plans seen flagged `PLAN_STALE`.
     pub stale_plans: u64,
+    /// Plans seen flagged `PLAN_DEGRADED`.
     pub degraded_plans: u64,
     /// Inputs the roles refused (their heartbeat counters, over every process of each role).
     pub rejected_inputs: u64,

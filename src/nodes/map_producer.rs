@@ -25,6 +25,7 @@ use std::time::Duration;
 /// What the producer sees and sends.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapProducerOptions {
+    /// Where the role's services live.
     pub endpoint: Endpoint,
     /// Side of the square patch, metres.
     pub patch_size_m: f64,

@@ -7,6 +7,10 @@
 //! - [`estimator`]: the online slip estimate from wheel telemetry;
 //! - [`sim_rover`]: the simulated vehicle;
 //! - [`launcher`]: starts, watches and stops the four as child processes.
+//!
+//! Around them: [`ipc`] (the iceoryx2 edge they share), [`health`]
+//! (heartbeats), [`recorder`] and [`replay`] (the flight recorder and its
+//! check), and [`inject`] (a misbehaving peer for fault tests).
 
 pub mod estimator;
 pub mod health;
@@ -29,8 +33,10 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum RoleError {
+    /// An iceoryx2 port or service failed.
     #[error(transparent)]
     Ipc(#[from] IpcError),
+    /// The role could not start from its options or inputs (the message says why).
     #[error("{0}")]
     Setup(String),
 }
@@ -70,8 +76,11 @@ impl RunUntil {
 /// records.
 #[derive(Debug, Clone, Copy)]
 pub struct RoleRun<'a> {
+    /// When the role's loop stops on its own.
     pub until: RunUntil,
+    /// Where to record the role's messages; `None` records nothing.
     pub record: Option<&'a recorder::RecordOptions>,
+    /// The resolved profile as TOML, written into the recording's start frame.
     pub profile_toml: &'a str,
 }
 

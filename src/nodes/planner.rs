@@ -112,14 +112,19 @@ impl FaultRules {
 /// How the planner plans.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerOptions {
+    /// Where the role's services live.
     pub endpoint: Endpoint,
+    /// The slip-and-cost model every edge cost comes from (the planner's belief).
     pub traversability: Traversability,
+    /// Which cost the search minimises.
     pub cost_model: CostModel,
+    /// Memory budget, hysteresis, expansion bound and threads, from the profile.
     pub config: PlannerConfig,
     /// Goal until a goal message arrives, map metres.
     pub goal_m: [f64; 2],
     /// Start until a rover state arrives, map metres.
     pub start_m: [f64; 2],
+    /// When inputs count as stale, silent or mismatched, and what follows.
     pub rules: FaultRules,
 }
 
@@ -129,32 +134,50 @@ pub enum PlannerInput<'a> {
     /// A map message from publisher `origin`; `queued_ns` of its wait the
     /// planner was busy with earlier work.
     Map {
+        /// The publisher's id, for its own sequence numbers.
         origin: u128,
+        /// Full map or patch, with its place in the map and checksum.
         header: MapHeader,
+        /// The elevations, row-major, `header.rows * header.cols` of them.
         data: Cow<'a, [f32]>,
+        /// When the planner took it in, monotonic ns (checked against the stamp).
         received_ns: u64,
+        /// Of the wait since publication, the part spent behind earlier work, ns.
         queued_ns: u64,
     },
+    /// A rover state: moves the start and the transient window.
     State {
+        /// The state as received.
         state: RoverState,
+        /// When the planner took it in, monotonic ns.
         received_ns: u64,
     },
+    /// A slip estimate: selects the curve used inside the window.
     Estimate {
+        /// The publisher's id, for its own sequence numbers.
         origin: u128,
+        /// The estimate as received.
         estimate: SlipEstimate,
+        /// When the planner took it in, monotonic ns (its freshness counts from here).
         received_ns: u64,
     },
+    /// A new goal for the search.
     Goal {
+        /// The goal as received.
         goal: Goal,
+        /// When the planner took it in, monotonic ns.
         received_ns: u64,
     },
     /// A heartbeat of a peer role.
     PeerAlive {
+        /// The peer's `ROLE_*` id (the producer's and estimator's count).
         role: u32,
+        /// When the heartbeat was taken in, monotonic ns.
         received_ns: u64,
     },
     /// Apply what came in, check the deadlines, replan or republish.
     Decide {
+        /// The planner's clock, monotonic ns, for the deadlines.
         now_ns: u64,
     },
 }
@@ -177,6 +200,7 @@ pub struct Unplannable(pub String);
 /// A plan ready to publish (the stamp and cycle time are the caller's).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanOutput {
+    /// The plan's header; its waypoints come from [`PlannerCore::waypoint`].
     pub header: PlanHeader,
 }
 
@@ -259,6 +283,7 @@ pub struct PlannerCore {
 }
 
 impl PlannerCore {
+    /// A core with no map yet, heading for `options.goal_m` from `options.start_m`.
     pub fn new(options: &PlannerOptions) -> Self {
         Self {
             traversability: options.traversability.clone(),
@@ -325,6 +350,7 @@ impl PlannerCore {
         self.unplannable.take()
     }
 
+    /// The search, once a full map has built it (for inspection).
     pub fn planner(&self) -> Option<&IncrementalPlanner> {
         self.planner.as_ref()
     }

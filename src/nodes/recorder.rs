@@ -31,6 +31,7 @@ pub const MAX_FRAME_BYTES: usize = 8192 * 8192 * 4 + 4096;
 pub enum Frame<'a> {
     /// The start of a role's run: what it needs to be run again.
     Start {
+        /// The role that recorded (`planner`, `sim-rover`, ...).
         role: Cow<'a, str>,
         /// The resolved profile as TOML.
         profile_toml: Cow<'a, str>,
@@ -41,23 +42,34 @@ pub enum Frame<'a> {
     Planner(PlannerInput<'a>),
     /// A plan as published.
     PlanOut {
+        /// The plan's header, stamp included.
         header: PlanHeader,
+        /// The waypoints as sent.
         waypoints: Cow<'a, [Waypoint]>,
     },
     /// A plan as received (the sim).
     PlanIn {
+        /// The plan's header, stamp included.
         header: PlanHeader,
+        /// The waypoints as received.
         waypoints: Cow<'a, [Waypoint]>,
     },
     /// A map message as published (the producer).
     MapOut {
+        /// The map header (full map or patch), stamp included.
         header: MapHeader,
+        /// The rectangle's elevations, row-major.
         elevations_m: Cow<'a, [f32]>,
     },
+    /// A rover state as received (the map producer).
     StateIn(RoverState),
+    /// A rover state as published (the sim).
     StateOut(RoverState),
+    /// Wheel telemetry as received (the estimator).
     WheelsIn(WheelTelemetry),
+    /// Wheel telemetry as published (the sim).
     WheelsOut(WheelTelemetry),
+    /// A slip estimate as published (the estimator).
     EstimateOut(SlipEstimate),
 }
 
@@ -65,20 +77,40 @@ pub enum Frame<'a> {
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum RecorderError {
+    /// A file or directory of the ring could not be read or written.
     #[error("recorder {path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        /// The file or directory.
+        path: String,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// A frame did not fit the buffer reserved at start.
     #[error("recorder: a frame exceeds the {limit}-byte buffer")]
-    FrameTooLarge { limit: usize },
+    FrameTooLarge {
+        /// The buffer's size, bytes.
+        limit: usize,
+    },
+    /// Recorded bytes that do not decode as frames.
     #[error("recording {path}: frame {index} is corrupt ({reason})")]
     Corrupt {
+        /// Where the bytes came from.
         path: String,
+        /// Frames decoded before the corrupt one.
         index: usize,
+        /// What is wrong with it.
         reason: String,
     },
+    /// The size budget leaves less than 64 KiB per file.
     #[error(
         "recorder budget must allow at least one file of 64 KiB, got {max_bytes} bytes over {files} files"
     )]
-    Budget { max_bytes: u64, files: usize },
+    Budget {
+        /// The whole ring's budget, bytes.
+        max_bytes: u64,
+        /// Files in the ring.
+        files: usize,
+    },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RecorderError + '_ {
@@ -191,8 +223,11 @@ impl Drop for Recorder {
 /// Where a role records, if it does.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RecordOptions {
+    /// Directory of the ring files (`<role>-<n>.rec`).
     pub dir: PathBuf,
+    /// Most bytes the ring keeps on disk, over all its files.
     pub max_bytes: u64,
+    /// Files in the ring (at least 2), so that rotating drops only the oldest part.
     pub files: usize,
 }
 

@@ -21,8 +21,11 @@ use thiserror::Error;
 /// What a replay found.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ReplayReport {
+    /// Planner inputs fed to the core.
     pub inputs: usize,
+    /// Plans in the recording.
     pub plans: usize,
+    /// Recorded plans the core reproduced bit for bit.
     pub identical: usize,
     /// The first differing plan: (index, what differs).
     pub first_difference: Option<(usize, String)>,
@@ -32,8 +35,10 @@ pub struct ReplayReport {
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum ReplayError {
+    /// The recording could not be read or decoded.
     #[error(transparent)]
     Recorder(#[from] RecorderError),
+    /// The recording decodes but cannot be replayed (the message says why).
     #[error("{0}")]
     Recording(String),
 }

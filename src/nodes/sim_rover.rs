@@ -30,11 +30,15 @@ pub const MAX_CATCH_UP_STEPS: u64 = 200;
 /// How the simulated rover runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimRoverOptions {
+    /// Where the role's services live.
     pub endpoint: Endpoint,
+    /// The simulated vehicle's geometry and drive.
     pub rover: RoverParams,
     /// The true curve set (the sand as it is, which may differ from the planner's belief).
     pub true_curves: CurveSet,
+    /// Time step, control and stop rules of the simulation.
     pub config: SimConfig,
+    /// Where the rover starts, map metres.
     pub start_m: [f64; 2],
     /// Initial heading, radians (towards the goal by default).
     pub heading_rad: f64,
