@@ -391,7 +391,7 @@ impl Run<'_> {
         let res = self.spec.resolution_m;
         TransientWindow {
             centre_m: [cell.1 as f64 * res, cell.0 as f64 * res],
-            radius_m: self.t.cost.transient_radius_m,
+            radius_m: self.t.cost().transient_radius_m,
             curve,
         }
     }
@@ -464,7 +464,7 @@ impl Run<'_> {
             cost: report.search_cost,
         };
         let edges =
-            (astar.cost.unwrap_or(0.0) / (self.t.cost.w_distance * self.spec.resolution_m)) as usize + 1;
+            (astar.cost.unwrap_or(0.0) / (self.t.cost().w_distance * self.spec.resolution_m)) as usize + 1;
         let cost_mismatch = !matches!(report.status, ReplanStatus::Exhausted { .. })
             && (costs_disagree(incremental.cost, astar.cost, edges)
                 || costs_disagree(pathfinding.cost, astar.cost, edges));
@@ -542,7 +542,7 @@ impl Run<'_> {
 
     /// One step of the run's scenario; `None` when the run is over.
     fn next<M: Meter>(&mut self, meter: &mut M, index: usize) -> Result<Option<StepSample>, ScenarioError> {
-        let curve_count = self.t.curves.len();
+        let curve_count = self.t.curves().len();
         match self.spec.scenario {
             Scenario::Ahead => {
                 // 1, 1.75, 2.5, 3.25, 4 m ahead in turn.
@@ -699,7 +699,7 @@ pub fn run<M: Meter>(
         )));
     }
     // Refuse an over-budget grid before the terrain and baselines allocate.
-    MemoryLayout::for_grid(n, n, traversability.curves.len(), config.worker_threads)
+    MemoryLayout::for_grid(n, n, traversability.curves().len(), config.worker_threads)
         .check(config.memory_budget_bytes)
         .map_err(|e| ScenarioError::Planner(PlannerError::Budget(e)))?;
     let res = spec.resolution_m;
@@ -711,7 +711,7 @@ pub fn run<M: Meter>(
     })?;
     let mut prior = slipnav::terrain::box_smoothed(&truth, spec.prior_smoothing_cells)?;
     let t = traversability;
-    let footprint = footprint_cells(&t.rover, res);
+    let footprint = footprint_cells(t.rover(), res);
     // Endpoints connected on the true terrain, so the drive can succeed.
     let (start, goal) = endpoints(&truth, t, n, footprint)
         .ok_or_else(|| ScenarioError::Spec(format!("no connected start and goal on seed {}", spec.seed)))?;
@@ -728,7 +728,7 @@ pub fn run<M: Meter>(
     }
     let window = TransientWindow {
         centre_m: [start.1 as f64 * res, start.0 as f64 * res],
-        radius_m: t.cost.transient_radius_m,
+        radius_m: t.cost().transient_radius_m,
         curve: 0,
     };
     let planner = IncrementalPlanner::new(

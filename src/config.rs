@@ -343,8 +343,8 @@ pub struct MapDefaults {
 /// let builtin = Profile::builtin()?;
 /// // A profile holds only the keys it changes; the rest are built in.
 /// let custom = Profile::from_toml_str("name = \"soft\"\n[cost]\nw-slip = 0.8\n", "example")?;
-/// assert_eq!(custom.traversability.cost.w_slip, 0.8);
-/// assert_eq!(custom.traversability.rover, builtin.traversability.rover);
+/// assert_eq!(custom.traversability.cost().w_slip, 0.8);
+/// assert_eq!(custom.traversability.rover(), builtin.traversability.rover());
 /// // It writes back as a complete profile that loads to the same values.
 /// let again = Profile::from_toml_str(&custom.to_toml()?, "round trip")?;
 /// assert_eq!(again, custom);
@@ -653,9 +653,13 @@ impl Profile {
             // 1 or 2, checked above.
             worker_threads: worker_threads as usize,
         };
+        // Checked again against the same bounds, in SI units; a refusal
+        // names the model's field, not the file's key.
+        let traversability =
+            Traversability::new(rover, cost, curves).map_err(|e| c.fail(e.name(), e.reason()))?;
         Ok(Self {
             name: file.name.clone(),
-            traversability: Traversability { rover, cost, curves },
+            traversability,
             map,
             planner,
         })
@@ -665,7 +669,7 @@ impl Profile {
     /// key filled in.
     fn to_file(&self) -> ProfileFile {
         let t = &self.traversability;
-        let (r, k, m, p) = (&t.rover, &t.cost, &self.map, &self.planner);
+        let (r, k, m, p) = (t.rover(), t.cost(), &self.map, &self.planner);
         ProfileFile {
             name: self.name.clone(),
             rover: RoverFile {
@@ -706,7 +710,7 @@ impl Profile {
                 max_expansions_per_replan: i64::try_from(p.max_expansions_per_replan).unwrap_or(i64::MAX),
                 worker_threads: i64::try_from(p.worker_threads).unwrap_or(i64::MAX),
             },
-            curves: t.curves.curves().iter().map(CurveFile::of).collect(),
+            curves: t.curves().curves().iter().map(CurveFile::of).collect(),
         }
     }
 
@@ -794,18 +798,21 @@ mod tests {
     #[test]
     fn a_partial_profile_overrides_only_what_it_names() {
         let p = Profile::from_toml_str("[cost]\nw-slip = 0.9\n[rover]\nmass-kg = 50\n", "t").unwrap();
-        assert_eq!(p.traversability.cost.w_slip, 0.9);
-        assert_eq!(p.traversability.rover.mass_kg, 50.0);
-        assert_eq!(p.traversability.rover.wheel_count, 4);
-        assert_eq!(p.traversability.curves.len(), 10);
+        assert_eq!(p.traversability.cost().w_slip, 0.9);
+        assert_eq!(p.traversability.rover().mass_kg, 50.0);
+        assert_eq!(p.traversability.rover().wheel_count, 4);
+        assert_eq!(p.traversability.curves().len(), 10);
     }
 
     #[test]
     fn curves_given_replace_the_whole_default_set() {
         let text = "[cost]\ncurve-mode = \"all\"\n[[curves]]\nslip-rate-per-s = 3\nmodel = \"logistic\"\ncoefficients = [80, 0.3, 12]\n";
         let p = Profile::from_toml_str(text, "t").unwrap();
-        assert_eq!(p.traversability.curves.len(), 1);
-        assert_eq!(p.traversability.curves.curves()[0].model(), CurveModel::Logistic);
+        assert_eq!(p.traversability.curves().len(), 1);
+        assert_eq!(
+            p.traversability.curves().curves()[0].model(),
+            CurveModel::Logistic
+        );
     }
 
     fn error_of(text: &str) -> String {
@@ -890,9 +897,9 @@ mod tests {
     #[test]
     fn written_curves_read_back_as_a_profile() {
         let p = Profile::builtin().unwrap();
-        let text = curves_to_toml(p.traversability.curves.curves(), CurveMode::Signed).unwrap();
+        let text = curves_to_toml(p.traversability.curves().curves(), CurveMode::Signed).unwrap();
         let again = Profile::from_toml_str(&text, "t").unwrap();
-        assert_eq!(again.traversability.curves, p.traversability.curves);
+        assert_eq!(again.traversability.curves(), p.traversability.curves());
     }
 
     #[test]
@@ -962,10 +969,13 @@ mod tests {
         assert_eq!(again, p);
         let r = (&again.traversability, &p.traversability);
         assert_eq!(
-            r.0.rover.wheel_angular_velocity_rad_s.to_bits(),
-            r.1.rover.wheel_angular_velocity_rad_s.to_bits()
+            r.0.rover().wheel_angular_velocity_rad_s.to_bits(),
+            r.1.rover().wheel_angular_velocity_rad_s.to_bits()
         );
-        assert_eq!(r.0.cost.max_roll_rad.to_bits(), r.1.cost.max_roll_rad.to_bits());
+        assert_eq!(
+            r.0.cost().max_roll_rad.to_bits(),
+            r.1.cost().max_roll_rad.to_bits()
+        );
         assert_eq!(again.to_toml().unwrap(), written);
     }
 

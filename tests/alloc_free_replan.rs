@@ -49,7 +49,7 @@ fn hundreds_of_replans_allocate_nothing_after_start_up() {
     let mut prior = slipnav::terrain::Dem::new(n, n, 0.1, averaged).unwrap();
     let profile = Profile::builtin().unwrap();
     let t = profile.traversability.clone();
-    let curves = t.curves.len();
+    let curves = t.curves().len();
     let window = |at: (usize, usize), curve: usize| TransientWindow {
         centre_m: [at.1 as f64 * 0.1, at.0 as f64 * 0.1],
         radius_m: 1.0,

@@ -207,7 +207,7 @@ fn fit_cli_groups_that_cannot_be_fitted_get_a_reason_row() {
     assert!(stdout.contains("curve-mode \"all\""), "{stdout}");
     assert!(stdout.contains("left out slip rate 2: not fitted"), "{stdout}");
     let loaded = Profile::load(&profile).unwrap();
-    assert_eq!(loaded.traversability.curves.len(), 1);
+    assert_eq!(loaded.traversability.curves().len(), 1);
     // Left in place when an assertion fails, for inspection.
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -367,13 +367,13 @@ fn fit_cli_synthetic_logs_fit_into_a_profile_that_plans() {
     let builtin = Profile::builtin().unwrap();
     let loaded = Profile::load(&fitted).unwrap();
     let (b, f) = (&builtin.traversability, &loaded.traversability);
-    assert_eq!(f.curves.len(), 10);
-    assert_eq!(f.cost.curve_mode, builtin.traversability.cost.curve_mode);
+    assert_eq!(f.curves().len(), 10);
+    assert_eq!(f.cost().curve_mode, builtin.traversability.cost().curve_mode);
     // Largest slip-ratio difference between fitted and true curves over the
     // per-wheel forces the planner can ask for: |F| <= (m r w |sdot| +
     // m g sin 10 deg) / 4 = (0.605*20 + 65.6)/4 = 19.4 N.
     let mut d = 0.0f64;
-    for (cb, cf) in b.curves.curves().iter().zip(f.curves.curves()) {
+    for (cb, cf) in b.curves().curves().iter().zip(f.curves().curves()) {
         assert_eq!(cb.slip_rate_per_s(), cf.slip_rate_per_s());
         for i in 0..=80 {
             let force = -20.0 + 0.5 * f64::from(i);
@@ -404,7 +404,7 @@ fn fit_cli_synthetic_logs_fit_into_a_profile_that_plans() {
     // Same edges, per-metre costs differing by at most W_s d (the slip term)
     // and at least w_d everywhere, so the optimal costs differ by at most a
     // fraction W_s d / w_d (plus f32 rounding of the stored edge costs).
-    let bound = b.cost.w_slip * d / b.cost.w_distance + 1e-5;
+    let bound = b.cost().w_slip * d / b.cost().w_distance + 1e-5;
     let relative = (with_fit.path.cost - with_truth.path.cost).abs() / with_truth.path.cost;
     assert!(
         relative <= bound,

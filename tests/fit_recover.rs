@@ -17,7 +17,7 @@ fn table2() -> Vec<Curve> {
     Profile::builtin()
         .unwrap()
         .traversability
-        .curves
+        .curves()
         .curves()
         .to_vec()
 }

@@ -261,7 +261,7 @@ fn run(case: Case, config: PlannerConfig) -> Result<(), TestCaseError> {
             }
             Op::Goal { to } => planner.set_goal(cell_at(&dem, to)).unwrap(),
             Op::Curve { k } => {
-                curve = k.map(|k| k % t.curves.len());
+                curve = k.map(|k| k % t.curves().len());
                 planner.set_window(&dem, curve.map(|k| window(rover, k))).unwrap();
             }
             Op::SameGoal => {
@@ -269,7 +269,7 @@ fn run(case: Case, config: PlannerConfig) -> Result<(), TestCaseError> {
                 planner.set_goal(goal).unwrap();
             }
             Op::Risk { kappa } => {
-                t.cost.risk_std = kappa;
+                t.set_risk_std(kappa).unwrap();
                 planner.set_risk_std(&dem, kappa).unwrap();
             }
         }
@@ -380,7 +380,7 @@ fn profile_and_map_changes_fall_back_to_a_full_replan() {
     .unwrap();
     planner.replan().unwrap();
     let mut heavier = t.clone();
-    heavier.cost.w_slip = 0.9;
+    heavier.set_w_slip(0.9).unwrap();
     let e = planner
         .set_traversability(&dem, heavier.clone(), CostModel::Proposed)
         .unwrap();

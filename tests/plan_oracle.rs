@@ -119,7 +119,7 @@ proptest! {
     ) {
         let text = if all_curves { "[cost]\ncurve-mode = \"all\"\n" } else { "" };
         let mut t = Profile::from_toml_str(text, "t").unwrap().traversability;
-        t.cost.risk_std = kappa;
+        t.set_risk_std(kappa).unwrap();
         let table = EdgeCosts::build(&dem, &t, CostModel::Proposed, None);
         let exact = EdgeCosts::build_exact(&dem, &t, CostModel::Proposed, None);
         let inner = |v: usize, n: usize| 3 + v % (n - 6);

@@ -4,7 +4,7 @@
 
 use clap::Args;
 use serde_json::{Value, json};
-use slipnav::config::{Profile, bounds};
+use slipnav::config::Profile;
 use slipnav::model::{CostModel, Traversability};
 use slipnav::plan::{Cell, PlanError, PlanReport, check_on_data, plan_on_dem};
 use slipnav::terrain::{self, Dem, TerrainKind, TerrainSpec};
@@ -328,10 +328,11 @@ pub fn traversability_with(
 ) -> Result<Traversability, String> {
     let mut t = profile.traversability.clone();
     if let Some(w) = ws {
-        t.cost.w_slip = bounds::W_SLIP.check(w).map_err(|e| format!("--ws {e}"))?;
+        t.set_w_slip(w).map_err(|e| format!("--ws {}", e.reason()))?;
     }
     if let Some(k) = risk_std {
-        t.cost.risk_std = bounds::RISK_STD.check(k).map_err(|e| format!("--risk-std {e}"))?;
+        t.set_risk_std(k)
+            .map_err(|e| format!("--risk-std {}", e.reason()))?;
     }
     Ok(t)
 }

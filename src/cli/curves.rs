@@ -42,7 +42,7 @@ pub fn run(args: &CurvesArgs, profile_path: Option<&Path>) -> CliResult {
     }
     let count = count_f as usize;
     let forces: Vec<f64> = (0..count).map(|i| from + i as f64 * step).collect();
-    let curves = profile.traversability.curves.curves();
+    let curves = profile.traversability.curves().curves();
     let table: Vec<Vec<f64>> = curves
         .iter()
         .map(|c| forces.iter().map(|&f| c.slip_ratio(f)).collect())

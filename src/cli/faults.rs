@@ -271,7 +271,7 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
             count,
             interval_s,
         } => {
-            let rover = load_profile(profile_path)?.traversability.rover;
+            let rover = *load_profile(profile_path)?.traversability.rover();
             let interval = seconds("interval-s", *interval_s)?;
             let w = rover.wheel_angular_velocity_rad_s;
             let n = corrupt_telemetry(&endpoint, *corrupt, *count, interval, w, rover.rim_speed_m_s())?;

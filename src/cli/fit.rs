@@ -194,7 +194,7 @@ fn write_synthetic(args: &FitArgs, profile: Option<&Path>) -> CliResult {
         force_max_n: args.force_max_n,
         ..SyntheticSpec::default()
     };
-    let curves = profile.traversability.curves.curves();
+    let curves = profile.traversability.curves().curves();
     let text = synthetic_log(curves, &spec)?;
     write_text(out, &text)?;
     outln!(

@@ -108,8 +108,8 @@ pub fn run_plan(args: &PlanArgs, profile_path: Option<&Path>) -> CliResult {
     outln!(
         "{} cost (W_s {}, risk-std {}), start ({}, {}) m -> goal ({}, {}) m",
         args.cost.name(),
-        traversability.cost.w_slip,
-        traversability.cost.risk_std,
+        traversability.cost().w_slip,
+        traversability.cost().risk_std,
         start_m[0],
         start_m[1],
         goal_m[0],

@@ -272,8 +272,8 @@ pub fn run_estimator(args: &EstimatorArgs, profile_path: Option<&Path>) -> CliRe
     let profile = load_profile(profile_path)?;
     let options = estimator::EstimatorOptions {
         endpoint: args.ipc.endpoint(),
-        rover: profile.traversability.rover,
-        curves: profile.traversability.curves.clone(),
+        rover: *profile.traversability.rover(),
+        curves: profile.traversability.curves().clone(),
         config: EstimatorConfig::DEFAULT,
     };
     let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);
@@ -292,8 +292,8 @@ pub fn run_sim_rover(args: &SimRoverArgs, profile_path: Option<&Path>) -> CliRes
     let (start_m, goal_m) = mission(&args.mission, &profile);
     let options = sim_rover::SimRoverOptions {
         endpoint: args.ipc.endpoint(),
-        rover: truth.traversability.rover,
-        true_curves: truth.traversability.curves.clone(),
+        rover: *truth.traversability.rover(),
+        true_curves: truth.traversability.curves().clone(),
         config: SimConfig {
             seed: args.noise_seed,
             ..SimConfig::DEFAULT

@@ -254,7 +254,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     }
     let rates: Vec<f64> = profile
         .traversability
-        .curves
+        .curves()
         .curves()
         .iter()
         .map(|c| c.slip_rate_per_s())

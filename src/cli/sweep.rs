@@ -127,7 +127,7 @@ pub fn run(args: &SweepArgs, profile_path: Option<&Path>) -> CliResult {
         start_m[1],
         goal_m[0],
         goal_m[1],
-        traversabilities.first().map_or(0.0, |t| t.cost.risk_std)
+        traversabilities.first().map_or(0.0, |t| t.cost().risk_std)
     );
     let mut header = format!("{:<10}", "W_s");
     for kind in &args.kinds {

@@ -17,7 +17,7 @@ const DT: f64 = 0.1;
 fn estimator() -> SlipEstimator {
     let profile = Profile::builtin().unwrap();
     let t = profile.traversability;
-    SlipEstimator::new(t.rover, t.curves, EstimatorConfig::DEFAULT).unwrap()
+    SlipEstimator::new(*t.rover(), t.curves().clone(), EstimatorConfig::DEFAULT).unwrap()
 }
 
 fn curve_index(est: &SlipEstimator, rate: f64) -> usize {
@@ -39,7 +39,7 @@ struct Run {
 impl Run {
     fn new(noise: f64, seed: u64) -> Self {
         Self {
-            rover: Profile::builtin().unwrap().traversability.rover,
+            rover: *Profile::builtin().unwrap().traversability.rover(),
             noise,
             gauss: Gaussian::new(seed),
         }
@@ -288,7 +288,7 @@ fn invalid_settings_are_refused_with_the_limit() {
         slope_window: MAX_WINDOW + 1,
         ..EstimatorConfig::DEFAULT
     };
-    let err = SlipEstimator::new(t.rover, t.curves.clone(), bad).unwrap_err();
+    let err = SlipEstimator::new(*t.rover(), t.curves().clone(), bad).unwrap_err();
     assert!(err.to_string().contains("slope_window"), "{err}");
     let bad = EstimatorConfig {
         enter_confidence: 0.9,
@@ -296,7 +296,7 @@ fn invalid_settings_are_refused_with_the_limit() {
         ..EstimatorConfig::DEFAULT
     };
     assert!(matches!(
-        SlipEstimator::new(t.rover, t.curves, bad),
+        SlipEstimator::new(*t.rover(), t.curves().clone(), bad),
         Err(EstimatorError::Confidence { .. })
     ));
 }

@@ -84,6 +84,22 @@ pub enum ParamError {
     },
 }
 
+impl ParamError {
+    /// The refused parameter's field name, e.g. `cost.w_slip`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ParamError::OutOfRange { name, .. } => name,
+        }
+    }
+
+    /// Why it was refused, with the range, without the name.
+    pub fn reason(&self) -> &str {
+        match self {
+            ParamError::OutOfRange { reason, .. } => reason,
+        }
+    }
+}
+
 /// `value` if it lies in `range`, else an error naming `name`.
 pub(crate) fn in_range(name: &'static str, value: f64, range: Range) -> Result<f64, ParamError> {
     range
@@ -143,14 +159,19 @@ pub struct EdgeEval {
 }
 
 /// The slip-and-cost model of one rover: everything an edge cost needs.
+///
+/// The fields are private so that every model in existence has passed
+/// [`RoverParams::checked`] and [`CostParams::checked`]: only
+/// [`Traversability::new`] and the checked setters build or change one,
+/// which is what guarantees the searches' `c >= w_d * l`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Traversability {
     /// Geometry and drive of the rover.
-    pub rover: RoverParams,
+    rover: RoverParams,
     /// Weights, normalisers and limits of the cost.
-    pub cost: CostParams,
+    cost: CostParams,
     /// The slip curves.
-    pub curves: CurveSet,
+    curves: CurveSet,
 }
 
 /// Whether the climbed inclination does not decrease from `i` to `j`
@@ -203,11 +224,65 @@ impl Traversability {
         })
     }
 
-    /// Checks the parameters of a model built field by field.
+    /// Checks the parameters again, as the planners do on entry. Every
+    /// model was checked when it was built or changed, so with the same
+    /// bounds this does not fail.
     pub fn check(&self) -> Result<(), ParamError> {
         self.rover.checked()?;
         self.cost.checked()?;
         Ok(())
+    }
+
+    /// Geometry and drive of the rover.
+    #[inline]
+    pub fn rover(&self) -> &RoverParams {
+        &self.rover
+    }
+
+    /// Weights, normalisers and limits of the cost.
+    #[inline]
+    pub fn cost(&self) -> &CostParams {
+        &self.cost
+    }
+
+    /// The slip curves.
+    #[inline]
+    pub fn curves(&self) -> &CurveSet {
+        &self.curves
+    }
+
+    /// New rover parameters if they pass [`RoverParams::checked`]; on an
+    /// error the model is unchanged.
+    pub fn set_rover(&mut self, rover: RoverParams) -> Result<(), ParamError> {
+        self.rover = rover.checked()?;
+        Ok(())
+    }
+
+    /// New cost parameters if they pass [`CostParams::checked`]; on an
+    /// error the model is unchanged.
+    pub fn set_cost(&mut self, cost: CostParams) -> Result<(), ParamError> {
+        self.cost = cost.checked()?;
+        Ok(())
+    }
+
+    /// A new slip weight `W_s`, checked like [`CostParams::checked`].
+    pub fn set_w_slip(&mut self, w_slip: f64) -> Result<(), ParamError> {
+        self.set_cost(CostParams { w_slip, ..self.cost })
+    }
+
+    /// A new risk weight `kappa` (MODEL.md section 3), checked like
+    /// [`CostParams::checked`].
+    pub fn set_risk_std(&mut self, risk_std: f64) -> Result<(), ParamError> {
+        self.set_cost(CostParams {
+            risk_std,
+            ..self.cost
+        })
+    }
+
+    /// New slip curves. A [`CurveSet`] is validated when built and the
+    /// cost's bounds do not involve it, so nothing can be refused here.
+    pub fn set_curves(&mut self, curves: CurveSet) {
+        self.curves = curves;
     }
 
     /// Pose at a cell facing the heading whose `(sin, cos)` is given.
@@ -354,7 +429,22 @@ mod tests {
         assert!(e.to_string().starts_with("rover.l_front_m must be in"), "{e}");
         let curves = crate::config::Profile::builtin().unwrap().traversability.curves;
         assert!(Traversability::new(long, params(), curves.clone()).is_err());
-        assert!(Traversability::new(rover, params(), curves).is_ok());
+        let mut t = Traversability::new(rover, params(), curves).unwrap();
+        // The setters refuse what the constructor refuses and leave the
+        // model as it was.
+        let before = t.clone();
+        assert_eq!(t.set_rover(long).unwrap_err().name(), "rover.l_front_m");
+        assert_eq!(t.set_w_slip(1.5).unwrap_err().name(), "cost.w_slip");
+        assert_eq!(t.set_risk_std(f64::NAN).unwrap_err().name(), "cost.risk_std");
+        let free = CostParams {
+            w_distance: 0.0,
+            ..params()
+        };
+        assert_eq!(t.set_cost(free).unwrap_err().name(), "cost.w_distance");
+        assert_eq!(t, before);
+        t.set_w_slip(0.9).unwrap();
+        t.set_risk_std(2.0).unwrap();
+        assert_eq!((t.cost().w_slip, t.cost().risk_std), (0.9, 2.0));
     }
 
     #[test]

@@ -181,8 +181,8 @@ impl CostTable {
     /// Rebuilds the tables in place for new parameters; allocates only when
     /// the new curve set is larger than any before.
     pub fn refill(&mut self, traversability: &Traversability, model: CostModel, resolution_m: f64) {
-        let c = &traversability.cost;
-        let curve_count = traversability.curves.len();
+        let c = traversability.cost();
+        let curve_count = traversability.curves().len();
         let pitch_step_rad = 2.0 * c.max_pitch_rad / f64::from(PITCH_CODE_MAX);
         let roll_step_rad = c.max_roll_rad / f64::from(ROLL_CODE_MAX);
         self.model = model;
@@ -203,7 +203,7 @@ impl CostTable {
         self.clamps.extend([[f32::MIN, f32::MAX]; MEAN_SETS]);
         self.clamps.extend(
             traversability
-                .curves
+                .curves()
                 .curves()
                 .iter()
                 .map(|k| k.clamp().map(|v| v as f32)),
@@ -235,11 +235,12 @@ impl CostTable {
     }
 
     fn fill_curve_sets(&mut self, t: &Traversability) {
+        let (curves, rover) = (t.curves(), t.rover());
         // (curves) x TABLE_NODES evaluations.
         for k in 0..self.curve_count {
             for j in 0..TABLE_NODES {
                 let pitch = self.node_pitch(j);
-                let raw = t.curves.raw_ratio_of(&t.rover, k, pitch).unwrap_or(f64::NAN) as f32;
+                let raw = curves.raw_ratio_of(rover, k, pitch).unwrap_or(f64::NAN) as f32;
                 // A non-finite output counts as the upper clamp (curve.rs).
                 self.nodes[(MEAN_SETS + k) * TABLE_NODES + j] = if raw.is_finite() { raw } else { f32::MAX };
             }
@@ -248,16 +249,17 @@ impl CostTable {
 
     /// (Re)fills the mean sets with `s_mean + kappa * s_std`.
     fn fill_mean_sets(&mut self, t: &Traversability, kappa: f64) {
+        let (curves, rover) = (t.curves(), t.rover());
         let sets = [
-            t.curves.applicable(CurveMode::Signed, true),
-            t.curves.applicable(CurveMode::Signed, false),
-            t.curves.applicable(CurveMode::All, true),
+            curves.applicable(CurveMode::Signed, true),
+            curves.applicable(CurveMode::Signed, false),
+            curves.applicable(CurveMode::All, true),
         ];
         // 3 x TABLE_NODES evaluations of every applicable curve.
         for (set, indices) in sets.iter().enumerate() {
             for j in 0..TABLE_NODES {
                 let pitch = self.node_pitch(j);
-                let v = t.curves.risk_at(&t.rover, indices, pitch, kappa);
+                let v = curves.risk_at(rover, indices, pitch, kappa);
                 self.nodes[set * TABLE_NODES + j] = v as f32;
             }
         }
@@ -265,7 +267,7 @@ impl CostTable {
 
     /// A new risk weight `kappa`: only the mean sets change.
     pub fn set_risk_std(&mut self, traversability: &Traversability) {
-        self.fill_mean_sets(traversability, traversability.cost.risk_std);
+        self.fill_mean_sets(traversability, traversability.cost().risk_std);
     }
 
     /// Bytes the tables hold.
@@ -393,7 +395,7 @@ mod tests {
     /// each curve, for the slip term; returns the worst error.
     fn worst_slip_error(t: &Traversability) -> f64 {
         let table = CostTable::new(t, CostModel::Proposed, 0.1);
-        let max = t.cost.max_pitch_rad;
+        let max = t.cost().max_pitch_rad;
         let mut worst: f64 = 0.0;
         // 65536 / 3 codes, each compared with the exact slip at the pitch
         // itself and half a code step either side (the rounding of `encode`).
@@ -407,7 +409,7 @@ mod tests {
                     Some(pitch - 1.0)
                 };
                 for source in
-                    std::iter::once(SlipSource::Mean).chain((0..t.curves.len()).map(SlipSource::Curve))
+                    std::iter::once(SlipSource::Mean).chain((0..t.curves().len()).map(SlipSource::Curve))
                 {
                     let curve = match source {
                         SlipSource::Curve(k) => Some(k),
@@ -429,7 +431,7 @@ mod tests {
     fn the_table_slip_is_within_its_bound_for_table2_with_and_without_risk() {
         for kappa in [0.0, 1.0, 3.0] {
             let mut t = Profile::builtin().unwrap().traversability;
-            t.cost.risk_std = kappa;
+            t.set_risk_std(kappa).unwrap();
             let worst = worst_slip_error(&t);
             assert!(worst <= slip_term_bound(kappa), "kappa {kappa}: {worst:e}");
             assert!(worst > 0.0, "a table is not exact");
@@ -457,8 +459,8 @@ mod tests {
                 Curve::new(1.0 + i as f64, *model, k, OutputUnit::Percent, [0.0, 1.0]).unwrap(),
                 Curve::new(-1.0 - i as f64, *model, k, OutputUnit::Percent, [0.0, 1.0]).unwrap(),
             ];
-            t.curves = CurveSet::new(curves, CurveMode::Signed).unwrap();
-            t.cost.risk_std = 1.0;
+            t.set_curves(CurveSet::new(curves, CurveMode::Signed).unwrap());
+            t.set_risk_std(1.0).unwrap();
             let worst = worst_slip_error(&t);
             assert!(worst <= slip_term_bound(1.0), "{model}: {worst:e}");
         }
@@ -468,8 +470,8 @@ mod tests {
     fn table_costs_are_within_1e4_of_the_exact_cost_for_the_paper_rover() {
         let t = Profile::builtin().unwrap().traversability;
         let table = CostTable::new(&t, CostModel::Proposed, 0.1);
-        let max_p = t.cost.max_pitch_rad;
-        let max_r = t.cost.max_roll_rad;
+        let max_p = t.cost().max_pitch_rad;
+        let max_r = t.cost().max_roll_rad;
         let mut worst: f64 = 0.0;
         // A grid of poses over the traversable range, both climb bits, every source.
         for i in 0..=200 {
@@ -519,8 +521,8 @@ mod tests {
         assert!((back.pitch_rad - pose.pitch_rad).abs() <= table.pitch_step_rad / 2.0 + 1e-15);
         assert!((back.roll_rad - pose.roll_rad.abs()).abs() <= table.roll_step_rad / 2.0 + 1e-15);
         let extreme = Pose {
-            roll_rad: t.cost.max_roll_rad,
-            pitch_rad: t.cost.max_pitch_rad,
+            roll_rad: t.cost().max_roll_rad,
+            pitch_rad: t.cost().max_pitch_rad,
         };
         assert!(table.encode(extreme, true).exists());
         assert_eq!(table.cost(EdgeRecord::NONE, 0, None), f32::INFINITY);
@@ -539,7 +541,7 @@ mod tests {
             true,
         );
         let (mean0, curve0) = (table.slip(record, None), table.slip(record, Some(2)));
-        t.cost.risk_std = 2.0;
+        t.set_risk_std(2.0).unwrap();
         table.set_risk_std(&t);
         assert_eq!(table, CostTable::new(&t, CostModel::Proposed, 0.1));
         let mut other = CostTable::new(&t, CostModel::Classical, 0.5);

@@ -606,7 +606,7 @@ impl PlannerCore {
         {
             return Err(REJECT_SEQ_REGRESSION);
         }
-        let curves = self.traversability.curves.len() as i64;
+        let curves = self.traversability.curves().len() as i64;
         let known_status = [
             ESTIMATE_NONE_TOO_SHORT,
             ESTIMATE_NONE_TOO_NOISY,
@@ -672,7 +672,7 @@ impl PlannerCore {
         let kappa = if on {
             self.rules.mismatch_risk_std
         } else {
-            self.traversability.cost.risk_std
+            self.traversability.cost().risk_std
         };
         if let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_mut()) {
             let _ = planner.set_risk_std(dem, kappa);
@@ -769,7 +769,7 @@ impl PlannerCore {
         }
         let window = self.curve.map(|curve| TransientWindow {
             centre_m: dem.cell_centre_m(start.0, start.1),
-            radius_m: self.traversability.cost.transient_radius_m,
+            radius_m: self.traversability.cost().transient_radius_m,
             curve,
         });
         if planner.window() != window.as_ref() {

@@ -11,7 +11,7 @@
 use super::grid::{DIRECTIONS, HEADING_SIN_COS, Heuristic, neighbour, step_length_m};
 use crate::model::cost::climb_not_decreasing;
 use crate::model::table::round_up_f32;
-use crate::model::{CostModel, CostTable, EdgeRecord, Heights, Pose, SlipSource, Traversability};
+use crate::model::{CostModel, CostTable, EdgeRecord, Heights, ParamError, Pose, SlipSource, Traversability};
 use crate::terrain::Dem;
 
 /// The online window (MODEL.md section 3): inside `radius_m` of the rover,
@@ -109,10 +109,12 @@ impl EdgeEvaluator {
         self.traversability = traversability;
     }
 
-    /// A new risk weight `kappa` (MODEL.md section 3): the mean tables change.
-    pub fn set_risk_std(&mut self, kappa: f64) {
-        self.traversability.cost.risk_std = kappa;
+    /// A new risk weight `kappa` (MODEL.md section 3): the mean tables
+    /// change. A `kappa` out of its bounds is refused and changes nothing.
+    pub fn set_risk_std(&mut self, kappa: f64) -> Result<(), ParamError> {
+        self.traversability.set_risk_std(kappa)?;
         self.table.set_risk_std(&self.traversability);
+        Ok(())
     }
 
     /// The pose every edge computation uses: at `(row, col)` facing
@@ -149,7 +151,7 @@ impl EdgeEvaluator {
             return EdgeRecord::NONE;
         }
         // Beyond the limits (checked exactly) the edge does not exist.
-        let Some(pose_to) = pose_of(to.0, to.1, dir).filter(|&p| self.traversability.cost.within_limits(p))
+        let Some(pose_to) = pose_of(to.0, to.1, dir).filter(|&p| self.traversability.cost().within_limits(p))
         else {
             return EdgeRecord::NONE;
         };
@@ -324,7 +326,7 @@ impl EdgeCosts {
             rows: dem.rows(),
             cols: dem.cols(),
             resolution_m: dem.resolution_m(),
-            w_distance: traversability.cost.w_distance,
+            w_distance: traversability.cost().w_distance,
             costs,
         }
     }

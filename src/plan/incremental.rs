@@ -331,12 +331,12 @@ impl IncrementalPlanner {
         check_inside(rows, cols, "start", start)?;
         check_inside(rows, cols, "goal", goal)?;
         let cells = dem.cell_count();
-        let layout = MemoryLayout::for_grid(rows, cols, traversability.curves.len(), config.worker_threads);
+        let layout = MemoryLayout::for_grid(rows, cols, traversability.curves().len(), config.worker_threads);
         layout.check(config.memory_budget_bytes)?;
-        let footprint_cells = footprint_cells(&traversability.rover, dem.resolution_m());
+        let footprint_cells = footprint_cells(traversability.rover(), dem.resolution_m());
         let start_i = (start.0 * cols + start.1) as u32;
         let goal_i = (goal.0 * cols + goal.1) as u32;
-        let h_per_cell = traversability.cost.w_distance * dem.resolution_m();
+        let h_per_cell = traversability.cost().w_distance * dem.resolution_m();
         let evaluator = EdgeEvaluator::new(&traversability, model, dem.resolution_m());
         let worker = if config.worker_threads > 1 {
             RecordWorker::start(dem, evaluator.clone())
@@ -554,10 +554,10 @@ impl IncrementalPlanner {
         if !(kappa.is_finite() && kappa >= 0.0) {
             return Err(PlannerError::BadRiskStd(kappa));
         }
-        if kappa.to_bits() == self.traversability().cost.risk_std.to_bits() {
+        if kappa.to_bits() == self.traversability().cost().risk_std.to_bits() {
             return Ok(());
         }
-        self.store.evaluator.set_risk_std(kappa);
+        self.store.evaluator.set_risk_std(kappa)?;
         self.restart_search();
         Ok(())
     }
@@ -580,7 +580,7 @@ impl IncrementalPlanner {
         self.check_map(dem)?;
         traversability.check()?;
         self.search
-            .set_h_per_cell(traversability.cost.w_distance * self.resolution_m);
+            .set_h_per_cell(traversability.cost().w_distance * self.resolution_m);
         self.store
             .evaluator
             .set_traversability(traversability, model, self.resolution_m);
@@ -957,12 +957,15 @@ mod tests {
     #[test]
     fn a_rover_wider_than_the_map_has_a_bounded_footprint_and_patches_recompute_every_edge() {
         let mut t = Profile::builtin().unwrap().traversability;
-        t.rover.l_front_m = 1e300;
-        assert_eq!(footprint_cells(&t.rover, 0.1), MAX_FOOTPRINT_CELLS);
-        let mut nan = t.rover;
+        let huge = RoverParams {
+            l_front_m: 1e300,
+            ..*t.rover()
+        };
+        assert_eq!(footprint_cells(&huge, 0.1), MAX_FOOTPRINT_CELLS);
+        let mut nan = huge;
         nan.track_m = f64::NAN;
         assert_eq!(footprint_cells(&nan, 0.1), MAX_FOOTPRINT_CELLS);
-        assert_eq!(footprint_cells(&t.rover, 0.0), MAX_FOOTPRINT_CELLS);
+        assert_eq!(footprint_cells(&huge, 0.0), MAX_FOOTPRINT_CELLS);
         let mut dem = bumpy(40);
         let build = |t: Traversability, dem: &Dem| {
             IncrementalPlanner::new(
@@ -975,11 +978,17 @@ mod tests {
                 None,
             )
         };
-        // The planner refuses such a rover outright...
-        assert!(matches!(build(t.clone(), &dem), Err(PlannerError::Params(_))));
+        // No model, hence no planner, holds such a rover...
+        let before = t.clone();
+        assert_eq!(t.set_rover(huge).unwrap_err().name(), "rover.l_front_m");
+        assert_eq!(t, before);
         // ...and the widest it accepts still reads past every edge of this map.
-        t.rover.l_front_m = crate::config::bounds::AXLE_OFFSET_M.hi;
-        assert!(footprint_cells(&t.rover, 0.1) > 40);
+        let widest = RoverParams {
+            l_front_m: crate::config::bounds::AXLE_OFFSET_M.hi,
+            ..*t.rover()
+        };
+        t.set_rover(widest).unwrap();
+        assert!(footprint_cells(t.rover(), 0.1) > 40);
         let mut p = build(t, &dem).unwrap();
         assert_eq!(p.replan().unwrap().status, ReplanStatus::NoPath);
         // A one-cell patch reaches every cell: no edge is left stale.
@@ -1010,5 +1019,25 @@ mod tests {
         p.set_tuning(0.5, 7).unwrap();
         assert_eq!(p.config().hysteresis_fraction, 0.5);
         assert_eq!(p.config().max_expansions_per_replan, 7);
+    }
+
+    #[test]
+    fn a_risk_weight_beyond_its_bound_is_refused_and_changes_nothing() {
+        let dem = bumpy(40);
+        let mut p = planner(&dem, PlannerConfig::DEFAULT);
+        let before = p.traversability().clone();
+        let e = p.set_risk_std(&dem, -1.0).unwrap_err();
+        assert!(matches!(e, PlannerError::BadRiskStd(_)), "{e}");
+        // Finite and >= 0 but above the profile's bound: the model refuses it.
+        let e = p
+            .set_risk_std(&dem, crate::config::MAX_RISK_STD * 2.0)
+            .unwrap_err();
+        assert!(
+            matches!(&e, PlannerError::Params(pe) if pe.name() == "cost.risk_std"),
+            "{e}"
+        );
+        assert_eq!(p.traversability(), &before);
+        p.set_risk_std(&dem, crate::config::MAX_RISK_STD).unwrap();
+        assert_eq!(p.traversability().cost().risk_std, crate::config::MAX_RISK_STD);
     }
 }

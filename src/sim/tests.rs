@@ -20,7 +20,7 @@ fn sim_on(dem: Dem, start: [f64; 2], heading: f64, seed: u64) -> SimRover {
         seed,
         ..SimConfig::DEFAULT
     };
-    SimRover::new(dem, t.rover, t.curves, config, start, heading).unwrap()
+    SimRover::new(dem, *t.rover(), t.curves().clone(), config, start, heading).unwrap()
 }
 
 /// A straight line of waypoints at `y` from `x0` to `x1`, one per cell.
@@ -56,15 +56,15 @@ fn on_level_ground_the_true_slip_settles_at_the_curve_value() {
     let profile = Profile::builtin().unwrap();
     let t = profile.traversability;
     let index = |rate: f64| {
-        t.curves
+        t.curves()
             .curves()
             .iter()
             .position(|c| c.slip_rate_per_s() == rate)
             .unwrap()
     };
     let level = 0.5
-        * (t.curves.slip_of(&t.rover, index(-1.0), 0.0).unwrap()
-            + t.curves.slip_of(&t.rover, index(1.0), 0.0).unwrap());
+        * (t.curves().slip_of(t.rover(), index(-1.0), 0.0).unwrap()
+            + t.curves().slip_of(t.rover(), index(1.0), 0.0).unwrap());
     assert!(
         (on_ramp - level).abs() > 0.05,
         "the ramp must start from another slip"
@@ -139,7 +139,7 @@ fn the_rover_arrives_at_the_speed_eq_1_gives() {
         }
     }
     let t = Profile::builtin().unwrap().traversability;
-    let speed = t.rover.rim_speed_m_s() * (1.0 - slip);
+    let speed = t.rover().rim_speed_m_s() * (1.0 - slip);
     let expected = 4.0 / speed;
     let at = arrived_at.expect("arrived");
     // The last waypoint counts as reached a tenth of a cell early, plus one step.
