@@ -923,7 +923,13 @@ pub fn parse_options_text(text: &str) -> Result<(CostModel, [f64; 2], [f64; 2], 
             }
             "mismatch_residual" => rules.mismatch_residual = real()?,
             "mismatch_duration_s" => rules.mismatch_duration_s = real()?,
-            "mismatch_risk_std" => rules.mismatch_risk_std = real()?,
+            // The planner refuses a weight beyond the profile's bound, so an
+            // options line carrying one is refused here rather than ignored.
+            "mismatch_risk_std" => {
+                rules.mismatch_risk_std = crate::config::bounds::RISK_STD
+                    .check(real()?)
+                    .map_err(|e| format!("options: mismatch_risk_std {e}"))?;
+            }
             _ => return Err(format!("options: unknown key '{key}'")),
         }
     }
