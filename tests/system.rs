@@ -140,13 +140,10 @@ fn four_roles_drive_a_ramp_mission_and_leave_nothing_behind() {
     // The true slip rose on the climb (the ramp's slip is well above level ground's).
     assert!(record.true_slip_max > record.true_slip_mean);
 
-    // A clean stop leaves no iceoryx2 resource of this domain behind, except
-    // the domain's persistent node counter, which iceoryx2 keeps on purpose
-    // (GlobalManagementSegment, has_ownership(false)) and every later node reuses.
-    let left: Vec<String> = domain_files()
-        .into_iter()
-        .filter(|f| !f.ends_with(".global_mgmt"))
-        .collect();
+    // A clean stop leaves no iceoryx2 resource of this domain behind, not
+    // even the node counter iceoryx2 keeps on purpose (the launcher removes
+    // it once the domain has no node left).
+    let left = domain_files();
     assert!(left.is_empty(), "left behind: {left:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

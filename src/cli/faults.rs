@@ -11,6 +11,7 @@ use slipnav::nodes::inject::{
     EstimateCorruption, MapCorruption, TelemetryCorruption, corrupt_estimates, corrupt_maps,
     corrupt_telemetry, flood_maps, signal_role,
 };
+use slipnav::nodes::ipc::{Endpoint, release_domain};
 use slipnav::nodes::replay::{load, replay};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -90,7 +91,8 @@ pub fn run_health(args: &HealthArgs) -> CliResult {
         return Err(format!("--interval-s must be 0.05..=3600, got {}", args.interval_s).into());
     }
     let interval = Duration::from_secs_f64(args.interval_s);
-    watch(&args.target.endpoint(), interval, args.count, &mut |view, now| {
+    let endpoint = args.target.endpoint();
+    let watched = watch(&endpoint, interval, args.count, &mut |view, now| {
         // The watch loop cannot be stopped from here, so a stdout that can
         // no longer be written ends the process: 0 when its reader closed
         // it (`slipnav health | head -3`), 1 with the reason otherwise.
@@ -101,7 +103,9 @@ pub fn run_health(args: &HealthArgs) -> CliResult {
             super::report_error(&*e);
             std::process::exit(1);
         }
-    })?;
+    });
+    release_domain(&endpoint);
+    watched?;
     Ok(())
 }
 
@@ -245,13 +249,19 @@ fn seconds(name: &str, s: f64) -> Result<Duration, String> {
 
 pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
     let endpoint = args.target.endpoint();
+    let injected = inject(args, profile_path, &endpoint);
+    release_domain(&endpoint);
+    injected
+}
+
+fn inject(args: &InjectArgs, profile_path: Option<&Path>, endpoint: &Endpoint) -> CliResult {
     match &args.action {
         InjectAction::Map {
             corrupt,
             count,
             interval_s,
         } => {
-            let n = corrupt_maps(&endpoint, *corrupt, *count, seconds("interval-s", *interval_s)?)?;
+            let n = corrupt_maps(endpoint, *corrupt, *count, seconds("interval-s", *interval_s)?)?;
             outln!("sent {n} corrupt map messages ({corrupt:?})");
         }
         InjectAction::Flood {
@@ -263,7 +273,7 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
             {
                 return Err("--rate-hz must be in (0, 100000] and --side in 1..=4096".into());
             }
-            let n = flood_maps(&endpoint, *rate_hz, seconds("seconds", *s)?, *side)?;
+            let n = flood_maps(endpoint, *rate_hz, seconds("seconds", *s)?, *side)?;
             outln!("sent {n} patches of {side} x {side} cells at {rate_hz} Hz");
         }
         InjectAction::Telemetry {
@@ -274,7 +284,7 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
             let rover = *load_profile(profile_path)?.traversability.rover();
             let interval = seconds("interval-s", *interval_s)?;
             let w = rover.wheel_angular_velocity_rad_s;
-            let n = corrupt_telemetry(&endpoint, *corrupt, *count, interval, w, rover.rim_speed_m_s())?;
+            let n = corrupt_telemetry(endpoint, *corrupt, *count, interval, w, rover.rim_speed_m_s())?;
             outln!("sent {n} bad telemetry samples ({corrupt:?})");
         }
         InjectAction::Estimate {
@@ -282,12 +292,12 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
             count,
             interval_s,
         } => {
-            let n = corrupt_estimates(&endpoint, *corrupt, *count, seconds("interval-s", *interval_s)?)?;
+            let n = corrupt_estimates(endpoint, *corrupt, *count, seconds("interval-s", *interval_s)?)?;
             outln!("sent {n} bad estimates ({corrupt:?})");
         }
         InjectAction::Silence { role, seconds: s } => {
             let pause = seconds("seconds", *s)?;
-            let pid = signal_role(&endpoint, role, rustix::process::Signal::STOP)?;
+            let pid = signal_role(endpoint, role, rustix::process::Signal::STOP)?;
             outln!("{role} (pid {pid}) stopped for {s} s");
             std::thread::sleep(pause);
             // A stopped role sends no heartbeat: resume it by the pid found.
@@ -305,7 +315,7 @@ pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
             } else {
                 rustix::process::Signal::TERM
             };
-            let pid = signal_role(&endpoint, role, signal)?;
+            let pid = signal_role(endpoint, role, signal)?;
             outln!(
                 "sent {} to {role} (pid {pid})",
                 if *hard { "SIGKILL" } else { "SIGTERM" }

@@ -9,7 +9,7 @@ use clap::Args;
 use slipnav::config::Profile;
 use slipnav::estimate::EstimatorConfig;
 use slipnav::model::CostModel;
-use slipnav::nodes::ipc::Endpoint;
+use slipnav::nodes::ipc::{Endpoint, release_domain};
 use slipnav::nodes::recorder::RecordOptions;
 use slipnav::nodes::{RoleRun, RunUntil, estimator, map_producer, planner, sim_rover};
 use slipnav::sim::SimConfig;
@@ -34,6 +34,13 @@ pub struct IpcArgs {
 impl IpcArgs {
     pub fn endpoint(&self) -> Endpoint {
         self.target.endpoint()
+    }
+
+    /// What a role's run returned, after releasing the domain if this
+    /// role's node was its last (see `ipc::release_domain`).
+    pub fn released<T, E>(&self, ran: Result<T, E>) -> Result<T, E> {
+        release_domain(&self.endpoint());
+        ran
     }
 
     /// The role's limits and recorder, with the profile it records.
@@ -247,7 +254,8 @@ pub fn run_map_producer(args: &MapProducerArgs, profile_path: Option<&Path>) -> 
         ..map_producer::MapProducerOptions::new(args.ipc.endpoint())
     };
     let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);
-    map_producer::run(&options, truth, &args.ipc.role_run(&record, &toml)?)?;
+    let run = args.ipc.role_run(&record, &toml)?;
+    args.ipc.released(map_producer::run(&options, truth, &run))?;
     Ok(())
 }
 
@@ -264,7 +272,8 @@ pub fn run_planner(args: &PlannerArgs, profile_path: Option<&Path>) -> CliResult
         rules: args.rules.rules()?,
     };
     let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);
-    planner::run(&options, &args.ipc.role_run(&record, &toml)?)?;
+    let run = args.ipc.role_run(&record, &toml)?;
+    args.ipc.released(planner::run(&options, &run))?;
     Ok(())
 }
 
@@ -277,7 +286,8 @@ pub fn run_estimator(args: &EstimatorArgs, profile_path: Option<&Path>) -> CliRe
         config: EstimatorConfig::DEFAULT,
     };
     let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);
-    estimator::run(&options, &args.ipc.role_run(&record, &toml)?)?;
+    let run = args.ipc.role_run(&record, &toml)?;
+    args.ipc.released(estimator::run(&options, &run))?;
     Ok(())
 }
 
@@ -303,7 +313,8 @@ pub fn run_sim_rover(args: &SimRoverArgs, profile_path: Option<&Path>) -> CliRes
         speed_up: args.speed_up,
     };
     let (record, toml) = (args.ipc.record.options()?, truth.to_toml()?);
-    sim_rover::run(&options, terrain, &args.ipc.role_run(&record, &toml)?)?;
+    let run = args.ipc.role_run(&record, &toml)?;
+    args.ipc.released(sim_rover::run(&options, terrain, &run))?;
     Ok(())
 }
 

@@ -106,6 +106,43 @@ impl Endpoint {
     }
 }
 
+/// Removes the domain's global management segment once no node of the
+/// domain is left, alive or dead, so that a finished system leaves nothing
+/// in /dev/shm. iceoryx2 keeps that segment (a 16-byte node counter) on
+/// purpose and never removes it itself. Removing it is safe without the
+/// domain to ourselves: a node id also carries its process id and creation
+/// time, so a counter that starts again from 0 cannot repeat an id, and a
+/// process that opened the segment just before keeps its own mapping.
+/// Returns whether the segment was removed.
+pub fn release_domain(endpoint: &Endpoint) -> bool {
+    let Ok(config) = endpoint.config() else {
+        return false;
+    };
+    let mut any_node = false;
+    let listed = Node::<Ipc>::list(&config, |_| {
+        any_node = true;
+        CallbackProgression::Stop
+    });
+    if listed.is_err() || any_node {
+        return false;
+    }
+    remove_global_segment(&config)
+}
+
+#[expect(
+    unsafe_code,
+    reason = "iceoryx2 marks the removal unsafe for processes still using the domain; \
+              release_domain checks that no node is left and explains why a late one is safe"
+)]
+fn remove_global_segment(config: &Config) -> bool {
+    // SAFETY: see release_domain: no node of the domain is listed, and node
+    // ids stay unique when the counter restarts.
+    matches!(
+        unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Ipc>(config) },
+        Ok(true)
+    )
+}
+
 /// Quiets iceoryx2's own logging to errors unless `IOX2_LOG_LEVEL` says
 /// otherwise (it warns once per process that no config file exists).
 pub fn init_logging() {

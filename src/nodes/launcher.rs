@@ -278,6 +278,9 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
         stop(&mut children, options.stop_grace);
         result
     };
+    // The roles are reaped and the launcher's node is gone: the domain's
+    // last resource can go too.
+    super::ipc::release_domain(endpoint);
     record.wall_s = monotonic_ns().saturating_sub(started_ns) as f64 * 1e-9;
     outcome.map(|()| record)
 }
