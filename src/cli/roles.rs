@@ -210,7 +210,15 @@ pub struct SimRoverArgs {
     pub map: MapArgs,
     #[command(flatten)]
     pub mission: MissionArgs,
-    /// Profile whose curves are the true sand (default: the planner's profile).
+    #[command(flatten)]
+    pub sim: SimArgs,
+}
+
+/// The simulated rover's own options, shared by `sim-rover` and `run`.
+#[derive(Debug, Clone, Args)]
+pub struct SimArgs {
+    /// Profile whose curves are the true sand for the simulated rover
+    /// (default: the planner's profile).
     #[arg(long, value_name = "FILE")]
     pub truth: Option<PathBuf>,
     /// Sim seconds per wall second.
@@ -219,6 +227,27 @@ pub struct SimRoverArgs {
     /// Seed of the telemetry noise.
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub noise_seed: u64,
+}
+
+impl SimArgs {
+    /// Refuses a speed-up that is not a positive number below 1e6.
+    pub fn check(&self) -> Result<(), String> {
+        check_positive("speed-up", self.speed_up)
+    }
+
+    /// The options as arguments again (for the launcher's sim-rover).
+    pub fn to_cli(&self) -> Vec<String> {
+        let mut out = vec![
+            "--speed-up".to_string(),
+            self.speed_up.to_string(),
+            "--noise-seed".to_string(),
+            self.noise_seed.to_string(),
+        ];
+        if let Some(truth) = &self.truth {
+            out.extend(["--truth".to_string(), truth.display().to_string()]);
+        }
+        out
+    }
 }
 
 /// Sim seconds per wall second by default: the 20 m demo mission (about
@@ -293,8 +322,8 @@ pub fn run_estimator(args: &EstimatorArgs, profile_path: Option<&Path>) -> CliRe
 
 pub fn run_sim_rover(args: &SimRoverArgs, profile_path: Option<&Path>) -> CliResult {
     let profile = load_profile(profile_path)?;
-    check_positive("speed-up", args.speed_up)?;
-    let truth = match &args.truth {
+    args.sim.check()?;
+    let truth = match &args.sim.truth {
         Some(path) => Profile::load(path)?,
         None => profile.clone(),
     };
@@ -305,12 +334,12 @@ pub fn run_sim_rover(args: &SimRoverArgs, profile_path: Option<&Path>) -> CliRes
         rover: *truth.traversability.rover(),
         true_curves: truth.traversability.curves().clone(),
         config: SimConfig {
-            seed: args.noise_seed,
+            seed: args.sim.noise_seed,
             ..SimConfig::DEFAULT
         },
         start_m,
         heading_rad: (goal_m[1] - start_m[1]).atan2(goal_m[0] - start_m[0]),
-        speed_up: args.speed_up,
+        speed_up: args.sim.speed_up,
     };
     let (record, toml) = (args.ipc.record.options()?, truth.to_toml()?);
     let run = args.ipc.role_run(&record, &toml)?;

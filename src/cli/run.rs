@@ -8,7 +8,7 @@ use super::common::{
     write_json,
 };
 use super::picture;
-use super::roles::{DEFAULT_SPEED_UP, map_args_to_cli, mission_to_cli};
+use super::roles::{SimArgs, map_args_to_cli, mission_to_cli};
 use crate::measure::nearest_rank;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -36,15 +36,8 @@ pub struct RunArgs {
     /// Cost model of the planner: proposed or classical.
     #[arg(long, value_name = "M", default_value = "proposed", value_parser = parse_cost_model)]
     pub cost: CostModel,
-    /// Profile whose curves are the true sand for the simulated rover.
-    #[arg(long, value_name = "FILE")]
-    pub truth: Option<PathBuf>,
-    /// Sim seconds per wall second.
-    #[arg(long, value_name = "X", default_value_t = DEFAULT_SPEED_UP)]
-    pub speed_up: f64,
-    /// Seed of the telemetry noise.
-    #[arg(long, value_name = "N", default_value_t = 1)]
-    pub noise_seed: u64,
+    #[command(flatten)]
+    pub sim: SimArgs,
     /// Give up after this many seconds of wall time.
     #[arg(long, value_name = "S", default_value_t = 300.0)]
     pub timeout_s: f64,
@@ -187,13 +180,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         )
         .into());
     }
-    if !(args.speed_up.is_finite() && args.speed_up > 0.0 && args.speed_up < 1e6) {
-        return Err(format!(
-            "--speed-up must be a positive number below 1e6, got {}",
-            args.speed_up
-        )
-        .into());
-    }
+    args.sim.check()?;
     // Load the map here too: a bad map fails with one line before any role starts.
     let dem = load_map(&args.map, &profile)?;
     let (start_m, goal_m) = mission(&args.mission, &profile);
@@ -211,11 +198,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     planner_args.extend(["--cost".to_string(), args.cost.name().to_string()]);
     let mut sim_args = map_args.clone();
     sim_args.extend(mission_args);
-    sim_args.extend(["--speed-up".to_string(), args.speed_up.to_string()]);
-    sim_args.extend(["--noise-seed".to_string(), args.noise_seed.to_string()]);
-    if let Some(truth) = &args.truth {
-        sim_args.extend(["--truth".to_string(), truth.display().to_string()]);
-    }
+    sim_args.extend(args.sim.to_cli());
     let options = LaunchOptions {
         exe,
         endpoint: args.target.endpoint(),
@@ -260,7 +243,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         .map(|c| c.slip_rate_per_s())
         .collect();
     let drawn = picture::draw_run(&args.svg, &dem, &record, &map_label(&args.map), &rates);
-    print_summary(&record, &map_label(&args.map), args.cost, args.speed_up)?;
+    print_summary(&record, &map_label(&args.map), args.cost, args.sim.speed_up)?;
     drawn?;
     outln!("picture: {}", args.svg.display());
     if !record.role_failures.is_empty() {
