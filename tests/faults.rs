@@ -277,11 +277,18 @@ fn a_killed_planner_restarts_cleans_up_and_plans_again() {
     for round in 0..10 {
         std::thread::sleep(Duration::from_millis(50 + rng.next_u64() % 200));
         system.kill("planner");
+        // The killed planner is reaped: nothing it published is stamped later.
+        let killed = monotonic_ns();
         system.restart("planner");
         let restarted = monotonic_ns();
-        // A new planner counts from 1: its first valid plan.
+        // A new planner counts from 1: its first valid plan. Plans the old
+        // one published before it died may still be queued, with low seqs
+        // too, so only a plan stamped after the kill counts; otherwise the
+        // next kill could land while the new planner is still starting.
         let (_, at) = watch
-            .wait_for(WAIT, |h| h.status & PLAN_VALID != 0 && h.stamp.seq <= 3)
+            .wait_for(WAIT, |h| {
+                h.status & PLAN_VALID != 0 && h.stamp.seq <= 3 && h.stamp.monotonic_ns > killed
+            })
             .unwrap_or_else(|| panic!("round {round}: no valid plan from the restarted planner"));
         worst_ms = worst_ms.max(ms(at - restarted));
         system.assert_alive();
