@@ -32,21 +32,9 @@ fn hundreds_of_replans_allocate_nothing_after_start_up() {
         resolution_m: 0.1,
     })
     .unwrap();
-    // The prior: the truth averaged over 3 x 3 cells (edges clamped).
-    let z = truth.elevations_m();
-    let at =
-        |r: isize, c: isize| z[r.clamp(0, n as isize - 1) as usize * n + c.clamp(0, n as isize - 1) as usize];
-    let averaged = (0..n * n)
-        .map(|i| {
-            let (r, c) = ((i / n) as isize, (i % n) as isize);
-            (-1..=1)
-                .flat_map(|dr| (-1..=1).map(move |dc| (dr, dc)))
-                .map(|(dr, dc)| at(r + dr, c + dc))
-                .sum::<f32>()
-                / 9.0
-        })
-        .collect();
-    let mut prior = slipnav::terrain::Dem::new(n, n, 0.1, averaged).unwrap();
+    // The prior: the truth averaged over 3 x 3 cells (edges clamped), as the
+    // map producer makes it.
+    let mut prior = slipnav::terrain::box_smoothed(&truth, 1).unwrap();
     let profile = Profile::builtin().unwrap();
     let t = profile.traversability.clone();
     let curves = t.curves().len();
