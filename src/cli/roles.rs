@@ -10,6 +10,7 @@ use slipnav::config::Profile;
 use slipnav::estimate::EstimatorConfig;
 use slipnav::model::CostModel;
 use slipnav::nodes::ipc::{Endpoint, release_domain};
+use slipnav::nodes::producer_core::RevealRule;
 use slipnav::nodes::recorder::RecordOptions;
 use slipnav::nodes::{RoleRun, RunUntil, estimator, map_producer, planner, sim_rover};
 use slipnav::sim::SimConfig;
@@ -277,9 +278,12 @@ pub fn run_map_producer(args: &MapProducerArgs, profile_path: Option<&Path>) -> 
     }
     let truth = load_map(&args.map, &profile)?;
     let options = map_producer::MapProducerOptions {
-        patch_size_m: args.patch_size_m,
-        lookahead_m: args.lookahead_m,
-        patch_step_m: args.patch_step_m,
+        reveal: RevealRule {
+            patch_size_m: args.patch_size_m,
+            lookahead_m: args.lookahead_m,
+            patch_step_m: args.patch_step_m,
+            ..RevealRule::DEFAULT
+        },
         ..map_producer::MapProducerOptions::new(args.ipc.endpoint())
     };
     let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);

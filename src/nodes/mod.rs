@@ -19,6 +19,7 @@ pub mod ipc;
 pub mod launcher;
 pub mod map_producer;
 pub mod planner;
+pub mod producer_core;
 pub mod recorder;
 pub mod replay;
 pub mod sim_rover;
