@@ -103,6 +103,16 @@ impl Range {
         }
     }
 
+    /// `(lo, hi)`.
+    pub const fn open(lo: f64, hi: f64) -> Self {
+        Self {
+            lo,
+            hi,
+            lo_open: true,
+            hi_open: true,
+        }
+    }
+
     /// `[lo, hi)`.
     pub const fn below(lo: f64, hi: f64) -> Self {
         Self {
@@ -210,8 +220,11 @@ pub mod bounds {
     pub const HYSTERESIS_FRACTION: Range = Range::below(0.0, 1.0);
     /// Planner threads (the flight computer has 2 cores).
     pub const WORKER_THREADS: [i64; 2] = [1, 2];
-    /// A curve's slip rate, 1/s (Table 2 spans -20 to 20).
-    pub const SLIP_RATE_PER_S: Range = Range::closed(-1_000.0, 1_000.0);
+    /// A curve's slip rate, 1/s (Table 2 spans -0.2 to 0.2). A test-bed run
+    /// at rate `q` lasts `1/q` s, so at 1 /s or more a 10 Hz log has at most
+    /// ten samples; a value that large is a label in percent per second
+    /// (MODEL.md section 6), refused with that hint.
+    pub const SLIP_RATE_PER_S: Range = Range::open(-1.0, 1.0);
     /// A curve coefficient (Table 2's largest is 2921).
     pub const COEFFICIENT: Range = Range::closed(-1e12, 1e12);
 }
@@ -587,11 +600,16 @@ impl Profile {
                 }
             };
             if cf.slip_rate_per_s.is_finite() {
-                c.number(
-                    &format!("{key}.slip-rate-per-s"),
-                    cf.slip_rate_per_s,
-                    SLIP_RATE_PER_S,
-                )?;
+                SLIP_RATE_PER_S.check(cf.slip_rate_per_s).map_err(|reason| {
+                    c.fail(
+                        &format!("{key}.slip-rate-per-s"),
+                        format!(
+                            "{reason} (in 1/s; the paper's labels are percent per second: label {} is {} /s)",
+                            cf.slip_rate_per_s,
+                            cf.slip_rate_per_s / 100.0
+                        ),
+                    )
+                })?;
             }
             for (j, &coefficient) in cf.coefficients.iter().enumerate() {
                 if coefficient.is_finite() {
