@@ -798,7 +798,7 @@ mod tests {
         assert_eq!(j["cost"]["risk_std"], 0.0);
         let curves = j["curves"].as_array().unwrap();
         assert_eq!(curves.len(), 10);
-        assert_eq!(curves[7]["slip_rate_per_s"], -5.0);
+        assert_eq!(curves[7]["slip_rate_per_s"], -0.05);
         assert_eq!(
             curves[7]["coefficients"],
             json!([-2824.0, 2921.0, -0.03337, -115.1])
@@ -824,7 +824,7 @@ mod tests {
 
     #[test]
     fn curves_given_replace_the_whole_default_set() {
-        let text = "[cost]\ncurve-mode = \"all\"\n[[curves]]\nslip-rate-per-s = 3\nmodel = \"logistic\"\ncoefficients = [80, 0.3, 12]\n";
+        let text = "[cost]\ncurve-mode = \"all\"\n[[curves]]\nslip-rate-per-s = 0.03\nmodel = \"logistic\"\ncoefficients = [80, 0.3, 12]\n";
         let p = Profile::from_toml_str(text, "t").unwrap();
         assert_eq!(p.traversability.curves().len(), 1);
         assert_eq!(
@@ -855,10 +855,10 @@ mod tests {
         assert!(e.contains("cost.risk-std") && e.contains("got 11"), "{e}");
         let e = error_of("curves = []\n");
         assert!(e.contains("empty"), "{e}");
-        let e = error_of("[[curves]]\nslip-rate-per-s = 1\nmodel = \"spline\"\ncoefficients = [1]\n");
+        let e = error_of("[[curves]]\nslip-rate-per-s = 0.01\nmodel = \"spline\"\ncoefficients = [1]\n");
         assert!(e.contains("curves[0].model") && e.contains("spline"), "{e}");
         let e = error_of(
-            "[[curves]]\nslip-rate-per-s = 1\nmodel = \"sigmoid\"\ncoefficients = [1, 2, nan, 4]\n[cost]\ncurve-mode = \"all\"\n",
+            "[[curves]]\nslip-rate-per-s = 0.01\nmodel = \"sigmoid\"\ncoefficients = [1, 2, nan, 4]\n[cost]\ncurve-mode = \"all\"\n",
         );
         assert!(e.contains("coefficient 2"), "{e}");
         let e = error_of("[planner]\nmemory-budget-mib = 0\n");
@@ -960,7 +960,7 @@ mod tests {
                 "curves[0].slip-rate-per-s",
             ),
             (
-                "[cost]\ncurve-mode = \"all\"\n[[curves]]\nslip-rate-per-s = 5\nmodel = \"logistic\"\ncoefficients = [80, 1e200, 12]\n",
+                "[cost]\ncurve-mode = \"all\"\n[[curves]]\nslip-rate-per-s = 0.05\nmodel = \"logistic\"\ncoefficients = [80, 1e200, 12]\n",
                 "curves[0].coefficients[1]",
             ),
         ];
@@ -971,6 +971,15 @@ mod tests {
                 "{text:?}: {e}"
             );
         }
+        // A profile written in the paper's labels (percent per second) is
+        // refused with the conversion, not taken 100 times too fast.
+        let e = error_of(
+            "[[curves]]\nslip-rate-per-s = -20\nmodel = \"sigmoid\"\ncoefficients = [1, 2, 3, 4]\n[cost]\ncurve-mode = \"all\"\n",
+        );
+        assert!(
+            e.contains("percent per second") && e.contains("is -0.2 /s"),
+            "{e}"
+        );
     }
 
     #[test]

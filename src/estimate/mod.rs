@@ -253,8 +253,6 @@ pub struct SlipEstimator {
     rover: RoverParams,
     curves: CurveSet,
     config: EstimatorConfig,
-    /// Curve indices sorted by slip rate, and the rates, for the intervals.
-    by_rate: Vec<usize>,
     /// Raw `(time, slip, pitch)` of the samples behind the smoothed ring:
     /// `smoothing_window + slope_window - 1` at most.
     raw: Deque<(f64, f64, f64), RAW_CAPACITY>,
@@ -305,14 +303,10 @@ impl SlipEstimator {
         if !(rover.wheel_radius_m.is_finite() && rover.wheel_radius_m > 0.0) {
             return Err(EstimatorError::WheelRadius(rover.wheel_radius_m));
         }
-        let rates: Vec<f64> = curves.curves().iter().map(|c| c.slip_rate_per_s()).collect();
-        let mut by_rate: Vec<usize> = (0..rates.len()).collect();
-        by_rate.sort_by(|&a, &b| rates[a].total_cmp(&rates[b]));
         Ok(Self {
             rover,
             curves,
             config,
-            by_rate,
             raw: Deque::new(),
             smoothed: Deque::new(),
             noise_variance: 0.0,
@@ -576,16 +570,17 @@ impl SlipEstimator {
     /// Probability that a normal `(mean, std)` falls in curve `k`'s interval
     /// of slip rates (between the midpoints to its neighbours by rate).
     fn probability_in_interval(&self, k: usize, mean: f64, std: f64) -> f64 {
-        let Some(pos) = self.by_rate.iter().position(|&i| i == k) else {
+        let by_rate = self.curves.by_rate();
+        let Some(pos) = by_rate.iter().position(|&i| i == k) else {
             return 0.0;
         };
-        let rate = |p: usize| self.curves.curves()[self.by_rate[p]].slip_rate_per_s();
+        let rate = |p: usize| self.curves.curves()[by_rate[p]].slip_rate_per_s();
         let lo = if pos == 0 {
             f64::NEG_INFINITY
         } else {
             0.5 * (rate(pos - 1) + rate(pos))
         };
-        let hi = if pos + 1 == self.by_rate.len() {
+        let hi = if pos + 1 == by_rate.len() {
             f64::INFINITY
         } else {
             0.5 * (rate(pos) + rate(pos + 1))

@@ -2,16 +2,14 @@
 //! runs: 10 Hz, the wheel at the profile's angular velocity, the body
 //! velocity following a slip ratio that changes at a constant rate.
 //!
-//! Slip ratios beyond [0, 1] do occur here: at 10 or 20 per second the slip
-//! ratio of eq. 1 leaves [0, 1] within a second, which eq. 1 allows
-//! (`s > 1` is a body moving backwards under forward-turning wheels). The
-//! estimator only sees eq. 1, so these runs test exactly what it computes.
+//! The rates are Table 2's, in 1/s (its labels / 100, MODEL.md section 6):
+//! 0.01 to 0.2 per second, so a run's slip stays well inside [0, 1].
 
 use super::*;
 use crate::config::Profile;
 use crate::rng::{Gaussian, SplitMix64};
 
-const RATES: [f64; 10] = [1.0, 2.0, 5.0, 10.0, 20.0, -1.0, -2.0, -5.0, -10.0, -20.0];
+const RATES: [f64; 10] = [0.01, 0.02, 0.05, 0.1, 0.2, -0.01, -0.02, -0.05, -0.1, -0.2];
 const DT: f64 = 0.1;
 
 fn estimator() -> SlipEstimator {
@@ -105,54 +103,83 @@ fn each_constant_slip_rate_selects_its_curve_exactly_after_the_stated_delay() {
     }
 }
 
+/// Runs a ramp at `rate` with relative `noise` (the slip from 0.05 to 0.95,
+/// at most 30 s): the sample at which the right curve was first selected,
+/// how many estimates named another curve, and the switches.
+fn select_on_ramp(rate: f64, noise: f64, seed: u64, dropped: f64) -> (Option<usize>, usize, u64) {
+    let samples = ((0.9 / rate.abs() / DT) as usize).min(300);
+    let mut est = estimator();
+    let want = curve_index(&est, rate);
+    let mut run = Run::new(noise, seed);
+    let mut drop = SplitMix64::new(seed);
+    let duration = samples as f64 * DT;
+    let (mut first, mut wrong, mut switches) = (None, 0, 0);
+    for i in 0..samples {
+        // Some samples never arrive (gaps below max_gap_s).
+        if drop.next_f64() < dropped {
+            continue;
+        }
+        let t = i as f64 * DT;
+        let e = est
+            .update(&run.sample(t, ramp_slip(rate, duration, t), 0.0))
+            .unwrap();
+        if first.is_none() && e.selected_curve == Some(want) {
+            first = Some(i + 1);
+        }
+        wrong += usize::from(e.selected_curve.is_some_and(|k| k != want));
+        switches = e.curve_switches;
+    }
+    (first, wrong, switches)
+}
+
 #[test]
-fn noisy_telemetry_selects_the_right_curve_and_never_flaps() {
+fn noisy_telemetry_selects_the_right_curve_or_none_and_never_flaps() {
     let delay = EstimatorConfig::DEFAULT.first_selection_samples();
     for (seed, rate) in RATES.into_iter().enumerate() {
-        let mut est = estimator();
-        let want = curve_index(&est, rate);
-        // 1 % noise on the wheel speed and on the odometry velocity: about
-        // 0.014 slip-ratio noise per sample.
-        let mut run = Run::new(0.01, seed as u64 + 10);
-        let mut last = None;
-        for i in 0..60 {
-            let t = i as f64 * DT;
-            let e = est.update(&run.sample(t, ramp_slip(rate, 6.0, t), 0.0)).unwrap();
-            last = Some(e);
-            if i + 1 >= delay + 5 {
-                assert_eq!(e.selected_curve, Some(want), "rate {rate} at sample {}", i + 1);
-            }
+        let seed = seed as u64 + 10;
+        // 0.2 % noise on the wheel speed and the odometry velocity (about
+        // 0.003 slip-ratio noise per sample): every curve, a sample or two
+        // after the delay.
+        let (first, wrong, switches) = select_on_ramp(rate, 0.002, seed, 0.0);
+        assert!(
+            first.is_some_and(|at| at <= delay + 2),
+            "rate {rate}: first at {first:?}"
+        );
+        assert_eq!((wrong, switches), (0, 1), "rate {rate}");
+        // 1 % noise (about 0.014 per sample): the slope's standard error,
+        // about 0.005 /s, is as wide as the +-0.01 and +-0.02 curves'
+        // intervals, so those are never chosen with confidence; the others
+        // still are at once. Never a wrong curve, never a flap.
+        let (first, wrong, switches) = select_on_ramp(rate, 0.01, seed, 0.0);
+        if rate.abs() >= 0.05 {
+            assert_eq!(first, Some(delay), "rate {rate}");
+            assert_eq!(switches, 1, "rate {rate}");
+        } else {
+            assert_eq!((first, switches), (None, 0), "rate {rate}");
         }
-        assert_eq!(last.unwrap().curve_switches, 1, "rate {rate}: flapped");
+        assert_eq!(wrong, 0, "rate {rate}");
     }
 }
 
 #[test]
 fn missing_samples_do_not_make_it_flap() {
     for (seed, rate) in RATES.into_iter().enumerate() {
-        let mut est = estimator();
-        let want = curve_index(&est, rate);
-        let mut run = Run::new(0.01, seed as u64 + 100);
-        let mut drop = SplitMix64::new(seed as u64);
-        let mut final_estimate = None;
-        for i in 0..80 {
-            // A quarter of the samples never arrive (gaps below max_gap_s).
-            if drop.next_f64() < 0.25 {
-                continue;
-            }
-            let t = i as f64 * DT;
-            final_estimate = Some(est.update(&run.sample(t, ramp_slip(rate, 8.0, t), 0.0)).unwrap());
+        // A quarter of the samples never arrive. At 0.2 /s the whole ramp
+        // is 45 samples, of which about 34 arrive, where a selection needs 33
+        // in a row: it may not come, but nothing else may.
+        let (first, wrong, switches) = select_on_ramp(rate, 0.002, seed as u64 + 100, 0.25);
+        if rate.abs() < 0.2 {
+            assert!(first.is_some(), "rate {rate}");
         }
-        let e = final_estimate.unwrap();
-        assert_eq!(e.selected_curve, Some(want), "rate {rate}");
-        assert_eq!(e.curve_switches, 1, "rate {rate}: flapped");
+        assert_eq!(wrong, 0, "rate {rate}");
+        assert!(switches <= 1, "rate {rate}: flapped");
     }
 }
 
 #[test]
 fn steady_slip_with_noise_is_no_estimate_rather_than_a_flapping_one() {
     // Level driving at constant slip: the true rate is 0, exactly between
-    // the -1 and +1 curves, so no curve can be chosen with confidence.
+    // the -0.01 and +0.01 /s curves, so no curve can be chosen with confidence.
     let mut est = estimator();
     let mut run = Run::new(0.01, 7);
     let mut confident = 0;
@@ -179,17 +206,17 @@ fn steady_slip_with_noise_is_no_estimate_rather_than_a_flapping_one() {
 #[test]
 fn a_change_of_rate_switches_once_after_the_hysteresis() {
     let mut est = estimator();
-    let plus = curve_index(&est, 5.0);
-    let minus = curve_index(&est, -5.0);
+    let plus = curve_index(&est, 0.05);
+    let minus = curve_index(&est, -0.05);
     let mut run = Run::new(0.005, 3);
     let mut switched_at = None;
     for i in 0..100 {
         let t = i as f64 * DT;
-        // +5 /s for 5 s up to 25.05, then -5 /s back down.
+        // +0.05 /s for 5 s up to 0.3, then -0.05 /s back down.
         let slip = if t < 5.0 {
-            0.05 + 5.0 * t
+            0.05 + 0.05 * t
         } else {
-            25.05 - 5.0 * (t - 5.0)
+            0.3 - 0.05 * (t - 5.0)
         };
         let e = est.update(&run.sample(t, slip, 0.0)).unwrap();
         if i == 49 {
@@ -199,7 +226,7 @@ fn a_change_of_rate_switches_once_after_the_hysteresis() {
             switched_at = Some(i);
         }
     }
-    let at = switched_at.expect("switched to -5");
+    let at = switched_at.expect("switched to -0.05");
     // The slope window must turn over (20 samples) and ten votes agree.
     assert!(at <= 50 + 20 + 10, "switched only at sample {at}");
     assert_eq!(est.switches, 2);
@@ -215,7 +242,7 @@ fn residual_is_observed_minus_the_selected_curve_at_the_mean_pitch() {
     let mut last = None;
     for i in 0..40 {
         let t = i as f64 * DT;
-        let slip = 0.05 + 2.0 * t;
+        let slip = 0.05 + 0.02 * t;
         history.push(slip);
         last = Some(est.update(&run.sample(t, slip, pitch)).unwrap());
     }

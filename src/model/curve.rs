@@ -390,6 +390,8 @@ pub struct CurveSet {
     positive: Vec<usize>,
     negative: Vec<usize>,
     every: Vec<usize>,
+    /// Every index, sorted by slip rate (ascending).
+    by_rate: Vec<usize>,
 }
 
 impl CurveSet {
@@ -418,17 +420,26 @@ impl CurveSet {
             }
         }
         let every = (0..curves.len()).collect();
+        let mut by_rate: Vec<usize> = (0..curves.len()).collect();
+        by_rate.sort_by(|&a, &b| curves[a].slip_rate_per_s.total_cmp(&curves[b].slip_rate_per_s));
         Ok(Self {
             curves,
             positive,
             negative,
             every,
+            by_rate,
         })
     }
 
     /// The curves, in the set's order.
     pub fn curves(&self) -> &[Curve] {
         &self.curves
+    }
+
+    /// Every curve index, sorted by slip rate from the most negative up
+    /// (rates are distinct in a valid set).
+    pub fn by_rate(&self) -> &[usize] {
+        &self.by_rate
     }
 
     /// Number of curves.

@@ -6,6 +6,7 @@ pub mod cost;
 pub mod curve;
 pub mod pose;
 pub mod rover;
+pub mod sand;
 pub mod slip;
 pub mod table;
 pub mod traction;

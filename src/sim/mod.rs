@@ -4,31 +4,26 @@
 //! wheel telemetry every `dt_s` of sim time (10 Hz by default) with seeded
 //! noise.
 //!
-//! Slip. At pitch `theta` (eq. 9-14 at the rover's point and heading) and
-//! slip rate `sdot`, the true curve set gives a quasi-static slip
-//! `s*(theta, sdot)`: each curve `k` at its own per-wheel force `F_k` (eq. 7,
-//! MODEL.md section 3), interpolated linearly in slip rate between the two
-//! curves whose rates bracket `sdot` (the end curves beyond the ends). The
-//! true slip follows it with a first-order lag of time constant
-//! `slip_time_constant_s` (tau):
-//!
-//! `tau * ds/dt = s*(theta, ds/dt) - s`,
-//!
-//! stepped explicitly with the slip rate of the step before inside `s*`:
-//! `ds/dt_n = (s*(theta_n, ds/dt_(n-1)) - s_(n-1)) / tau`, then
-//! `s_n = s_(n-1) + ds/dt_n * dt` (with `dt <= tau`, a convex step, so `s`
-//! stays within the curves' [0, 1]). Solving the implicit equation instead
-//! is ill-posed: Table 2's curves are not monotonic in slip rate, the
-//! equation then has several roots, and the slip would jump between them.
-//! The slip rate is real and non-zero where the slope changes, and zero on
-//! steady ground, where the slip settles at the curves' value at rate 0
-//! (midway between the -1 and +1 curves of Table 2).
+//! Slip (MODEL.md section 8). The true curve set gives the sand's
+//! quasi-static slip `s*(theta, sdot)` and its steady slip
+//! `s0(theta) = s*(theta, 0)` ([`crate::model::sand`]). The rate that drives
+//! the sand is the one the terrain imposes, not the slip's own derivative:
+//! `q(t) = d/dt s0(theta(t))`, the finite difference over the step of the
+//! steady slip at the rover's pitch, low-passed with time constant `tau`
+//! (`slip_time_constant_s`). The slip follows `s*(theta, q)` with the same
+//! lag: `tau ds/dt = s*(theta, q) - s`, both stepped explicitly
+//! (`x_n = x_(n-1) + (target - x_(n-1)) dt / tau`, with `dt <= tau` a convex
+//! step, so `s` stays within the curves' [0, 1]). On steady ground `q`
+//! decays to 0 and the slip settles at `s0` with a slip rate of one sign
+//! (feeding `ds/dt` back into `s*` instead chatters between the +0.01 and
+//! -0.01 /s curves every step). The reported slip rate is `ds/dt`.
 //! The body velocity is `v = r w (1 - s)` (eq. 1, driving).
 //!
 //! How it differs from the paper's simulator: no wheel-soil terramechanics,
 //! no sinkage or body dynamics; the rover turns in place towards the next
 //! waypoint and drives straight at it; one slip for all wheels.
 
+use crate::model::sand::{quasi_static_slip, steady_slip};
 use crate::model::{CurveSet, RoverParams, pose_at_point};
 use crate::rng::Gaussian;
 use crate::terrain::Dem;
@@ -125,8 +120,10 @@ pub struct TrueState {
     pub odometer_m: f64,
     /// True slip ratio.
     pub slip: f64,
-    /// True slip rate, 1/s.
+    /// True slip rate `ds/dt`, 1/s.
     pub slip_rate_per_s: f64,
+    /// The slip rate the terrain imposes on the sand (`q`, low-passed), 1/s.
+    pub imposed_rate_per_s: f64,
     /// What the rover is doing.
     pub status: RoverStatus,
     /// Mean true slip over the driving steps so far.
@@ -135,6 +132,93 @@ pub struct TrueState {
     pub slip_max: f64,
     /// Mean `|slip rate|` so far, 1/s.
     pub slip_rate_mean_abs_per_s: f64,
+    /// What a run measures (MODEL.md section 8), over the driving steps so far.
+    pub stats: DriveStats,
+}
+
+/// What a run measures, over driving time (MODEL.md section 8): every
+/// driving step of `dt` counts once, so these are time statistics, not
+/// path-node ones.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DriveStats {
+    steps: u64,
+    slip_sum: f64,
+    slip_square_sum: f64,
+    slip_max: f64,
+    rate_abs_sum: f64,
+    rate_square_sum: f64,
+    /// `sum(s dt)`, seconds: the energy proxy.
+    slip_time_s: f64,
+    /// Driving time, seconds.
+    time_s: f64,
+}
+
+impl DriveStats {
+    /// Counts one driving step of `dt_s` at `slip` and `slip_rate_per_s`.
+    pub fn push(&mut self, slip: f64, slip_rate_per_s: f64, dt_s: f64) {
+        self.steps += 1;
+        self.slip_sum += slip;
+        self.slip_square_sum += slip * slip;
+        self.slip_max = self.slip_max.max(slip);
+        self.rate_abs_sum += slip_rate_per_s.abs();
+        self.rate_square_sum += slip_rate_per_s * slip_rate_per_s;
+        self.slip_time_s += slip * dt_s;
+        self.time_s += dt_s;
+    }
+
+    /// Driving steps counted.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn mean_of(&self, sum: f64) -> f64 {
+        if self.steps == 0 {
+            0.0
+        } else {
+            sum / self.steps as f64
+        }
+    }
+
+    /// Population std from a sum and a sum of squares.
+    fn std_of(&self, sum: f64, square_sum: f64) -> f64 {
+        let mean = self.mean_of(sum);
+        (self.mean_of(square_sum) - mean * mean).max(0.0).sqrt()
+    }
+
+    /// Mean true slip ratio.
+    pub fn slip_mean(&self) -> f64 {
+        self.mean_of(self.slip_sum)
+    }
+
+    /// Population std of the true slip ratio.
+    pub fn slip_std(&self) -> f64 {
+        self.std_of(self.slip_sum, self.slip_square_sum)
+    }
+
+    /// Largest true slip ratio.
+    pub fn slip_max(&self) -> f64 {
+        self.slip_max
+    }
+
+    /// Mean `|ds/dt|`, 1/s.
+    pub fn rate_mean_abs_per_s(&self) -> f64 {
+        self.mean_of(self.rate_abs_sum)
+    }
+
+    /// Population std of `|ds/dt|`, 1/s.
+    pub fn rate_std_abs_per_s(&self) -> f64 {
+        self.std_of(self.rate_abs_sum, self.rate_square_sum)
+    }
+
+    /// `sum(s dt)`, seconds (the energy proxy).
+    pub fn slip_time_s(&self) -> f64 {
+        self.slip_time_s
+    }
+
+    /// Driving time, seconds.
+    pub fn driving_time_s(&self) -> f64 {
+        self.time_s
+    }
 }
 
 /// Telemetry of a step, with noise.
@@ -164,14 +248,16 @@ pub struct SimRover {
     terrain: Dem,
     rover: RoverParams,
     curves: CurveSet,
-    /// Curve indices sorted by slip rate.
-    by_rate: Vec<usize>,
     config: SimConfig,
     noise: Gaussian,
     position_m: [f64; 2],
     heading_rad: f64,
     slip: f64,
     slip_rate_per_s: f64,
+    /// The rate the terrain imposes, low-passed (`q`), 1/s.
+    imposed_rate_per_s: f64,
+    /// The steady slip at the pitch of the step before.
+    steady_before: f64,
     time_s: f64,
     odometer_m: f64,
     /// The plan being followed (capacity fixed at construction).
@@ -179,10 +265,7 @@ pub struct SimRover {
     next: usize,
     status: RoverStatus,
     last_pose: (f64, f64),
-    driving_steps: u64,
-    slip_sum: f64,
-    slip_max: f64,
-    rate_abs_sum: f64,
+    stats: DriveStats,
 }
 
 impl SimRover {
@@ -219,35 +302,31 @@ impl SimRover {
                 y_m: start_m[1],
             });
         }
-        let rates: Vec<f64> = curves.curves().iter().map(|c| c.slip_rate_per_s()).collect();
-        let mut by_rate: Vec<usize> = (0..rates.len()).collect();
-        by_rate.sort_by(|&a, &b| rates[a].total_cmp(&rates[b]));
         let capacity = terrain.cell_count();
         let mut sim = Self {
             terrain,
             rover,
             curves,
-            by_rate,
             config,
             noise: Gaussian::new(config.seed),
             position_m: start_m,
             heading_rad,
             slip: 0.0,
             slip_rate_per_s: 0.0,
+            imposed_rate_per_s: 0.0,
+            steady_before: 0.0,
             time_s: 0.0,
             odometer_m: 0.0,
             path: Vec::with_capacity(capacity),
             next: 0,
             status: RoverStatus::Waiting,
             last_pose: (0.0, 0.0),
-            driving_steps: 0,
-            slip_sum: 0.0,
-            slip_max: 0.0,
-            rate_abs_sum: 0.0,
+            stats: DriveStats::default(),
         };
         // Start settled: the slip the ground under the rover gives at rate 0.
         sim.last_pose = sim.pose_here().unwrap_or((0.0, 0.0));
-        sim.slip = sim.quasi_static_slip(sim.last_pose.1, 0.0);
+        sim.slip = sim.steady_slip(sim.last_pose.1);
+        sim.steady_before = sim.slip;
         Ok(sim)
     }
 
@@ -295,26 +374,14 @@ impl SimRover {
         }
     }
 
-    /// Quasi-static slip at `pitch_rad` and slip rate `rate`: the curves
-    /// interpolated linearly in slip rate (see the module doc).
-    pub fn quasi_static_slip(&self, pitch_rad: f64, rate: f64) -> f64 {
-        let slip_of = |p: usize| {
-            self.curves
-                .slip_of(&self.rover, self.by_rate[p], pitch_rad)
-                .unwrap_or(1.0)
-        };
-        let rate_of = |p: usize| self.curves.curves()[self.by_rate[p]].slip_rate_per_s();
-        let last = self.by_rate.len() - 1;
-        if self.by_rate.len() == 1 || rate <= rate_of(0) {
-            return slip_of(0);
-        }
-        if rate >= rate_of(last) {
-            return slip_of(last);
-        }
-        let hi = (1..=last).find(|&p| rate_of(p) >= rate).unwrap_or(last);
-        let lo = hi - 1;
-        let f = (rate - rate_of(lo)) / (rate_of(hi) - rate_of(lo));
-        slip_of(lo) * (1.0 - f) + slip_of(hi) * f
+    /// The sand's quasi-static slip `s*(pitch, rate)` (MODEL.md section 8).
+    pub fn quasi_static_slip(&self, pitch_rad: f64, rate_per_s: f64) -> f64 {
+        quasi_static_slip(&self.curves, &self.rover, pitch_rad, rate_per_s)
+    }
+
+    /// The sand's steady slip `s0(pitch)`.
+    pub fn steady_slip(&self, pitch_rad: f64) -> f64 {
+        steady_slip(&self.curves, &self.rover, pitch_rad)
     }
 
     /// `(roll, pitch)` at the rover's point and heading, `None` when invalid.
@@ -350,18 +417,16 @@ impl SimRover {
             odometer_m: self.odometer_m,
             slip: self.slip,
             slip_rate_per_s: if velocity > 0.0 { self.slip_rate_per_s } else { 0.0 },
+            imposed_rate_per_s: if velocity > 0.0 {
+                self.imposed_rate_per_s
+            } else {
+                0.0
+            },
             status: self.status,
-            slip_mean: if self.driving_steps > 0 {
-                self.slip_sum / self.driving_steps as f64
-            } else {
-                0.0
-            },
-            slip_max: self.slip_max,
-            slip_rate_mean_abs_per_s: if self.driving_steps > 0 {
-                self.rate_abs_sum / self.driving_steps as f64
-            } else {
-                0.0
-            },
+            slip_mean: self.stats.slip_mean(),
+            slip_max: self.stats.slip_max(),
+            slip_rate_mean_abs_per_s: self.stats.rate_mean_abs_per_s(),
+            stats: self.stats,
         };
         let reading = self.telemetry(wheel_speed, velocity);
         (truth, reading)
@@ -386,8 +451,13 @@ impl SimRover {
             return;
         };
         self.last_pose = (roll, pitch);
-        let settled = self.quasi_static_slip(pitch, self.slip_rate_per_s);
-        self.slip_rate_per_s = (settled - self.slip) / self.config.slip_time_constant_s;
+        let tau = self.config.slip_time_constant_s;
+        let steady = self.steady_slip(pitch);
+        let raw_rate = (steady - self.steady_before) / dt;
+        self.steady_before = steady;
+        self.imposed_rate_per_s += (raw_rate - self.imposed_rate_per_s) * dt / tau;
+        let settling_to = self.quasi_static_slip(pitch, self.imposed_rate_per_s);
+        self.slip_rate_per_s = (settling_to - self.slip) / tau;
         self.slip = (self.slip + self.slip_rate_per_s * dt).clamp(0.0, 1.0);
         let w = self.rover.wheel_angular_velocity_rad_s;
         let v = self.rover.wheel_radius_m * w * (1.0 - self.slip);
@@ -404,10 +474,7 @@ impl SimRover {
         self.odometer_m += step;
         *velocity = v;
         *wheel_speed = w;
-        self.driving_steps += 1;
-        self.slip_sum += self.slip;
-        self.slip_max = self.slip_max.max(self.slip);
-        self.rate_abs_sum += self.slip_rate_per_s.abs();
+        self.stats.push(self.slip, self.slip_rate_per_s, dt);
     }
 
     fn telemetry(&mut self, wheel_speed: f64, velocity: f64) -> WheelReading {

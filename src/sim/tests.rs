@@ -63,8 +63,8 @@ fn on_level_ground_the_true_slip_settles_at_the_curve_value() {
             .unwrap()
     };
     let level = 0.5
-        * (t.curves().slip_of(t.rover(), index(-1.0), 0.0).unwrap()
-            + t.curves().slip_of(t.rover(), index(1.0), 0.0).unwrap());
+        * (t.curves().slip_of(t.rover(), index(-0.01), 0.0).unwrap()
+            + t.curves().slip_of(t.rover(), index(0.01), 0.0).unwrap());
     assert!(
         (on_ramp - level).abs() > 0.05,
         "the ramp must start from another slip"
@@ -78,31 +78,82 @@ fn on_level_ground_the_true_slip_settles_at_the_curve_value() {
 }
 
 #[test]
-fn onto_a_climb_the_slip_rate_is_positive_and_onto_a_descent_negative() {
+fn onto_a_climb_the_imposed_rate_is_positive_and_onto_a_descent_negative() {
     // Level to x = 2 m, then a 6 degree rise to x = 4 m, then level.
     let dem = dem_of(20, 70, ramp(6.0, 2.0, 4.0));
     for (start, end, heading, climbing) in [(0.8, 3.0, 0.0, true), (6.0, 3.0, std::f64::consts::PI, false)] {
         let mut sim = sim_on(dem.clone(), [start, 1.0], heading, 1);
+        let slip_before = sim.slip;
         sim.set_path(line(start, end, 1.0));
         let (mut max_rate, mut min_rate) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut last = None;
         for _ in 0..3000 {
             let (truth, _) = sim.step();
-            max_rate = max_rate.max(truth.slip_rate_per_s);
-            min_rate = min_rate.min(truth.slip_rate_per_s);
+            max_rate = max_rate.max(truth.imposed_rate_per_s);
+            min_rate = min_rate.min(truth.imposed_rate_per_s);
+            last = Some(truth);
             if truth.status == RoverStatus::Arrived {
                 break;
             }
         }
         assert_eq!(sim.status(), RoverStatus::Arrived);
+        let truth = last.unwrap();
         if climbing {
-            assert!(max_rate > 1e-3, "climb onset: max rate {max_rate}");
-            assert!(min_rate > -1e-6, "climb onset: slip fell at {min_rate}");
+            assert!(max_rate > 1e-3, "climb onset: max imposed rate {max_rate}");
+            assert!(min_rate > -1e-6, "climb onset: imposed rate fell to {min_rate}");
+            // On the climb the sand slips far more than on the level.
+            assert!(
+                truth.slip > slip_before + 0.2,
+                "{} from {slip_before}",
+                truth.slip
+            );
         } else {
             // Descending from the upper level (heading west) onto the slope.
-            assert!(min_rate < -1e-3, "descent onset: min rate {min_rate}");
-            assert!(max_rate < 1e-6, "descent onset: slip rose at {max_rate}");
+            assert!(min_rate < -1e-3, "descent onset: min imposed rate {min_rate}");
+            assert!(max_rate < 1e-6, "descent onset: imposed rate rose to {max_rate}");
+            assert!(truth.slip < slip_before, "{} from {slip_before}", truth.slip);
         }
     }
+}
+
+#[test]
+fn on_steady_ground_the_slip_rate_does_not_chatter() {
+    // A steady 4 degree climb, then level ground, then a steady 3 degree
+    // descent: wherever the slope does not change, the slip settles
+    // without its rate changing sign (the ill-posed loop that fed ds/dt
+    // back into s* flipped it every step).
+    let slope = |x: f64| {
+        let rise = -(x.min(4.0)) * 4f64.to_radians().tan();
+        let fall = -(x.clamp(8.0, 12.0) - 8.0) * 3f64.to_radians().tan();
+        rise + fall
+    };
+    let dem = dem_of(20, 130, slope);
+    let mut sim = sim_on(dem, [0.5, 1.0], 0.0, 3);
+    sim.set_path(line(0.5, 12.5, 1.0));
+    let steady = |x: f64| (1.0..3.5).contains(&x) || (5.0..7.5).contains(&x) || (9.0..11.5).contains(&x);
+    let (mut steps, mut flips, mut last_sign) = (0, 0, 0.0f64);
+    for _ in 0..20_000 {
+        let (truth, _) = sim.step();
+        if truth.status != RoverStatus::Driving {
+            break;
+        }
+        if !steady(truth.position_m[0]) {
+            last_sign = 0.0;
+            continue;
+        }
+        steps += 1;
+        let sign = truth.slip_rate_per_s.signum();
+        if truth.slip_rate_per_s != 0.0 && last_sign != 0.0 && sign != last_sign {
+            flips += 1;
+        }
+        if truth.slip_rate_per_s != 0.0 {
+            last_sign = sign;
+        }
+    }
+    assert_eq!(sim.status(), RoverStatus::Arrived);
+    assert!(steps > 3000, "{steps} steady steps");
+    // Each stretch may settle once from either side: at most one flip each.
+    assert!(flips <= 3, "{flips} sign changes in {steps} steady steps");
 }
 
 #[test]

@@ -1,0 +1,128 @@
+//! The sand of the closed loop, MODEL.md section 8: the quasi-static slip
+//! `s*(theta, sdot)` that a curve set gives at pitch `theta` and slip rate
+//! `sdot`, and the rate that a change of terrain imposes. The simulated
+//! rover (`crate::sim`) drives on it, and a planner that predicts slip the
+//! way the sand produces it calls the same functions.
+//!
+//! - `s*(theta, sdot)`: each curve at its own per-wheel force `F_k(theta)`
+//!   (eq. 7, section 3, clamped), interpolated linearly in `sdot` between
+//!   the two curves whose `sdot_k` bracket it; beyond the ends, the end
+//!   curve. At `sdot = 0` it lies between the curves nearest 0 from either
+//!   side (their mean for Table 2's +-0.01 /s).
+//! - The steady slip `s0(theta) = s*(theta, 0)`: what the sand gives on
+//!   ground whose slope does not change.
+//! - The imposed rate: driving at body speed `v` from a pose whose steady
+//!   slip is `s0_from` to one `length_m` further on with `s0_to`, the
+//!   terrain changes the steady slip at `(s0_to - s0_from) v / length_m`
+//!   per second.
+
+use super::curve::CurveSet;
+use super::rover::RoverParams;
+
+/// `s*(theta, sdot)`: the quasi-static slip of `curves` at `pitch_rad` and
+/// slip rate `slip_rate_per_s` (1/s), a ratio in the curves' clamp.
+pub fn quasi_static_slip(
+    curves: &CurveSet,
+    rover: &RoverParams,
+    pitch_rad: f64,
+    slip_rate_per_s: f64,
+) -> f64 {
+    let order = curves.by_rate();
+    // A curve whose index is missing cannot happen in a valid set; the
+    // conservative value stands in for it.
+    let slip_at = |p: usize| {
+        order
+            .get(p)
+            .and_then(|&k| curves.slip_of(rover, k, pitch_rad))
+            .unwrap_or(1.0)
+    };
+    let rate_at = |p: usize| curves.curves()[order[p]].slip_rate_per_s();
+    let Some(last) = order.len().checked_sub(1) else {
+        return 1.0;
+    };
+    if last == 0 || slip_rate_per_s <= rate_at(0) {
+        return slip_at(0);
+    }
+    if slip_rate_per_s >= rate_at(last) || slip_rate_per_s.is_nan() {
+        return slip_at(last);
+    }
+    let hi = (1..=last)
+        .find(|&p| rate_at(p) >= slip_rate_per_s)
+        .unwrap_or(last);
+    let lo = hi - 1;
+    let f = (slip_rate_per_s - rate_at(lo)) / (rate_at(hi) - rate_at(lo));
+    slip_at(lo) * (1.0 - f) + slip_at(hi) * f
+}
+
+/// `s0(theta) = s*(theta, 0)`: the sand's slip where the slope does not change.
+pub fn steady_slip(curves: &CurveSet, rover: &RoverParams, pitch_rad: f64) -> f64 {
+    quasi_static_slip(curves, rover, pitch_rad, 0.0)
+}
+
+/// The slip rate (1/s) that the terrain imposes on a rover driving at
+/// `speed_m_s` from steady slip `s0_from` to `s0_to`, `length_m` further on.
+pub fn imposed_rate_per_s(s0_from: f64, s0_to: f64, length_m: f64, speed_m_s: f64) -> f64 {
+    if length_m > 0.0 {
+        (s0_to - s0_from) * speed_m_s / length_m
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Profile;
+
+    #[test]
+    fn at_zero_rate_the_sand_is_midway_between_the_curves_nearest_zero() {
+        let t = Profile::builtin().unwrap().traversability;
+        let (curves, rover) = (t.curves(), t.rover());
+        let rate = |k: usize| curves.curves()[k].slip_rate_per_s();
+        let plus = (0..curves.len()).find(|&k| rate(k) == 0.01).unwrap();
+        let minus = (0..curves.len()).find(|&k| rate(k) == -0.01).unwrap();
+        for deg in [-8.0f64, -3.0, 0.0, 4.0, 9.0] {
+            let pitch = deg.to_radians();
+            let mean = (curves.slip_of(rover, plus, pitch).unwrap()
+                + curves.slip_of(rover, minus, pitch).unwrap())
+                / 2.0;
+            assert!(
+                (steady_slip(curves, rover, pitch) - mean).abs() < 1e-12,
+                "{deg} deg"
+            );
+        }
+    }
+
+    #[test]
+    fn the_rate_interpolates_between_bracketing_curves_and_holds_at_the_ends() {
+        let t = Profile::builtin().unwrap().traversability;
+        let (curves, rover) = (t.curves(), t.rover());
+        let pitch = -6f64.to_radians();
+        let of = |r: f64| {
+            let k = (0..curves.len())
+                .find(|&k| curves.curves()[k].slip_rate_per_s() == r)
+                .unwrap();
+            curves.slip_of(rover, k, pitch).unwrap()
+        };
+        // A third of the way from 0.02 to 0.05.
+        let expected = of(0.02) * (2.0 / 3.0) + of(0.05) / 3.0;
+        assert!((quasi_static_slip(curves, rover, pitch, 0.03) - expected).abs() < 1e-12);
+        // Exactly on a curve's rate: that curve.
+        assert!((quasi_static_slip(curves, rover, pitch, 0.1) - of(0.1)).abs() < 1e-12);
+        // Beyond the ends: the end curves.
+        assert_eq!(quasi_static_slip(curves, rover, pitch, 3.0), of(0.2));
+        assert_eq!(quasi_static_slip(curves, rover, pitch, -3.0), of(-0.2));
+        // A steady 6 degree climb slips far more than level ground.
+        assert!(steady_slip(curves, rover, pitch) > 0.4);
+        assert!(steady_slip(curves, rover, 0.0) < 0.1);
+    }
+
+    #[test]
+    fn the_imposed_rate_is_the_change_of_steady_slip_over_the_drive_time() {
+        // 0.1 of steady slip gained over 0.1 m at 0.0157 m/s: 6.37 s, 0.0157 /s.
+        let q = imposed_rate_per_s(0.2, 0.3, 0.1, 0.0157);
+        assert!((q - 0.0157).abs() < 1e-12);
+        assert_eq!(imposed_rate_per_s(0.2, 0.3, 0.0, 0.0157), 0.0);
+        assert!(imposed_rate_per_s(0.3, 0.2, 0.1, 0.0157) < 0.0);
+    }
+}
