@@ -12,6 +12,7 @@ mod plan;
 mod profile;
 mod roles;
 mod run;
+mod study;
 mod sweep;
 mod terrain;
 
@@ -46,6 +47,8 @@ pub enum Command {
     Compare(plan::CompareArgs),
     /// Sweep W_s over terrains and seeds (the paper's Table 3).
     Sweep(sweep::SweepArgs),
+    /// Closed-loop campaign in lockstep: terrains x seeds x methods x W_s x true sands, paired against classical.
+    Study(study::StudyArgs),
     /// Evaluate the curve set on a force grid.
     Curves(curves::CurvesArgs),
     /// Benchmarks (`bench replan`).
@@ -104,6 +107,7 @@ pub fn main() -> ExitCode {
         Command::Plan(args) => plan::run_plan(args, profile),
         Command::Compare(args) => plan::run_compare(args, profile),
         Command::Sweep(args) => sweep::run(args, profile),
+        Command::Study(args) => study::run(args, profile),
         Command::Curves(args) => curves::run(args, profile),
         Command::Bench(args) => bench::run(args, profile),
         Command::Fit(args) => fit::run(args, profile),

@@ -20,4 +20,6 @@ pub mod nodes;
 pub mod plan;
 pub mod rng;
 pub mod sim;
+#[cfg(all(feature = "ipc", feature = "synthetic-terrain"))]
+pub mod study;
 pub mod terrain;

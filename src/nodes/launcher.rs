@@ -473,7 +473,7 @@ fn supervise(
     Ok(None)
 }
 
-fn track_point(state: &RoverState, curve: i32) -> TrackPoint {
+pub(super) fn track_point(state: &RoverState, curve: i32) -> TrackPoint {
     TrackPoint {
         position_m: [state.x_m, state.y_m],
         odometer_m: state.odometer_m,

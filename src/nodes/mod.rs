@@ -17,6 +17,7 @@ pub mod health;
 pub mod inject;
 pub mod ipc;
 pub mod launcher;
+pub mod lockstep;
 pub mod map_producer;
 pub mod planner;
 pub mod producer_core;

@@ -1,0 +1,482 @@
+//! `slipnav study`: a closed-loop campaign in lockstep (no IPC, no wall
+//! clock): terrains x seeds x methods x `W_s` x true sands, run on every
+//! core with a progress bar, every run written to CSV and JSON, then the
+//! paired table against the classical cost, the Table 4 analogue and a
+//! plot. `--shard K/N` runs one deterministic slice of the grid for a job
+//! array of an existing scheduler; `--merge` joins the shards' JSON files
+//! into the same table and files.
+
+use super::CliResult;
+use super::common::{MissionArgs, draw_to_file, load_profile, mission, out, write_text};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use serde::{Deserialize, Serialize};
+use slipnav::config::Profile;
+use slipnav::study::method::Method;
+use slipnav::study::report::{BASELINE, METRICS, paired, paired_table, w_slip_table};
+use slipnav::study::stats::Summary;
+use slipnav::study::{MAX_SIM_TIME_S, RunRow, StudySpec, Truth};
+use slipnav::terrain::TerrainKind;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    /// Terrain kinds, comma-separated.
+    #[arg(long, value_name = "K,K", default_value = "crater,rough", value_delimiter = ',', value_parser = super::common::parse_kind)]
+    pub kinds: Vec<TerrainKind>,
+    /// Seeds of terrain and telemetry noise: A-B, or a comma-separated list.
+    #[arg(long, value_name = "A-B", default_value = "1-10", value_parser = parse_seeds)]
+    pub seeds: Seeds,
+    /// Methods, comma-separated: NAME[:key=value;...] with NAME classical,
+    /// paper or proposed (README, "study").
+    #[arg(long, value_name = "M,M", default_value = "classical,proposed", value_delimiter = ',')]
+    pub methods: Vec<String>,
+    /// W_s values for the proposed methods without a ws key (default: the profile's).
+    #[arg(long, value_name = "W,W", value_delimiter = ',')]
+    pub ws: Vec<f64>,
+    /// A profile whose curves and rover are the true sand; repeat for several
+    /// (default: the planner's own profile).
+    #[arg(long, value_name = "FILE")]
+    pub truth: Vec<PathBuf>,
+    #[command(flatten)]
+    pub mission: MissionArgs,
+    /// Give up a run after this much sim time, seconds.
+    #[arg(long, value_name = "S", default_value_t = MAX_SIM_TIME_S)]
+    pub max_sim_time_s: f64,
+    /// Run only slice K of N of the grid (1-based), for a scheduler's job array.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// Instead of running, merge these JSON files of shards into one table.
+    #[arg(long, value_name = "FILE", num_args = 1.., conflicts_with = "shard")]
+    pub merge: Vec<PathBuf>,
+    /// Runs at once (default: the machine's cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Every run as CSV.
+    #[arg(long, value_name = "FILE", default_value = "study.csv")]
+    pub csv: PathBuf,
+    /// Every run, and the grid's size, as JSON (what --merge reads).
+    #[arg(long, value_name = "FILE", default_value = "study.json")]
+    pub json: PathBuf,
+    /// The plot: the W_s sweep and the paired differences (.svg or .png).
+    #[arg(long, value_name = "FILE", default_value = "study.svg")]
+    pub svg: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Seeds as given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Seeds(pub Vec<u64>);
+
+fn parse_seeds(s: &str) -> Result<Seeds, String> {
+    let bad = || format!("seeds must be A-B or a list such as 1,2,5, got {s:?}");
+    let seeds: Vec<u64> = if let Some((a, b)) = s.split_once('-') {
+        let (a, b): (u64, u64) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+        if a > b || b - a >= 100_000 {
+            return Err(bad());
+        }
+        (a..=b).collect()
+    } else {
+        s.split(',')
+            .map(|x| x.trim().parse().map_err(|_| bad()))
+            .collect::<Result<_, _>>()?
+    };
+    if seeds.is_empty() {
+        return Err(bad());
+    }
+    Ok(Seeds(seeds))
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("shard must be K/N with 1 <= K <= N, got {s:?}");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (k.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
+    if k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+/// What the JSON file holds: the rows, and how many runs the whole grid has.
+#[derive(Debug, Serialize, Deserialize)]
+struct StudyFile {
+    grid_runs: usize,
+    shard: Option<String>,
+    rows: Vec<RunRow>,
+}
+
+/// The study's grid from the arguments.
+fn spec_of(args: &StudyArgs, profile: &Profile) -> Result<StudySpec, String> {
+    let methods = args
+        .methods
+        .iter()
+        .map(|m| Method::parse(m))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut truths = Vec::new();
+    for path in &args.truth {
+        let truth = Profile::load(path).map_err(|e| e.to_string())?;
+        truths.push(Truth {
+            label: path.display().to_string(),
+            profile: truth,
+        });
+    }
+    if truths.is_empty() {
+        truths.push(Truth {
+            label: "profile".to_string(),
+            profile: profile.clone(),
+        });
+    }
+    for &w in &args.ws {
+        if !(0.0..=1.0).contains(&w) {
+            return Err(format!("--ws values must be in [0, 1], got {w}"));
+        }
+    }
+    if !(args.max_sim_time_s.is_finite() && args.max_sim_time_s > 0.0) {
+        return Err(format!(
+            "--max-sim-time-s must be a positive number of seconds, got {}",
+            args.max_sim_time_s
+        ));
+    }
+    let (start_m, goal_m) = mission(&args.mission, profile);
+    Ok(StudySpec {
+        kinds: args.kinds.clone(),
+        seeds: args.seeds.0.clone(),
+        methods,
+        w_slips: args.ws.clone(),
+        truths,
+        start_m,
+        goal_m,
+        max_sim_time_s: args.max_sim_time_s,
+    })
+}
+
+/// Runs `jobs` on `threads` threads; rows come back in the jobs' order.
+fn run_jobs(
+    spec: &StudySpec,
+    profile: &Profile,
+    jobs: &[(usize, slipnav::study::Job)],
+    threads: usize,
+    bar: &ProgressBar,
+) -> Result<Vec<RunRow>, String> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<RunRow, String>>>> = Mutex::new(vec![None; jobs.len()]);
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, jobs.len().max(1)) {
+            scope.spawn(|| {
+                // Bounded: each turn takes one job index, at most jobs.len() turns.
+                for _ in 0..jobs.len() {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some((index, job)) = jobs.get(i) else { break };
+                    let row = spec.run(profile, *index, job);
+                    if let Ok(mut slots) = results.lock() {
+                        slots[i] = Some(row);
+                    }
+                    bar.inc(1);
+                }
+            });
+        }
+    });
+    let slots = results.into_inner().map_err(|_| "a study thread failed".to_string())?;
+    slots
+        .into_iter()
+        .map(|slot| slot.unwrap_or_else(|| Err("a run did not finish".to_string())))
+        .collect()
+}
+
+fn csv_of(rows: &[RunRow]) -> String {
+    let mut text = String::from(
+        "index,kind,seed,truth,method,w_slip,reached_goal,stuck,distance_m,time_s,slip_mean,slip_std,slip_max,rate_mean_per_s,rate_std_per_s,slip_time_s,replans,curve_switches,planner_curve_changes\n",
+    );
+    let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
+    for r in rows {
+        text += &format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.index,
+            r.kind,
+            r.seed,
+            quote(&r.truth),
+            quote(&r.method),
+            r.w_slip.map_or(String::new(), |w| w.to_string()),
+            r.reached_goal,
+            r.stuck,
+            r.distance_m,
+            r.time_s,
+            r.slip_mean,
+            r.slip_std,
+            r.slip_max,
+            r.rate_mean_per_s,
+            r.rate_std_per_s,
+            r.slip_time_s,
+            r.replans,
+            r.curve_switches,
+            r.planner_curve_changes
+        );
+    }
+    text
+}
+
+fn drawing_error<E: std::fmt::Debug>(e: E) -> String {
+    format!("cannot draw the study plot: {e:?}")
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+/// Left: mean true slip against W_s for every sweeping method (95 %
+/// intervals over the seeds), classical as a dashed line, per terrain.
+/// Right: every method's paired difference in mean true slip to classical,
+/// in % with its 95 % interval, per terrain.
+fn draw_study<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[RunRow]) -> Result<(), String> {
+    root.fill(&WHITE).map_err(drawing_error)?;
+    let (left, right) = root.split_horizontally(640);
+    let kinds: Vec<&str> = distinct(rows.iter().map(|r| r.kind.as_str()));
+    let methods: Vec<&str> = distinct(rows.iter().map(|r| r.method.as_str()));
+    let colour = |m: &str| PALETTE[methods.iter().position(|x| *x == m).unwrap_or(0) % PALETTE.len()];
+    // Left panel.
+    let ws: Vec<f64> = rows.iter().filter_map(|r| r.w_slip).collect();
+    let (w_lo, w_hi) = ws.iter().fold((0.0f64, 1.0f64), |(lo, hi), &w| (lo.min(w), hi.max(w)));
+    let slip_hi = rows.iter().map(|r| r.slip_mean).fold(0.0f64, f64::max) * 1.2 + 1e-3;
+    let mut chart = ChartBuilder::on(&left)
+        .caption("mean true slip against W_s (95 % intervals)", ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(56)
+        .build_cartesian_2d(w_lo - 0.05..w_hi + 0.05, 0.0..slip_hi)
+        .map_err(drawing_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("W_s")
+        .y_desc("mean true slip over driving time")
+        .draw()
+        .map_err(drawing_error)?;
+    for (k, kind) in kinds.iter().enumerate() {
+        let style = |c: RGBColor| if k == 0 { c.stroke_width(2) } else { c.mix(0.6).stroke_width(1) };
+        let base: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.kind == *kind && r.method == BASELINE)
+            .map(|r| r.slip_mean)
+            .collect();
+        if !base.is_empty() {
+            let m = Summary::of(&base).mean;
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(w_lo - 0.05, m), (w_hi + 0.05, m)],
+                    6,
+                    4,
+                    style(BLACK),
+                ))
+                .map_err(drawing_error)?
+                .label(format!("{kind}: {BASELINE}"))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK));
+        }
+        for method in &methods {
+            let mut points: Vec<(f64, Summary)> = Vec::new();
+            let mut w_values: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.kind == *kind && r.method == *method)
+                .filter_map(|r| r.w_slip)
+                .collect();
+            w_values.sort_by(f64::total_cmp);
+            w_values.dedup();
+            for w in w_values {
+                let v: Vec<f64> = rows
+                    .iter()
+                    .filter(|r| r.kind == *kind && r.method == *method && r.w_slip == Some(w))
+                    .map(|r| r.slip_mean)
+                    .collect();
+                points.push((w, Summary::of(&v)));
+            }
+            if points.is_empty() {
+                continue;
+            }
+            let c = colour(method);
+            chart
+                .draw_series(LineSeries::new(points.iter().map(|(w, s)| (*w, s.mean)), style(c)))
+                .map_err(drawing_error)?
+                .label(format!("{kind}: {method}"))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
+            chart
+                .draw_series(points.iter().map(|(w, s)| {
+                    let [lo, hi] = s.interval_95();
+                    let (lo, hi) = (lo.max(0.0), hi.min(slip_hi));
+                    ErrorBar::new_vertical(*w, lo, s.mean, hi, c.filled(), 6)
+                }))
+                .map_err(drawing_error)?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(drawing_error)?;
+    // Right panel: one bar per (terrain, variant).
+    let mut bars: Vec<(String, RGBColor, f64, [f64; 2])> = Vec::new();
+    for kind in &kinds {
+        let baseline: Vec<&RunRow> = rows.iter().filter(|r| r.kind == *kind && r.method == BASELINE).collect();
+        if baseline.is_empty() {
+            continue;
+        }
+        for method in methods.iter().filter(|m| **m != BASELINE) {
+            let of: Vec<&RunRow> = rows.iter().filter(|r| r.kind == *kind && r.method == *method).collect();
+            let mut w_values: Vec<Option<f64>> = of.iter().map(|r| r.w_slip).collect();
+            w_values.dedup();
+            for w in distinct_options(&w_values) {
+                let rows_w: Vec<&RunRow> = of.iter().copied().filter(|r| r.w_slip == w).collect();
+                let p = paired(&rows_w, &baseline, METRICS[0]);
+                let (rel, [lo, hi]) = p.relative_95();
+                let label = match w {
+                    Some(w) if w_values.len() > 1 => format!("{kind} {method} {w}"),
+                    _ => format!("{kind} {method}"),
+                };
+                bars.push((label, colour(method), 100.0 * rel, [100.0 * lo, 100.0 * hi]));
+            }
+        }
+    }
+    let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+    let y_lo = bars.iter().map(|b| finite(b.3[0])).fold(-10.0f64, f64::min) - 5.0;
+    let y_hi = bars.iter().map(|b| finite(b.3[1])).fold(10.0f64, f64::max) + 5.0;
+    let n = bars.len().max(1);
+    let mut chart = ChartBuilder::on(&right)
+        .caption("mean true slip, paired difference to classical", ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(56)
+        .build_cartesian_2d(-0.5..n as f64 - 0.5, y_lo..y_hi)
+        .map_err(drawing_error)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .y_desc("% of classical (95 % interval)")
+        .draw()
+        .map_err(drawing_error)?;
+    chart
+        .draw_series(LineSeries::new([(-0.5, 0.0), (n as f64 - 0.5, 0.0)], BLACK))
+        .map_err(drawing_error)?;
+    for (i, (label, c, mean, [lo, hi])) in bars.iter().enumerate() {
+        let x = i as f64;
+        chart
+            .draw_series([Rectangle::new([(x - 0.3, 0.0), (x + 0.3, finite(*mean))], c.mix(0.7).filled())])
+            .map_err(drawing_error)?;
+        chart
+            .draw_series([ErrorBar::new_vertical(x, finite(*lo), finite(*mean), finite(*hi), BLACK.filled(), 8)])
+            .map_err(drawing_error)?;
+        chart
+            .draw_series([Text::new(
+                label.clone(),
+                (x - 0.3, y_lo + 0.04 * (y_hi - y_lo) * (1 + i % 3) as f64),
+                ("sans-serif", 11),
+            )])
+            .map_err(drawing_error)?;
+    }
+    root.present().map_err(drawing_error)
+}
+
+fn distinct<'a>(labels: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
+    let mut out: Vec<&str> = Vec::new();
+    for label in labels {
+        if !out.contains(&label) {
+            out.push(label);
+        }
+    }
+    out
+}
+
+fn distinct_options(values: &[Option<f64>]) -> Vec<Option<f64>> {
+    let mut out: Vec<Option<f64>> = Vec::new();
+    for v in values {
+        if !out.contains(v) {
+            out.push(*v);
+        }
+    }
+    out
+}
+
+/// Writes the files and prints the tables of `rows` (of `grid_runs` in all).
+fn report(args: &StudyArgs, rows: &[RunRow], grid_runs: usize) -> CliResult {
+    let file = StudyFile {
+        grid_runs,
+        shard: args.shard.map(|(k, n)| format!("{k}/{n}")),
+        rows: rows.to_vec(),
+    };
+    let json = serde_json::to_string(&file).map_err(|e| format!("cannot encode JSON: {e}"))?;
+    write_text(&args.json, &(json + "\n"))?;
+    write_text(&args.csv, &csv_of(rows))?;
+    draw_to_file!(&args.svg, (1280, 560), draw_study(rows))?;
+    let mut text = format!("{} of {grid_runs} runs of the grid\n\n", rows.len());
+    text += &paired_table(rows);
+    text += &w_slip_table(rows);
+    text += &format!(
+        "runs: {}; rows: {}; plot: {}\n",
+        args.csv.display(),
+        args.json.display(),
+        args.svg.display()
+    );
+    out!("{text}");
+    Ok(())
+}
+
+fn merge(args: &StudyArgs) -> CliResult {
+    let mut rows: Vec<RunRow> = Vec::new();
+    let mut grid_runs = None;
+    for path in &args.merge {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let file: StudyFile = serde_json::from_str(&text)
+            .map_err(|e| format!("{}: not a study file: {e}", path.display()))?;
+        if grid_runs.is_some_and(|g| g != file.grid_runs) {
+            return Err(format!("{}: a shard of another grid ({} runs)", path.display(), file.grid_runs).into());
+        }
+        grid_runs = Some(file.grid_runs);
+        rows.extend(file.rows);
+    }
+    rows.sort_by_key(|r| r.index);
+    rows.dedup_by_key(|r| r.index);
+    report(args, &rows, grid_runs.unwrap_or(rows.len()))
+}
+
+pub fn run(args: &StudyArgs, profile_path: Option<&Path>) -> CliResult {
+    if !args.merge.is_empty() {
+        return merge(args);
+    }
+    let profile = load_profile(profile_path)?;
+    let spec = spec_of(args, &profile)?;
+    let all = spec.jobs();
+    let grid_runs = all.len();
+    let (k, n) = args.shard.unwrap_or((1, 1));
+    let jobs = StudySpec::shard(all, k, n);
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
+    if threads == 0 {
+        return Err("--threads must be at least 1".into());
+    }
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(jobs.len() as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} ({eta} left)")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar
+    };
+    let rows = run_jobs(&spec, &profile, &jobs, threads, &bar)?;
+    bar.finish_and_clear();
+    report(args, &rows, grid_runs)
+}

@@ -1,0 +1,241 @@
+//! The closed loop in one process, in lockstep on sim time: the roles' own
+//! cores ([`MapProducerCore`], [`PlannerCore`], [`SlipEstimator`],
+//! [`SimRover`]) stepped one sim step after another, exchanging the same
+//! messages as over iceoryx2 but with no IPC, no threads between them and
+//! no wall clock. A run is then a function of the terrain, the seeds, the
+//! profiles and the options alone, and runs as fast as the CPU allows.
+//!
+//! One cycle per sim step `dt` (the rover's 10 Hz), in the order the
+//! planner role takes its inputs in: the sim steps; the producer sees the
+//! new state (and may reveal a patch); the planner takes the producer's
+//! and the estimator's heartbeats, the map message, the state, the
+//! estimate of the new telemetry, and decides; a plan goes straight to the
+//! sim. The planner's clock is the step count times `dt`, so its deadlines
+//! count sim time. What differs from `slipnav run`: there a plan reaches
+//! the rover one or two steps after the state it answers (the planner's
+//! wall time at the speed-up), here in the same step.
+
+use super::estimator::{message_of, sample_of};
+use super::launcher::{RunRecord, track_point};
+use super::planner::{PlannerCore, PlannerInput, PlannerOptions};
+use super::producer_core::{MapProducerCore, RevealRule};
+use super::sim_rover::{state_message, wheels_message};
+use crate::estimate::{EstimatorConfig, SlipEstimator};
+use crate::model::{CurveSet, RoverParams};
+use crate::sim::{DriveStats, RoverStatus, SimConfig, SimRover};
+use crate::terrain::Dem;
+use slipnav_interfaces::{
+    MAP_KIND_FULL, MAP_KIND_PATCH, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER, Stamp,
+};
+use std::borrow::Cow;
+use thiserror::Error;
+
+/// The planner's clock starts here (ns), so that no stamp is zero.
+const CLOCK_ORIGIN_NS: u64 = 1_000_000_000;
+
+/// Distance between two points of the recorded track, metres.
+const TRACK_STEP_M: f64 = 0.02;
+
+/// One closed-loop run in lockstep.
+#[derive(Debug, Clone)]
+pub struct LockstepOptions {
+    /// The planner: its belief (profile), cost model, mission and rules.
+    pub planner: PlannerOptions,
+    /// What the map producer reveals of the true terrain, and when.
+    pub reveal: RevealRule,
+    /// The estimator's settings (it selects among the planner's curves).
+    pub estimator: EstimatorConfig,
+    /// The true terrain.
+    pub terrain: Dem,
+    /// The true rover (its geometry and drive).
+    pub true_rover: RoverParams,
+    /// The true sand (the sim's curves; the planner's belief may differ).
+    pub true_curves: CurveSet,
+    /// The simulated rover's step and noise.
+    pub sim: SimConfig,
+    /// Initial heading of the rover, radians.
+    pub heading_rad: f64,
+    /// Give up after this much sim time, seconds.
+    pub max_sim_time_s: f64,
+}
+
+/// A lockstep run could not start.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum LockstepError {
+    /// A role's core refused its options (the message says which and why).
+    #[error("{0}")]
+    Setup(String),
+}
+
+/// What a lockstep run did: the launcher's record (latency and process
+/// faults stay empty) and the time statistics of MODEL.md section 8.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LockstepRun {
+    /// The same record `slipnav run` keeps.
+    pub record: RunRecord,
+    /// Slip and slip-rate statistics over driving time.
+    pub stats: DriveStats,
+    /// Sim steps run.
+    pub steps: u64,
+}
+
+/// Per-stream stamps on the lockstep clock.
+#[derive(Debug, Default)]
+struct Stamps(u64);
+
+impl Stamps {
+    fn next(&mut self, now_ns: u64, sim_time_s: f64) -> Stamp {
+        self.0 += 1;
+        Stamp::new(self.0, now_ns, sim_time_s)
+    }
+}
+
+/// Runs one mission in lockstep until the rover arrives, is stuck, or
+/// `max_sim_time_s` passes.
+pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepError> {
+    let planner_options = &options.planner;
+    let traversability = &planner_options.traversability;
+    let mut producer = MapProducerCore::new(options.reveal, options.terrain.clone()).map_err(LockstepError::Setup)?;
+    let mut estimator = SlipEstimator::new(*traversability.rover(), traversability.curves().clone(), options.estimator)
+        .map_err(|e| LockstepError::Setup(format!("estimator: {e}")))?;
+    let mut sim = SimRover::new(
+        options.terrain.clone(),
+        options.true_rover,
+        options.true_curves.clone(),
+        options.sim,
+        planner_options.start_m,
+        options.heading_rad,
+    )
+    .map_err(|e| LockstepError::Setup(format!("sim-rover: {e}")))?;
+    let mut planner = PlannerCore::new(planner_options);
+    let (mut map_stamps, mut state_stamps, mut wheel_stamps, mut estimate_stamps, mut plan_stamps) = (
+        Stamps::default(),
+        Stamps::default(),
+        Stamps::default(),
+        Stamps::default(),
+        Stamps::default(),
+    );
+    let dt_ns = (options.sim.dt_s * 1e9).round() as u64;
+    let max_steps = (options.max_sim_time_s / options.sim.dt_s).ceil().max(0.0) as u64;
+    let mut record = RunRecord::default();
+    let mut elevations: Vec<f32> = Vec::with_capacity(producer.known().cell_count());
+    let mut waypoints: Vec<[f64; 2]> = Vec::with_capacity(producer.known().cell_count());
+    let mut planner_curve = -1i32;
+    let mut plan_seq = 0u64;
+    let mut send_full = true;
+    let mut stats = DriveStats::default();
+    let mut steps = 0u64;
+    // Distinct publisher ids of the producer and the estimator.
+    let (producer_id, estimator_id) = (1u128, 2u128);
+    while steps <= max_steps {
+        let now_ns = CLOCK_ORIGIN_NS + steps * dt_ns;
+        let (truth, reading) = sim.step();
+        stats = truth.stats;
+        let state = state_message(&truth, state_stamps.next(now_ns, truth.time_s), plan_seq);
+        for role in [ROLE_MAP_PRODUCER, ROLE_ESTIMATOR] {
+            let _ = planner.step(&PlannerInput::PeerAlive {
+                role,
+                received_ns: now_ns,
+            });
+        }
+        let revealed = producer.on_rover([state.x_m, state.y_m], state.heading_rad);
+        let map = if std::mem::take(&mut send_full) {
+            Some((MAP_KIND_FULL, producer.full_rect(), NO_SIM_TIME))
+        } else {
+            revealed.map(|rect| (MAP_KIND_PATCH, rect, truth.time_s))
+        };
+        if let Some((kind, rect, sim_time_s)) = map {
+            let mut header = producer.header(kind, rect);
+            header.stamp = map_stamps.next(now_ns, sim_time_s);
+            elevations.clear();
+            elevations.extend((0..rect.2 * rect.3).map(|i| producer.elevation_in(rect, i)));
+            let _ = planner.step(&PlannerInput::Map {
+                origin: producer_id,
+                header,
+                data: Cow::Borrowed(&elevations),
+                received_ns: now_ns,
+                queued_ns: 0,
+            });
+        }
+        if let Some(reason) = planner.take_unplannable() {
+            return Err(LockstepError::Setup(format!("planner: cannot plan on the map: {}", reason.0)));
+        }
+        send_full = planner.take_resync_request();
+        let _ = planner.step(&PlannerInput::State {
+            state,
+            received_ns: now_ns,
+        });
+        if truth.forward_velocity_m_s > 0.0 {
+            let wheels = wheels_message(&reading, wheel_stamps.next(now_ns, reading.time_s));
+            if let Some(sample) = sample_of(&wheels)
+                && let Ok(estimate) = estimator.update(&sample)
+            {
+                let message = message_of(
+                    &estimate,
+                    estimator.curves(),
+                    wheels.stamp.seq,
+                    estimate_stamps.next(now_ns, reading.time_s),
+                );
+                record.curve_switches = record.curve_switches.max(message.curve_switches);
+                let _ = planner.step(&PlannerInput::Estimate {
+                    origin: estimator_id,
+                    estimate: message,
+                    received_ns: now_ns,
+                });
+            }
+        }
+        if let Ok(Some(output)) = planner.step(&PlannerInput::Decide { now_ns }) {
+            let header = output.header;
+            plan_seq = plan_stamps.next(now_ns, truth.time_s).seq;
+            record.plans_seen += 1;
+            record.replans = header.replan_count;
+            let count = header.waypoint_count as usize;
+            if header.status & PLAN_VALID != 0 && count > 0 {
+                waypoints.clear();
+                waypoints.extend((0..count).map(|i| {
+                    let w = planner.waypoint(i);
+                    [f64::from(w.x_m), f64::from(w.y_m)]
+                }));
+                if record.first_plan.is_empty() {
+                    record.first_plan = waypoints.clone();
+                }
+                sim.set_path(waypoints.iter().copied());
+            } else if header.status & PLAN_NO_PATH != 0 {
+                sim.set_path(std::iter::empty());
+            }
+            if header.selected_curve != planner_curve {
+                planner_curve = header.selected_curve;
+                record.curve_changes.push(track_point(&state, planner_curve));
+            }
+        }
+        let moved = record
+            .track
+            .last()
+            .is_none_or(|p| state.odometer_m - p.odometer_m >= TRACK_STEP_M);
+        if moved && state.odometer_m > 0.0 {
+            record.track.push(track_point(&state, planner_curve));
+        }
+        record.distance_m = state.odometer_m;
+        record.duration_s = truth.time_s;
+        record.true_slip_mean = stats.slip_mean();
+        record.true_slip_max = stats.slip_max();
+        record.true_slip_rate_mean_abs_per_s = stats.rate_mean_abs_per_s();
+        steps += 1;
+        match truth.status {
+            RoverStatus::Arrived => {
+                record.reached_goal = true;
+                break;
+            }
+            RoverStatus::Stuck => {
+                record.stuck = true;
+                break;
+            }
+            _ => {}
+        }
+    }
+    record.timed_out = !(record.reached_goal || record.stuck);
+    record.rejected_by_reason = *planner.rejected();
+    record.rejected_inputs = record.rejected_by_reason.iter().sum();
+    Ok(LockstepRun { record, stats, steps })
+}

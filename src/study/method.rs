@@ -1,0 +1,194 @@
+//! A planning method of a study: a cost model and the options that the
+//! ablations vary, written as `NAME[:key=value;...]` on the command line.
+//!
+//! Names: `classical` (eq. 8), `paper` (eq. 16 exactly as the paper and
+//! MODEL.md section 4 have it: the curves in the profile's `signed` or
+//! `all` mode, slip per metre of distance, the profile's weights, no risk
+//! term), `proposed` (the proposed cost as the profile configures it: what
+//! `slipnav run` uses by default). Keys override one option each:
+//!
+//! | key | value | what it changes |
+//! |---|---|---|
+//! | `cost` | `proposed`, `classical` | the cost model |
+//! | `mode` | `signed`, `all` | which curves apply (MODEL.md section 3) |
+//! | `wd`, `ws`, `ns` | number | `w_d`, `W_s`, `N_s` |
+//! | `window` | metres | the transient window's radius (0: off) |
+//! | `risk` | number | `kappa` of the risk term |
+//! | `prior` | `smoothed`, `truth`, or cells | what the planner knows before the rover sees it: the producer's smoothed prior, the true DEM, or a box filter of that radius |
+//! | `belief` | `profile`, `truth` | the planner's curves: its profile's, or the true sand's |
+
+use crate::config::Profile;
+use crate::model::{CostModel, CurveMode, Traversability};
+use crate::nodes::producer_core::RevealRule;
+
+/// One method of a study, parsed from its label.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Method {
+    /// The label it was given, as the tables print it.
+    pub label: String,
+    /// The cost the planner minimises.
+    pub cost_model: CostModel,
+    /// Whether this is the paper's cost as MODEL.md fixes it (the preset
+    /// `paper`): the profile's own cost options are then reset to the
+    /// paper's before the keys apply.
+    paper: bool,
+    overrides: Vec<Override>,
+    /// Radius of the prior's box filter, cells (0: the true DEM).
+    pub prior_smoothing_cells: usize,
+    /// The planner believes the true sand's curves.
+    pub belief_is_truth: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Override {
+    CurveMode(CurveMode),
+    WDistance(f64),
+    WSlip(f64),
+    NSlip(f64),
+    Window(f64),
+    Risk(f64),
+}
+
+impl Method {
+    /// Parses `NAME[:key=value;...]`; the error names the part refused.
+    pub fn parse(label: &str) -> Result<Self, String> {
+        let (name, keys) = label.split_once(':').unwrap_or((label, ""));
+        let (cost_model, paper) = match name {
+            "classical" => (CostModel::Classical, false),
+            "paper" => (CostModel::Proposed, true),
+            "proposed" => (CostModel::Proposed, false),
+            other => {
+                return Err(format!(
+                    "method {label:?}: unknown name {other:?} (classical, paper or proposed)"
+                ));
+            }
+        };
+        let mut method = Self {
+            label: label.to_string(),
+            cost_model,
+            paper,
+            overrides: Vec::new(),
+            prior_smoothing_cells: RevealRule::DEFAULT.prior_smoothing_cells,
+            belief_is_truth: false,
+        };
+        for pair in keys.split(';').filter(|p| !p.is_empty()) {
+            let (key, value) = pair
+                .split_once('=')
+                .ok_or_else(|| format!("method {label:?}: {pair:?} is not key=value"))?;
+            let number = || {
+                value
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| format!("method {label:?}: {key} must be a number, got {value:?}"))
+            };
+            match key {
+                "cost" => {
+                    method.cost_model = CostModel::from_name(value)
+                        .ok_or_else(|| format!("method {label:?}: cost must be proposed or classical, got {value:?}"))?;
+                }
+                "mode" => {
+                    let mode = CurveMode::from_name(value)
+                        .ok_or_else(|| format!("method {label:?}: mode must be signed or all, got {value:?}"))?;
+                    method.overrides.push(Override::CurveMode(mode));
+                }
+                "wd" => method.overrides.push(Override::WDistance(number()?)),
+                "ws" => method.overrides.push(Override::WSlip(number()?)),
+                "ns" => method.overrides.push(Override::NSlip(number()?)),
+                "window" => method.overrides.push(Override::Window(number()?)),
+                "risk" => method.overrides.push(Override::Risk(number()?)),
+                "prior" => {
+                    method.prior_smoothing_cells = match value {
+                        "smoothed" => RevealRule::DEFAULT.prior_smoothing_cells,
+                        "truth" => 0,
+                        cells => cells.parse().map_err(|_| {
+                            format!("method {label:?}: prior must be smoothed, truth or a radius in cells, got {value:?}")
+                        })?,
+                    };
+                }
+                "belief" => {
+                    method.belief_is_truth = match value {
+                        "profile" => false,
+                        "truth" => true,
+                        _ => return Err(format!("method {label:?}: belief must be profile or truth, got {value:?}")),
+                    };
+                }
+                _ => return Err(format!("method {label:?}: unknown key {key:?}")),
+            }
+        }
+        Ok(method)
+    }
+
+    /// Whether `W_s` is one of its options (a W_s sweep varies it): the
+    /// proposed cost without a `ws` key of its own.
+    pub fn sweeps_w_slip(&self) -> bool {
+        self.cost_model == CostModel::Proposed && !self.overrides.iter().any(|o| matches!(o, Override::WSlip(_)))
+    }
+
+    /// The planner's model: `planner`'s profile (or the true sand's curves
+    /// with `belief=truth`), reset to the paper's cost for `paper`, with the
+    /// keys applied and `w_slip` (if given and the method sweeps it).
+    pub fn traversability(&self, planner: &Profile, truth: &Profile, w_slip: Option<f64>) -> Result<Traversability, String> {
+        let base = &planner.traversability;
+        let curves = if self.belief_is_truth {
+            truth.traversability.curves().clone()
+        } else {
+            base.curves().clone()
+        };
+        let mut cost = *base.cost();
+        if self.paper {
+            cost.risk_std = 0.0;
+        }
+        if let Some(ws) = w_slip.filter(|_| self.sweeps_w_slip()) {
+            cost.w_slip = ws;
+        }
+        for o in &self.overrides {
+            match *o {
+                Override::CurveMode(mode) => cost.curve_mode = mode,
+                Override::WDistance(v) => cost.w_distance = v,
+                Override::WSlip(v) => cost.w_slip = v,
+                Override::NSlip(v) => cost.n_slip = v,
+                Override::Window(v) => cost.transient_radius_m = v,
+                Override::Risk(v) => cost.risk_std = v,
+            }
+        }
+        Traversability::new(*base.rover(), cost, curves).map_err(|e| format!("method {:?}: {e}", self.label))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_override_one_option_each_and_bad_ones_are_named() {
+        let profile = Profile::builtin().unwrap();
+        let m = Method::parse("paper:wd=0.02;window=0;prior=truth").unwrap();
+        assert_eq!(m.cost_model, CostModel::Proposed);
+        assert_eq!(m.prior_smoothing_cells, 0);
+        assert!(m.sweeps_w_slip());
+        let t = m.traversability(&profile, &profile, Some(0.9)).unwrap();
+        assert_eq!(t.cost().w_distance, 0.02);
+        assert_eq!(t.cost().transient_radius_m, 0.0);
+        assert_eq!(t.cost().w_slip, 0.9);
+        let c = Method::parse("classical").unwrap();
+        assert!(!c.sweeps_w_slip());
+        assert!(!Method::parse("proposed:ws=0.3").unwrap().sweeps_w_slip());
+        for (bad, named) in [
+            ("fastest", "unknown name"),
+            ("paper:wd", "key=value"),
+            ("paper:wd=x", "wd must be a number"),
+            ("paper:colour=red", "unknown key"),
+            ("paper:prior=blurry", "prior must be"),
+        ] {
+            let e = Method::parse(bad).unwrap_err();
+            assert!(e.contains(named), "{bad}: {e}");
+        }
+        // A value out of the model's range is refused by the model's check.
+        let e = Method::parse("paper:wd=0")
+            .unwrap()
+            .traversability(&profile, &profile, None)
+            .unwrap_err();
+        assert!(e.contains("w_distance"), "{e}");
+    }
+}
