@@ -9,12 +9,20 @@
 //! Blank lines and lines starting with `#` are skipped, and a UTF-8 byte
 //! order mark is dropped.
 //!
+//! `slip_rate_per_s` is in 1/s, the unit of a profile's `slip-rate-per-s`,
+//! and must lie in the profile loader's bound
+//! (`config::bounds::SLIP_RATE_PER_S`, |rate| < 1 /s): a run at rate `q`
+//! lasts `1/q` s, so at 1 /s or more a 10 Hz log holds at most ten samples
+//! a run. A larger value is read as one of the paper's labels (percent per
+//! second, MODEL.md section 6) and refused with the hint to divide by 100.
+//!
 //! Runs: with a `run` column, the rows of one run label and one slip rate;
 //! without it, one run per distinct slip rate, in file order. Each run is
 //! put in time order. Parsing is pure: the caller reads the file and names
 //! it (`origin`) for the errors, which carry the line and column.
 
 use super::entry_or_push;
+use crate::config::bounds::SLIP_RATE_PER_S;
 use csv::StringRecord;
 use thiserror::Error;
 
@@ -93,6 +101,24 @@ pub enum LogError {
         column: &'static str,
         /// The cell as written.
         cell: String,
+    },
+    /// A slip rate outside `config::bounds::SLIP_RATE_PER_S`, the bound the
+    /// profile loader applies: most likely a paper label (percent per
+    /// second) written where 1/s belongs.
+    #[error(
+        "{origin}:{line}: column slip_rate_per_s: {reason} (in 1/s; the paper's labels are percent per second: \
+         label {value} is {per_s} /s, so divide the column by 100)",
+        per_s = value / 100.0
+    )]
+    SlipRateUnit {
+        /// Where the log came from (a path or a name).
+        origin: String,
+        /// The 1-based line of the file.
+        line: usize,
+        /// The value as read.
+        value: f64,
+        /// Why the bound refuses it.
+        reason: String,
     },
     /// Text that is not CSV.
     #[error("{origin}:{line}: not CSV: {reason}")]
@@ -293,6 +319,14 @@ pub fn parse_log(text: &str, origin: &str) -> Result<TestBedLog, LogError> {
         let cell = |i: usize| cells.get(i).unwrap_or_default();
         let t = number(origin, line, TIME, cell(time))?;
         let r = number(origin, line, RATE, cell(rate))?;
+        SLIP_RATE_PER_S
+            .check(r)
+            .map_err(|reason| LogError::SlipRateUnit {
+                origin: origin.to_string(),
+                line,
+                value: r,
+                reason,
+            })?;
         let f = number(origin, line, FORCE, cell(force))?;
         let s = number(origin, line, slip_name, cell(slip))?;
         let s = match slip_column {
@@ -356,21 +390,21 @@ mod tests {
     )]
     fn runs_split_by_slip_rate_without_a_run_column() {
         let text = "time_s, slip_rate_per_s, traction_force_n, slip_percent, extra\n\
-                    0.0,1,2.0,10,x\n0.1,1,3.0,12,y\n# a comment\n\n0.0,-2,1.5,20,z\n0.2,1,4.0,15,w\n";
+                    0.0,0.01,2.0,10,x\n0.1,0.01,3.0,12,y\n# a comment\n\n0.0,-0.02,1.5,20,z\n0.2,0.01,4.0,15,w\n";
         let log = parse_log(text, "t.csv").unwrap();
         assert_eq!(log.rows, 4);
         assert!(!log.has_run_column);
         assert_eq!(log.runs.len(), 2);
-        assert_eq!(log.runs[0].slip_rate_per_s, 1.0);
+        assert_eq!(log.runs[0].slip_rate_per_s, 0.01);
         assert_eq!(log.runs[0].traction_force_n, [2.0, 3.0, 4.0]);
-        assert_eq!(log.runs[1].slip_rate_per_s, -2.0);
+        assert_eq!(log.runs[1].slip_rate_per_s, -0.02);
         assert_eq!(log.runs[1].slip_percent, [20.0]);
     }
 
     #[test]
     fn run_column_separates_runs_and_rows_are_put_in_time_order() {
         let text = "run,time_s,slip_rate_per_s,traction_force_n,slip_ratio\n\
-                    a,0.2,5,3,0.3\na,0.1,5,2,0.2\nb,0.0,5,9,0.9\n";
+                    a,0.2,0.05,3,0.3\na,0.1,0.05,2,0.2\nb,0.0,0.05,9,0.9\n";
         let log = parse_log(text, "t.csv").unwrap();
         assert_eq!(log.slip_column, SlipColumn::Ratio);
         assert_eq!(log.runs.len(), 2);
@@ -384,7 +418,7 @@ mod tests {
 
     #[test]
     fn bad_logs_name_the_file_line_and_column() {
-        let e = parse_log("time_s,slip_rate_per_s,slip_percent\n0,1,2\n", "bad.csv").unwrap_err();
+        let e = parse_log("time_s,slip_rate_per_s,slip_percent\n0,0.01,2\n", "bad.csv").unwrap_err();
         assert!(matches!(
             e,
             LogError::MissingColumn {
@@ -399,18 +433,18 @@ mod tests {
             "{e}"
         );
 
-        let text = "time_s,slip_rate_per_s,traction_force_n,slip_percent\n0,1,2,3\n0.1,1,abc,3\n";
+        let text = "time_s,slip_rate_per_s,traction_force_n,slip_percent\n0,0.01,2,3\n0.1,0.01,abc,3\n";
         let e = parse_log(text, "bad.csv").unwrap_err();
         assert_eq!(
             e.to_string(),
             "bad.csv:3: column traction_force_n: 'abc' is not a number"
         );
 
-        let text = "time_s,slip_rate_per_s,traction_force_n,slip_percent\n0,1,2\n";
+        let text = "time_s,slip_rate_per_s,traction_force_n,slip_percent\n0,0.01,2\n";
         let e = parse_log(text, "bad.csv").unwrap_err();
         assert_eq!(e.to_string(), "bad.csv:2: 3 cells, but the header has 4 columns");
 
-        let text = "time_s,slip_rate_per_s,traction_force_n,slip_percent\n0,1,2,NaN\n";
+        let text = "time_s,slip_rate_per_s,traction_force_n,slip_percent\n0,0.01,2,NaN\n";
         let e = parse_log(text, "bad.csv").unwrap_err();
         assert!(
             matches!(
@@ -447,12 +481,12 @@ mod tests {
     #[test]
     fn quoted_cells_keep_their_commas_and_quotes_and_whitespace_is_trimmed() {
         let text = "\u{feff}  run ,\"time_s\" ,slip_rate_per_s , traction_force_n,slip_percent,note\r\n\
-                    \"wheel 1, sand\", 0.0 ,1,\" 2.5 \" ,10,\"said \"\"ok\"\", then, left\"\r\n\
+                    \"wheel 1, sand\", 0.0 ,0.01,\" 2.5 \" ,10,\"said \"\"ok\"\", then, left\"\r\n\
                     \r\n\
-                    \"wheel 1, sand\",0.1,1,3.5,12,\r\n\
+                    \"wheel 1, sand\",0.1,0.01,3.5,12,\r\n\
                     \x20  # an indented comment, with a comma\r\n\
-                    plain,0.0,1,9,30,\"a\nnote on two lines\"\r\n\
-                    plain,0.1,1,9.5,31,x\r\n";
+                    plain,0.0,0.01,9,30,\"a\nnote on two lines\"\r\n\
+                    plain,0.1,0.01,9.5,31,x\r\n";
         let log = parse_log(text, "q.csv").unwrap();
         assert_eq!(log.rows, 4);
         assert!(log.has_run_column);
@@ -463,7 +497,7 @@ mod tests {
         assert_eq!(log.runs[1].label, "plain");
         assert_eq!(log.runs[1].time_s, [0.0, 0.1]);
         // The quoted note spans a line: the next record's line is still right.
-        let bad = text.replace("plain,0.1,1,9.5,31,x", "plain,0.1,1,nine,31,x");
+        let bad = text.replace("plain,0.1,0.01,9.5,31,x", "plain,0.1,0.01,nine,31,x");
         let e = parse_log(&bad, "q.csv").unwrap_err();
         assert_eq!(
             e.to_string(),
@@ -477,10 +511,10 @@ mod tests {
         reason = "values are parsed from exact decimal text, so they compare exactly"
     )]
     fn header_names_match_in_any_case_and_order_and_duplicates_are_refused() {
-        let text = "SLIP_RATIO,Traction_Force_N,Slip_Rate_Per_S,Time_S\n0.25,4,-2,0\n";
+        let text = "SLIP_RATIO,Traction_Force_N,Slip_Rate_Per_S,Time_S\n0.25,4,-0.02,0\n";
         let log = parse_log(text, "h.csv").unwrap();
         assert_eq!(log.slip_column, SlipColumn::Ratio);
-        assert_eq!(log.runs[0].slip_rate_per_s, -2.0);
+        assert_eq!(log.runs[0].slip_rate_per_s, -0.02);
         assert_eq!(log.runs[0].traction_force_n, [4.0]);
         assert_eq!(log.runs[0].slip_percent, [25.0]);
         let e = parse_log(
@@ -500,10 +534,29 @@ mod tests {
             "{e}"
         );
         let e = parse_log(
-            "time_s,slip_rate_per_s,traction_force_n,\"slip_percent\"\n0,1,2,\"\"\n",
+            "time_s,slip_rate_per_s,traction_force_n,\"slip_percent\"\n0,0.01,2,\"\"\n",
             "h.csv",
         )
         .unwrap_err();
         assert_eq!(e.to_string(), "h.csv:2: column slip_percent: '' is not a number");
+    }
+
+    #[test]
+    fn a_slip_rate_in_the_papers_label_units_is_refused_with_the_hint() {
+        // Rate 0.2 /s is fine; 20 on line 4 is the paper's label of it.
+        let text = "time_s,slip_rate_per_s,traction_force_n,slip_percent\n\
+                    0,0.2,1,10\n0.1,0.2,2,12\n0,20,1,10\n";
+        let e = parse_log(text, "old.csv").unwrap_err();
+        assert!(matches!(e, LogError::SlipRateUnit { line: 4, .. }), "{e:?}");
+        assert_eq!(
+            e.to_string(),
+            "old.csv:4: column slip_rate_per_s: must be in (-1, 1), got 20 (in 1/s; the paper's labels \
+             are percent per second: label 20 is 0.2 /s, so divide the column by 100)"
+        );
+        // The bound is the profile loader's: open at +-1 /s, so -1 is refused too.
+        let e = parse_log(&text.replace(",20,", ",-1,"), "old.csv").unwrap_err();
+        assert!(e.to_string().contains("got -1 "), "{e}");
+        let ok = parse_log(&text.replace(",20,", ",-0.999,"), "old.csv").unwrap();
+        assert_eq!(ok.runs.len(), 2);
     }
 }

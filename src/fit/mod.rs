@@ -194,21 +194,21 @@ mod tests {
         reason = "slip rates are parsed from or copied out of exact decimal text, so they compare exactly"
     )]
     fn runs_are_smoothed_separately_then_grouped_by_slip_rate() {
-        // Two runs at rate 1 (labels a, b) and one at rate -1. Window 3:
+        // Two runs at rate 0.01 /s (labels a, b) and one at -0.01 /s. Window 3:
         // run a forces 0 3 6 -> 0, 3, 6 (a line is unchanged); slips
         // 0 6 0 -> 0, (0+6+0)/3 = 2, 0. Run b slips 9 0 9 -> 9, 6, 9.
         // Smoothing across the a|b boundary would have mixed 0 and 9.
         let text = "run,time_s,slip_rate_per_s,traction_force_n,slip_percent\n\
-                    a,0,1,0,0\na,0.1,1,3,6\na,0.2,1,6,0\n\
-                    b,0,1,0,9\nb,0.1,1,3,0\nb,0.2,1,6,9\n\
-                    c,0,-1,1,1\nc,0.1,-1,2,2\n";
+                    a,0,0.01,0,0\na,0.1,0.01,3,6\na,0.2,0.01,6,0\n\
+                    b,0,0.01,0,9\nb,0.1,0.01,3,0\nb,0.2,0.01,6,9\n\
+                    c,0,-0.01,1,1\nc,0.1,-0.01,2,2\n";
         let groups = smooth_and_group(&log_of(text), 3).unwrap();
         assert_eq!(groups.len(), 2);
-        assert_eq!(groups[0].slip_rate_per_s, 1.0);
+        assert_eq!(groups[0].slip_rate_per_s, 0.01);
         assert_eq!(groups[0].runs, 2);
         assert_eq!(groups[0].traction_force_n, [0.0, 3.0, 6.0, 0.0, 3.0, 6.0]);
         assert_eq!(groups[0].slip_percent, [0.0, 2.0, 0.0, 9.0, 6.0, 9.0]);
-        assert_eq!(groups[1].slip_rate_per_s, -1.0);
+        assert_eq!(groups[1].slip_rate_per_s, -0.01);
         assert_eq!(groups[1].slip_percent, [1.0, 2.0]);
         assert_eq!(smooth_and_group(&log_of(text), 0), Err(SmoothError::ZeroWindow));
     }
@@ -233,7 +233,7 @@ mod tests {
             }
         };
         let tiny = Group {
-            slip_rate_per_s: 3.0,
+            slip_rate_per_s: 0.03,
             runs: 1,
             traction_force_n: vec![1.0, 2.0],
             slip_percent: vec![1.0, 2.0],
@@ -243,22 +243,22 @@ mod tests {
             ..FitOptions::default()
         };
         let poly = FitModel::Curve(CurveModel::Polynomial);
-        let fits = fit_groups(&[line(1.0), tiny.clone(), line(-1.0)], poly, &options);
+        let fits = fit_groups(&[line(0.01), tiny.clone(), line(-0.01)], poly, &options);
         let made = fitted_curves(&fits).unwrap();
         assert_eq!(made.curves.len(), 2);
         assert_eq!(made.curve_mode, CurveMode::Signed);
         assert_eq!(made.left_out.len(), 1);
-        assert_eq!(made.left_out[0].0, 3.0);
+        assert_eq!(made.left_out[0].0, 0.03);
         assert!(
             made.left_out[0].1.contains("2 points for 2 coefficients"),
             "{:?}",
             made.left_out
         );
 
-        let one_sign = fit_groups(&[line(1.0), line(2.0)], poly, &options);
+        let one_sign = fit_groups(&[line(0.01), line(0.02)], poly, &options);
         assert_eq!(fitted_curves(&one_sign).unwrap().curve_mode, CurveMode::All);
         // A group at slip rate 0 fits but is not a curve a profile accepts.
-        let zero = fit_groups(&[line(0.0), line(2.0)], poly, &options);
+        let zero = fit_groups(&[line(0.0), line(0.02)], poly, &options);
         let made = fitted_curves(&zero).unwrap();
         assert_eq!(made.curves.len(), 1);
         assert!(made.left_out[0].1.contains("non-zero"), "{:?}", made.left_out);
@@ -267,7 +267,7 @@ mod tests {
             fitted_curves(&fit_groups(&[tiny], poly, &options)),
             Err(ProfileCurvesError::NothingFitted)
         );
-        let gp = fit_groups(&[line(1.0)], FitModel::GaussianProcess, &options);
+        let gp = fit_groups(&[line(0.01)], FitModel::GaussianProcess, &options);
         assert_eq!(fitted_curves(&gp), Err(ProfileCurvesError::GaussianProcess));
     }
 }
