@@ -14,8 +14,8 @@ use clap::Args;
 use serde_json::{Value, json};
 use slipnav::config::{Profile, curves_to_toml};
 use slipnav::fit::{
-    FitModel, FitOptions, Fitted, Group, GroupFit, SyntheticSpec, fit_groups, fitted_curves, parse_log,
-    smooth_and_group, synthetic_log,
+    FitModel, FitOptions, Fitted, Group, GroupFit, SyntheticRun, SyntheticSpec, fit_groups, fitted_curves,
+    parse_log, smooth_and_group, synthetic_log,
 };
 use slipnav::model::CurveModel;
 use std::fmt::Write as _;
@@ -23,8 +23,9 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct FitArgs {
-    /// Test-bed log CSV: header naming time_s, slip_rate_per_s,
-    /// traction_force_n and slip_percent or slip_ratio (optional run).
+    /// Test-bed log CSV: header naming time_s, slip_rate_per_s (in 1/s, as a
+    /// profile's slip-rate-per-s), traction_force_n and slip_percent or
+    /// slip_ratio (optional run).
     #[arg(long, value_name = "FILE", conflicts_with = "synthetic")]
     pub csv: Option<PathBuf>,
     /// Model: sigmoid (eq. 15), hill, boltzmann, five-parameter-sigmoid,
@@ -50,7 +51,9 @@ pub struct FitArgs {
     /// Also fit every model and print adjusted R^2 and RMSE side by side.
     #[arg(long)]
     pub compare_models: bool,
-    /// Write a synthetic test-bed log from the profile's curves to --out.
+    /// Write a synthetic test-bed log from the profile's curves to --out: per
+    /// curve, a 10 Hz run driving the slip from 0 to 1 (or 1 to 0) at the
+    /// curve's slip rate q, 1/|q| s long.
     #[arg(long)]
     pub synthetic: bool,
     /// Seed of the synthetic noise.
@@ -59,10 +62,11 @@ pub struct FitArgs {
     /// Standard deviation of the synthetic slip noise, percentage points.
     #[arg(long, value_name = "P", default_value_t = 3.0)]
     pub noise_percent: f64,
-    /// Lowest traction force of the synthetic force ramp, N.
+    /// Lowest traction force of the synthetic rig's range, N: each commanded
+    /// slip is logged at the force where the curve gives it within the range.
     #[arg(long, value_name = "N", default_value_t = -20.0, allow_negative_numbers = true)]
     pub force_min_n: f64,
-    /// Highest traction force of the synthetic force ramp, N.
+    /// Highest traction force of the synthetic rig's range, N.
     #[arg(long, value_name = "N", default_value_t = 40.0, allow_negative_numbers = true)]
     pub force_max_n: f64,
 }
@@ -172,7 +176,7 @@ pub fn run(args: &FitArgs, profile: Option<&Path>) -> CliResult {
             path.display()
         );
         for (rate, reason) in &made.left_out {
-            outln!("  left out slip rate {rate}: {reason}");
+            outln!("  left out slip rate {rate} /s: {reason}");
         }
     }
     Ok(())
@@ -195,22 +199,69 @@ fn write_synthetic(args: &FitArgs, profile: Option<&Path>) -> CliResult {
         ..SyntheticSpec::default()
     };
     let curves = profile.traversability.curves().curves();
-    let text = synthetic_log(curves, &spec)?;
-    write_text(out, &text)?;
-    outln!(
-        "wrote {}: {} runs (one per curve of profile {}), {} s at {} Hz each, force {} .. {} N, \
-         slip noise std {} % (seed {})",
+    let made = synthetic_log(curves, &spec)?;
+    write_text(out, &made.text)?;
+    let mut report = String::new();
+    let _ = writeln!(
+        report,
+        "wrote {}: {} runs (one per curve of profile {}), slip noise std {} % (seed {})\n\
+         each run drives the slip from 0 to 1 (rate > 0) or 1 to 0 (rate < 0) at its slip rate q, \
+         sampled at {} Hz: 1/|q| s, {}/|q| samples;\n\
+         the force is where the curve gives that slip within {} .. {} N; slips it does not reach there \
+         are not logged",
         out.display(),
         curves.len(),
         profile.name,
-        spec.duration_s,
+        spec.noise_percent,
+        spec.seed,
+        spec.sample_rate_hz,
         spec.sample_rate_hz,
         spec.force_min_n,
         spec.force_max_n,
-        spec.noise_percent,
-        spec.seed
     );
+    report.push_str(&synthetic_table(&made.runs));
+    out!("{report}");
     Ok(())
+}
+
+/// Per synthetic run: its rate, length, samples and what was logged.
+fn synthetic_table(runs: &[SyntheticRun]) -> String {
+    let range = |r: Option<[f64; 2]>, decimals: usize| {
+        r.map_or_else(
+            || "-".to_string(),
+            |[a, b]| format!("{a:.decimals$} .. {b:.decimals$}"),
+        )
+    };
+    let mut out = format!(
+        "{:>3} {:>15} {:>12} {:>7} {:>6} {:>16} {:>17} {:>11}\n",
+        "run",
+        "slip rate [1/s]",
+        "duration [s]",
+        "samples",
+        "logged",
+        "slip logged [%]",
+        "force logged [N]",
+        "sigmoid DFE"
+    );
+    for (i, r) in runs.iter().enumerate() {
+        let dfe = r
+            .logged
+            .checked_sub(4)
+            .map_or_else(|| "-".to_string(), |d| d.to_string());
+        let _ = writeln!(
+            out,
+            "{:>3} {:>15} {:>12.1} {:>7} {:>6} {:>16} {:>17} {:>11}",
+            i + 1,
+            r.slip_rate_per_s,
+            r.duration_s,
+            r.instants,
+            r.logged,
+            range(r.slip_percent, 1),
+            range(r.force_n, 2),
+            dfe
+        );
+    }
+    out
 }
 
 fn model_label(model: FitModel, degree: usize) -> String {
@@ -303,7 +354,7 @@ fn table5(comparison: &[Vec<GroupFit>], degree: usize) -> String {
                 }
                 Some(Err(e)) => {
                     let _ = write!(out, " |{:^CELL$}", "not fitted");
-                    failures.push(format!("  {} at slip rate {rate}: {e}", model_fits[row].model));
+                    failures.push(format!("  {} at slip rate {rate} /s: {e}", model_fits[row].model));
                 }
                 None => {
                     let _ = write!(out, " |{:^CELL$}", "-");

@@ -25,7 +25,7 @@ pub use lm::LmOptions;
 pub use log::{LogError, Run, TestBedLog, parse_log};
 pub use smooth::{SmoothError, moving_average};
 pub use stats::FitStats;
-pub use synthetic::{SyntheticSpec, synthetic_log};
+pub use synthetic::{SyntheticError, SyntheticLog, SyntheticRun, SyntheticSpec, synthetic_log};
 
 use crate::model::{Curve, CurveError, CurveMode, OutputUnit};
 

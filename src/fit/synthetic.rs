@@ -1,15 +1,36 @@
 //! Synthetic single-wheel test-bed logs, so that `slipnav fit` can be tried
-//! without a test bed: for each curve of a set, one 10 Hz run whose
-//! traction force ramps linearly over a range and whose slip is the
-//! curve's raw output (percent, unclamped) plus seeded Gaussian noise.
-//! Columns: `time_s,run,slip_rate_per_s,traction_force_n,slip_percent`.
+//! without a test bed. They are shaped like the paper's test bed (MODEL.md
+//! section 6): per curve, one run that drives the slip from 0 to 1 (a
+//! positive slip rate) or from 1 to 0 (a negative one) at the curve's
+//! constant rate `|q|` [1/s], logged at 10 Hz. A run therefore lasts
+//! `1/|q|` s and has `10/|q|` sample instants: 1000 at 0.01 /s, 50 at
+//! 0.2 /s, as Table 1's DFE (about 1000 / label samples minus 4
+//! coefficients) implies.
+//!
+//! The slip is commanded, as on the test bed, and the force is the one the
+//! curve maps to it: the smallest force within the rig's range
+//! `force_min_n ..= force_max_n` at which the curve's raw output (percent,
+//! unclamped) equals the commanded slip. An instant whose slip the curve
+//! does not reach within that range (Table 2's sigmoids level off below
+//! 100 %, and some stay above 0 %) is not logged, so a run logs at most
+//! `10/|q|` rows; [`SyntheticRun`] says how many. The logged slip is the
+//! commanded one plus seeded Gaussian noise (percentage points); the force
+//! carries no noise. Columns:
+//! `time_s,run,slip_rate_per_s,traction_force_n,slip_percent`, the slip
+//! rate in 1/s.
+//!
+//! The inverse: the curve is tabulated on [`INVERSE_CELLS`] equal cells of
+//! the force range; the first cell whose ends straddle the slip is found
+//! from running minima and maxima of the table (so each instant costs a
+//! binary search), then bisected on the curve itself to full precision.
+//! A curve that only touches a slip between two grid forces is taken not
+//! to reach it.
 //!
 //! The noise is a SplitMix64 stream (Steele, Lea & Flood 2014) through the
 //! Box-Muller transform; no `rand` dependency, and the same seed gives the
-//! same file on every machine. The force carries no noise. Some Table 2
-//! sigmoids exceed 100 % slip at large forces; the log keeps the curve's
-//! value so that fitting can recover the curve it came from.
+//! same file on every machine.
 
+use crate::config::bounds::SLIP_RATE_PER_S;
 use crate::model::{Curve, OutputUnit};
 use crate::rng::Gaussian;
 use std::fmt::Write as _;
@@ -22,15 +43,15 @@ pub struct SyntheticSpec {
     pub seed: u64,
     /// Standard deviation of the slip noise, percentage points.
     pub noise_percent: f64,
-    /// Lower end of the force ramp of each run, N. The default -20..40 N covers the
-    /// per-wheel forces the planner asks of the paper rover (|F| <= 19.4 N
-    /// within the 10 degree limits at |slip rate| <= 20 /s) with room above.
+    /// Lower end of the rig's force range, N: the curve is inverted within
+    /// it. The default -20..40 N covers the per-wheel forces the planner
+    /// asks of the paper rover (|F| <= (m r w |sdot| + m g sin 10 deg) / 4
+    /// = (0.121 + 65.6) / 4 = 16.4 N at |sdot| <= 0.2 /s) and reaches most
+    /// of each Table 2 curve's slip range.
     pub force_min_n: f64,
-    /// Upper end of the force ramp, N.
+    /// Upper end of the rig's force range, N.
     pub force_max_n: f64,
-    /// Length of each run, seconds.
-    pub duration_s: f64,
-    /// Samples per second.
+    /// Samples per second (the paper's test bed: 10 Hz).
     pub sample_rate_hz: f64,
 }
 
@@ -41,14 +62,16 @@ impl Default for SyntheticSpec {
             noise_percent: 3.0,
             force_min_n: -20.0,
             force_max_n: 40.0,
-            duration_s: 30.0,
             sample_rate_hz: 10.0,
         }
     }
 }
 
-/// Most samples a run may have (a typo guard: a day at 10 Hz is 864000).
-pub const MAX_SAMPLES_PER_RUN: usize = 1_000_000;
+/// Most sample instants a run may have: 10 Hz at 1e-4 /s, a run of 2.8 h.
+pub const MAX_SAMPLES_PER_RUN: usize = 100_000;
+
+/// Cells of the table the curve is inverted on.
+pub const INVERSE_CELLS: usize = 4096;
 
 /// Why no log was generated.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -60,7 +83,7 @@ pub enum SyntheticError {
     /// Noise that is negative or not finite.
     #[error("noise must be a finite number >= 0 percent, got {0}")]
     BadNoise(f64),
-    /// A force ramp that is empty or not finite.
+    /// A force range that is empty or not finite.
     #[error("force range {min_n} .. {max_n} N must be finite with min < max")]
     BadForceRange {
         /// Lower end, N.
@@ -68,18 +91,217 @@ pub enum SyntheticError {
         /// Upper end, N.
         max_n: f64,
     },
-    /// A run of too few or too many samples.
-    #[error("{duration_s} s at {sample_rate_hz} Hz is not 2 to {MAX_SAMPLES_PER_RUN} samples a run")]
-    BadSampling {
-        /// Length of a run, seconds.
+    /// A sample rate that is not a positive finite number.
+    #[error("sample rate must be a finite number > 0 Hz, got {0}")]
+    BadSampleRate(f64),
+    /// A slip rate outside the profile loader's bound.
+    #[error(
+        "curve at slip rate {slip_rate_per_s}: {reason} (in 1/s; the paper's labels are percent per second: \
+         label {slip_rate_per_s} is {per_s} /s)",
+        per_s = slip_rate_per_s / 100.0
+    )]
+    BadSlipRate {
+        /// The curve's slip rate, 1/s.
+        slip_rate_per_s: f64,
+        /// Why the bound refuses it.
+        reason: String,
+    },
+    /// A run too long for the sample cap.
+    #[error(
+        "curve at slip rate {slip_rate_per_s} /s: a run from slip 0 to 1 lasts {duration_s} s, \
+         {instants} samples at {sample_rate_hz} Hz, more than {MAX_SAMPLES_PER_RUN}"
+    )]
+    TooManySamples {
+        /// The curve's slip rate, 1/s.
+        slip_rate_per_s: f64,
+        /// Length of the run, s.
         duration_s: f64,
         /// Samples per second.
         sample_rate_hz: f64,
+        /// Sample instants the run would have.
+        instants: f64,
+    },
+    /// A curve that is not a finite number somewhere in the force range.
+    #[error("curve at slip rate {slip_rate_per_s} /s is not finite at {force_n} N, inside the force range")]
+    NotFinite {
+        /// The curve's slip rate, 1/s.
+        slip_rate_per_s: f64,
+        /// Where, N.
+        force_n: f64,
+    },
+    /// No curve reaches any commanded slip within the force range.
+    #[error(
+        "no curve gives a slip in 0 .. 100 % within the force range {min_n} .. {max_n} N, so nothing was logged"
+    )]
+    NothingLogged {
+        /// Lower end, N.
+        min_n: f64,
+        /// Upper end, N.
+        max_n: f64,
     },
 }
 
-/// The log text for `curves`: run `i + 1` is curve `i`.
-pub fn synthetic_log(curves: &[Curve], spec: &SyntheticSpec) -> Result<String, SyntheticError> {
+/// What one run of a synthetic log holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntheticRun {
+    /// The run's slip rate, 1/s.
+    pub slip_rate_per_s: f64,
+    /// Length of the run, `1/|q|` s.
+    pub duration_s: f64,
+    /// Sample instants `t = i / f < 1/|q|`: `10/|q|` at 10 Hz (rounded up
+    /// when `f/|q|` is not whole).
+    pub instants: usize,
+    /// Rows written: the instants whose commanded slip the curve reaches
+    /// within the force range.
+    pub logged: usize,
+    /// Lowest and highest commanded slip of the logged rows, percent.
+    pub slip_percent: Option<[f64; 2]>,
+    /// Lowest and highest force of the logged rows, N.
+    pub force_n: Option<[f64; 2]>,
+}
+
+/// A synthetic log: its CSV text and, per run (one per curve), what it holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntheticLog {
+    /// The CSV text.
+    pub text: String,
+    /// Run `i + 1` of the text is curve `i`.
+    pub runs: Vec<SyntheticRun>,
+}
+
+/// Sample instants of a run of `duration_s` at `rate_hz`: those `i / f`
+/// below the duration. A product within 1e-9 of a whole number counts as
+/// whole (0.01 /s at 10 Hz is 1000, not 1001, though `10 / 0.01` is not
+/// exact in binary).
+fn instants_of(duration_s: f64, rate_hz: f64) -> f64 {
+    let x = duration_s * rate_hz;
+    if (x - x.round()).abs() <= 1e-9 * x.max(1.0) {
+        x.round()
+    } else {
+        x.ceil()
+    }
+}
+
+/// A curve's raw output in percent.
+fn percent_of(curve: &Curve, force_n: f64) -> f64 {
+    let raw = curve.raw(force_n);
+    match curve.output() {
+        OutputUnit::Percent => raw,
+        OutputUnit::Ratio => 100.0 * raw,
+    }
+}
+
+/// The curve tabulated over the force range, for inverting it.
+struct Inverse<'a> {
+    curve: &'a Curve,
+    lo: f64,
+    step: f64,
+    table: Vec<f64>,
+    /// `running_max[j]` = max of `table[..=j]`.
+    running_max: Vec<f64>,
+    /// `running_min[j]` = min of `table[..=j]`.
+    running_min: Vec<f64>,
+}
+
+impl<'a> Inverse<'a> {
+    fn new(curve: &'a Curve, lo: f64, hi: f64) -> Result<Self, SyntheticError> {
+        let step = (hi - lo) / INVERSE_CELLS as f64;
+        let mut table = Vec::with_capacity(INVERSE_CELLS + 1);
+        for j in 0..=INVERSE_CELLS {
+            let force_n = if j == INVERSE_CELLS {
+                hi
+            } else {
+                lo + step * j as f64
+            };
+            let p = percent_of(curve, force_n);
+            if !p.is_finite() {
+                return Err(SyntheticError::NotFinite {
+                    slip_rate_per_s: curve.slip_rate_per_s(),
+                    force_n,
+                });
+            }
+            table.push(p);
+        }
+        let scan = |pick: fn(f64, f64) -> f64| {
+            let mut acc = table[0];
+            table
+                .iter()
+                .map(|&p| {
+                    acc = pick(acc, p);
+                    acc
+                })
+                .collect::<Vec<f64>>()
+        };
+        let running_max = scan(f64::max);
+        let running_min = scan(f64::min);
+        Ok(Self {
+            curve,
+            lo,
+            step,
+            table,
+            running_max,
+            running_min,
+        })
+    }
+
+    fn force_at_grid(&self, j: usize) -> f64 {
+        if j == INVERSE_CELLS {
+            self.lo + self.step * INVERSE_CELLS as f64
+        } else {
+            self.lo + self.step * j as f64
+        }
+    }
+
+    /// The smallest force of the range at which the curve gives `percent`,
+    /// or `None` when it does not reach it there.
+    fn force_for(&self, percent: f64) -> Option<f64> {
+        let first = self.table[0];
+        // The first grid point at or past the slip: the curve is continuous,
+        // so it crosses `percent` in the cell that ends there.
+        let k = if percent > first {
+            self.running_max.partition_point(|&m| m < percent)
+        } else if percent < first {
+            self.running_min.partition_point(|&m| m > percent)
+        } else {
+            return Some(self.lo);
+        };
+        if k > INVERSE_CELLS {
+            return None;
+        }
+        if self.table[k] == percent {
+            return Some(self.force_at_grid(k));
+        }
+        // table[k - 1] lies strictly on the starting side (k >= 1 because
+        // table[0] != percent), table[k] strictly on the other.
+        let below_at_left = self.table[k - 1] < percent;
+        let (mut a, mut b) = (self.force_at_grid(k - 1), self.force_at_grid(k));
+        for _ in 0..200 {
+            let mid = 0.5 * (a + b);
+            if mid <= a || mid >= b {
+                break;
+            }
+            let p = percent_of(self.curve, mid);
+            if p == percent {
+                return Some(mid);
+            }
+            if (p < percent) == below_at_left {
+                a = mid;
+            } else {
+                b = mid;
+            }
+        }
+        Some(0.5 * (a + b))
+    }
+}
+
+/// Decimal places that show every sample time at `rate_hz` (1 at 10 Hz).
+fn time_decimals(rate_hz: f64) -> usize {
+    // A whole number in 0..=9 here.
+    rate_hz.log10().ceil().clamp(0.0, 9.0) as usize
+}
+
+/// The log for `curves`: run `i + 1` is curve `i`.
+pub fn synthetic_log(curves: &[Curve], spec: &SyntheticSpec) -> Result<SyntheticLog, SyntheticError> {
     if curves.is_empty() {
         return Err(SyntheticError::NoCurves);
     }
@@ -90,46 +312,80 @@ pub fn synthetic_log(curves: &[Curve], spec: &SyntheticSpec) -> Result<String, S
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(SyntheticError::BadForceRange { min_n: lo, max_n: hi });
     }
-    let samples = (spec.duration_s * spec.sample_rate_hz).round() + 1.0;
-    if !(samples.is_finite()
-        && spec.sample_rate_hz > 0.0
-        && (2.0..=MAX_SAMPLES_PER_RUN as f64).contains(&samples))
-    {
-        return Err(SyntheticError::BadSampling {
-            duration_s: spec.duration_s,
-            sample_rate_hz: spec.sample_rate_hz,
-        });
+    let f = spec.sample_rate_hz;
+    if !(f.is_finite() && f > 0.0) {
+        return Err(SyntheticError::BadSampleRate(f));
     }
-    // Exact: a whole number within MAX_SAMPLES_PER_RUN.
-    let samples = samples as usize;
+    // Check every curve before writing anything.
+    let mut plans = Vec::with_capacity(curves.len());
+    for curve in curves {
+        let q = curve.slip_rate_per_s();
+        SLIP_RATE_PER_S
+            .check(q)
+            .map_err(|reason| SyntheticError::BadSlipRate {
+                slip_rate_per_s: q,
+                reason,
+            })?;
+        let duration_s = 1.0 / q.abs();
+        let instants = instants_of(duration_s, f);
+        if !(instants.is_finite() && instants <= MAX_SAMPLES_PER_RUN as f64) {
+            return Err(SyntheticError::TooManySamples {
+                slip_rate_per_s: q,
+                duration_s,
+                sample_rate_hz: f,
+                instants,
+            });
+        }
+        // Exact: a whole number within MAX_SAMPLES_PER_RUN.
+        plans.push((curve, duration_s, instants as usize, Inverse::new(curve, lo, hi)?));
+    }
+
+    let decimals = time_decimals(f);
     let mut noise = Gaussian::new(spec.seed);
-    let mut out = String::new();
+    let mut text = String::new();
     let _ = writeln!(
-        out,
-        "# synthetic test-bed log (slipnav fit --synthetic): seed {}, slip noise std {} %, force {lo} .. {hi} N, {} Hz",
-        spec.seed, spec.noise_percent, spec.sample_rate_hz
+        text,
+        "# synthetic test-bed log (slipnav fit --synthetic): seed {}, slip noise std {} %, {f} Hz; each run drives \
+         the slip from 0 to 1 (rate > 0) or 1 to 0 (rate < 0) at its slip rate [1/s]; the force is where the curve \
+         gives that slip, within {lo} .. {hi} N",
+        spec.seed, spec.noise_percent
     );
-    out.push_str("time_s,run,slip_rate_per_s,traction_force_n,slip_percent\n");
-    for (run, curve) in curves.iter().enumerate() {
-        for i in 0..samples {
-            let fraction = i as f64 / (samples - 1) as f64;
-            let force = lo + (hi - lo) * fraction;
-            let raw = curve.raw(force);
-            let percent = match curve.output() {
-                OutputUnit::Percent => raw,
-                OutputUnit::Ratio => 100.0 * raw,
+    text.push_str("time_s,run,slip_rate_per_s,traction_force_n,slip_percent\n");
+    let mut runs = Vec::with_capacity(curves.len());
+    for (run, (curve, duration_s, instants, inverse)) in plans.into_iter().enumerate() {
+        let q = curve.slip_rate_per_s();
+        let mut logged = 0;
+        let mut slip_range: Option<[f64; 2]> = None;
+        let mut force_range: Option<[f64; 2]> = None;
+        let widen = |range: &mut Option<[f64; 2]>, v: f64| {
+            *range = Some(range.map_or([v, v], |[a, b]| [a.min(v), b.max(v)]));
+        };
+        for i in 0..instants {
+            let t = i as f64 / f;
+            let commanded = if q > 0.0 { q * t } else { 1.0 + q * t };
+            let percent = 100.0 * commanded;
+            let Some(force) = inverse.force_for(percent) else {
+                continue;
             };
             let slip = percent + spec.noise_percent * noise.next_standard();
-            let _ = writeln!(
-                out,
-                "{:.1},{},{},{force:.4},{slip:.4}",
-                i as f64 / spec.sample_rate_hz,
-                run + 1,
-                curve.slip_rate_per_s(),
-            );
+            let _ = writeln!(text, "{t:.decimals$},{},{q},{force:.4},{slip:.4}", run + 1);
+            logged += 1;
+            widen(&mut slip_range, percent);
+            widen(&mut force_range, force);
         }
+        runs.push(SyntheticRun {
+            slip_rate_per_s: q,
+            duration_s,
+            instants,
+            logged,
+            slip_percent: slip_range,
+            force_n: force_range,
+        });
     }
-    Ok(out)
+    if runs.iter().all(|r| r.logged == 0) {
+        return Err(SyntheticError::NothingLogged { min_n: lo, max_n: hi });
+    }
+    Ok(SyntheticLog { text, runs })
 }
 
 #[cfg(test)]
@@ -138,15 +394,98 @@ mod tests {
     use crate::fit::log::parse_log;
     use crate::model::CurveModel;
 
+    /// A straight line through 0 % at -20 N and 100 % at 20 N (polynomial
+    /// `50 + 2.5 F`), so that every commanded slip has a force in -20..40 N.
+    fn line(rate: f64) -> Curve {
+        Curve::new(
+            rate,
+            CurveModel::Polynomial,
+            &[50.0, 2.5],
+            OutputUnit::Percent,
+            [0.0, 1.0],
+        )
+        .unwrap()
+    }
+
+    fn quiet() -> SyntheticSpec {
+        SyntheticSpec {
+            noise_percent: 0.0,
+            ..SyntheticSpec::default()
+        }
+    }
+
     #[test]
     #[expect(
         clippy::float_cmp,
         reason = "slip rates are parsed from or copied out of exact decimal text, so they compare exactly"
     )]
-    fn the_log_parses_back_with_one_run_per_curve() {
+    fn a_run_at_rate_q_lasts_one_over_q_seconds_with_ten_over_q_samples() {
+        // Table 2's rates of both signs, and one (0.03) whose 10/q is not whole.
+        let rates = [0.01, 0.02, 0.05, 0.1, 0.2, -0.01, -0.2, 0.03];
+        let curves: Vec<Curve> = rates.iter().map(|&q| line(q)).collect();
+        let made = synthetic_log(&curves, &quiet()).unwrap();
+        let log = parse_log(&made.text, "synthetic").unwrap();
+        assert_eq!(log.runs.len(), rates.len());
+        for ((&q, run), parsed) in rates.iter().zip(&made.runs).zip(&log.runs) {
+            let expected = (10.0 / q.abs()).round() as usize;
+            let expected = if q == 0.03 { 334 } else { expected };
+            assert_eq!(run.instants, expected, "rate {q}");
+            // The line reaches every slip in 0..100 %, so every instant is logged.
+            assert_eq!(
+                (run.logged, parsed.time_s.len()),
+                (expected, expected),
+                "rate {q}"
+            );
+            assert!((run.duration_s - 1.0 / q.abs()).abs() < 1e-9, "rate {q}");
+            assert_eq!(parsed.slip_rate_per_s, q);
+            // 10 Hz from t = 0 while t < 1/|q|.
+            let last = *parsed.time_s.last().unwrap();
+            assert!(
+                (last - (expected - 1) as f64 / 10.0).abs() < 1e-9,
+                "rate {q}: {last}"
+            );
+            assert!(last < run.duration_s);
+            // Slip 0 -> 1 for q > 0, 1 -> 0 for q < 0, at rate |q| per second
+            // (percent: 100 |q| per second), and the force is the line's inverse.
+            let (first, end) = (parsed.slip_percent[0], *parsed.slip_percent.last().unwrap());
+            let step = 100.0 * q.abs() / 10.0;
+            let travelled = step * (expected - 1) as f64;
+            if q > 0.0 {
+                assert!(
+                    first.abs() < 1e-9 && (end - travelled).abs() < 1e-3,
+                    "rate {q}: {end}"
+                );
+            } else {
+                assert!(
+                    (first - 100.0).abs() < 1e-9 && (end - (100.0 - travelled)).abs() < 1e-3,
+                    "rate {q}"
+                );
+            }
+            // Within one step of the far end: the run covers the whole 0..1.
+            assert!(travelled > 100.0 - step - 1e-9 && travelled < 100.0, "rate {q}");
+            for w in parsed.slip_percent.windows(2) {
+                assert!(
+                    ((w[1] - w[0]) - step * q.signum()).abs() < 2e-4,
+                    "rate {q}: {w:?}"
+                );
+            }
+            for (&f, &s) in parsed.traction_force_n.iter().zip(&parsed.slip_percent) {
+                assert!(((f + 20.0) * 2.5 - s).abs() < 1e-3, "rate {q}: {f} N, {s} %");
+            }
+        }
+    }
+
+    #[test]
+    fn slips_the_curve_does_not_reach_in_the_force_range_are_not_logged() {
+        // Table 2's 0.01 /s sigmoid gives -10.0 % at -20 N and 96.98 % at
+        // 40 N, rising: of the 1000 instants (slip 0.0, 0.1, ..., 99.9 %)
+        // the 970 up to 96.9 % are logged. Its -0.2 /s sigmoid gives
+        // 13.3 % .. 86.2 %: of the 50 instants (100, 98, ..., 2 %) the 37
+        // from 86 down to 14 %. A ratio-output logistic
+        // 0.8 / (1 + exp(-0.2 (F - 10))) at -0.02 /s gives 0.2 % .. 79.8 %.
         let curves = [
             Curve::new(
-                1.0,
+                0.01,
                 CurveModel::Sigmoid,
                 &[99.64, -110.6, 0.1409, 13.72],
                 OutputUnit::Percent,
@@ -154,7 +493,15 @@ mod tests {
             )
             .unwrap(),
             Curve::new(
-                -2.0,
+                -0.2,
+                CurveModel::Sigmoid,
+                &[12.87, 75.73, -0.1426, 16.14],
+                OutputUnit::Percent,
+                [0.0, 1.0],
+            )
+            .unwrap(),
+            Curve::new(
+                -0.02,
                 CurveModel::Logistic,
                 &[0.8, 0.2, 10.0],
                 OutputUnit::Ratio,
@@ -162,48 +509,69 @@ mod tests {
             )
             .unwrap(),
         ];
-        let spec = SyntheticSpec {
-            noise_percent: 0.0,
-            ..SyntheticSpec::default()
-        };
-        let text = synthetic_log(&curves, &spec).unwrap();
-        let log = parse_log(&text, "synthetic").unwrap();
-        assert_eq!(log.runs.len(), 2);
-        // 30 s at 10 Hz plus the sample at t = 0.
-        assert_eq!(log.runs[0].time_s.len(), 301);
-        assert_eq!(log.runs[1].slip_rate_per_s, -2.0);
-        let r = &log.runs[0];
-        assert_eq!((r.traction_force_n[0], r.traction_force_n[300]), (-20.0, 40.0));
-        assert!((r.time_s[300] - 30.0).abs() < 1e-9);
-        // No noise: the curve value to the 4 decimals written. Sample 168
-        // is at -20 + 60 * 168/300 = 13.6 N.
-        assert!((r.slip_percent[168] - curves[0].raw(13.6)).abs() < 1e-4);
-        // Ratio output is written in percent: 80 / (1 + exp(-0.2 * 3.6)) at 13.6 N.
-        let expected = 100.0 * curves[1].raw(13.6);
-        assert!((log.runs[1].slip_percent[168] - expected).abs() < 1e-4);
-        // Same seed, same text; another seed, other noise.
-        let noisy = SyntheticSpec::default();
-        assert_eq!(
-            synthetic_log(&curves, &noisy).unwrap(),
-            synthetic_log(&curves, &noisy).unwrap()
-        );
-        let other = SyntheticSpec { seed: 2, ..noisy };
-        assert_ne!(
-            synthetic_log(&curves, &noisy).unwrap(),
-            synthetic_log(&curves, &other).unwrap()
-        );
+        let made = synthetic_log(&curves, &quiet()).unwrap();
+        let log = parse_log(&made.text, "synthetic").unwrap();
+        for ((curve, run), parsed) in curves.iter().zip(&made.runs).zip(&log.runs) {
+            let q = curve.slip_rate_per_s();
+            // Each curve rises with force, so it reaches exactly the slips
+            // between its values at the ends of the range.
+            let (a, b) = (percent_of(curve, -20.0), percent_of(curve, 40.0));
+            let reached = (0..run.instants)
+                .map(|i| {
+                    let t = i as f64 / 10.0;
+                    100.0 * if q > 0.0 { q * t } else { 1.0 + q * t }
+                })
+                .filter(|s| (a..=b).contains(s))
+                .count();
+            assert_eq!(run.instants, (10.0 / q.abs()).round() as usize);
+            assert_eq!((run.logged, parsed.time_s.len()), (reached, reached), "rate {q}");
+            assert!(
+                reached < run.instants,
+                "rate {q}: the test needs a curve that misses some"
+            );
+            // No noise: each row's slip is the curve's output at its force.
+            for (&f, &s) in parsed.traction_force_n.iter().zip(&parsed.slip_percent) {
+                assert!((-20.0..=40.0).contains(&f));
+                // Forces are written to 1e-4 N and slips to 1e-4 %; the
+                // steepest slope here is below 4 %/N (k2 k3 / 4 = 3.9 at
+                // 0.01 /s), so the two roundings add up to under 3e-4 %.
+                assert!((percent_of(curve, f) - s).abs() < 3e-4, "rate {q}: {f} N, {s} %");
+            }
+            let [s_lo, s_hi] = run.slip_percent.unwrap();
+            assert!(s_lo >= a && s_hi <= b && s_hi - s_lo > 50.0, "{run:?}");
+        }
+        assert_eq!(made.runs[0].logged, 970);
+        assert_eq!(made.runs[1].logged, 37);
     }
 
     #[test]
-    fn bad_specs_are_refused() {
-        let c = [Curve::new(
-            1.0,
-            CurveModel::Polynomial,
-            &[1.0],
-            OutputUnit::Percent,
-            [0.0, 1.0],
-        )
-        .unwrap()];
+    fn the_same_seed_gives_the_same_log_and_noise_is_on_slip_only() {
+        let curves = [line(0.1), line(-0.05)];
+        let noisy = SyntheticSpec::default();
+        let a = synthetic_log(&curves, &noisy).unwrap();
+        assert_eq!(a, synthetic_log(&curves, &noisy).unwrap());
+        let other = SyntheticSpec { seed: 2, ..noisy };
+        assert_ne!(a.text, synthetic_log(&curves, &other).unwrap().text);
+        // The forces are those of the noise-free log; the slips are not.
+        let clean = parse_log(&synthetic_log(&curves, &quiet()).unwrap().text, "c").unwrap();
+        let noisy = parse_log(&a.text, "n").unwrap();
+        for (c, n) in clean.runs.iter().zip(&noisy.runs) {
+            assert_eq!(c.traction_force_n, n.traction_force_n);
+            let d: Vec<f64> = c
+                .slip_percent
+                .iter()
+                .zip(&n.slip_percent)
+                .map(|(x, y)| y - x)
+                .collect();
+            let rms = (d.iter().map(|v| v * v).sum::<f64>() / d.len() as f64).sqrt();
+            // 100 + 200 draws of std 3: the sample std is within 3 +- 0.6.
+            assert!((2.4..3.6).contains(&rms), "noise rms {rms}");
+        }
+    }
+
+    #[test]
+    fn bad_specs_and_curves_are_refused() {
+        let c = [line(0.1)];
         let d = SyntheticSpec::default();
         assert_eq!(synthetic_log(&[], &d), Err(SyntheticError::NoCurves));
         let bad_noise = SyntheticSpec {
@@ -224,9 +592,48 @@ mod tests {
             sample_rate_hz: 0.0,
             ..d
         };
-        assert!(matches!(
+        assert_eq!(
             synthetic_log(&c, &bad_rate),
-            Err(SyntheticError::BadSampling { .. })
+            Err(SyntheticError::BadSampleRate(0.0))
+        );
+        // A label where 1/s belongs: refused with the hint.
+        let e = synthetic_log(&[line(20.0)], &d).unwrap_err();
+        assert!(
+            e.to_string().contains("got 20") && e.to_string().contains("label 20 is 0.2 /s"),
+            "{e}"
+        );
+        // 1e-5 /s: a run of 1e5 s, a million samples.
+        assert!(matches!(
+            synthetic_log(&[line(1e-5)], &d),
+            Err(SyntheticError::TooManySamples { .. })
         ));
+        // A range where the line gives no slip in 0..100 %.
+        let beyond = SyntheticSpec {
+            force_min_n: 30.0,
+            force_max_n: 40.0,
+            ..d
+        };
+        assert!(matches!(
+            synthetic_log(&c, &beyond),
+            Err(SyntheticError::NothingLogged { .. })
+        ));
+        // A curve that is not a number in the range: this Hill curve's
+        // x^k4 with k4 = -1 is infinite at F <= 0, and inf / inf is NaN.
+        let wild = Curve::new(
+            0.1,
+            CurveModel::Hill,
+            &[0.0, 100.0, 10.0, -1.0],
+            OutputUnit::Percent,
+            [0.0, 1.0],
+        )
+        .unwrap();
+        assert!(wild.raw(-20.0).is_nan());
+        assert_eq!(
+            synthetic_log(&[wild], &d),
+            Err(SyntheticError::NotFinite {
+                slip_rate_per_s: 0.1,
+                force_n: -20.0
+            })
+        );
     }
 }
