@@ -57,26 +57,40 @@ const HEADER: &str = "time_s,slip_rate_per_s,traction_force_n,slip_percent";
 #[test]
 fn fit_cli_bad_logs_fail_with_one_line_naming_file_line_and_column() {
     let dir = temp_dir("bad-logs");
-    let cases: [(&str, String, &[&str]); 5] = [
+    let cases: [(&str, String, &[&str]); 6] = [
         (
             "missing.csv",
-            "time_s,slip_rate_per_s,slip_percent\n0,1,2\n".to_string(),
+            "time_s,slip_rate_per_s,slip_percent\n0,0.01,2\n".to_string(),
             &[":1:", "missing column traction_force_n"],
         ),
         (
             "word.csv",
-            format!("{HEADER}\n0,1,2,3\n0.1,1,abc,4\n"),
+            format!("{HEADER}\n0,0.01,2,3\n0.1,0.01,abc,4\n"),
             &[":3:", "column traction_force_n", "'abc' is not a number"],
         ),
         (
             "short.csv",
-            format!("{HEADER}\n0,1,2,3\n0.1,1,2\n"),
+            format!("{HEADER}\n0,0.01,2,3\n0.1,0.01,2\n"),
             &[":3:", "3 cells, but the header has 4 columns"],
         ),
         (
             "inf.csv",
-            format!("{HEADER}\n0,1,2,inf\n"),
+            format!("{HEADER}\n0,0.01,2,inf\n"),
             &[":2:", "column slip_percent", "not a finite number"],
+        ),
+        // A log in the paper's label units (percent per second): the
+        // profile loader's bound, |rate| < 1 /s, with the hint.
+        (
+            "labels.csv",
+            format!("{HEADER}\n0,0.2,2,3\n0.1,20,2,4\n"),
+            &[
+                ":3:",
+                "column slip_rate_per_s",
+                "got 20",
+                "percent per second",
+                "label 20 is 0.2 /s",
+                "divide the column by 100",
+            ],
         ),
         ("empty.csv", String::new(), &["empty"]),
     ];
@@ -115,9 +129,32 @@ fn fit_cli_usage_errors_are_one_line() {
         let line = one_line_failure(&out);
         assert!(line.contains(expected), "{args:?}: {line}");
     }
+    // A profile in the paper's label units cannot feed --synthetic either.
+    let dir = temp_dir("usage");
+    let old = dir.join("labels.toml");
+    std::fs::write(
+        &old,
+        "[cost]\ncurve-mode = \"all\"\n[[curves]]\nslip-rate-per-s = 20\nmodel = \"sigmoid\"\n\
+         coefficients = [87.99, -89.23, 0.2327, 21.63]\n",
+    )
+    .unwrap();
+    let logs = dir.join("logs.csv");
+    let out = slipnav(&[
+        "--profile",
+        path_str(&old),
+        "fit",
+        "--synthetic",
+        "--out",
+        path_str(&logs),
+    ]);
+    let line = one_line_failure(&out);
+    assert!(line.contains("label 20 is 0.2 /s"), "{line}");
+    assert!(!logs.exists());
+    // Left in place when an assertion fails, for inspection.
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Table 2's slip rate 1 sigmoid at a force (eq. 15), for hand-made logs.
+/// Table 2's 0.01 /s sigmoid (label 1) at a force (eq. 15), for hand-made logs.
 fn table2_rate1(force_n: f64) -> f64 {
     99.64 - 110.6 / (1.0 + (0.1409 * (force_n - 13.72)).exp())
 }
@@ -126,23 +163,23 @@ fn table2_rate1(force_n: f64) -> f64 {
 fn fit_cli_groups_that_cannot_be_fitted_get_a_reason_row() {
     let dir = temp_dir("reasons");
     let mut log = format!("{HEADER}\n");
-    // Rate 1: 40 good points, -10..29 N, with +-1 % alternating noise.
+    // 0.01 /s: 40 good points, -10..29 N, with +-1 % alternating noise.
     for i in 0..40 {
         let f = -10.0 + f64::from(i);
         let noise = if i % 2 == 0 { 1.0 } else { -1.0 };
         log.push_str(&format!(
-            "{:.1},1,{f},{}\n",
+            "{:.1},0.01,{f},{}\n",
             f64::from(i) / 10.0,
             table2_rate1(f) + noise
         ));
     }
-    // Rate 2: three points only, fewer than a sigmoid needs.
+    // 0.02 /s: three points only, fewer than a sigmoid needs.
     for i in 0..3 {
-        log.push_str(&format!("{:.1},2,{},{}\n", f64::from(i) / 10.0, 5 * i, 10 * i));
+        log.push_str(&format!("{:.1},0.02,{},{}\n", f64::from(i) / 10.0, 5 * i, 10 * i));
     }
-    // Rate -1: ten points all at the same force.
+    // -0.01 /s: ten points all at the same force.
     for i in 0..10 {
-        log.push_str(&format!("{:.1},-1,7.5,{}\n", f64::from(i) / 10.0, 20 + i));
+        log.push_str(&format!("{:.1},-0.01,7.5,{}\n", f64::from(i) / 10.0, 20 + i));
     }
     let file = dir.join("mixed.csv");
     std::fs::write(&file, log).unwrap();
@@ -166,13 +203,14 @@ fn fit_cli_groups_that_cannot_be_fitted_get_a_reason_row() {
             .unwrap_or_else(|| panic!("no row for {rate} in {stdout}"))
             .to_string()
     };
-    assert!(!row("1").contains("not fitted"), "{stdout}");
+    assert!(stdout.contains("slip rate [1/s]"), "{stdout}");
+    assert!(!row("0.01").contains("not fitted"), "{stdout}");
     assert!(
-        row("2").contains("not fitted: 3 points for 4 coefficients (need at least 5)"),
+        row("0.02").contains("not fitted: 3 points for 4 coefficients (need at least 5)"),
         "{stdout}"
     );
     assert!(
-        row("-1").contains("not fitted: all traction forces are equal (7.5 N)"),
+        row("-0.01").contains("not fitted: all traction forces are equal (7.5 N)"),
         "{stdout}"
     );
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -183,7 +221,8 @@ fn fit_cli_groups_that_cannot_be_fitted_get_a_reason_row() {
     assert_eq!(groups[0]["coefficients"].as_array().unwrap().len(), 4);
     assert_eq!(groups[0]["dfe"], 36);
     assert!(groups[1]["error"].as_str().unwrap().contains("3 points"));
-    assert_eq!(groups[2]["slip_rate_per_s"], -1.0);
+    assert_eq!(groups[0]["slip_rate_per_s"], 0.01);
+    assert_eq!(groups[2]["slip_rate_per_s"], -0.01);
     assert!(
         groups[2]["error"]
             .as_str()
@@ -191,7 +230,7 @@ fn fit_cli_groups_that_cannot_be_fitted_get_a_reason_row() {
             .contains("all traction forces are equal")
     );
 
-    // Only the rate-1 curve can be written; one sign only -> curve-mode "all".
+    // Only the 0.01 /s curve can be written; one sign only -> curve-mode "all".
     let profile = dir.join("partial.toml");
     let out = slipnav(&[
         "fit",
@@ -205,21 +244,52 @@ fn fit_cli_groups_that_cannot_be_fitted_get_a_reason_row() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     let stdout = text(&out.stdout);
     assert!(stdout.contains("curve-mode \"all\""), "{stdout}");
-    assert!(stdout.contains("left out slip rate 2: not fitted"), "{stdout}");
+    assert!(
+        stdout.contains("left out slip rate 0.02 /s: not fitted"),
+        "{stdout}"
+    );
     let loaded = Profile::load(&profile).unwrap();
     assert_eq!(loaded.traversability.curves().len(), 1);
+    assert_eq!(loaded.traversability.curves().curves()[0].slip_rate_per_s(), 0.01);
     // Left in place when an assertion fails, for inspection.
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A profile holding two Table 2 curves, to keep the slow runs small.
+/// `(slip rate [1/s], rows, lowest force [N], highest force [N])` of each
+/// slip rate of a log written by `fit --synthetic`, in file order (its
+/// columns: time_s, run, slip_rate_per_s, traction_force_n, slip_percent).
+#[expect(clippy::unwrap_used, reason = "test helper: a failure here is a test failure")]
+fn rows_per_rate(log: &Path) -> Vec<(f64, usize, f64, f64)> {
+    let text = std::fs::read_to_string(log).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    assert_eq!(
+        lines.next(),
+        Some("time_s,run,slip_rate_per_s,traction_force_n,slip_percent")
+    );
+    let mut out: Vec<(f64, usize, f64, f64)> = Vec::new();
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        let (rate, force): (f64, f64) = (cells[2].parse().unwrap(), cells[3].parse().unwrap());
+        match out.last_mut() {
+            Some(last) if last.0.total_cmp(&rate).is_eq() => {
+                last.1 += 1;
+                last.2 = last.2.min(force);
+                last.3 = last.3.max(force);
+            }
+            _ => out.push((rate, 1, force, force)),
+        }
+    }
+    out
+}
+
+/// A profile holding two Table 2 curves (labels 1 and -1), to keep the slow runs small.
 #[expect(clippy::unwrap_used, reason = "test helper: a failure here is a test failure")]
 fn two_curve_profile(dir: &Path) -> PathBuf {
     let path = dir.join("two.toml");
     std::fs::write(
         &path,
-        "[[curves]]\nslip-rate-per-s = 1.0\nmodel = \"sigmoid\"\ncoefficients = [99.64, -110.6, 0.1409, 13.72]\n\
-         [[curves]]\nslip-rate-per-s = -1.0\nmodel = \"sigmoid\"\ncoefficients = [-44.19, 136.3, -0.1616, 2.664]\n",
+        "[[curves]]\nslip-rate-per-s = 0.01\nmodel = \"sigmoid\"\ncoefficients = [99.64, -110.6, 0.1409, 13.72]\n\
+         [[curves]]\nslip-rate-per-s = -0.01\nmodel = \"sigmoid\"\ncoefficients = [-44.19, 136.3, -0.1616, 2.664]\n",
     )
     .unwrap();
     path
@@ -242,6 +312,7 @@ fn fit_cli_compare_models_prints_every_model_and_gp_cannot_be_a_profile() {
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(text(&out.stdout).contains("2 runs"), "{}", text(&out.stdout));
+    let rows = rows_per_rate(&logs);
 
     let json = dir.join("compare.json");
     let out = slipnav(&[
@@ -275,7 +346,7 @@ fn fit_cli_compare_models_prints_every_model_and_gp_cannot_be_a_profile() {
             .and_then(|g| g["sse"].as_f64())
             .unwrap_or_else(|| panic!("{model} at {rate} not fitted: {groups:?}"))
     };
-    for rate in [1.0, -1.0] {
+    for rate in [0.01, -0.01] {
         // The five-parameter sigmoid contains eq. 15, so fits no worse.
         assert!(sse("five-parameter-sigmoid", rate) <= sse("sigmoid", rate) * (1.0 + 1e-4));
         let gp = groups
@@ -283,7 +354,10 @@ fn fit_cli_compare_models_prints_every_model_and_gp_cannot_be_a_profile() {
             .find(|g| g["model"] == "gp" && g["slip_rate_per_s"] == rate)
             .unwrap();
         assert_eq!(gp["coefficients"].as_array().unwrap().len(), 3);
-        assert_eq!(gp["dfe"], 301 - 3);
+        // Every row of the rate, and DFE = n - 3 hyperparameters.
+        let n = rows.iter().find(|r| r.0 == rate).unwrap().1;
+        assert_eq!(gp["n"], n);
+        assert_eq!(gp["dfe"], n - 3);
     }
 
     // --model gp --out: the table is printed, but no profile can be.
@@ -318,6 +392,43 @@ fn fit_cli_synthetic_logs_fit_into_a_profile_that_plans() {
     let logs = dir.join("logs.csv");
     let out = slipnav(&["fit", "--synthetic", "--out", path_str(&logs)]);
     assert!(out.status.success(), "{}", text(&out.stderr));
+
+    // The test bed's shape (MODEL.md section 6): a run at rate q lasts
+    // 1/|q| s and has 10/|q| samples at 10 Hz; it logs those whose slip the
+    // curve reaches within -20..40 N. The table printed says so per run,
+    // and the file holds what it says.
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("slip rate [1/s]"), "{stdout}");
+    let rows = rows_per_rate(&logs);
+    let builtin = Profile::builtin().unwrap();
+    let table2 = builtin.traversability.curves().curves();
+    assert_eq!(rows.len(), table2.len());
+    for (i, ((rate, n, lo, hi), curve)) in rows.iter().zip(table2).enumerate() {
+        let q = curve.slip_rate_per_s();
+        assert_eq!(*rate, q);
+        let samples = (10.0 / q.abs()).round() as usize;
+        let printed: Vec<String> = stdout
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(&(i + 1).to_string()))
+            .unwrap_or_else(|| panic!("no row for run {} in {stdout}", i + 1))
+            .split_whitespace()
+            .map(str::to_string)
+            .collect();
+        // run, rate, duration, samples, logged, ..., DFE.
+        assert_eq!(printed[1].parse::<f64>().unwrap(), q, "{printed:?}");
+        assert!(
+            (printed[2].parse::<f64>().unwrap() - 1.0 / q.abs()).abs() < 0.05,
+            "{printed:?}"
+        );
+        assert_eq!(printed[3], samples.to_string(), "{printed:?}");
+        assert_eq!(printed[4], n.to_string(), "{printed:?}");
+        assert_eq!(printed.last().unwrap(), &(n - 4).to_string(), "{printed:?}");
+        assert!(
+            *n <= samples && 10 * n >= 7 * samples,
+            "rate {q}: {n} of {samples}"
+        );
+        assert!(-20.0 <= *lo && hi <= &40.0);
+    }
 
     let fitted = dir.join("fitted.toml");
     let json = dir.join("fit.json");
@@ -364,27 +475,36 @@ fn fit_cli_synthetic_logs_fit_into_a_profile_that_plans() {
         assert!(g["adj_r2"].as_f64().unwrap() > 0.99, "{g}");
     }
 
-    let builtin = Profile::builtin().unwrap();
     let loaded = Profile::load(&fitted).unwrap();
     let (b, f) = (&builtin.traversability, &loaded.traversability);
     assert_eq!(f.curves().len(), 10);
     assert_eq!(f.cost().curve_mode, builtin.traversability.cost().curve_mode);
-    // Largest slip-ratio difference between fitted and true curves over the
-    // per-wheel forces the planner can ask for: |F| <= (m r w |sdot| +
-    // m g sin 10 deg) / 4 = (0.605*20 + 65.6)/4 = 19.4 N.
+    // Per-wheel forces the planner can ask for: |F| <= (m r w |sdot| +
+    // m g sin 10 deg) / 4 = (0.605 * 0.2 + 65.6) / 4 = 16.4 N.
+    let planner_forces = || (0..=80).map(|i| -16.4 + 0.41 * f64::from(i));
     let mut d = 0.0f64;
-    for (cb, cf) in b.curves().curves().iter().zip(f.curves().curves()) {
-        assert_eq!(cb.slip_rate_per_s(), cf.slip_rate_per_s());
-        for i in 0..=80 {
-            let force = -20.0 + 0.5 * f64::from(i);
-            d = d.max((cb.slip_ratio(force) - cf.slip_ratio(force)).abs());
-        }
+    for ((cb, cf), (_, n, lo, hi)) in b.curves().curves().iter().zip(f.curves().curves()).zip(&rows) {
+        let q = cb.slip_rate_per_s();
+        assert_eq!(q, cf.slip_rate_per_s());
+        let gap = |force: f64| (cb.slip_ratio(force) - cf.slip_ratio(force)).abs();
+        // Where the run logged data: fit_recover.rs's bound on the largest
+        // error, 12 sigma sqrt(p/n) in percent, sigma = 3 %.
+        let inside = planner_forces()
+            .filter(|x| (*lo..=*hi).contains(x))
+            .map(gap)
+            .fold(0.0, f64::max);
+        let bound = 0.12 * 3.0 * (4.0 / *n as f64).sqrt();
+        assert!(
+            inside < bound,
+            "rate {q}: fitted curve off by {inside} (ratio), bound {bound}"
+        );
+        d = d.max(planner_forces().map(gap).fold(0.0, f64::max));
     }
-    // 2.5 % of slip: the curve tolerance of fit_recover.rs.
-    assert!(
-        d < 0.025,
-        "fitted curves differ from Table 2 by {d} in slip ratio"
-    );
+    // Below a run's first force the fit extrapolates; there the truth is
+    // (nearly) 0 % slip, which the fit, rising from about 0 % at that
+    // force, follows. 10 % of slip bounds it (the largest over 100 seeds
+    // was 6.6 %, at -0.2 /s with 37 points).
+    assert!(d < 0.1, "fitted curves differ from Table 2 by {d} in slip ratio");
 
     let dem = generate(&TerrainSpec {
         kind: TerrainKind::Crater,
