@@ -38,7 +38,7 @@ const DIFF_FLOOR: f64 = 1e-2;
 ///
 /// The tolerances are MATLAB `fit`'s defaults (TolFun = TolX = 1e-6; the
 /// paper fitted with MATLAB). The cap is above MATLAB's 400 because curves
-/// whose data show only one flank of a sigmoid (Table 2's slip rate -5,
+/// whose data show only one flank of a sigmoid (Table 2's -0.05 /s curve, label -5,
 /// centre ~100 N outside the data) have their least SSE only as the
 /// coefficients run off to infinity, and LM needs some hundreds of
 /// iterations to crawl far enough along that valley for the gain per step
