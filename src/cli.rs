@@ -7,6 +7,7 @@ mod common;
 mod curves;
 mod faults;
 mod fit;
+mod lockstep;
 mod picture;
 mod plan;
 mod profile;

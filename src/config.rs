@@ -11,7 +11,8 @@
 //! `Profile::validate` is the only place that checks them.
 
 use crate::model::{
-    CostParams, Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, RoverParams, Traversability,
+    CostParams, Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, RoverParams, SlipObjective,
+    SlipPrediction, Traversability,
 };
 use crate::plan::budget::{MIB, PlannerConfig};
 use serde::{Deserialize, Serialize};
@@ -208,6 +209,8 @@ pub mod bounds {
     pub const TRANSIENT_RADIUS_M: Range = Range::closed(0.0, 1_000.0);
     /// kappa of the risk term.
     pub const RISK_STD: Range = Range::closed(0.0, MAX_RISK_STD);
+    /// `rho`, the scale of the proposed cost's roll term.
+    pub const ROLL_SCALE: Range = Range::closed(0.0, 10.0);
     /// Side of the default map, m.
     pub const MAP_SIZE_M: Range = Range::above(0.0, 100_000.0);
     /// Cell size of the default map, m.
@@ -284,6 +287,9 @@ struct CostFile {
     transient_radius_m: f64,
     curve_mode: String,
     risk_std: f64,
+    slip_prediction: String,
+    slip_objective: String,
+    roll_scale: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -558,6 +564,21 @@ impl Profile {
                 format!("must be \"signed\" or \"all\", got {:?}", k.curve_mode),
             )
         })?;
+        let slip_prediction = SlipPrediction::from_name(&k.slip_prediction).ok_or_else(|| {
+            c.fail(
+                "cost.slip-prediction",
+                format!(
+                    "must be \"curves\", \"steady\" or \"sand\", got {:?}",
+                    k.slip_prediction
+                ),
+            )
+        })?;
+        let slip_objective = SlipObjective::from_name(&k.slip_objective).ok_or_else(|| {
+            c.fail(
+                "cost.slip-objective",
+                format!("must be \"distance\" or \"time\", got {:?}", k.slip_objective),
+            )
+        })?;
         let limits = &file.limits;
         let cost = CostParams {
             w_distance: c.number("cost.w-distance", k.w_distance, W_DISTANCE)?,
@@ -578,6 +599,9 @@ impl Profile {
             )?,
             curve_mode,
             risk_std: c.number("cost.risk-std", k.risk_std, RISK_STD)?,
+            slip_prediction,
+            slip_objective,
+            roll_scale: c.number("cost.roll-scale", k.roll_scale, ROLL_SCALE)?,
         };
         let mut curves = Vec::with_capacity(file.curves.len());
         for (i, cf) in file.curves.iter().enumerate() {
@@ -714,6 +738,9 @@ impl Profile {
                 transient_radius_m: k.transient_radius_m,
                 curve_mode: k.curve_mode.name().to_string(),
                 risk_std: k.risk_std,
+                slip_prediction: k.slip_prediction.name().to_string(),
+                slip_objective: k.slip_objective.name().to_string(),
+                roll_scale: k.roll_scale,
             },
             map: MapFile {
                 size_m: m.size_m,

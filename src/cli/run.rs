@@ -46,6 +46,10 @@ pub struct RunArgs {
     /// Every role records its messages into DIR (a bounded ring per role).
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,
+    /// The roles' cores in one process, in lockstep on sim time (no IPC, no
+    /// wall clock): deterministic, and as fast as the CPU allows.
+    #[arg(long, conflicts_with_all = ["record", "timeout_s", "speed_up"])]
+    pub lockstep: bool,
 }
 
 /// Nearest-rank p50, p99 and max of a set of nanosecond samples, in
@@ -172,6 +176,9 @@ fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64
 }
 
 pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
+    if args.lockstep {
+        return super::lockstep::run(args, profile_path);
+    }
     let profile = load_profile(profile_path)?;
     if !(args.timeout_s.is_finite() && args.timeout_s > 0.0 && args.timeout_s < 1e7) {
         return Err(format!(

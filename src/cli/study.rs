@@ -33,7 +33,12 @@ pub struct StudyArgs {
     pub seeds: Seeds,
     /// Methods, comma-separated: NAME[:key=value;...] with NAME classical,
     /// paper or proposed (README, "study").
-    #[arg(long, value_name = "M,M", default_value = "classical,proposed", value_delimiter = ',')]
+    #[arg(
+        long,
+        value_name = "M,M",
+        default_value = "classical,proposed",
+        value_delimiter = ','
+    )]
     pub methods: Vec<String>,
     /// W_s values for the proposed methods without a ws key (default: the profile's).
     #[arg(long, value_name = "W,W", value_delimiter = ',')]
@@ -77,7 +82,10 @@ pub struct Seeds(pub Vec<u64>);
 fn parse_seeds(s: &str) -> Result<Seeds, String> {
     let bad = || format!("seeds must be A-B or a list such as 1,2,5, got {s:?}");
     let seeds: Vec<u64> = if let Some((a, b)) = s.split_once('-') {
-        let (a, b): (u64, u64) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+        let (a, b): (u64, u64) = (
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        );
         if a > b || b - a >= 100_000 {
             return Err(bad());
         }
@@ -182,7 +190,9 @@ fn run_jobs(
             });
         }
     });
-    let slots = results.into_inner().map_err(|_| "a study thread failed".to_string())?;
+    let slots = results
+        .into_inner()
+        .map_err(|_| "a study thread failed".to_string())?;
     slots
         .into_iter()
         .map(|slot| slot.unwrap_or_else(|| Err("a run did not finish".to_string())))
@@ -248,7 +258,9 @@ fn draw_study<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[RunRow]
     let colour = |m: &str| PALETTE[methods.iter().position(|x| *x == m).unwrap_or(0) % PALETTE.len()];
     // Left panel.
     let ws: Vec<f64> = rows.iter().filter_map(|r| r.w_slip).collect();
-    let (w_lo, w_hi) = ws.iter().fold((0.0f64, 1.0f64), |(lo, hi), &w| (lo.min(w), hi.max(w)));
+    let (w_lo, w_hi) = ws
+        .iter()
+        .fold((0.0f64, 1.0f64), |(lo, hi), &w| (lo.min(w), hi.max(w)));
     let slip_hi = rows.iter().map(|r| r.slip_mean).fold(0.0f64, f64::max) * 1.2 + 1e-3;
     let mut chart = ChartBuilder::on(&left)
         .caption("mean true slip against W_s (95 % intervals)", ("sans-serif", 18))
@@ -264,7 +276,13 @@ fn draw_study<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[RunRow]
         .draw()
         .map_err(drawing_error)?;
     for (k, kind) in kinds.iter().enumerate() {
-        let style = |c: RGBColor| if k == 0 { c.stroke_width(2) } else { c.mix(0.6).stroke_width(1) };
+        let style = |c: RGBColor| {
+            if k == 0 {
+                c.stroke_width(2)
+            } else {
+                c.mix(0.6).stroke_width(1)
+            }
+        };
         let base: Vec<f64> = rows
             .iter()
             .filter(|r| r.kind == *kind && r.method == BASELINE)
@@ -305,7 +323,10 @@ fn draw_study<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[RunRow]
             }
             let c = colour(method);
             chart
-                .draw_series(LineSeries::new(points.iter().map(|(w, s)| (*w, s.mean)), style(c)))
+                .draw_series(LineSeries::new(
+                    points.iter().map(|(w, s)| (*w, s.mean)),
+                    style(c),
+                ))
                 .map_err(drawing_error)?
                 .label(format!("{kind}: {method}"))
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], c));
@@ -328,12 +349,18 @@ fn draw_study<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[RunRow]
     // Right panel: one bar per (terrain, variant).
     let mut bars: Vec<(String, RGBColor, f64, [f64; 2])> = Vec::new();
     for kind in &kinds {
-        let baseline: Vec<&RunRow> = rows.iter().filter(|r| r.kind == *kind && r.method == BASELINE).collect();
+        let baseline: Vec<&RunRow> = rows
+            .iter()
+            .filter(|r| r.kind == *kind && r.method == BASELINE)
+            .collect();
         if baseline.is_empty() {
             continue;
         }
         for method in methods.iter().filter(|m| **m != BASELINE) {
-            let of: Vec<&RunRow> = rows.iter().filter(|r| r.kind == *kind && r.method == *method).collect();
+            let of: Vec<&RunRow> = rows
+                .iter()
+                .filter(|r| r.kind == *kind && r.method == *method)
+                .collect();
             let mut w_values: Vec<Option<f64>> = of.iter().map(|r| r.w_slip).collect();
             w_values.dedup();
             for w in distinct_options(&w_values) {
@@ -353,7 +380,10 @@ fn draw_study<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[RunRow]
     let y_hi = bars.iter().map(|b| finite(b.3[1])).fold(10.0f64, f64::max) + 5.0;
     let n = bars.len().max(1);
     let mut chart = ChartBuilder::on(&right)
-        .caption("mean true slip, paired difference to classical", ("sans-serif", 18))
+        .caption(
+            "mean true slip, paired difference to classical",
+            ("sans-serif", 18),
+        )
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(56)
@@ -372,10 +402,20 @@ fn draw_study<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[RunRow]
     for (i, (label, c, mean, [lo, hi])) in bars.iter().enumerate() {
         let x = i as f64;
         chart
-            .draw_series([Rectangle::new([(x - 0.3, 0.0), (x + 0.3, finite(*mean))], c.mix(0.7).filled())])
+            .draw_series([Rectangle::new(
+                [(x - 0.3, 0.0), (x + 0.3, finite(*mean))],
+                c.mix(0.7).filled(),
+            )])
             .map_err(drawing_error)?;
         chart
-            .draw_series([ErrorBar::new_vertical(x, finite(*lo), finite(*mean), finite(*hi), BLACK.filled(), 8)])
+            .draw_series([ErrorBar::new_vertical(
+                x,
+                finite(*lo),
+                finite(*mean),
+                finite(*hi),
+                BLACK.filled(),
+                8,
+            )])
             .map_err(drawing_error)?;
         chart
             .draw_series([Text::new(
@@ -436,11 +476,17 @@ fn merge(args: &StudyArgs) -> CliResult {
     let mut rows: Vec<RunRow> = Vec::new();
     let mut grid_runs = None;
     for path in &args.merge {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let file: StudyFile = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: not a study file: {e}", path.display()))?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let file: StudyFile =
+            serde_json::from_str(&text).map_err(|e| format!("{}: not a study file: {e}", path.display()))?;
         if grid_runs.is_some_and(|g| g != file.grid_runs) {
-            return Err(format!("{}: a shard of another grid ({} runs)", path.display(), file.grid_runs).into());
+            return Err(format!(
+                "{}: a shard of another grid ({} runs)",
+                path.display(),
+                file.grid_runs
+            )
+            .into());
         }
         grid_runs = Some(file.grid_runs);
         rows.extend(file.rows);

@@ -1,10 +1,19 @@
 //! Edge costs, eq. 8 and 16 as fixed by MODEL.md section 4, and the slip an
 //! edge is expected to cause (section 3).
 //!
-//! proposed:  `c = l (w_d + W_s s_j / N_s + (1 - W_s) |roll| / N_roll)`
+//! proposed:  `c = l (w_d + W_s g(s_j) / N_s + rho (1 - W_s) |roll| / N_roll)`
 //! classical: `c = l (w_d + W_roll |roll| / N_roll + W_pitch |pitch| / N_pitch)`
 //! with `N_roll = max_roll`, `N_pitch = max_pitch`. An edge whose pose at
 //! the destination is invalid or beyond the limits does not exist.
+//!
+//! The paper's cost (eq. 16, MODEL.md section 4) is `g(s) = s` (slip per
+//! metre of distance), `rho = 1` and `s_j` the mean of the curves that
+//! apply ([`SlipPrediction::Curves`]). This project's options, each a
+//! profile key: the slip predicted the way the simulated sand produces it
+//! ([`SlipPrediction::Steady`], [`SlipPrediction::Sand`]; MODEL.md section
+//! 8), slip over driving time ([`SlipObjective::Time`]: `g(s) = s / (1 - s)`,
+//! since an edge of length `l` takes `l / (r w (1 - s))` to drive), and the
+//! roll term's scale `rho` (`cost.roll-scale`).
 //!
 //! Deviation, stated in MODEL.md: the paper's eq. 8 has no length term; the
 //! length factor and `w_d` make the heuristic `w_d * euclid` admissible and
@@ -13,6 +22,7 @@
 use super::curve::{CurveMode, CurveSet, SlipStats};
 use super::pose::{Heights, Pose, pose_facing};
 use super::rover::RoverParams;
+use super::sand::{quasi_static_slip, quasi_static_spread, steady_slip};
 use crate::config::Range;
 use thiserror::Error;
 
@@ -44,6 +54,93 @@ impl CostModel {
     }
 }
 
+/// What the proposed cost takes as an edge's slip `s_j`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlipPrediction {
+    /// The mean of the curves that apply by `curve_mode` (MODEL.md section
+    /// 3: the paper's cost).
+    Curves,
+    /// The sand's steady slip at the destination, `s0(theta_j) =
+    /// s*(theta_j, 0)` (MODEL.md section 8): the curves interpolated at slip
+    /// rate 0.
+    Steady,
+    /// `s*(theta_j, q)` with `q` the rate that the edge's change of steady
+    /// slip imposes at the rover's speed: `q = (s0(theta_j) - s0(theta_i))
+    /// v / l`, `v = r w (1 - s0(theta_j))`, `theta_i` the pitch at the
+    /// source facing the edge (0 when that pose is invalid). The selected
+    /// curve of the transient window has no effect here: the edge's own
+    /// imposed rate replaces the observed one.
+    Sand,
+}
+
+impl SlipPrediction {
+    /// The prediction's name in a profile.
+    pub fn name(self) -> &'static str {
+        match self {
+            SlipPrediction::Curves => "curves",
+            SlipPrediction::Steady => "steady",
+            SlipPrediction::Sand => "sand",
+        }
+    }
+
+    /// The prediction of a profile name, `None` if unknown.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "curves" => Some(SlipPrediction::Curves),
+            "steady" => Some(SlipPrediction::Steady),
+            "sand" => Some(SlipPrediction::Sand),
+            _ => None,
+        }
+    }
+}
+
+/// What the proposed cost's slip term integrates along a path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlipObjective {
+    /// Slip per metre of distance, `g(s) = s` (eq. 16 with the length term).
+    Distance,
+    /// Slip per second of driving, in metres at the no-slip speed:
+    /// `g(s) = s / (1 - s)` with `s` capped at [`TIME_OBJECTIVE_MAX_SLIP`].
+    /// An edge of length `l` takes `l / (r w (1 - s))` to drive, so the
+    /// path sum is `r w` times the time integral of slip.
+    Time,
+}
+
+impl SlipObjective {
+    /// The objective's name in a profile.
+    pub fn name(self) -> &'static str {
+        match self {
+            SlipObjective::Distance => "distance",
+            SlipObjective::Time => "time",
+        }
+    }
+
+    /// The objective of a profile name, `None` if unknown.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "distance" => Some(SlipObjective::Distance),
+            "time" => Some(SlipObjective::Time),
+            _ => None,
+        }
+    }
+
+    /// The slip term `g(s)` of a slip ratio (or a risk-raised one).
+    #[inline]
+    pub fn term(self, slip: f64) -> f64 {
+        match self {
+            SlipObjective::Distance => slip,
+            SlipObjective::Time => {
+                let s = slip.clamp(0.0, TIME_OBJECTIVE_MAX_SLIP);
+                s / (1.0 - s)
+            }
+        }
+    }
+}
+
+/// The time objective caps the slip here (`g` = 19): a rover at higher slip
+/// hardly moves, and the cap keeps every cost finite.
+pub const TIME_OBJECTIVE_MAX_SLIP: f64 = 0.95;
+
 /// Cost weights, normalisers and limits. Angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CostParams {
@@ -68,6 +165,13 @@ pub struct CostParams {
     /// `kappa` of the risk term: where the cost uses the mean slip it uses
     /// `s_mean + kappa * s_std` (MODEL.md section 3); 0 = the paper's cost.
     pub risk_std: f64,
+    /// What `s_j` is: the curves' mean (the paper), or the sand's slip.
+    pub slip_prediction: SlipPrediction,
+    /// What the slip term integrates: slip per metre (the paper) or per second.
+    pub slip_objective: SlipObjective,
+    /// `rho`, the scale of the proposed cost's roll term `(1 - W_s) |roll| /
+    /// N_roll`; 1 = the paper's cost, 0 = no roll term.
+    pub roll_scale: f64,
 }
 
 /// A model parameter outside its plausible range ([`crate::config::bounds`]).
@@ -128,6 +232,7 @@ impl CostParams {
             TRANSIENT_RADIUS_M,
         )?;
         in_range("cost.risk_std", self.risk_std, RISK_STD)?;
+        in_range("cost.roll_scale", self.roll_scale, ROLL_SCALE)?;
         Ok(self)
     }
 
@@ -201,8 +306,8 @@ pub fn edge_cost(
     let per_metre = match model {
         CostModel::Proposed => {
             params.w_distance
-                + params.w_slip * slip_to / params.n_slip
-                + (1.0 - params.w_slip) * roll / params.max_roll_rad
+                + params.w_slip * params.slip_objective.term(slip_to) / params.n_slip
+                + params.roll_scale * (1.0 - params.w_slip) * roll / params.max_roll_rad
         }
         CostModel::Classical => {
             params.w_distance
@@ -305,35 +410,81 @@ impl Traversability {
         self.curves.stats_at(&self.rover, indices, pitch_to_rad)
     }
 
-    /// The slip term of mean mode over the applicable curves:
-    /// `s_mean + kappa * s_std` (MODEL.md section 3, "Risk from the
-    /// curves' spread"; not clamped), the plain mean when `kappa = 0`.
+    /// The slip of mean mode (the cost's `s_j` outside the window), risk
+    /// included: over the applicable curves `s_mean + kappa * s_std`
+    /// (MODEL.md section 3, not clamped); for the sand's predictions
+    /// ([`SlipPrediction`]) the interpolated slip plus `kappa` times the
+    /// spread of the two curves it interpolates between.
     #[inline]
-    fn edge_mean_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64) -> f64 {
-        let climbing = climb_not_decreasing(pitch_from_rad, pitch_to_rad);
-        let indices = self.curves.applicable(self.cost.curve_mode, climbing);
-        self.curves
-            .risk_at(&self.rover, indices, pitch_to_rad, self.cost.risk_std)
+    fn edge_mean_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
+        let kappa = self.cost.risk_std;
+        let (curves, rover) = (&self.curves, &self.rover);
+        match self.cost.slip_prediction {
+            SlipPrediction::Curves => {
+                let climbing = climb_not_decreasing(pitch_from_rad, pitch_to_rad);
+                let indices = curves.applicable(self.cost.curve_mode, climbing);
+                curves.risk_at(rover, indices, pitch_to_rad, kappa)
+            }
+            SlipPrediction::Steady => {
+                steady_slip(curves, rover, pitch_to_rad)
+                    + kappa * quasi_static_spread(curves, rover, pitch_to_rad, 0.0)
+            }
+            SlipPrediction::Sand => self.sand_slip(pitch_from_rad, pitch_to_rad, length_m),
+        }
     }
 
-    /// Whether the slip an edge's cost uses depends on the pitch at its
-    /// source: only the proposed cost's mean in mode `signed` does.
-    #[inline]
-    pub fn slip_needs_source_pitch(&self, model: CostModel, source: SlipSource) -> bool {
-        let selected = matches!(source, SlipSource::Curve(k) if k < self.curves.len());
-        model == CostModel::Proposed && self.cost.curve_mode == CurveMode::Signed && !selected
+    /// The slip [`SlipPrediction::Sand`] predicts for an edge of
+    /// `length_m` from pitch `pitch_from_rad` (None: invalid, no change) to
+    /// `pitch_to_rad` (risk has no effect on it).
+    pub fn sand_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
+        let (curves, rover) = (&self.curves, &self.rover);
+        let steady_to = steady_slip(curves, rover, pitch_to_rad);
+        let rate = match pitch_from_rad {
+            Some(from) => {
+                let speed = rover.rim_speed_m_s() * (1.0 - steady_to);
+                super::sand::imposed_rate_per_s(steady_slip(curves, rover, from), steady_to, length_m, speed)
+            }
+            None => 0.0,
+        };
+        quasi_static_slip(curves, rover, pitch_to_rad, rate)
     }
 
-    /// The slip `s_j` an edge's cost uses.
+    /// Whether the slip an edge's cost uses depends on the pose at its
+    /// source: the proposed cost's curves in mode `signed`, and the sand's
+    /// imposed rate.
     #[inline]
-    pub fn edge_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, source: SlipSource) -> f64 {
+    pub fn slip_needs_source_pitch(&self, model: CostModel) -> bool {
+        model == CostModel::Proposed
+            && match self.cost.slip_prediction {
+                SlipPrediction::Curves => self.cost.curve_mode == CurveMode::Signed,
+                SlipPrediction::Steady => false,
+                SlipPrediction::Sand => true,
+            }
+    }
+
+    /// Whether a selected curve (the transient window) replaces the mean:
+    /// not for [`SlipPrediction::Sand`], whose edges carry their own rate.
+    #[inline]
+    pub fn uses_selected_curve(&self) -> bool {
+        self.cost.slip_prediction != SlipPrediction::Sand
+    }
+
+    /// The slip `s_j` an edge of `length_m` uses (before the objective's `g`).
+    #[inline]
+    pub fn edge_slip(
+        &self,
+        pitch_from_rad: Option<f64>,
+        pitch_to_rad: f64,
+        length_m: f64,
+        source: SlipSource,
+    ) -> f64 {
         match source {
-            SlipSource::Mean => self.edge_mean_slip(pitch_from_rad, pitch_to_rad),
-            SlipSource::Curve(k) => self
+            SlipSource::Curve(k) if self.uses_selected_curve() => self
                 .curves
                 .slip_of(&self.rover, k, pitch_to_rad)
                 // An index from another curve set: fall back to the mean.
-                .unwrap_or_else(|| self.edge_mean_slip(pitch_from_rad, pitch_to_rad)),
+                .unwrap_or_else(|| self.edge_mean_slip(pitch_from_rad, pitch_to_rad, length_m)),
+            _ => self.edge_mean_slip(pitch_from_rad, pitch_to_rad, length_m),
         }
     }
 
@@ -350,7 +501,7 @@ impl Traversability {
         let pose = pose_to.filter(|&p| self.cost.within_limits(p))?;
         // Classical costs ignore slip; skip the curve evaluation for them.
         let slip = match model {
-            CostModel::Proposed => self.edge_slip(pitch_from_rad, pose.pitch_rad, source),
+            CostModel::Proposed => self.edge_slip(pitch_from_rad, pose.pitch_rad, length_m, source),
             CostModel::Classical => 0.0,
         };
         let cost = edge_cost(model, &self.cost, length_m, pose, slip)?;
@@ -374,6 +525,9 @@ mod tests {
             transient_radius_m: 2.0,
             curve_mode: CurveMode::Signed,
             risk_std: 0.0,
+            slip_prediction: SlipPrediction::Curves,
+            slip_objective: SlipObjective::Distance,
+            roll_scale: 1.0,
         }
     }
 

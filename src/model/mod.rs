@@ -11,7 +11,10 @@ pub mod slip;
 pub mod table;
 pub mod traction;
 
-pub use cost::{CostModel, CostParams, EdgeEval, ParamError, SlipSource, Traversability, edge_cost};
+pub use cost::{
+    CostModel, CostParams, EdgeEval, ParamError, SlipObjective, SlipPrediction, SlipSource, Traversability,
+    edge_cost,
+};
 pub use curve::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, SlipStats};
 pub use pose::{HeightRegion, Heights, Pose, pose_at, pose_at_point, pose_facing};
 pub use rover::RoverParams;

@@ -19,6 +19,50 @@
 use super::curve::CurveSet;
 use super::rover::RoverParams;
 
+/// The two curves whose slip rates bracket `slip_rate_per_s` (positions
+/// in [`CurveSet::by_rate`]) and the weight of the upper one; beyond the
+/// ends, the end curve twice.
+fn bracket(curves: &CurveSet, slip_rate_per_s: f64) -> (usize, usize, f64) {
+    let order = curves.by_rate();
+    let rate_at = |p: usize| curves.curves()[order[p]].slip_rate_per_s();
+    let last = order.len().saturating_sub(1);
+    if last == 0 || slip_rate_per_s <= rate_at(0) {
+        return (0, 0, 0.0);
+    }
+    if slip_rate_per_s >= rate_at(last) || slip_rate_per_s.is_nan() {
+        return (last, last, 0.0);
+    }
+    let hi = (1..=last)
+        .find(|&p| rate_at(p) >= slip_rate_per_s)
+        .unwrap_or(last);
+    let lo = hi - 1;
+    (
+        lo,
+        hi,
+        (slip_rate_per_s - rate_at(lo)) / (rate_at(hi) - rate_at(lo)),
+    )
+}
+
+/// The slips of the bracketing curves at `pitch_rad` and the upper weight.
+fn bracketed(
+    curves: &CurveSet,
+    rover: &RoverParams,
+    pitch_rad: f64,
+    slip_rate_per_s: f64,
+) -> (f64, f64, f64) {
+    let (lo, hi, f) = bracket(curves, slip_rate_per_s);
+    // A curve whose index is missing cannot happen in a valid set; the
+    // conservative value stands in for it.
+    let slip_at = |p: usize| {
+        curves
+            .by_rate()
+            .get(p)
+            .and_then(|&k| curves.slip_of(rover, k, pitch_rad))
+            .unwrap_or(1.0)
+    };
+    (slip_at(lo), slip_at(hi), f)
+}
+
 /// `s*(theta, sdot)`: the quasi-static slip of `curves` at `pitch_rad` and
 /// slip rate `slip_rate_per_s` (1/s), a ratio in the curves' clamp.
 pub fn quasi_static_slip(
@@ -27,31 +71,22 @@ pub fn quasi_static_slip(
     pitch_rad: f64,
     slip_rate_per_s: f64,
 ) -> f64 {
-    let order = curves.by_rate();
-    // A curve whose index is missing cannot happen in a valid set; the
-    // conservative value stands in for it.
-    let slip_at = |p: usize| {
-        order
-            .get(p)
-            .and_then(|&k| curves.slip_of(rover, k, pitch_rad))
-            .unwrap_or(1.0)
-    };
-    let rate_at = |p: usize| curves.curves()[order[p]].slip_rate_per_s();
-    let Some(last) = order.len().checked_sub(1) else {
-        return 1.0;
-    };
-    if last == 0 || slip_rate_per_s <= rate_at(0) {
-        return slip_at(0);
-    }
-    if slip_rate_per_s >= rate_at(last) || slip_rate_per_s.is_nan() {
-        return slip_at(last);
-    }
-    let hi = (1..=last)
-        .find(|&p| rate_at(p) >= slip_rate_per_s)
-        .unwrap_or(last);
-    let lo = hi - 1;
-    let f = (slip_rate_per_s - rate_at(lo)) / (rate_at(hi) - rate_at(lo));
-    slip_at(lo) * (1.0 - f) + slip_at(hi) * f
+    let (a, b, f) = bracketed(curves, rover, pitch_rad, slip_rate_per_s);
+    if f == 0.0 { a } else { a * (1.0 - f) + b * f }
+}
+
+/// The spread behind `s*(theta, sdot)`: the population standard deviation
+/// of the two curves it interpolates between, weighted as it weighs them,
+/// `sqrt(f (1 - f)) |s_hi - s_lo|` (0 beyond the ends). The risk term of
+/// the sand's predictions (`cost.risk-std`) scales it.
+pub fn quasi_static_spread(
+    curves: &CurveSet,
+    rover: &RoverParams,
+    pitch_rad: f64,
+    slip_rate_per_s: f64,
+) -> f64 {
+    let (a, b, f) = bracketed(curves, rover, pitch_rad, slip_rate_per_s);
+    (f * (1.0 - f)).sqrt() * (b - a).abs()
 }
 
 /// `s0(theta) = s*(theta, 0)`: the sand's slip where the slope does not change.
@@ -109,9 +144,13 @@ mod tests {
         assert!((quasi_static_slip(curves, rover, pitch, 0.03) - expected).abs() < 1e-12);
         // Exactly on a curve's rate: that curve.
         assert!((quasi_static_slip(curves, rover, pitch, 0.1) - of(0.1)).abs() < 1e-12);
-        // Beyond the ends: the end curves.
+        // Beyond the ends: the end curves, with no spread.
         assert_eq!(quasi_static_slip(curves, rover, pitch, 3.0), of(0.2));
         assert_eq!(quasi_static_slip(curves, rover, pitch, -3.0), of(-0.2));
+        assert_eq!(quasi_static_spread(curves, rover, pitch, 3.0), 0.0);
+        // Midway between +-0.01: half their difference.
+        let half = (of(0.01) - of(-0.01)).abs() / 2.0;
+        assert!((quasi_static_spread(curves, rover, pitch, 0.0) - half).abs() < 1e-12);
         // A steady 6 degree climb slips far more than level ground.
         assert!(steady_slip(curves, rover, pitch) > 0.4);
         assert!(steady_slip(curves, rover, 0.0) < 0.1);

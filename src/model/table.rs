@@ -14,8 +14,18 @@
 //!   poses, so the discontinuous choice of curves is made at full precision.
 //! - **Table**: per set, 4097 nodes, one every 16 pitch codes, linearly
 //!   interpolated. Mean sets hold `s_mean + kappa * s_std` over the clamped
-//!   curves; a single curve's table holds its raw ratio and is clamped after
-//!   the interpolation, so the clamp's kink costs no interpolation error.
+//!   curves (positive, negative, every curve) and the sand's steady slip
+//!   `s0 + kappa * spread` ([`SlipPrediction::Steady`]); a single curve's
+//!   table holds its raw ratio and is clamped after the interpolation, so
+//!   the clamp's kink costs no interpolation error.
+//! - **The sand's prediction** ([`SlipPrediction::Sand`]) depends on the
+//!   pitch at both ends of an edge and on its length, so no table of one
+//!   pitch holds it: its record carries the predicted slip itself, computed
+//!   from the exact f64 poses, as a 16-bit code in place of the pitch
+//!   (steps of 1/65535, within 7.7e-6). Its edges need no table.
+//! - **The objective** `g(s)` ([`SlipObjective`]) is applied to the slip
+//!   after the interpolation; with the time objective the error of the slip
+//!   term grows by `g'(s) = 1 / (1 - s)^2` (4 at s = 0.5).
 //!
 //! Error against the exact model (stated bound, checked by the tests in
 //! this file for every curve model and by `tests/plan_oracle.rs` on plans):
@@ -27,7 +37,7 @@
 //! relatively (`W_s * bound / w_d` plus the roll term's share), so optimal
 //! plans agree with the exact optimum within 1e-4.
 
-use super::cost::{CostModel, Traversability};
+use super::cost::{CostModel, SlipObjective, SlipPrediction, TIME_OBJECTIVE_MAX_SLIP, Traversability};
 use super::curve::CurveMode;
 use super::pose::Pose;
 
@@ -39,8 +49,13 @@ pub const ROLL_CODE_MAX: u32 = 0x7FFE;
 const CODES_PER_NODE_SHIFT: u32 = 4;
 /// Nodes per set: one every 16 codes, plus the end node.
 pub const TABLE_NODES: usize = ((PITCH_CODE_MAX >> CODES_PER_NODE_SHIFT) + 2) as usize;
-/// Mean sets before the single-curve sets: positive, negative, every curve.
-const MEAN_SETS: usize = 3;
+/// Mean sets before the single-curve sets: positive, negative, every
+/// curve, the sand's steady slip.
+const MEAN_SETS: usize = 4;
+/// The mean set of [`SlipPrediction::Steady`].
+const STEADY_SET: u32 = 3;
+/// Slip codes of a [`SlipPrediction::Sand`] record: `0..=SLIP_CODE_MAX` over [0, 1].
+const SLIP_CODE_MAX: u32 = PITCH_CODE_MAX;
 /// Bound on `|table slip term - exact slip term|` at `kappa = 0` for curves
 /// whose slip changes by at most [`SLOPE_LIMIT_PER_RAD`] per radian of
 /// pitch (Table 2: at most 5.2 per radian; the tests check it for every
@@ -113,6 +128,8 @@ pub fn round_up_f32(value: f64) -> f32 {
 pub struct CostTable {
     model: CostModel,
     curve_mode: CurveMode,
+    prediction: SlipPrediction,
+    objective: SlipObjective,
     curve_count: usize,
     /// Edge length of axis and diagonal moves, metres.
     length_m: [f64; 2],
@@ -159,6 +176,8 @@ impl CostTable {
         let mut table = Self {
             model,
             curve_mode: CurveMode::Signed,
+            prediction: SlipPrediction::Curves,
+            objective: SlipObjective::Distance,
             curve_count: 0,
             length_m: [0.0; 2],
             w_distance: 0.0,
@@ -187,11 +206,13 @@ impl CostTable {
         let roll_step_rad = c.max_roll_rad / f64::from(ROLL_CODE_MAX);
         self.model = model;
         self.curve_mode = c.curve_mode;
+        self.prediction = c.slip_prediction;
+        self.objective = c.slip_objective;
         self.curve_count = curve_count;
         self.length_m = [resolution_m, resolution_m * std::f64::consts::SQRT_2];
         self.w_distance = c.w_distance;
         self.slip_weight = c.w_slip / c.n_slip;
-        self.roll_weight_per_code = (1.0 - c.w_slip) / c.max_roll_rad * roll_step_rad;
+        self.roll_weight_per_code = c.roll_scale * (1.0 - c.w_slip) / c.max_roll_rad * roll_step_rad;
         self.classical_roll_per_code = c.classical_w_roll / c.max_roll_rad * roll_step_rad;
         self.classical_pitch_per_rad = c.classical_w_pitch / c.max_pitch_rad;
         self.max_pitch_rad = c.max_pitch_rad;
@@ -208,9 +229,11 @@ impl CostTable {
                 .iter()
                 .map(|k| k.clamp().map(|v| v as f32)),
         );
-        self.mean_set = match c.curve_mode {
-            CurveMode::Signed => [1, 0],
-            CurveMode::All => [2, 2],
+        self.mean_set = match (c.slip_prediction, c.curve_mode) {
+            (SlipPrediction::Curves, CurveMode::Signed) => [1, 0],
+            (SlipPrediction::Curves, CurveMode::All) => [2, 2],
+            // Sand records carry their slip; the set is not read for them.
+            (SlipPrediction::Steady | SlipPrediction::Sand, _) => [STEADY_SET, STEADY_SET],
         };
         self.hot = HotWeights {
             length_m: self.length_m.map(|l| l as f32),
@@ -247,7 +270,8 @@ impl CostTable {
         }
     }
 
-    /// (Re)fills the mean sets with `s_mean + kappa * s_std`.
+    /// (Re)fills the mean sets with `s_mean + kappa * s_std`, and the
+    /// steady set with `s0 + kappa * spread` (MODEL.md section 8).
     fn fill_mean_sets(&mut self, t: &Traversability, kappa: f64) {
         let (curves, rover) = (t.curves(), t.rover());
         let sets = [
@@ -262,6 +286,12 @@ impl CostTable {
                 let v = curves.risk_at(rover, indices, pitch, kappa);
                 self.nodes[set * TABLE_NODES + j] = v as f32;
             }
+        }
+        for j in 0..TABLE_NODES {
+            let pitch = self.node_pitch(j);
+            let v = super::sand::steady_slip(curves, rover, pitch)
+                + kappa * super::sand::quasi_static_spread(curves, rover, pitch, 0.0);
+            self.nodes[STEADY_SET as usize * TABLE_NODES + j] = v as f32;
         }
     }
 
@@ -287,25 +317,48 @@ impl CostTable {
         // Both quotients are >= 0 within the limits: `+ 0.5` then truncation rounds.
         let pitch = ((pose_to.pitch_rad + self.max_pitch_rad) / self.pitch_step_rad + 0.5)
             .clamp(0.0, f64::from(PITCH_CODE_MAX)) as u32;
-        let roll =
-            (pose_to.roll_rad.abs() / self.roll_step_rad + 0.5).clamp(0.0, f64::from(ROLL_CODE_MAX)) as u32;
-        EdgeRecord(pitch | roll << 16 | u32::from(climbing) << 31)
+        self.with_roll(pitch, pose_to, climbing)
     }
 
-    /// The pose a record stands for (quantized).
+    /// The record of an existing edge whose slip `slip` (a ratio in [0, 1])
+    /// is carried in place of the pitch ([`SlipPrediction::Sand`]).
+    #[inline]
+    pub fn encode_slip(&self, pose_to: Pose, slip: f64) -> EdgeRecord {
+        let code = (slip.clamp(0.0, 1.0) * f64::from(SLIP_CODE_MAX) + 0.5) as u32;
+        self.with_roll(code.min(SLIP_CODE_MAX), pose_to, true)
+    }
+
+    #[inline]
+    fn with_roll(&self, low: u32, pose_to: Pose, climbing: bool) -> EdgeRecord {
+        let roll =
+            (pose_to.roll_rad.abs() / self.roll_step_rad + 0.5).clamp(0.0, f64::from(ROLL_CODE_MAX)) as u32;
+        EdgeRecord(low | roll << 16 | u32::from(climbing) << 31)
+    }
+
+    /// Whether records carry the predicted slip instead of the pitch.
+    #[inline]
+    pub fn records_carry_slip(&self) -> bool {
+        self.model == CostModel::Proposed && self.prediction == SlipPrediction::Sand
+    }
+
+    /// The pose a record stands for (quantized); `None` for a record that
+    /// carries its slip instead of the pitch.
     pub fn decode(&self, record: EdgeRecord) -> Option<Pose> {
-        record.exists().then(|| Pose {
+        (record.exists() && !self.records_carry_slip()).then(|| Pose {
             roll_rad: f64::from(record.roll_code()) * self.roll_step_rad,
             pitch_rad: -self.max_pitch_rad + f64::from(record.pitch_code()) * self.pitch_step_rad,
         })
     }
 
     /// The table set of a source: the selected curve's (inside the
-    /// window), or [`MEAN_SET`] (the mean set the record's bit picks).
+    /// window), or [`MEAN_SET`] (the mean set the record's bit picks). The
+    /// sand's prediction takes no selected curve.
     #[inline]
     pub fn set_for(&self, curve: Option<usize>) -> u32 {
         match curve {
-            Some(k) if k < self.curve_count => (MEAN_SETS + k) as u32,
+            Some(k) if k < self.curve_count && self.prediction != SlipPrediction::Sand => {
+                (MEAN_SETS + k) as u32
+            }
             _ => MEAN_SET,
         }
     }
@@ -338,10 +391,20 @@ impl CostTable {
         }
     }
 
-    /// The slip term `s_j` of an existing edge: the selected curve `curve`
-    /// (inside the window) or the mean set (`s_mean + kappa * s_std`).
+    /// The slip of a record in set `set`: its own (sand) or interpolated.
+    #[inline]
+    fn slip_in(&self, record: EdgeRecord, set: u32) -> f32 {
+        if self.prediction == SlipPrediction::Sand && set == MEAN_SET {
+            return record.pitch_code() as f32 * (1.0 / SLIP_CODE_MAX as f32);
+        }
+        self.interpolate(self.resolve(record, set), record.pitch_code())
+    }
+
+    /// The slip `s_j` of an existing edge: the selected curve `curve`
+    /// (inside the window) or the mean set (`s_mean + kappa * s_std`), or
+    /// the slip the record carries; before the objective's `g`.
     pub fn slip(&self, record: EdgeRecord, curve: Option<usize>) -> f64 {
-        f64::from(self.interpolate(self.resolve(record, self.set_for(curve)), record.pitch_code()))
+        f64::from(self.slip_in(record, self.set_for(curve)))
     }
 
     /// Cost of the edge in direction `dir` (odd: diagonal) with `record`;
@@ -363,8 +426,15 @@ impl CostTable {
         let roll = record.roll_code() as f32;
         let per_metre = match self.model {
             CostModel::Proposed => {
-                let slip = self.interpolate(self.resolve(record, set), record.pitch_code());
-                h.w_distance + h.slip_weight * slip + h.roll_per_code * roll
+                let slip = self.slip_in(record, set);
+                let term = match self.objective {
+                    SlipObjective::Distance => slip,
+                    SlipObjective::Time => {
+                        let s = slip.clamp(0.0, TIME_OBJECTIVE_MAX_SLIP as f32);
+                        s / (1.0 - s)
+                    }
+                };
+                h.w_distance + h.slip_weight * term + h.roll_per_code * roll
             }
             CostModel::Classical => {
                 let pitch = (record.pitch_code() as f32 * h.pitch_step_rad - h.max_pitch_rad).abs();
@@ -376,7 +446,9 @@ impl CostTable {
 
     /// Whether the cost uses the signed-mode bit (and so the source pose).
     pub fn needs_climb_bit(&self) -> bool {
-        self.model == CostModel::Proposed && self.curve_mode == CurveMode::Signed
+        self.model == CostModel::Proposed
+            && self.prediction == SlipPrediction::Curves
+            && self.curve_mode == CurveMode::Signed
     }
 
     /// The cost model the tables price.
@@ -389,6 +461,7 @@ impl CostTable {
 mod tests {
     use super::*;
     use crate::config::Profile;
+    use crate::model::cost::climb_not_decreasing;
     use crate::model::{Curve, CurveModel, CurveSet, OutputUnit, SlipSource};
 
     /// Every pitch code (in steps) against the exact model, each mean set and
@@ -418,7 +491,7 @@ mod tests {
                     let got = table.slip(record, curve);
                     for shift in [-0.5, 0.0, 0.5] {
                         let p = (pitch + shift * table.pitch_step_rad).clamp(-max, max);
-                        let exact = t.edge_slip(from, p, source);
+                        let exact = t.edge_slip(from, p, 0.1, source);
                         worst = worst.max((got - exact).abs());
                     }
                 }
@@ -498,6 +571,92 @@ mod tests {
             }
         }
         assert!(worst < 1e-4, "{worst:e}");
+    }
+
+    /// Worst relative error of table costs against the exact model over a
+    /// grid of edges (source pitch, destination pose, both lengths).
+    fn worst_cost_error(t: &Traversability) -> f64 {
+        let table = CostTable::new(t, CostModel::Proposed, 0.1);
+        let max_p = t.cost().max_pitch_rad;
+        let max_r = t.cost().max_roll_rad;
+        let mut worst: f64 = 0.0;
+        for i in 0..=120 {
+            for from_step in [-0.02, -0.004, 0.0, 0.003, 0.03] {
+                for j in [0, 7, 20] {
+                    let pose = Pose {
+                        pitch_rad: -max_p + 2.0 * max_p * f64::from(i) / 120.0,
+                        roll_rad: max_r * f64::from(j) / 20.0,
+                    };
+                    let from = Some(pose.pitch_rad + from_step);
+                    for dir in [0, 1] {
+                        let l = if dir == 0 { 0.1 } else { 0.1 * 2f64.sqrt() };
+                        let record = if table.records_carry_slip() {
+                            table.encode_slip(pose, t.sand_slip(from, pose.pitch_rad, l))
+                        } else {
+                            table.encode(pose, climb_not_decreasing(from, pose.pitch_rad))
+                        };
+                        let exact = t
+                            .edge_from_poses(CostModel::Proposed, l, from, Some(pose), SlipSource::Mean)
+                            .unwrap()
+                            .cost;
+                        let got = f64::from(table.cost(record, dir, None));
+                        worst = worst.max((got - exact).abs() / exact);
+                    }
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn the_sand_predictions_and_the_time_objective_price_as_their_exact_model() {
+        let base = Profile::builtin().unwrap().traversability;
+        for prediction in [
+            SlipPrediction::Curves,
+            SlipPrediction::Steady,
+            SlipPrediction::Sand,
+        ] {
+            for (objective, bound) in [(SlipObjective::Distance, 1e-4), (SlipObjective::Time, 5e-4)] {
+                let mut t = base.clone();
+                t.set_cost(crate::model::CostParams {
+                    slip_prediction: prediction,
+                    slip_objective: objective,
+                    roll_scale: 0.5,
+                    w_distance: 0.05,
+                    ..*base.cost()
+                })
+                .unwrap();
+                let worst = worst_cost_error(&t);
+                assert!(worst < bound, "{prediction:?} {objective:?}: {worst:e}");
+                assert!(worst > 0.0, "a table is not exact");
+            }
+        }
+    }
+
+    #[test]
+    fn the_sand_prediction_carries_its_slip_and_ignores_the_window_curve() {
+        let mut t = Profile::builtin().unwrap().traversability;
+        t.set_cost(crate::model::CostParams {
+            slip_prediction: SlipPrediction::Sand,
+            ..*t.cost()
+        })
+        .unwrap();
+        let table = CostTable::new(&t, CostModel::Proposed, 0.1);
+        assert!(table.records_carry_slip() && !table.needs_climb_bit());
+        let pose = Pose {
+            roll_rad: 0.0,
+            pitch_rad: -0.1,
+        };
+        // Onto a steeper climb the imposed rate is positive, so the sand
+        // slips less than its steady value there; off it, more.
+        let steady = crate::model::sand::steady_slip(t.curves(), t.rover(), -0.1);
+        let onto = t.sand_slip(Some(-0.09), -0.1, 0.1);
+        let off = t.sand_slip(Some(-0.11), -0.1, 0.1);
+        assert!(onto < steady && steady < off, "{onto} {steady} {off}");
+        let record = table.encode_slip(pose, onto);
+        assert!((table.slip(record, None) - onto).abs() <= 0.5 / f64::from(SLIP_CODE_MAX) + 1e-7);
+        assert_eq!(table.slip(record, Some(3)), table.slip(record, None));
+        assert_eq!(table.decode(record), None);
     }
 
     #[test]

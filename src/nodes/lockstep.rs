@@ -25,7 +25,8 @@ use crate::model::{CurveSet, RoverParams};
 use crate::sim::{DriveStats, RoverStatus, SimConfig, SimRover};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
-    MAP_KIND_FULL, MAP_KIND_PATCH, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER, Stamp,
+    MAP_KIND_FULL, MAP_KIND_PATCH, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER,
+    Stamp,
 };
 use std::borrow::Cow;
 use thiserror::Error;
@@ -96,9 +97,14 @@ impl Stamps {
 pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepError> {
     let planner_options = &options.planner;
     let traversability = &planner_options.traversability;
-    let mut producer = MapProducerCore::new(options.reveal, options.terrain.clone()).map_err(LockstepError::Setup)?;
-    let mut estimator = SlipEstimator::new(*traversability.rover(), traversability.curves().clone(), options.estimator)
-        .map_err(|e| LockstepError::Setup(format!("estimator: {e}")))?;
+    let mut producer =
+        MapProducerCore::new(options.reveal, options.terrain.clone()).map_err(LockstepError::Setup)?;
+    let mut estimator = SlipEstimator::new(
+        *traversability.rover(),
+        traversability.curves().clone(),
+        options.estimator,
+    )
+    .map_err(|e| LockstepError::Setup(format!("estimator: {e}")))?;
     let mut sim = SimRover::new(
         options.terrain.clone(),
         options.true_rover,
@@ -159,7 +165,10 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
             });
         }
         if let Some(reason) = planner.take_unplannable() {
-            return Err(LockstepError::Setup(format!("planner: cannot plan on the map: {}", reason.0)));
+            return Err(LockstepError::Setup(format!(
+                "planner: cannot plan on the map: {}",
+                reason.0
+            )));
         }
         send_full = planner.take_resync_request();
         let _ = planner.step(&PlannerInput::State {

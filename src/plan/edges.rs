@@ -155,6 +155,16 @@ impl EdgeEvaluator {
         else {
             return EdgeRecord::NONE;
         };
+        // The sand's prediction depends on both poses and the length: the
+        // record carries the slip, computed from the exact poses.
+        if self.table.records_carry_slip() {
+            let from = pose_of(row, col, dir).map(|p| p.pitch_rad);
+            let length = step_length_m(dir, dem.resolution_m());
+            return self.table.encode_slip(
+                pose_to,
+                self.traversability.sand_slip(from, pose_to.pitch_rad, length),
+            );
+        }
         // The source pose only chooses the curves of the mean in mode
         // `signed`; the comparison is made on the exact poses.
         let climbing = !self.table.needs_climb_bit()

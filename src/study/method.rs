@@ -5,7 +5,11 @@
 //! MODEL.md section 4 have it: the curves in the profile's `signed` or
 //! `all` mode, slip per metre of distance, the profile's weights, no risk
 //! term), `proposed` (the proposed cost as the profile configures it: what
-//! `slipnav run` uses by default). Keys override one option each:
+//! `slipnav run` uses by default), `oracle` (a bound: the planner knows the
+//! true DEM and the true sand, predicts slip as the sand produces it and
+//! minimises slip over driving time alone: `prior=truth`, `belief=truth`,
+//! `predict=sand`, `objective=time`, `ws=1`, `wd=0.02`). Keys override one
+//! option each:
 //!
 //! | key | value | what it changes |
 //! |---|---|---|
@@ -14,11 +18,14 @@
 //! | `wd`, `ws`, `ns` | number | `w_d`, `W_s`, `N_s` |
 //! | `window` | metres | the transient window's radius (0: off) |
 //! | `risk` | number | `kappa` of the risk term |
+//! | `predict` | `curves`, `steady`, `sand` | what `s_j` is (`SlipPrediction`) |
+//! | `objective` | `distance`, `time` | slip per metre or per second (`SlipObjective`) |
+//! | `roll` | number | `rho`, the scale of the proposed roll term |
 //! | `prior` | `smoothed`, `truth`, or cells | what the planner knows before the rover sees it: the producer's smoothed prior, the true DEM, or a box filter of that radius |
 //! | `belief` | `profile`, `truth` | the planner's curves: its profile's, or the true sand's |
 
 use crate::config::Profile;
-use crate::model::{CostModel, CurveMode, Traversability};
+use crate::model::{CostModel, CurveMode, SlipObjective, SlipPrediction, Traversability};
 use crate::nodes::producer_core::RevealRule;
 
 /// One method of a study, parsed from its label.
@@ -47,6 +54,9 @@ enum Override {
     NSlip(f64),
     Window(f64),
     Risk(f64),
+    Predict(SlipPrediction),
+    Objective(SlipObjective),
+    RollScale(f64),
 }
 
 impl Method {
@@ -56,13 +66,20 @@ impl Method {
         let (cost_model, paper) = match name {
             "classical" => (CostModel::Classical, false),
             "paper" => (CostModel::Proposed, true),
-            "proposed" => (CostModel::Proposed, false),
+            "proposed" | "oracle" => (CostModel::Proposed, false),
             other => {
                 return Err(format!(
-                    "method {label:?}: unknown name {other:?} (classical, paper or proposed)"
+                    "method {label:?}: unknown name {other:?} (classical, paper, proposed or oracle)"
                 ));
             }
         };
+        // The oracle's options come first, so that keys can still change them.
+        let preset = if name == "oracle" {
+            "prior=truth;belief=truth;predict=sand;objective=time;ws=1;wd=0.02;"
+        } else {
+            ""
+        };
+        let keys = format!("{preset}{keys}");
         let mut method = Self {
             label: label.to_string(),
             cost_model,
@@ -84,12 +101,14 @@ impl Method {
             };
             match key {
                 "cost" => {
-                    method.cost_model = CostModel::from_name(value)
-                        .ok_or_else(|| format!("method {label:?}: cost must be proposed or classical, got {value:?}"))?;
+                    method.cost_model = CostModel::from_name(value).ok_or_else(|| {
+                        format!("method {label:?}: cost must be proposed or classical, got {value:?}")
+                    })?;
                 }
                 "mode" => {
-                    let mode = CurveMode::from_name(value)
-                        .ok_or_else(|| format!("method {label:?}: mode must be signed or all, got {value:?}"))?;
+                    let mode = CurveMode::from_name(value).ok_or_else(|| {
+                        format!("method {label:?}: mode must be signed or all, got {value:?}")
+                    })?;
                     method.overrides.push(Override::CurveMode(mode));
                 }
                 "wd" => method.overrides.push(Override::WDistance(number()?)),
@@ -97,6 +116,19 @@ impl Method {
                 "ns" => method.overrides.push(Override::NSlip(number()?)),
                 "window" => method.overrides.push(Override::Window(number()?)),
                 "risk" => method.overrides.push(Override::Risk(number()?)),
+                "roll" => method.overrides.push(Override::RollScale(number()?)),
+                "predict" => {
+                    let p = SlipPrediction::from_name(value).ok_or_else(|| {
+                        format!("method {label:?}: predict must be curves, steady or sand, got {value:?}")
+                    })?;
+                    method.overrides.push(Override::Predict(p));
+                }
+                "objective" => {
+                    let o = SlipObjective::from_name(value).ok_or_else(|| {
+                        format!("method {label:?}: objective must be distance or time, got {value:?}")
+                    })?;
+                    method.overrides.push(Override::Objective(o));
+                }
                 "prior" => {
                     method.prior_smoothing_cells = match value {
                         "smoothed" => RevealRule::DEFAULT.prior_smoothing_cells,
@@ -110,7 +142,11 @@ impl Method {
                     method.belief_is_truth = match value {
                         "profile" => false,
                         "truth" => true,
-                        _ => return Err(format!("method {label:?}: belief must be profile or truth, got {value:?}")),
+                        _ => {
+                            return Err(format!(
+                                "method {label:?}: belief must be profile or truth, got {value:?}"
+                            ));
+                        }
                     };
                 }
                 _ => return Err(format!("method {label:?}: unknown key {key:?}")),
@@ -122,13 +158,19 @@ impl Method {
     /// Whether `W_s` is one of its options (a W_s sweep varies it): the
     /// proposed cost without a `ws` key of its own.
     pub fn sweeps_w_slip(&self) -> bool {
-        self.cost_model == CostModel::Proposed && !self.overrides.iter().any(|o| matches!(o, Override::WSlip(_)))
+        self.cost_model == CostModel::Proposed
+            && !self.overrides.iter().any(|o| matches!(o, Override::WSlip(_)))
     }
 
     /// The planner's model: `planner`'s profile (or the true sand's curves
     /// with `belief=truth`), reset to the paper's cost for `paper`, with the
     /// keys applied and `w_slip` (if given and the method sweeps it).
-    pub fn traversability(&self, planner: &Profile, truth: &Profile, w_slip: Option<f64>) -> Result<Traversability, String> {
+    pub fn traversability(
+        &self,
+        planner: &Profile,
+        truth: &Profile,
+        w_slip: Option<f64>,
+    ) -> Result<Traversability, String> {
         let base = &planner.traversability;
         let curves = if self.belief_is_truth {
             truth.traversability.curves().clone()
@@ -138,6 +180,9 @@ impl Method {
         let mut cost = *base.cost();
         if self.paper {
             cost.risk_std = 0.0;
+            cost.slip_prediction = SlipPrediction::Curves;
+            cost.slip_objective = SlipObjective::Distance;
+            cost.roll_scale = 1.0;
         }
         if let Some(ws) = w_slip.filter(|_| self.sweeps_w_slip()) {
             cost.w_slip = ws;
@@ -150,6 +195,9 @@ impl Method {
                 Override::NSlip(v) => cost.n_slip = v,
                 Override::Window(v) => cost.transient_radius_m = v,
                 Override::Risk(v) => cost.risk_std = v,
+                Override::Predict(p) => cost.slip_prediction = p,
+                Override::Objective(o) => cost.slip_objective = o,
+                Override::RollScale(v) => cost.roll_scale = v,
             }
         }
         Traversability::new(*base.rover(), cost, curves).map_err(|e| format!("method {:?}: {e}", self.label))

@@ -234,7 +234,8 @@ impl StudySpec {
             size_m: planner.map.size_m,
             resolution_m: planner.map.resolution_m,
         };
-        let terrain = generate(&spec).map_err(|e| format!("terrain {} seed {}: {e}", kind.name(), job.seed))?;
+        let terrain =
+            generate(&spec).map_err(|e| format!("terrain {} seed {}: {e}", kind.name(), job.seed))?;
         let traversability = method.traversability(planner, &truth.profile, job.w_slip)?;
         let w_slip = (method.cost_model == CostModel::Proposed).then_some(traversability.cost().w_slip);
         let mission = Mission {
@@ -253,7 +254,9 @@ impl StudySpec {
             worker_threads: 1,
             max_sim_time_s: self.max_sim_time_s,
         };
-        let run = mission.run().map_err(|e| format!("{} seed {} {}: {e}", kind.name(), job.seed, method.label))?;
+        let run = mission
+            .run()
+            .map_err(|e| format!("{} seed {} {}: {e}", kind.name(), job.seed, method.label))?;
         let (r, s) = (&run.record, &run.stats);
         Ok(RunRow {
             index,

@@ -128,9 +128,19 @@ pub fn paired_table(rows: &[RunRow]) -> String {
     let swept = w_slip_swept(rows);
     for kind in distinct(rows.iter().map(|r| r.kind.as_str())) {
         for truth in distinct(rows.iter().filter(|r| r.kind == kind).map(|r| r.truth.as_str())) {
-            let group: Vec<&RunRow> = rows.iter().filter(|r| r.kind == kind && r.truth == truth).collect();
-            let seeds = distinct(group.iter().map(|r| r.seed.to_string()).collect::<Vec<_>>().iter().map(String::as_str))
-                .len();
+            let group: Vec<&RunRow> = rows
+                .iter()
+                .filter(|r| r.kind == kind && r.truth == truth)
+                .collect();
+            let seeds = distinct(
+                group
+                    .iter()
+                    .map(|r| r.seed.to_string())
+                    .collect::<Vec<_>>()
+                    .iter()
+                    .map(String::as_str),
+            )
+            .len();
             let _ = writeln!(
                 out,
                 "{kind}, true sand {truth}: {seeds} seeds; mean (std over seeds), then the paired difference to {BASELINE} with its 95 % t interval"
@@ -170,7 +180,11 @@ pub fn paired_table(rows: &[RunRow]) -> String {
                         let (rel, [lo, hi]) = p.relative_95();
                         let mark = if p.significant() { "*" } else { " " };
                         let _ = write!(diff_line, "{:>19}", format!("{}{mark}", percent(rel)));
-                        let _ = write!(interval_line, "{:>19}", format!("[{:.1}, {:.1}]", 100.0 * lo, 100.0 * hi));
+                        let _ = write!(
+                            interval_line,
+                            "{:>19}",
+                            format!("[{:.1}, {:.1}]", 100.0 * lo, 100.0 * hi)
+                        );
                     }
                     let _ = writeln!(out, "{diff_line}");
                     let _ = writeln!(out, "{interval_line}");
@@ -195,9 +209,17 @@ pub fn w_slip_table(rows: &[RunRow]) -> String {
     }
     for kind in distinct(rows.iter().map(|r| r.kind.as_str())) {
         for truth in distinct(rows.iter().filter(|r| r.kind == kind).map(|r| r.truth.as_str())) {
-            let group: Vec<&RunRow> = rows.iter().filter(|r| r.kind == kind && r.truth == truth).collect();
+            let group: Vec<&RunRow> = rows
+                .iter()
+                .filter(|r| r.kind == kind && r.truth == truth)
+                .collect();
             let baseline: Vec<&RunRow> = group.iter().copied().filter(|r| r.method == BASELINE).collect();
-            let sweeping = distinct(group.iter().filter(|r| r.w_slip.is_some()).map(|r| r.method.as_str()));
+            let sweeping = distinct(
+                group
+                    .iter()
+                    .filter(|r| r.w_slip.is_some())
+                    .map(|r| r.method.as_str()),
+            );
             for method in sweeping {
                 let _ = writeln!(
                     out,
@@ -206,7 +228,12 @@ pub fn w_slip_table(rows: &[RunRow]) -> String {
                 let _ = writeln!(
                     out,
                     "{:>6}{:>18}{:>18}{:>22}{:>22}{:>26}",
-                    "W_s", "slip mean", "slip std", "|rate| mean 1/s", "|rate| std 1/s", "slip mean vs classical"
+                    "W_s",
+                    "slip mean",
+                    "slip std",
+                    "|rate| mean 1/s",
+                    "|rate| std 1/s",
+                    "slip mean vs classical"
                 );
                 let of_method: Vec<&RunRow> = group.iter().copied().filter(|r| r.method == method).collect();
                 let mut ws: Vec<f64> = Vec::new();
@@ -219,7 +246,11 @@ pub fn w_slip_table(rows: &[RunRow]) -> String {
                 }
                 ws.sort_by(f64::total_cmp);
                 for w in ws {
-                    let rows_w: Vec<&RunRow> = of_method.iter().copied().filter(|r| r.w_slip == Some(w)).collect();
+                    let rows_w: Vec<&RunRow> = of_method
+                        .iter()
+                        .copied()
+                        .filter(|r| r.w_slip == Some(w))
+                        .collect();
                     let cell = |f: fn(&RunRow) -> f64, d: usize| {
                         let values: Vec<f64> = rows_w.iter().map(|r| f(r)).collect();
                         let s = Summary::of(&values);
@@ -296,7 +327,10 @@ mod tests {
         swept.push(row("paper", 2, Some(0.9), 0.075));
         swept.push(row("paper", 3, Some(0.9), 0.07));
         let t4 = w_slip_table(&swept);
-        assert!(t4.contains("Table 4 analogue: crater") && t4.contains("0.9"), "{t4}");
+        assert!(
+            t4.contains("Table 4 analogue: crater") && t4.contains("0.9"),
+            "{t4}"
+        );
         assert!(paired_table(&swept).contains("paper W_s 0.9"));
     }
 }

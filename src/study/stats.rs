@@ -131,7 +131,11 @@ mod tests {
         assert_eq!(t_quantile_975(9), 2.262);
         // Tables: t(40) = 2.021, t(60) = 2.000, t(120) = 1.980.
         for (df, t) in [(40, 2.021), (60, 2.000), (120, 1.980)] {
-            assert!((t_quantile_975(df) - t).abs() < 1e-3, "{df}: {}", t_quantile_975(df));
+            assert!(
+                (t_quantile_975(df) - t).abs() < 1e-3,
+                "{df}: {}",
+                t_quantile_975(df)
+            );
         }
         assert!(t_quantile_975(0).is_infinite());
     }

@@ -1,0 +1,102 @@
+//! `slipnav run --lockstep`: the same mission as `slipnav run`, with the
+//! roles' cores stepped in one process on sim time (no IPC, no wall clock,
+//! `slipnav::nodes::lockstep`): a run is a function of its arguments, the
+//! same command gives the same output byte for byte, and it runs as fast as
+//! the CPU allows.
+
+use super::CliResult;
+use super::common::{load_map, load_profile, map_label, mission, outln, write_json};
+use super::picture;
+use super::run::{RunArgs, record_json};
+use slipnav::config::Profile;
+use slipnav::nodes::producer_core::RevealRule;
+use slipnav::study::{MAX_SIM_TIME_S, Mission};
+use std::path::Path;
+
+pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
+    let profile = load_profile(profile_path)?;
+    args.sim.check()?;
+    let truth = match &args.sim.truth {
+        Some(path) => Profile::load(path)?,
+        None => profile.clone(),
+    };
+    let dem = load_map(&args.map, &profile)?;
+    let (start_m, goal_m) = mission(&args.mission, &profile);
+    let mission = Mission {
+        traversability: profile.traversability.clone(),
+        cost_model: args.cost,
+        planner_profile: &profile,
+        truth: &truth,
+        terrain: dem.clone(),
+        start_m,
+        goal_m,
+        noise_seed: args.sim.noise_seed,
+        reveal: RevealRule::DEFAULT,
+        worker_threads: profile.planner.worker_threads,
+        max_sim_time_s: MAX_SIM_TIME_S,
+    };
+    let run = mission.run()?;
+    let record = &run.record;
+    let stats = &run.stats;
+    if let Some(path) = &args.json {
+        let mut value = record_json(record, args.cost);
+        value["lockstep"] = serde_json::json!(true);
+        value["wall_s"] = serde_json::json!(null);
+        value["true_slip"]["std"] = serde_json::json!(stats.slip_std());
+        value["true_slip"]["rate_std"] = serde_json::json!(stats.rate_std_abs_per_s());
+        value["true_slip"]["slip_time_s"] = serde_json::json!(stats.slip_time_s());
+        value["driving_time_s"] = serde_json::json!(stats.driving_time_s());
+        write_json(path, &value)?;
+    }
+    let rates: Vec<f64> = profile
+        .traversability
+        .curves()
+        .curves()
+        .iter()
+        .map(|c| c.slip_rate_per_s())
+        .collect();
+    let label = map_label(&args.map);
+    let drawn = picture::draw_run(&args.svg, &dem, record, &label, &rates);
+    let outcome = if record.reached_goal {
+        "reached the goal"
+    } else if record.stuck {
+        "stuck (its pose on the true terrain became invalid)"
+    } else {
+        "timed out before the goal (sim time limit)"
+    };
+    outln!(
+        "slipnav run --lockstep: {label}, {} cost, the 4 roles' cores in one process on sim time",
+        args.cost.name()
+    );
+    outln!("rover {outcome}");
+    outln!(
+        "distance {:.2} m in {:.1} s sim time ({} sim steps)",
+        record.distance_m,
+        record.duration_s,
+        run.steps
+    );
+    outln!(
+        "true slip: mean {:.4}, std {:.4}, max {:.4}; |slip rate| mean {:.5} /s, std {:.5} /s",
+        stats.slip_mean(),
+        stats.slip_std(),
+        stats.slip_max(),
+        stats.rate_mean_abs_per_s(),
+        stats.rate_std_abs_per_s()
+    );
+    outln!(
+        "replans {}, curve switches (estimator) {}, curve changes used by the planner {}",
+        record.replans,
+        record.curve_switches,
+        record.curve_changes.len()
+    );
+    outln!(
+        "rejected inputs {} (lockstep has no process faults and no IPC latency)",
+        record.rejected_inputs
+    );
+    drawn?;
+    outln!("picture: {}", args.svg.display());
+    if !record.reached_goal {
+        return Err(format!("the rover did not reach the goal: {outcome}").into());
+    }
+    Ok(())
+}
