@@ -93,6 +93,7 @@ impl Endpoint {
     /// nodes (a peer killed with SIGKILL leaves its files behind); the
     /// explicit call makes that independent of the configuration.
     pub fn node(&self, role: &str) -> Result<Node<Ipc>, IpcError> {
+        init_logging();
         let config = self.config()?;
         let name = NodeName::new(role).map_err(|e| IpcError::new(format!("node name '{role}'"), e))?;
         let node = NodeBuilder::new()
@@ -144,9 +145,12 @@ fn remove_global_segment(config: &Config) -> bool {
 }
 
 /// Quiets iceoryx2's own logging to errors unless `IOX2_LOG_LEVEL` says
-/// otherwise (it warns once per process that no config file exists).
+/// otherwise (it warns once per process that no config file exists), and
+/// makes SIGINT and SIGTERM the only signals that end the process
+/// ([`super::absorb_signals`]).
 pub fn init_logging() {
     set_log_level_from_env_or(LogLevel::Error);
+    super::absorb_signals();
 }
 
 /// Quality of service of one stream, the same for every participant.

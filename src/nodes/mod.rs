@@ -27,6 +27,8 @@ pub mod sim_rover;
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use ipc::{Ipc, IpcError, monotonic_ns};
+use iceoryx2_bb_posix::signal::{FetchableSignal, SignalHandler};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use thiserror::Error;
 
@@ -121,12 +123,22 @@ pub fn attach_tick(
         .map_err(|e| IpcError::new("attach", e))
 }
 
-/// Waits on `waitset` for an event or `timeout`; `Ok(false)` when SIGINT or
-/// SIGTERM asks the role to stop.
+/// Waits on `waitset` for an event or `timeout`; `Ok(false)` only when
+/// SIGINT or SIGTERM asks the role to stop.
+///
+/// Any other signal that interrupts the wait goes on: a stop and continue
+/// (SIGSTOP, SIGTSTP, then SIGCONT, as a debugger, job control or a cgroup
+/// freezer does) returns the wait early with `Interrupt`, and so does a
+/// signal whose handler [`absorb_signals`] installed. iceoryx2 notes a
+/// termination request in its signal handler and reports it at the start of
+/// the next wait, so a SIGTERM that interrupted this one is seen by the next.
 pub fn wait_once(waitset: &WaitSet<Ipc>, timeout: Duration) -> Result<bool, IpcError> {
+    if termination_requested() {
+        return Ok(false);
+    }
     match waitset.wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, timeout) {
-        Ok(WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt) => Ok(false),
-        Ok(_) => Ok(true),
+        Ok(WaitSetRunResult::TerminationRequest) => Ok(false),
+        Ok(_) => Ok(!termination_requested()),
         Err(e) => Err(IpcError::new("waitset wait", e)),
     }
 }
@@ -137,4 +149,44 @@ pub fn waitset() -> Result<WaitSet<Ipc>, IpcError> {
         .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
         .create::<Ipc>()
         .map_err(|e| IpcError::new("waitset", e))
+}
+
+/// Set by the handler of SIGINT and SIGTERM, and never cleared: iceoryx2
+/// keeps only the last signal seen (and clears it when asked), so a SIGHUP
+/// or SIGCONT right after a SIGTERM would otherwise hide the request.
+static TERMINATION: AtomicBool = AtomicBool::new(false);
+
+fn note_termination(_: FetchableSignal) {
+    TERMINATION.store(true, Ordering::Relaxed);
+}
+
+fn absorb(_: FetchableSignal) {}
+
+/// True once SIGINT or SIGTERM arrived (after [`absorb_signals`]).
+pub fn termination_requested() -> bool {
+    TERMINATION.load(Ordering::Relaxed)
+}
+
+/// Makes SIGINT and SIGTERM the only signals that end the process: they
+/// set a flag that [`wait_once`] reports, and SIGHUP and SIGALRM, which
+/// would end it by default, are absorbed. iceoryx2's signal handler, which
+/// this installs, already catches SIGUSR1, SIGUSR2, SIGQUIT, SIGTSTP,
+/// SIGTTIN, SIGTTOU, SIGPROF, SIGVTALRM, SIGURG and SIGCONT; SIGPIPE is
+/// ignored by the Rust runtime and SIGWINCH by default. SIGKILL and SIGSTOP
+/// cannot be caught, and the fault signals (SIGSEGV, SIGBUS, SIGILL, SIGFPE,
+/// SIGABRT) keep their default action. Idempotent.
+pub fn absorb_signals() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let terminate = vec![FetchableSignal::Interrupt, FetchableSignal::Terminate];
+        // The registrations last for the life of the process: their guards
+        // would restore the default actions when dropped.
+        if let Ok(guard) = SignalHandler::register_multiple_signals(&terminate, &note_termination) {
+            std::mem::forget(guard);
+        }
+        let absorbed = vec![FetchableSignal::Hangup, FetchableSignal::Alarm];
+        if let Ok(guard) = SignalHandler::register_multiple_signals(&absorbed, &absorb) {
+            std::mem::forget(guard);
+        }
+    });
 }
