@@ -23,6 +23,39 @@ use std::process::ExitCode;
 /// Result of a subcommand; any error becomes one line on stderr.
 pub type CliResult = Result<(), Box<dyn std::error::Error>>;
 
+/// An error with its own exit status (`slipnav run`'s outcomes, a role's
+/// refused configuration); any other error exits 1.
+#[derive(Debug)]
+pub struct Exit {
+    /// The exit status.
+    pub code: u8,
+    /// The one line for stderr.
+    pub message: String,
+}
+
+impl Exit {
+    /// An error that exits with `code`.
+    pub fn new(code: u8, message: impl Into<String>) -> Box<dyn std::error::Error> {
+        Box::new(Self {
+            code,
+            message: message.into(),
+        })
+    }
+
+    /// A refused configuration ([`slipnav::nodes::EXIT_CONFIGURATION`]).
+    pub fn configuration(e: impl std::fmt::Display) -> Box<dyn std::error::Error> {
+        Self::new(slipnav::nodes::EXIT_CONFIGURATION, e.to_string())
+    }
+}
+
+impl std::fmt::Display for Exit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Exit {}
+
 /// Slip-rate-aware path planning for wheeled rovers on sandy terrain.
 #[derive(Debug, Parser)]
 #[command(name = "slipnav", version, about)]
@@ -120,6 +153,10 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         // The reader of stdout has all it wanted (`slipnav curves | head -1`).
         Err(e) if e.downcast_ref::<common::StdoutClosed>().is_some() => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<Exit>().is_some() => {
+            report_error(&*e);
+            ExitCode::from(e.downcast_ref::<Exit>().map_or(1, |exit| exit.code))
+        }
         Err(e) => {
             report_error(&*e);
             ExitCode::FAILURE

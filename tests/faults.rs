@@ -16,7 +16,8 @@ use slipnav::nodes::health::open_health_receiver;
 use slipnav::nodes::ipc::{Endpoint, PLAN_QOS, SliceReceiver, monotonic_ns};
 use slipnav::rng::SplitMix64;
 use slipnav_interfaces::{
-    Heartbeat, PLAN_DEGRADED, PLAN_STALE, PLAN_VALID, PlanHeader, REJECT_MAP_CHECKSUM, Waypoint, service,
+    Heartbeat, PLAN_DEGRADED, PLAN_HOLD, PLAN_STALE, PLAN_VALID, PlanHeader, REJECT_MAP_CHECKSUM, Waypoint,
+    service,
 };
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
@@ -212,10 +213,12 @@ fn killing_the_map_producer_fifty_times_never_stops_the_planner() {
         let (stale, at) = watch
             .wait_for(WAIT, |h| h.status & PLAN_STALE != 0)
             .unwrap_or_else(|| panic!("round {round}: no stale plan after the producer died"));
+        // The last path stays, cut at the edge of the observed terrain, or
+        // the rover holds where nothing ahead was observed.
         assert_ne!(
-            stale.status & PLAN_VALID,
+            stale.status & (PLAN_VALID | PLAN_HOLD),
             0,
-            "round {round}: the last valid path stays"
+            "round {round}: the last valid path stays, or the rover holds"
         );
         worst_stale_ms = worst_stale_ms.max(ms(at - killed));
         system.assert_alive();

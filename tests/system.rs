@@ -91,6 +91,7 @@ fn run_mission(dir: &Path, prefix: &str) -> RunRecord {
         goal_m: [7.0, 2.0],
         timeout: Duration::from_secs(240),
         stop_grace: Duration::from_secs(10),
+        no_path_timeout: Duration::from_secs(60),
     };
     launch(&options, &mut |_| {}).expect("the system runs")
 }
@@ -140,10 +141,14 @@ fn four_roles_drive_a_ramp_mission_and_leave_nothing_behind() {
     // The true slip rose on the climb (the ramp's slip is well above level ground's).
     assert!(record.true_slip_max > record.true_slip_mean);
 
-    // A clean stop leaves no iceoryx2 resource of this domain behind, not
-    // even the node counter iceoryx2 keeps on purpose (the launcher removes
-    // it once the domain has no node left).
-    let left = domain_files();
+    // A clean stop leaves no iceoryx2 resource of this domain behind but
+    // the node counter iceoryx2 keeps on purpose (16 bytes, one per
+    // domain, `<domain>...global_mgmt`): removing it is safe only when no
+    // process of any language uses the domain, which slipnav cannot know.
+    let left: Vec<String> = domain_files()
+        .into_iter()
+        .filter(|f| !f.ends_with(".global_mgmt"))
+        .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -16,26 +16,115 @@
 #define SLIPNAV_SERVICE_PLANNER_PLAN "planner/plan"
 #define SLIPNAV_SERVICE_HEALTH_PREFIX "health/"
 
-#define SLIPNAV_TYPE_NAME_STAMP "slipnav.Stamp.v2"
-#define SLIPNAV_TYPE_NAME_MAP_HEADER "slipnav.MapHeader.v2"
-#define SLIPNAV_TYPE_NAME_ROVER_STATE "slipnav.RoverState.v2"
-#define SLIPNAV_TYPE_NAME_WHEEL_TELEMETRY "slipnav.WheelTelemetry.v2"
-#define SLIPNAV_TYPE_NAME_SLIP_ESTIMATE "slipnav.SlipEstimate.v2"
-#define SLIPNAV_TYPE_NAME_GOAL "slipnav.Goal.v2"
-#define SLIPNAV_TYPE_NAME_WAYPOINT "slipnav.Waypoint.v2"
-#define SLIPNAV_TYPE_NAME_PLAN_HEADER "slipnav.PlanHeader.v2"
-#define SLIPNAV_TYPE_NAME_HEARTBEAT "slipnav.Heartbeat.v2"
+#define SLIPNAV_TYPE_NAME_STAMP "slipnav.Stamp.v3"
+#define SLIPNAV_TYPE_NAME_MAP_HEADER "slipnav.MapHeader.v3"
+#define SLIPNAV_TYPE_NAME_ROVER_STATE "slipnav.RoverState.v3"
+#define SLIPNAV_TYPE_NAME_WHEEL_TELEMETRY "slipnav.WheelTelemetry.v3"
+#define SLIPNAV_TYPE_NAME_SLIP_ESTIMATE "slipnav.SlipEstimate.v3"
+#define SLIPNAV_TYPE_NAME_GOAL "slipnav.Goal.v3"
+#define SLIPNAV_TYPE_NAME_WAYPOINT "slipnav.Waypoint.v3"
+#define SLIPNAV_TYPE_NAME_PLAN_HEADER "slipnav.PlanHeader.v3"
+#define SLIPNAV_TYPE_NAME_HEARTBEAT "slipnav.Heartbeat.v3"
 
 
 // Bumped whenever a payload layout changes; a reader rejects a message
 // whose version differs, and the iceoryx2 type names carry it too.
-#define SLIPNAV_WIRE_VERSION 2
+#define SLIPNAV_WIRE_VERSION 3
 
 // Wheels a [`WheelTelemetry`] message can carry.
 #define SLIPNAV_MAX_WHEELS 8
 
 // Rejection counters a [`Heartbeat`] carries, one per `REJECT_*` reason.
-#define SLIPNAV_MAX_REJECT_REASONS 16
+#define SLIPNAV_MAX_REJECT_REASONS 20
+
+// Quality of service of every stream, the same for every participant
+// (`QOS_<STREAM>_*`): samples a late subscriber gets on connecting
+// (`HISTORY`), samples a subscriber holds before the oldest is overwritten
+// (`BUFFER`, safe overflow on), and the publishers and subscribers the
+// service admits. A peer that creates a service first must create it with
+// at least these; each stream's event service (same name) admits
+// [`QOS_EVENT_MAX_NOTIFIERS`] notifiers and [`QOS_EVENT_MAX_LISTENERS`]
+// listeners. Every other setting is iceoryx2's default.
+#define SLIPNAV_QOS_MAP_HISTORY 1
+
+#define SLIPNAV_QOS_MAP_BUFFER 8
+
+#define SLIPNAV_QOS_MAP_MAX_PUBLISHERS 2
+
+#define SLIPNAV_QOS_MAP_MAX_SUBSCRIBERS 4
+
+#define SLIPNAV_QOS_STATE_HISTORY 1
+
+#define SLIPNAV_QOS_STATE_BUFFER 64
+
+#define SLIPNAV_QOS_STATE_MAX_PUBLISHERS 2
+
+#define SLIPNAV_QOS_STATE_MAX_SUBSCRIBERS 8
+
+#define SLIPNAV_QOS_WHEELS_HISTORY 0
+
+#define SLIPNAV_QOS_WHEELS_BUFFER 64
+
+#define SLIPNAV_QOS_WHEELS_MAX_PUBLISHERS 2
+
+#define SLIPNAV_QOS_WHEELS_MAX_SUBSCRIBERS 4
+
+#define SLIPNAV_QOS_ESTIMATE_HISTORY 1
+
+#define SLIPNAV_QOS_ESTIMATE_BUFFER 64
+
+#define SLIPNAV_QOS_ESTIMATE_MAX_PUBLISHERS 2
+
+#define SLIPNAV_QOS_ESTIMATE_MAX_SUBSCRIBERS 4
+
+#define SLIPNAV_QOS_GOAL_HISTORY 1
+
+#define SLIPNAV_QOS_GOAL_BUFFER 4
+
+#define SLIPNAV_QOS_GOAL_MAX_PUBLISHERS 4
+
+#define SLIPNAV_QOS_GOAL_MAX_SUBSCRIBERS 4
+
+#define SLIPNAV_QOS_PLAN_HISTORY 1
+
+#define SLIPNAV_QOS_PLAN_BUFFER 8
+
+#define SLIPNAV_QOS_PLAN_MAX_PUBLISHERS 2
+
+#define SLIPNAV_QOS_PLAN_MAX_SUBSCRIBERS 6
+
+#define SLIPNAV_QOS_HEALTH_HISTORY 1
+
+#define SLIPNAV_QOS_HEALTH_BUFFER 16
+
+#define SLIPNAV_QOS_HEALTH_MAX_PUBLISHERS 2
+
+#define SLIPNAV_QOS_HEALTH_MAX_SUBSCRIBERS 6
+
+#define SLIPNAV_QOS_EVENT_MAX_NOTIFIERS 16
+
+#define SLIPNAV_QOS_EVENT_MAX_LISTENERS 16
+
+// Size of each wire type in bytes, as C must see it too (`slipnav.h`
+// checks each with a static assertion, so a peer whose compiler lays a
+// type out otherwise fails to compile; Rust checks them below).
+#define SLIPNAV_SIZE_STAMP 32
+
+#define SLIPNAV_SIZE_MAP_HEADER 80
+
+#define SLIPNAV_SIZE_ROVER_STATE 144
+
+#define SLIPNAV_SIZE_WHEEL_TELEMETRY 120
+
+#define SLIPNAV_SIZE_SLIP_ESTIMATE 104
+
+#define SLIPNAV_SIZE_GOAL 48
+
+#define SLIPNAV_SIZE_WAYPOINT 16
+
+#define SLIPNAV_SIZE_PLAN_HEADER 248
+
+#define SLIPNAV_SIZE_HEARTBEAT 248
 
 // Event ids sent on the event service paired with each stream (same name).
 // A publisher sent a sample.
@@ -97,6 +186,34 @@
 // The planner has no map or no plan yet.
 #define SLIPNAV_PLAN_WAITING (1 << 5)
 
+// The map is stale and the rover stands at the edge of the terrain it has
+// observed: hold (no waypoints) until fresh maps come.
+#define SLIPNAV_PLAN_HOLD (1 << 6)
+
+// The map is stale: the waypoints end at the edge of the observed terrain,
+// short of the goal; the rover follows them and holds at the last one.
+#define SLIPNAV_PLAN_TRUNCATED (1 << 7)
+
+// `PlanHeader::no_path_reason` values (`NO_PATH_*`), with [`PLAN_NO_PATH`].
+// A path exists (or the plan is not `PLAN_NO_PATH`).
+#define SLIPNAV_NO_PATH_NONE 0
+
+// Start and goal are usable, but no path within the pose limits joins
+// them on the planner's current map.
+#define SLIPNAV_NO_PATH_UNREACHABLE 1
+
+// The rover's position is off the map.
+#define SLIPNAV_NO_PATH_START_OFF_MAP 2
+
+// The goal is off the map.
+#define SLIPNAV_NO_PATH_GOAL_OFF_MAP 3
+
+// No move out of the rover's cell is within the pose limits.
+#define SLIPNAV_NO_PATH_START_UNTRAVERSABLE 4
+
+// No move into the goal's cell is within the pose limits.
+#define SLIPNAV_NO_PATH_GOAL_UNTRAVERSABLE 5
+
 // `Heartbeat::role` values (`ROLE_*`).
 #define SLIPNAV_ROLE_MAP_PRODUCER 0
 
@@ -148,7 +265,7 @@
 // An estimate with NaN or out-of-range values.
 #define SLIPNAV_REJECT_ESTIMATE_INVALID 12
 
-// A goal outside the map or on an untraversable cell.
+// A goal with a non-finite position.
 #define SLIPNAV_REJECT_GOAL_INVALID 13
 
 // Sim time going backwards.
@@ -156,6 +273,12 @@
 
 // Values frozen over many samples.
 #define SLIPNAV_REJECT_FROZEN 15
+
+// A goal outside the map.
+#define SLIPNAV_REJECT_GOAL_OUTSIDE 16
+
+// A goal on a cell no move enters within the pose limits.
+#define SLIPNAV_REJECT_GOAL_UNTRAVERSABLE 17
 
 // Head of every message.
 typedef struct SlipnavStamp {
@@ -268,7 +391,13 @@ typedef struct SlipnavSlipEstimate {
   uint32_t status;
 } SlipnavSlipEstimate;
 
-// `planner/goal`: where the rover should go, map metres.
+// `planner/goal`: where the rover should go, map metres. The planner
+// checks it like a map message (wire version, stamp, sequence per
+// publisher, finite, on the map, a cell some move enters) and names it in
+// every plan by the iceoryx2 id of its publisher and its sequence number,
+// so goals of two publishers never share an identity
+// ([`PlanHeader::goal_publisher_hi`]); a refused goal is echoed with its
+// reason ([`PlanHeader::refused_goal_reason`]).
 typedef struct SlipnavGoal {
   struct SlipnavStamp stamp;
   double x_m;
@@ -323,6 +452,24 @@ typedef struct SlipnavPlanHeader {
   int32_t selected_curve;
   // 0 = proposed cost, 1 = classical (MODEL.md section 4).
   uint32_t cost_model;
+  // With [`PLAN_NO_PATH`]: why (`NO_PATH_*`).
+  uint32_t no_path_reason;
+  // The `REJECT_*` reason of the last refused goal (0 with
+  // `refused_goal_seq` 0: none refused).
+  uint32_t refused_goal_reason;
+  // The goal planned to (`goal_x_m`, `goal_y_m`, `goal_seq`) is named by
+  // the iceoryx2 id of its publisher (`UniquePublisherId`, a u128: high
+  // and low halves; both 0 for the planner's own `--goal`) and its
+  // sequence number, which together never collide between publishers.
+  uint64_t goal_publisher_hi;
+  uint64_t goal_publisher_lo;
+  // The last refused goal: its publisher, sequence number and position
+  // (all 0 while none was refused).
+  uint64_t refused_goal_publisher_hi;
+  uint64_t refused_goal_publisher_lo;
+  uint64_t refused_goal_seq;
+  double refused_goal_x_m;
+  double refused_goal_y_m;
 } SlipnavPlanHeader;
 
 // `slipnav/health/<role>`: a role's heartbeat.
@@ -349,3 +496,29 @@ typedef struct SlipnavHeartbeat {
 } SlipnavHeartbeat;
 
 #endif  /* SLIPNAV_H */
+
+#ifdef __cplusplus
+#define SLIPNAV_STATIC_ASSERT(cond, msg) static_assert(cond, msg)
+#define SLIPNAV_ALIGNOF(t) alignof(t)
+#else
+#define SLIPNAV_STATIC_ASSERT(cond, msg) _Static_assert(cond, msg)
+#define SLIPNAV_ALIGNOF(t) _Alignof(t)
+#endif
+SLIPNAV_STATIC_ASSERT(sizeof(SlipnavStamp) == SLIPNAV_SIZE_STAMP, "SlipnavStamp: wrong size");
+SLIPNAV_STATIC_ASSERT(sizeof(SlipnavMapHeader) == SLIPNAV_SIZE_MAP_HEADER, "SlipnavMapHeader: wrong size");
+SLIPNAV_STATIC_ASSERT(sizeof(SlipnavRoverState) == SLIPNAV_SIZE_ROVER_STATE, "SlipnavRoverState: wrong size");
+SLIPNAV_STATIC_ASSERT(sizeof(SlipnavWheelTelemetry) == SLIPNAV_SIZE_WHEEL_TELEMETRY, "SlipnavWheelTelemetry: wrong size");
+SLIPNAV_STATIC_ASSERT(sizeof(SlipnavSlipEstimate) == SLIPNAV_SIZE_SLIP_ESTIMATE, "SlipnavSlipEstimate: wrong size");
+SLIPNAV_STATIC_ASSERT(sizeof(SlipnavGoal) == SLIPNAV_SIZE_GOAL, "SlipnavGoal: wrong size");
+SLIPNAV_STATIC_ASSERT(sizeof(SlipnavWaypoint) == SLIPNAV_SIZE_WAYPOINT, "SlipnavWaypoint: wrong size");
+SLIPNAV_STATIC_ASSERT(sizeof(SlipnavPlanHeader) == SLIPNAV_SIZE_PLAN_HEADER, "SlipnavPlanHeader: wrong size");
+SLIPNAV_STATIC_ASSERT(sizeof(SlipnavHeartbeat) == SLIPNAV_SIZE_HEARTBEAT, "SlipnavHeartbeat: wrong size");
+SLIPNAV_STATIC_ASSERT(SLIPNAV_ALIGNOF(SlipnavStamp) == 8, "SlipnavStamp: wrong alignment");
+SLIPNAV_STATIC_ASSERT(SLIPNAV_ALIGNOF(SlipnavMapHeader) == 8, "SlipnavMapHeader: wrong alignment");
+SLIPNAV_STATIC_ASSERT(SLIPNAV_ALIGNOF(SlipnavRoverState) == 8, "SlipnavRoverState: wrong alignment");
+SLIPNAV_STATIC_ASSERT(SLIPNAV_ALIGNOF(SlipnavWheelTelemetry) == 8, "SlipnavWheelTelemetry: wrong alignment");
+SLIPNAV_STATIC_ASSERT(SLIPNAV_ALIGNOF(SlipnavSlipEstimate) == 8, "SlipnavSlipEstimate: wrong alignment");
+SLIPNAV_STATIC_ASSERT(SLIPNAV_ALIGNOF(SlipnavGoal) == 8, "SlipnavGoal: wrong alignment");
+SLIPNAV_STATIC_ASSERT(SLIPNAV_ALIGNOF(SlipnavWaypoint) == 4, "SlipnavWaypoint: wrong alignment");
+SLIPNAV_STATIC_ASSERT(SLIPNAV_ALIGNOF(SlipnavPlanHeader) == 8, "SlipnavPlanHeader: wrong alignment");
+SLIPNAV_STATIC_ASSERT(SLIPNAV_ALIGNOF(SlipnavHeartbeat) == 8, "SlipnavHeartbeat: wrong alignment");

@@ -23,13 +23,13 @@ use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
 /// Bumped whenever a payload layout changes; a reader rejects a message
 /// whose version differs, and the iceoryx2 type names carry it too.
-pub const WIRE_VERSION: u32 = 2;
+pub const WIRE_VERSION: u32 = 3;
 
 /// Wheels a [`WheelTelemetry`] message can carry.
 pub const MAX_WHEELS: usize = 8;
 
 /// Rejection counters a [`Heartbeat`] carries, one per `REJECT_*` reason.
-pub const MAX_REJECT_REASONS: usize = 16;
+pub const MAX_REJECT_REASONS: usize = 20;
 
 /// `sim_time_s` of a message that has no sim time (not from the simulator).
 pub const NO_SIM_TIME: f64 = f64::NAN;
@@ -55,6 +55,71 @@ pub mod service {
     pub const HEALTH_PREFIX: &str = "health/";
 }
 
+/// Quality of service of every stream, the same for every participant
+/// (`QOS_<STREAM>_*`): samples a late subscriber gets on connecting
+/// (`HISTORY`), samples a subscriber holds before the oldest is overwritten
+/// (`BUFFER`, safe overflow on), and the publishers and subscribers the
+/// service admits. A peer that creates a service first must create it with
+/// at least these; each stream's event service (same name) admits
+/// [`QOS_EVENT_MAX_NOTIFIERS`] notifiers and [`QOS_EVENT_MAX_LISTENERS`]
+/// listeners. Every other setting is iceoryx2's default.
+pub const QOS_MAP_HISTORY: usize = 1;
+pub const QOS_MAP_BUFFER: usize = 8;
+pub const QOS_MAP_MAX_PUBLISHERS: usize = 2;
+pub const QOS_MAP_MAX_SUBSCRIBERS: usize = 4;
+pub const QOS_STATE_HISTORY: usize = 1;
+pub const QOS_STATE_BUFFER: usize = 64;
+pub const QOS_STATE_MAX_PUBLISHERS: usize = 2;
+pub const QOS_STATE_MAX_SUBSCRIBERS: usize = 8;
+pub const QOS_WHEELS_HISTORY: usize = 0;
+pub const QOS_WHEELS_BUFFER: usize = 64;
+pub const QOS_WHEELS_MAX_PUBLISHERS: usize = 2;
+pub const QOS_WHEELS_MAX_SUBSCRIBERS: usize = 4;
+pub const QOS_ESTIMATE_HISTORY: usize = 1;
+pub const QOS_ESTIMATE_BUFFER: usize = 64;
+pub const QOS_ESTIMATE_MAX_PUBLISHERS: usize = 2;
+pub const QOS_ESTIMATE_MAX_SUBSCRIBERS: usize = 4;
+pub const QOS_GOAL_HISTORY: usize = 1;
+pub const QOS_GOAL_BUFFER: usize = 4;
+pub const QOS_GOAL_MAX_PUBLISHERS: usize = 4;
+pub const QOS_GOAL_MAX_SUBSCRIBERS: usize = 4;
+pub const QOS_PLAN_HISTORY: usize = 1;
+pub const QOS_PLAN_BUFFER: usize = 8;
+pub const QOS_PLAN_MAX_PUBLISHERS: usize = 2;
+pub const QOS_PLAN_MAX_SUBSCRIBERS: usize = 6;
+pub const QOS_HEALTH_HISTORY: usize = 1;
+pub const QOS_HEALTH_BUFFER: usize = 16;
+pub const QOS_HEALTH_MAX_PUBLISHERS: usize = 2;
+pub const QOS_HEALTH_MAX_SUBSCRIBERS: usize = 6;
+pub const QOS_EVENT_MAX_NOTIFIERS: usize = 16;
+pub const QOS_EVENT_MAX_LISTENERS: usize = 16;
+
+/// Size of each wire type in bytes, as C must see it too (`slipnav.h`
+/// checks each with a static assertion, so a peer whose compiler lays a
+/// type out otherwise fails to compile; Rust checks them below).
+pub const SIZE_STAMP: usize = 32;
+pub const SIZE_MAP_HEADER: usize = 80;
+pub const SIZE_ROVER_STATE: usize = 144;
+pub const SIZE_WHEEL_TELEMETRY: usize = 120;
+pub const SIZE_SLIP_ESTIMATE: usize = 104;
+pub const SIZE_GOAL: usize = 48;
+pub const SIZE_WAYPOINT: usize = 16;
+pub const SIZE_PLAN_HEADER: usize = 272;
+pub const SIZE_HEARTBEAT: usize = 248;
+
+const _: () = {
+    use core::mem::size_of;
+    assert!(size_of::<Stamp>() == SIZE_STAMP);
+    assert!(size_of::<MapHeader>() == SIZE_MAP_HEADER);
+    assert!(size_of::<RoverState>() == SIZE_ROVER_STATE);
+    assert!(size_of::<WheelTelemetry>() == SIZE_WHEEL_TELEMETRY);
+    assert!(size_of::<SlipEstimate>() == SIZE_SLIP_ESTIMATE);
+    assert!(size_of::<Goal>() == SIZE_GOAL);
+    assert!(size_of::<Waypoint>() == SIZE_WAYPOINT);
+    assert!(size_of::<PlanHeader>() == SIZE_PLAN_HEADER);
+    assert!(size_of::<Heartbeat>() == SIZE_HEARTBEAT);
+};
+
 /// Event ids sent on the event service paired with each stream (same name).
 /// A publisher sent a sample.
 pub const EVENT_SENT_SAMPLE: usize = 1;
@@ -66,7 +131,7 @@ pub const EVENT_RESYNC_REQUEST: usize = 2;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Stamp.v2")]
+#[type_name("slipnav.Stamp.v3")]
 pub struct Stamp {
     /// [`WIRE_VERSION`] of the writer.
     pub version: u32,
@@ -104,7 +169,7 @@ pub const MAP_KIND_PATCH: u32 = 1;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.MapHeader.v2")]
+#[type_name("slipnav.MapHeader.v3")]
 pub struct MapHeader {
     pub stamp: Stamp,
     /// [`MAP_KIND_FULL`] or [`MAP_KIND_PATCH`].
@@ -146,7 +211,7 @@ pub const ROVER_STUCK: u32 = 4;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.RoverState.v2")]
+#[type_name("slipnav.RoverState.v3")]
 pub struct RoverState {
     pub stamp: Stamp,
     /// Map-frame position, metres.
@@ -181,7 +246,7 @@ pub struct RoverState {
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.WheelTelemetry.v2")]
+#[type_name("slipnav.WheelTelemetry.v3")]
 pub struct WheelTelemetry {
     pub stamp: Stamp,
     /// Body forward velocity from odometry, m/s.
@@ -215,7 +280,7 @@ pub const ESTIMATE_CONFIDENT: u32 = 2;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.SlipEstimate.v2")]
+#[type_name("slipnav.SlipEstimate.v3")]
 pub struct SlipEstimate {
     pub stamp: Stamp,
     /// Sequence number of the telemetry sample this estimate includes last.
@@ -240,11 +305,17 @@ pub struct SlipEstimate {
     pub status: u32,
 }
 
-/// `planner/goal`: where the rover should go, map metres.
+/// `planner/goal`: where the rover should go, map metres. The planner
+/// checks it like a map message (wire version, stamp, sequence per
+/// publisher, finite, on the map, a cell some move enters) and names it in
+/// every plan by the iceoryx2 id of its publisher and its sequence number,
+/// so goals of two publishers never share an identity
+/// ([`PlanHeader::goal_publisher_hi`]); a refused goal is echoed with its
+/// reason ([`PlanHeader::refused_goal_reason`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Goal.v2")]
+#[type_name("slipnav.Goal.v3")]
 pub struct Goal {
     pub stamp: Stamp,
     pub x_m: f64,
@@ -264,12 +335,33 @@ pub const PLAN_BUDGET_EXHAUSTED: u32 = 1 << 3;
 pub const PLAN_DEGRADED: u32 = 1 << 4;
 /// The planner has no map or no plan yet.
 pub const PLAN_WAITING: u32 = 1 << 5;
+/// The map is stale and the rover stands at the edge of the terrain it has
+/// observed: hold (no waypoints) until fresh maps come.
+pub const PLAN_HOLD: u32 = 1 << 6;
+/// The map is stale: the waypoints end at the edge of the observed terrain,
+/// short of the goal; the rover follows them and holds at the last one.
+pub const PLAN_TRUNCATED: u32 = 1 << 7;
+
+/// `PlanHeader::no_path_reason` values (`NO_PATH_*`), with [`PLAN_NO_PATH`].
+/// A path exists (or the plan is not `PLAN_NO_PATH`).
+pub const NO_PATH_NONE: u32 = 0;
+/// Start and goal are usable, but no path within the pose limits joins
+/// them on the planner's current map.
+pub const NO_PATH_UNREACHABLE: u32 = 1;
+/// The rover's position is off the map.
+pub const NO_PATH_START_OFF_MAP: u32 = 2;
+/// The goal is off the map.
+pub const NO_PATH_GOAL_OFF_MAP: u32 = 3;
+/// No move out of the rover's cell is within the pose limits.
+pub const NO_PATH_START_UNTRAVERSABLE: u32 = 4;
+/// No move into the goal's cell is within the pose limits.
+pub const NO_PATH_GOAL_UNTRAVERSABLE: u32 = 5;
 
 /// One waypoint of a plan: a cell centre.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Waypoint.v2")]
+#[type_name("slipnav.Waypoint.v3")]
 pub struct Waypoint {
     pub x_m: f32,
     pub y_m: f32,
@@ -282,7 +374,7 @@ pub struct Waypoint {
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.PlanHeader.v2")]
+#[type_name("slipnav.PlanHeader.v3")]
 pub struct PlanHeader {
     pub stamp: Stamp,
     /// `PLAN_*` bits.
@@ -321,6 +413,32 @@ pub struct PlanHeader {
     pub selected_curve: i32,
     /// 0 = proposed cost, 1 = classical (MODEL.md section 4).
     pub cost_model: u32,
+    /// With [`PLAN_NO_PATH`]: why (`NO_PATH_*`).
+    pub no_path_reason: u32,
+    /// The `REJECT_*` reason of the last refused goal (0 with
+    /// `refused_goal_seq` 0: none refused).
+    pub refused_goal_reason: u32,
+    /// The goal planned to (`goal_x_m`, `goal_y_m`, `goal_seq`) is named by
+    /// the iceoryx2 id of its publisher (`UniquePublisherId`, a u128: high
+    /// and low halves; both 0 for the planner's own `--goal`) and its
+    /// sequence number, which together never collide between publishers.
+    pub goal_publisher_hi: u64,
+    pub goal_publisher_lo: u64,
+    /// The last refused goal: its publisher, sequence number and position
+    /// (all 0 while none was refused).
+    pub refused_goal_publisher_hi: u64,
+    pub refused_goal_publisher_lo: u64,
+    pub refused_goal_seq: u64,
+    pub refused_goal_x_m: f64,
+    pub refused_goal_y_m: f64,
+    /// [`map_digest`] of the planner's whole map as it planned.
+    pub map_digest: u64,
+    /// Times the planner recomputed every edge of its map (its first build
+    /// included): a map change it could not apply incrementally.
+    pub map_rebuilds: u64,
+    /// Cells of the planner's map observed in patches (true terrain), which
+    /// a full map never overwrites.
+    pub observed_cells: u64,
 }
 
 /// `Heartbeat::role` values (`ROLE_*`).
@@ -357,18 +475,22 @@ pub const REJECT_WIRE_VERSION: usize = 10;
 pub const REJECT_TELEMETRY_INVALID: usize = 11;
 /// An estimate with NaN or out-of-range values.
 pub const REJECT_ESTIMATE_INVALID: usize = 12;
-/// A goal outside the map or on an untraversable cell.
+/// A goal with a non-finite position.
 pub const REJECT_GOAL_INVALID: usize = 13;
 /// Sim time going backwards.
 pub const REJECT_TIME_BACKWARDS: usize = 14;
 /// Values frozen over many samples.
 pub const REJECT_FROZEN: usize = 15;
+/// A goal outside the map.
+pub const REJECT_GOAL_OUTSIDE: usize = 16;
+/// A goal on a cell no move enters within the pose limits.
+pub const REJECT_GOAL_UNTRAVERSABLE: usize = 17;
 
 /// `slipnav/health/<role>`: a role's heartbeat.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Heartbeat.v2")]
+#[type_name("slipnav.Heartbeat.v3")]
 pub struct Heartbeat {
     pub stamp: Stamp,
     /// A `ROLE_*` value.
@@ -524,7 +646,19 @@ pub const LAYOUTS: &[TypeLayout] = &[
         expansions,
         replan_count,
         selected_curve,
-        cost_model
+        cost_model,
+        no_path_reason,
+        refused_goal_reason,
+        goal_publisher_hi,
+        goal_publisher_lo,
+        refused_goal_publisher_hi,
+        refused_goal_publisher_lo,
+        refused_goal_seq,
+        refused_goal_x_m,
+        refused_goal_y_m,
+        map_digest,
+        map_rebuilds,
+        observed_cells
     }),
     layout_of!(Heartbeat {
         stamp,
@@ -570,6 +704,25 @@ pub fn map_checksum(header: &MapHeader, elevations_m: impl IntoIterator<Item = f
         hash = fnv_word(hash, z.to_bits());
     }
     hash
+}
+
+/// The digest of one cell of a map: cell `index` (row-major) holding
+/// elevation `z`. A map's digest ([`map_digest`]) is the wrapping sum over
+/// its cells, so it can be updated patch by patch.
+pub fn cell_digest(index: u64, z: f32) -> u64 {
+    // splitmix64 of the index and the elevation's bits.
+    let mut x = index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ u64::from(z.to_bits());
+    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
+}
+
+/// The digest of a whole map, row-major elevations ([`cell_digest`] summed).
+pub fn map_digest(elevations_m: impl IntoIterator<Item = f32>) -> u64 {
+    elevations_m
+        .into_iter()
+        .enumerate()
+        .fold(0u64, |sum, (i, z)| sum.wrapping_add(cell_digest(i as u64, z)))
 }
 
 #[cfg(test)]

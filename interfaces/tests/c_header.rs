@@ -179,3 +179,78 @@ fn c_compiler_sees_the_rust_layout() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Compiles `source` against the header in `include`; true when `cc` accepts it.
+fn compiles(dir: &Path, include: &Path, source: &str) -> (bool, String) {
+    let c_file = dir.join("peer.c");
+    std::fs::write(&c_file, source).unwrap();
+    let out = Command::new("cc")
+        .args(["-std=c11", "-fsyntax-only", "-I"])
+        .arg(include)
+        .arg(&c_file)
+        .output()
+        .expect("the system C compiler `cc` runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
+}
+
+#[test]
+fn a_peer_whose_compiler_lays_a_type_out_otherwise_does_not_compile() {
+    let dir = std::env::temp_dir().join(format!("slipnav-c-wrong-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let include = crate_dir().join("include");
+    let (ok, stderr) = compiles(
+        &dir,
+        &include,
+        "#include \"slipnav.h\"\nint main(void) { return 0; }\n",
+    );
+    assert!(ok, "the header as shipped compiles: {stderr}");
+    // Another packing: every size or alignment assertion that it breaks fires.
+    let packed =
+        "#pragma pack(push, 4)\n#include \"slipnav.h\"\n#pragma pack(pop)\nint main(void) { return 0; }\n";
+    let (ok, stderr) = compiles(&dir, &include, packed);
+    assert!(!ok, "a packed layout must not compile");
+    assert!(stderr.contains("wrong alignment"), "{stderr}");
+    // A header edited by hand (one field widened): its size assertion fires.
+    let header = std::fs::read_to_string(include.join("slipnav.h")).unwrap();
+    let widened = header.replacen("uint32_t waypoint_count;", "uint64_t waypoint_count;", 1);
+    assert_ne!(widened, header, "the header has a waypoint_count field");
+    let edited = dir.join("edited");
+    std::fs::create_dir_all(&edited).unwrap();
+    std::fs::write(edited.join("slipnav.h"), widened).unwrap();
+    let (ok, stderr) = compiles(
+        &dir,
+        &edited,
+        "#include \"slipnav.h\"\nint main(void) { return 0; }\n",
+    );
+    assert!(!ok, "a widened field must not compile");
+    assert!(stderr.contains("SlipnavPlanHeader: wrong size"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn header_gives_every_service_qos_the_rust_side_opens_with() {
+    let header = generate_header();
+    for name in [
+        "QOS_MAP_BUFFER",
+        "QOS_PLAN_BUFFER",
+        "QOS_PLAN_MAX_SUBSCRIBERS",
+        "QOS_WHEELS_HISTORY",
+        "QOS_HEALTH_MAX_PUBLISHERS",
+        "QOS_EVENT_MAX_LISTENERS",
+        "SIZE_PLAN_HEADER",
+    ] {
+        assert!(
+            header
+                .lines()
+                .any(|l| l.starts_with(&format!("#define SLIPNAV_{name} "))),
+            "SLIPNAV_{name} missing from the header"
+        );
+    }
+    assert!(
+        header.contains("_Static_assert"),
+        "no static assertions in the header"
+    );
+}

@@ -6,7 +6,7 @@ use slipnav_interfaces::{LAYOUTS, WIRE_VERSION};
 /// `(type, size, align, [(field, offset)])`.
 type Pinned = (&'static str, usize, usize, &'static [(&'static str, usize)]);
 
-/// As shipped with wire version 2.
+/// As shipped with wire version 3.
 const PINNED: &[Pinned] = &[
     (
         "Stamp",
@@ -101,7 +101,7 @@ const PINNED: &[Pinned] = &[
     ),
     (
         "PlanHeader",
-        184,
+        272,
         8,
         &[
             ("stamp", 0),
@@ -126,11 +126,23 @@ const PINNED: &[Pinned] = &[
             ("replan_count", 168),
             ("selected_curve", 176),
             ("cost_model", 180),
+            ("no_path_reason", 184),
+            ("refused_goal_reason", 188),
+            ("goal_publisher_hi", 192),
+            ("goal_publisher_lo", 200),
+            ("refused_goal_publisher_hi", 208),
+            ("refused_goal_publisher_lo", 216),
+            ("refused_goal_seq", 224),
+            ("refused_goal_x_m", 232),
+            ("refused_goal_y_m", 240),
+            ("map_digest", 248),
+            ("map_rebuilds", 256),
+            ("observed_cells", 264),
         ],
     ),
     (
         "Heartbeat",
-        216,
+        248,
         8,
         &[
             ("stamp", 0),
@@ -150,7 +162,7 @@ const PINNED: &[Pinned] = &[
 
 #[test]
 fn every_wire_type_keeps_its_pinned_layout() {
-    assert_eq!(WIRE_VERSION, 2, "a new wire version needs a new pinned table");
+    assert_eq!(WIRE_VERSION, 3, "a new wire version needs a new pinned table");
     assert_eq!(LAYOUTS.len(), PINNED.len());
     for (layout, &(name, size, align, fields)) in LAYOUTS.iter().zip(PINNED) {
         assert_eq!(layout.name, name);

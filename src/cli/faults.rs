@@ -11,7 +11,7 @@ use slipnav::nodes::inject::{
     EstimateCorruption, MapCorruption, TelemetryCorruption, corrupt_estimates, corrupt_maps,
     corrupt_telemetry, flood_maps, signal_role,
 };
-use slipnav::nodes::ipc::{Endpoint, release_domain};
+use slipnav::nodes::ipc::Endpoint;
 use slipnav::nodes::replay::{load, replay};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -104,7 +104,6 @@ pub fn run_health(args: &HealthArgs) -> CliResult {
             std::process::exit(1);
         }
     });
-    release_domain(&endpoint);
     watched?;
     Ok(())
 }
@@ -249,9 +248,7 @@ fn seconds(name: &str, s: f64) -> Result<Duration, String> {
 
 pub fn run_inject(args: &InjectArgs, profile_path: Option<&Path>) -> CliResult {
     let endpoint = args.target.endpoint();
-    let injected = inject(args, profile_path, &endpoint);
-    release_domain(&endpoint);
-    injected
+    inject(args, profile_path, &endpoint)
 }
 
 fn inject(args: &InjectArgs, profile_path: Option<&Path>, endpoint: &Endpoint) -> CliResult {

@@ -3,16 +3,16 @@
 //! integrator can run it next to their own processes (ARCHITECTURE.md,
 //! "Command line").
 
-use super::CliResult;
 use super::common::{EndpointArgs, MapArgs, MissionArgs, load_map, load_profile, mission, parse_cost_model};
+use super::{CliResult, Exit};
 use clap::Args;
 use slipnav::config::Profile;
 use slipnav::estimate::EstimatorConfig;
 use slipnav::model::CostModel;
-use slipnav::nodes::ipc::{Endpoint, release_domain};
+use slipnav::nodes::ipc::Endpoint;
 use slipnav::nodes::producer_core::RevealRule;
 use slipnav::nodes::recorder::RecordOptions;
-use slipnav::nodes::{RoleRun, RunUntil, estimator, map_producer, planner, sim_rover};
+use slipnav::nodes::{RoleError, RoleRun, RunUntil, estimator, map_producer, planner, sim_rover};
 use slipnav::sim::SimConfig;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -35,13 +35,6 @@ pub struct IpcArgs {
 impl IpcArgs {
     pub fn endpoint(&self) -> Endpoint {
         self.target.endpoint()
-    }
-
-    /// What a role's run returned, after releasing the domain if this
-    /// role's node was its last (see `ipc::release_domain`).
-    pub fn released<T, E>(&self, ran: Result<T, E>) -> Result<T, E> {
-        release_domain(&self.endpoint());
-        ran
     }
 
     /// The role's limits and recorder, with the profile it records.
@@ -265,7 +258,41 @@ fn check_positive(name: &str, value: f64) -> Result<(), String> {
     }
 }
 
+/// A role's run: a refused configuration (its options, the map, a service
+/// another peer made with other settings) exits with
+/// `nodes::EXIT_CONFIGURATION`, so the launcher does not start it again;
+/// any other failure exits 1.
+fn role_outcome(ran: Result<(), RoleError>) -> CliResult {
+    match ran {
+        Ok(()) => Ok(()),
+        Err(e @ RoleError::Setup(_)) => Err(Exit::configuration(e)),
+        Err(RoleError::Ipc(e)) if e.incompatible => Err(Exit::configuration(e)),
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// The set-up of a role: every error in it is a refused configuration.
+fn setup<T>(made: Result<T, Box<dyn std::error::Error>>) -> Result<T, Box<dyn std::error::Error>> {
+    made.map_err(Exit::configuration)
+}
+
 pub fn run_map_producer(args: &MapProducerArgs, profile_path: Option<&Path>) -> CliResult {
+    let (options, truth, record, toml) = setup(map_producer_setup(args, profile_path))?;
+    let run = setup(args.ipc.role_run(&record, &toml).map_err(Into::into))?;
+    role_outcome(map_producer::run(&options, truth, &run))
+}
+
+type MapProducerSetup = (
+    map_producer::MapProducerOptions,
+    slipnav::terrain::Dem,
+    Option<RecordOptions>,
+    String,
+);
+
+fn map_producer_setup(
+    args: &MapProducerArgs,
+    profile_path: Option<&Path>,
+) -> Result<MapProducerSetup, Box<dyn std::error::Error>> {
     let profile = load_profile(profile_path)?;
     check_positive("patch-size-m", args.patch_size_m)?;
     check_positive("patch-step-m", args.patch_step_m)?;
@@ -287,12 +314,19 @@ pub fn run_map_producer(args: &MapProducerArgs, profile_path: Option<&Path>) -> 
         ..map_producer::MapProducerOptions::new(args.ipc.endpoint())
     };
     let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);
-    let run = args.ipc.role_run(&record, &toml)?;
-    args.ipc.released(map_producer::run(&options, truth, &run))?;
-    Ok(())
+    Ok((options, truth, record, toml))
 }
 
 pub fn run_planner(args: &PlannerArgs, profile_path: Option<&Path>) -> CliResult {
+    let (options, record, toml) = setup(planner_setup(args, profile_path))?;
+    let run = setup(args.ipc.role_run(&record, &toml).map_err(Into::into))?;
+    role_outcome(planner::run(&options, &run))
+}
+
+fn planner_setup(
+    args: &PlannerArgs,
+    profile_path: Option<&Path>,
+) -> Result<(planner::PlannerOptions, Option<RecordOptions>, String), Box<dyn std::error::Error>> {
     let profile = load_profile(profile_path)?;
     let (start_m, goal_m) = mission(&args.mission, &profile);
     let options = planner::PlannerOptions {
@@ -305,12 +339,19 @@ pub fn run_planner(args: &PlannerArgs, profile_path: Option<&Path>) -> CliResult
         rules: args.rules.rules()?,
     };
     let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);
-    let run = args.ipc.role_run(&record, &toml)?;
-    args.ipc.released(planner::run(&options, &run))?;
-    Ok(())
+    Ok((options, record, toml))
 }
 
 pub fn run_estimator(args: &EstimatorArgs, profile_path: Option<&Path>) -> CliResult {
+    let (options, record, toml) = setup(estimator_setup(args, profile_path))?;
+    let run = setup(args.ipc.role_run(&record, &toml).map_err(Into::into))?;
+    role_outcome(estimator::run(&options, &run))
+}
+
+fn estimator_setup(
+    args: &EstimatorArgs,
+    profile_path: Option<&Path>,
+) -> Result<(estimator::EstimatorOptions, Option<RecordOptions>, String), Box<dyn std::error::Error>> {
     let profile = load_profile(profile_path)?;
     let options = estimator::EstimatorOptions {
         endpoint: args.ipc.endpoint(),
@@ -319,12 +360,26 @@ pub fn run_estimator(args: &EstimatorArgs, profile_path: Option<&Path>) -> CliRe
         config: EstimatorConfig::DEFAULT,
     };
     let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);
-    let run = args.ipc.role_run(&record, &toml)?;
-    args.ipc.released(estimator::run(&options, &run))?;
-    Ok(())
+    Ok((options, record, toml))
 }
 
 pub fn run_sim_rover(args: &SimRoverArgs, profile_path: Option<&Path>) -> CliResult {
+    let (options, terrain, record, toml) = setup(sim_rover_setup(args, profile_path))?;
+    let run = setup(args.ipc.role_run(&record, &toml).map_err(Into::into))?;
+    role_outcome(sim_rover::run(&options, terrain, &run))
+}
+
+type SimRoverSetup = (
+    sim_rover::SimRoverOptions,
+    slipnav::terrain::Dem,
+    Option<RecordOptions>,
+    String,
+);
+
+fn sim_rover_setup(
+    args: &SimRoverArgs,
+    profile_path: Option<&Path>,
+) -> Result<SimRoverSetup, Box<dyn std::error::Error>> {
     let profile = load_profile(profile_path)?;
     args.sim.check()?;
     let truth = match &args.sim.truth {
@@ -346,9 +401,7 @@ pub fn run_sim_rover(args: &SimRoverArgs, profile_path: Option<&Path>) -> CliRes
         speed_up: args.sim.speed_up,
     };
     let (record, toml) = (args.ipc.record.options()?, truth.to_toml()?);
-    let run = args.ipc.role_run(&record, &toml)?;
-    args.ipc.released(sim_rover::run(&options, terrain, &run))?;
-    Ok(())
+    Ok((options, terrain, record, toml))
 }
 
 /// The map options as arguments again (for the launcher's children).

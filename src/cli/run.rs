@@ -2,13 +2,13 @@
 //! "Roles"): the four roles as child processes over iceoryx2, a mission on
 //! the default crater, a summary, a picture and, for scripts, a JSON record.
 
-use super::CliResult;
 use super::common::{
     EndpointArgs, MapArgs, MissionArgs, load_map, load_profile, map_label, mission, outln, parse_cost_model,
-    write_json,
+    plan_mission, write_json,
 };
 use super::picture;
 use super::roles::{SimArgs, map_args_to_cli, mission_to_cli};
+use super::{CliResult, Exit};
 use crate::measure::nearest_rank;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -41,6 +41,9 @@ pub struct RunArgs {
     /// Give up after this many seconds of wall time.
     #[arg(long, value_name = "S", default_value_t = 300.0)]
     pub timeout_s: f64,
+    /// End the run when every plan for this many seconds says there is no path.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    pub no_path_timeout_s: f64,
     #[command(flatten)]
     pub target: EndpointArgs,
     /// Every role records its messages into DIR (a bounded ring per role).
@@ -109,13 +112,110 @@ pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
         "planner_curve_changes": record.curve_changes.len(),
         "stuck": record.stuck,
         "timed_out": record.timed_out,
+        "outcome": outcome(record).0,
+        "exit_code": outcome(record).1,
+        "no_path_reason": record.no_path.map(no_path_text),
+        "config_failure": record.config_failure.as_ref().map(|(r, l)| json!({"role": r, "error": l})),
+        "hold_plans": record.hold_plans,
+        "truncated_plans": record.truncated_plans,
+        "holding_states": record.holding_states,
         "role_failures": record.role_failures.iter().map(|(r, s)| json!({"role": r, "status": s})).collect::<Vec<_>>(),
     })
+}
+
+/// Exit statuses of `slipnav run` (README, "Exit codes").
+pub const EXIT_REACHED: u8 = 0;
+/// An error of slipnav itself (IPC), or a role that kept dying.
+pub const EXIT_ERROR: u8 = 1;
+/// No path to the goal (`--no-path-timeout-s` of `NO_PATH`).
+pub const EXIT_NO_PATH: u8 = 4;
+/// The rover is stuck: its pose on the true terrain became invalid.
+pub const EXIT_STUCK: u8 = 5;
+/// `--timeout-s` passed before the goal.
+pub const EXIT_TIMEOUT: u8 = 6;
+/// SIGINT or SIGTERM stopped the run.
+pub const EXIT_INTERRUPTED: u8 = 7;
+
+/// The outcome's name and exit status.
+fn outcome(record: &RunRecord) -> (&'static str, u8) {
+    if record.reached_goal {
+        ("reached_goal", EXIT_REACHED)
+    } else if record.config_failure.is_some() || record.goal_refused.is_some() {
+        ("refused_configuration", slipnav::nodes::EXIT_CONFIGURATION)
+    } else if record.no_path.is_some() {
+        ("no_path", EXIT_NO_PATH)
+    } else if record.stuck {
+        ("stuck", EXIT_STUCK)
+    } else if record.timed_out {
+        ("timed_out", EXIT_TIMEOUT)
+    } else if record.interrupted {
+        ("interrupted", EXIT_INTERRUPTED)
+    } else {
+        ("failed", EXIT_ERROR)
+    }
+}
+
+/// What a `NO_PATH_*` reason means.
+fn no_path_text(reason: u32) -> &'static str {
+    use slipnav_interfaces::*;
+    match reason {
+        NO_PATH_UNREACHABLE => {
+            "no path within the pose limits joins the rover and the goal on the planner's map"
+        }
+        NO_PATH_START_OFF_MAP => "the rover is off the map",
+        NO_PATH_GOAL_OFF_MAP => "the goal is off the map",
+        NO_PATH_START_UNTRAVERSABLE => "no move out of the rover's cell is within the pose limits",
+        NO_PATH_GOAL_UNTRAVERSABLE => "no move into the goal's cell is within the pose limits",
+        _ => "the planner gave no reason",
+    }
+}
+
+/// The one line (and exit status) of a run that did not reach the goal.
+fn failure(record: &RunRecord, args: &RunArgs, goal_m: [f64; 2]) -> Option<Box<dyn std::error::Error>> {
+    let (_, code) = outcome(record);
+    let [gx, gy] = goal_m;
+    let [x, y] = record.track.last().map_or([f64::NAN; 2], |p| p.position_m);
+    let message = if let Some((role, line)) = &record.config_failure {
+        format!("{role}: {line}")
+    } else if let Some(reason) = record.goal_refused {
+        format!(
+            "the planner refused the goal ({gx}, {gy}) m: {}",
+            slipnav::nodes::health::reject_name(reason as usize)
+        )
+    } else if let Some(reason) = record.no_path {
+        format!(
+            "no path to the goal ({gx}, {gy}) m: {} (no path for {} s)",
+            no_path_text(reason),
+            args.no_path_timeout_s
+        )
+    } else if record.stuck {
+        format!("the rover is stuck at ({x:.2}, {y:.2}) m: its pose on the true terrain became invalid")
+    } else if record.timed_out {
+        format!(
+            "timed out after {} s before the goal ({:.2} m driven)",
+            args.timeout_s, record.distance_m
+        )
+    } else if record.interrupted {
+        "interrupted before the goal".to_string()
+    } else if let Some((role, status)) = record.role_failures.first() {
+        format!("role {role} kept dying and the launcher gave up on it: {status}")
+    } else if record.reached_goal {
+        return None;
+    } else {
+        "the run stopped before the goal".to_string()
+    };
+    Some(Exit::new(code, message))
 }
 
 fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64) -> CliResult {
     let outcome = if record.reached_goal {
         "reached the goal".to_string()
+    } else if let Some((role, _)) = &record.config_failure {
+        format!("did not drive: {role} refused its configuration")
+    } else if record.goal_refused.is_some() {
+        "did not drive: the planner refused the goal".to_string()
+    } else if let Some(reason) = record.no_path {
+        format!("holds: no path to the goal ({})", no_path_text(reason))
     } else if record.stuck {
         "stuck (its pose on the true terrain became invalid)".to_string()
     } else if record.timed_out {
@@ -171,19 +271,63 @@ fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64
     Ok(())
 }
 
-pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
+/// Checks everything the roles would refuse, before any starts: the
+/// options, the profiles, the map, and the mission with the library's
+/// checks (start and goal on the map, on data, usable within the pose
+/// limits: `plan::check_on_data`, `plan::check_usable_ends`; the simulated
+/// rover's pose at the start on the true terrain).
+fn check_run(
+    args: &RunArgs,
+    profile_path: Option<&Path>,
+) -> Result<
+    (
+        slipnav::config::Profile,
+        slipnav::terrain::Dem,
+        [f64; 2],
+        [f64; 2],
+    ),
+    Box<dyn std::error::Error>,
+> {
     let profile = load_profile(profile_path)?;
-    if !(args.timeout_s.is_finite() && args.timeout_s > 0.0 && args.timeout_s < 1e7) {
+    for (name, s) in [
+        ("timeout-s", args.timeout_s),
+        ("no-path-timeout-s", args.no_path_timeout_s),
+    ] {
+        if !(s.is_finite() && s > 0.0 && s < 1e7) {
+            return Err(format!("--{name} must be a positive number of seconds, got {s}").into());
+        }
+    }
+    args.sim.check()?;
+    let dem = load_map(&args.map, &profile)?;
+    let truth = match &args.sim.truth {
+        Some(path) => slipnav::config::Profile::load(path)?,
+        None => profile.clone(),
+    };
+    let (start_m, goal_m) = mission(&args.mission, &profile);
+    // The planner plans on the producer's prior, the rover drives the
+    // truth: the ends must be usable on both.
+    let prior = slipnav::terrain::box_smoothed(
+        &dem,
+        slipnav::nodes::producer_core::RevealRule::DEFAULT.prior_smoothing_cells,
+    )
+    .map_err(|e| format!("prior map: {e}"))?;
+    for map in [&dem, &prior] {
+        plan_mission(map, &profile.traversability, args.cost, start_m, goal_m)?;
+    }
+    let heading = (goal_m[1] - start_m[1]).atan2(goal_m[0] - start_m[0]);
+    if slipnav::model::pose_at_point(&dem, truth.traversability.rover(), start_m, heading.sin_cos()).is_none()
+    {
         return Err(format!(
-            "--timeout-s must be a positive number of seconds, got {}",
-            args.timeout_s
+            "start ({}, {}) m: the simulated rover has no valid pose there on the true terrain",
+            start_m[0], start_m[1]
         )
         .into());
     }
-    args.sim.check()?;
-    // Load the map here too: a bad map fails with one line before any role starts.
-    let dem = load_map(&args.map, &profile)?;
-    let (start_m, goal_m) = mission(&args.mission, &profile);
+    Ok((profile, dem, start_m, goal_m))
+}
+
+pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
+    let (profile, dem, start_m, goal_m) = check_run(args, profile_path).map_err(Exit::configuration)?;
     let exe = std::env::current_exe().map_err(|e| format!("cannot find the slipnav executable: {e}"))?;
     let mut common_args = Vec::new();
     if let Some(path) = profile_path {
@@ -207,6 +351,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         goal_m,
         timeout: Duration::from_secs_f64(args.timeout_s),
         stop_grace: Duration::from_secs(5),
+        no_path_timeout: Duration::from_secs_f64(args.no_path_timeout_s),
     };
     let bar = (!args.headless).then(|| {
         let bar = ProgressBar::new_spinner();
@@ -246,8 +391,5 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     print_summary(&record, &map_label(&args.map), args.cost, args.sim.speed_up)?;
     drawn?;
     outln!("picture: {}", args.svg.display());
-    if !record.role_failures.is_empty() {
-        return Err("a role kept dying and the launcher gave up on it".into());
-    }
-    Ok(())
+    failure(&record, args, goal_m).map_or(Ok(()), Err)
 }

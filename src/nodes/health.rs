@@ -48,6 +48,10 @@ pub const REJECT_NAMES: [&str; slipnav_interfaces::MAX_REJECT_REASONS] = [
     "goal_invalid",
     "time_backwards",
     "frozen",
+    "goal_outside",
+    "goal_untraversable",
+    "unused_18",
+    "unused_19",
 ];
 
 /// The name of a `REJECT_*` reason.

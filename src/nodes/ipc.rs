@@ -26,8 +26,12 @@ pub type Ipc = ipc::Service;
 pub struct IpcError {
     /// The operation, with the service or port it was on.
     pub what: String,
-    /// iceoryx2's error, as its `Debug` text.
+    /// iceoryx2's error, as its `Debug` text (or what a peer must change).
     pub detail: String,
+    /// The service exists with settings slipnav cannot use (another
+    /// peer's QoS or types): a configuration conflict that a restart does
+    /// not mend.
+    pub incompatible: bool,
 }
 
 impl IpcError {
@@ -37,6 +41,42 @@ impl IpcError {
         Self {
             what: what.into(),
             detail: format!("{detail:?}"),
+            incompatible: false,
+        }
+    }
+
+    /// Opening service `name` with `qos` failed. When another participant
+    /// created it with settings slipnav cannot use, the message names the
+    /// service and what it needs (the `SLIPNAV_QOS_*` of `slipnav.h`).
+    fn service(name: &ServiceName, qos: Qos, detail: impl Debug) -> Self {
+        let text = format!("{detail:?}");
+        let need = format!(
+            "slipnav needs history {}, subscriber buffer {}, {} publishers and {} subscribers              (slipnav.h SLIPNAV_QOS_*) and its own payload types",
+            qos.history, qos.buffer, qos.max_publishers, qos.max_subscribers
+        );
+        let conflict = [
+            (
+                "DoesNotSupportRequestedMinBufferSize",
+                "a smaller subscriber buffer",
+            ),
+            ("DoesNotSupportRequestedMinHistorySize", "a shorter history"),
+            ("DoesNotSupportRequestedAmountOfPublishers", "fewer publishers"),
+            ("DoesNotSupportRequestedAmountOfSubscribers", "fewer subscribers"),
+            ("DoesNotSupportRequestedAmountOfNodes", "fewer nodes"),
+            ("IncompatibleTypes", "other payload or header types"),
+            ("IncompatibleMessagingPattern", "another messaging pattern"),
+            ("IncompatibleAttributes", "other attributes"),
+            ("IncompatibleOverflowBehavior", "another overflow behaviour"),
+        ]
+        .iter()
+        .find(|(key, _)| text.contains(key));
+        match conflict {
+            Some((key, what)) => Self {
+                what: format!("service '{name}'"),
+                detail: format!("it exists with {what} ({key}): {need}; remove or recreate it that way"),
+                incompatible: true,
+            },
+            None => Self::new(format!("service '{name}'"), detail),
         }
     }
 }
@@ -107,43 +147,6 @@ impl Endpoint {
     }
 }
 
-/// Removes the domain's global management segment once no node of the
-/// domain is left, alive or dead, so that a finished system leaves nothing
-/// in /dev/shm. iceoryx2 keeps that segment (a 16-byte node counter) on
-/// purpose and never removes it itself. Removing it is safe without the
-/// domain to ourselves: a node id also carries its process id and creation
-/// time, so a counter that starts again from 0 cannot repeat an id, and a
-/// process that opened the segment just before keeps its own mapping.
-/// Returns whether the segment was removed.
-pub fn release_domain(endpoint: &Endpoint) -> bool {
-    let Ok(config) = endpoint.config() else {
-        return false;
-    };
-    let mut any_node = false;
-    let listed = Node::<Ipc>::list(&config, |_| {
-        any_node = true;
-        CallbackProgression::Stop
-    });
-    if listed.is_err() || any_node {
-        return false;
-    }
-    remove_global_segment(&config)
-}
-
-#[expect(
-    unsafe_code,
-    reason = "iceoryx2 marks the removal unsafe for processes still using the domain; \
-              release_domain checks that no node is left and explains why a late one is safe"
-)]
-fn remove_global_segment(config: &Config) -> bool {
-    // SAFETY: see release_domain: no node of the domain is listed, and node
-    // ids stay unique when the counter restarts.
-    matches!(
-        unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Ipc>(config) },
-        Ok(true)
-    )
-}
-
 /// Quiets iceoryx2's own logging to errors unless `IOX2_LOG_LEVEL` says
 /// otherwise (it warns once per process that no config file exists), and
 /// makes SIGINT and SIGTERM the only signals that end the process
@@ -169,52 +172,52 @@ pub struct Qos {
 /// Maps: one full map plus patches queue up while the planner replans; a
 /// subscriber that loses one asks for a full map again (`EVENT_RESYNC_REQUEST`).
 pub const MAP_QOS: Qos = Qos {
-    history: 1,
-    buffer: 8,
-    max_publishers: 2,
-    max_subscribers: 4,
+    history: slipnav_interfaces::QOS_MAP_HISTORY,
+    buffer: slipnav_interfaces::QOS_MAP_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_MAP_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_MAP_MAX_SUBSCRIBERS,
 };
 /// Rover state at 10 Hz sim time, up to a few kHz wall time with `--speed-up`.
 pub const STATE_QOS: Qos = Qos {
-    history: 1,
-    buffer: 64,
-    max_publishers: 2,
-    max_subscribers: 8,
+    history: slipnav_interfaces::QOS_STATE_HISTORY,
+    buffer: slipnav_interfaces::QOS_STATE_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_STATE_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_STATE_MAX_SUBSCRIBERS,
 };
 /// Wheel telemetry, same rates as the state.
 pub const WHEELS_QOS: Qos = Qos {
-    history: 0,
-    buffer: 64,
-    max_publishers: 2,
-    max_subscribers: 4,
+    history: slipnav_interfaces::QOS_WHEELS_HISTORY,
+    buffer: slipnav_interfaces::QOS_WHEELS_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_WHEELS_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_WHEELS_MAX_SUBSCRIBERS,
 };
 /// Slip estimates, one per telemetry sample.
 pub const ESTIMATE_QOS: Qos = Qos {
-    history: 1,
-    buffer: 64,
-    max_publishers: 2,
-    max_subscribers: 4,
+    history: slipnav_interfaces::QOS_ESTIMATE_HISTORY,
+    buffer: slipnav_interfaces::QOS_ESTIMATE_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_ESTIMATE_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_ESTIMATE_MAX_SUBSCRIBERS,
 };
 /// Goals: rare; the newest counts.
 pub const GOAL_QOS: Qos = Qos {
-    history: 1,
-    buffer: 4,
-    max_publishers: 4,
-    max_subscribers: 4,
+    history: slipnav_interfaces::QOS_GOAL_HISTORY,
+    buffer: slipnav_interfaces::QOS_GOAL_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_GOAL_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_GOAL_MAX_SUBSCRIBERS,
 };
 /// Plans: a late subscriber gets the current one at once.
 pub const PLAN_QOS: Qos = Qos {
-    history: 1,
-    buffer: 8,
-    max_publishers: 2,
-    max_subscribers: 6,
+    history: slipnav_interfaces::QOS_PLAN_HISTORY,
+    buffer: slipnav_interfaces::QOS_PLAN_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_PLAN_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_PLAN_MAX_SUBSCRIBERS,
 };
 /// Heartbeats at a few Hz per role.
 pub const HEALTH_QOS: Qos = Qos {
-    history: 1,
-    buffer: 16,
-    max_publishers: 2,
-    max_subscribers: 6,
+    history: slipnav_interfaces::QOS_HEALTH_HISTORY,
+    buffer: slipnav_interfaces::QOS_HEALTH_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_HEALTH_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_HEALTH_MAX_SUBSCRIBERS,
 };
 
 /// Slice length a plan publisher starts with (it grows for longer paths).
@@ -225,8 +228,8 @@ fn event_ports(node: &Node<Ipc>, name: &ServiceName) -> Result<(Notifier<Ipc>, L
     let service = node
         .service_builder(name)
         .event()
-        .max_notifiers(16)
-        .max_listeners(16)
+        .max_notifiers(slipnav_interfaces::QOS_EVENT_MAX_NOTIFIERS)
+        .max_listeners(slipnav_interfaces::QOS_EVENT_MAX_LISTENERS)
         .open_or_create()
         .map_err(|e| IpcError::new(format!("event service '{name}'"), e))?;
     let notifier = service
@@ -268,7 +271,7 @@ macro_rules! pubsub_service {
             .max_publishers($qos.max_publishers)
             .max_subscribers($qos.max_subscribers)
             .open_or_create()
-            .map_err(|e| IpcError::new(format!("service '{}'", $name), e))?
+            .map_err(|e| IpcError::service(&$name, $qos, e))?
     };
 }
 
@@ -345,6 +348,11 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
     /// The listener to attach to a WaitSet, to wake on resync requests.
     pub fn listener(&self) -> &Listener<Ipc> {
         &self.listener
+    }
+
+    /// This publisher's iceoryx2 id, as subscribers see it (`origin`).
+    pub fn publisher_id(&self) -> u128 {
+        self.publisher.id().value()
     }
 }
 

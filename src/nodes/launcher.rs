@@ -5,22 +5,34 @@
 //! (SIGKILL after a grace period) and reaps them. What it saw comes back as
 //! a [`RunRecord`].
 //!
+//! Before any role starts, the launcher opens (creating them if need be)
+//! every service of the system, so that no role is ever the creator of a
+//! service: a role killed while it starts cannot leave a service "in
+//! creation" (iceoryx2 0.10 never mends one whose creator died).
+//!
 //! A role that dies is reaped and started again after a back-off: 100 ms,
 //! doubling each time it dies within a second of starting (a crash loop) up
 //! to 5 s, and back to 100 ms once it has run a second. After
-//! [`MAX_RESTARTS`] restarts of one role the run stops.
+//! [`MAX_RESTARTS`] restarts of one role the run stops. A role that exits
+//! with [`super::EXIT_CONFIGURATION`] refused its configuration: it is not
+//! started again, and the run ends with its one line. A plan that says
+//! `PLAN_NO_PATH` for longer than [`LaunchOptions::no_path_timeout`] ends
+//! the run too: the rover would hold for ever.
 
 use super::ipc::{
     ESTIMATE_QOS, Endpoint, GOAL_QOS, HEALTH_QOS, IpcError, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender,
-    SliceReceiver, init_logging, monotonic_ns,
+    SliceReceiver, WHEELS_QOS, init_logging, monotonic_ns,
 };
-use super::{RoleError, wait_once, waitset};
+use super::{EXIT_CONFIGURATION, RoleError, wait_once, waitset};
 use slipnav_interfaces::{
-    Goal, Heartbeat, MapHeader, PLAN_DEGRADED, PLAN_STALE, PlanHeader, ROVER_ARRIVED, ROVER_STUCK,
-    RoverState, SlipEstimate, Waypoint, service,
+    Goal, Heartbeat, MapHeader, PLAN_DEGRADED, PLAN_HOLD, PLAN_NO_PATH, PLAN_STALE, PLAN_TRUNCATED,
+    PLAN_WAITING, PlanHeader, ROVER_ARRIVED, ROVER_HOLDING, ROVER_STUCK, RoverState, SlipEstimate, Waypoint,
+    WheelTelemetry, service,
 };
+use std::io::BufRead as _;
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 /// The four roles, in start order (consumers first, so nothing is missed).
@@ -51,6 +63,9 @@ pub struct LaunchOptions {
     pub timeout: Duration,
     /// Grace period between SIGTERM and SIGKILL when stopping.
     pub stop_grace: Duration,
+    /// `PLAN_NO_PATH` for this long (wall time, the planner running) ends
+    /// the run: no path to the goal.
+    pub no_path_timeout: Duration,
 }
 
 /// One point of the driven track.
@@ -121,7 +136,22 @@ pub struct RunRecord {
     pub first_plan: Vec<[f64; 2]>,
     /// Roles the launcher gave up on: (role, last exit status).
     pub role_failures: Vec<(String, String)>,
-    /// Every unexpected exit of a role: (role, exit status), in order.
+    /// A role that refused its configuration (exit status
+    /// [`super::EXIT_CONFIGURATION`]): (role, its error line). It was not
+    /// restarted and the run ended.
+    pub config_failure: Option<(String, String)>,
+    /// The run ended because every plan for [`LaunchOptions::no_path_timeout`]
+    /// said `PLAN_NO_PATH`: the planner's `NO_PATH_*` reason.
+    pub no_path: Option<u32>,
+    /// The planner refused the launcher's goal: the `REJECT_*` reason.
+    pub goal_refused: Option<u32>,
+    /// Plans seen flagged `PLAN_HOLD` (stale map, nothing observed ahead).
+    pub hold_plans: u64,
+    /// Plans seen flagged `PLAN_TRUNCATED` (stale map, cut at the observed edge).
+    pub truncated_plans: u64,
+    /// Rover states seen with `ROVER_HOLDING`.
+    pub holding_states: u64,
+    /// Every unexpected exit of a role: (role, exit status and its last error line), in order.
     pub role_exits: Vec<(String, String)>,
     /// Restarts of dead roles.
     pub role_restarts: u64,
@@ -135,11 +165,52 @@ pub struct RunRecord {
     pub rejected_by_reason: [u64; slipnav_interfaces::MAX_REJECT_REASONS],
 }
 
+/// A role's stderr: lines are passed on, except its final error line
+/// (`slipnav: error: ...`), which is kept for the launcher to report once.
+#[derive(Debug)]
+struct ErrorLine {
+    last: Arc<Mutex<Option<String>>>,
+    reader: Option<std::thread::JoinHandle<()>>,
+}
+
+impl ErrorLine {
+    fn watch(child: &mut Child) -> Self {
+        let last = Arc::new(Mutex::new(None));
+        let reader = child.stderr.take().map(|stderr| {
+            let last = Arc::clone(&last);
+            std::thread::spawn(move || {
+                // Ends at the end of the pipe, when the role has exited.
+                for line in std::io::BufReader::new(stderr).lines() {
+                    let Ok(line) = line else { break };
+                    match line.strip_prefix("slipnav: error: ") {
+                        Some(message) => {
+                            if let Ok(mut slot) = last.lock() {
+                                *slot = Some(message.to_string());
+                            }
+                        }
+                        None => eprintln!("{line}"),
+                    }
+                }
+            })
+        });
+        Self { last, reader }
+    }
+
+    /// The role's error line, once it has exited (its stderr read to the end).
+    fn take(mut self) -> Option<String> {
+        if let Some(reader) = self.reader.take() {
+            let _ = reader.join();
+        }
+        self.last.lock().ok().and_then(|mut slot| slot.take())
+    }
+}
+
 /// One role's process and its restart bookkeeping.
 #[derive(Debug)]
 struct RoleProcess {
     index: usize,
     child: Option<Child>,
+    errors: Option<ErrorLine>,
     restarts: u32,
     restart_at_ns: Option<u64>,
     spawned_ns: u64,
@@ -176,7 +247,7 @@ impl RejectTally {
 /// Samples kept for the picture: one per this much travel.
 const TRACK_STEP_M: f64 = 0.02;
 
-fn spawn(options: &LaunchOptions, index: usize) -> Result<Child, RoleError> {
+fn spawn(options: &LaunchOptions, index: usize) -> Result<(Child, ErrorLine), RoleError> {
     let role = ROLES[index];
     let mut command = Command::new(&options.exe);
     command
@@ -190,13 +261,15 @@ fn spawn(options: &LaunchOptions, index: usize) -> Result<Child, RoleError> {
         .args(&options.role_args[index])
         .stdin(Stdio::null())
         .stdout(Stdio::null())
-        .stderr(Stdio::inherit());
+        .stderr(Stdio::piped());
     if let Some(domain) = &options.endpoint.domain {
         command.args(["--domain", domain]);
     }
-    command
+    let mut child = command
         .spawn()
-        .map_err(|e| RoleError::Setup(format!("cannot start {role} ({}): {e}", options.exe.display())))
+        .map_err(|e| RoleError::Setup(format!("cannot start {role} ({}): {e}", options.exe.display())))?;
+    let errors = ErrorLine::watch(&mut child);
+    Ok((child, errors))
 }
 
 /// Sends SIGTERM, waits up to `grace`, then SIGKILL; always reaps.
@@ -221,6 +294,12 @@ fn stop(children: &mut [RoleProcess], grace: Duration) {
             }
         }
     }
+    // Every role has exited: its stderr is read to the end. Error lines of
+    // roles stopped here are not repeated (the run's own line says why it
+    // ended; a role refusing the same configuration says the same).
+    for process in children.iter_mut() {
+        let _ = process.errors.take().and_then(ErrorLine::take);
+    }
 }
 
 /// Launches the roles, runs the mission and stops everything; `progress`
@@ -240,6 +319,9 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
         let estimates: Receiver<SlipEstimate> =
             Receiver::open(&node, endpoint, service::SLIP_ESTIMATE, ESTIMATE_QOS)?;
         let goals: Sender<Goal> = Sender::open(&node, endpoint, service::PLANNER_GOAL, GOAL_QOS)?;
+        // Not read: held so that every service exists before any role starts.
+        let _wheels: Receiver<WheelTelemetry> =
+            Receiver::open(&node, endpoint, service::ROVER_WHEELS, WHEELS_QOS)?;
         let health: Vec<Receiver<Heartbeat>> = ROLES
             .iter()
             .map(|role| super::health::open_health_receiver(&node, endpoint, role))
@@ -247,9 +329,10 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
         let mut children = Vec::with_capacity(ROLES.len());
         for index in 0..ROLES.len() {
             match spawn(options, index) {
-                Ok(child) => children.push(RoleProcess {
+                Ok((child, errors)) => children.push(RoleProcess {
                     index,
                     child: Some(child),
+                    errors: Some(errors),
                     restarts: 0,
                     restart_at_ns: None,
                     spawned_ns: monotonic_ns(),
@@ -278,9 +361,6 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
         stop(&mut children, options.stop_grace);
         result
     };
-    // The roles are reaped and the launcher's node is gone: the domain's
-    // last resource can go too.
-    super::ipc::release_domain(endpoint);
     record.wall_s = monotonic_ns().saturating_sub(started_ns) as f64 * 1e-9;
     outcome.map(|()| record)
 }
@@ -319,6 +399,8 @@ fn watch(
     let mut last_goal_ns = 0u64;
     let mut planner_curve = -1i32;
     let mut last_state: Option<RoverState> = None;
+    let mut no_path_since_ns: Option<u64> = None;
+    let mut no_path_reason = 0u32;
     loop {
         if !wait_once(waitset, Duration::from_millis(50))? {
             record.interrupted = true;
@@ -352,6 +434,23 @@ fn watch(
                 record.replans = header.replan_count;
                 record.stale_plans += u64::from(header.status & PLAN_STALE != 0);
                 record.degraded_plans += u64::from(header.status & PLAN_DEGRADED != 0);
+                record.hold_plans += u64::from(header.status & PLAN_HOLD != 0);
+                record.truncated_plans += u64::from(header.status & PLAN_TRUNCATED != 0);
+                if header.status & PLAN_NO_PATH != 0 && header.status & PLAN_WAITING == 0 {
+                    no_path_since_ns.get_or_insert(monotonic_ns());
+                    no_path_reason = header.no_path_reason;
+                } else if header.status & PLAN_WAITING == 0 {
+                    no_path_since_ns = None;
+                }
+                let goal_stamp = goals.stamps.last();
+                if header.refused_goal_seq != 0
+                    && header.refused_goal_seq <= goal_stamp
+                    && (u128::from(header.refused_goal_publisher_hi) << 64
+                        | u128::from(header.refused_goal_publisher_lo))
+                        == goals.publisher_id()
+                {
+                    record.goal_refused = Some(header.refused_goal_reason);
+                }
                 record.plan_seqs.push(header.stamp.seq);
                 record.map_seqs_used.push(header.map_seq);
                 if header.trigger_map_ns != 0 {
@@ -392,6 +491,7 @@ fn watch(
         }
         for _ in 0..4 * STATE_QOS.buffer {
             let Some(state) = states.receive()? else { break };
+            record.holding_states += u64::from(state.status == ROVER_HOLDING);
             let moved = record
                 .track
                 .last()
@@ -416,6 +516,15 @@ fn watch(
                 return Ok(());
             }
         }
+        if record.goal_refused.is_some() {
+            return Ok(());
+        }
+        if no_path_since_ns
+            .is_some_and(|since| now.saturating_sub(since) >= options.no_path_timeout.as_nanos() as u64)
+        {
+            record.no_path = Some(no_path_reason);
+            return Ok(());
+        }
         if now.saturating_sub(last_progress_ns) >= 500_000_000 {
             progress(record);
             last_progress_ns = now;
@@ -435,6 +544,9 @@ fn watch(
             record.role_failures.push((role, status));
             return Ok(());
         }
+        if record.config_failure.is_some() {
+            return Ok(());
+        }
     }
 }
 
@@ -452,7 +564,16 @@ fn supervise(
             && let Ok(Some(status)) = child.try_wait()
         {
             process.child = None;
-            record.role_exits.push((role.to_string(), status.to_string()));
+            let line = process.errors.take().and_then(ErrorLine::take);
+            if status.code() == Some(i32::from(EXIT_CONFIGURATION)) {
+                let line = line.unwrap_or_else(|| format!("{role} refused its configuration ({status})"));
+                record.config_failure = Some((role.to_string(), line));
+                return Ok(None);
+            }
+            let said = line.map_or_else(String::new, |l| format!(": {l}"));
+            record
+                .role_exits
+                .push((role.to_string(), format!("{status}{said}")));
             if process.restarts >= MAX_RESTARTS {
                 return Ok(Some((role.to_string(), status.to_string())));
             }
@@ -463,7 +584,9 @@ fn supervise(
             process.backoff_ns = (process.backoff_ns * 2).min(MAX_BACKOFF_NS);
         }
         if process.child.is_none() && process.restart_at_ns.is_some_and(|at| now >= at) {
-            process.child = Some(spawn(options, process.index)?);
+            let (child, errors) = spawn(options, process.index)?;
+            process.child = Some(child);
+            process.errors = Some(errors);
             process.restart_at_ns = None;
             process.restarts += 1;
             process.spawned_ns = now;

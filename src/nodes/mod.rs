@@ -26,11 +26,17 @@ pub mod sim_rover;
 
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
-use ipc::{Ipc, IpcError, monotonic_ns};
 use iceoryx2_bb_posix::signal::{FetchableSignal, SignalHandler};
+use ipc::{Ipc, IpcError, monotonic_ns};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use thiserror::Error;
+
+/// The exit status of a role that refused its configuration (options,
+/// profile, map, mission, or a service another peer created with settings
+/// slipnav cannot use): starting it again cannot help, so the launcher does
+/// not, and ends the run with the role's error line. Other errors exit 1.
+pub const EXIT_CONFIGURATION: u8 = 3;
 
 /// A role stopped with an error.
 #[derive(Debug, Error)]

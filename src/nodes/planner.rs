@@ -60,13 +60,15 @@ use crate::terrain::Dem;
 use serde::{Deserialize, Serialize};
 use slipnav_interfaces::{
     ESTIMATE_CONFIDENT, ESTIMATE_NONE_TOO_NOISY, ESTIMATE_NONE_TOO_SHORT, Goal, Heartbeat, MAP_KIND_FULL,
-    MAP_KIND_PATCH, MAX_REJECT_REASONS, MapHeader, NO_SIM_TIME, PLAN_BUDGET_EXHAUSTED, PLAN_DEGRADED,
-    PLAN_NO_PATH, PLAN_STALE, PLAN_VALID, PLAN_WAITING, PlanHeader, REJECT_ESTIMATE_INVALID,
-    REJECT_GOAL_INVALID, REJECT_MAP_CHECKSUM, REJECT_MAP_DIMENSIONS, REJECT_MAP_NON_FINITE,
+    MAP_KIND_PATCH, MAX_REJECT_REASONS, MapHeader, NO_PATH_GOAL_OFF_MAP, NO_PATH_GOAL_UNTRAVERSABLE,
+    NO_PATH_NONE, NO_PATH_START_OFF_MAP, NO_PATH_START_UNTRAVERSABLE, NO_PATH_UNREACHABLE, NO_SIM_TIME,
+    PLAN_BUDGET_EXHAUSTED, PLAN_DEGRADED, PLAN_HOLD, PLAN_NO_PATH, PLAN_STALE, PLAN_TRUNCATED, PLAN_VALID,
+    PLAN_WAITING, PlanHeader, REJECT_ESTIMATE_INVALID, REJECT_GOAL_INVALID, REJECT_GOAL_OUTSIDE,
+    REJECT_GOAL_UNTRAVERSABLE, REJECT_MAP_CHECKSUM, REJECT_MAP_DIMENSIONS, REJECT_MAP_NON_FINITE,
     REJECT_MAP_PATCH_OUTSIDE, REJECT_MAP_RESOLUTION, REJECT_MAP_SLICE_MISMATCH, REJECT_SEQ_GAP,
     REJECT_SEQ_REGRESSION, REJECT_STAMP_IN_FUTURE, REJECT_STAMP_TOO_OLD, REJECT_WIRE_VERSION, ROLE_ESTIMATOR,
-    ROLE_MAP_PRODUCER, ROLE_PLANNER, RoverState, SlipEstimate, Stamp, WIRE_VERSION, Waypoint, map_checksum,
-    service,
+    ROLE_MAP_PRODUCER, ROLE_PLANNER, RoverState, SlipEstimate, Stamp, WIRE_VERSION, Waypoint, cell_digest,
+    map_checksum, map_digest, service,
 };
 use std::borrow::Cow;
 use std::time::Duration;
@@ -91,6 +93,8 @@ pub struct FaultRules {
     pub mismatch_duration_s: f64,
     /// The risk-averse slip term used under mismatch (`cost.risk-std`).
     pub mismatch_risk_std: f64,
+    /// A goal stamped longer ago than this is refused (`stamp_too_old`).
+    pub goal_max_age_ns: u64,
 }
 
 impl FaultRules {
@@ -106,6 +110,7 @@ impl FaultRules {
         mismatch_residual: 0.25,
         mismatch_duration_s: 10.0,
         mismatch_risk_std: 1.0,
+        goal_max_age_ns: 3_600_000_000_000,
     };
 }
 
@@ -163,6 +168,8 @@ pub enum PlannerInput<'a> {
     },
     /// A new goal for the search.
     Goal {
+        /// The publisher's id, for its own sequence numbers and the goal's identity.
+        origin: u128,
         /// The goal as received.
         goal: Goal,
         /// When the planner took it in, monotonic ns.
@@ -249,6 +256,23 @@ pub struct PlannerCore {
     planner: Option<IncrementalPlanner>,
     goal_m: [f64; 2],
     goal_seq: u64,
+    /// Publisher of the goal planned to (0: the options' goal).
+    goal_origin: u128,
+    goal_seqs: SeqTable,
+    /// The last refused goal: publisher, sequence number, position, reason.
+    refused_goal: Option<(u128, u64, [f64; 2], usize)>,
+    /// `NO_PATH_*` of the last plan.
+    no_path_reason: u32,
+    /// Per cell: its elevation came in a patch (true terrain), so a full
+    /// map never overwrites it. Sized at the first build.
+    observed: Vec<bool>,
+    observed_count: u64,
+    /// Room for one rectangle of the map (a full map's difference), reserved at the first build.
+    scratch: Vec<f32>,
+    /// `map_digest` of the map, kept up to date patch by patch.
+    digest: u64,
+    /// Full builds of the edge table by this core (the first included).
+    builds: u64,
     rover_m: [f64; 2],
     state_seq: u64,
     /// Curve of the newest confident estimate and when it came.
@@ -270,6 +294,8 @@ pub struct PlannerCore {
     mismatch: bool,
     /// Something changed since the last replan (or the last one did not settle).
     dirty: bool,
+    /// The last plan is to be published again (a goal was refused).
+    republish_wanted: bool,
     trigger: Option<Trigger>,
     resync_wanted: bool,
     rejected: [u64; MAX_REJECT_REASONS],
@@ -294,6 +320,15 @@ impl PlannerCore {
             planner: None,
             goal_m: options.goal_m,
             goal_seq: 0,
+            goal_origin: 0,
+            goal_seqs: SeqTable::default(),
+            refused_goal: None,
+            no_path_reason: NO_PATH_NONE,
+            observed: Vec::new(),
+            observed_count: 0,
+            scratch: Vec::new(),
+            digest: 0,
+            builds: 0,
             rover_m: options.start_m,
             state_seq: 0,
             estimate_curve: None,
@@ -311,6 +346,7 @@ impl PlannerCore {
             mismatch_clear_since_s: None,
             mismatch: false,
             dirty: false,
+            republish_wanted: false,
             trigger: None,
             // The loop asks for a map while it has none.
             resync_wanted: false,
@@ -365,6 +401,36 @@ impl PlannerCore {
         self.last_status | self.last_flags
     }
 
+    /// The planner's map, once a full map has built it.
+    pub fn map(&self) -> Option<&Dem> {
+        self.dem.as_ref()
+    }
+
+    /// True when cell `(row, col)` came in a patch (observed true terrain).
+    pub fn is_observed(&self, row: usize, col: usize) -> bool {
+        self.dem
+            .as_ref()
+            .and_then(|dem| self.observed.get(row * dem.cols() + col))
+            .copied()
+            .unwrap_or(false)
+    }
+
+    /// Cells observed in patches so far.
+    pub fn observed_cells(&self) -> u64 {
+        self.observed_count
+    }
+
+    /// `slipnav_interfaces::map_digest` of the map (0 before the first map).
+    pub fn map_digest(&self) -> u64 {
+        self.digest
+    }
+
+    /// Times every edge of the map was recomputed: the first build, and
+    /// each change the search could not apply incrementally.
+    pub fn map_rebuilds(&self) -> u64 {
+        self.builds + self.planner.as_ref().map_or(0, |p| p.full_replans() as u64)
+    }
+
     /// Takes in one input; `Ok(Some(plan))` when a plan is to be published,
     /// `Err(reason)` when the input was refused (counted, nothing applied).
     pub fn step(&mut self, input: &PlannerInput<'_>) -> Result<Option<PlanOutput>, usize> {
@@ -387,7 +453,11 @@ impl PlannerCore {
                 estimate,
                 received_ns,
             } => self.on_estimate(*origin, estimate, *received_ns).map(|()| None),
-            PlannerInput::Goal { goal, .. } => self.on_goal(goal).map(|()| None),
+            PlannerInput::Goal {
+                origin,
+                goal,
+                received_ns,
+            } => self.on_goal(*origin, goal, *received_ns).map(|()| None),
             PlannerInput::PeerAlive { role, received_ns } => {
                 match *role {
                     ROLE_MAP_PRODUCER => self.map_alive_ns = self.map_alive_ns.max(*received_ns),
@@ -517,21 +587,52 @@ impl PlannerCore {
         Ok(outcome)
     }
 
+    /// A full map: the first builds the planner; later ones change only
+    /// the cells not observed in patches (an observation is replaced only
+    /// by a newer observation, never by a prior: a restarted producer that
+    /// sends its prior loses nothing here), applied as one patch over the
+    /// rectangle that holds every difference, so a resent map costs an
+    /// incremental repair of what changed, not a rebuild.
     fn apply_full(&mut self, header: &MapHeader, data: &[f32]) {
         let (rows, cols) = (header.rows as usize, header.cols as usize);
         if let (Some(dem), Some(planner)) = (self.dem.as_mut(), self.planner.as_mut()) {
-            // A resent map that matches what the planner has (the answer to
-            // a resync that crossed the map itself) changes nothing.
-            let same = dem
-                .elevations_m()
-                .iter()
-                .zip(data)
-                .all(|(a, b)| a.to_bits() == b.to_bits());
-            if !same {
-                dem.elevations_m_mut().copy_from_slice(data);
-                // Same grid (checked): set_map cannot fail on it.
-                let _ = planner.set_map(dem);
+            let mut bounds: Option<(usize, usize, usize, usize)> = None;
+            for (i, (old, new)) in dem.elevations_m().iter().zip(data).enumerate() {
+                if self.observed[i] || old.to_bits() == new.to_bits() {
+                    continue;
+                }
+                let (r, c) = (i / cols, i % cols);
+                bounds = Some(match bounds {
+                    None => (r, r, c, c),
+                    Some((r0, r1, c0, c1)) => (r0.min(r), r1.max(r), c0.min(c), c1.max(c)),
+                });
             }
+            let Some((r0, r1, c0, c1)) = bounds else {
+                return;
+            };
+            self.scratch.clear();
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    let i = r * cols + c;
+                    let old = dem.elevations_m()[i];
+                    let new = if self.observed[i] { old } else { data[i] };
+                    self.digest = self
+                        .digest
+                        .wrapping_sub(cell_digest(i as u64, old))
+                        .wrapping_add(cell_digest(i as u64, new));
+                    // Within the capacity reserved at the build (one map).
+                    self.scratch.push(new);
+                }
+            }
+            let patch = ElevationPatch {
+                row0: r0,
+                col0: c0,
+                rows: r1 - r0 + 1,
+                cols: c1 - c0 + 1,
+                elevations_m: &self.scratch,
+            };
+            // Inside the grid (checked): apply_patch cannot refuse it.
+            let _ = planner.apply_patch(dem, &patch);
             return;
         }
         let dem = match Dem::new(rows, cols, header.resolution_m, data.to_vec()) {
@@ -561,6 +662,12 @@ impl PlannerCore {
             None,
         ) {
             Ok(planner) => {
+                let cells = dem.cell_count();
+                self.observed = vec![false; cells];
+                self.observed_count = 0;
+                self.scratch = Vec::with_capacity(cells);
+                self.digest = map_digest(dem.elevations_m().iter().copied());
+                self.builds += 1;
                 self.planner = Some(planner);
                 self.dem = Some(dem);
             }
@@ -572,11 +679,28 @@ impl PlannerCore {
         let (Some(dem), Some(planner)) = (self.dem.as_mut(), self.planner.as_mut()) else {
             return;
         };
+        let (row0, col0) = (header.origin_row as usize, header.origin_col as usize);
+        let (rows, cols) = (header.rows as usize, header.cols as usize);
+        let map_cols = dem.cols();
+        for r in 0..rows {
+            for c in 0..cols {
+                let i = (row0 + r) * map_cols + col0 + c;
+                let new = data[r * cols + c];
+                self.digest = self
+                    .digest
+                    .wrapping_sub(cell_digest(i as u64, dem.elevations_m()[i]))
+                    .wrapping_add(cell_digest(i as u64, new));
+                if !self.observed[i] {
+                    self.observed[i] = true;
+                    self.observed_count += 1;
+                }
+            }
+        }
         let patch = ElevationPatch {
-            row0: header.origin_row as usize,
-            col0: header.origin_col as usize,
-            rows: header.rows as usize,
-            cols: header.cols as usize,
+            row0,
+            col0,
+            rows,
+            cols,
             elevations_m: data,
         };
         // Checked against the grid above: apply_patch cannot refuse it.
@@ -679,22 +803,52 @@ impl PlannerCore {
         }
     }
 
-    /// A goal request; refused when it is off the map or no move reaches it.
-    fn on_goal(&mut self, goal: &Goal) -> Result<(), usize> {
-        let reachable = match self.dem.as_ref() {
-            None => goal.x_m.is_finite() && goal.y_m.is_finite(),
-            Some(dem) => dem
-                .nearest_cell(goal.x_m, goal.y_m)
-                .is_some_and(|cell| self.has_entry(dem, cell)),
-        };
-        if !reachable {
-            self.count_rejection(REJECT_GOAL_INVALID);
+    /// Checks a goal like a map message: wire version, stamp, sequence per
+    /// publisher, finite, on the map, a cell some move enters.
+    fn check_goal(&self, origin: u128, goal: &Goal, received_ns: u64) -> Result<(), usize> {
+        self.check_stamp(&goal.stamp, received_ns, self.rules.goal_max_age_ns)?;
+        if self
+            .goal_seqs
+            .last(origin)
+            .is_some_and(|last| goal.stamp.seq <= last)
+        {
+            return Err(REJECT_SEQ_REGRESSION);
+        }
+        if !(goal.x_m.is_finite() && goal.y_m.is_finite()) {
             return Err(REJECT_GOAL_INVALID);
         }
+        if let Some(dem) = self.dem.as_ref() {
+            let cell = dem.nearest_cell(goal.x_m, goal.y_m).ok_or(REJECT_GOAL_OUTSIDE)?;
+            if !self.has_entry(dem, cell) {
+                return Err(REJECT_GOAL_UNTRAVERSABLE);
+            }
+        }
+        Ok(())
+    }
+
+    /// A goal request; a refused one is counted and echoed in every plan
+    /// (`refused_goal_*`), and the planner keeps its goal.
+    fn on_goal(&mut self, origin: u128, goal: &Goal, received_ns: u64) -> Result<(), usize> {
+        if let Err(reason) = self.check_goal(origin, goal, received_ns) {
+            self.count_rejection(reason);
+            self.refused_goal = Some((origin, goal.stamp.seq, [goal.x_m, goal.y_m], reason));
+            // The refusal is news for the sender: the next decision republishes.
+            self.republish_wanted = true;
+            return Err(reason);
+        }
+        self.goal_seqs.set(origin, goal.stamp.seq);
         self.goal_m = [goal.x_m, goal.y_m];
         self.goal_seq = goal.stamp.seq;
+        self.goal_origin = origin;
         self.dirty = true;
         Ok(())
+    }
+
+    /// True when some move out of `cell` exists, as the planner's edge costs say.
+    fn has_exit(&self, dem: &Dem, (row, col): (usize, usize)) -> bool {
+        self.planner.as_ref().is_some_and(|planner| {
+            (0..DIRECTIONS).any(|dir| planner.edge_cost(row * dem.cols() + col, dir).is_finite())
+        })
     }
 
     /// True when some move into `cell` exists (MODEL.md section 4), as the
@@ -735,6 +889,7 @@ impl PlannerCore {
         let output = if self.dirty {
             self.replan()
         } else if flags != self.last_flags
+            || std::mem::take(&mut self.republish_wanted)
             || (flags != 0 && now_ns.saturating_sub(self.last_publish_ns) >= self.rules.republish_ns)
         {
             // Nothing to replan: the last plan again, from where the rover is.
@@ -743,11 +898,47 @@ impl PlannerCore {
             None
         };
         self.last_flags = flags;
+        self.republish_wanted = false;
         output.map(|mut plan| {
             plan.header.status |= flags;
+            if stale {
+                self.hold_at_observed_edge(&mut plan.header);
+            }
             self.last_publish_ns = now_ns;
             plan
         })
+    }
+
+    /// No blind driving: while the map is stale, the path is cut at its
+    /// first cell not observed in a patch (the rover's own cell counts as
+    /// seen). A path observed to its end stays whole; one cut after the
+    /// rover's cell is `PLAN_TRUNCATED` (follow, then hold); one with no
+    /// observed cell ahead is `PLAN_HOLD` with no waypoints.
+    fn hold_at_observed_edge(&self, header: &mut PlanHeader) {
+        let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_ref()) else {
+            return;
+        };
+        if header.status & PLAN_VALID == 0 {
+            return;
+        }
+        let path =
+            &planner.published_path()[..(header.waypoint_count as usize).min(planner.published_path().len())];
+        let seen = 1 + path
+            .iter()
+            .skip(1)
+            .take_while(|&&i| self.observed.get(i as usize).copied().unwrap_or(false))
+            .count();
+        if seen >= path.len() {
+            return;
+        }
+        let _ = dem;
+        if seen <= 1 {
+            header.status = (header.status & !PLAN_VALID) | PLAN_HOLD;
+            header.waypoint_count = 0;
+        } else {
+            header.status |= PLAN_TRUNCATED;
+            header.waypoint_count = seen as u32;
+        }
     }
 
     /// Applies the start, window and goal and replans.
@@ -760,6 +951,11 @@ impl PlannerCore {
         let goal_cell = dem.nearest_cell(self.goal_m[0], self.goal_m[1]);
         let (Some(start), Some(goal)) = (rover_cell, goal_cell) else {
             self.last_status = PLAN_NO_PATH;
+            self.no_path_reason = if rover_cell.is_none() {
+                NO_PATH_START_OFF_MAP
+            } else {
+                NO_PATH_GOAL_OFF_MAP
+            };
             return Some(self.output(PLAN_NO_PATH, 0, f64::INFINITY));
         };
         // Both inside the map (nearest_cell): neither call can refuse.
@@ -805,6 +1001,18 @@ impl PlannerCore {
         };
         self.last_status = status;
         self.last_cost = cost;
+        self.no_path_reason = NO_PATH_NONE;
+        if status & PLAN_NO_PATH != 0
+            && let Some(dem) = self.dem.as_ref()
+        {
+            self.no_path_reason = if !self.has_exit(dem, start) {
+                NO_PATH_START_UNTRAVERSABLE
+            } else if !self.has_entry(dem, goal) {
+                NO_PATH_GOAL_UNTRAVERSABLE
+            } else {
+                NO_PATH_UNREACHABLE
+            };
+        }
         Some(self.output(status, expansions, cost))
     }
 
@@ -837,7 +1045,31 @@ impl PlannerCore {
                 CostModel::Proposed => 0,
                 CostModel::Classical => 1,
             },
+            no_path_reason: if status & PLAN_NO_PATH != 0 {
+                self.no_path_reason
+            } else {
+                NO_PATH_NONE
+            },
+            refused_goal_reason: 0,
+            goal_publisher_hi: (self.goal_origin >> 64) as u64,
+            goal_publisher_lo: self.goal_origin as u64,
+            refused_goal_publisher_hi: 0,
+            refused_goal_publisher_lo: 0,
+            refused_goal_seq: 0,
+            refused_goal_x_m: 0.0,
+            refused_goal_y_m: 0.0,
+            map_digest: self.digest,
+            map_rebuilds: self.map_rebuilds(),
+            observed_cells: self.observed_count,
         };
+        if let Some((origin, seq, [x, y], reason)) = self.refused_goal {
+            header.refused_goal_reason = reason as u32;
+            header.refused_goal_publisher_hi = (origin >> 64) as u64;
+            header.refused_goal_publisher_lo = origin as u64;
+            header.refused_goal_seq = seq;
+            header.refused_goal_x_m = x;
+            header.refused_goal_y_m = y;
+        }
         if let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_ref()) {
             let path = planner.published_path();
             if status & PLAN_VALID != 0 {
@@ -877,7 +1109,7 @@ impl PlannerCore {
 pub fn options_text(options: &PlannerOptions) -> String {
     let r = &options.rules;
     format!(
-        "cost={}\ngoal={},{}\nstart={},{}\nmap_deadline_ns={}\nestimate_deadline_ns={}\nrepublish_ns={}\nfuture_tolerance_ns={}\nrejected_estimates_for_degraded={}\nmismatch_residual={}\nmismatch_duration_s={}\nmismatch_risk_std={}\n",
+        "cost={}\ngoal={},{}\nstart={},{}\nmap_deadline_ns={}\nestimate_deadline_ns={}\nrepublish_ns={}\nfuture_tolerance_ns={}\nrejected_estimates_for_degraded={}\nmismatch_residual={}\nmismatch_duration_s={}\nmismatch_risk_std={}\ngoal_max_age_ns={}\n",
         options.cost_model.name(),
         options.goal_m[0],
         options.goal_m[1],
@@ -891,6 +1123,7 @@ pub fn options_text(options: &PlannerOptions) -> String {
         r.mismatch_residual,
         r.mismatch_duration_s,
         r.mismatch_risk_std,
+        r.goal_max_age_ns,
     )
 }
 
@@ -923,6 +1156,7 @@ pub fn parse_options_text(text: &str) -> Result<(CostModel, [f64; 2], [f64; 2], 
             }
             "mismatch_residual" => rules.mismatch_residual = real()?,
             "mismatch_duration_s" => rules.mismatch_duration_s = real()?,
+            "goal_max_age_ns" => rules.goal_max_age_ns = int()?,
             // The planner refuses a weight beyond the profile's bound, so an
             // options line carrying one is refused here rather than ignored.
             "mismatch_risk_std" => {
@@ -1059,8 +1293,16 @@ pub fn run(options: &PlannerOptions, run: &RoleRun<'_>) -> Result<(), RoleError>
             };
             let _ = feed(&mut core, input, &mut recorder);
         }
-        while let Some(goal) = goals.receive()? {
-            let _ = feed(&mut core, PlannerInput::Goal { goal, received_ns }, &mut recorder);
+        for _ in 0..4 * GOAL_QOS.buffer {
+            let Some((origin, goal)) = goals.receive_with_origin()? else {
+                break;
+            };
+            let input = PlannerInput::Goal {
+                origin,
+                goal,
+                received_ns,
+            };
+            let _ = feed(&mut core, input, &mut recorder);
         }
         let decide_ns = monotonic_ns();
         if let Ok(Some(mut output)) = feed(

@@ -17,9 +17,10 @@ use crate::model::{CurveSet, RoverParams};
 use crate::sim::{RoverStatus, SimConfig, SimRover, TrueState, WheelReading};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
-    MAX_REJECT_REASONS, MAX_WHEELS, PLAN_NO_PATH, PLAN_VALID, PlanHeader, REJECT_MAP_NON_FINITE,
-    REJECT_SEQ_REGRESSION, REJECT_WIRE_VERSION, ROLE_SIM_ROVER, ROVER_ARRIVED, ROVER_DRIVING, ROVER_HOLDING,
-    ROVER_STUCK, ROVER_WAITING, RoverState, Stamp, WIRE_VERSION, Waypoint, WheelTelemetry, service,
+    MAX_REJECT_REASONS, MAX_WHEELS, PLAN_HOLD, PLAN_NO_PATH, PLAN_TRUNCATED, PLAN_VALID, PlanHeader,
+    REJECT_MAP_NON_FINITE, REJECT_SEQ_REGRESSION, REJECT_WIRE_VERSION, ROLE_SIM_ROVER, ROVER_ARRIVED,
+    ROVER_DRIVING, ROVER_HOLDING, ROVER_STUCK, ROVER_WAITING, RoverState, Stamp, WIRE_VERSION, Waypoint,
+    WheelTelemetry, service,
 };
 use std::borrow::Cow;
 use std::time::Duration;
@@ -132,6 +133,7 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
     let mut plan_seq = 0u64;
     let mut plan_origin = 0u128;
     let mut last_idle_state_ns = 0u64;
+    let mut partial = false;
     loop {
         if !wait_once(&waitset, tick)? || until.expired(started_ns) {
             break;
@@ -169,8 +171,12 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
                 }
                 if header.status & PLAN_VALID != 0 && count > 0 {
                     sim.set_path(waypoints.iter().map(|w| [f64::from(w.x_m), f64::from(w.y_m)]));
-                } else if header.status & PLAN_NO_PATH != 0 {
+                    // A path cut at the edge of the observed terrain ends
+                    // short of the goal: its end is a place to hold.
+                    partial = header.status & PLAN_TRUNCATED != 0;
+                } else if header.status & (PLAN_NO_PATH | PLAN_HOLD) != 0 {
                     sim.set_path(std::iter::empty());
+                    partial = false;
                 }
             })?;
             if !taken {
@@ -198,7 +204,12 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
         for _ in 0..steps {
             let (truth, reading) = sim.step();
             let stamp = states.stamps.next(truth.time_s);
-            let message = state_message(&truth, stamp, plan_seq);
+            let mut message = state_message(&truth, stamp, plan_seq);
+            if partial && truth.status == RoverStatus::Arrived {
+                // At the end of a truncated path: not the goal, hold there.
+                sim.set_path(std::iter::empty());
+                message.status = ROVER_HOLDING;
+            }
             states.send(message)?;
             record_or_stop(&mut recorder, "sim-rover", &Frame::StateOut(message));
             health.messages_out += 1;

@@ -279,8 +279,10 @@ fn a_silent_map_producer_makes_the_plan_stale_until_it_speaks_again() {
     alive(&mut core, ROLE_ESTIMATOR, later);
     let plan = decide(&mut core, later).expect("republished as stale");
     assert_ne!(plan.header.status & PLAN_STALE, 0);
-    assert_ne!(plan.header.status & PLAN_VALID, 0, "the last path stays");
-    assert!(plan.header.waypoint_count > 0);
+    // Nothing was observed in patches: the rover holds where it is
+    // (a_stale_map_cuts_the_plan_at_the_observed_edge_and_holds_without_one).
+    assert_ne!(plan.header.status & PLAN_HOLD, 0, "no blind driving");
+    assert_eq!(plan.header.waypoint_count, 0);
     // Republished while stale, every republish period.
     let again = later + FaultRules::DEFAULT.republish_ns;
     alive(&mut core, ROLE_ESTIMATOR, again);
@@ -333,18 +335,23 @@ fn a_lasting_model_mismatch_degrades_and_a_lasting_match_clears_it() {
     assert_eq!(plan.header.status & PLAN_DEGRADED, 0);
 }
 
-#[test]
-fn goals_off_the_map_or_on_an_unreachable_cell_are_refused() {
-    let mut core = with_map();
-    let goal = |x: f64, y: f64| PlannerInput::Goal {
+fn goal_from(origin: u128, seq: u64, at_ns: u64, x: f64, y: f64) -> PlannerInput<'static> {
+    PlannerInput::Goal {
+        origin,
         goal: Goal {
-            stamp: Stamp::new(1, T0, NO_SIM_TIME),
+            stamp: Stamp::new(seq, at_ns, NO_SIM_TIME),
             x_m: x,
             y_m: y,
         },
         received_ns: T0,
-    };
-    refused(&mut core, &goal(50.0, 1.0), REJECT_GOAL_INVALID);
+    }
+}
+
+#[test]
+fn goals_off_the_map_or_on_an_unreachable_cell_are_refused() {
+    let mut core = with_map();
+    let goal = |x: f64, y: f64| goal_from(5, 1, T0, x, y);
+    refused(&mut core, &goal(50.0, 1.0), REJECT_GOAL_OUTSIDE);
     refused(&mut core, &goal(f64::NAN, 1.0), REJECT_GOAL_INVALID);
     // A 30 degree bank from x = 1.5 to 2.5 m: in any heading the pose at
     // its middle exceeds the 10 degree limits, so no move reaches it.
@@ -359,8 +366,150 @@ fn goals_off_the_map_or_on_an_unreachable_cell_are_refused() {
     let h = header(MAP_KIND_FULL, 1, T0, (0, 0, ROWS as u32, COLS as u32), &z);
     core.step(&map(&h, &z, T0)).unwrap();
     let _ = decide(&mut core, T0);
-    refused(&mut core, &goal(2.0, 1.5), REJECT_GOAL_INVALID);
+    refused(&mut core, &goal(2.0, 1.5), REJECT_GOAL_UNTRAVERSABLE);
     assert_eq!(core.step(&goal(3.0, 1.0)), Ok(None));
+}
+
+#[test]
+fn goals_are_checked_like_maps_and_a_refusal_is_echoed_to_the_sender() {
+    let mut core = with_map();
+    let mut version = goal_from(5, 1, T0, 3.0, 2.0);
+    if let PlannerInput::Goal { goal, .. } = &mut version {
+        goal.stamp.version = WIRE_VERSION + 1;
+    }
+    refused(&mut core, &version, REJECT_WIRE_VERSION);
+    refused(
+        &mut core,
+        &goal_from(5, 1, T0 + 500 * MS, 3.0, 2.0),
+        REJECT_STAMP_IN_FUTURE,
+    );
+    let mut strict = core_with(FaultRules {
+        goal_max_age_ns: 1_000 * MS,
+        ..FaultRules::DEFAULT
+    });
+    let too_old = goal_from(5, 1, T0 - 1_001 * MS, 3.0, 2.0);
+    assert_eq!(strict.step(&too_old), Err(REJECT_STAMP_TOO_OLD));
+    assert_eq!(strict.rejected()[REJECT_STAMP_TOO_OLD], 1);
+    // The refusal reaches the sender in the next plan: who, which, where, why.
+    let origin: u128 = (7 << 64) | 9;
+    refused(
+        &mut core,
+        &goal_from(origin, 4, T0, 99.0, 2.0),
+        REJECT_GOAL_OUTSIDE,
+    );
+    let plan = decide(&mut core, T0).expect("the refusal is republished");
+    let h = plan.header;
+    assert_eq!(h.refused_goal_reason as usize, REJECT_GOAL_OUTSIDE);
+    assert_eq!((h.refused_goal_publisher_hi, h.refused_goal_publisher_lo), (7, 9));
+    assert_eq!((h.refused_goal_seq, h.refused_goal_x_m), (4, 99.0));
+    // Two publishers both at seq 1: each goal is named by its publisher too.
+    assert_eq!(core.step(&goal_from(1, 1, T0, 3.0, 2.0)), Ok(None));
+    let plan = decide(&mut core, T0 + MS).expect("a plan to the new goal");
+    assert_eq!((plan.header.goal_publisher_lo, plan.header.goal_seq), (1, 1));
+    assert_eq!(core.step(&goal_from(2, 1, T0, 3.5, 2.0)), Ok(None));
+    let plan = decide(&mut core, T0 + 2 * MS).expect("a plan to the other goal");
+    assert_eq!((plan.header.goal_publisher_lo, plan.header.goal_seq), (2, 1));
+    assert_eq!(plan.header.goal_x_m, 3.5);
+    // An old goal of a publisher is refused, another publisher's seq 1 is not.
+    refused(&mut core, &goal_from(2, 1, T0, 3.0, 2.0), REJECT_SEQ_REGRESSION);
+}
+
+/// A patch of `value` over `rect` with sequence number `seq`.
+fn patch(core: &mut PlannerCore, seq: u64, rect: (u32, u32, u32, u32), value: f32, now_ns: u64) {
+    let data = vec![value; (rect.2 * rect.3) as usize];
+    let h = header(MAP_KIND_PATCH, seq, now_ns, rect, &data);
+    core.step(&map(&h, &data, now_ns)).unwrap();
+}
+
+#[test]
+fn a_restarted_producer_s_prior_keeps_every_patch_and_rebuilds_nothing() {
+    let mut core = with_map();
+    patch(&mut core, 2, (5, 5, 4, 4), 0.03, T0);
+    patch(&mut core, 3, (12, 20, 4, 4), -0.02, T0);
+    let _ = decide(&mut core, T0);
+    let before = core.map().unwrap().elevations_m().to_vec();
+    let (digest, rebuilds, observed) = (core.map_digest(), core.map_rebuilds(), core.observed_cells());
+    assert_eq!((rebuilds, observed), (1, 32));
+    assert_eq!(digest, map_digest(before.iter().copied()));
+    // The producer restarts: a new publisher, seq 1, its prior (flat) as a full map.
+    let flat = vec![0.0f32; ROWS * COLS];
+    let h = header(MAP_KIND_FULL, 1, T0 + MS, (0, 0, ROWS as u32, COLS as u32), &flat);
+    let restarted = PlannerInput::Map {
+        origin: PRODUCER + 100,
+        header: h,
+        data: Cow::Borrowed(&flat),
+        received_ns: T0 + MS,
+        queued_ns: 0,
+    };
+    assert_eq!(core.step(&restarted), Ok(None));
+    assert_eq!(
+        core.map().unwrap().elevations_m(),
+        before.as_slice(),
+        "a patch was lost"
+    );
+    assert_eq!(core.map_rebuilds(), 1, "the resent map rebuilt the planner");
+    assert_eq!(core.map_digest(), digest);
+    // A full map that differs where nothing was observed is applied, as a repair.
+    let mut changed = flat.clone();
+    changed[25 * COLS + 35] = 0.01;
+    changed[5 * COLS + 5] = 0.5; // observed: kept
+    let h = header(
+        MAP_KIND_FULL,
+        2,
+        T0 + 2 * MS,
+        (0, 0, ROWS as u32, COLS as u32),
+        &changed,
+    );
+    let again = PlannerInput::Map {
+        origin: PRODUCER + 100,
+        header: h,
+        data: Cow::Borrowed(&changed),
+        received_ns: T0 + 2 * MS,
+        queued_ns: 0,
+    };
+    assert_eq!(core.step(&again), Ok(None));
+    let after = core.map().unwrap().elevations_m();
+    assert_eq!(after[25 * COLS + 35], 0.01);
+    assert_eq!(after[5 * COLS + 5], 0.03);
+    assert_eq!(core.map_rebuilds(), 1);
+    assert_eq!(core.map_digest(), map_digest(after.iter().copied()));
+    assert!(decide(&mut core, T0 + 2 * MS).is_some());
+}
+
+#[test]
+fn a_stale_map_cuts_the_plan_at_the_observed_edge_and_holds_without_one() {
+    let rules = FaultRules::DEFAULT;
+    let mut core = with_map();
+    alive(&mut core, ROLE_MAP_PRODUCER, T0);
+    // Observed: a band of rows 4..7 from the start's column 5 to column 15.
+    patch(&mut core, 2, (3, 4, 4, 12), 0.0, T0);
+    let fresh = decide(&mut core, T0).expect("a plan").header;
+    assert_eq!(
+        fresh.status & (PLAN_TRUNCATED | PLAN_HOLD),
+        0,
+        "fresh plans are whole"
+    );
+    // Silence past the deadline: stale, cut where the observed band ends.
+    let late = T0 + rules.map_deadline_ns + MS;
+    alive(&mut core, ROLE_ESTIMATOR, late);
+    let stale = decide(&mut core, late).expect("a stale plan").header;
+    assert_ne!(stale.status & PLAN_STALE, 0);
+    assert_ne!(stale.status & PLAN_TRUNCATED, 0, "{:#x}", stale.status);
+    assert!(stale.waypoint_count >= 2 && stale.waypoint_count < fresh.waypoint_count);
+    for i in 1..stale.waypoint_count as usize {
+        let w = core.waypoint(i);
+        assert!(
+            core.is_observed(w.row as usize, w.col as usize),
+            "waypoint {i} not observed"
+        );
+    }
+    // A planner that has observed nothing ahead holds.
+    let mut blind = with_map();
+    alive(&mut blind, ROLE_MAP_PRODUCER, T0);
+    alive(&mut blind, ROLE_ESTIMATOR, late);
+    let hold = decide(&mut blind, late).expect("a hold").header;
+    assert_ne!(hold.status & PLAN_HOLD, 0);
+    assert_eq!((hold.status & PLAN_VALID, hold.waypoint_count), (0, 0));
 }
 
 #[test]
@@ -476,18 +625,20 @@ fn an_exhausted_expansion_bound_keeps_the_last_path_flagged_and_resumes() {
 }
 
 #[test]
-fn a_resent_full_map_that_matches_rebuilds_nothing_and_a_changed_one_does() {
+fn a_resent_full_map_that_matches_rebuilds_nothing_and_a_changed_one_is_repaired() {
     let mut core = with_map();
-    let rebuilds = core.planner().unwrap().full_replans();
+    let rebuilds = core.map_rebuilds();
     let flat = vec![0.0f32; ROWS * COLS];
     let h = header(MAP_KIND_FULL, 5, T0, (0, 0, ROWS as u32, COLS as u32), &flat);
     core.step(&map(&h, &flat, T0)).unwrap();
-    assert_eq!(core.planner().unwrap().full_replans(), rebuilds);
+    assert_eq!(core.map_rebuilds(), rebuilds);
     let mut bumped = flat.clone();
     bumped[3 * COLS + 4] = 0.01;
     let h = header(MAP_KIND_FULL, 6, T0, (0, 0, ROWS as u32, COLS as u32), &bumped);
     core.step(&map(&h, &bumped, T0)).unwrap();
-    assert_eq!(core.planner().unwrap().full_replans(), rebuilds + 1);
+    // Applied as a patch over what changed, not as a rebuild.
+    assert_eq!(core.map().unwrap().elevations_m()[3 * COLS + 4], 0.01);
+    assert_eq!(core.map_rebuilds(), rebuilds);
 }
 
 /// A recorded options line with a risk weight beyond the profile's bound is
