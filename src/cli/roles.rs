@@ -175,6 +175,10 @@ pub struct MapProducerArgs {
     /// Rover travel between patches, metres.
     #[arg(long, value_name = "M", default_value_t = 0.5)]
     pub patch_step_m: f64,
+    /// Journal of the revealed terrain: a restarted producer replays it and
+    /// loses nothing it had revealed (slipnav run gives each run one).
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -311,6 +315,7 @@ fn map_producer_setup(
             patch_step_m: args.patch_step_m,
             ..RevealRule::DEFAULT
         },
+        checkpoint: args.checkpoint.clone(),
         ..map_producer::MapProducerOptions::new(args.ipc.endpoint())
     };
     let (record, toml) = (args.ipc.record.options()?, profile.to_toml()?);

@@ -143,8 +143,81 @@ impl Endpoint {
             .create::<Ipc>()
             .map_err(|e| IpcError::new(format!("node '{role}'"), e))?;
         let _ = node.try_cleanup_dead_nodes();
+        mend_stuck_services(&config);
         Ok(node)
     }
+}
+
+/// Services of the domain left "in creation" by a creator that died, now
+/// removed so that they can be created again; returns how many.
+///
+/// iceoryx2 0.10 marks a service in creation by the permissions of its
+/// static config file (`services/<prefix><hash>.service`, owner read-write
+/// until the creator finishes, read-only after) and never removes one whose
+/// creator died: its dead-node cleanup skips a service it cannot read, and
+/// every later open fails with `HangsInCreation` (fixed upstream after 0.10,
+/// iceoryx2 issue 1584). A creator makes its service tag
+/// (`nodes/<node id>/<prefix><hash>.service_tag`) before the config file,
+/// so a file in creation that no live node holds a tag for has a dead
+/// creator. Such a file is removed under a lock file of the domain, so that
+/// two processes mending at once cannot remove a fresh file the other's
+/// creator just made (a new creator cannot make one while the dead one's
+/// file exists). This reads iceoryx2's file layout of 0.10
+/// (`tests/faults.rs` kills roles in their creation window to check it).
+pub fn mend_stuck_services(config: &Config) -> usize {
+    use iceoryx2::node::NodeView as _;
+    use std::os::unix::fs::PermissionsExt as _;
+    let path_of = |bytes: &[u8]| std::path::PathBuf::from(String::from_utf8_lossy(bytes).into_owned());
+    let prefix = String::from_utf8_lossy(config.global.prefix.as_bytes()).into_owned();
+    let services = path_of(config.global.service_dir().as_bytes());
+    let nodes = path_of(config.global.node_dir().as_bytes());
+    let in_creation = |entry: &std::fs::DirEntry| {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let hash = name.strip_prefix(&prefix)?.strip_suffix(".service")?.to_string();
+        let mode = entry.metadata().ok()?.permissions().mode() & 0o777;
+        (mode == 0o600).then_some(hash)
+    };
+    let Ok(entries) = std::fs::read_dir(&services) else {
+        return 0;
+    };
+    let stuck: Vec<String> = entries.flatten().filter_map(|e| in_creation(&e)).collect();
+    if stuck.is_empty() {
+        return 0;
+    }
+    let Ok(lock) = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(services.join(format!("{prefix}slipnav-mend.lock")))
+    else {
+        return 0;
+    };
+    if rustix::fs::flock(&lock, rustix::fs::FlockOperation::LockExclusive).is_err() {
+        return 0;
+    }
+    let mut alive = Vec::new();
+    let listed = Node::<Ipc>::list(config, |state| {
+        if let NodeState::Alive(view) = state {
+            alive.push(view.id().value());
+        }
+        CallbackProgression::Continue
+    });
+    if listed.is_err() {
+        return 0;
+    }
+    let mut removed = 0;
+    for hash in stuck {
+        let tag = format!("{prefix}{hash}.service_tag");
+        let held = alive
+            .iter()
+            .any(|id| nodes.join(id.to_string()).join(&tag).exists());
+        let file = services.join(format!("{prefix}{hash}.service"));
+        let still = std::fs::metadata(&file).is_ok_and(|m| m.permissions().mode() & 0o777 == 0o600);
+        if !held && still && std::fs::remove_file(&file).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
 }
 
 /// Quiets iceoryx2's own logging to errors unless `IOX2_LOG_LEVEL` says
@@ -225,13 +298,21 @@ pub const PLAN_INITIAL_WAYPOINTS: usize = 4096;
 
 /// The event service paired with stream `name`.
 fn event_ports(node: &Node<Ipc>, name: &ServiceName) -> Result<(Notifier<Ipc>, Listener<Ipc>), IpcError> {
-    let service = node
-        .service_builder(name)
-        .event()
-        .max_notifiers(slipnav_interfaces::QOS_EVENT_MAX_NOTIFIERS)
-        .max_listeners(slipnav_interfaces::QOS_EVENT_MAX_LISTENERS)
-        .open_or_create()
-        .map_err(|e| IpcError::new(format!("event service '{name}'"), e))?;
+    let open = || {
+        node.service_builder(name)
+            .event()
+            .max_notifiers(slipnav_interfaces::QOS_EVENT_MAX_NOTIFIERS)
+            .max_listeners(slipnav_interfaces::QOS_EVENT_MAX_LISTENERS)
+            .open_or_create()
+    };
+    // A service left in creation by a dead creator: mend it, try again once.
+    let service = match open() {
+        Err(e) if format!("{e:?}").contains("HangsInCreation") && mend_stuck_services(node.config()) > 0 => {
+            open()
+        }
+        other => other,
+    }
+    .map_err(|e| IpcError::new(format!("event service '{name}'"), e))?;
     let notifier = service
         .notifier_builder()
         .create()
@@ -264,15 +345,27 @@ fn drain_events(listener: &Listener<Ipc>) -> Events {
 
 /// Builds the publish-subscribe service of a stream.
 macro_rules! pubsub_service {
-    ($node:expr, $name:expr, $qos:expr, $builder:expr) => {
-        $builder
-            .history_size($qos.history)
-            .subscriber_max_buffer_size($qos.buffer)
-            .max_publishers($qos.max_publishers)
-            .max_subscribers($qos.max_subscribers)
-            .open_or_create()
-            .map_err(|e| IpcError::service(&$name, $qos, e))?
-    };
+    ($node:expr, $name:expr, $qos:expr, $builder:expr) => {{
+        let open = || {
+            $builder
+                .history_size($qos.history)
+                .subscriber_max_buffer_size($qos.buffer)
+                .max_publishers($qos.max_publishers)
+                .max_subscribers($qos.max_subscribers)
+                .open_or_create()
+        };
+        // A service left in creation by a dead creator: mend it, try again once.
+        match open() {
+            Err(e)
+                if format!("{e:?}").contains("HangsInCreation")
+                    && mend_stuck_services($node.config()) > 0 =>
+            {
+                open()
+            }
+            other => other,
+        }
+        .map_err(|e| IpcError::service(&$name, $qos, e))?
+    }};
 }
 
 /// Stamps for one publisher: sequence numbers from 1, monotonic time. (A

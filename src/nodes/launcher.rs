@@ -247,11 +247,25 @@ impl RejectTally {
 /// Samples kept for the picture: one per this much travel.
 const TRACK_STEP_M: f64 = 0.02;
 
-fn spawn(options: &LaunchOptions, index: usize) -> Result<(Child, ErrorLine), RoleError> {
+/// The map producer's journal of revealed terrain for one run (restart
+/// recovery): in a directory of the run's own, removed after the run.
+fn journal_dir() -> PathBuf {
+    std::env::temp_dir().join(format!("slipnav-run-{}-{}", std::process::id(), monotonic_ns()))
+}
+
+fn spawn(
+    options: &LaunchOptions,
+    index: usize,
+    journal: &std::path::Path,
+) -> Result<(Child, ErrorLine), RoleError> {
     let role = ROLES[index];
     let mut command = Command::new(&options.exe);
+    if role == "map-producer" {
+        command.arg(role).arg("--checkpoint").arg(journal);
+    } else {
+        command.arg(role);
+    }
     command
-        .arg(role)
         .args([
             "--service-prefix",
             &options.endpoint.service_prefix,
@@ -326,9 +340,13 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
             .iter()
             .map(|role| super::health::open_health_receiver(&node, endpoint, role))
             .collect::<Result<_, _>>()?;
+        let dir = journal_dir();
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| RoleError::Setup(format!("cannot make {}: {e}", dir.display())))?;
+        let journal = dir.join("map-producer.journal");
         let mut children = Vec::with_capacity(ROLES.len());
         for index in 0..ROLES.len() {
-            match spawn(options, index) {
+            match spawn(options, index, &journal) {
                 Ok((child, errors)) => children.push(RoleProcess {
                     index,
                     child: Some(child),
@@ -357,8 +375,9 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
             goals: &goals,
             waitset: &waitset,
         };
-        let result = watch(options, &ports, &mut children, &mut record, progress);
+        let result = watch(options, &ports, &mut children, &mut record, progress, &journal);
         stop(&mut children, options.stop_grace);
+        let _ = std::fs::remove_dir_all(&dir);
         result
     };
     record.wall_s = monotonic_ns().saturating_sub(started_ns) as f64 * 1e-9;
@@ -382,6 +401,7 @@ fn watch(
     children: &mut [RoleProcess],
     record: &mut RunRecord,
     progress: &mut dyn FnMut(&RunRecord),
+    journal: &std::path::Path,
 ) -> Result<(), RoleError> {
     let Ports {
         health,
@@ -540,7 +560,7 @@ fn watch(
             record.rejected_by_reason[reason] = tallies.iter().map(|t| t.total(reason)).sum();
         }
         record.rejected_inputs = record.rejected_by_reason.iter().sum();
-        if let Some((role, status)) = supervise(options, children, now, record)? {
+        if let Some((role, status)) = supervise(options, children, now, record, journal)? {
             record.role_failures.push((role, status));
             return Ok(());
         }
@@ -557,6 +577,7 @@ fn supervise(
     children: &mut [RoleProcess],
     now: u64,
     record: &mut RunRecord,
+    journal: &std::path::Path,
 ) -> Result<Option<(String, String)>, RoleError> {
     for process in children.iter_mut() {
         let role = ROLES[process.index];
@@ -584,7 +605,7 @@ fn supervise(
             process.backoff_ns = (process.backoff_ns * 2).min(MAX_BACKOFF_NS);
         }
         if process.child.is_none() && process.restart_at_ns.is_some_and(|at| now >= at) {
-            let (child, errors) = spawn(options, process.index)?;
+            let (child, errors) = spawn(options, process.index, journal)?;
             process.child = Some(child);
             process.errors = Some(errors);
             process.restart_at_ns = None;

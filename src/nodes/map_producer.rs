@@ -4,6 +4,15 @@
 //! [`MapProducerCore`]'s (pure); this file adapts it to the services. A
 //! subscriber that asks for a resync (a planner that started late or lost a
 //! message) gets the whole current knowledge as a full map.
+//!
+//! Restart recovery: the knowledge is the prior with the true terrain of
+//! every revealed rectangle, and truth does not change, so the list of
+//! rectangles is the whole state. With a checkpoint journal
+//! (`--checkpoint FILE`; `slipnav run` gives each run one) every revealed
+//! rectangle is appended (16 bytes) before its patch is published, and a
+//! restarted producer replays the journal: its first full map is the
+//! knowledge it had, not the prior. The journal names the terrain (its
+//! size and checksum); one of another terrain is started afresh.
 
 use super::health::HealthReporter;
 use super::ipc::{Endpoint, IpcError, MAP_QOS, Receiver, STATE_QOS, SliceSender, monotonic_ns};
@@ -25,6 +34,8 @@ pub struct MapProducerOptions {
     pub endpoint: Endpoint,
     /// What is revealed and when.
     pub reveal: RevealRule,
+    /// The journal of revealed rectangles (restart recovery); `None` keeps none.
+    pub checkpoint: Option<std::path::PathBuf>,
 }
 
 impl MapProducerOptions {
@@ -33,6 +44,7 @@ impl MapProducerOptions {
         Self {
             endpoint,
             reveal: RevealRule::DEFAULT,
+            checkpoint: None,
         }
     }
 }
@@ -63,10 +75,81 @@ fn publish(
     Ok(())
 }
 
+const JOURNAL_MAGIC: &[u8; 8] = b"SLIPNJ01";
+
+/// The journal of revealed rectangles: a header (magic, rows, cols, truth
+/// checksum) and one record of four little-endian u32 per rectangle.
+#[derive(Debug)]
+struct Journal {
+    file: std::fs::File,
+}
+
+impl Journal {
+    /// Opens (or starts) the journal of `world`'s terrain and replays it;
+    /// returns the journal and the rectangles replayed.
+    fn open(path: &std::path::Path, world: &mut MapProducerCore) -> Result<(Self, usize), String> {
+        use std::io::{Read as _, Write as _};
+        let known = world.known();
+        let mut header = Vec::with_capacity(24);
+        header.extend_from_slice(JOURNAL_MAGIC);
+        header.extend_from_slice(&(known.rows() as u32).to_le_bytes());
+        header.extend_from_slice(&(known.cols() as u32).to_le_bytes());
+        header.extend_from_slice(&world.truth_checksum().to_le_bytes());
+        let name = path.display();
+        let mut bytes = Vec::new();
+        if let Ok(mut file) = std::fs::File::open(path) {
+            file.read_to_end(&mut bytes)
+                .map_err(|e| format!("checkpoint {name}: {e}"))?;
+        }
+        let mut replayed = 0;
+        let ours = bytes.len() >= header.len() && bytes[..header.len()] == header[..];
+        if ours {
+            // A record cut short by a kill mid-write is dropped.
+            for record in bytes[header.len()..].chunks_exact(16) {
+                let word = |i: usize| {
+                    let mut b = [0u8; 4];
+                    b.copy_from_slice(&record[4 * i..4 * i + 4]);
+                    u32::from_le_bytes(b) as usize
+                };
+                replayed += usize::from(world.reveal_again((word(0), word(1), word(2), word(3))));
+            }
+        }
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(|e| format!("checkpoint {name}: {e}"))?;
+        if !ours {
+            file.set_len(0).map_err(|e| format!("checkpoint {name}: {e}"))?;
+            file.write_all(&header)
+                .map_err(|e| format!("checkpoint {name}: {e}"))?;
+        } else if (bytes.len() - header.len()) % 16 != 0 {
+            let whole = bytes.len() - (bytes.len() - header.len()) % 16;
+            file.set_len(whole as u64)
+                .map_err(|e| format!("checkpoint {name}: {e}"))?;
+        }
+        Ok((Self { file }, replayed))
+    }
+
+    /// Appends a revealed rectangle (written before its patch is sent).
+    fn append(&mut self, (row0, col0, rows, cols): MapRect) -> std::io::Result<()> {
+        use std::io::Write as _;
+        let mut record = [0u8; 16];
+        for (i, v) in [row0, col0, rows, cols].into_iter().enumerate() {
+            record[4 * i..4 * i + 4].copy_from_slice(&(v as u32).to_le_bytes());
+        }
+        self.file.write_all(&record)
+    }
+}
+
 /// Runs the producer on `truth` until SIGINT or SIGTERM.
 pub fn run(options: &MapProducerOptions, truth: Dem, run: &RoleRun<'_>) -> Result<(), RoleError> {
     let until = &run.until;
     let mut world = MapProducerCore::new(options.reveal, truth).map_err(RoleError::Setup)?;
+    let mut journal = match &options.checkpoint {
+        Some(path) => Some(Journal::open(path, &mut world).map_err(RoleError::Setup)?.0),
+        None => None,
+    };
     let node = options.endpoint.node("slipnav-map-producer")?;
     let cells = world.known().cell_count();
     let maps: SliceSender<f32, MapHeader> =
@@ -107,6 +190,14 @@ pub fn run(options: &MapProducerOptions, truth: Dem, run: &RoleRun<'_>) -> Resul
         if let Some(state) = newest
             && let Some(rect) = world.on_rover([state.x_m, state.y_m], state.heading_rad)
         {
+            if let Some(j) = journal.as_mut()
+                && let Err(e) = j.append(rect)
+            {
+                // Without its journal a restart would lose this rectangle
+                // (the planner keeps it): say so once, and go on.
+                eprintln!("slipnav map-producer: checkpoint stopped: {e}");
+                journal = None;
+            }
             publish(
                 &maps,
                 &world,

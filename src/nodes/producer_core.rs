@@ -93,6 +93,34 @@ impl MapProducerCore {
         Some((r0, c0, r1 as usize - r0 + 1, c1 as usize - c0 + 1))
     }
 
+    /// Reveals a rectangle again (a restarted producer replaying its
+    /// journal); `false`, and nothing changed, when it is not inside the map.
+    pub fn reveal_again(&mut self, rect: MapRect) -> bool {
+        let (row0, col0, rows, cols) = rect;
+        let inside = rows > 0
+            && cols > 0
+            && row0.checked_add(rows).is_some_and(|end| end <= self.truth.rows())
+            && col0.checked_add(cols).is_some_and(|end| end <= self.truth.cols());
+        if inside {
+            self.reveal(rect);
+        }
+        inside
+    }
+
+    /// The checksum of the true terrain (its geometry and every elevation):
+    /// a journal of revealed rectangles belongs to this terrain only.
+    pub fn truth_checksum(&self) -> u64 {
+        let (rows, cols) = (self.truth.rows() as u32, self.truth.cols() as u32);
+        let header = MapHeader {
+            map_rows: rows,
+            map_cols: cols,
+            rows,
+            cols,
+            ..MapHeader::default()
+        };
+        map_checksum(&header, self.truth.elevations_m().iter().copied())
+    }
+
     /// Copies the true elevations of the rectangle into the knowledge.
     fn reveal(&mut self, (row0, col0, rows, cols): MapRect) {
         let map_cols = self.truth.cols();
