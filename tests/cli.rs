@@ -342,3 +342,94 @@ fn oversized_requests_are_refused_before_any_work() {
     ]));
     assert!(e.contains("does not apply to an ASCII grid"), "{e}");
 }
+
+/// `slipnav run` on a small map with its own services; returns the output.
+fn run_mission(name: &str, extra: &[&str]) -> std::process::Output {
+    let dir = scratch(name);
+    let svg = dir.join("run.svg");
+    let prefix = format!("cli{name}{}", std::process::id());
+    let mut args = vec![
+        "run",
+        "--headless",
+        "--svg",
+        path_str(&svg),
+        "--service-prefix",
+        &prefix,
+        "--domain",
+        "slipnav_clitest_",
+    ];
+    args.extend(extra);
+    slipnav(&args)
+}
+
+fn exit_code(out: &std::process::Output) -> i32 {
+    out.status.code().unwrap_or(-1)
+}
+
+#[test]
+fn run_refuses_a_bad_start_before_any_role_starts_with_exit_3() {
+    let out = run_mission("badstart", &["--start", "50,50"]);
+    let line = fails_cleanly(&out);
+    assert!(line.contains("start (50, 50) m is outside the map"), "{line}");
+    assert_eq!(exit_code(&out), 3, "{line}");
+    assert!(out.stdout.is_empty(), "no role started, nothing to summarise");
+}
+
+#[test]
+fn run_with_an_unreachable_goal_ends_with_no_path_and_exit_4() {
+    // The crater floor: usable, but behind walls steeper than the limits.
+    let out = run_mission("nopath", &["--goal", "10,10", "--no-path-timeout-s", "2"]);
+    let line = fails_cleanly(&out);
+    assert!(line.contains("no path to the goal (10, 10) m"), "{line}");
+    assert!(line.contains("pose limits"), "the reason is given: {line}");
+    assert_eq!(exit_code(&out), 4, "{line}");
+}
+
+#[test]
+fn run_that_times_out_exits_6() {
+    let out = run_mission("timeout", &["--timeout-s", "2"]);
+    let line = fails_cleanly(&out);
+    assert!(line.contains("timed out after 2 s before the goal"), "{line}");
+    assert_eq!(exit_code(&out), 6, "{line}");
+}
+
+#[test]
+fn run_whose_rover_gets_stuck_exits_5() {
+    // The true rover is longer than the planner believes: near the map's
+    // edge its footprint leaves the terrain, and its pose becomes invalid.
+    let dir = scratch("stuck-truth");
+    let truth = dir.join("long-rover.toml");
+    std::fs::write(&truth, "[rover]\nl-front-m = 0.6\n").unwrap();
+    let out = run_mission(
+        "stuck",
+        &[
+            "--kind",
+            "flat",
+            "--size-m",
+            "6",
+            "--start",
+            "1,3",
+            "--goal",
+            "5.5,3",
+            "--speed-up",
+            "200",
+            "--truth",
+            path_str(&truth),
+        ],
+    );
+    let line = fails_cleanly(&out);
+    assert!(line.contains("the rover is stuck at"), "{line}");
+    assert_eq!(exit_code(&out), 5, "{line}");
+}
+
+#[test]
+fn a_role_that_refuses_its_configuration_ends_the_run_with_its_line_and_exit_3() {
+    // Every role refuses a recording directory it cannot create; none is
+    // started again, and the run ends with one role's line.
+    let out = run_mission("badrecord", &["--record", "/proc/slipnav-no-such-dir"]);
+    let line = fails_cleanly(&out);
+    assert!(line.contains("recorder /proc/slipnav-no-such-dir"), "{line}");
+    assert_eq!(exit_code(&out), 3, "{line}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("0 role restarts"), "{stdout}");
+}

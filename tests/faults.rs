@@ -13,11 +13,12 @@
 )]
 
 use slipnav::nodes::health::open_health_receiver;
-use slipnav::nodes::ipc::{Endpoint, PLAN_QOS, SliceReceiver, monotonic_ns};
+use slipnav::nodes::ipc::{Endpoint, PLAN_QOS, Receiver, STATE_QOS, SliceReceiver, monotonic_ns};
+use slipnav::nodes::launcher::{LaunchOptions, launch};
 use slipnav::rng::SplitMix64;
 use slipnav_interfaces::{
-    Heartbeat, PLAN_DEGRADED, PLAN_HOLD, PLAN_STALE, PLAN_VALID, PlanHeader, REJECT_MAP_CHECKSUM, Waypoint,
-    service,
+    Heartbeat, PLAN_DEGRADED, PLAN_HOLD, PLAN_STALE, PLAN_TRUNCATED, PLAN_VALID, PLAN_WAITING, PlanHeader,
+    REJECT_MAP_CHECKSUM, ROVER_DRIVING, ROVER_HOLDING, RoverState, Waypoint, service,
 };
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
@@ -39,18 +40,28 @@ fn exe() -> PathBuf {
 struct System {
     endpoint: Endpoint,
     deadline_s: f64,
+    speed_up: f64,
+    journal: PathBuf,
     children: [Option<Child>; 4],
 }
 
 impl System {
     fn start(name: &str, deadline_s: f64) -> Self {
+        Self::start_at(name, deadline_s, 10.0)
+    }
+
+    fn start_at(name: &str, deadline_s: f64, speed_up: f64) -> Self {
         let endpoint = Endpoint {
             service_prefix: format!("{name}{}", std::process::id()),
             domain: Some(TEST_DOMAIN.to_string()),
         };
+        let journal = std::env::temp_dir().join(format!("slipnav-{name}-{}.journal", std::process::id()));
+        let _ = std::fs::remove_file(&journal);
         let mut system = Self {
             endpoint,
             deadline_s,
+            speed_up,
+            journal,
             children: [None, None, None, None],
         };
         for i in 0..ROLES.len() {
@@ -80,11 +91,14 @@ impl System {
                 args.extend(["--map-deadline-s".into(), deadline.clone()]);
                 args.extend(["--estimate-deadline-s".into(), deadline]);
             }
-            "map-producer" => args.extend(map.map(String::from)),
+            "map-producer" => {
+                args.extend(map.map(String::from));
+                args.extend(["--checkpoint".into(), self.journal.display().to_string()]);
+            }
             "sim-rover" => {
                 args.extend(map.map(String::from));
                 args.extend(mission.map(String::from));
-                args.extend(["--speed-up".into(), "10".into()]);
+                args.extend(["--speed-up".into(), self.speed_up.to_string()]);
             }
             _ => {}
         }
@@ -121,6 +135,17 @@ impl System {
         self.children[Self::index(role)].as_ref().unwrap().id()
     }
 
+    /// SIGSTOP (`true`) or SIGCONT (`false`) to a role.
+    fn freeze(&self, role: &str, stop: bool) {
+        let pid = rustix::process::Pid::from_raw(self.pid(role) as i32).unwrap();
+        let signal = if stop {
+            rustix::process::Signal::STOP
+        } else {
+            rustix::process::Signal::CONT
+        };
+        rustix::process::kill_process(pid, signal).unwrap();
+    }
+
     /// Every role still running (none crashed).
     fn assert_alive(&mut self) {
         for (i, child) in self.children.iter_mut().enumerate() {
@@ -142,6 +167,7 @@ impl Drop for System {
         for child in self.children.iter_mut().flatten() {
             let _ = child.wait();
         }
+        let _ = std::fs::remove_file(&self.journal);
     }
 }
 
@@ -159,7 +185,11 @@ impl PlanWatch {
     }
 
     /// Waits up to `timeout` for a plan that satisfies `want`; returns it and when it came.
-    fn wait_for(&self, timeout: Duration, want: impl Fn(&PlanHeader) -> bool) -> Option<(PlanHeader, u64)> {
+    fn wait_for(
+        &self,
+        timeout: Duration,
+        mut want: impl FnMut(&PlanHeader) -> bool,
+    ) -> Option<(PlanHeader, u64)> {
         let end = monotonic_ns() + timeout.as_nanos() as u64;
         while monotonic_ns() < end {
             let mut found = None;
@@ -445,4 +475,254 @@ fn a_recorded_run_replays_bit_for_bit() {
     let stderr = String::from_utf8_lossy(&tampered.stderr);
     assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Watches the rover state stream of a system.
+struct StateWatch {
+    _node: iceoryx2::prelude::Node<slipnav::nodes::ipc::Ipc>,
+    states: Receiver<RoverState>,
+}
+
+impl StateWatch {
+    fn new(endpoint: &Endpoint) -> Self {
+        let node = endpoint.node("slipnav-faulttest-states").unwrap();
+        let states = Receiver::open(&node, endpoint, service::ROVER_STATE, STATE_QOS).unwrap();
+        Self { _node: node, states }
+    }
+
+    /// The states that came in the next `span`.
+    fn during(&self, span: Duration) -> Vec<RoverState> {
+        let end = monotonic_ns() + span.as_nanos() as u64;
+        let mut seen = Vec::new();
+        while monotonic_ns() < end {
+            while let Some(state) = self.states.receive().unwrap() {
+                seen.push(state);
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        seen
+    }
+}
+
+#[test]
+fn a_frozen_producer_holds_the_rover_at_the_observed_edge_and_it_resumes() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    // Speed-up 50: 0.8 m/s wall time; the observed terrain reaches about
+    // 3.5 m ahead of the rover, so an 8 s freeze outlasts it twice over.
+    let system = System::start_at("faultfreeze", DEADLINE_S, 50.0);
+    let watch = PlanWatch::new(&system.endpoint);
+    let states = StateWatch::new(&system.endpoint);
+    watch
+        .wait_for(STARTUP, |h| h.status & PLAN_VALID != 0 && h.observed_cells > 0)
+        .expect("a first plan on observed terrain");
+    let driving = states.during(Duration::from_millis(500));
+    assert!(
+        driving.iter().any(|s| s.status == ROVER_DRIVING),
+        "the rover drives"
+    );
+    system.freeze("map-producer", true);
+    let frozen = states.during(Duration::from_secs(8));
+    let cut = watch.wait_for(Duration::from_millis(100), |h| {
+        h.status & (PLAN_HOLD | PLAN_TRUNCATED) != 0
+    });
+    system.freeze("map-producer", false);
+    let resumed = states.during(Duration::from_secs(3));
+    let odometer = |s: &[RoverState]| s.last().map_or(0.0, |s| s.odometer_m);
+    let held = frozen.iter().filter(|s| s.status == ROVER_HOLDING).count();
+    println!(
+        "producer frozen 8 s at speed-up 50: {held} holding states of {}, odometer {:.2} -> {:.2} m, then {:.2} m after it resumed",
+        frozen.len(),
+        odometer(&driving),
+        odometer(&frozen),
+        odometer(&resumed)
+    );
+    assert!(held > 0, "the rover never held while the map was stale");
+    assert_eq!(
+        frozen.last().map(|s| s.status),
+        Some(ROVER_HOLDING),
+        "still holding at the end of the freeze"
+    );
+    assert!(cut.is_some() || held > 0);
+    assert!(
+        odometer(&resumed) > odometer(&frozen) + 0.05,
+        "the rover did not resume once maps were fresh again"
+    );
+    assert!(resumed.iter().any(|s| s.status == ROVER_DRIVING));
+}
+
+#[test]
+fn restarting_the_producer_or_the_planner_keeps_the_planner_s_map() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let mut system = System::start("faultknow", DEADLINE_S);
+    let watch = PlanWatch::new(&system.endpoint);
+    // Patches applied: the planner has observed true terrain.
+    let (first, _) = watch
+        .wait_for(STARTUP, |h| {
+            h.status & PLAN_VALID != 0 && h.observed_cells >= 1024
+        })
+        .expect("a plan on observed terrain");
+    // Freeze the rover, so that nothing new is revealed, and take the
+    // planner's map from the last plan it makes (it has nothing to replan).
+    system.freeze("sim-rover", true);
+    let mut before = first;
+    let _ = watch.wait_for(Duration::from_millis(1500), |h| {
+        before = *h;
+        false
+    });
+    // The producer dies and restarts (replaying its journal).
+    system.kill("map-producer");
+    let killed = monotonic_ns();
+    system.restart("map-producer");
+    let (after, _) = watch
+        .wait_for(WAIT, |h| {
+            h.stamp.monotonic_ns > killed && h.status & PLAN_STALE == 0 && h.map_seq <= 2
+        })
+        .expect("a fresh plan after the producer restarted");
+    assert!(
+        after.observed_cells >= before.observed_cells,
+        "observed cells lost"
+    );
+    assert_eq!(
+        after.map_rebuilds, before.map_rebuilds,
+        "the producer's restart rebuilt the planner"
+    );
+    assert_eq!(after.map_digest, before.map_digest, "the planner's map changed");
+    // The planner dies and restarts: it plans on the producer's knowledge,
+    // which is the old planner's map, not on the prior.
+    system.kill("planner");
+    let killed = monotonic_ns();
+    system.restart("planner");
+    let (fresh, _) = watch
+        .wait_for(WAIT, |h| {
+            h.stamp.monotonic_ns > killed && h.status & PLAN_WAITING == 0
+        })
+        .expect("a plan from the restarted planner");
+    assert_eq!(fresh.map_rebuilds, 1, "the new planner builds once");
+    assert_eq!(
+        fresh.map_digest, before.map_digest,
+        "the new planner's map is not the old one's"
+    );
+    system.freeze("sim-rover", false);
+    system.assert_alive();
+}
+
+#[test]
+fn a_role_killed_in_its_service_creation_window_starts_again() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let prefix = format!("faultcreate{}", std::process::id());
+    let domain = format!("slipnav_create{}_", std::process::id());
+    let role = |max_runtime: &str| {
+        Command::new(exe())
+            .args(["estimator", "--service-prefix", &prefix, "--domain", &domain])
+            .args(["--max-runtime-s", max_runtime])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let stuck_files = || {
+        use std::os::unix::fs::PermissionsExt as _;
+        let dir = std::env::temp_dir().join("iceoryx2").join("services");
+        std::fs::read_dir(dir).map_or(0, |entries| {
+            entries
+                .flatten()
+                .filter(|e| {
+                    let name = e.file_name().to_string_lossy().into_owned();
+                    name.starts_with(&domain)
+                        && name.ends_with(".service")
+                        && e.metadata()
+                            .is_ok_and(|m| m.permissions().mode() & 0o777 == 0o600)
+                })
+                .count()
+        })
+    };
+    let mut left_in_creation = 0;
+    // Kills from 0 to 78 ms after the start, 2 ms apart: the role creates
+    // its services in that window, and some kills land inside a creation.
+    for round in 0..40u64 {
+        let mut child = role("60");
+        std::thread::sleep(Duration::from_millis(2 * round));
+        child.kill().unwrap();
+        child.wait().unwrap();
+        left_in_creation += usize::from(stuck_files() > 0);
+        let next = role("0.3").wait_with_output().unwrap();
+        assert!(
+            next.status.success(),
+            "round {round}: the next start failed: {}",
+            String::from_utf8_lossy(&next.stderr)
+        );
+    }
+    println!(
+        "40 kills in the creation window: {left_in_creation} left a service in creation, every next start succeeded"
+    );
+    assert!(left_in_creation > 0, "no kill landed inside a service creation");
+}
+
+#[test]
+fn stopping_and_continuing_every_role_ends_none_and_restarts_none() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let endpoint = Endpoint {
+        service_prefix: format!("faultstop{}", std::process::id()),
+        domain: Some(TEST_DOMAIN.to_string()),
+    };
+    let map = ["--kind", "rough", "--seed", "3", "--size-m", "6"]
+        .map(String::from)
+        .to_vec();
+    let mission = ["--start", "1,1", "--goal", "5,5"].map(String::from).to_vec();
+    let mut sim = map.clone();
+    sim.extend(mission.clone());
+    sim.extend(["--speed-up".to_string(), "20".to_string()]);
+    let options = LaunchOptions {
+        exe: exe(),
+        endpoint: endpoint.clone(),
+        common_args: Vec::new(),
+        role_args: [mission, Vec::new(), map, sim],
+        goal_m: [5.0, 5.0],
+        timeout: Duration::from_secs(300),
+        stop_grace: Duration::from_secs(10),
+        no_path_timeout: Duration::from_secs(60),
+    };
+    let stopper = std::thread::spawn(move || {
+        let node = endpoint.node("slipnav-faulttest-stopper").unwrap();
+        let beats: Vec<_> = ROLES
+            .iter()
+            .map(|role| open_health_receiver(&node, &endpoint, role).unwrap())
+            .collect();
+        let mut stopped = 0;
+        for (role, receiver) in ROLES.iter().zip(&beats) {
+            let end = monotonic_ns() + STARTUP.as_nanos() as u64;
+            let mut pid = None;
+            while pid.is_none() && monotonic_ns() < end {
+                while let Some(beat) = receiver.receive().unwrap() {
+                    pid = Some(beat.pid);
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            let pid = pid.unwrap_or_else(|| panic!("no heartbeat of {role}"));
+            let pid = rustix::process::Pid::from_raw(pid as i32).unwrap();
+            for _ in 0..3 {
+                rustix::process::kill_process(pid, rustix::process::Signal::STOP).unwrap();
+                std::thread::sleep(Duration::from_millis(300));
+                rustix::process::kill_process(pid, rustix::process::Signal::CONT).unwrap();
+                std::thread::sleep(Duration::from_millis(300));
+                stopped += 1;
+            }
+        }
+        stopped
+    });
+    let record = launch(&options, &mut |_| {}).unwrap();
+    let stopped = stopper.join().unwrap();
+    println!(
+        "{stopped} stops and continues: {} restarts, exits {:?}, reached the goal: {}",
+        record.role_restarts, record.role_exits, record.reached_goal
+    );
+    assert_eq!(stopped, 12);
+    assert!(
+        record.role_exits.is_empty(),
+        "a role exited: {:?}",
+        record.role_exits
+    );
+    assert_eq!(record.role_restarts, 0);
+    assert!(record.reached_goal, "{record:?}");
 }
