@@ -35,7 +35,7 @@ pub struct Exit {
 
 impl Exit {
     /// An error that exits with `code`.
-    pub fn new(code: u8, message: impl Into<String>) -> Box<dyn std::error::Error> {
+    pub fn boxed(code: u8, message: impl Into<String>) -> Box<dyn std::error::Error> {
         Box::new(Self {
             code,
             message: message.into(),
@@ -44,7 +44,7 @@ impl Exit {
 
     /// A refused configuration ([`slipnav::nodes::EXIT_CONFIGURATION`]).
     pub fn configuration(e: impl std::fmt::Display) -> Box<dyn std::error::Error> {
-        Self::new(slipnav::nodes::EXIT_CONFIGURATION, e.to_string())
+        Self::boxed(slipnav::nodes::EXIT_CONFIGURATION, e.to_string())
     }
 }
 

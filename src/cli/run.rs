@@ -204,7 +204,7 @@ fn failure(record: &RunRecord, args: &RunArgs, goal_m: [f64; 2]) -> Option<Box<d
     } else {
         "the run stopped before the goal".to_string()
     };
-    Some(Exit::new(code, message))
+    Some(Exit::boxed(code, message))
 }
 
 fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64) -> CliResult {
@@ -271,23 +271,20 @@ fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64
     Ok(())
 }
 
+/// The profile, the true map, the start and the goal of a checked run.
+type CheckedRun = (
+    slipnav::config::Profile,
+    slipnav::terrain::Dem,
+    [f64; 2],
+    [f64; 2],
+);
+
 /// Checks everything the roles would refuse, before any starts: the
 /// options, the profiles, the map, and the mission with the library's
 /// checks (start and goal on the map, on data, usable within the pose
 /// limits: `plan::check_on_data`, `plan::check_usable_ends`; the simulated
 /// rover's pose at the start on the true terrain).
-fn check_run(
-    args: &RunArgs,
-    profile_path: Option<&Path>,
-) -> Result<
-    (
-        slipnav::config::Profile,
-        slipnav::terrain::Dem,
-        [f64; 2],
-        [f64; 2],
-    ),
-    Box<dyn std::error::Error>,
-> {
+fn check_run(args: &RunArgs, profile_path: Option<&Path>) -> Result<CheckedRun, Box<dyn std::error::Error>> {
     let profile = load_profile(profile_path)?;
     for (name, s) in [
         ("timeout-s", args.timeout_s),
