@@ -122,7 +122,7 @@
 
 #define SLIPNAV_SIZE_WAYPOINT 16
 
-#define SLIPNAV_SIZE_PLAN_HEADER 248
+#define SLIPNAV_SIZE_PLAN_HEADER 272
 
 #define SLIPNAV_SIZE_HEARTBEAT 248
 
@@ -470,6 +470,14 @@ typedef struct SlipnavPlanHeader {
   uint64_t refused_goal_seq;
   double refused_goal_x_m;
   double refused_goal_y_m;
+  // [`map_digest`] of the planner's whole map as it planned.
+  uint64_t map_digest;
+  // Times the planner recomputed every edge of its map (its first build
+  // included): a map change it could not apply incrementally.
+  uint64_t map_rebuilds;
+  // Cells of the planner's map observed in patches (true terrain), which
+  // a full map never overwrites.
+  uint64_t observed_cells;
 } SlipnavPlanHeader;
 
 // `slipnav/health/<role>`: a role's heartbeat.
