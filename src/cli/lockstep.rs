@@ -5,23 +5,22 @@
 //! the CPU allows.
 
 use super::CliResult;
-use super::common::{load_map, load_profile, map_label, mission, outln, write_json};
+use super::Exit;
+use super::common::{map_label, outln, write_json};
 use super::picture;
-use super::run::{RunArgs, record_json};
+use super::run::{RunArgs, check_run, failure, record_json};
 use slipnav::config::Profile;
 use slipnav::nodes::producer_core::RevealRule;
-use slipnav::study::{MAX_SIM_TIME_S, Mission};
+use slipnav::study::{MAX_SIM_TIME_S, Mission, NO_PATH_LIMIT_S};
 use std::path::Path;
 
 pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
-    let profile = load_profile(profile_path)?;
-    args.sim.check()?;
+    // The same checks and exit statuses as the four-process run.
+    let (profile, dem, start_m, goal_m) = check_run(args, profile_path).map_err(Exit::configuration)?;
     let truth = match &args.sim.truth {
         Some(path) => Profile::load(path)?,
         None => profile.clone(),
     };
-    let dem = load_map(&args.map, &profile)?;
-    let (start_m, goal_m) = mission(&args.mission, &profile);
     let mission = Mission {
         traversability: profile.traversability.clone(),
         cost_model: args.cost,
@@ -61,6 +60,8 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         "reached the goal"
     } else if record.stuck {
         "stuck (its pose on the true terrain became invalid)"
+    } else if record.no_path.is_some() {
+        "held: no path to the goal"
     } else {
         "timed out before the goal (sim time limit)"
     };
@@ -95,8 +96,26 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     );
     drawn?;
     outln!("picture: {}", args.svg.display());
-    if !record.reached_goal {
-        return Err(format!("the rover did not reach the goal: {outcome}").into());
+    if record.timed_out {
+        return Err(Exit::boxed(
+            super::run::EXIT_TIMEOUT,
+            format!(
+                "timed out after {MAX_SIM_TIME_S} s of sim time before the goal ({:.2} m driven)",
+                record.distance_m
+            ),
+        ));
     }
-    Ok(())
+    if record.no_path.is_some() {
+        return Err(Exit::boxed(
+            super::run::EXIT_NO_PATH,
+            format!(
+                "no path to the goal ({}, {}) m for {NO_PATH_LIMIT_S} s of sim time",
+                goal_m[0], goal_m[1]
+            ),
+        ));
+    }
+    match failure(record, args, goal_m) {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
 }

@@ -19,14 +19,14 @@ use super::estimator::{message_of, sample_of};
 use super::launcher::{RunRecord, track_point};
 use super::planner::{PlannerCore, PlannerInput, PlannerOptions};
 use super::producer_core::{MapProducerCore, RevealRule};
-use super::sim_rover::{state_message, wheels_message};
+use super::sim_rover::{PlanFollower, state_message, wheels_message};
 use crate::estimate::{EstimatorConfig, SlipEstimator};
 use crate::model::{CurveSet, RoverParams};
-use crate::sim::{DriveStats, RoverStatus, SimConfig, SimRover};
+use crate::sim::{DriveStats, SimConfig, SimRover};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
     MAP_KIND_FULL, MAP_KIND_PATCH, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER,
-    Stamp,
+    ROVER_ARRIVED, ROVER_STUCK, Stamp, Waypoint,
 };
 use std::borrow::Cow;
 use thiserror::Error;
@@ -58,6 +58,8 @@ pub struct LockstepOptions {
     pub heading_rad: f64,
     /// Give up after this much sim time, seconds.
     pub max_sim_time_s: f64,
+    /// Every plan `NO_PATH` for this much sim time ends the run, seconds.
+    pub no_path_limit_s: f64,
 }
 
 /// A lockstep run could not start.
@@ -126,7 +128,10 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
     let max_steps = (options.max_sim_time_s / options.sim.dt_s).ceil().max(0.0) as u64;
     let mut record = RunRecord::default();
     let mut elevations: Vec<f32> = Vec::with_capacity(producer.known().cell_count());
-    let mut waypoints: Vec<[f64; 2]> = Vec::with_capacity(producer.known().cell_count());
+    let mut waypoints: Vec<Waypoint> = Vec::with_capacity(producer.known().cell_count());
+    let mut follower = PlanFollower::default();
+    // Since when (loop clock) every plan said NO_PATH, and why.
+    let mut no_path: Option<(f64, u32)> = None;
     let mut planner_curve = -1i32;
     let mut plan_seq = 0u64;
     let mut send_full = true;
@@ -136,6 +141,7 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
     let (producer_id, estimator_id) = (1u128, 2u128);
     while steps <= max_steps {
         let now_ns = CLOCK_ORIGIN_NS + steps * dt_ns;
+        let clock_s = steps as f64 * options.sim.dt_s;
         let (truth, reading) = sim.step();
         stats = truth.stats;
         let state = state_message(&truth, state_stamps.next(now_ns, truth.time_s), plan_seq);
@@ -199,25 +205,33 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
             plan_seq = plan_stamps.next(now_ns, truth.time_s).seq;
             record.plans_seen += 1;
             record.replans = header.replan_count;
-            let count = header.waypoint_count as usize;
-            if header.status & PLAN_VALID != 0 && count > 0 {
-                waypoints.clear();
-                waypoints.extend((0..count).map(|i| {
-                    let w = planner.waypoint(i);
-                    [f64::from(w.x_m), f64::from(w.y_m)]
-                }));
-                if record.first_plan.is_empty() {
-                    record.first_plan = waypoints.clone();
-                }
-                sim.set_path(waypoints.iter().copied());
-            } else if header.status & PLAN_NO_PATH != 0 {
-                sim.set_path(std::iter::empty());
+            waypoints.clear();
+            waypoints.extend((0..header.waypoint_count as usize).map(|i| planner.waypoint(i)));
+            if record.first_plan.is_empty() && header.status & PLAN_VALID != 0 {
+                record.first_plan = waypoints
+                    .iter()
+                    .map(|w| [f64::from(w.x_m), f64::from(w.y_m)])
+                    .collect();
             }
+            follower.take(&mut sim, &header, &waypoints);
+            // On the loop's clock: a rover that never got a path has no sim time.
+            no_path = if header.status & PLAN_NO_PATH != 0 {
+                Some((no_path.map_or(clock_s, |(since, _)| since), header.no_path_reason))
+            } else {
+                None
+            };
             if header.selected_curve != planner_curve {
                 planner_curve = header.selected_curve;
                 record.curve_changes.push(track_point(&state, planner_curve));
             }
         }
+        if let Some((since, reason)) = no_path
+            && clock_s - since >= options.no_path_limit_s
+        {
+            record.no_path = Some(reason);
+        }
+        let mut state = state;
+        follower.after_step(&mut sim, &mut state);
         let moved = record
             .track
             .last()
@@ -231,19 +245,20 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
         record.true_slip_max = stats.slip_max();
         record.true_slip_rate_mean_abs_per_s = stats.rate_mean_abs_per_s();
         steps += 1;
-        match truth.status {
-            RoverStatus::Arrived => {
+        match state.status {
+            ROVER_ARRIVED => {
                 record.reached_goal = true;
                 break;
             }
-            RoverStatus::Stuck => {
+            ROVER_STUCK => {
                 record.stuck = true;
                 break;
             }
+            _ if record.no_path.is_some() => break,
             _ => {}
         }
     }
-    record.timed_out = !(record.reached_goal || record.stuck);
+    record.timed_out = !(record.reached_goal || record.stuck || record.no_path.is_some());
     record.rejected_by_reason = *planner.rejected();
     record.rejected_inputs = record.rejected_by_reason.iter().sum();
     Ok(LockstepRun { record, stats, steps })

@@ -28,6 +28,10 @@ use serde::{Deserialize, Serialize};
 /// mission takes about 2,400 s).
 pub const MAX_SIM_TIME_S: f64 = 20_000.0;
 
+/// Sim time of `NO_PATH` plans after which a lockstep run ends, seconds
+/// (the rover could have driven 1.6 m meanwhile).
+pub const NO_PATH_LIMIT_S: f64 = 100.0;
+
 /// One mission in lockstep: the planner's belief and cost, the true sand
 /// and terrain, and the seeds. `slipnav run --lockstep` and every study
 /// run build their loop through this.
@@ -83,6 +87,7 @@ impl Mission<'_> {
             },
             heading_rad: (self.goal_m[1] - self.start_m[1]).atan2(self.goal_m[0] - self.start_m[0]),
             max_sim_time_s: self.max_sim_time_s,
+            no_path_limit_s: NO_PATH_LIMIT_S,
         }
     }
 
