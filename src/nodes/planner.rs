@@ -1297,10 +1297,12 @@ pub fn run(options: &PlannerOptions, run: &RoleRun<'_>) -> Result<(), RoleError>
             let Some((origin, goal)) = goals.receive_with_origin()? else {
                 break;
             };
+            // Taken in now: the wake-up's time may lie before a full build
+            // that a goal published meanwhile would look "in the future" to.
             let input = PlannerInput::Goal {
                 origin,
                 goal,
-                received_ns,
+                received_ns: monotonic_ns(),
             };
             let _ = feed(&mut core, input, &mut recorder);
         }
