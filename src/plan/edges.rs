@@ -155,10 +155,16 @@ impl EdgeEvaluator {
         else {
             return EdgeRecord::NONE;
         };
+        // The rover turns in place at the source to face the edge: without
+        // a valid pose there (a wheel off the map or on no-data) it could
+        // not, so the edge does not exist either.
+        let Some(pose_from) = pose_of(row, col, dir) else {
+            return EdgeRecord::NONE;
+        };
         // The sand's prediction depends on both poses and the length: the
         // record carries the slip, computed from the exact poses.
         if self.table.records_carry_slip() {
-            let from = pose_of(row, col, dir).map(|p| p.pitch_rad);
+            let from = Some(pose_from.pitch_rad);
             let length = step_length_m(dir, dem.resolution_m());
             return self.table.encode_slip(
                 pose_to,
@@ -168,7 +174,7 @@ impl EdgeEvaluator {
         // The source pose only chooses the curves of the mean in mode
         // `signed`; the comparison is made on the exact poses.
         let climbing = !self.table.needs_climb_bit()
-            || climb_not_decreasing(pose_of(row, col, dir).map(|p| p.pitch_rad), pose_to.pitch_rad);
+            || climb_not_decreasing(Some(pose_from.pitch_rad), pose_to.pitch_rad);
         self.table.encode(pose_to, climbing)
     }
 
@@ -230,7 +236,11 @@ impl EdgeEvaluator {
         }
         let pose_to = Self::pose_for(dem, t, to.0, to.1, dir);
         let source = TransientWindow::source_at(window, dem.cell_centre_m(to.0, to.1));
-        let pitch_from = Self::pose_for(dem, t, row, col, dir).map(|p| p.pitch_rad);
+        // As in `record_with`: no valid pose at the source, no edge.
+        let Some(pitch_from) = Self::pose_for(dem, t, row, col, dir).map(|p| p.pitch_rad) else {
+            return f32::INFINITY;
+        };
+        let pitch_from = Some(pitch_from);
         let length = step_length_m(dir, dem.resolution_m());
         t.edge_from_poses(self.model(), length, pitch_from, pose_to, source)
             .map_or(f32::INFINITY, |e| round_up_f32(e.cost))
@@ -537,5 +547,23 @@ mod tests {
         );
         assert_eq!(TransientWindow::source_at(Some(&w), [1.4, 1.4]), SlipSource::Mean);
         assert_eq!(TransientWindow::source_at(None, [1.0, 1.0]), SlipSource::Mean);
+    }
+
+    #[test]
+    fn an_edge_needs_a_pose_at_its_source_where_the_rover_turns_to_face_it() {
+        // Level ground: every pose is within the limits; only the map's edge
+        // makes one invalid. Facing east (direction 0) the rear wheels stand
+        // 0.2 m behind the cell: at x = 0.1 m they are off the map.
+        let dem = Dem::flat(20, 20, 0.1, 0.0).unwrap();
+        let t = crate::config::Profile::builtin().unwrap().traversability;
+        let e = EdgeEvaluator::new(&t, CostModel::Classical, 0.1);
+        let t = e.traversability();
+        assert!(EdgeEvaluator::pose_for(&dem, t, 10, 1, 0).is_none());
+        assert!(EdgeEvaluator::pose_for(&dem, t, 10, 2, 0).is_some());
+        // The destination's pose is valid, the source's is not: no edge.
+        assert!(!e.record(&dem, (10, 1), 0).exists());
+        assert_eq!(e.compute_edge_exact(&dem, None, (10, 1), 0), f32::INFINITY);
+        assert!(e.record(&dem, (10, 2), 0).exists());
+        assert!(e.compute_edge_exact(&dem, None, (10, 2), 0).is_finite());
     }
 }

@@ -766,7 +766,8 @@ mod tests {
             ((30, 30), false),
             ((4, 4), true),
             ((3, 3), false),
-            ((2, 1), false),
+            // (Not (2, 1): no pose of the rover fits there, so no edge leaves it.)
+            ((3, 2), false),
         ] {
             if fresh {
                 p.restart_search();
