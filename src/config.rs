@@ -211,6 +211,8 @@ pub mod bounds {
     pub const RISK_STD: Range = Range::closed(0.0, MAX_RISK_STD);
     /// `rho`, the scale of the proposed cost's roll term.
     pub const ROLL_SCALE: Range = Range::closed(0.0, 10.0);
+    /// `w_t`, the weight of the proposed cost's turn term.
+    pub const TURN_WEIGHT: Range = Range::closed(0.0, 100.0);
     /// Side of the default map, m.
     pub const MAP_SIZE_M: Range = Range::above(0.0, 100_000.0);
     /// Cell size of the default map, m.
@@ -290,6 +292,7 @@ struct CostFile {
     slip_prediction: String,
     slip_objective: String,
     roll_scale: f64,
+    turn_weight: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -602,6 +605,7 @@ impl Profile {
             slip_prediction,
             slip_objective,
             roll_scale: c.number("cost.roll-scale", k.roll_scale, ROLL_SCALE)?,
+            turn_weight: c.number("cost.turn-weight", k.turn_weight, TURN_WEIGHT)?,
         };
         let mut curves = Vec::with_capacity(file.curves.len());
         for (i, cf) in file.curves.iter().enumerate() {
@@ -741,6 +745,7 @@ impl Profile {
                 slip_prediction: k.slip_prediction.name().to_string(),
                 slip_objective: k.slip_objective.name().to_string(),
                 roll_scale: k.roll_scale,
+                turn_weight: k.turn_weight,
             },
             map: MapFile {
                 size_m: m.size_m,

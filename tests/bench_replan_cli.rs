@@ -65,7 +65,7 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
     assert_eq!(j["cost_mismatches"], 0);
     assert_eq!(j["cache_mismatches"], 0);
     // 60 B per cell, 2-bit source codes, 1-bit marks, 20 B per row, 512
-    // pose-cache slots of 32 B, the slip tables (4 mean sets, 10 curves) and the record
+    // pose-cache slots of 32 B, the slip tables (5 mean sets, 10 curves) and the record
     // worker (the profile's default of 2 threads).
     assert_eq!(
         j["reserved_bytes"],
@@ -74,7 +74,7 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
             + (96 * 96usize).div_ceil(64) * 8
             + 20 * 96
             + 512 * 32
-            + 14 * (4097 * 4 + 8)
+            + 15 * (4097 * 4 + 8)
             + worker_bytes(96)
     );
     assert_eq!(j["scenario"], "ahead");
@@ -157,7 +157,7 @@ fn a_budget_below_the_map_is_refused_at_start_in_one_line() {
         + 128 * 128 / 8
         + 20 * 128
         + 1024 * 32
-        + 14 * (4097 * 4 + 8)
+        + 15 * (4097 * 4 + 8)
         + worker_bytes(128);
     assert!(err.contains(&format!("{needed} bytes")), "{err}");
     assert!(err.contains("524288 bytes"), "{err}");

@@ -1,7 +1,7 @@
 //! Edge costs, eq. 8 and 16 as fixed by MODEL.md section 4, and the slip an
 //! edge is expected to cause (section 3).
 //!
-//! proposed:  `c = l (w_d + W_s g(s_j) / N_s + rho (1 - W_s) |roll| / N_roll)`
+//! proposed:  `c = l (w_d + W_s g(s_j) / N_s + rho (1 - W_s) |roll| / N_roll + w_t J_j)`
 //! classical: `c = l (w_d + W_roll |roll| / N_roll + W_pitch |pitch| / N_pitch)`
 //! with `N_roll = max_roll`, `N_pitch = max_pitch`. An edge whose pose at
 //! the destination is invalid or beyond the limits does not exist.
@@ -13,7 +13,12 @@
 //! ([`SlipPrediction::Steady`], [`SlipPrediction::Sand`]; MODEL.md section
 //! 8), slip over driving time ([`SlipObjective::Time`]: `g(s) = s / (1 - s)`,
 //! since an edge of length `l` takes `l / (r w (1 - s))` to drive), and the
-//! roll term's scale `rho` (`cost.roll-scale`).
+//! roll term's scale `rho` (`cost.roll-scale`), and the turn term `w_t J_j`
+//! (`cost.turn-weight`, 0 in the paper's cost): `J_j` is the slip jump a
+//! 45 degree turn in place causes at the destination pose,
+//! `(pi / 4) |ds0/dtheta| |roll|` ([`crate::model::sand::turn_exposure`]),
+//! since the rover turns in place at every cell and a turn on a cross
+//! slope changes its pitch by about `|roll|` times the turn.
 //!
 //! Deviation, stated in MODEL.md: the paper's eq. 8 has no length term; the
 //! length factor and `w_d` make the heuristic `w_d * euclid` admissible and
@@ -22,7 +27,7 @@
 use super::curve::{CurveMode, CurveSet, SlipStats};
 use super::pose::{Heights, Pose, pose_facing};
 use super::rover::RoverParams;
-use super::sand::{quasi_static_slip, quasi_static_spread, steady_slip};
+use super::sand::{quasi_static_slip, quasi_static_spread, steady_slip, turn_exposure};
 use crate::config::Range;
 use thiserror::Error;
 
@@ -172,6 +177,9 @@ pub struct CostParams {
     /// `rho`, the scale of the proposed cost's roll term `(1 - W_s) |roll| /
     /// N_roll`; 1 = the paper's cost, 0 = no roll term.
     pub roll_scale: f64,
+    /// `w_t`, the weight of the turn term (the slip jump of a 45 degree
+    /// turn at the destination, per metre); 0 = the paper's cost.
+    pub turn_weight: f64,
 }
 
 /// A model parameter outside its plausible range ([`crate::config::bounds`]).
@@ -233,6 +241,15 @@ impl CostParams {
         )?;
         in_range("cost.risk_std", self.risk_std, RISK_STD)?;
         in_range("cost.roll_scale", self.roll_scale, ROLL_SCALE)?;
+        in_range("cost.turn_weight", self.turn_weight, TURN_WEIGHT)?;
+        // A sand record carries its slip in place of the pitch, which the
+        // turn term's table reads.
+        if self.turn_weight > 0.0 && self.slip_prediction == SlipPrediction::Sand {
+            return Err(ParamError::OutOfRange {
+                name: "cost.turn_weight",
+                reason: "must be 0 with slip-prediction \"sand\" (use \"steady\" or \"curves\")".to_string(),
+            });
+        }
         Ok(self)
     }
 
@@ -289,7 +306,8 @@ pub fn climb_not_decreasing(pitch_from_rad: Option<f64>, pitch_to_rad: f64) -> b
     }
 }
 
-/// Edge cost from the destination pose and slip; `None` beyond the limits.
+/// Edge cost from the destination pose, its slip and its turn exposure
+/// `J_j`; `None` beyond the limits.
 #[inline]
 pub fn edge_cost(
     model: CostModel,
@@ -297,6 +315,7 @@ pub fn edge_cost(
     length_m: f64,
     pose_to: Pose,
     slip_to: f64,
+    turn_exposure: f64,
 ) -> Option<f64> {
     if !params.within_limits(pose_to) {
         return None;
@@ -308,6 +327,7 @@ pub fn edge_cost(
             params.w_distance
                 + params.w_slip * params.slip_objective.term(slip_to) / params.n_slip
                 + params.roll_scale * (1.0 - params.w_slip) * roll / params.max_roll_rad
+                + params.turn_weight * turn_exposure
         }
         CostModel::Classical => {
             params.w_distance
@@ -504,7 +524,13 @@ impl Traversability {
             CostModel::Proposed => self.edge_slip(pitch_from_rad, pose.pitch_rad, length_m, source),
             CostModel::Classical => 0.0,
         };
-        let cost = edge_cost(model, &self.cost, length_m, pose, slip)?;
+        let turn = match model {
+            CostModel::Proposed if self.cost.turn_weight > 0.0 => {
+                turn_exposure(&self.curves, &self.rover, pose.pitch_rad, pose.roll_rad)
+            }
+            _ => 0.0,
+        };
+        let cost = edge_cost(model, &self.cost, length_m, pose, slip, turn)?;
         Some(EdgeEval { cost, slip, pose })
     }
 }
@@ -528,6 +554,7 @@ mod tests {
             slip_prediction: SlipPrediction::Curves,
             slip_objective: SlipObjective::Distance,
             roll_scale: 1.0,
+            turn_weight: 0.0,
         }
     }
 
@@ -573,6 +600,15 @@ mod tests {
             }),
             "cost.risk_std"
         );
+        // The turn term reads the pitch that a sand record does not carry.
+        assert_eq!(
+            refused(CostParams {
+                turn_weight: 1.0,
+                slip_prediction: SlipPrediction::Sand,
+                ..params()
+            }),
+            "cost.turn_weight"
+        );
         let rover = crate::model::rover::paper_rover();
         assert_eq!(rover.checked(), Ok(rover));
         let long = RoverParams {
@@ -610,10 +646,10 @@ mod tests {
         };
         let l = 0.1 * 2f64.sqrt();
         // proposed: l (0.2 + 0.5 * 0.3 + 0.5 * 0.5) = l * 0.6
-        let c = edge_cost(CostModel::Proposed, &p, l, pose, 0.3).unwrap();
+        let c = edge_cost(CostModel::Proposed, &p, l, pose, 0.3, 0.0).unwrap();
         assert!((c - l * 0.6).abs() < 1e-12);
         // classical: l (0.2 + 0.5 * 0.5 + 0.5 * 0.25) = l * 0.575
-        let c = edge_cost(CostModel::Classical, &p, l, pose, 0.3).unwrap();
+        let c = edge_cost(CostModel::Classical, &p, l, pose, 0.3, 0.0).unwrap();
         assert!((c - l * 0.575).abs() < 1e-12);
     }
 
@@ -629,13 +665,13 @@ mod tests {
             pitch_rad: 0.0,
         };
         for model in [CostModel::Proposed, CostModel::Classical] {
-            assert_eq!(edge_cost(model, &p, 0.1, steep, 0.0), None);
-            assert_eq!(edge_cost(model, &p, 0.1, tilted, 0.0), None);
+            assert_eq!(edge_cost(model, &p, 0.1, steep, 0.0, 0.0), None);
+            assert_eq!(edge_cost(model, &p, 0.1, tilted, 0.0, 0.0), None);
             let at_limit = Pose {
                 roll_rad: 10f64.to_radians(),
                 pitch_rad: 0.0,
             };
-            assert!(edge_cost(model, &p, 0.1, at_limit, 0.0).is_some());
+            assert!(edge_cost(model, &p, 0.1, at_limit, 0.0, 0.0).is_some());
         }
     }
 
@@ -647,7 +683,7 @@ mod tests {
             pitch_rad: 0.0,
         };
         for model in [CostModel::Proposed, CostModel::Classical] {
-            assert!((edge_cost(model, &p, 0.1, level, 0.0).unwrap() - 0.02).abs() < 1e-15);
+            assert!((edge_cost(model, &p, 0.1, level, 0.0, 0.0).unwrap() - 0.02).abs() < 1e-15);
         }
     }
 

@@ -64,6 +64,12 @@ impl RoverParams {
         self.l_front_m + self.l_rear_m
     }
 
+    /// Radius of the circle the wheels sweep when the rover turns in place:
+    /// the body centre to its farthest wheel contact, metres.
+    pub fn turning_radius_m(&self) -> f64 {
+        self.l_front_m.max(self.l_rear_m).hypot(self.track_m / 2.0)
+    }
+
     /// Wheel rim speed `r w`, m/s.
     pub fn rim_speed_m_s(&self) -> f64 {
         self.wheel_radius_m * self.wheel_angular_velocity_rad_s

@@ -94,6 +94,25 @@ pub fn steady_slip(curves: &CurveSet, rover: &RoverParams, pitch_rad: f64) -> f6
     quasi_static_slip(curves, rover, pitch_rad, 0.0)
 }
 
+/// Step of the central difference in [`steady_slip_slope`], radians.
+pub const SLOPE_STEP_RAD: f64 = 1e-4;
+
+/// `ds0/dtheta`: how fast the steady slip changes with pitch, per radian
+/// (a central difference over [`SLOPE_STEP_RAD`] either side).
+pub fn steady_slip_slope(curves: &CurveSet, rover: &RoverParams, pitch_rad: f64) -> f64 {
+    (steady_slip(curves, rover, pitch_rad + SLOPE_STEP_RAD)
+        - steady_slip(curves, rover, pitch_rad - SLOPE_STEP_RAD))
+        / (2.0 * SLOPE_STEP_RAD)
+}
+
+/// The slip jump a turn in place of 45 degrees causes at a pose of
+/// `pitch_rad` and `roll_rad`: turning by `dh` on a slope changes the pitch
+/// by about `|roll| dh` (the slope's cross component), so the steady slip by
+/// `|ds0/dtheta| |roll| dh`, with `dh = pi / 4` for a grid path's turn.
+pub fn turn_exposure(curves: &CurveSet, rover: &RoverParams, pitch_rad: f64, roll_rad: f64) -> f64 {
+    std::f64::consts::FRAC_PI_4 * steady_slip_slope(curves, rover, pitch_rad).abs() * roll_rad.abs()
+}
+
 /// The slip rate (1/s) that the terrain imposes on a rover driving at
 /// `speed_m_s` from steady slip `s0_from` to `s0_to`, `length_m` further on.
 pub fn imposed_rate_per_s(s0_from: f64, s0_to: f64, length_m: f64, speed_m_s: f64) -> f64 {
@@ -154,6 +173,26 @@ mod tests {
         // A steady 6 degree climb slips far more than level ground.
         assert!(steady_slip(curves, rover, pitch) > 0.4);
         assert!(steady_slip(curves, rover, 0.0) < 0.1);
+    }
+
+    #[test]
+    fn turning_exposes_the_rover_where_slip_follows_pitch_and_the_ground_is_cross_sloped() {
+        let t = Profile::builtin().unwrap().traversability;
+        let (curves, rover) = (t.curves(), t.rover());
+        let climb = -6f64.to_radians();
+        // On a climb the sand's slip rises with pitch; on a descent it is 0.
+        assert!(steady_slip_slope(curves, rover, climb) < -1.0);
+        assert!(steady_slip_slope(curves, rover, 6f64.to_radians()).abs() < 1e-6);
+        let roll = 3f64.to_radians();
+        let by_hand = std::f64::consts::FRAC_PI_4 * steady_slip_slope(curves, rover, climb).abs() * roll;
+        assert!((turn_exposure(curves, rover, climb, -roll) - by_hand).abs() < 1e-12);
+        // No cross slope, no exposure.
+        assert_eq!(turn_exposure(curves, rover, climb, 0.0), 0.0);
+        // The slope by hand: a 45 degree turn at 3 degrees of roll changes the
+        // pitch by about 2.4 degrees; compare the steady slips directly.
+        let turned = climb - std::f64::consts::FRAC_PI_4 * roll;
+        let jump = (steady_slip(curves, rover, turned) - steady_slip(curves, rover, climb)).abs();
+        assert!((jump - by_hand).abs() < 0.2 * by_hand, "{jump} vs {by_hand}");
     }
 
     #[test]

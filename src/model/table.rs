@@ -23,6 +23,8 @@
 //!   pitch holds it: its record carries the predicted slip itself, computed
 //!   from the exact f64 poses, as a 16-bit code in place of the pitch
 //!   (steps of 1/65535, within 7.7e-6). Its edges need no table.
+//! - **The turn term** `w_t (pi/4) |ds0/dtheta| |roll|` has its own set of
+//!   `(pi/4) |ds0/dtheta|` by pitch, times the record's `|roll|`.
 //! - **The objective** `g(s)` ([`SlipObjective`]) is applied to the slip
 //!   after the interpolation; with the time objective the error of the slip
 //!   term grows by `g'(s) = 1 / (1 - s)^2` (4 at s = 0.5).
@@ -50,10 +52,12 @@ const CODES_PER_NODE_SHIFT: u32 = 4;
 /// Nodes per set: one every 16 codes, plus the end node.
 pub const TABLE_NODES: usize = ((PITCH_CODE_MAX >> CODES_PER_NODE_SHIFT) + 2) as usize;
 /// Mean sets before the single-curve sets: positive, negative, every
-/// curve, the sand's steady slip.
-const MEAN_SETS: usize = 4;
+/// curve, the sand's steady slip; then the turn term's `(pi/4) |ds0/dtheta|`.
+const MEAN_SETS: usize = 5;
 /// The mean set of [`SlipPrediction::Steady`].
 const STEADY_SET: u32 = 3;
+/// The set of the turn term's pitch factor (times `|roll|`: the term).
+const TURN_SET: usize = 4;
 /// Slip codes of a [`SlipPrediction::Sand`] record: `0..=SLIP_CODE_MAX` over [0, 1].
 const SLIP_CODE_MAX: u32 = PITCH_CODE_MAX;
 /// Bound on `|table slip term - exact slip term|` at `kappa = 0` for curves
@@ -165,6 +169,8 @@ struct HotWeights {
     classical_pitch_per_rad: f32,
     max_pitch_rad: f32,
     pitch_step_rad: f32,
+    /// `w_t` per roll code (the turn term), 0 without it.
+    turn_per_code: f32,
 }
 
 /// The set index that means "the mean set of the record's signed-mode bit".
@@ -247,6 +253,10 @@ impl CostTable {
             classical_pitch_per_rad: self.classical_pitch_per_rad as f32,
             max_pitch_rad: self.max_pitch_rad as f32,
             pitch_step_rad: self.pitch_step_rad as f32,
+            turn_per_code: match model {
+                CostModel::Proposed => (c.turn_weight * roll_step_rad) as f32,
+                CostModel::Classical => 0.0,
+            },
         };
         self.fill_curve_sets(traversability);
         self.fill_mean_sets(traversability, c.risk_std);
@@ -292,6 +302,9 @@ impl CostTable {
             let v = super::sand::steady_slip(curves, rover, pitch)
                 + kappa * super::sand::quasi_static_spread(curves, rover, pitch, 0.0);
             self.nodes[STEADY_SET as usize * TABLE_NODES + j] = v as f32;
+            // The exposure of a unit |roll|.
+            let turn = super::sand::turn_exposure(curves, rover, pitch, 1.0);
+            self.nodes[TURN_SET * TABLE_NODES + j] = turn as f32;
         }
     }
 
@@ -434,7 +447,12 @@ impl CostTable {
                         s / (1.0 - s)
                     }
                 };
-                h.w_distance + h.slip_weight * term + h.roll_per_code * roll
+                let turn = if h.turn_per_code > 0.0 {
+                    h.turn_per_code * roll * self.interpolate(TURN_SET, record.pitch_code())
+                } else {
+                    0.0
+                };
+                h.w_distance + h.slip_weight * term + h.roll_per_code * roll + turn
             }
             CostModel::Classical => {
                 let pitch = (record.pitch_code() as f32 * h.pitch_step_rad - h.max_pitch_rad).abs();
@@ -618,11 +636,17 @@ mod tests {
         ] {
             for (objective, bound) in [(SlipObjective::Distance, 1e-4), (SlipObjective::Time, 5e-4)] {
                 let mut t = base.clone();
+                let turn_weight = if prediction == SlipPrediction::Sand {
+                    0.0
+                } else {
+                    2.0
+                };
                 t.set_cost(crate::model::CostParams {
                     slip_prediction: prediction,
                     slip_objective: objective,
                     roll_scale: 0.5,
                     w_distance: 0.05,
+                    turn_weight,
                     ..*base.cost()
                 })
                 .unwrap();

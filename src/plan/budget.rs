@@ -165,10 +165,10 @@ mod tests {
         let l = MemoryLayout::for_grid(512, 512, 10, 1);
         assert_eq!(PoseCache::bytes_for(512 * 512), 256 * 1024);
         assert_eq!(l.source_code_bytes, 512 * 512 / 4 + 512 * 512 / 8);
-        assert_eq!(l.table_bytes, 14 * (4097 * 4 + 8));
+        assert_eq!(l.table_bytes, 15 * (4097 * 4 + 8));
         assert_eq!(
             l.total_bytes(),
-            60 * 512 * 512 + 512 * 512 / 4 + 512 * 512 / 8 + 20 * 512 + 256 * 1024 + 14 * (4097 * 4 + 8)
+            60 * 512 * 512 + 512 * 512 / 4 + 512 * 512 / 8 + 20 * 512 + 256 * 1024 + 15 * (4097 * 4 + 8)
         );
         // Within 64 B per cell on the benchmark's grid, with the worker too.
         assert!(l.total_bytes() <= 64 * 512 * 512);
@@ -184,12 +184,12 @@ mod tests {
         assert_eq!(
             e,
             BudgetExceeded {
-                needed: 16_328_872,
+                needed: 16_345_268,
                 limit: 1_048_576
             }
         );
         let text = e.to_string();
-        assert!(text.contains("16328872 bytes (15.57 MiB)"), "{text}");
+        assert!(text.contains("16345268 bytes (15.59 MiB)"), "{text}");
         assert!(text.contains("1048576 bytes (1.00 MiB)"), "{text}");
     }
 }

@@ -118,7 +118,9 @@ impl EdgeEvaluator {
     }
 
     /// The pose every edge computation uses: at `(row, col)` facing
-    /// direction `dir`, `None` on a no-data cell or an invalid pose.
+    /// direction `dir`, `None` on a no-data cell, on a cell where the rover
+    /// cannot turn in place ([`can_turn_at`](Self::can_turn_at)) or for an
+    /// invalid pose.
     #[inline]
     pub fn pose_for(
         dem: &impl Heights,
@@ -127,10 +129,27 @@ impl EdgeEvaluator {
         col: usize,
         dir: usize,
     ) -> Option<Pose> {
-        if !dem.is_valid_cell(row, col) {
+        if !dem.is_valid_cell(row, col) || !Self::can_turn_at(dem, traversability, row, col) {
             return None;
         }
         traversability.pose_facing(dem, row, col, HEADING_SIN_COS[dir % DIRECTIONS])
+    }
+
+    /// Whether the rover can turn in place at a cell: the circle its wheels
+    /// sweep stays on the map. The rover turns in place at every cell of a
+    /// path, and a follower that starts from between cells heads off the
+    /// grid's eight directions; a cell nearer the map's edge than the
+    /// turning radius left the simulated rover stuck with a wheel off the
+    /// map (a stated deviation: MODEL.md section 2 judges only the pose of
+    /// the edge's own heading).
+    #[inline]
+    pub fn can_turn_at(dem: &impl Heights, traversability: &Traversability, row: usize, col: usize) -> bool {
+        let margin = traversability.rover().turning_radius_m() / dem.resolution_m();
+        let inside = |i: usize, n: usize| {
+            let v = i as f64;
+            v >= margin && v <= (n - 1) as f64 - margin
+        };
+        inside(col, dem.cols()) && inside(row, dem.rows())
     }
 
     /// The record of edge `(row, col) -> dir`, with the poses supplied by
@@ -550,20 +569,28 @@ mod tests {
     }
 
     #[test]
-    fn an_edge_needs_a_pose_at_its_source_where_the_rover_turns_to_face_it() {
-        // Level ground: every pose is within the limits; only the map's edge
-        // makes one invalid. Facing east (direction 0) the rear wheels stand
-        // 0.2 m behind the cell: at x = 0.1 m they are off the map.
+    fn a_cell_where_the_rover_cannot_turn_in_place_is_no_node() {
+        // Level ground: every pose is within the limits; only the map's
+        // edge makes one invalid. The paper rover sweeps a circle of
+        // hypot(0.2, 0.2) = 0.283 m when it turns: cells within 0.283 m of
+        // the edge (columns 0 to 2 at 0.1 m) have no pose for any heading,
+        // although facing east the wheels of column 2 stand on the map.
         let dem = Dem::flat(20, 20, 0.1, 0.0).unwrap();
         let t = crate::config::Profile::builtin().unwrap().traversability;
         let e = EdgeEvaluator::new(&t, CostModel::Classical, 0.1);
         let t = e.traversability();
-        assert!(EdgeEvaluator::pose_for(&dem, t, 10, 1, 0).is_none());
-        assert!(EdgeEvaluator::pose_for(&dem, t, 10, 2, 0).is_some());
-        // The destination's pose is valid, the source's is not: no edge.
-        assert!(!e.record(&dem, (10, 1), 0).exists());
-        assert_eq!(e.compute_edge_exact(&dem, None, (10, 1), 0), f32::INFINITY);
-        assert!(e.record(&dem, (10, 2), 0).exists());
-        assert!(e.compute_edge_exact(&dem, None, (10, 2), 0).is_finite());
+        assert!((t.rover().turning_radius_m() - 0.2f64.hypot(0.2)).abs() < 1e-12);
+        for dir in 0..DIRECTIONS {
+            assert!(EdgeEvaluator::pose_for(&dem, t, 10, 2, dir).is_none(), "{dir}");
+            assert!(EdgeEvaluator::pose_for(&dem, t, 10, 3, dir).is_some(), "{dir}");
+            assert!(EdgeEvaluator::pose_for(&dem, t, 16, 10, dir).is_some(), "{dir}");
+            assert!(EdgeEvaluator::pose_for(&dem, t, 17, 10, dir).is_none(), "{dir}");
+        }
+        // Into the band and out of it: no edge, either way.
+        assert!(!e.record(&dem, (10, 3), 4).exists());
+        assert!(!e.record(&dem, (10, 2), 0).exists());
+        assert_eq!(e.compute_edge_exact(&dem, None, (10, 2), 0), f32::INFINITY);
+        assert!(e.record(&dem, (10, 3), 0).exists());
+        assert!(e.compute_edge_exact(&dem, None, (10, 3), 0).is_finite());
     }
 }

@@ -766,8 +766,9 @@ mod tests {
             ((30, 30), false),
             ((4, 4), true),
             ((3, 3), false),
-            // (Not (2, 1): no pose of the rover fits there, so no edge leaves it.)
-            ((3, 2), false),
+            // (Not (2, 1): the rover cannot turn in place that near the
+            // map's edge, so no edge leaves it.)
+            ((3, 4), false),
         ] {
             if fresh {
                 p.restart_search();
@@ -801,14 +802,14 @@ mod tests {
                     + 512 * 512 / 8
                     + 20 * 512
                     + 256 * 1024
-                    + 14 * (4097 * 4 + 8)
+                    + 15 * (4097 * 4 + 8)
                     + WORKER_512,
                 limit: 8 * MIB
             })
         );
         let text = e.to_string();
         assert!(
-            text.contains("16666792 bytes") && text.contains("8388608 bytes"),
+            text.contains("16683188 bytes") && text.contains("8388608 bytes"),
             "{text}"
         );
     }
@@ -819,11 +820,11 @@ mod tests {
         let mut p = planner(&dem, PlannerConfig::DEFAULT);
         assert_eq!(p.reserved_bytes(), p.layout().total_bytes());
         // 1600 cells: the smallest pose cache, 256 slots of 32 B; 50 words
-        // of source codes, 25 of marks; the tables of 10 curves and 4 mean sets; the worker.
+        // of source codes, 25 of marks; the tables of 10 curves and 5 mean sets; the worker.
         assert!(p.has_worker());
         assert_eq!(
             p.reserved_bytes(),
-            60 * 1600 + 50 * 8 + 25 * 8 + 20 * 40 + 256 * 32 + 14 * (4097 * 4 + 8) + worker_bytes(40)
+            60 * 1600 + 50 * 8 + 25 * 8 + 20 * 40 + 256 * 32 + 15 * (4097 * 4 + 8) + worker_bytes(40)
         );
         // One thread: no worker, none of its bytes.
         let single = planner(

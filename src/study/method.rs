@@ -21,6 +21,7 @@
 //! | `predict` | `curves`, `steady`, `sand` | what `s_j` is (`SlipPrediction`) |
 //! | `objective` | `distance`, `time` | slip per metre or per second (`SlipObjective`) |
 //! | `roll` | number | `rho`, the scale of the proposed roll term |
+//! | `turn` | number | `w_t`, the weight of the turn term |
 //! | `prior` | `smoothed`, `truth`, or cells | what the planner knows before the rover sees it: the producer's smoothed prior, the true DEM, or a box filter of that radius |
 //! | `belief` | `profile`, `truth` | the planner's curves: its profile's, or the true sand's |
 
@@ -57,6 +58,7 @@ enum Override {
     Predict(SlipPrediction),
     Objective(SlipObjective),
     RollScale(f64),
+    TurnWeight(f64),
 }
 
 impl Method {
@@ -117,6 +119,7 @@ impl Method {
                 "window" => method.overrides.push(Override::Window(number()?)),
                 "risk" => method.overrides.push(Override::Risk(number()?)),
                 "roll" => method.overrides.push(Override::RollScale(number()?)),
+                "turn" => method.overrides.push(Override::TurnWeight(number()?)),
                 "predict" => {
                     let p = SlipPrediction::from_name(value).ok_or_else(|| {
                         format!("method {label:?}: predict must be curves, steady or sand, got {value:?}")
@@ -183,6 +186,7 @@ impl Method {
             cost.slip_prediction = SlipPrediction::Curves;
             cost.slip_objective = SlipObjective::Distance;
             cost.roll_scale = 1.0;
+            cost.turn_weight = 0.0;
         }
         if let Some(ws) = w_slip.filter(|_| self.sweeps_w_slip()) {
             cost.w_slip = ws;
@@ -198,6 +202,7 @@ impl Method {
                 Override::Predict(p) => cost.slip_prediction = p,
                 Override::Objective(o) => cost.slip_objective = o,
                 Override::RollScale(v) => cost.roll_scale = v,
+                Override::TurnWeight(v) => cost.turn_weight = v,
             }
         }
         Traversability::new(*base.rover(), cost, curves).map_err(|e| format!("method {:?}: {e}", self.label))
