@@ -293,6 +293,7 @@ struct CostFile {
     slip_objective: String,
     roll_scale: f64,
     turn_weight: f64,
+    rate_weight: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -606,6 +607,7 @@ impl Profile {
             slip_objective,
             roll_scale: c.number("cost.roll-scale", k.roll_scale, ROLL_SCALE)?,
             turn_weight: c.number("cost.turn-weight", k.turn_weight, TURN_WEIGHT)?,
+            rate_weight: c.number("cost.rate-weight", k.rate_weight, TURN_WEIGHT)?,
         };
         let mut curves = Vec::with_capacity(file.curves.len());
         for (i, cf) in file.curves.iter().enumerate() {
@@ -746,6 +748,7 @@ impl Profile {
                 slip_objective: k.slip_objective.name().to_string(),
                 roll_scale: k.roll_scale,
                 turn_weight: k.turn_weight,
+                rate_weight: k.rate_weight,
             },
             map: MapFile {
                 size_m: m.size_m,

@@ -11,7 +11,7 @@ use super::picture;
 use super::run::{RunArgs, check_run, failure, record_json};
 use slipnav::config::Profile;
 use slipnav::nodes::producer_core::RevealRule;
-use slipnav::study::{MAX_SIM_TIME_S, Mission, NO_PATH_LIMIT_S};
+use slipnav::study::{MAX_DISTANCE_FACTOR, MAX_SIM_TIME_S, Mission, NO_PATH_LIMIT_S};
 use std::path::Path;
 
 pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
@@ -62,6 +62,8 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         "stuck (its pose on the true terrain became invalid)"
     } else if record.no_path.is_some() {
         "held: no path to the goal"
+    } else if run.wandered {
+        "wandered: drove four times the straight distance without reaching the goal"
     } else {
         "timed out before the goal (sim time limit)"
     };
@@ -96,6 +98,15 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     );
     drawn?;
     outln!("picture: {}", args.svg.display());
+    if run.wandered {
+        return Err(Exit::boxed(
+            super::run::EXIT_TIMEOUT,
+            format!(
+                "the rover wandered: {:.2} m driven, {MAX_DISTANCE_FACTOR} times the straight distance, without reaching the goal",
+                record.distance_m
+            ),
+        ));
+    }
     if record.timed_out {
         return Err(Exit::boxed(
             super::run::EXIT_TIMEOUT,

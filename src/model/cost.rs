@@ -180,6 +180,11 @@ pub struct CostParams {
     /// `w_t`, the weight of the turn term (the slip jump of a 45 degree
     /// turn at the destination, per metre); 0 = the paper's cost.
     pub turn_weight: f64,
+    /// `w_r`, the weight of the rate term `|s0(theta_j) - s0(theta_i)| / l`
+    /// (the steady slip's change along the edge: the slip rate the terrain
+    /// imposes, integrated over the drive); 0 = the paper's cost. Only with
+    /// [`SlipPrediction::Sand`], whose records see both poses.
+    pub rate_weight: f64,
 }
 
 /// A model parameter outside its plausible range ([`crate::config::bounds`]).
@@ -242,12 +247,20 @@ impl CostParams {
         in_range("cost.risk_std", self.risk_std, RISK_STD)?;
         in_range("cost.roll_scale", self.roll_scale, ROLL_SCALE)?;
         in_range("cost.turn_weight", self.turn_weight, TURN_WEIGHT)?;
-        // A sand record carries its slip in place of the pitch, which the
-        // turn term's table reads.
+        in_range("cost.rate_weight", self.rate_weight, TURN_WEIGHT)?;
+        // A sand record carries its slip term in place of the pitch, which
+        // the turn term's table reads; the rate term needs both poses,
+        // which only the sand's records see.
         if self.turn_weight > 0.0 && self.slip_prediction == SlipPrediction::Sand {
             return Err(ParamError::OutOfRange {
                 name: "cost.turn_weight",
                 reason: "must be 0 with slip-prediction \"sand\" (use \"steady\" or \"curves\")".to_string(),
+            });
+        }
+        if self.rate_weight > 0.0 && self.slip_prediction != SlipPrediction::Sand {
+            return Err(ParamError::OutOfRange {
+                name: "cost.rate_weight",
+                reason: "must be 0 unless slip-prediction is \"sand\"".to_string(),
             });
         }
         Ok(self)
@@ -306,8 +319,9 @@ pub fn climb_not_decreasing(pitch_from_rad: Option<f64>, pitch_to_rad: f64) -> b
     }
 }
 
-/// Edge cost from the destination pose, its slip and its turn exposure
-/// `J_j`; `None` beyond the limits.
+/// Edge cost from the destination pose, its slip, its turn exposure `J_j`
+/// and the steady slip's change along it `|s0(theta_j) - s0(theta_i)|`;
+/// `None` beyond the limits.
 #[inline]
 pub fn edge_cost(
     model: CostModel,
@@ -316,6 +330,7 @@ pub fn edge_cost(
     pose_to: Pose,
     slip_to: f64,
     turn_exposure: f64,
+    steady_change: f64,
 ) -> Option<f64> {
     if !params.within_limits(pose_to) {
         return None;
@@ -328,6 +343,7 @@ pub fn edge_cost(
                 + params.w_slip * params.slip_objective.term(slip_to) / params.n_slip
                 + params.roll_scale * (1.0 - params.w_slip) * roll / params.max_roll_rad
                 + params.turn_weight * turn_exposure
+                + params.rate_weight * steady_change / length_m
         }
         CostModel::Classical => {
             params.w_distance
@@ -469,6 +485,21 @@ impl Traversability {
         quasi_static_slip(curves, rover, pitch_to_rad, rate)
     }
 
+    /// The slip-and-rate term per metre of a [`SlipPrediction::Sand`]
+    /// edge, what its record carries: `W_s g(s*) / N_s + w_r |s0(theta_j) -
+    /// s0(theta_i)| / l` ([`edge_cost`]'s terms that need both poses).
+    pub fn sand_term(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
+        let c = &self.cost;
+        let slip = self.sand_slip(pitch_from_rad, pitch_to_rad, length_m);
+        let change = match pitch_from_rad {
+            Some(from) if c.rate_weight > 0.0 => (steady_slip(&self.curves, &self.rover, pitch_to_rad)
+                - steady_slip(&self.curves, &self.rover, from))
+            .abs(),
+            _ => 0.0,
+        };
+        c.w_slip * c.slip_objective.term(slip) / c.n_slip + c.rate_weight * change / length_m
+    }
+
     /// Whether the slip an edge's cost uses depends on the pose at its
     /// source: the proposed cost's curves in mode `signed`, and the sand's
     /// imposed rate.
@@ -530,7 +561,15 @@ impl Traversability {
             }
             _ => 0.0,
         };
-        let cost = edge_cost(model, &self.cost, length_m, pose, slip, turn)?;
+        let change = match (model, pitch_from_rad) {
+            (CostModel::Proposed, Some(from)) if self.cost.rate_weight > 0.0 => {
+                (steady_slip(&self.curves, &self.rover, pose.pitch_rad)
+                    - steady_slip(&self.curves, &self.rover, from))
+                .abs()
+            }
+            _ => 0.0,
+        };
+        let cost = edge_cost(model, &self.cost, length_m, pose, slip, turn, change)?;
         Some(EdgeEval { cost, slip, pose })
     }
 }
@@ -555,6 +594,7 @@ mod tests {
             slip_objective: SlipObjective::Distance,
             roll_scale: 1.0,
             turn_weight: 0.0,
+            rate_weight: 0.0,
         }
     }
 
@@ -646,10 +686,10 @@ mod tests {
         };
         let l = 0.1 * 2f64.sqrt();
         // proposed: l (0.2 + 0.5 * 0.3 + 0.5 * 0.5) = l * 0.6
-        let c = edge_cost(CostModel::Proposed, &p, l, pose, 0.3, 0.0).unwrap();
+        let c = edge_cost(CostModel::Proposed, &p, l, pose, 0.3, 0.0, 0.0).unwrap();
         assert!((c - l * 0.6).abs() < 1e-12);
         // classical: l (0.2 + 0.5 * 0.5 + 0.5 * 0.25) = l * 0.575
-        let c = edge_cost(CostModel::Classical, &p, l, pose, 0.3, 0.0).unwrap();
+        let c = edge_cost(CostModel::Classical, &p, l, pose, 0.3, 0.0, 0.0).unwrap();
         assert!((c - l * 0.575).abs() < 1e-12);
     }
 
@@ -665,13 +705,13 @@ mod tests {
             pitch_rad: 0.0,
         };
         for model in [CostModel::Proposed, CostModel::Classical] {
-            assert_eq!(edge_cost(model, &p, 0.1, steep, 0.0, 0.0), None);
-            assert_eq!(edge_cost(model, &p, 0.1, tilted, 0.0, 0.0), None);
+            assert_eq!(edge_cost(model, &p, 0.1, steep, 0.0, 0.0, 0.0), None);
+            assert_eq!(edge_cost(model, &p, 0.1, tilted, 0.0, 0.0, 0.0), None);
             let at_limit = Pose {
                 roll_rad: 10f64.to_radians(),
                 pitch_rad: 0.0,
             };
-            assert!(edge_cost(model, &p, 0.1, at_limit, 0.0, 0.0).is_some());
+            assert!(edge_cost(model, &p, 0.1, at_limit, 0.0, 0.0, 0.0).is_some());
         }
     }
 
@@ -683,7 +723,7 @@ mod tests {
             pitch_rad: 0.0,
         };
         for model in [CostModel::Proposed, CostModel::Classical] {
-            assert!((edge_cost(model, &p, 0.1, level, 0.0, 0.0).unwrap() - 0.02).abs() < 1e-15);
+            assert!((edge_cost(model, &p, 0.1, level, 0.0, 0.0, 0.0).unwrap() - 0.02).abs() < 1e-15);
         }
     }
 

@@ -20,9 +20,10 @@
 //!   the clamp's kink costs no interpolation error.
 //! - **The sand's prediction** ([`SlipPrediction::Sand`]) depends on the
 //!   pitch at both ends of an edge and on its length, so no table of one
-//!   pitch holds it: its record carries the predicted slip itself, computed
-//!   from the exact f64 poses, as a 16-bit code in place of the pitch
-//!   (steps of 1/65535, within 7.7e-6). Its edges need no table.
+//!   pitch holds it: its record carries the slip-and-rate term itself,
+//!   computed from the exact f64 poses, as a 16-bit logarithmic code in
+//!   place of the pitch (`w_d + term` within 8.3e-5 relatively for `w_d` =
+//!   0.02). Its edges need no table.
 //! - **The turn term** `w_t (pi/4) |ds0/dtheta| |roll|` has its own set of
 //!   `(pi/4) |ds0/dtheta|` by pitch, times the record's `|roll|`.
 //! - **The objective** `g(s)` ([`SlipObjective`]) is applied to the slip
@@ -58,8 +59,11 @@ const MEAN_SETS: usize = 5;
 const STEADY_SET: u32 = 3;
 /// The set of the turn term's pitch factor (times `|roll|`: the term).
 const TURN_SET: usize = 4;
-/// Slip codes of a [`SlipPrediction::Sand`] record: `0..=SLIP_CODE_MAX` over [0, 1].
+/// Term codes of a [`SlipPrediction::Sand`] record: `0..=SLIP_CODE_MAX`.
 const SLIP_CODE_MAX: u32 = PITCH_CODE_MAX;
+/// The largest slip-and-rate term a sand record carries, per metre (the
+/// time objective's slip term alone is at most 19).
+pub const TERM_MAX: f64 = 1_000.0;
 /// Bound on `|table slip term - exact slip term|` at `kappa = 0` for curves
 /// whose slip changes by at most [`SLOPE_LIMIT_PER_RAD`] per radian of
 /// pitch (Table 2: at most 5.2 per radian; the tests check it for every
@@ -171,6 +175,8 @@ struct HotWeights {
     pitch_step_rad: f32,
     /// `w_t` per roll code (the turn term), 0 without it.
     turn_per_code: f32,
+    /// `ln(1 + TERM_MAX / w_d)`, for sand records.
+    term_log_span: f32,
 }
 
 /// The set index that means "the mean set of the record's signed-mode bit".
@@ -257,6 +263,7 @@ impl CostTable {
                 CostModel::Proposed => (c.turn_weight * roll_step_rad) as f32,
                 CostModel::Classical => 0.0,
             },
+            term_log_span: (TERM_MAX / c.w_distance).ln_1p() as f32,
         };
         self.fill_curve_sets(traversability);
         self.fill_mean_sets(traversability, c.risk_std);
@@ -333,12 +340,40 @@ impl CostTable {
         self.with_roll(pitch, pose_to, climbing)
     }
 
-    /// The record of an existing edge whose slip `slip` (a ratio in [0, 1])
-    /// is carried in place of the pitch ([`SlipPrediction::Sand`]).
+    /// The record of an existing edge whose slip-and-rate term `term`
+    /// (per metre, >= 0: [`Traversability::sand_term`]) is carried in place
+    /// of the pitch ([`SlipPrediction::Sand`]), as a 16-bit logarithmic
+    /// code of `w_d + term` from `w_d` to `w_d + TERM_MAX`: relative steps
+    /// of [`term_code_step`](Self::term_code_step) of the per-metre cost.
     #[inline]
-    pub fn encode_slip(&self, pose_to: Pose, slip: f64) -> EdgeRecord {
-        let code = (slip.clamp(0.0, 1.0) * f64::from(SLIP_CODE_MAX) + 0.5) as u32;
+    pub fn encode_term(&self, pose_to: Pose, term: f64) -> EdgeRecord {
+        let term = if term.is_finite() {
+            term.clamp(0.0, TERM_MAX)
+        } else {
+            TERM_MAX
+        };
+        let u = (term / self.w_distance).ln_1p() / self.term_log_span();
+        let code = (u * f64::from(SLIP_CODE_MAX) + 0.5) as u32;
         self.with_roll(code.min(SLIP_CODE_MAX), pose_to, true)
+    }
+
+    /// `ln(1 + TERM_MAX / w_d)`: the span of the logarithmic term code.
+    #[inline]
+    fn term_log_span(&self) -> f64 {
+        (TERM_MAX / self.w_distance).ln_1p()
+    }
+
+    /// The relative step of the term code: a carried term is within half of
+    /// it of `w_d + term`, relatively.
+    pub fn term_code_step(&self) -> f64 {
+        self.term_log_span() / f64::from(SLIP_CODE_MAX)
+    }
+
+    /// The slip-and-rate term a [`SlipPrediction::Sand`] record carries.
+    #[inline]
+    fn carried_term(&self, record: EdgeRecord) -> f32 {
+        let u = record.pitch_code() as f32 * (1.0 / SLIP_CODE_MAX as f32);
+        self.hot.w_distance * (u * self.hot.term_log_span).exp_m1()
     }
 
     #[inline]
@@ -404,20 +439,18 @@ impl CostTable {
         }
     }
 
-    /// The slip of a record in set `set`: its own (sand) or interpolated.
+    /// The slip of a record in set `set` (not a sand record).
     #[inline]
     fn slip_in(&self, record: EdgeRecord, set: u32) -> f32 {
-        if self.prediction == SlipPrediction::Sand && set == MEAN_SET {
-            return record.pitch_code() as f32 * (1.0 / SLIP_CODE_MAX as f32);
-        }
         self.interpolate(self.resolve(record, set), record.pitch_code())
     }
 
     /// The slip `s_j` of an existing edge: the selected curve `curve`
-    /// (inside the window) or the mean set (`s_mean + kappa * s_std`), or
-    /// the slip the record carries; before the objective's `g`.
-    pub fn slip(&self, record: EdgeRecord, curve: Option<usize>) -> f64 {
-        f64::from(self.slip_in(record, self.set_for(curve)))
+    /// (inside the window) or the mean set (`s_mean + kappa * s_std`);
+    /// before the objective's `g`. `None` for a record that carries its
+    /// slip term instead ([`records_carry_slip`](Self::records_carry_slip)).
+    pub fn slip(&self, record: EdgeRecord, curve: Option<usize>) -> Option<f64> {
+        (!self.records_carry_slip()).then(|| f64::from(self.slip_in(record, self.set_for(curve))))
     }
 
     /// Cost of the edge in direction `dir` (odd: diagonal) with `record`;
@@ -438,6 +471,9 @@ impl CostTable {
         let h = &self.hot;
         let roll = record.roll_code() as f32;
         let per_metre = match self.model {
+            CostModel::Proposed if self.prediction == SlipPrediction::Sand => {
+                h.w_distance + self.carried_term(record) + h.roll_per_code * roll
+            }
             CostModel::Proposed => {
                 let slip = self.slip_in(record, set);
                 let term = match self.objective {
@@ -506,7 +542,7 @@ mod tests {
                         SlipSource::Curve(k) => Some(k),
                         SlipSource::Mean => None,
                     };
-                    let got = table.slip(record, curve);
+                    let got = table.slip(record, curve).unwrap();
                     for shift in [-0.5, 0.0, 0.5] {
                         let p = (pitch + shift * table.pitch_step_rad).clamp(-max, max);
                         let exact = t.edge_slip(from, p, 0.1, source);
@@ -609,7 +645,7 @@ mod tests {
                     for dir in [0, 1] {
                         let l = if dir == 0 { 0.1 } else { 0.1 * 2f64.sqrt() };
                         let record = if table.records_carry_slip() {
-                            table.encode_slip(pose, t.sand_slip(from, pose.pitch_rad, l))
+                            table.encode_term(pose, t.sand_term(from, pose.pitch_rad, l))
                         } else {
                             table.encode(pose, climb_not_decreasing(from, pose.pitch_rad))
                         };
@@ -677,9 +713,14 @@ mod tests {
         let onto = t.sand_slip(Some(-0.09), -0.1, 0.1);
         let off = t.sand_slip(Some(-0.11), -0.1, 0.1);
         assert!(onto < steady && steady < off, "{onto} {steady} {off}");
-        let record = table.encode_slip(pose, onto);
-        assert!((table.slip(record, None) - onto).abs() <= 0.5 / f64::from(SLIP_CODE_MAX) + 1e-7);
-        assert_eq!(table.slip(record, Some(3)), table.slip(record, None));
+        // The record carries the slip term; a selected curve changes nothing.
+        let term = t.sand_term(Some(-0.09), -0.1, 0.1);
+        let expected = 0.1 * (0.2 + term) as f32;
+        let record = table.encode_term(pose, term);
+        let cost = table.cost(record, 0, None);
+        assert!((cost - expected).abs() < 2e-5 * expected, "{cost} vs {expected}");
+        assert_eq!(table.cost(record, 0, Some(3)), cost);
+        assert_eq!(table.slip(record, None), None);
         assert_eq!(table.decode(record), None);
     }
 
@@ -723,14 +764,17 @@ mod tests {
             },
             true,
         );
-        let (mean0, curve0) = (table.slip(record, None), table.slip(record, Some(2)));
+        let (mean0, curve0) = (
+            table.slip(record, None).unwrap(),
+            table.slip(record, Some(2)).unwrap(),
+        );
         t.set_risk_std(2.0).unwrap();
         table.set_risk_std(&t);
         assert_eq!(table, CostTable::new(&t, CostModel::Proposed, 0.1));
         let mut other = CostTable::new(&t, CostModel::Classical, 0.5);
         other.refill(&t, CostModel::Proposed, 0.1);
         assert_eq!(other, table);
-        assert!(table.slip(record, None) > mean0);
-        assert_eq!(table.slip(record, Some(2)), curve0);
+        assert!(table.slip(record, None).unwrap() > mean0);
+        assert_eq!(table.slip(record, Some(2)).unwrap(), curve0);
     }
 }

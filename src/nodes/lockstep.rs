@@ -60,6 +60,9 @@ pub struct LockstepOptions {
     pub max_sim_time_s: f64,
     /// Every plan `NO_PATH` for this much sim time ends the run, seconds.
     pub no_path_limit_s: f64,
+    /// A run that has driven this many times the straight distance from
+    /// start to goal is wandering (a planner livelock) and ends.
+    pub max_distance_factor: f64,
 }
 
 /// A lockstep run could not start.
@@ -81,6 +84,9 @@ pub struct LockstepRun {
     pub stats: DriveStats,
     /// Sim steps run.
     pub steps: u64,
+    /// The run ended wandering: it drove `max_distance_factor` times the
+    /// straight distance without reaching the goal.
+    pub wandered: bool,
 }
 
 /// Per-stream stamps on the lockstep clock.
@@ -137,6 +143,10 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
     let mut send_full = true;
     let mut stats = DriveStats::default();
     let mut steps = 0u64;
+    let [sx, sy] = planner_options.start_m;
+    let [gx, gy] = planner_options.goal_m;
+    let mut wandered = false;
+    let wander_limit_m = options.max_distance_factor * (gx - sx).hypot(gy - sy).max(1.0);
     // Distinct publisher ids of the producer and the estimator.
     let (producer_id, estimator_id) = (1u128, 2u128);
     while steps <= max_steps {
@@ -240,6 +250,7 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
             record.track.push(track_point(&state, planner_curve));
         }
         record.distance_m = state.odometer_m;
+        wandered = state.odometer_m > wander_limit_m;
         record.duration_s = truth.time_s;
         record.true_slip_mean = stats.slip_mean();
         record.true_slip_max = stats.slip_max();
@@ -254,12 +265,17 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
                 record.stuck = true;
                 break;
             }
-            _ if record.no_path.is_some() => break,
+            _ if record.no_path.is_some() || wandered => break,
             _ => {}
         }
     }
-    record.timed_out = !(record.reached_goal || record.stuck || record.no_path.is_some());
+    record.timed_out = !(record.reached_goal || record.stuck || record.no_path.is_some() || wandered);
     record.rejected_by_reason = *planner.rejected();
     record.rejected_inputs = record.rejected_by_reason.iter().sum();
-    Ok(LockstepRun { record, stats, steps })
+    Ok(LockstepRun {
+        record,
+        stats,
+        steps,
+        wandered,
+    })
 }

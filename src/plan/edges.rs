@@ -181,13 +181,13 @@ impl EdgeEvaluator {
             return EdgeRecord::NONE;
         };
         // The sand's prediction depends on both poses and the length: the
-        // record carries the slip, computed from the exact poses.
+        // record carries the slip term, computed from the exact poses.
         if self.table.records_carry_slip() {
             let from = Some(pose_from.pitch_rad);
             let length = step_length_m(dir, dem.resolution_m());
-            return self.table.encode_slip(
+            return self.table.encode_term(
                 pose_to,
-                self.traversability.sand_slip(from, pose_to.pitch_rad, length),
+                self.traversability.sand_term(from, pose_to.pitch_rad, length),
             );
         }
         // The source pose only chooses the curves of the mean in mode

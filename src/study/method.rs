@@ -22,6 +22,7 @@
 //! | `objective` | `distance`, `time` | slip per metre or per second (`SlipObjective`) |
 //! | `roll` | number | `rho`, the scale of the proposed roll term |
 //! | `turn` | number | `w_t`, the weight of the turn term |
+//! | `rate` | number | `w_r`, the weight of the rate term (with `predict=sand`) |
 //! | `prior` | `smoothed`, `truth`, or cells | what the planner knows before the rover sees it: the producer's smoothed prior, the true DEM, or a box filter of that radius |
 //! | `belief` | `profile`, `truth` | the planner's curves: its profile's, or the true sand's |
 
@@ -59,6 +60,7 @@ enum Override {
     Objective(SlipObjective),
     RollScale(f64),
     TurnWeight(f64),
+    RateWeight(f64),
 }
 
 impl Method {
@@ -120,6 +122,7 @@ impl Method {
                 "risk" => method.overrides.push(Override::Risk(number()?)),
                 "roll" => method.overrides.push(Override::RollScale(number()?)),
                 "turn" => method.overrides.push(Override::TurnWeight(number()?)),
+                "rate" => method.overrides.push(Override::RateWeight(number()?)),
                 "predict" => {
                     let p = SlipPrediction::from_name(value).ok_or_else(|| {
                         format!("method {label:?}: predict must be curves, steady or sand, got {value:?}")
@@ -187,6 +190,7 @@ impl Method {
             cost.slip_objective = SlipObjective::Distance;
             cost.roll_scale = 1.0;
             cost.turn_weight = 0.0;
+            cost.rate_weight = 0.0;
         }
         if let Some(ws) = w_slip.filter(|_| self.sweeps_w_slip()) {
             cost.w_slip = ws;
@@ -203,6 +207,7 @@ impl Method {
                 Override::Objective(o) => cost.slip_objective = o,
                 Override::RollScale(v) => cost.roll_scale = v,
                 Override::TurnWeight(v) => cost.turn_weight = v,
+                Override::RateWeight(v) => cost.rate_weight = v,
             }
         }
         Traversability::new(*base.rover(), cost, curves).map_err(|e| format!("method {:?}: {e}", self.label))

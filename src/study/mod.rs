@@ -32,6 +32,11 @@ pub const MAX_SIM_TIME_S: f64 = 20_000.0;
 /// (the rover could have driven 1.6 m meanwhile).
 pub const NO_PATH_LIMIT_S: f64 = 100.0;
 
+/// A run that drives this many times the straight start-goal distance is
+/// wandering (a planner livelock: the default mission drives about 1.4
+/// times it) and ends as not reached.
+pub const MAX_DISTANCE_FACTOR: f64 = 4.0;
+
 /// One mission in lockstep: the planner's belief and cost, the true sand
 /// and terrain, and the seeds. `slipnav run --lockstep` and every study
 /// run build their loop through this.
@@ -88,6 +93,7 @@ impl Mission<'_> {
             heading_rad: (self.goal_m[1] - self.start_m[1]).atan2(self.goal_m[0] - self.start_m[0]),
             max_sim_time_s: self.max_sim_time_s,
             no_path_limit_s: NO_PATH_LIMIT_S,
+            max_distance_factor: MAX_DISTANCE_FACTOR,
         }
     }
 
