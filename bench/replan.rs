@@ -4,8 +4,9 @@
 //! incremental planner's measured steps counted by this binary's global
 //! allocator. Same numbers as `slipnav bench replan --scenario NAME`;
 //! arguments after `--`: `[size] [patch] [steps] [seed] [worker threads]`
-//! and scenario names (default: every one). The JSON of every run goes to
-//! `target/replan-bench.json`.
+//! and scenario names (default: every one), and `planner-only` to run the
+//! planner without the baselines (for a profiler: no speed-up is then
+//! reported). The JSON of every run goes to `target/replan-bench.json`.
 
 mod measure;
 mod scenario;
@@ -41,6 +42,7 @@ fn main() -> ExitCode {
     } else {
         named
     };
+    let baselines = !std::env::args().any(|a| a == "planner-only");
     let mut ok = true;
     let mut all = serde_json::Map::new();
     for scenario in chosen {
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
             patch_cells: arg(1, d.patch_cells as u64) as usize,
             steps: arg(2, d.steps as u64) as usize,
             seed: arg(3, d.seed),
+            baselines,
             ..d
         };
         match scenario::run(&spec, &profile.traversability, config, &mut ClockMeter) {

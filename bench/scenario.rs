@@ -36,7 +36,7 @@ use baseline::pathfinding_astar;
 use serde_json::{Value, json};
 use slipnav::model::{CostModel, Traversability};
 use slipnav::plan::budget::{MemoryLayout, PlannerConfig};
-use slipnav::plan::grid::{DIRECTIONS, direction_between, step_length_m};
+use slipnav::plan::grid::{DIRECTIONS, direction_between, neighbour, opposite, step_length_m};
 use slipnav::plan::tolerance::costs_disagree;
 use slipnav::plan::{
     AStar, EdgeCosts, EdgeEvaluator, ElevationPatch, IncrementalPlanner, PlanError, PlannerError,
@@ -111,6 +111,9 @@ pub struct ScenarioSpec {
     pub step_travel_m: f64,
     /// Box-filter radius of the prior map, cells.
     pub prior_smoothing_cells: usize,
+    /// Run the baselines in every step (false: the planner alone, for
+    /// profiling it; no speed-up or cost comparison is then reported).
+    pub baselines: bool,
 }
 
 impl ScenarioSpec {
@@ -124,6 +127,7 @@ impl ScenarioSpec {
         resolution_m: 0.1,
         step_travel_m: 0.5,
         prior_smoothing_cells: 6,
+        baselines: true,
     };
 }
 
@@ -277,6 +281,8 @@ impl Area {
 /// The baselines: their cost table (kept up to date by recomputing whole
 /// areas, unmeasured) and A*'s reusable state.
 struct Baselines {
+    /// False: nothing is recomputed or solved (`ScenarioSpec::baselines`).
+    enabled: bool,
     evaluator: EdgeEvaluator,
     table: EdgeCosts,
     astar: AStar,
@@ -284,6 +290,9 @@ struct Baselines {
 
 impl Baselines {
     fn recompute(&mut self, dem: &Dem, window: Option<&TransientWindow>, sources: Area) {
+        if !self.enabled {
+            return;
+        }
         // Bounded by the area: its cells x 8 edges.
         for row in sources.r0..=sources.r1 {
             for col in sources.c0..=sources.c1 {
@@ -302,6 +311,9 @@ impl Baselines {
         start: (usize, usize),
         goal: (usize, usize),
     ) -> (SolverSample, SolverSample) {
+        if !self.enabled {
+            return (SolverSample::default(), SolverSample::default());
+        }
         let table = &self.table;
         let astar = &mut self.astar;
         let (found, measured) = meter.measure(|| astar.search(table, start, goal));
@@ -387,6 +399,16 @@ struct Run<'a> {
 }
 
 impl Run<'_> {
+    /// Whether some move enters `cell`, on the planner's costs (the same
+    /// as the baselines' table: the run checks them edge by edge).
+    fn has_entry(&self, cell: usize) -> bool {
+        let (rows, cols) = (self.prior.rows(), self.prior.cols());
+        (0..DIRECTIONS).any(|dir| {
+            neighbour(rows, cols, cell / cols, cell % cols, opposite(dir))
+                .is_some_and(|(r, c)| self.planner.edge_cost(r * cols + c, dir).is_finite())
+        })
+    }
+
     fn window_at(&self, cell: (usize, usize), curve: usize) -> TransientWindow {
         let res = self.spec.resolution_m;
         TransientWindow {
@@ -465,7 +487,8 @@ impl Run<'_> {
         };
         let edges =
             (astar.cost.unwrap_or(0.0) / (self.t.cost().w_distance * self.spec.resolution_m)) as usize + 1;
-        let cost_mismatch = !matches!(report.status, ReplanStatus::Exhausted { .. })
+        let cost_mismatch = self.baselines.enabled
+            && !matches!(report.status, ReplanStatus::Exhausted { .. })
             && (costs_disagree(incremental.cost, astar.cost, edges)
                 || costs_disagree(pathfinding.cost, astar.cost, edges));
         Ok(StepSample {
@@ -598,7 +621,7 @@ impl Run<'_> {
                 for _ in 0..16 {
                     let r = margin + (self.rng.next_f64() * (n - 2 * margin) as f64) as usize;
                     let c = margin + (self.rng.next_f64() * (n - 2 * margin) as f64) as usize;
-                    if self.baselines.table.has_entry(r * n + c) && (r, c) != self.goal {
+                    if self.has_entry(r * n + c) && (r, c) != self.goal {
                         goal = (r, c);
                         break;
                     }
@@ -749,6 +772,7 @@ pub fn run<M: Meter>(
         prior,
         planner,
         baselines: Baselines {
+            enabled: spec.baselines,
             evaluator,
             table,
             astar: AStar::new(n * n),
@@ -788,12 +812,16 @@ pub fn run<M: Meter>(
         .zip(run.planner.edge_costs())
         .filter(|(a, b)| a.to_bits() != b.to_bits())
         .count()
-        + rebuilt
-            .as_slice()
-            .iter()
-            .zip(run.baselines.table.as_slice())
-            .filter(|(a, b)| a.to_bits() != b.to_bits())
-            .count();
+        + if spec.baselines {
+            rebuilt
+                .as_slice()
+                .iter()
+                .zip(run.baselines.table.as_slice())
+                .filter(|(a, b)| a.to_bits() != b.to_bits())
+                .count()
+        } else {
+            0
+        };
     Ok(ScenarioReport {
         spec: *spec,
         worker_threads: config.worker_threads,
