@@ -7,11 +7,13 @@ pub mod curve;
 pub mod pose;
 pub mod rover;
 pub mod slip;
+pub mod stencil;
 pub mod table;
 pub mod traction;
 
 pub use cost::{CostModel, CostParams, EdgeEval, ParamError, SlipSource, Traversability, edge_cost};
 pub use curve::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, SlipStats};
-pub use pose::{HeightRegion, Heights, Pose, pose_at, pose_at_point, pose_facing};
+pub use pose::{GridView, HeightRegion, Heights, Pose, pose_at, pose_at_point, pose_facing};
 pub use rover::RoverParams;
+pub use stencil::{PoseEstimate, PoseStencil};
 pub use table::{CostTable, EdgeRecord};

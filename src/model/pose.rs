@@ -18,6 +18,14 @@ pub trait Heights {
     /// Elevation of a cell, `None` off the grid (NaN = no data).
     fn elevation(&self, row: usize, col: usize) -> Option<f32>;
 
+    /// The elevations as one row-major rectangle, for readers that index
+    /// them directly ([`PoseStencil`](super::stencil::PoseStencil)); `None`
+    /// when they are not stored so (such readers then use the other methods).
+    #[inline]
+    fn grid_view(&self) -> Option<GridView<'_>> {
+        None
+    }
+
     /// True when the cell exists and has data.
     #[inline]
     fn is_valid_cell(&self, row: usize, col: usize) -> bool {
@@ -54,6 +62,26 @@ pub trait Heights {
     }
 }
 
+/// A row-major rectangle of a map's elevations: rows `row0..row0 + rows`,
+/// columns `col0..col0 + cols` of a map of `map_rows x map_cols`.
+#[derive(Debug, Clone, Copy)]
+pub struct GridView<'a> {
+    /// `rows * cols` elevations, metres (NaN = no data).
+    pub z: &'a [f32],
+    /// Map row of the first row.
+    pub row0: usize,
+    /// Map column of the first column.
+    pub col0: usize,
+    /// Rows held.
+    pub rows: usize,
+    /// Columns held (the row stride).
+    pub cols: usize,
+    /// Rows of the whole map.
+    pub map_rows: usize,
+    /// Columns of the whole map.
+    pub map_cols: usize,
+}
+
 /// The bilinear blend of 4 corner heights `[z00, z01, z10, z11]` at
 /// fractions `fu`, `fv`; `None` when the result is not finite (no data).
 #[inline]
@@ -88,6 +116,19 @@ impl Heights for Dem {
     #[inline]
     fn bilinear(&self, u: f64, v: f64) -> Option<f64> {
         Dem::bilinear(self, u, v)
+    }
+
+    #[inline]
+    fn grid_view(&self) -> Option<GridView<'_>> {
+        Some(GridView {
+            z: self.elevations_m(),
+            row0: 0,
+            col0: 0,
+            rows: Dem::rows(self),
+            cols: Dem::cols(self),
+            map_rows: Dem::rows(self),
+            map_cols: Dem::cols(self),
+        })
     }
 }
 
@@ -175,6 +216,19 @@ impl Heights for HeightRegion {
             return None;
         }
         self.z.get(r * self.region_cols + c).copied()
+    }
+
+    #[inline]
+    fn grid_view(&self) -> Option<GridView<'_>> {
+        Some(GridView {
+            z: &self.z,
+            row0: self.row0,
+            col0: self.col0,
+            rows: self.region_rows,
+            cols: self.region_cols,
+            map_rows: self.map_rows,
+            map_cols: self.map_cols,
+        })
     }
 
     /// The trait's arithmetic with one index computation for the 4 cells.
