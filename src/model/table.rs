@@ -292,6 +292,39 @@ impl CostTable {
         EdgeRecord(pitch | roll << 16 | u32::from(climbing) << 31)
     }
 
+    /// The record of every pose within `pitch_err` of `pose.pitch_rad` and
+    /// `roll_err` of `|pose.roll_rad|`, if they all have the same one;
+    /// `None` when the box straddles a code boundary. [`encode`](Self::encode)
+    /// is monotone in the pitch and in `|roll|`, so equal records at the
+    /// box's corners are the record of every pose inside it: with a pose
+    /// estimate and its error bound ([`PoseEstimate`](super::PoseEstimate))
+    /// this is exactly the record of the pose estimated.
+    #[inline]
+    pub fn encode_within(
+        &self,
+        pose: Pose,
+        climbing: bool,
+        pitch_err: f64,
+        roll_err: f64,
+    ) -> Option<EdgeRecord> {
+        let roll = pose.roll_rad.abs();
+        let low = self.encode(
+            Pose {
+                roll_rad: (roll - roll_err).max(0.0),
+                pitch_rad: pose.pitch_rad - pitch_err,
+            },
+            climbing,
+        );
+        let high = self.encode(
+            Pose {
+                roll_rad: roll + roll_err,
+                pitch_rad: pose.pitch_rad + pitch_err,
+            },
+            climbing,
+        );
+        (low == high).then_some(low)
+    }
+
     /// The pose a record stands for (quantized).
     pub fn decode(&self, record: EdgeRecord) -> Option<Pose> {
         record.exists().then(|| Pose {
@@ -507,6 +540,38 @@ mod tests {
             assert!(f64::from(r) >= v);
             assert!(f64::from(r) - v < 1e-6 * v.max(1.0));
         }
+    }
+
+    #[test]
+    fn a_record_within_an_error_box_is_the_record_of_every_pose_in_it() {
+        let t = Profile::builtin().unwrap().traversability;
+        let table = CostTable::new(&t, CostModel::Proposed, 0.1);
+        let mut decided = 0;
+        for i in 0..2000 {
+            let pose = Pose {
+                roll_rad: -0.15 + 1.5e-4 * f64::from(i),
+                pitch_rad: 0.17 - 1.7e-4 * f64::from(i),
+            };
+            // No error: exactly `encode`.
+            assert_eq!(
+                table.encode_within(pose, i % 2 == 0, 0.0, 0.0),
+                Some(table.encode(pose, i % 2 == 0))
+            );
+            let (ep, er) = (1e-6, 5e-7);
+            if let Some(r) = table.encode_within(pose, true, ep, er) {
+                decided += 1;
+                for (dp, dr) in [(-ep, -er), (ep, er), (-ep, er), (ep, -er), (0.3 * ep, -0.6 * er)] {
+                    let inside = Pose {
+                        roll_rad: pose.roll_rad + pose.roll_rad.signum() * dr,
+                        pitch_rad: pose.pitch_rad + dp,
+                    };
+                    assert_eq!(table.encode(inside, true), r, "{i}");
+                }
+            }
+        }
+        // A box of a fifth of a pitch step and a tenth of a roll step
+        // straddles a boundary now and then, not mostly.
+        assert!((1000..2000).contains(&decided), "{decided}");
     }
 
     #[test]
