@@ -64,6 +64,39 @@ fn main() {
         }
         0.0
     });
+    let estimate_ns = best_ns_per(reps, edges, || {
+        let mut sum = 0.0;
+        for i in 0..edges {
+            let e =
+                evaluator.pose_estimate(&dem, i / DIRECTIONS / cols, i / DIRECTIONS % cols, i % DIRECTIONS);
+            sum += e.map_or(0.0, |e| e.pose.pitch_rad);
+        }
+        sum
+    });
+    let mut run = vec![None; cols];
+    let estimate_run_ns = best_ns_per(reps, edges, || {
+        let mut sum = 0.0;
+        for dir in 0..DIRECTIONS {
+            for row in 0..dem.rows() {
+                evaluator.pose_estimates(&dem, row, 0, dir, &mut run);
+                sum += run.iter().flatten().map(|e| e.pose.pitch_rad).sum::<f64>();
+            }
+        }
+        sum
+    });
+    let stencil = slipnav::model::PoseStencil::new(t.rover(), 0.1, &slipnav::plan::grid::HEADING_SIN_COS);
+    let view = slipnav::model::Heights::grid_view(&dem).unwrap();
+    let stencil_ns = best_ns_per(reps, edges, || {
+        let mut sum = 0.0;
+        for dir in 0..DIRECTIONS {
+            for row in 0..dem.rows() {
+                stencil.estimate_run(&view, row, 0, dir, &mut run);
+                sum += run.iter().flatten().map(|e| e.pose.pitch_rad).sum::<f64>();
+            }
+        }
+        sum
+    });
+    eprintln!("stencil only {stencil_ns:.1}");
     let pose_of = |r: usize, c: usize, d: usize| poses[(r * cols + c) * DIRECTIONS + d];
     let exact_ns = best_ns_per(reps, edges, || {
         let mut sum = 0.0;
@@ -146,6 +179,14 @@ fn main() {
     println!("edge-cost pipeline, {n} x {n} rough map at 0.1 m, proposed cost, best of {reps}");
     println!("{:<44} {:>10}", "phase", "ns");
     println!("{:<44} {:>10.1}", "pose (eq. 9-14), per pose", pose_ns);
+    println!(
+        "{:<44} {:>10.1}",
+        "pose estimate (stencil), per pose", estimate_ns
+    );
+    println!(
+        "{:<44} {:>10.1}",
+        "pose estimates by rows of 4, per pose", estimate_run_ns
+    );
     println!(
         "{:<44} {:>10.1}",
         "exact slip + cost from poses, per edge", exact_ns

@@ -13,15 +13,16 @@
 //!
 //! Total 60 B per cell, plus the slip source code of each cell (2 bits,
 //! `edge_store.rs`), 8 B per map row (the patch pass's touched column span
-//! per row, two `u32`), the pose cache shared by the edges of one repair
-//! (`pose_cache.rs`: about 2 B per cell, at most 512 KiB) and the slip
+//! per row, two `u32`), the pose estimates shared by the edges of one
+//! repair (`edges::PoseRows`: three rows of one heading, 96 B per column)
+//! and the slip
 //! tables (`model::table`: 16 KiB per curve set, 213 KB for Table 2). The
 //! DEM itself (4 B per cell) belongs to the map owner and is not counted.
 
 use super::edge_store::EdgeStore;
+use super::edges::PoseRows;
 use super::grid::DIRECTIONS;
 use super::heap::IndexedHeap;
-use super::pose_cache::PoseCache;
 use super::worker::RecordWorker;
 use crate::model::CostTable;
 use thiserror::Error;
@@ -83,7 +84,7 @@ pub struct MemoryLayout {
     pub path_bytes: u64,
     /// Per-row column spans of a patch being applied.
     pub row_span_bytes: u64,
-    /// Poses shared by the edges of one repair.
+    /// Pose estimates shared by the edges of one repair (three map rows).
     pub pose_cache_bytes: u64,
     /// Slip source codes (2 bits per cell) and change marks (1 bit).
     pub source_code_bytes: u64,
@@ -124,7 +125,7 @@ impl MemoryLayout {
             g_rhs_bytes: n.saturating_mul(2 * size_of::<f32>() as u64),
             open_list_bytes: n.saturating_mul(IndexedHeap::bytes_for(1) as u64),
             path_bytes: n.saturating_mul(size_of::<u32>() as u64),
-            pose_cache_bytes: PoseCache::bytes_for(cells),
+            pose_cache_bytes: PoseRows::bytes_for(cols),
         }
     }
 
@@ -163,12 +164,12 @@ mod tests {
     fn the_layout_is_sixty_bytes_per_cell() {
         assert_eq!(MemoryLayout::BYTES_PER_CELL, 60);
         let l = MemoryLayout::for_grid(512, 512, 10, 1);
-        assert_eq!(PoseCache::bytes_for(512 * 512), 256 * 1024);
+        assert_eq!(PoseRows::bytes_for(512), 96 * 512);
         assert_eq!(l.source_code_bytes, 512 * 512 / 4 + 512 * 512 / 8);
         assert_eq!(l.table_bytes, 13 * (4097 * 4 + 8));
         assert_eq!(
             l.total_bytes(),
-            60 * 512 * 512 + 512 * 512 / 4 + 512 * 512 / 8 + 20 * 512 + 256 * 1024 + 13 * (4097 * 4 + 8)
+            60 * 512 * 512 + 512 * 512 / 4 + 512 * 512 / 8 + 20 * 512 + 96 * 512 + 13 * (4097 * 4 + 8)
         );
         // Within 64 B per cell on the benchmark's grid, with the worker too.
         assert!(l.total_bytes() <= 64 * 512 * 512);
@@ -184,12 +185,12 @@ mod tests {
         assert_eq!(
             e,
             BudgetExceeded {
-                needed: 16_312_476,
+                needed: 16_099_484,
                 limit: 1_048_576
             }
         );
         let text = e.to_string();
-        assert!(text.contains("16312476 bytes (15.56 MiB)"), "{text}");
+        assert!(text.contains("16099484 bytes (15.35 MiB)"), "{text}");
         assert!(text.contains("1048576 bytes (1.00 MiB)"), "{text}");
     }
 }

@@ -20,11 +20,13 @@
 //! restart the search in place (never a reallocation).
 
 use super::edges::TransientWindow;
-use super::grid::{DIRECTIONS, neighbour, opposite};
+use super::edges::records_of_rows;
+use super::grid::{DIRECTIONS, neighbour};
 use super::incremental::{
     ChangeEffect, ElevationPatch, FULL_REPLAN_FRACTION, IncrementalPlanner, PlannerError,
 };
-use super::worker::{RowTask, Spans, touched_edges};
+use super::worker::{RowTask, Spans, touched_edges, touched_records};
+use crate::model::EdgeRecord;
 use crate::terrain::Dem;
 
 /// Fewest source rows worth handing to the worker, and keeping.
@@ -36,6 +38,37 @@ const MIN_WORKER_COLUMNS: usize = 512;
 
 /// Share of a patch's source columns the planner's thread keeps, percent.
 const WORKER_SPLIT_PERCENT: usize = 55;
+
+/// Stores the new record of edge `at -> dir` (arriving at `to`); a changed
+/// record marks its source in `dirty` for `settle_marked`.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the split borrows of the planner's fields"
+)]
+#[inline]
+fn apply_record(
+    records: &mut [EdgeRecord],
+    dirty: &mut [u64],
+    cols: usize,
+    at: (usize, usize),
+    dir: usize,
+    to: (usize, usize),
+    record: EdgeRecord,
+    effect: &mut ChangeEffect,
+) {
+    effect.edges_recomputed += 1;
+    let edge = (to.0 * cols + to.1) * DIRECTIONS + dir;
+    if let Some(slot) = records.get_mut(edge)
+        && *slot != record
+    {
+        *slot = record;
+        effect.edges_changed += 1;
+        let cell = at.0 * cols + at.1;
+        if let Some(w) = dirty.get_mut(cell / 64) {
+            *w |= 1 << (cell % 64);
+        }
+    }
+}
 
 /// Inclusive cell rectangle.
 #[derive(Debug, Clone, Copy)]
@@ -65,20 +98,18 @@ impl IncrementalPlanner {
     /// Recomputes every edge record, re-codes the window and restarts the search.
     pub(super) fn rebuild_all(&mut self, dem: &Dem) {
         let cols = self.cols;
-        self.poses.begin_batch();
-        // Heading-major, so the poses an edge shares with its neighbours
-        // along the heading are still in the cache.
-        for dir in 0..DIRECTIONS {
-            for cell in 0..self.rows * cols {
-                // The edge arriving at `cell` in `dir` leaves its neighbour
-                // in the opposite direction.
-                let record = match neighbour(self.rows, cols, cell / cols, cell % cols, opposite(dir)) {
-                    Some(from) => self.record_of(dem, from, dir),
-                    None => crate::model::EdgeRecord::NONE,
-                };
-                self.store.records[cell * DIRECTIONS + dir] = record;
+        let rows = self.rows;
+        // Heading-major, each pose estimated once (`records_of_rows`). The
+        // edge leaving `at` in `dir` is recorded at its destination.
+        let super::edge_store::EdgeStore {
+            records, evaluator, ..
+        } = &mut self.store;
+        records.fill(crate::model::EdgeRecord::NONE);
+        records_of_rows(evaluator, dem, 0..rows, &mut self.pose_rows, |at, dir, record| {
+            if let Some((r, c)) = neighbour(rows, cols, at.0, at.1, dir) {
+                records[(r * cols + c) * DIRECTIONS + dir] = record;
             }
-        }
+        });
         self.store.clear_codes();
         self.window_code = 0;
         if let Some(w) = self.window {
@@ -95,19 +126,6 @@ impl IncrementalPlanner {
         }
         self.restart_search();
         self.full_replans += 1;
-    }
-
-    /// One edge's record, with poses from this repair's cache (call
-    /// `poses.begin_batch()` after the DEM changes).
-    fn record_of(&mut self, dem: &Dem, at: (usize, usize), dir: usize) -> crate::model::EdgeRecord {
-        let (store, poses, cols) = (&self.store, &mut self.poses, self.cols);
-        let evaluator = &store.evaluator;
-        evaluator.record_with(dem, at, dir, |r, c, d| {
-            let key = ((r * cols + c) * DIRECTIONS + d) as u64;
-            poses.get_or(key, || {
-                super::edges::EdgeEvaluator::pose_for(dem, evaluator.traversability(), r, c, d)
-            })
-        })
     }
 
     /// Whether the centre of `(row, col)` lies inside `window`.
@@ -199,9 +217,6 @@ impl IncrementalPlanner {
             effect.edges_recomputed = self.store.records.len();
             return Ok(effect);
         }
-        // The DEM is final for this repair: poses cached now stay true
-        // until the next call.
-        self.poses.begin_batch();
         let outcome = match touched_rows {
             Some((r0, r1)) => self.recompute_touched(dem, r0, r1, &mut effect),
             None => Ok(()),
@@ -361,19 +376,38 @@ impl IncrementalPlanner {
                 .as_ref()
                 .is_some_and(|w| w.post(dem, &tasks[half..], spans, self.footprint_cells));
         let mine = if posted { &tasks[..half] } else { &tasks[..] };
-        touched_edges((rows, cols), mine, spans, |at, dir, to| {
-            let record = self.record_of(dem, at, dir);
-            self.apply_record(at, dir, to, record, effect);
-        });
+        // The DEM is final for this repair.
+        self.pose_rows.clear(0);
+        {
+            let super::edge_store::EdgeStore {
+                records, evaluator, ..
+            } = &mut self.store;
+            let dirty = &mut self.dirty;
+            touched_records(
+                evaluator,
+                dem,
+                (rows, cols),
+                mine,
+                spans,
+                &mut self.pose_rows,
+                |at, dir, to, record| {
+                    apply_record(records, dirty, cols, at, dir, to, record, effect);
+                },
+            );
+        }
         if posted {
             let theirs = &tasks[half..];
             let worker = self.worker.take();
+            let super::edge_store::EdgeStore {
+                records, evaluator, ..
+            } = &mut self.store;
+            let dirty = &mut self.dirty;
             let done = worker.as_ref().is_some_and(|w| {
-                w.collect(|records| {
-                    let mut next = records.iter();
+                w.collect(|out| {
+                    let mut next = out.iter();
                     touched_edges((rows, cols), theirs, spans, |at, dir, to| {
                         if let Some(&record) = next.next() {
-                            self.apply_record(at, dir, to, record, effect);
+                            apply_record(records, dirty, cols, at, dir, to, record, effect);
                         }
                     });
                 })
@@ -382,10 +416,17 @@ impl IncrementalPlanner {
             self.worker_jobs += usize::from(done);
             if !done {
                 // The worker could not do its share: do it here.
-                touched_edges((rows, cols), theirs, spans, |at, dir, to| {
-                    let record = self.record_of(dem, at, dir);
-                    self.apply_record(at, dir, to, record, effect);
-                });
+                touched_records(
+                    evaluator,
+                    dem,
+                    (rows, cols),
+                    theirs,
+                    spans,
+                    &mut self.pose_rows,
+                    |at, dir, to, record| {
+                        apply_record(records, dirty, cols, at, dir, to, record, effect);
+                    },
+                );
             }
         }
         self.span_lo = span_lo;
@@ -393,26 +434,6 @@ impl IncrementalPlanner {
         let outcome = self.settle_marked(&tasks);
         self.row_tasks = tasks;
         outcome
-    }
-
-    /// Stores the new record of edge `at -> dir` (arriving at `to`); a
-    /// changed record marks its source for [`settle_marked`](Self::settle_marked).
-    fn apply_record(
-        &mut self,
-        at: (usize, usize),
-        dir: usize,
-        to: (usize, usize),
-        record: crate::model::EdgeRecord,
-        effect: &mut ChangeEffect,
-    ) {
-        let cols = self.cols;
-        effect.edges_recomputed += 1;
-        let edge = (to.0 * cols + to.1) * DIRECTIONS + dir;
-        if self.store.records[edge] != record {
-            self.store.records[edge] = record;
-            effect.edges_changed += 1;
-            self.mark(at.0 * cols + at.1);
-        }
     }
 
     #[inline]

@@ -11,7 +11,10 @@
 use super::grid::{DIRECTIONS, HEADING_SIN_COS, Heuristic, neighbour, step_length_m};
 use crate::model::cost::climb_not_decreasing;
 use crate::model::table::round_up_f32;
-use crate::model::{CostModel, CostTable, EdgeRecord, Heights, ParamError, Pose, SlipSource, Traversability};
+use crate::model::{
+    CostModel, CostTable, EdgeRecord, Heights, ParamError, Pose, PoseEstimate, PoseStencil, SlipSource,
+    Traversability,
+};
 use crate::terrain::Dem;
 
 /// The online window (MODEL.md section 3): inside `radius_m` of the rover,
@@ -72,6 +75,8 @@ pub struct EdgeCosts {
 pub struct EdgeEvaluator {
     traversability: Traversability,
     table: CostTable,
+    /// Fast pose estimates for the records (`model::stencil`).
+    stencil: PoseStencil,
 }
 
 impl EdgeEvaluator {
@@ -79,6 +84,7 @@ impl EdgeEvaluator {
     pub fn new(traversability: &Traversability, model: CostModel, resolution_m: f64) -> Self {
         Self {
             table: CostTable::new(traversability, model, resolution_m),
+            stencil: PoseStencil::new(traversability.rover(), resolution_m, &HEADING_SIN_COS),
             traversability: traversability.clone(),
         }
     }
@@ -106,6 +112,7 @@ impl EdgeEvaluator {
         resolution_m: f64,
     ) {
         self.table.refill(&traversability, model, resolution_m);
+        self.stencil = PoseStencil::new(traversability.rover(), resolution_m, &HEADING_SIN_COS);
         self.traversability = traversability;
     }
 
@@ -160,6 +167,131 @@ impl EdgeEvaluator {
         let climbing = !self.table.needs_climb_bit()
             || climb_not_decreasing(pose_of(row, col, dir).map(|p| p.pitch_rad), pose_to.pitch_rad);
         self.table.encode(pose_to, climbing)
+    }
+
+    /// The pose of [`pose_for`](Self::pose_for) as an estimate with its
+    /// error bound (`model::stencil`), or the reference's own pose, exact,
+    /// where the estimate cannot bound it. `None` exactly where `pose_for`
+    /// gives `None`.
+    #[inline]
+    pub fn pose_estimate(
+        &self,
+        dem: &impl Heights,
+        row: usize,
+        col: usize,
+        dir: usize,
+    ) -> Option<PoseEstimate> {
+        if !dem.is_valid_cell(row, col) {
+            return None;
+        }
+        if let Some(e) = dem
+            .grid_view()
+            .and_then(|view| self.stencil.estimate(&view, row, col, dir % DIRECTIONS))
+        {
+            return Some(e);
+        }
+        self.traversability
+            .pose_facing(dem, row, col, HEADING_SIN_COS[dir % DIRECTIONS])
+            .map(PoseEstimate::exact)
+    }
+
+    /// [`pose_estimate`](Self::pose_estimate) for the columns `col0..col0 +
+    /// out.len()` of `row`, the estimates four at a time.
+    pub fn pose_estimates(
+        &self,
+        dem: &impl Heights,
+        row: usize,
+        col0: usize,
+        dir: usize,
+        out: &mut [Option<PoseEstimate>],
+    ) {
+        let dir = dir % DIRECTIONS;
+        match dem.grid_view() {
+            Some(view) => self.stencil.estimate_run(&view, row, col0, dir, out),
+            None => out.fill(None),
+        }
+        for (col, slot) in (col0..).zip(out.iter_mut()) {
+            if !dem.is_valid_cell(row, col) {
+                *slot = None;
+            } else if slot.is_none() {
+                *slot = self
+                    .traversability
+                    .pose_facing(dem, row, col, HEADING_SIN_COS[dir])
+                    .map(PoseEstimate::exact);
+            }
+        }
+    }
+
+    /// [`record_with`](Self::record_with) from pose estimates: `estimate(row,
+    /// col, dir)` must return what [`pose_estimate`](Self::pose_estimate)
+    /// returns (a row buffer of them, say). The record is the one the
+    /// reference poses give, bit for bit: each decision (the limits, the
+    /// signed-mode bit, the codes) is taken on the estimates only where
+    /// their error bounds cannot change it, and otherwise the edge is
+    /// recomputed from the reference poses (about once in a million).
+    #[inline]
+    pub fn record_with_estimates(
+        &self,
+        dem: &impl Heights,
+        (row, col): (usize, usize),
+        dir: usize,
+        mut estimate: impl FnMut(usize, usize, usize) -> Option<PoseEstimate>,
+    ) -> EdgeRecord {
+        let Some(to) = neighbour(dem.rows(), dem.cols(), row, col, dir) else {
+            return EdgeRecord::NONE;
+        };
+        if !dem.is_valid_cell(row, col) || !dem.is_valid_cell(to.0, to.1) {
+            return EdgeRecord::NONE;
+        }
+        let Some(e_to) = estimate(to.0, to.1, dir) else {
+            return EdgeRecord::NONE;
+        };
+        let exact = || {
+            self.record_with(dem, (row, col), dir, |r, c, d| {
+                Self::pose_for(dem, &self.traversability, r, c, d)
+            })
+        };
+        let limits = self.traversability.cost();
+        let (pitch_err, roll_err) = (f64::from(e_to.pitch_err_rad), f64::from(e_to.roll_err_rad));
+        let (pitch, roll) = (e_to.pose.pitch_rad.abs(), e_to.pose.roll_rad.abs());
+        // `within_limits` only grows with |roll| and |pitch|: decided where
+        // both corners of the error box agree.
+        let inner = Pose {
+            roll_rad: (roll - roll_err).max(0.0),
+            pitch_rad: (pitch - pitch_err).max(0.0),
+        };
+        let outer = Pose {
+            roll_rad: roll + roll_err,
+            pitch_rad: pitch + pitch_err,
+        };
+        match (limits.within_limits(inner), limits.within_limits(outer)) {
+            (false, _) => return EdgeRecord::NONE,
+            (true, true) => {}
+            (true, false) => return exact(),
+        }
+        // The signed-mode bit: `climb_not_decreasing` falls as the
+        // destination's pitch rises and rises with the source's.
+        let climbing = if self.table.needs_climb_bit() {
+            match estimate(row, col, dir) {
+                None => climb_not_decreasing(None, e_to.pose.pitch_rad),
+                Some(e_from) => {
+                    let spread = pitch_err + f64::from(e_from.pitch_err_rad);
+                    let (to_p, from_p) = (e_to.pose.pitch_rad, e_from.pose.pitch_rad);
+                    let surely = climb_not_decreasing(Some(from_p - spread), to_p + spread);
+                    let possibly = climb_not_decreasing(Some(from_p + spread), to_p - spread);
+                    match (surely, possibly) {
+                        (true, _) => true,
+                        (false, false) => false,
+                        (false, true) => return exact(),
+                    }
+                }
+            }
+        } else {
+            true
+        };
+        self.table
+            .encode_within(e_to.pose, climbing, pitch_err, roll_err)
+            .unwrap_or_else(exact)
     }
 
     /// The record of one edge, its poses evaluated on the DEM.
@@ -231,8 +363,7 @@ impl EdgeEvaluator {
 pub const BUILD_THREADS: usize = 2;
 
 /// The costs of rows `row0..` into `out` (`cell * 8 + dir`, from `row0`),
-/// heading by heading; each row's poses of a heading are computed once and
-/// kept while the neighbouring rows need them (3 rows of poses).
+/// heading by heading ([`records_of_rows`]).
 fn build_rows(
     evaluator: &EdgeEvaluator,
     dem: &Dem,
@@ -242,47 +373,176 @@ fn build_rows(
 ) {
     let cols = dem.cols();
     let band = out.len() / (cols * DIRECTIONS);
-    let t = evaluator.traversability();
-    let mut slots: [(usize, Vec<Option<Pose>>); 3] = std::array::from_fn(|_| (usize::MAX, vec![None; cols]));
-    for dir in 0..DIRECTIONS {
-        for slot in &mut slots {
-            slot.0 = usize::MAX;
+    let mut pose_rows = PoseRows::new(cols);
+    records_of_rows(
+        evaluator,
+        dem,
+        row0..row0 + band,
+        &mut pose_rows,
+        |at, dir, record| {
+            out[((at.0 - row0) * cols + at.1) * DIRECTIONS + dir] =
+                evaluator.cost_of(record, dem, window, at, dir);
+        },
+    );
+}
+
+/// Pose estimates of one heading for three map rows, each over a column
+/// range (`EdgeEvaluator::pose_estimate`): the poses an edge shares with its
+/// neighbours along the heading are computed once. Reserved once (`3 *
+/// width` slots for the columns `origin..origin + width`); filling never
+/// allocates. A pose outside the rows held is computed on the spot.
+#[derive(Debug, Clone, Default)]
+pub struct PoseRows {
+    /// Per slot: the map row (`usize::MAX`: none), the first and last column held.
+    keys: [(usize, usize, usize); 3],
+    /// The heading the rows hold.
+    dir: usize,
+    /// Map column of each line's first slot.
+    origin: usize,
+    poses: [Vec<Option<PoseEstimate>>; 3],
+}
+
+impl PoseRows {
+    /// Bytes for rows of `width` columns.
+    pub fn bytes_for(width: usize) -> u64 {
+        (3 * width * size_of::<Option<PoseEstimate>>()) as u64
+    }
+
+    /// Rows of `width` columns.
+    pub fn new(width: usize) -> Self {
+        Self {
+            keys: [(usize::MAX, 1, 0); 3],
+            dir: 0,
+            origin: 0,
+            poses: std::array::from_fn(|_| vec![None; width]),
         }
-        let dr = super::grid::OFFSETS[dir].0;
-        for row in row0..row0 + band {
-            // The source row and the destination row of this heading.
-            for needed in [Some(row), row.checked_add_signed(dr).filter(|&r| r < dem.rows())]
-                .into_iter()
-                .flatten()
-            {
-                if slots.iter().any(|s| s.0 == needed) {
-                    continue;
-                }
-                // Replace the row farthest from this one (no longer needed).
-                let far = (0..slots.len())
-                    .max_by_key(|&i| {
-                        if slots[i].0 == usize::MAX {
-                            usize::MAX
-                        } else {
-                            slots[i].0.abs_diff(row)
-                        }
+    }
+
+    /// Bytes held.
+    pub fn reserved_bytes(&self) -> usize {
+        self.poses
+            .iter()
+            .map(|p| p.capacity() * size_of::<Option<PoseEstimate>>())
+            .sum()
+    }
+
+    /// Forgets every row (the DEM changed); lines start at column `origin`.
+    pub fn clear(&mut self, origin: usize) {
+        self.keys = [(usize::MAX, 1, 0); 3];
+        self.origin = origin;
+    }
+
+    /// Makes columns `c0..=c1` of `row` held for heading `dir`, computing
+    /// the ones missing (those beyond the lines are left out); a row not
+    /// held replaces the one farthest from it.
+    pub fn ensure(
+        &mut self,
+        evaluator: &EdgeEvaluator,
+        dem: &impl Heights,
+        row: usize,
+        dir: usize,
+        c0: usize,
+        c1: usize,
+    ) {
+        if dir != self.dir {
+            self.keys = [(usize::MAX, 1, 0); 3];
+            self.dir = dir;
+        }
+        let width = self.poses[0].len();
+        let c0 = c0.max(self.origin);
+        let c1 = c1.min((self.origin + width).saturating_sub(1));
+        if c0 > c1 {
+            return;
+        }
+        let slot = match self.keys.iter().position(|k| k.0 == row) {
+            Some(s) => s,
+            None => {
+                let far = (0..3)
+                    .max_by_key(|&i| match self.keys[i].0 {
+                        usize::MAX => usize::MAX,
+                        r => r.abs_diff(row),
                     })
                     .unwrap_or(0);
-                let slot = &mut slots[far];
-                slot.0 = needed;
-                for (col, pose) in slot.1.iter_mut().enumerate() {
-                    *pose = EdgeEvaluator::pose_for(dem, t, needed, col, dir);
+                self.keys[far] = (row, 1, 0);
+                far
+            }
+        };
+        let (_, lo, hi) = self.keys[slot];
+        let origin = self.origin;
+        let line = &mut self.poses[slot];
+        let mut fill = |from: usize, to: usize| {
+            if let Some(part) = line.get_mut(from - origin..=to - origin) {
+                evaluator.pose_estimates(dem, row, from, dir, part);
+            }
+        };
+        // Held: lo..=hi (empty when lo > hi). Compute what is missing, keeping one range.
+        let held = if lo > hi {
+            fill(c0, c1);
+            (c0, c1)
+        } else {
+            let (new_lo, new_hi) = (lo.min(c0), hi.max(c1));
+            if new_lo < lo {
+                fill(new_lo, lo - 1);
+            }
+            if new_hi > hi {
+                fill(hi + 1, new_hi);
+            }
+            (new_lo, new_hi)
+        };
+        self.keys[slot] = (row, held.0, held.1);
+    }
+
+    /// The estimate at `(row, col)` for heading `dir`: held, or computed.
+    #[inline]
+    pub fn get(
+        &self,
+        evaluator: &EdgeEvaluator,
+        dem: &impl Heights,
+        row: usize,
+        col: usize,
+        dir: usize,
+    ) -> Option<PoseEstimate> {
+        if dir == self.dir {
+            for (k, line) in self.keys.iter().zip(&self.poses) {
+                if k.0 == row && k.1 <= col && col <= k.2 {
+                    if let Some(&held) = line.get(col - self.origin) {
+                        return held;
+                    }
                 }
             }
+        }
+        evaluator.pose_estimate(dem, row, col, dir)
+    }
+}
+
+/// Every record of the edges leaving rows `rows` of `dem`, heading by
+/// heading, each pose estimated once (`pose_rows`, of the map's width):
+/// `f((row, col), dir, record)` in that order.
+pub fn records_of_rows(
+    evaluator: &EdgeEvaluator,
+    dem: &impl Heights,
+    rows: std::ops::Range<usize>,
+    pose_rows: &mut PoseRows,
+    mut f: impl FnMut((usize, usize), usize, EdgeRecord),
+) {
+    let cols = dem.cols();
+    if cols == 0 {
+        return;
+    }
+    for dir in 0..DIRECTIONS {
+        pose_rows.clear(0);
+        let dr = super::grid::OFFSETS[dir].0;
+        for row in rows.clone() {
+            // The source row and the destination row of this heading.
+            pose_rows.ensure(evaluator, dem, row, dir, 0, cols - 1);
+            if let Some(to) = row.checked_add_signed(dr).filter(|&r| r < dem.rows()) {
+                pose_rows.ensure(evaluator, dem, to, dir, 0, cols - 1);
+            }
             for col in 0..cols {
-                let at = (row, col);
-                let record =
-                    evaluator.record_with(dem, at, dir, |r, c, d| match slots.iter().find(|s| s.0 == r) {
-                        Some(s) => s.1.get(c).copied().flatten(),
-                        None => EdgeEvaluator::pose_for(dem, t, r, c, d),
-                    });
-                out[((row - row0) * cols + col) * DIRECTIONS + dir] =
-                    evaluator.cost_of(record, dem, window, at, dir);
+                let record = evaluator.record_with_estimates(dem, (row, col), dir, |r, c, d| {
+                    pose_rows.get(evaluator, dem, r, c, d)
+                });
+                f((row, col), dir, record);
             }
         }
     }
@@ -510,6 +770,60 @@ mod tests {
                     }
                 }
                 assert!(finite > dem.cell_count(), "most edges exist: {finite}");
+            }
+        }
+    }
+
+    /// The records from pose estimates are the reference's, bit for bit, on
+    /// maps that stress the estimates' guards: level and planar ground
+    /// (ties of the signed-mode bit), a high datum, holes of no data, a map
+    /// hardly wider than the rover, and both cost models.
+    #[test]
+    fn records_from_pose_estimates_are_the_reference_records_bit_for_bit() {
+        let t = crate::config::Profile::builtin().unwrap().traversability;
+        let crater = |seed, size_m| {
+            crate::terrain::generate(&crate::terrain::TerrainSpec {
+                kind: crate::terrain::TerrainKind::Crater,
+                seed,
+                size_m,
+                resolution_m: 0.1,
+            })
+            .unwrap()
+        };
+        let n = 36;
+        let plane = Dem::new(
+            n,
+            n,
+            0.1,
+            (0..n * n)
+                .map(|i| 0.01 * (i % n) as f32 + 0.004 * (i / n) as f32)
+                .collect(),
+        )
+        .unwrap();
+        let level = Dem::flat(n, n, 0.1, 3.0).unwrap();
+        let mut high = crater(7, 4.0);
+        for z in high.elevations_m_mut() {
+            *z += 2500.0;
+        }
+        let mut holes = crater(9, 4.0);
+        for i in [5 * 40 + 7, 20 * 40 + 20, 21 * 40 + 20, 33 * 40 + 3] {
+            holes.elevations_m_mut()[i] = f32::NAN;
+        }
+        let narrow = crater(3, 1.0);
+        for model in [CostModel::Proposed, CostModel::Classical] {
+            let evaluator = EdgeEvaluator::new(&t, model, 0.1);
+            for dem in [&plane, &level, &high, &holes, &narrow] {
+                let mut rows = PoseRows::new(dem.cols());
+                let mut seen = 0;
+                records_of_rows(&evaluator, dem, 0..dem.rows(), &mut rows, |at, dir, record| {
+                    assert_eq!(
+                        record,
+                        evaluator.record(dem, at, dir),
+                        "{model:?} {at:?} dir {dir}"
+                    );
+                    seen += usize::from(record.exists());
+                });
+                assert!(dem.rows() < 20 || seen > dem.cell_count(), "{seen}");
             }
         }
     }

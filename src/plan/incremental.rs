@@ -35,10 +35,9 @@
 use super::budget::{BudgetExceeded, MemoryLayout, PlannerConfig};
 use super::dstar::{DStar, SearchEnd, SearchFault};
 use super::edge_store::EdgeStore;
-use super::edges::{EdgeEvaluator, TransientWindow};
+use super::edges::{EdgeEvaluator, PoseRows, TransientWindow};
 use super::grid::{Cell, DIRECTIONS, OutsideMap, check_inside};
 use super::heap::HeapFull;
-use super::pose_cache::PoseCache;
 use super::publish::Published;
 use super::worker::{RecordWorker, RowTask};
 use crate::model::{CostModel, EdgeRecord, ParamError, RoverParams, Traversability};
@@ -294,8 +293,9 @@ pub struct IncrementalPlanner {
     /// being applied (empty: `lo > hi`); scratch of `apply_changes`.
     pub(super) span_lo: Vec<u32>,
     pub(super) span_hi: Vec<u32>,
-    /// Poses shared by the edges of one repair (the DEM is fixed meanwhile).
-    pub(super) poses: PoseCache,
+    /// Pose estimates shared by the edges of one repair, three rows of one
+    /// heading at a time (the DEM is fixed meanwhile).
+    pub(super) pose_rows: PoseRows,
     /// The source rows of a patch repair (scratch, one per map row).
     pub(super) row_tasks: Vec<RowTask>,
     /// One bit per cell: sources or destinations a batch of changes marked.
@@ -356,7 +356,7 @@ impl IncrementalPlanner {
             search: DStar::new(rows, cols, h_per_cell, start_i, goal_i),
             span_lo: vec![u32::MAX; rows],
             span_hi: vec![0; rows],
-            poses: PoseCache::new(cells),
+            pose_rows: PoseRows::new(cols),
             row_tasks: Vec::with_capacity(rows),
             dirty: vec![0; cells.div_ceil(64)],
             worker_jobs: 0,
@@ -418,7 +418,7 @@ impl IncrementalPlanner {
             + self.row_tasks.capacity() * size_of::<RowTask>()
             + self.dirty.capacity() * size_of::<u64>()
             + self.worker.as_ref().map_or(0, RecordWorker::reserved_bytes)
-            + self.poses.reserved_bytes()) as u64
+            + self.pose_rows.reserved_bytes()) as u64
     }
 
     /// Cells around a pose that its wheels can read.
@@ -704,13 +704,13 @@ mod tests {
     use crate::plan::budget::MIB;
 
     /// The worker's buffers for a map of `rows` rows: a 128 x 128 DEM
-    /// window, 32768 records, a task and two span words per row, 4096
-    /// pose slots of 32 B.
+    /// window, 32768 records, a task and two span words per row, three
+    /// rows of 128 pose estimates of 32 B.
     fn worker_bytes(rows: u64) -> u64 {
-        128 * 128 * 4 + 32768 * 4 + rows * 20 + 4096 * 32
+        128 * 128 * 4 + 32768 * 4 + rows * 20 + 3 * 128 * 32
     }
 
-    const WORKER_512: u64 = 128 * 128 * 4 + 32768 * 4 + 512 * 20 + 4096 * 32;
+    const WORKER_512: u64 = 128 * 128 * 4 + 32768 * 4 + 512 * 20 + 3 * 128 * 32;
 
     fn bumpy(n: usize) -> Dem {
         let z = (0..n * n)
@@ -799,7 +799,7 @@ mod tests {
                     + 512 * 512 / 4
                     + 512 * 512 / 8
                     + 20 * 512
-                    + 256 * 1024
+                    + 96 * 512
                     + 13 * (4097 * 4 + 8)
                     + WORKER_512,
                 limit: 8 * MIB
@@ -807,7 +807,7 @@ mod tests {
         );
         let text = e.to_string();
         assert!(
-            text.contains("16650396 bytes") && text.contains("8388608 bytes"),
+            text.contains("16318620 bytes") && text.contains("8388608 bytes"),
             "{text}"
         );
     }
@@ -817,12 +817,12 @@ mod tests {
         let dem = bumpy(40);
         let mut p = planner(&dem, PlannerConfig::DEFAULT);
         assert_eq!(p.reserved_bytes(), p.layout().total_bytes());
-        // 1600 cells: the smallest pose cache, 256 slots of 32 B; 50 words
+        // 1600 cells: three rows of 40 pose estimates of 32 B; 50 words
         // of source codes, 25 of marks; the tables of 10 curves; the worker.
         assert!(p.has_worker());
         assert_eq!(
             p.reserved_bytes(),
-            60 * 1600 + 50 * 8 + 25 * 8 + 20 * 40 + 256 * 32 + 13 * (4097 * 4 + 8) + worker_bytes(40)
+            60 * 1600 + 50 * 8 + 25 * 8 + 20 * 40 + 96 * 40 + 13 * (4097 * 4 + 8) + worker_bytes(40)
         );
         // One thread: no worker, none of its bytes.
         let single = planner(

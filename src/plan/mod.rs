@@ -17,7 +17,6 @@ mod evaluate;
 pub mod grid;
 mod heap;
 mod incremental;
-mod pose_cache;
 mod publish;
 pub mod tolerance;
 mod worker;

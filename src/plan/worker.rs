@@ -9,20 +9,19 @@
 //! in the order of [`touched_edges`]; the planner's thread applies them to
 //! D* Lite, which stays single-threaded.
 
-use super::edges::EdgeEvaluator;
-use super::grid::{DIRECTIONS, neighbour};
-use super::pose_cache::PoseCache;
-use crate::model::{EdgeRecord, HeightRegion};
+use super::edges::{EdgeEvaluator, PoseRows};
+use super::grid::{DIRECTIONS, OFFSETS, neighbour};
+use crate::model::{EdgeRecord, HeightRegion, Heights};
 use crate::terrain::Dem;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 
+/// Side of the DEM window a job may copy, cells.
+pub const REGION_SIDE: usize = 128;
 /// Cells of DEM a job may copy (128 x 128).
-pub const REGION_CELLS: usize = 128 * 128;
+pub const REGION_CELLS: usize = REGION_SIDE * REGION_SIDE;
 /// Records a job may return.
 pub const OUT_RECORDS: usize = 1 << 15;
-/// Slots of the worker's pose cache.
-pub const WORKER_POSE_SLOTS: usize = 1 << 12;
 
 /// One source row of a patch repair: columns `lo..=hi`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -76,6 +75,49 @@ pub fn touched_edges(
     }
 }
 
+/// [`touched_edges`] with each edge's record: for each task, the poses of
+/// its source row and of its destination row under the heading are
+/// estimated once into `pose_rows` (`EdgeEvaluator::record_with_estimates`);
+/// `f(source, dir, destination, record)` in the order of `touched_edges`.
+#[expect(clippy::too_many_arguments, reason = "the borrows the caller splits")]
+pub fn touched_records(
+    evaluator: &EdgeEvaluator,
+    dem: &impl Heights,
+    (rows, cols): (usize, usize),
+    tasks: &[RowTask],
+    spans: Spans<'_>,
+    pose_rows: &mut PoseRows,
+    mut f: impl FnMut((usize, usize), usize, (usize, usize), EdgeRecord),
+) {
+    // 8 headings x the tasks' columns.
+    for dir in 0..DIRECTIONS {
+        let dr = OFFSETS[dir].0;
+        for task in tasks {
+            let row = task.row as usize;
+            let (lo, hi) = (task.lo as usize, task.hi as usize);
+            // Both rows over the span and one column either side (where the
+            // destinations lie), so a row is filled in one run, not extended
+            // by a column at a time.
+            let (wide_lo, wide_hi) = (lo.saturating_sub(1), (hi + 1).min(cols - 1));
+            pose_rows.ensure(evaluator, dem, row, dir, wide_lo, wide_hi);
+            if let Some(to_row) = row.checked_add_signed(dr).filter(|&r| r < rows) {
+                pose_rows.ensure(evaluator, dem, to_row, dir, wide_lo, wide_hi);
+            }
+            for col in lo..=hi {
+                let Some(to) = neighbour(rows, cols, row, col, dir) else {
+                    continue;
+                };
+                if spans.touched(row, col) || spans.touched(to.0, to.1) {
+                    let record = evaluator.record_with_estimates(dem, (row, col), dir, |r, c, d| {
+                        pose_rows.get(evaluator, dem, r, c, d)
+                    });
+                    f((row, col), dir, to, record);
+                }
+            }
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum State {
     Idle,
@@ -97,7 +139,7 @@ struct Job {
     out: Vec<EdgeRecord>,
     /// The output did not fit: the planner's thread redoes the job.
     overflow: bool,
-    poses: PoseCache,
+    pose_rows: PoseRows,
 }
 
 #[derive(Debug)]
@@ -128,7 +170,7 @@ impl RecordWorker {
         (REGION_CELLS * size_of::<f32>()
             + OUT_RECORDS * size_of::<EdgeRecord>()
             + rows * (size_of::<RowTask>() + 2 * size_of::<u32>())
-            + PoseCache::bytes_for_slots(WORKER_POSE_SLOTS) as usize) as u64
+            + PoseRows::bytes_for(REGION_SIDE) as usize) as u64
     }
 
     /// Starts the worker; `None` if the thread cannot be started (the
@@ -144,7 +186,7 @@ impl RecordWorker {
             span_row0: 0,
             out: Vec::with_capacity(OUT_RECORDS),
             overflow: false,
-            poses: PoseCache::with_slots(WORKER_POSE_SLOTS),
+            pose_rows: PoseRows::new(REGION_SIDE),
         };
         let shared = Arc::new(Shared {
             job: Mutex::new(job),
@@ -167,7 +209,7 @@ impl RecordWorker {
             + job.out.capacity() * size_of::<EdgeRecord>()
             + job.tasks.capacity() * size_of::<RowTask>()
             + (job.span_lo.capacity() + job.span_hi.capacity()) * size_of::<u32>()
-            + job.poses.reserved_bytes()
+            + job.pose_rows.reserved_bytes()
     }
 
     /// New cost parameters for the worker's records (a profile change).
@@ -290,10 +332,9 @@ fn run(job: &mut Job) {
         span_row0,
         out,
         overflow,
-        poses,
+        pose_rows,
         ..
     } = job;
-    use crate::model::Heights as _;
     let (rows, cols) = (region.rows(), region.cols());
     let spans = Spans {
         lo: span_lo,
@@ -302,17 +343,21 @@ fn run(job: &mut Job) {
     };
     out.clear();
     *overflow = false;
-    poses.begin_batch();
-    let t = evaluator.traversability();
-    touched_edges((rows, cols), tasks, spans, |at, dir, _| {
-        if out.len() >= out.capacity() {
-            *overflow = true;
-            return;
-        }
-        let record = evaluator.record_with(&*region, at, dir, |r, c, d| {
-            let key = ((r * cols + c) * DIRECTIONS + d) as u64;
-            poses.get_or(key, || EdgeEvaluator::pose_for(&*region, t, r, c, d))
-        });
-        out.push(record);
-    });
+    // The lines start at the window's first column (its width is REGION_SIDE).
+    pose_rows.clear(region.grid_view().map_or(0, |v| v.col0));
+    touched_records(
+        evaluator,
+        &*region,
+        (rows, cols),
+        tasks,
+        spans,
+        pose_rows,
+        |_, _, _, record| {
+            if out.len() >= out.capacity() {
+                *overflow = true;
+                return;
+            }
+            out.push(record);
+        },
+    );
 }
