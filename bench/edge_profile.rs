@@ -84,19 +84,6 @@ fn main() {
         }
         sum
     });
-    let stencil = slipnav::model::PoseStencil::new(t.rover(), 0.1, &slipnav::plan::grid::HEADING_SIN_COS);
-    let view = slipnav::model::Heights::grid_view(&dem).unwrap();
-    let stencil_ns = best_ns_per(reps, edges, || {
-        let mut sum = 0.0;
-        for dir in 0..DIRECTIONS {
-            for row in 0..dem.rows() {
-                stencil.estimate_run(&view, row, 0, dir, &mut run);
-                sum += run.iter().flatten().map(|e| e.pose.pitch_rad).sum::<f64>();
-            }
-        }
-        sum
-    });
-    eprintln!("stencil only {stencil_ns:.1}");
     let pose_of = |r: usize, c: usize, d: usize| poses[(r * cols + c) * DIRECTIONS + d];
     let exact_ns = best_ns_per(reps, edges, || {
         let mut sum = 0.0;

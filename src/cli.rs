@@ -7,11 +7,13 @@ mod common;
 mod curves;
 mod faults;
 mod fit;
+mod lockstep;
 mod picture;
 mod plan;
 mod profile;
 mod roles;
 mod run;
+mod study;
 mod sweep;
 mod terrain;
 
@@ -22,6 +24,39 @@ use std::process::ExitCode;
 
 /// Result of a subcommand; any error becomes one line on stderr.
 pub type CliResult = Result<(), Box<dyn std::error::Error>>;
+
+/// An error with its own exit status (`slipnav run`'s outcomes, a role's
+/// refused configuration); any other error exits 1.
+#[derive(Debug)]
+pub struct Exit {
+    /// The exit status.
+    pub code: u8,
+    /// The one line for stderr.
+    pub message: String,
+}
+
+impl Exit {
+    /// An error that exits with `code`.
+    pub fn boxed(code: u8, message: impl Into<String>) -> Box<dyn std::error::Error> {
+        Box::new(Self {
+            code,
+            message: message.into(),
+        })
+    }
+
+    /// A refused configuration ([`slipnav::nodes::EXIT_CONFIGURATION`]).
+    pub fn configuration(e: impl std::fmt::Display) -> Box<dyn std::error::Error> {
+        Self::boxed(slipnav::nodes::EXIT_CONFIGURATION, e.to_string())
+    }
+}
+
+impl std::fmt::Display for Exit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Exit {}
 
 /// Slip-rate-aware path planning for wheeled rovers on sandy terrain.
 #[derive(Debug, Parser)]
@@ -46,6 +81,8 @@ pub enum Command {
     Compare(plan::CompareArgs),
     /// Sweep W_s over terrains and seeds (the paper's Table 3).
     Sweep(sweep::SweepArgs),
+    /// Closed-loop campaign in lockstep: terrains x seeds x methods x W_s x true sands, paired against classical.
+    Study(study::StudyArgs),
     /// Evaluate the curve set on a force grid.
     Curves(curves::CurvesArgs),
     /// Benchmarks (`bench replan`).
@@ -104,6 +141,7 @@ pub fn main() -> ExitCode {
         Command::Plan(args) => plan::run_plan(args, profile),
         Command::Compare(args) => plan::run_compare(args, profile),
         Command::Sweep(args) => sweep::run(args, profile),
+        Command::Study(args) => study::run(args, profile),
         Command::Curves(args) => curves::run(args, profile),
         Command::Bench(args) => bench::run(args, profile),
         Command::Fit(args) => fit::run(args, profile),
@@ -120,6 +158,10 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         // The reader of stdout has all it wanted (`slipnav curves | head -1`).
         Err(e) if e.downcast_ref::<common::StdoutClosed>().is_some() => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<Exit>().is_some() => {
+            report_error(&*e);
+            ExitCode::from(e.downcast_ref::<Exit>().map_or(1, |exit| exit.code))
+        }
         Err(e) => {
             report_error(&*e);
             ExitCode::FAILURE

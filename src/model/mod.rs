@@ -6,12 +6,16 @@ pub mod cost;
 pub mod curve;
 pub mod pose;
 pub mod rover;
+pub mod sand;
 pub mod slip;
 pub mod stencil;
 pub mod table;
 pub mod traction;
 
-pub use cost::{CostModel, CostParams, EdgeEval, ParamError, SlipSource, Traversability, edge_cost};
+pub use cost::{
+    CostModel, CostParams, EdgeEval, ParamError, SlipObjective, SlipPrediction, SlipSource, Traversability,
+    edge_cost,
+};
 pub use curve::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, SlipStats};
 pub use pose::{GridView, HeightRegion, Heights, Pose, pose_at, pose_at_point, pose_facing};
 pub use rover::RoverParams;

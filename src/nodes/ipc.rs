@@ -26,8 +26,12 @@ pub type Ipc = ipc::Service;
 pub struct IpcError {
     /// The operation, with the service or port it was on.
     pub what: String,
-    /// iceoryx2's error, as its `Debug` text.
+    /// iceoryx2's error, as its `Debug` text (or what a peer must change).
     pub detail: String,
+    /// The service exists with settings slipnav cannot use (another
+    /// peer's QoS or types): a configuration conflict that a restart does
+    /// not mend.
+    pub incompatible: bool,
 }
 
 impl IpcError {
@@ -37,6 +41,42 @@ impl IpcError {
         Self {
             what: what.into(),
             detail: format!("{detail:?}"),
+            incompatible: false,
+        }
+    }
+
+    /// Opening service `name` with `qos` failed. When another participant
+    /// created it with settings slipnav cannot use, the message names the
+    /// service and what it needs (the `SLIPNAV_QOS_*` of `slipnav.h`).
+    fn service(name: &ServiceName, qos: Qos, detail: impl Debug) -> Self {
+        let text = format!("{detail:?}");
+        let need = format!(
+            "slipnav needs history {}, subscriber buffer {}, {} publishers and {} subscribers              (slipnav.h SLIPNAV_QOS_*) and its own payload types",
+            qos.history, qos.buffer, qos.max_publishers, qos.max_subscribers
+        );
+        let conflict = [
+            (
+                "DoesNotSupportRequestedMinBufferSize",
+                "a smaller subscriber buffer",
+            ),
+            ("DoesNotSupportRequestedMinHistorySize", "a shorter history"),
+            ("DoesNotSupportRequestedAmountOfPublishers", "fewer publishers"),
+            ("DoesNotSupportRequestedAmountOfSubscribers", "fewer subscribers"),
+            ("DoesNotSupportRequestedAmountOfNodes", "fewer nodes"),
+            ("IncompatibleTypes", "other payload or header types"),
+            ("IncompatibleMessagingPattern", "another messaging pattern"),
+            ("IncompatibleAttributes", "other attributes"),
+            ("IncompatibleOverflowBehavior", "another overflow behaviour"),
+        ]
+        .iter()
+        .find(|(key, _)| text.contains(key));
+        match conflict {
+            Some((key, what)) => Self {
+                what: format!("service '{name}'"),
+                detail: format!("it exists with {what} ({key}): {need}; remove or recreate it that way"),
+                incompatible: true,
+            },
+            None => Self::new(format!("service '{name}'"), detail),
         }
     }
 }
@@ -93,6 +133,7 @@ impl Endpoint {
     /// nodes (a peer killed with SIGKILL leaves its files behind); the
     /// explicit call makes that independent of the configuration.
     pub fn node(&self, role: &str) -> Result<Node<Ipc>, IpcError> {
+        init_logging();
         let config = self.config()?;
         let name = NodeName::new(role).map_err(|e| IpcError::new(format!("node name '{role}'"), e))?;
         let node = NodeBuilder::new()
@@ -102,51 +143,90 @@ impl Endpoint {
             .create::<Ipc>()
             .map_err(|e| IpcError::new(format!("node '{role}'"), e))?;
         let _ = node.try_cleanup_dead_nodes();
+        mend_stuck_services(&config);
         Ok(node)
     }
 }
 
-/// Removes the domain's global management segment once no node of the
-/// domain is left, alive or dead, so that a finished system leaves nothing
-/// in /dev/shm. iceoryx2 keeps that segment (a 16-byte node counter) on
-/// purpose and never removes it itself. Removing it is safe without the
-/// domain to ourselves: a node id also carries its process id and creation
-/// time, so a counter that starts again from 0 cannot repeat an id, and a
-/// process that opened the segment just before keeps its own mapping.
-/// Returns whether the segment was removed.
-pub fn release_domain(endpoint: &Endpoint) -> bool {
-    let Ok(config) = endpoint.config() else {
-        return false;
+/// Services of the domain left "in creation" by a creator that died, now
+/// removed so that they can be created again; returns how many.
+///
+/// iceoryx2 0.10 marks a service in creation by the permissions of its
+/// static config file (`services/<prefix><hash>.service`, owner read-write
+/// until the creator finishes, read-only after) and never removes one whose
+/// creator died: its dead-node cleanup skips a service it cannot read, and
+/// every later open fails with `HangsInCreation` (fixed upstream after 0.10,
+/// iceoryx2 issue 1584). A creator makes its service tag
+/// (`nodes/<node id>/<prefix><hash>.service_tag`) before the config file,
+/// so a file in creation that no live node holds a tag for has a dead
+/// creator. Such a file is removed under a lock file of the domain, so that
+/// two processes mending at once cannot remove a fresh file the other's
+/// creator just made (a new creator cannot make one while the dead one's
+/// file exists). This reads iceoryx2's file layout of 0.10
+/// (`tests/faults.rs` kills roles in their creation window to check it).
+pub fn mend_stuck_services(config: &Config) -> usize {
+    use iceoryx2::node::NodeView as _;
+    use std::os::unix::fs::PermissionsExt as _;
+    let path_of = |bytes: &[u8]| std::path::PathBuf::from(String::from_utf8_lossy(bytes).into_owned());
+    let prefix = String::from_utf8_lossy(config.global.prefix.as_bytes()).into_owned();
+    let services = path_of(config.global.service_dir().as_bytes());
+    let nodes = path_of(config.global.node_dir().as_bytes());
+    let in_creation = |entry: &std::fs::DirEntry| {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let hash = name.strip_prefix(&prefix)?.strip_suffix(".service")?.to_string();
+        let mode = entry.metadata().ok()?.permissions().mode() & 0o777;
+        (mode == 0o600).then_some(hash)
     };
-    let mut any_node = false;
-    let listed = Node::<Ipc>::list(&config, |_| {
-        any_node = true;
-        CallbackProgression::Stop
-    });
-    if listed.is_err() || any_node {
-        return false;
+    let Ok(entries) = std::fs::read_dir(&services) else {
+        return 0;
+    };
+    let stuck: Vec<String> = entries.flatten().filter_map(|e| in_creation(&e)).collect();
+    if stuck.is_empty() {
+        return 0;
     }
-    remove_global_segment(&config)
-}
-
-#[expect(
-    unsafe_code,
-    reason = "iceoryx2 marks the removal unsafe for processes still using the domain; \
-              release_domain checks that no node is left and explains why a late one is safe"
-)]
-fn remove_global_segment(config: &Config) -> bool {
-    // SAFETY: see release_domain: no node of the domain is listed, and node
-    // ids stay unique when the counter restarts.
-    matches!(
-        unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Ipc>(config) },
-        Ok(true)
-    )
+    let Ok(lock) = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(services.join(format!("{prefix}slipnav-mend.lock")))
+    else {
+        return 0;
+    };
+    if rustix::fs::flock(&lock, rustix::fs::FlockOperation::LockExclusive).is_err() {
+        return 0;
+    }
+    let mut alive = Vec::new();
+    let listed = Node::<Ipc>::list(config, |state| {
+        if let NodeState::Alive(view) = state {
+            alive.push(view.id().value());
+        }
+        CallbackProgression::Continue
+    });
+    if listed.is_err() {
+        return 0;
+    }
+    let mut removed = 0;
+    for hash in stuck {
+        let tag = format!("{prefix}{hash}.service_tag");
+        let held = alive
+            .iter()
+            .any(|id| nodes.join(id.to_string()).join(&tag).exists());
+        let file = services.join(format!("{prefix}{hash}.service"));
+        let still = std::fs::metadata(&file).is_ok_and(|m| m.permissions().mode() & 0o777 == 0o600);
+        if !held && still && std::fs::remove_file(&file).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
 }
 
 /// Quiets iceoryx2's own logging to errors unless `IOX2_LOG_LEVEL` says
-/// otherwise (it warns once per process that no config file exists).
+/// otherwise (it warns once per process that no config file exists), and
+/// makes SIGINT and SIGTERM the only signals that end the process
+/// ([`super::absorb_signals`]).
 pub fn init_logging() {
     set_log_level_from_env_or(LogLevel::Error);
+    super::absorb_signals();
 }
 
 /// Quality of service of one stream, the same for every participant.
@@ -165,52 +245,52 @@ pub struct Qos {
 /// Maps: one full map plus patches queue up while the planner replans; a
 /// subscriber that loses one asks for a full map again (`EVENT_RESYNC_REQUEST`).
 pub const MAP_QOS: Qos = Qos {
-    history: 1,
-    buffer: 8,
-    max_publishers: 2,
-    max_subscribers: 4,
+    history: slipnav_interfaces::QOS_MAP_HISTORY,
+    buffer: slipnav_interfaces::QOS_MAP_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_MAP_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_MAP_MAX_SUBSCRIBERS,
 };
 /// Rover state at 10 Hz sim time, up to a few kHz wall time with `--speed-up`.
 pub const STATE_QOS: Qos = Qos {
-    history: 1,
-    buffer: 64,
-    max_publishers: 2,
-    max_subscribers: 8,
+    history: slipnav_interfaces::QOS_STATE_HISTORY,
+    buffer: slipnav_interfaces::QOS_STATE_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_STATE_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_STATE_MAX_SUBSCRIBERS,
 };
 /// Wheel telemetry, same rates as the state.
 pub const WHEELS_QOS: Qos = Qos {
-    history: 0,
-    buffer: 64,
-    max_publishers: 2,
-    max_subscribers: 4,
+    history: slipnav_interfaces::QOS_WHEELS_HISTORY,
+    buffer: slipnav_interfaces::QOS_WHEELS_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_WHEELS_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_WHEELS_MAX_SUBSCRIBERS,
 };
 /// Slip estimates, one per telemetry sample.
 pub const ESTIMATE_QOS: Qos = Qos {
-    history: 1,
-    buffer: 64,
-    max_publishers: 2,
-    max_subscribers: 4,
+    history: slipnav_interfaces::QOS_ESTIMATE_HISTORY,
+    buffer: slipnav_interfaces::QOS_ESTIMATE_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_ESTIMATE_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_ESTIMATE_MAX_SUBSCRIBERS,
 };
 /// Goals: rare; the newest counts.
 pub const GOAL_QOS: Qos = Qos {
-    history: 1,
-    buffer: 4,
-    max_publishers: 4,
-    max_subscribers: 4,
+    history: slipnav_interfaces::QOS_GOAL_HISTORY,
+    buffer: slipnav_interfaces::QOS_GOAL_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_GOAL_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_GOAL_MAX_SUBSCRIBERS,
 };
 /// Plans: a late subscriber gets the current one at once.
 pub const PLAN_QOS: Qos = Qos {
-    history: 1,
-    buffer: 8,
-    max_publishers: 2,
-    max_subscribers: 6,
+    history: slipnav_interfaces::QOS_PLAN_HISTORY,
+    buffer: slipnav_interfaces::QOS_PLAN_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_PLAN_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_PLAN_MAX_SUBSCRIBERS,
 };
 /// Heartbeats at a few Hz per role.
 pub const HEALTH_QOS: Qos = Qos {
-    history: 1,
-    buffer: 16,
-    max_publishers: 2,
-    max_subscribers: 6,
+    history: slipnav_interfaces::QOS_HEALTH_HISTORY,
+    buffer: slipnav_interfaces::QOS_HEALTH_BUFFER,
+    max_publishers: slipnav_interfaces::QOS_HEALTH_MAX_PUBLISHERS,
+    max_subscribers: slipnav_interfaces::QOS_HEALTH_MAX_SUBSCRIBERS,
 };
 
 /// Slice length a plan publisher starts with (it grows for longer paths).
@@ -218,13 +298,21 @@ pub const PLAN_INITIAL_WAYPOINTS: usize = 4096;
 
 /// The event service paired with stream `name`.
 fn event_ports(node: &Node<Ipc>, name: &ServiceName) -> Result<(Notifier<Ipc>, Listener<Ipc>), IpcError> {
-    let service = node
-        .service_builder(name)
-        .event()
-        .max_notifiers(16)
-        .max_listeners(16)
-        .open_or_create()
-        .map_err(|e| IpcError::new(format!("event service '{name}'"), e))?;
+    let open = || {
+        node.service_builder(name)
+            .event()
+            .max_notifiers(slipnav_interfaces::QOS_EVENT_MAX_NOTIFIERS)
+            .max_listeners(slipnav_interfaces::QOS_EVENT_MAX_LISTENERS)
+            .open_or_create()
+    };
+    // A service left in creation by a dead creator: mend it, try again once.
+    let service = match open() {
+        Err(e) if format!("{e:?}").contains("HangsInCreation") && mend_stuck_services(node.config()) > 0 => {
+            open()
+        }
+        other => other,
+    }
+    .map_err(|e| IpcError::new(format!("event service '{name}'"), e))?;
     let notifier = service
         .notifier_builder()
         .create()
@@ -257,15 +345,27 @@ fn drain_events(listener: &Listener<Ipc>) -> Events {
 
 /// Builds the publish-subscribe service of a stream.
 macro_rules! pubsub_service {
-    ($node:expr, $name:expr, $qos:expr, $builder:expr) => {
-        $builder
-            .history_size($qos.history)
-            .subscriber_max_buffer_size($qos.buffer)
-            .max_publishers($qos.max_publishers)
-            .max_subscribers($qos.max_subscribers)
-            .open_or_create()
-            .map_err(|e| IpcError::new(format!("service '{}'", $name), e))?
-    };
+    ($node:expr, $name:expr, $qos:expr, $builder:expr) => {{
+        let open = || {
+            $builder
+                .history_size($qos.history)
+                .subscriber_max_buffer_size($qos.buffer)
+                .max_publishers($qos.max_publishers)
+                .max_subscribers($qos.max_subscribers)
+                .open_or_create()
+        };
+        // A service left in creation by a dead creator: mend it, try again once.
+        match open() {
+            Err(e)
+                if format!("{e:?}").contains("HangsInCreation")
+                    && mend_stuck_services($node.config()) > 0 =>
+            {
+                open()
+            }
+            other => other,
+        }
+        .map_err(|e| IpcError::service(&$name, $qos, e))?
+    }};
 }
 
 /// Stamps for one publisher: sequence numbers from 1, monotonic time. (A
@@ -341,6 +441,11 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
     /// The listener to attach to a WaitSet, to wake on resync requests.
     pub fn listener(&self) -> &Listener<Ipc> {
         &self.listener
+    }
+
+    /// This publisher's iceoryx2 id, as subscribers see it (`origin`).
+    pub fn publisher_id(&self) -> u128 {
+        self.publisher.id().value()
     }
 }
 

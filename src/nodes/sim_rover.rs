@@ -17,9 +17,10 @@ use crate::model::{CurveSet, RoverParams};
 use crate::sim::{RoverStatus, SimConfig, SimRover, TrueState, WheelReading};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
-    MAX_REJECT_REASONS, MAX_WHEELS, PLAN_NO_PATH, PLAN_VALID, PlanHeader, REJECT_MAP_NON_FINITE,
-    REJECT_SEQ_REGRESSION, REJECT_WIRE_VERSION, ROLE_SIM_ROVER, ROVER_ARRIVED, ROVER_DRIVING, ROVER_HOLDING,
-    ROVER_STUCK, ROVER_WAITING, RoverState, Stamp, WIRE_VERSION, Waypoint, WheelTelemetry, service,
+    MAX_REJECT_REASONS, MAX_WHEELS, PLAN_HOLD, PLAN_NO_PATH, PLAN_TRUNCATED, PLAN_VALID, PlanHeader,
+    REJECT_MAP_NON_FINITE, REJECT_SEQ_REGRESSION, REJECT_WIRE_VERSION, ROLE_SIM_ROVER, ROVER_ARRIVED,
+    ROVER_DRIVING, ROVER_HOLDING, ROVER_STUCK, ROVER_WAITING, RoverState, Stamp, WIRE_VERSION, Waypoint,
+    WheelTelemetry, service,
 };
 use std::borrow::Cow;
 use std::time::Duration;
@@ -94,6 +95,40 @@ pub fn wheels_message(reading: &WheelReading, stamp: Stamp) -> WheelTelemetry {
     }
 }
 
+/// How the simulated rover takes plans: the role and the lockstep loop
+/// (`super::lockstep`) share it, so that both obey a plan alike.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PlanFollower {
+    /// The path being followed was cut at the edge of the observed terrain.
+    partial: bool,
+}
+
+impl PlanFollower {
+    /// Takes a plan whose (finite, checked) waypoints are `waypoints`: a
+    /// valid one is followed, `NO_PATH` and `HOLD` stop the rover, any
+    /// other status (stale, waiting) changes nothing.
+    pub fn take(&mut self, sim: &mut SimRover, header: &PlanHeader, waypoints: &[Waypoint]) {
+        if header.status & PLAN_VALID != 0 && !waypoints.is_empty() {
+            sim.set_path(waypoints.iter().map(|w| [f64::from(w.x_m), f64::from(w.y_m)]));
+            // A path cut at the edge of the observed terrain ends short of
+            // the goal: its end is a place to hold.
+            self.partial = header.status & PLAN_TRUNCATED != 0;
+        } else if header.status & (PLAN_NO_PATH | PLAN_HOLD) != 0 {
+            sim.set_path(std::iter::empty());
+            self.partial = false;
+        }
+    }
+
+    /// After a sim step: at the end of a truncated path the rover has not
+    /// arrived but holds there (the state message says so).
+    pub fn after_step(&mut self, sim: &mut SimRover, message: &mut RoverState) {
+        if self.partial && message.status == ROVER_ARRIVED {
+            sim.set_path(std::iter::empty());
+            message.status = ROVER_HOLDING;
+        }
+    }
+}
+
 /// Runs the simulated rover on the true `terrain` until SIGINT or SIGTERM.
 pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result<(), RoleError> {
     let until = &run.until;
@@ -132,6 +167,7 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
     let mut plan_seq = 0u64;
     let mut plan_origin = 0u128;
     let mut last_idle_state_ns = 0u64;
+    let mut follower = PlanFollower::default();
     loop {
         if !wait_once(&waitset, tick)? || until.expired(started_ns) {
             break;
@@ -167,11 +203,7 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
                     rejected[REJECT_MAP_NON_FINITE] += 1;
                     return;
                 }
-                if header.status & PLAN_VALID != 0 && count > 0 {
-                    sim.set_path(waypoints.iter().map(|w| [f64::from(w.x_m), f64::from(w.y_m)]));
-                } else if header.status & PLAN_NO_PATH != 0 {
-                    sim.set_path(std::iter::empty());
-                }
+                follower.take(&mut sim, header, waypoints);
             })?;
             if !taken {
                 break;
@@ -198,7 +230,8 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
         for _ in 0..steps {
             let (truth, reading) = sim.step();
             let stamp = states.stamps.next(truth.time_s);
-            let message = state_message(&truth, stamp, plan_seq);
+            let mut message = state_message(&truth, stamp, plan_seq);
+            follower.after_step(&mut sim, &mut message);
             states.send(message)?;
             record_or_stop(&mut recorder, "sim-rover", &Frame::StateOut(message));
             health.messages_out += 1;

@@ -166,10 +166,10 @@ mod tests {
         let l = MemoryLayout::for_grid(512, 512, 10, 1);
         assert_eq!(PoseRows::bytes_for(512), 96 * 512);
         assert_eq!(l.source_code_bytes, 512 * 512 / 4 + 512 * 512 / 8);
-        assert_eq!(l.table_bytes, 13 * (4097 * 4 + 8));
+        assert_eq!(l.table_bytes, 14 * (4097 * 4 + 8));
         assert_eq!(
             l.total_bytes(),
-            60 * 512 * 512 + 512 * 512 / 4 + 512 * 512 / 8 + 20 * 512 + 96 * 512 + 13 * (4097 * 4 + 8)
+            60 * 512 * 512 + 512 * 512 / 4 + 512 * 512 / 8 + 20 * 512 + 96 * 512 + 14 * (4097 * 4 + 8)
         );
         // Within 64 B per cell on the benchmark's grid, with the worker too.
         assert!(l.total_bytes() <= 64 * 512 * 512);
@@ -185,12 +185,12 @@ mod tests {
         assert_eq!(
             e,
             BudgetExceeded {
-                needed: 16_099_484,
+                needed: 16_115_880,
                 limit: 1_048_576
             }
         );
         let text = e.to_string();
-        assert!(text.contains("16099484 bytes (15.35 MiB)"), "{text}");
+        assert!(text.contains("16115880 bytes (15.37 MiB)"), "{text}");
         assert!(text.contains("1048576 bytes (1.00 MiB)"), "{text}");
     }
 }

@@ -162,11 +162,32 @@ impl EdgeEvaluator {
         else {
             return EdgeRecord::NONE;
         };
+        // The sand's prediction depends on both poses and the length: the
+        // record carries the slip, computed from the exact poses.
+        if self.table.records_carry_slip() {
+            let from = pose_of(row, col, dir).map(|p| p.pitch_rad);
+            let length = step_length_m(dir, dem.resolution_m());
+            return self.table.encode_slip(
+                pose_to,
+                self.traversability.sand_slip(from, pose_to.pitch_rad, length),
+            );
+        }
         // The source pose only chooses the curves of the mean in mode
         // `signed`; the comparison is made on the exact poses.
         let climbing = !self.table.needs_climb_bit()
             || climb_not_decreasing(pose_of(row, col, dir).map(|p| p.pitch_rad), pose_to.pitch_rad);
         self.table.encode(pose_to, climbing)
+    }
+
+    /// Whether records can be taken from pose estimates. Not when they carry
+    /// the sand's predicted slip ([`CostTable::records_carry_slip`]): that
+    /// slip is a function of both exact poses and the length through the
+    /// sand model, which no error bound is carried through, so its records
+    /// take the reference poses (the estimates are then exact: this is the
+    /// one place that decides it).
+    #[inline]
+    fn estimates_carry(&self) -> bool {
+        !self.table.records_carry_slip()
     }
 
     /// The pose of [`pose_for`](Self::pose_for) as an estimate with its
@@ -186,6 +207,7 @@ impl EdgeEvaluator {
         }
         if let Some(e) = dem
             .grid_view()
+            .filter(|_| self.estimates_carry())
             .and_then(|view| self.stencil.estimate(&view, row, col, dir % DIRECTIONS))
         {
             return Some(e);
@@ -206,7 +228,7 @@ impl EdgeEvaluator {
         out: &mut [Option<PoseEstimate>],
     ) {
         let dir = dir % DIRECTIONS;
-        match dem.grid_view() {
+        match dem.grid_view().filter(|_| self.estimates_carry()) {
             Some(view) => self.stencil.estimate_run(&view, row, col0, dir, out),
             None => out.fill(None),
         }
@@ -242,6 +264,10 @@ impl EdgeEvaluator {
         };
         if !dem.is_valid_cell(row, col) || !dem.is_valid_cell(to.0, to.1) {
             return EdgeRecord::NONE;
+        }
+        if !self.estimates_carry() {
+            // The estimates are the reference poses (`estimates_carry`).
+            return self.record_with(dem, (row, col), dir, |r, c, d| estimate(r, c, d).map(|e| e.pose));
         }
         let Some(e_to) = estimate(to.0, to.1, dir) else {
             return EdgeRecord::NONE;
@@ -810,8 +836,27 @@ mod tests {
             holes.elevations_m_mut()[i] = f32::NAN;
         }
         let narrow = crater(3, 1.0);
-        for model in [CostModel::Proposed, CostModel::Classical] {
-            let evaluator = EdgeEvaluator::new(&t, model, 0.1);
+        let mut sand = t.clone();
+        sand.set_cost(crate::model::CostParams {
+            slip_prediction: crate::model::cost::SlipPrediction::Sand,
+            ..*t.cost()
+        })
+        .unwrap();
+        let mut steady = t.clone();
+        steady
+            .set_cost(crate::model::CostParams {
+                slip_prediction: crate::model::cost::SlipPrediction::Steady,
+                slip_objective: crate::model::cost::SlipObjective::Time,
+                ..*t.cost()
+            })
+            .unwrap();
+        for (model, t) in [
+            (CostModel::Proposed, &t),
+            (CostModel::Classical, &t),
+            (CostModel::Proposed, &sand),
+            (CostModel::Proposed, &steady),
+        ] {
+            let evaluator = EdgeEvaluator::new(t, model, 0.1);
             for dem in [&plane, &level, &high, &holes, &narrow] {
                 let mut rows = PoseRows::new(dem.cols());
                 let mut seen = 0;
