@@ -109,9 +109,12 @@ impl DStar {
         self.nodes.capacity() * size_of::<Node>() + self.open.reserved_bytes()
     }
 
+    /// `(row, col)` of a cell index; a 32-bit division (the indices are
+    /// `u32`), several times cheaper than a 64-bit one in the search loops.
     #[inline]
     pub fn cell_of(&self, index: u32) -> (usize, usize) {
-        (index as usize / self.cols, index as usize % self.cols)
+        let cols = self.cols as u32;
+        ((index / cols) as usize, (index % cols) as usize)
     }
 
     /// A new `w_d * res` (a profile change).
@@ -153,6 +156,22 @@ impl DStar {
         let h = self.h_of(row.abs_diff(self.start_rc.0), col.abs_diff(self.start_rc.1));
         Key {
             k1: m + h + self.km,
+            k2: m,
+        }
+    }
+
+    /// `CalculateKey(s_start)`: `h(s_start, s_start) = 0`, so `k1 = m + km`
+    /// (the same bits as `key_at`, which adds the zero).
+    #[inline]
+    fn start_key(&self) -> Key {
+        let n = self
+            .nodes
+            .get(self.start as usize)
+            .copied()
+            .unwrap_or(Node::UNSEEN);
+        let m = n.g.min(n.rhs);
+        Key {
+            k1: m + 0.0 + self.km,
             k2: m,
         }
     }
@@ -248,9 +267,7 @@ impl DStar {
             let Some((k_old, u)) = self.open.top() else {
                 return Ok((SearchEnd::Settled, expansions));
             };
-            if !(k_old.less(&self.key_at(start, self.start_rc))
-                || self.nodes[start].rhs > self.nodes[start].g)
-            {
+            if !(k_old.less(&self.start_key()) || self.nodes[start].rhs > self.nodes[start].g) {
                 return Ok((SearchEnd::Settled, expansions));
             }
             if limit > 0 && expansions as u64 >= limit {
@@ -348,14 +365,21 @@ impl DStar {
             let rc = self.cell_of(u);
             let code = store.code(ui);
             for (dir, &(dr, dc)) in OFFSETS.iter().enumerate() {
-                // The edge s -> u is recorded at u: one cache line for all 8.
-                let c = store.cost_with(ui * DIRECTIONS + dir, code);
-                if !c.is_finite() {
+                let s = ui.wrapping_add_signed(-self.delta[dir]);
+                // A settled predecessor is final: skip it before pricing the
+                // edge (about half of them, behind the search's front).
+                // An index off the grid, or a wrap across a row, has no
+                // record (its cost is infinite below).
+                let Some(&Node { g: g_s, rhs: rhs_s }) = self.nodes.get(s) else {
+                    continue;
+                };
+                if g_s.is_finite() || s == goal {
                     continue;
                 }
-                let s = ui.wrapping_add_signed(-self.delta[dir]);
+                // The edge s -> u is recorded at u: one cache line for all 8.
+                let c = store.cost_with(ui * DIRECTIONS + dir, code);
                 let candidate = c + g_u;
-                if s == goal || candidate >= self.nodes[s].rhs || self.nodes[s].g.is_finite() {
+                if !(candidate < rhs_s) {
                     continue;
                 }
                 self.nodes[s].rhs = candidate;

@@ -102,8 +102,8 @@ impl EdgeStore {
     }
 
     /// Cost of edge `edge = t * 8 + dir` (arriving at `t`) where `t` has
-    /// source code `code`.
-    #[inline]
+    /// source code `code` (the searches' innermost call: always inlined).
+    #[inline(always)]
     pub fn cost_with(&self, edge: usize, code: u8) -> f32 {
         let record = self.records.get(edge).copied().unwrap_or(EdgeRecord::NONE);
         self.evaluator

@@ -277,16 +277,50 @@ impl IndexedHeap {
         Ok(())
     }
 
-    /// Removes and returns the smallest entry in lazy order.
+    /// Removes and returns the smallest entry in lazy order. The hole at the
+    /// root goes down to a leaf along the smaller children (one comparison
+    /// per level), then the last entry rises into it from there: the last
+    /// entry mostly belongs near the bottom, so this halves the comparisons
+    /// of a plain sift-down (Floyd's bottom-up variant, as std's
+    /// `BinaryHeap::pop`).
     #[inline]
     pub fn lazy_pop(&mut self) -> Option<(Key, u32)> {
         let top = *self.entries.first()?;
         let Some(last) = self.entries.pop() else {
             return Some((top.key, top.item));
         };
-        if !self.entries.is_empty() {
-            self.lazy_sift_down(0, last);
+        // A local slice: its length bounds every index below.
+        let e = self.entries.as_mut_slice();
+        let len = e.len();
+        if len == 0 {
+            return Some((top.key, top.item));
         }
+        let mut at = 0;
+        // Each step at least doubles `at`.
+        loop {
+            let left = 2 * at + 1;
+            let Some(&l) = e.get(left) else {
+                break;
+            };
+            let (child, entry) = match e.get(left + 1) {
+                Some(&r) if Self::lazy_before(&r, &l) => (left + 1, r),
+                _ => (left, l),
+            };
+            e[at] = entry;
+            at = child;
+        }
+        // Each step halves `at`.
+        while at > 0 {
+            let parent = (at - 1) / 2;
+            let p = e[parent];
+            if Self::lazy_before(&last, &p) {
+                e[at] = p;
+                at = parent;
+            } else {
+                break;
+            }
+        }
+        e[at] = last;
         Some((top.key, top.item))
     }
 

@@ -50,7 +50,7 @@ pub const FULL_REPLAN_FRACTION: f64 = 0.5;
 
 /// A repair that expands more than this fraction of the last fresh
 /// search's expansions is abandoned for a fresh search.
-pub const REPAIR_FRACTION: f64 = 0.15;
+pub const REPAIR_FRACTION: f64 = 0.08;
 
 /// A repair may always expand this many vertices before it is abandoned.
 const MIN_REPAIR_EXPANSIONS: usize = 2_000;
