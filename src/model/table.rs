@@ -450,7 +450,7 @@ impl CostTable {
 
     /// [`cost`](Self::cost) with the source given as a table set
     /// ([`set_for`](Self::set_for)): the search's hot path, in f32.
-    #[inline]
+    #[inline(always)]
     pub fn cost_in(&self, record: EdgeRecord, dir: usize, set: u32) -> f32 {
         if !record.exists() {
             return f32::INFINITY;
