@@ -17,7 +17,7 @@ fn slipnav(args: &[&str]) -> Output {
 /// The record worker's buffers for a map of `rows` rows (DEM window,
 /// records, row tasks and spans, pose cache).
 fn worker_bytes(rows: usize) -> usize {
-    128 * 128 * 4 + 32768 * 4 + rows * 20 + 4096 * 32
+    128 * 128 * 4 + 32768 * 4 + rows * 20 + 3 * 128 * 32
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -64,8 +64,8 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
     assert_eq!(j["allocations_in_loop"], 0);
     assert_eq!(j["cost_mismatches"], 0);
     assert_eq!(j["cache_mismatches"], 0);
-    // 60 B per cell, 2-bit source codes, 1-bit marks, 20 B per row, 512
-    // pose-cache slots of 32 B, the slip tables (4 mean sets, 10 curves) and the record
+    // 60 B per cell, 2-bit source codes, 1-bit marks, 20 B per row, three
+    // rows of 96 pose estimates of 32 B, the slip tables (4 mean sets, 10 curves) and the record
     // worker (the profile's default of 2 threads).
     assert_eq!(
         j["reserved_bytes"],
@@ -73,7 +73,7 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
             + (96 * 96usize).div_ceil(32) * 8
             + (96 * 96usize).div_ceil(64) * 8
             + 20 * 96
-            + 512 * 32
+            + 3 * 96 * 32
             + 14 * (4097 * 4 + 8)
             + worker_bytes(96)
     );
@@ -150,13 +150,13 @@ fn a_budget_below_the_map_is_refused_at_start_in_one_line() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    // 128 x 128 cells: 60 B per cell + 2-bit codes + 1-bit marks + 20 B per row + a pose
-    // cache of 1024 slots of 32 B + the tables.
+    // 128 x 128 cells: 60 B per cell + 2-bit codes + 1-bit marks + 20 B per row + three
+    // rows of 128 pose estimates of 32 B + the tables.
     let needed = 60 * 128 * 128
         + 128 * 128 / 4
         + 128 * 128 / 8
         + 20 * 128
-        + 1024 * 32
+        + 3 * 128 * 32
         + 14 * (4097 * 4 + 8)
         + worker_bytes(128);
     assert!(err.contains(&format!("{needed} bytes")), "{err}");

@@ -379,7 +379,7 @@ impl DStar {
                 // The edge s -> u is recorded at u: one cache line for all 8.
                 let c = store.cost_with(ui * DIRECTIONS + dir, code);
                 let candidate = c + g_u;
-                if !(candidate < rhs_s) {
+                if candidate >= rhs_s {
                     continue;
                 }
                 self.nodes[s].rhs = candidate;

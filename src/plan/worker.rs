@@ -79,7 +79,6 @@ pub fn touched_edges(
 /// its source row and of its destination row under the heading are
 /// estimated once into `pose_rows` (`EdgeEvaluator::record_with_estimates`);
 /// `f(source, dir, destination, record)` in the order of `touched_edges`.
-#[expect(clippy::too_many_arguments, reason = "the borrows the caller splits")]
 pub fn touched_records(
     evaluator: &EdgeEvaluator,
     dem: &impl Heights,
