@@ -8,6 +8,7 @@ pub mod pose;
 pub mod rover;
 pub mod sand;
 pub mod slip;
+pub mod stencil;
 pub mod table;
 pub mod traction;
 
@@ -16,6 +17,7 @@ pub use cost::{
     edge_cost,
 };
 pub use curve::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, SlipStats};
-pub use pose::{HeightRegion, Heights, Pose, pose_at, pose_at_point, pose_facing};
+pub use pose::{GridView, HeightRegion, Heights, Pose, pose_at, pose_at_point, pose_facing};
 pub use rover::RoverParams;
+pub use stencil::{PoseEstimate, PoseStencil};
 pub use table::{CostTable, EdgeRecord};
