@@ -60,12 +60,14 @@ fn mapped(f: impl Fn(f32) -> f32) -> Dem {
     Dem::new(r.rows(), r.cols(), r.resolution_m(), z).unwrap()
 }
 
-/// Cells and cost of the proposed-cost plan from (0.5, 0.5) to (3.4, 3.4) m.
+/// Cells and cost of the proposed-cost plan from (0.5, 0.5) to (3.5, 0.5) m
+/// (along the crater's south side: across it, to (3.4, 3.4), no path keeps
+/// the rover where it can turn in place).
 fn plan(dem: &Dem) -> (Vec<(usize, usize)>, f64) {
     let profile = Profile::builtin().unwrap();
     let costs = EdgeCosts::build(dem, &profile.traversability, CostModel::Proposed, None);
     let start = dem.nearest_cell(0.5, 0.5).unwrap();
-    let goal = dem.nearest_cell(3.4, 3.4).unwrap();
+    let goal = dem.nearest_cell(3.5, 0.5).unwrap();
     let path = AStar::new(dem.cell_count()).search(&costs, start, goal).unwrap();
     (path.cells, path.cost)
 }
@@ -318,7 +320,7 @@ fn plan_cli(name: &str, extra: &[&str]) -> Output {
         "--start",
         "0.5,0.5",
         "--goal",
-        "3.4,3.4",
+        "3.5,0.5",
     ];
     args.extend_from_slice(extra);
     slipnav(&args)
