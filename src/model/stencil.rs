@@ -77,8 +77,19 @@ impl PoseEstimate {
     }
 }
 
+/// `0` for a finite height and NaN otherwise: summed over a block, it tells
+/// whether every read was data without a branch per cell.
+#[inline(always)]
+fn nan_marker(v: f32) -> f32 {
+    v * 0.0
+}
+
 /// fdlibm's `asin` for `|x| <= 0.5`: `x + x * x^2 * P(x^2) / Q(x^2)`.
 #[inline]
+#[expect(
+    clippy::excessive_precision,
+    reason = "fdlibm's coefficients, kept digit for digit so they can be checked against the source"
+)]
 pub fn asin_small(x: f64) -> f64 {
     const PS0: f64 = 1.666_666_666_666_666_57e-01;
     const PS1: f64 = -3.255_658_186_224_009_15e-01;
@@ -337,13 +348,13 @@ impl PoseStencil {
                         let v = block[i];
                         lo[i] = if v < lo[i] { v } else { lo[i] };
                         hi[i] = if v > hi[i] { v } else { hi[i] };
-                        all[i] += v - v;
+                        all[i] += nan_marker(v);
                     }
                 }
                 for (i, &v) in blocks.remainder().iter().enumerate() {
                     lo[i] = if v < lo[i] { v } else { lo[i] };
                     hi[i] = if v > hi[i] { v } else { hi[i] };
-                    all[i] += v - v;
+                    all[i] += nan_marker(v);
                 }
                 let lo = lo
                     .into_iter()
@@ -411,6 +422,11 @@ impl PoseStencil {
     /// caller vouches for the data and gives the wheel height bound `ez`
     /// and the magnitude of every lane.
     #[inline(always)]
+    #[expect(
+        clippy::too_many_arguments,
+        clippy::needless_range_loop,
+        reason = "the hot inner kernel: lanes index several fixed arrays in step, and bundling its inputs costs a copy per call"
+    )]
     fn lanes<const CHECKED: bool>(
         &self,
         view: &GridView<'_>,
@@ -578,7 +594,7 @@ impl PoseStencil {
         let z_l = z_rl + self.lever_m * (1.0 - sin_l * sin_l).sqrt() - self.l_rear_m * sin_l;
         let z_r = z_rr + self.lever_m * (1.0 - sin_r * sin_r).sqrt() - self.l_rear_m * sin_r;
         let q = (z_l - z_r) / self.track_m;
-        if !(q.abs() <= ASIN_ARG_MAX) {
+        if q.is_nan() || q.abs() > ASIN_ARG_MAX {
             return None;
         }
         let pitch_err = self.pitch_per_z * ez + self.pitch_abs;

@@ -559,10 +559,12 @@ impl PoseRows {
     ) -> Option<PoseEstimate> {
         if dir == self.dir {
             for (k, line) in self.keys.iter().zip(&self.poses) {
-                if k.0 == row && k.1 <= col && col <= k.2 {
-                    if let Some(&held) = line.get(col - self.origin) {
-                        return held;
-                    }
+                if k.0 == row
+                    && k.1 <= col
+                    && col <= k.2
+                    && let Some(&held) = line.get(col - self.origin)
+                {
+                    return held;
                 }
             }
         }

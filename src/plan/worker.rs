@@ -89,8 +89,7 @@ pub fn touched_records(
     mut f: impl FnMut((usize, usize), usize, (usize, usize), EdgeRecord),
 ) {
     // 8 headings x the tasks' columns.
-    for dir in 0..DIRECTIONS {
-        let dr = OFFSETS[dir].0;
+    for (dir, &(dr, _)) in OFFSETS.iter().enumerate().take(DIRECTIONS) {
         for task in tasks {
             let row = task.row as usize;
             let (lo, hi) = (task.lo as usize, task.hi as usize);
