@@ -25,6 +25,9 @@ use thiserror::Error;
 /// The built-in profile.
 pub const PAPER_ROVER_TOML: &str = include_str!("../profiles/paper-rover.toml");
 
+/// The overlay that turns the built-in cost into the paper's own (eq. 16).
+pub const PAPER_COST_TOML: &str = include_str!("../profiles/paper-cost.toml");
+
 /// Largest `cost.risk-std` (kappa) accepted: beyond it the spread term
 /// outweighs the slip itself by an order of magnitude (the curves' std is
 /// at most 0.5), which is a typo rather than a risk attitude.
@@ -497,6 +500,12 @@ impl Profile {
     /// The built-in `paper-rover` profile.
     pub fn builtin() -> Result<Self, ProfileError> {
         Self::from_toml_str("", "built-in paper-rover")
+    }
+
+    /// The built-in profile with the paper's own cost
+    /// (`profiles/paper-cost.toml`): the fidelity reference.
+    pub fn builtin_paper_cost() -> Result<Self, ProfileError> {
+        Self::from_toml_str(PAPER_COST_TOML, "built-in paper-cost")
     }
 
     /// Loads a profile file over the built-in defaults.

@@ -152,6 +152,16 @@ fn curves_json_evaluates_every_curve_on_the_force_grid() {
     assert_eq!(c["forces_n"], serde_json::json!([-10.0, 0.0, 10.0, 20.0, 30.0]));
     let curves = c["curves"].as_array().unwrap();
     assert_eq!(curves.len(), 10);
+    // MODEL.md section 6: sdot_k is the paper's label / 100, in 1/s.
+    let mut rates: Vec<f64> = curves
+        .iter()
+        .map(|c| c["slip_rate_per_s"].as_f64().unwrap())
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    assert_eq!(
+        rates,
+        [-0.2, -0.1, -0.05, -0.02, -0.01, 0.01, 0.02, 0.05, 0.1, 0.2]
+    );
     for curve in curves {
         let slip = curve["slip"].as_array().unwrap();
         assert_eq!(slip.len(), 5);

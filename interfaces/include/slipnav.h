@@ -16,20 +16,20 @@
 #define SLIPNAV_SERVICE_PLANNER_PLAN "planner/plan"
 #define SLIPNAV_SERVICE_HEALTH_PREFIX "health/"
 
-#define SLIPNAV_TYPE_NAME_STAMP "slipnav.Stamp.v3"
-#define SLIPNAV_TYPE_NAME_MAP_HEADER "slipnav.MapHeader.v3"
-#define SLIPNAV_TYPE_NAME_ROVER_STATE "slipnav.RoverState.v3"
-#define SLIPNAV_TYPE_NAME_WHEEL_TELEMETRY "slipnav.WheelTelemetry.v3"
-#define SLIPNAV_TYPE_NAME_SLIP_ESTIMATE "slipnav.SlipEstimate.v3"
-#define SLIPNAV_TYPE_NAME_GOAL "slipnav.Goal.v3"
-#define SLIPNAV_TYPE_NAME_WAYPOINT "slipnav.Waypoint.v3"
-#define SLIPNAV_TYPE_NAME_PLAN_HEADER "slipnav.PlanHeader.v3"
-#define SLIPNAV_TYPE_NAME_HEARTBEAT "slipnav.Heartbeat.v3"
+#define SLIPNAV_TYPE_NAME_STAMP "slipnav.Stamp.v4"
+#define SLIPNAV_TYPE_NAME_MAP_HEADER "slipnav.MapHeader.v4"
+#define SLIPNAV_TYPE_NAME_ROVER_STATE "slipnav.RoverState.v4"
+#define SLIPNAV_TYPE_NAME_WHEEL_TELEMETRY "slipnav.WheelTelemetry.v4"
+#define SLIPNAV_TYPE_NAME_SLIP_ESTIMATE "slipnav.SlipEstimate.v4"
+#define SLIPNAV_TYPE_NAME_GOAL "slipnav.Goal.v4"
+#define SLIPNAV_TYPE_NAME_WAYPOINT "slipnav.Waypoint.v4"
+#define SLIPNAV_TYPE_NAME_PLAN_HEADER "slipnav.PlanHeader.v4"
+#define SLIPNAV_TYPE_NAME_HEARTBEAT "slipnav.Heartbeat.v4"
 
 
 // Bumped whenever a payload layout changes; a reader rejects a message
 // whose version differs, and the iceoryx2 type names carry it too.
-#define SLIPNAV_WIRE_VERSION 3
+#define SLIPNAV_WIRE_VERSION 4
 
 // Wheels a [`WheelTelemetry`] message can carry.
 #define SLIPNAV_MAX_WHEELS 8
@@ -112,7 +112,7 @@
 
 #define SLIPNAV_SIZE_MAP_HEADER 80
 
-#define SLIPNAV_SIZE_ROVER_STATE 144
+#define SLIPNAV_SIZE_ROVER_STATE 160
 
 #define SLIPNAV_SIZE_WHEEL_TELEMETRY 120
 
@@ -339,11 +339,14 @@ typedef struct SlipnavRoverState {
   // True slip ratio and its rate (sim ground truth).
   double true_slip;
   double true_slip_rate_per_s;
-  // Running mean and max of the true slip, and mean |slip rate|, over the
-  // samples driven so far (sim ground truth).
+  // Running mean, max and standard deviation of the true slip, and mean
+  // and standard deviation of |slip rate|, over driving time so far (sim
+  // ground truth; MODEL.md section 8).
   double true_slip_mean;
   double true_slip_max;
   double true_slip_rate_mean_abs_per_s;
+  double true_slip_std;
+  double true_slip_rate_std_per_s;
   // Sequence number of the plan being followed (0: none).
   uint64_t plan_seq;
   // A `ROVER_*` value.

@@ -23,7 +23,7 @@ use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
 /// Bumped whenever a payload layout changes; a reader rejects a message
 /// whose version differs, and the iceoryx2 type names carry it too.
-pub const WIRE_VERSION: u32 = 3;
+pub const WIRE_VERSION: u32 = 4;
 
 /// Wheels a [`WheelTelemetry`] message can carry.
 pub const MAX_WHEELS: usize = 8;
@@ -99,7 +99,7 @@ pub const QOS_EVENT_MAX_LISTENERS: usize = 16;
 /// type out otherwise fails to compile; Rust checks them below).
 pub const SIZE_STAMP: usize = 32;
 pub const SIZE_MAP_HEADER: usize = 80;
-pub const SIZE_ROVER_STATE: usize = 144;
+pub const SIZE_ROVER_STATE: usize = 160;
 pub const SIZE_WHEEL_TELEMETRY: usize = 120;
 pub const SIZE_SLIP_ESTIMATE: usize = 104;
 pub const SIZE_GOAL: usize = 48;
@@ -131,7 +131,7 @@ pub const EVENT_RESYNC_REQUEST: usize = 2;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Stamp.v3")]
+#[type_name("slipnav.Stamp.v4")]
 pub struct Stamp {
     /// [`WIRE_VERSION`] of the writer.
     pub version: u32,
@@ -169,7 +169,7 @@ pub const MAP_KIND_PATCH: u32 = 1;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.MapHeader.v3")]
+#[type_name("slipnav.MapHeader.v4")]
 pub struct MapHeader {
     pub stamp: Stamp,
     /// [`MAP_KIND_FULL`] or [`MAP_KIND_PATCH`].
@@ -211,7 +211,7 @@ pub const ROVER_STUCK: u32 = 4;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.RoverState.v3")]
+#[type_name("slipnav.RoverState.v4")]
 pub struct RoverState {
     pub stamp: Stamp,
     /// Map-frame position, metres.
@@ -229,11 +229,14 @@ pub struct RoverState {
     /// True slip ratio and its rate (sim ground truth).
     pub true_slip: f64,
     pub true_slip_rate_per_s: f64,
-    /// Running mean and max of the true slip, and mean |slip rate|, over the
-    /// samples driven so far (sim ground truth).
+    /// Running mean, max and standard deviation of the true slip, and mean
+    /// and standard deviation of |slip rate|, over driving time so far (sim
+    /// ground truth; MODEL.md section 8).
     pub true_slip_mean: f64,
     pub true_slip_max: f64,
     pub true_slip_rate_mean_abs_per_s: f64,
+    pub true_slip_std: f64,
+    pub true_slip_rate_std_per_s: f64,
     /// Sequence number of the plan being followed (0: none).
     pub plan_seq: u64,
     /// A `ROVER_*` value.
@@ -246,7 +249,7 @@ pub struct RoverState {
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.WheelTelemetry.v3")]
+#[type_name("slipnav.WheelTelemetry.v4")]
 pub struct WheelTelemetry {
     pub stamp: Stamp,
     /// Body forward velocity from odometry, m/s.
@@ -280,7 +283,7 @@ pub const ESTIMATE_CONFIDENT: u32 = 2;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.SlipEstimate.v3")]
+#[type_name("slipnav.SlipEstimate.v4")]
 pub struct SlipEstimate {
     pub stamp: Stamp,
     /// Sequence number of the telemetry sample this estimate includes last.
@@ -315,7 +318,7 @@ pub struct SlipEstimate {
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Goal.v3")]
+#[type_name("slipnav.Goal.v4")]
 pub struct Goal {
     pub stamp: Stamp,
     pub x_m: f64,
@@ -361,7 +364,7 @@ pub const NO_PATH_GOAL_UNTRAVERSABLE: u32 = 5;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Waypoint.v3")]
+#[type_name("slipnav.Waypoint.v4")]
 pub struct Waypoint {
     pub x_m: f32,
     pub y_m: f32,
@@ -374,7 +377,7 @@ pub struct Waypoint {
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.PlanHeader.v3")]
+#[type_name("slipnav.PlanHeader.v4")]
 pub struct PlanHeader {
     pub stamp: Stamp,
     /// `PLAN_*` bits.
@@ -490,7 +493,7 @@ pub const REJECT_GOAL_UNTRAVERSABLE: usize = 17;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Heartbeat.v3")]
+#[type_name("slipnav.Heartbeat.v4")]
 pub struct Heartbeat {
     pub stamp: Stamp,
     /// A `ROLE_*` value.
@@ -597,6 +600,8 @@ pub const LAYOUTS: &[TypeLayout] = &[
         true_slip_mean,
         true_slip_max,
         true_slip_rate_mean_abs_per_s,
+        true_slip_std,
+        true_slip_rate_std_per_s,
         plan_seq,
         status,
         reserved

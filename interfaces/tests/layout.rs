@@ -6,7 +6,7 @@ use slipnav_interfaces::{LAYOUTS, WIRE_VERSION};
 /// `(type, size, align, [(field, offset)])`.
 type Pinned = (&'static str, usize, usize, &'static [(&'static str, usize)]);
 
-/// As shipped with wire version 3.
+/// As shipped with wire version 4 (RoverState gained the slip and slip-rate std).
 const PINNED: &[Pinned] = &[
     (
         "Stamp",
@@ -40,7 +40,7 @@ const PINNED: &[Pinned] = &[
     ),
     (
         "RoverState",
-        144,
+        160,
         8,
         &[
             ("stamp", 0),
@@ -56,9 +56,11 @@ const PINNED: &[Pinned] = &[
             ("true_slip_mean", 104),
             ("true_slip_max", 112),
             ("true_slip_rate_mean_abs_per_s", 120),
-            ("plan_seq", 128),
-            ("status", 136),
-            ("reserved", 140),
+            ("true_slip_std", 128),
+            ("true_slip_rate_std_per_s", 136),
+            ("plan_seq", 144),
+            ("status", 152),
+            ("reserved", 156),
         ],
     ),
     (
@@ -162,7 +164,7 @@ const PINNED: &[Pinned] = &[
 
 #[test]
 fn every_wire_type_keeps_its_pinned_layout() {
-    assert_eq!(WIRE_VERSION, 3, "a new wire version needs a new pinned table");
+    assert_eq!(WIRE_VERSION, 4, "a new wire version needs a new pinned table");
     assert_eq!(LAYOUTS.len(), PINNED.len());
     for (layout, &(name, size, align, fields)) in LAYOUTS.iter().zip(PINNED) {
         assert_eq!(layout.name, name);

@@ -8,7 +8,7 @@ use super::CliResult;
 use super::Exit;
 use super::common::{map_label, outln, write_json};
 use super::picture;
-use super::run::{RunArgs, check_run, failure, record_json};
+use super::run::{RunArgs, check_run, failure, record_json, true_slip_line};
 use slipnav::config::Profile;
 use slipnav::nodes::producer_core::RevealRule;
 use slipnav::study::{MAX_DISTANCE_FACTOR, MAX_SIM_TIME_S, Mission, NO_PATH_LIMIT_S};
@@ -41,8 +41,6 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         let mut value = record_json(record, args.cost);
         value["lockstep"] = serde_json::json!(true);
         value["wall_s"] = serde_json::json!(null);
-        value["true_slip"]["std"] = serde_json::json!(stats.slip_std());
-        value["true_slip"]["rate_std"] = serde_json::json!(stats.rate_std_abs_per_s());
         value["true_slip"]["slip_time_s"] = serde_json::json!(stats.slip_time_s());
         value["driving_time_s"] = serde_json::json!(stats.driving_time_s());
         write_json(path, &value)?;
@@ -78,14 +76,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         record.duration_s,
         run.steps
     );
-    outln!(
-        "true slip: mean {:.4}, std {:.4}, max {:.4}; |slip rate| mean {:.5} /s, std {:.5} /s",
-        stats.slip_mean(),
-        stats.slip_std(),
-        stats.slip_max(),
-        stats.rate_mean_abs_per_s(),
-        stats.rate_std_abs_per_s()
-    );
+    outln!("{}", true_slip_line(record));
     outln!(
         "replans {}, curve switches (estimator) {}, curve changes used by the planner {}",
         record.replans,

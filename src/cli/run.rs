@@ -77,6 +77,18 @@ fn rejected_by_reason(record: &RunRecord) -> Value {
     Value::Object(out)
 }
 
+/// The summary's line of true slip (MODEL.md section 8: over driving time).
+pub fn true_slip_line(record: &RunRecord) -> String {
+    format!(
+        "true slip: mean {:.4}, std {:.4}, max {:.4}; |slip rate| mean {:.5} /s, std {:.5} /s",
+        record.true_slip_mean,
+        record.true_slip_std,
+        record.true_slip_max,
+        record.true_slip_rate_mean_abs_per_s,
+        record.true_slip_rate_std_per_s
+    )
+}
+
 /// The `run --json` object (ARCHITECTURE.md keys, then more).
 pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
     let [p50, p99, max] = latency_ms(record.latency.iter().map(|l| l.total_ns));
@@ -90,7 +102,9 @@ pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
         "true_slip": {
             "mean": record.true_slip_mean,
             "max": record.true_slip_max,
+            "std": record.true_slip_std,
             "rate_mean": record.true_slip_rate_mean_abs_per_s,
+            "rate_std": record.true_slip_rate_std_per_s,
         },
         "replans": record.replans,
         "curve_switches": record.curve_switches,
@@ -244,12 +258,7 @@ fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64
         record.duration_s,
         record.wall_s
     );
-    outln!(
-        "true slip: mean {:.4}, max {:.4}; mean |slip rate| {:.5} /s",
-        record.true_slip_mean,
-        record.true_slip_max,
-        record.true_slip_rate_mean_abs_per_s
-    );
+    outln!("{}", true_slip_line(record));
     outln!(
         "replans {}, curve switches (estimator) {}, curve changes used by the planner {}",
         record.replans,

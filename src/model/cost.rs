@@ -225,6 +225,25 @@ pub(crate) fn in_range(name: &'static str, value: f64, range: Range) -> Result<f
 }
 
 impl CostParams {
+    /// The paper's cost (eq. 16 as MODEL.md section 4 fixes it) with these
+    /// weights: `N_s = 1`, slip predicted by the curves, per metre of
+    /// distance, the roll term unscaled, no turn, rate or risk term. `w_d`,
+    /// `W_s`, the curve mode, the window and the limits stay. The fidelity
+    /// reference that the study's `paper` method and `profiles/paper-cost.toml`
+    /// reproduce, whatever the profile's default cost is.
+    pub fn with_paper_options(self) -> Self {
+        Self {
+            n_slip: 1.0,
+            risk_std: 0.0,
+            slip_prediction: SlipPrediction::Curves,
+            slip_objective: SlipObjective::Distance,
+            roll_scale: 1.0,
+            turn_weight: 0.0,
+            rate_weight: 0.0,
+            ..self
+        }
+    }
+
     /// These parameters if every one is finite and within its plausible
     /// range (the profile's [`bounds`](crate::config::bounds), limits in
     /// radians): with `w_d > 0`, `0 <= W_s <= 1`, `N_s > 0` and positive
@@ -729,7 +748,9 @@ mod tests {
 
     #[test]
     fn kappa_raises_the_cost_by_exactly_its_share_of_the_curves_spread() {
-        let base = crate::config::Profile::builtin().unwrap().traversability;
+        let base = crate::config::Profile::builtin_paper_cost()
+            .unwrap()
+            .traversability;
         let length = 0.1 * 2f64.sqrt();
         let pose = Pose {
             roll_rad: 3f64.to_radians(),

@@ -590,7 +590,7 @@ mod tests {
     #[test]
     fn the_table_slip_is_within_its_bound_for_table2_with_and_without_risk() {
         for kappa in [0.0, 1.0, 3.0] {
-            let mut t = Profile::builtin().unwrap().traversability;
+            let mut t = Profile::builtin_paper_cost().unwrap().traversability;
             t.set_risk_std(kappa).unwrap();
             let worst = worst_slip_error(&t);
             assert!(worst <= slip_term_bound(kappa), "kappa {kappa}: {worst:e}");
@@ -614,7 +614,7 @@ mod tests {
             (CurveModel::Polynomial, &[10.0, 1.5, 0.02]),
         ];
         for (i, (model, k)) in specs.iter().enumerate() {
-            let mut t = Profile::builtin().unwrap().traversability;
+            let mut t = Profile::builtin_paper_cost().unwrap().traversability;
             let curves = vec![
                 Curve::new(1.0 + i as f64, *model, k, OutputUnit::Percent, [0.0, 1.0]).unwrap(),
                 Curve::new(-1.0 - i as f64, *model, k, OutputUnit::Percent, [0.0, 1.0]).unwrap(),
@@ -628,7 +628,7 @@ mod tests {
 
     #[test]
     fn table_costs_are_within_1e4_of_the_exact_cost_for_the_paper_rover() {
-        let t = Profile::builtin().unwrap().traversability;
+        let t = Profile::builtin_paper_cost().unwrap().traversability;
         let table = CostTable::new(&t, CostModel::Proposed, 0.1);
         let max_p = t.cost().max_pitch_rad;
         let max_r = t.cost().max_roll_rad;
@@ -697,7 +697,7 @@ mod tests {
 
     #[test]
     fn the_sand_predictions_and_the_time_objective_price_as_their_exact_model() {
-        let base = Profile::builtin().unwrap().traversability;
+        let base = Profile::builtin_paper_cost().unwrap().traversability;
         for prediction in [
             SlipPrediction::Curves,
             SlipPrediction::Steady,
@@ -728,7 +728,7 @@ mod tests {
 
     #[test]
     fn the_sand_prediction_carries_its_slip_and_ignores_the_window_curve() {
-        let mut t = Profile::builtin().unwrap().traversability;
+        let mut t = Profile::builtin_paper_cost().unwrap().traversability;
         t.set_cost(crate::model::CostParams {
             slip_prediction: SlipPrediction::Sand,
             ..*t.cost()
@@ -768,7 +768,7 @@ mod tests {
 
     #[test]
     fn a_record_within_an_error_box_is_the_record_of_every_pose_in_it() {
-        let t = Profile::builtin().unwrap().traversability;
+        let t = Profile::builtin_paper_cost().unwrap().traversability;
         let table = CostTable::new(&t, CostModel::Proposed, 0.1);
         let mut decided = 0;
         for i in 0..2000 {
@@ -800,7 +800,7 @@ mod tests {
 
     #[test]
     fn records_round_trip_to_within_half_a_step_and_none_is_distinct() {
-        let t = Profile::builtin().unwrap().traversability;
+        let t = Profile::builtin_paper_cost().unwrap().traversability;
         let table = CostTable::new(&t, CostModel::Classical, 0.1);
         let pose = Pose {
             roll_rad: -0.1234,
@@ -820,7 +820,7 @@ mod tests {
 
     #[test]
     fn a_new_kappa_changes_only_the_mean_sets() {
-        let mut t = Profile::builtin().unwrap().traversability;
+        let mut t = Profile::builtin_paper_cost().unwrap().traversability;
         let mut table = CostTable::new(&t, CostModel::Proposed, 0.1);
         let record = table.encode(
             Pose {

@@ -114,6 +114,10 @@ pub struct RunRecord {
     pub true_slip_max: f64,
     /// Mean |true slip rate| over the drive, 1/s.
     pub true_slip_rate_mean_abs_per_s: f64,
+    /// Standard deviation of the true slip over driving time.
+    pub true_slip_std: f64,
+    /// Standard deviation of |true slip rate| over driving time, 1/s.
+    pub true_slip_rate_std_per_s: f64,
     /// Plan messages seen.
     pub plans_seen: u64,
     /// The planner's replan count at the last plan seen.
@@ -527,6 +531,8 @@ fn watch(
             record.true_slip_mean = state.true_slip_mean;
             record.true_slip_max = state.true_slip_max;
             record.true_slip_rate_mean_abs_per_s = state.true_slip_rate_mean_abs_per_s;
+            record.true_slip_std = state.true_slip_std;
+            record.true_slip_rate_std_per_s = state.true_slip_rate_std_per_s;
             if state.status == ROVER_ARRIVED {
                 record.reached_goal = true;
                 return Ok(());

@@ -255,6 +255,8 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
         record.true_slip_mean = stats.slip_mean();
         record.true_slip_max = stats.slip_max();
         record.true_slip_rate_mean_abs_per_s = stats.rate_mean_abs_per_s();
+        record.true_slip_std = stats.slip_std();
+        record.true_slip_rate_std_per_s = stats.rate_std_abs_per_s();
         steps += 1;
         match state.status {
             ROVER_ARRIVED => {

@@ -63,6 +63,8 @@ pub fn state_message(truth: &TrueState, stamp: Stamp, plan_seq: u64) -> RoverSta
         true_slip_mean: truth.slip_mean,
         true_slip_max: truth.slip_max,
         true_slip_rate_mean_abs_per_s: truth.slip_rate_mean_abs_per_s,
+        true_slip_std: truth.stats.slip_std(),
+        true_slip_rate_std_per_s: truth.stats.rate_std_abs_per_s(),
         plan_seq,
         status: status_code(truth.status),
         reserved: 0,

@@ -771,7 +771,9 @@ mod tests {
             resolution_m: 0.1,
         };
         let dem = crate::terrain::generate(&spec).unwrap();
-        let t = &crate::config::Profile::builtin().unwrap().traversability;
+        let t = &crate::config::Profile::builtin_paper_cost()
+            .unwrap()
+            .traversability;
         let window = TransientWindow {
             centre_m: [2.0, 2.0],
             radius_m: 1.0,
@@ -806,7 +808,7 @@ mod tests {
         let mut dem = crate::terrain::generate(&spec).unwrap();
         let hole = dem.index(20, 17);
         dem.elevations_m_mut()[hole] = f32::NAN;
-        let profile = crate::config::Profile::builtin().unwrap();
+        let profile = crate::config::Profile::builtin_paper_cost().unwrap();
         let t = &profile.traversability;
         let window = TransientWindow {
             centre_m: [2.0, 1.5],
@@ -837,7 +839,9 @@ mod tests {
     /// hardly wider than the rover, and both cost models.
     #[test]
     fn records_from_pose_estimates_are_the_reference_records_bit_for_bit() {
-        let t = crate::config::Profile::builtin().unwrap().traversability;
+        let t = crate::config::Profile::builtin_paper_cost()
+            .unwrap()
+            .traversability;
         let crater = |seed, size_m| {
             crate::terrain::generate(&crate::terrain::TerrainSpec {
                 kind: crate::terrain::TerrainKind::Crater,
@@ -927,7 +931,9 @@ mod tests {
         // the edge (columns 0 to 2 at 0.1 m) have no pose for any heading,
         // although facing east the wheels of column 2 stand on the map.
         let dem = Dem::flat(20, 20, 0.1, 0.0).unwrap();
-        let t = crate::config::Profile::builtin().unwrap().traversability;
+        let t = crate::config::Profile::builtin_paper_cost()
+            .unwrap()
+            .traversability;
         let e = EdgeEvaluator::new(&t, CostModel::Classical, 0.1);
         let t = e.traversability();
         assert!((t.rover().turning_radius_m() - 0.2f64.hypot(0.2)).abs() < 1e-12);

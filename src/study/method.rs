@@ -3,8 +3,9 @@
 //!
 //! Names: `classical` (eq. 8), `paper` (eq. 16 exactly as the paper and
 //! MODEL.md section 4 have it: the curves in the profile's `signed` or
-//! `all` mode, slip per metre of distance, the profile's weights, no risk
-//! term), `proposed` (the proposed cost as the profile configures it: what
+//! `all` mode, slip per metre of distance, `N_s = 1`, the profile's `w_d`
+//! and `W_s`, no roll scale, turn, rate or risk term:
+//! [`CostParams::with_paper_options`](crate::model::CostParams::with_paper_options)), `proposed` (the proposed cost as the profile configures it: what
 //! `slipnav run` uses by default), `oracle` (a bound: the planner knows the
 //! true DEM and the true sand, predicts slip as the sand produces it and
 //! minimises slip over driving time alone: `prior=truth`, `belief=truth`,
@@ -185,12 +186,7 @@ impl Method {
         };
         let mut cost = *base.cost();
         if self.paper {
-            cost.risk_std = 0.0;
-            cost.slip_prediction = SlipPrediction::Curves;
-            cost.slip_objective = SlipObjective::Distance;
-            cost.roll_scale = 1.0;
-            cost.turn_weight = 0.0;
-            cost.rate_weight = 0.0;
+            cost = cost.with_paper_options();
         }
         if let Some(ws) = w_slip.filter(|_| self.sweeps_w_slip()) {
             cost.w_slip = ws;
@@ -242,6 +238,17 @@ mod tests {
             let e = Method::parse(bad).unwrap_err();
             assert!(e.contains(named), "{bad}: {e}");
         }
+        // The preset is the paper's cost whatever the profile's default is,
+        // and profiles/paper-cost.toml is the same cost for `slipnav run`.
+        let paper = Method::parse("paper")
+            .unwrap()
+            .traversability(&profile, &profile, None)
+            .unwrap();
+        let overlay = Profile::builtin_paper_cost().unwrap();
+        assert_eq!(paper.cost(), overlay.traversability.cost());
+        assert_eq!(paper.cost().n_slip, 1.0);
+        assert_eq!(paper.cost().slip_prediction, SlipPrediction::Curves);
+        assert_ne!(profile.traversability.cost(), paper.cost());
         // A value out of the model's range is refused by the model's check.
         let e = Method::parse("paper:wd=0")
             .unwrap()
