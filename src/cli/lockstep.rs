@@ -8,7 +8,7 @@ use super::CliResult;
 use super::Exit;
 use super::common::{map_label, outln, write_json};
 use super::picture;
-use super::run::{RunArgs, check_run, failure, record_json, true_slip_line};
+use super::run::{RunArgs, check_run, curve_changes_line, failure, record_json, true_slip_line};
 use slipnav::config::Profile;
 use slipnav::nodes::producer_core::RevealRule;
 use slipnav::study::{MAX_DISTANCE_FACTOR, MAX_SIM_TIME_S, Mission, NO_PATH_LIMIT_S};
@@ -77,12 +77,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         run.steps
     );
     outln!("{}", true_slip_line(record));
-    outln!(
-        "replans {}, curve switches (estimator) {}, curve changes used by the planner {}",
-        record.replans,
-        record.curve_switches,
-        record.curve_changes.len()
-    );
+    outln!("{}", curve_changes_line(record));
     outln!(
         "rejected inputs {} (lockstep has no process faults and no IPC latency)",
         record.rejected_inputs

@@ -89,6 +89,21 @@ pub fn true_slip_line(record: &RunRecord) -> String {
     )
 }
 
+/// The summary's line of replans and curve changes.
+pub fn curve_changes_line(record: &RunRecord) -> String {
+    let kinds = record.curve_change_kinds();
+    format!(
+        "replans {}, curve switches (estimator) {}, curve changes used by the planner {} \
+         ({} to the mean and {} back as the estimate lost and regained confidence, {} between curves)",
+        record.replans,
+        record.curve_switches,
+        record.curve_changes.len(),
+        kinds.to_mean,
+        kinds.from_mean,
+        kinds.between_curves
+    )
+}
+
 /// The `run --json` object (ARCHITECTURE.md keys, then more).
 pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
     let [p50, p99, max] = latency_ms(record.latency.iter().map(|l| l.total_ns));
@@ -128,6 +143,7 @@ pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
             "true_slip": p.true_slip, "curve": p.curve,
         })).collect::<Vec<_>>(),
         "planner_curve_changes": record.curve_changes.len(),
+        "planner_curve_changes_to_mean": record.curve_change_kinds().to_mean,
         "stuck": record.stuck,
         "timed_out": record.timed_out,
         "outcome": outcome(record).0,
@@ -259,12 +275,7 @@ fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64
         record.wall_s
     );
     outln!("{}", true_slip_line(record));
-    outln!(
-        "replans {}, curve switches (estimator) {}, curve changes used by the planner {}",
-        record.replans,
-        record.curve_switches,
-        record.curve_changes.len()
-    );
+    outln!("{}", curve_changes_line(record));
     let [p50, p99, max] = latency_ms(record.latency.iter().map(|l| l.total_ns));
     let [ipc50, ipc99, ipc_max] = latency_ms(record.latency.iter().map(|l| l.ipc_ns));
     outln!(

@@ -169,6 +169,37 @@ pub struct RunRecord {
     pub rejected_by_reason: [u64; slipnav_interfaces::MAX_REJECT_REASONS],
 }
 
+/// The planner's curve changes of a run, by kind (README, "run"): the
+/// planner uses the mean whenever the estimate is not confident, so a lost
+/// and regained confidence is two changes although the estimator did not
+/// switch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct CurveChangeKinds {
+    /// From a selected curve to the mean.
+    pub to_mean: usize,
+    /// From the mean to a selected curve.
+    pub from_mean: usize,
+    /// From one selected curve to another.
+    pub between_curves: usize,
+}
+
+impl RunRecord {
+    /// The curve changes by kind; the planner starts on the mean.
+    pub fn curve_change_kinds(&self) -> CurveChangeKinds {
+        let mut kinds = CurveChangeKinds::default();
+        let mut previous = -1;
+        for change in &self.curve_changes {
+            match (previous, change.curve) {
+                (_, -1) => kinds.to_mean += 1,
+                (-1, _) => kinds.from_mean += 1,
+                _ => kinds.between_curves += 1,
+            }
+            previous = change.curve;
+        }
+        kinds
+    }
+}
+
 /// A role's stderr: lines are passed on, except its final error line
 /// (`slipnav: error: ...`), which is kept for the launcher to report once.
 #[derive(Debug)]
@@ -629,5 +660,34 @@ pub(super) fn track_point(state: &RoverState, curve: i32) -> TrackPoint {
         odometer_m: state.odometer_m,
         true_slip: state.true_slip,
         curve,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn curve_changes_split_into_confidence_drops_and_switches() {
+        let point = |curve| TrackPoint {
+            position_m: [0.0; 2],
+            odometer_m: 0.0,
+            true_slip: 0.0,
+            curve,
+        };
+        let record = RunRecord {
+            // mean -> 0 -> mean -> 0 -> 5 -> mean -> 7
+            curve_changes: [0, -1, 0, 5, -1, 7].into_iter().map(point).collect(),
+            ..RunRecord::default()
+        };
+        let kinds = record.curve_change_kinds();
+        assert_eq!(
+            kinds,
+            CurveChangeKinds {
+                to_mean: 2,
+                from_mean: 3,
+                between_curves: 1
+            }
+        );
     }
 }

@@ -11,6 +11,9 @@ use std::fmt::Write as _;
 /// The method every other is paired with.
 pub const BASELINE: &str = "classical";
 
+/// The label of the bound that every method's gap is reported against.
+pub const ORACLE: &str = "oracle";
+
 /// One metric of a run, as the tables name and print it.
 #[derive(Debug, Clone, Copy)]
 pub struct Metric {
@@ -194,9 +197,47 @@ pub fn paired_table(rows: &[RunRow]) -> String {
                 out,
                 "(* the 95 % interval of the paired difference excludes 0; differences in % of {BASELINE}'s mean)\n"
             );
+            oracle_gaps(&mut out, &group, swept);
         }
     }
     out
+}
+
+/// Every method's gap to the oracle bound (the method labelled `oracle`),
+/// in mean true slip, paired by seed; nothing without an oracle.
+fn oracle_gaps(out: &mut String, group: &[&RunRow], swept: bool) {
+    let oracle: Vec<&RunRow> = group.iter().copied().filter(|r| r.method == ORACLE).collect();
+    if oracle.is_empty() {
+        return;
+    }
+    let slip = METRICS[0];
+    let _ = writeln!(
+        out,
+        "gap to the {ORACLE} bound: {}, paired by seed, in % of the {ORACLE}'s mean (95 % t interval)",
+        slip.name
+    );
+    let labels: Vec<String> = group
+        .iter()
+        .filter(|r| r.method != ORACLE)
+        .map(|r| variant(r, swept))
+        .collect();
+    for label in distinct(labels.iter().map(String::as_str)) {
+        let rows_v: Vec<&RunRow> = group
+            .iter()
+            .copied()
+            .filter(|r| r.method != ORACLE && variant(r, swept) == label)
+            .collect();
+        let p = paired(&rows_v, &oracle, slip);
+        let (rel, [lo, hi]) = p.relative_95();
+        let _ = writeln!(
+            out,
+            "{label:<36}{:>10} [{:.1}, {:.1}]",
+            percent(rel),
+            100.0 * lo,
+            100.0 * hi
+        );
+    }
+    let _ = writeln!(out);
 }
 
 /// The analogue of the paper's Table 4: per terrain, sand and sweeping
@@ -332,5 +373,33 @@ mod tests {
             "{t4}"
         );
         assert!(paired_table(&swept).contains("paper W_s 0.9"));
+        assert!(
+            !paired_table(&swept).contains("gap to the oracle"),
+            "no oracle, no gap"
+        );
+    }
+
+    #[test]
+    fn every_method_has_its_gap_to_the_oracle() {
+        let mut rows = Vec::new();
+        for (seed, c, p, o) in [
+            (1, 0.10, 0.08, 0.05),
+            (2, 0.12, 0.09, 0.06),
+            (3, 0.11, 0.085, 0.055),
+        ] {
+            rows.push(row("classical", seed, None, c));
+            rows.push(row("paper", seed, Some(0.5), p));
+            rows.push(row(ORACLE, seed, Some(1.0), o));
+        }
+        let text = paired_table(&rows);
+        let gaps = text.split("gap to the oracle bound").nth(1).unwrap_or_default();
+        // classical: +0.05, +0.06, +0.055 over a mean of 0.055 = +100 %;
+        // paper: +0.03, +0.03, +0.03 = +54.5 % with no spread.
+        assert!(gaps.contains("classical") && gaps.contains("+100.0%"), "{text}");
+        assert!(
+            gaps.contains("paper") && gaps.contains("+54.5% [54.5, 54.5]"),
+            "{text}"
+        );
+        assert!(!gaps.lines().any(|l| l.starts_with(ORACLE)), "{text}");
     }
 }
