@@ -726,3 +726,35 @@ fn stopping_and_continuing_every_role_ends_none_and_restarts_none() {
     assert_eq!(record.role_restarts, 0);
     assert!(record.reached_goal, "{record:?}");
 }
+
+#[test]
+fn an_empty_unreadable_shared_memory_file_of_a_dead_creator_is_removed() {
+    use std::os::unix::fs::PermissionsExt as _;
+    use slipnav::nodes::ipc::{UNFINISHED_SHM_AGE, mend_unfinished_shm};
+    let prefix = format!("slipnav_mendtest{}_", std::process::id());
+    let file = |name: &str, mode: u32, bytes: &[u8], age: Duration| {
+        let path = PathBuf::from("/dev/shm").join(format!("{prefix}{name}"));
+        std::fs::write(&path, bytes).unwrap();
+        let made = std::time::SystemTime::now() - age;
+        let f = std::fs::File::options().write(true).open(&path).unwrap();
+        f.set_modified(made).unwrap();
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(mode)).unwrap();
+        path
+    };
+    let old = UNFINISHED_SHM_AGE * 2;
+    // What a creator killed between shm_open and ftruncate leaves.
+    let dead = file("a.connection", 0o200, b"", old);
+    // A creator still at work, a finished file, one with a size.
+    let fresh = file("b.connection", 0o200, b"", Duration::ZERO);
+    let readable = file("c.connection", 0o600, b"", old);
+    let sized = file("d.connection", 0o200, b"0123", old);
+    let removed = mend_unfinished_shm(&prefix, UNFINISHED_SHM_AGE);
+    let exists = |p: &PathBuf| p.exists();
+    let kept = [exists(&fresh), exists(&readable), exists(&sized)];
+    for p in [&dead, &fresh, &readable, &sized] {
+        let _ = std::fs::remove_file(p);
+    }
+    assert_eq!(removed, 1);
+    assert!(!exists(&dead), "the dead creator's file is still there");
+    assert_eq!(kept, [true; 3], "a file that is not a dead creator's was removed");
+}

@@ -15,6 +15,7 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use slipnav_interfaces::{EVENT_RESYNC_REQUEST, EVENT_SENT_SAMPLE, Stamp};
 use std::fmt::Debug;
+use std::time::Duration;
 use thiserror::Error;
 
 /// The iceoryx2 service variant of every slipnav port.
@@ -136,6 +137,9 @@ impl Endpoint {
         init_logging();
         let config = self.config()?;
         let name = NodeName::new(role).map_err(|e| IpcError::new(format!("node name '{role}'"), e))?;
+        // Before the node: creating it cleans up dead nodes, which is where
+        // an unfinished file of a dead creator makes iceoryx2 wait for ever.
+        start_shm_mender(&config);
         let node = NodeBuilder::new()
             .name(&name)
             .config(&config)
@@ -218,6 +222,84 @@ pub fn mend_stuck_services(config: &Config) -> usize {
         }
     }
     removed
+}
+
+/// Where iceoryx2 0.10 keeps the shared memory of a domain on Linux.
+const SHM_DIR: &str = "/dev/shm";
+
+/// How long a shared-memory file may stay empty and unreadable before it is
+/// taken for the unfinished file of a dead creator.
+pub const UNFINISHED_SHM_AGE: Duration = Duration::from_secs(2);
+
+/// Shared-memory files of the domain with prefix `prefix` left unfinished
+/// by a creator that died, now removed; returns how many.
+///
+/// iceoryx2 0.10 creates a shared memory (`shm_open`, owner write only),
+/// then gives it its size, then makes it readable. A process killed
+/// between the first two steps leaves an empty file, and every later open
+/// of it (a publisher connecting, the dead-node cleanup of a node creation
+/// or of a service open) waits for ever: the open loop of
+/// `iceoryx2-cal`'s `posix_shared_memory` retries an empty mapping without
+/// checking its timeout. The soak (`bench/soak.sh`) found the map producer,
+/// the simulated rover and then the launcher waiting there after kills in
+/// the creation window. A live creator sizes its file within microseconds
+/// of making it, so an empty, unreadable file older than `older_than` has a
+/// dead creator (or one stopped between two system calls for that long); a
+/// waiting open sees it gone and goes on.
+pub fn mend_unfinished_shm(prefix: &str, older_than: Duration) -> usize {
+    use std::os::unix::fs::PermissionsExt as _;
+    let Ok(entries) = std::fs::read_dir(SHM_DIR) else {
+        return 0;
+    };
+    let now = std::time::SystemTime::now();
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        if !entry.file_name().to_string_lossy().starts_with(prefix) {
+            continue;
+        }
+        let Ok(meta) = entry.metadata() else { continue };
+        let unfinished = meta.is_file() && meta.len() == 0 && meta.permissions().mode() & 0o444 == 0;
+        let old = meta
+            .modified()
+            .ok()
+            .and_then(|made| now.duration_since(made).ok())
+            .is_some_and(|age| age >= older_than);
+        if unfinished && old && std::fs::remove_file(entry.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
+}
+
+/// Runs [`mend_unfinished_shm`] on `config`'s domain twice a second for the
+/// rest of the process, in a thread of its own (started once per domain),
+/// so that an open that waits on an unfinished file, in any thread of the
+/// process or in a peer, goes on within seconds.
+fn start_shm_mender(config: &Config) {
+    static MENDED: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+    let prefix = String::from_utf8_lossy(config.global.prefix.as_bytes()).into_owned();
+    let Ok(mut mended) = MENDED.lock() else { return };
+    if mended.contains(&prefix) {
+        return;
+    }
+    let watched = prefix.clone();
+    let started = std::thread::Builder::new()
+        .name("slipnav-shm-mender".to_string())
+        .spawn(move || {
+            loop {
+                let removed = mend_unfinished_shm(&watched, UNFINISHED_SHM_AGE);
+                if removed > 0 {
+                    eprintln!(
+                        "slipnav: removed {removed} empty shared-memory file(s) of domain {watched} \
+                         left by a dead creator"
+                    );
+                }
+                std::thread::sleep(Duration::from_millis(500));
+            }
+        });
+    if started.is_ok() {
+        mended.push(prefix);
+    }
 }
 
 /// Quiets iceoryx2's own logging to errors unless `IOX2_LOG_LEVEL` says
