@@ -25,6 +25,9 @@ use thiserror::Error;
 /// The built-in profile.
 pub const PAPER_ROVER_TOML: &str = include_str!("../profiles/paper-rover.toml");
 
+/// The overlay that turns the built-in cost into the paper's own (eq. 16).
+pub const PAPER_COST_TOML: &str = include_str!("../profiles/paper-cost.toml");
+
 /// Largest `cost.risk-std` (kappa) accepted: beyond it the spread term
 /// outweighs the slip itself by an order of magnitude (the curves' std is
 /// at most 0.5), which is a typo rather than a risk attitude.
@@ -211,6 +214,8 @@ pub mod bounds {
     pub const RISK_STD: Range = Range::closed(0.0, MAX_RISK_STD);
     /// `rho`, the scale of the proposed cost's roll term.
     pub const ROLL_SCALE: Range = Range::closed(0.0, 10.0);
+    /// `w_t`, the weight of the proposed cost's turn term.
+    pub const TURN_WEIGHT: Range = Range::closed(0.0, 100.0);
     /// Side of the default map, m.
     pub const MAP_SIZE_M: Range = Range::above(0.0, 100_000.0);
     /// Cell size of the default map, m.
@@ -290,6 +295,8 @@ struct CostFile {
     slip_prediction: String,
     slip_objective: String,
     roll_scale: f64,
+    turn_weight: f64,
+    rate_weight: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -495,6 +502,12 @@ impl Profile {
         Self::from_toml_str("", "built-in paper-rover")
     }
 
+    /// The built-in profile with the paper's own cost
+    /// (`profiles/paper-cost.toml`): the fidelity reference.
+    pub fn builtin_paper_cost() -> Result<Self, ProfileError> {
+        Self::from_toml_str(PAPER_COST_TOML, "built-in paper-cost")
+    }
+
     /// Loads a profile file over the built-in defaults.
     pub fn load(path: &Path) -> Result<Self, ProfileError> {
         let text = std::fs::read_to_string(path).map_err(|e| ProfileError::Read {
@@ -602,6 +615,8 @@ impl Profile {
             slip_prediction,
             slip_objective,
             roll_scale: c.number("cost.roll-scale", k.roll_scale, ROLL_SCALE)?,
+            turn_weight: c.number("cost.turn-weight", k.turn_weight, TURN_WEIGHT)?,
+            rate_weight: c.number("cost.rate-weight", k.rate_weight, TURN_WEIGHT)?,
         };
         let mut curves = Vec::with_capacity(file.curves.len());
         for (i, cf) in file.curves.iter().enumerate() {
@@ -741,6 +756,8 @@ impl Profile {
                 slip_prediction: k.slip_prediction.name().to_string(),
                 slip_objective: k.slip_objective.name().to_string(),
                 roll_scale: k.roll_scale,
+                turn_weight: k.turn_weight,
+                rate_weight: k.rate_weight,
             },
             map: MapFile {
                 size_m: m.size_m,

@@ -8,10 +8,10 @@ use super::CliResult;
 use super::Exit;
 use super::common::{map_label, outln, write_json};
 use super::picture;
-use super::run::{RunArgs, check_run, failure, record_json};
+use super::run::{RunArgs, check_run, failure, record_json, true_slip_line};
 use slipnav::config::Profile;
 use slipnav::nodes::producer_core::RevealRule;
-use slipnav::study::{MAX_SIM_TIME_S, Mission, NO_PATH_LIMIT_S};
+use slipnav::study::{MAX_DISTANCE_FACTOR, MAX_SIM_TIME_S, Mission, NO_PATH_LIMIT_S};
 use std::path::Path;
 
 pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
@@ -41,8 +41,6 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         let mut value = record_json(record, args.cost);
         value["lockstep"] = serde_json::json!(true);
         value["wall_s"] = serde_json::json!(null);
-        value["true_slip"]["std"] = serde_json::json!(stats.slip_std());
-        value["true_slip"]["rate_std"] = serde_json::json!(stats.rate_std_abs_per_s());
         value["true_slip"]["slip_time_s"] = serde_json::json!(stats.slip_time_s());
         value["driving_time_s"] = serde_json::json!(stats.driving_time_s());
         write_json(path, &value)?;
@@ -62,6 +60,8 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         "stuck (its pose on the true terrain became invalid)"
     } else if record.no_path.is_some() {
         "held: no path to the goal"
+    } else if run.wandered {
+        "wandered: drove four times the straight distance without reaching the goal"
     } else {
         "timed out before the goal (sim time limit)"
     };
@@ -76,14 +76,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         record.duration_s,
         run.steps
     );
-    outln!(
-        "true slip: mean {:.4}, std {:.4}, max {:.4}; |slip rate| mean {:.5} /s, std {:.5} /s",
-        stats.slip_mean(),
-        stats.slip_std(),
-        stats.slip_max(),
-        stats.rate_mean_abs_per_s(),
-        stats.rate_std_abs_per_s()
-    );
+    outln!("{}", true_slip_line(record));
     outln!(
         "replans {}, curve switches (estimator) {}, curve changes used by the planner {}",
         record.replans,
@@ -96,6 +89,15 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     );
     drawn?;
     outln!("picture: {}", args.svg.display());
+    if run.wandered {
+        return Err(Exit::boxed(
+            super::run::EXIT_TIMEOUT,
+            format!(
+                "the rover wandered: {:.2} m driven, {MAX_DISTANCE_FACTOR} times the straight distance, without reaching the goal",
+                record.distance_m
+            ),
+        ));
+    }
     if record.timed_out {
         return Err(Exit::boxed(
             super::run::EXIT_TIMEOUT,

@@ -20,9 +20,12 @@
 //!   the clamp's kink costs no interpolation error.
 //! - **The sand's prediction** ([`SlipPrediction::Sand`]) depends on the
 //!   pitch at both ends of an edge and on its length, so no table of one
-//!   pitch holds it: its record carries the predicted slip itself, computed
-//!   from the exact f64 poses, as a 16-bit code in place of the pitch
-//!   (steps of 1/65535, within 7.7e-6). Its edges need no table.
+//!   pitch holds it: its record carries the slip-and-rate term itself,
+//!   computed from the exact f64 poses, as a 16-bit logarithmic code in
+//!   place of the pitch (`w_d + term` within 8.3e-5 relatively for `w_d` =
+//!   0.02). Its edges need no table.
+//! - **The turn term** `w_t (pi/4) |ds0/dtheta| |roll|` has its own set of
+//!   `(pi/4) |ds0/dtheta|` by pitch, times the record's `|roll|`.
 //! - **The objective** `g(s)` ([`SlipObjective`]) is applied to the slip
 //!   after the interpolation; with the time objective the error of the slip
 //!   term grows by `g'(s) = 1 / (1 - s)^2` (4 at s = 0.5).
@@ -50,12 +53,17 @@ const CODES_PER_NODE_SHIFT: u32 = 4;
 /// Nodes per set: one every 16 codes, plus the end node.
 pub const TABLE_NODES: usize = ((PITCH_CODE_MAX >> CODES_PER_NODE_SHIFT) + 2) as usize;
 /// Mean sets before the single-curve sets: positive, negative, every
-/// curve, the sand's steady slip.
-const MEAN_SETS: usize = 4;
+/// curve, the sand's steady slip; then the turn term's `(pi/4) |ds0/dtheta|`.
+const MEAN_SETS: usize = 5;
 /// The mean set of [`SlipPrediction::Steady`].
 const STEADY_SET: u32 = 3;
-/// Slip codes of a [`SlipPrediction::Sand`] record: `0..=SLIP_CODE_MAX` over [0, 1].
+/// The set of the turn term's pitch factor (times `|roll|`: the term).
+const TURN_SET: usize = 4;
+/// Term codes of a [`SlipPrediction::Sand`] record: `0..=SLIP_CODE_MAX`.
 const SLIP_CODE_MAX: u32 = PITCH_CODE_MAX;
+/// The largest slip-and-rate term a sand record carries, per metre (the
+/// time objective's slip term alone is at most 19).
+pub const TERM_MAX: f64 = 1_000.0;
 /// Bound on `|table slip term - exact slip term|` at `kappa = 0` for curves
 /// whose slip changes by at most [`SLOPE_LIMIT_PER_RAD`] per radian of
 /// pitch (Table 2: at most 5.2 per radian; the tests check it for every
@@ -165,6 +173,10 @@ struct HotWeights {
     classical_pitch_per_rad: f32,
     max_pitch_rad: f32,
     pitch_step_rad: f32,
+    /// `w_t` per roll code (the turn term), 0 without it.
+    turn_per_code: f32,
+    /// `ln(1 + TERM_MAX / w_d)`, for sand records.
+    term_log_span: f32,
 }
 
 /// The set index that means "the mean set of the record's signed-mode bit".
@@ -247,6 +259,11 @@ impl CostTable {
             classical_pitch_per_rad: self.classical_pitch_per_rad as f32,
             max_pitch_rad: self.max_pitch_rad as f32,
             pitch_step_rad: self.pitch_step_rad as f32,
+            turn_per_code: match model {
+                CostModel::Proposed => (c.turn_weight * roll_step_rad) as f32,
+                CostModel::Classical => 0.0,
+            },
+            term_log_span: (TERM_MAX / c.w_distance).ln_1p() as f32,
         };
         self.fill_curve_sets(traversability);
         self.fill_mean_sets(traversability, c.risk_std);
@@ -292,6 +309,9 @@ impl CostTable {
             let v = super::sand::steady_slip(curves, rover, pitch)
                 + kappa * super::sand::quasi_static_spread(curves, rover, pitch, 0.0);
             self.nodes[STEADY_SET as usize * TABLE_NODES + j] = v as f32;
+            // The exposure of a unit |roll|.
+            let turn = super::sand::turn_exposure(curves, rover, pitch, 1.0);
+            self.nodes[TURN_SET * TABLE_NODES + j] = turn as f32;
         }
     }
 
@@ -320,12 +340,73 @@ impl CostTable {
         self.with_roll(pitch, pose_to, climbing)
     }
 
-    /// The record of an existing edge whose slip `slip` (a ratio in [0, 1])
-    /// is carried in place of the pitch ([`SlipPrediction::Sand`]).
+    /// The record of every pose within `pitch_err` of `pose.pitch_rad` and
+    /// `roll_err` of `|pose.roll_rad|`, if they all have the same one;
+    /// `None` when the box straddles a code boundary. [`encode`](Self::encode)
+    /// is monotone in the pitch and in `|roll|`, so equal records at the
+    /// box's corners are the record of every pose inside it: with a pose
+    /// estimate and its error bound ([`PoseEstimate`](super::PoseEstimate))
+    /// this is exactly the record of the pose estimated.
     #[inline]
-    pub fn encode_slip(&self, pose_to: Pose, slip: f64) -> EdgeRecord {
-        let code = (slip.clamp(0.0, 1.0) * f64::from(SLIP_CODE_MAX) + 0.5) as u32;
+    pub fn encode_within(
+        &self,
+        pose: Pose,
+        climbing: bool,
+        pitch_err: f64,
+        roll_err: f64,
+    ) -> Option<EdgeRecord> {
+        let roll = pose.roll_rad.abs();
+        let low = self.encode(
+            Pose {
+                roll_rad: (roll - roll_err).max(0.0),
+                pitch_rad: pose.pitch_rad - pitch_err,
+            },
+            climbing,
+        );
+        let high = self.encode(
+            Pose {
+                roll_rad: roll + roll_err,
+                pitch_rad: pose.pitch_rad + pitch_err,
+            },
+            climbing,
+        );
+        (low == high).then_some(low)
+    }
+
+    /// The record of an existing edge whose slip-and-rate term `term`
+    /// (per metre, >= 0: [`Traversability::sand_term`]) is carried in place
+    /// of the pitch ([`SlipPrediction::Sand`]), as a 16-bit logarithmic
+    /// code of `w_d + term` from `w_d` to `w_d + TERM_MAX`: relative steps
+    /// of [`term_code_step`](Self::term_code_step) of the per-metre cost.
+    #[inline]
+    pub fn encode_term(&self, pose_to: Pose, term: f64) -> EdgeRecord {
+        let term = if term.is_finite() {
+            term.clamp(0.0, TERM_MAX)
+        } else {
+            TERM_MAX
+        };
+        let u = (term / self.w_distance).ln_1p() / self.term_log_span();
+        let code = (u * f64::from(SLIP_CODE_MAX) + 0.5) as u32;
         self.with_roll(code.min(SLIP_CODE_MAX), pose_to, true)
+    }
+
+    /// `ln(1 + TERM_MAX / w_d)`: the span of the logarithmic term code.
+    #[inline]
+    fn term_log_span(&self) -> f64 {
+        (TERM_MAX / self.w_distance).ln_1p()
+    }
+
+    /// The relative step of the term code: a carried term is within half of
+    /// it of `w_d + term`, relatively.
+    pub fn term_code_step(&self) -> f64 {
+        self.term_log_span() / f64::from(SLIP_CODE_MAX)
+    }
+
+    /// The slip-and-rate term a [`SlipPrediction::Sand`] record carries.
+    #[inline]
+    fn carried_term(&self, record: EdgeRecord) -> f32 {
+        let u = record.pitch_code() as f32 * (1.0 / SLIP_CODE_MAX as f32);
+        self.hot.w_distance * (u * self.hot.term_log_span).exp_m1()
     }
 
     #[inline]
@@ -391,20 +472,18 @@ impl CostTable {
         }
     }
 
-    /// The slip of a record in set `set`: its own (sand) or interpolated.
+    /// The slip of a record in set `set` (not a sand record).
     #[inline]
     fn slip_in(&self, record: EdgeRecord, set: u32) -> f32 {
-        if self.prediction == SlipPrediction::Sand && set == MEAN_SET {
-            return record.pitch_code() as f32 * (1.0 / SLIP_CODE_MAX as f32);
-        }
         self.interpolate(self.resolve(record, set), record.pitch_code())
     }
 
     /// The slip `s_j` of an existing edge: the selected curve `curve`
-    /// (inside the window) or the mean set (`s_mean + kappa * s_std`), or
-    /// the slip the record carries; before the objective's `g`.
-    pub fn slip(&self, record: EdgeRecord, curve: Option<usize>) -> f64 {
-        f64::from(self.slip_in(record, self.set_for(curve)))
+    /// (inside the window) or the mean set (`s_mean + kappa * s_std`);
+    /// before the objective's `g`. `None` for a record that carries its
+    /// slip term instead ([`records_carry_slip`](Self::records_carry_slip)).
+    pub fn slip(&self, record: EdgeRecord, curve: Option<usize>) -> Option<f64> {
+        (!self.records_carry_slip()).then(|| f64::from(self.slip_in(record, self.set_for(curve))))
     }
 
     /// Cost of the edge in direction `dir` (odd: diagonal) with `record`;
@@ -417,7 +496,7 @@ impl CostTable {
 
     /// [`cost`](Self::cost) with the source given as a table set
     /// ([`set_for`](Self::set_for)): the search's hot path, in f32.
-    #[inline]
+    #[inline(always)]
     pub fn cost_in(&self, record: EdgeRecord, dir: usize, set: u32) -> f32 {
         if !record.exists() {
             return f32::INFINITY;
@@ -425,6 +504,9 @@ impl CostTable {
         let h = &self.hot;
         let roll = record.roll_code() as f32;
         let per_metre = match self.model {
+            CostModel::Proposed if self.prediction == SlipPrediction::Sand => {
+                h.w_distance + self.carried_term(record) + h.roll_per_code * roll
+            }
             CostModel::Proposed => {
                 let slip = self.slip_in(record, set);
                 let term = match self.objective {
@@ -434,7 +516,12 @@ impl CostTable {
                         s / (1.0 - s)
                     }
                 };
-                h.w_distance + h.slip_weight * term + h.roll_per_code * roll
+                let turn = if h.turn_per_code > 0.0 {
+                    h.turn_per_code * roll * self.interpolate(TURN_SET, record.pitch_code())
+                } else {
+                    0.0
+                };
+                h.w_distance + h.slip_weight * term + h.roll_per_code * roll + turn
             }
             CostModel::Classical => {
                 let pitch = (record.pitch_code() as f32 * h.pitch_step_rad - h.max_pitch_rad).abs();
@@ -488,7 +575,7 @@ mod tests {
                         SlipSource::Curve(k) => Some(k),
                         SlipSource::Mean => None,
                     };
-                    let got = table.slip(record, curve);
+                    let got = table.slip(record, curve).unwrap();
                     for shift in [-0.5, 0.0, 0.5] {
                         let p = (pitch + shift * table.pitch_step_rad).clamp(-max, max);
                         let exact = t.edge_slip(from, p, 0.1, source);
@@ -503,7 +590,7 @@ mod tests {
     #[test]
     fn the_table_slip_is_within_its_bound_for_table2_with_and_without_risk() {
         for kappa in [0.0, 1.0, 3.0] {
-            let mut t = Profile::builtin().unwrap().traversability;
+            let mut t = Profile::builtin_paper_cost().unwrap().traversability;
             t.set_risk_std(kappa).unwrap();
             let worst = worst_slip_error(&t);
             assert!(worst <= slip_term_bound(kappa), "kappa {kappa}: {worst:e}");
@@ -527,7 +614,7 @@ mod tests {
             (CurveModel::Polynomial, &[10.0, 1.5, 0.02]),
         ];
         for (i, (model, k)) in specs.iter().enumerate() {
-            let mut t = Profile::builtin().unwrap().traversability;
+            let mut t = Profile::builtin_paper_cost().unwrap().traversability;
             let curves = vec![
                 Curve::new(1.0 + i as f64, *model, k, OutputUnit::Percent, [0.0, 1.0]).unwrap(),
                 Curve::new(-1.0 - i as f64, *model, k, OutputUnit::Percent, [0.0, 1.0]).unwrap(),
@@ -541,7 +628,7 @@ mod tests {
 
     #[test]
     fn table_costs_are_within_1e4_of_the_exact_cost_for_the_paper_rover() {
-        let t = Profile::builtin().unwrap().traversability;
+        let t = Profile::builtin_paper_cost().unwrap().traversability;
         let table = CostTable::new(&t, CostModel::Proposed, 0.1);
         let max_p = t.cost().max_pitch_rad;
         let max_r = t.cost().max_roll_rad;
@@ -591,7 +678,7 @@ mod tests {
                     for dir in [0, 1] {
                         let l = if dir == 0 { 0.1 } else { 0.1 * 2f64.sqrt() };
                         let record = if table.records_carry_slip() {
-                            table.encode_slip(pose, t.sand_slip(from, pose.pitch_rad, l))
+                            table.encode_term(pose, t.sand_term(from, pose.pitch_rad, l))
                         } else {
                             table.encode(pose, climb_not_decreasing(from, pose.pitch_rad))
                         };
@@ -610,7 +697,7 @@ mod tests {
 
     #[test]
     fn the_sand_predictions_and_the_time_objective_price_as_their_exact_model() {
-        let base = Profile::builtin().unwrap().traversability;
+        let base = Profile::builtin_paper_cost().unwrap().traversability;
         for prediction in [
             SlipPrediction::Curves,
             SlipPrediction::Steady,
@@ -618,11 +705,17 @@ mod tests {
         ] {
             for (objective, bound) in [(SlipObjective::Distance, 1e-4), (SlipObjective::Time, 5e-4)] {
                 let mut t = base.clone();
+                let turn_weight = if prediction == SlipPrediction::Sand {
+                    0.0
+                } else {
+                    2.0
+                };
                 t.set_cost(crate::model::CostParams {
                     slip_prediction: prediction,
                     slip_objective: objective,
                     roll_scale: 0.5,
                     w_distance: 0.05,
+                    turn_weight,
                     ..*base.cost()
                 })
                 .unwrap();
@@ -635,7 +728,7 @@ mod tests {
 
     #[test]
     fn the_sand_prediction_carries_its_slip_and_ignores_the_window_curve() {
-        let mut t = Profile::builtin().unwrap().traversability;
+        let mut t = Profile::builtin_paper_cost().unwrap().traversability;
         t.set_cost(crate::model::CostParams {
             slip_prediction: SlipPrediction::Sand,
             ..*t.cost()
@@ -653,9 +746,14 @@ mod tests {
         let onto = t.sand_slip(Some(-0.09), -0.1, 0.1);
         let off = t.sand_slip(Some(-0.11), -0.1, 0.1);
         assert!(onto < steady && steady < off, "{onto} {steady} {off}");
-        let record = table.encode_slip(pose, onto);
-        assert!((table.slip(record, None) - onto).abs() <= 0.5 / f64::from(SLIP_CODE_MAX) + 1e-7);
-        assert_eq!(table.slip(record, Some(3)), table.slip(record, None));
+        // The record carries the slip term; a selected curve changes nothing.
+        let term = t.sand_term(Some(-0.09), -0.1, 0.1);
+        let expected = 0.1 * (0.2 + term) as f32;
+        let record = table.encode_term(pose, term);
+        let cost = table.cost(record, 0, None);
+        assert!((cost - expected).abs() < 2e-5 * expected, "{cost} vs {expected}");
+        assert_eq!(table.cost(record, 0, Some(3)), cost);
+        assert_eq!(table.slip(record, None), None);
         assert_eq!(table.decode(record), None);
     }
 
@@ -669,8 +767,40 @@ mod tests {
     }
 
     #[test]
+    fn a_record_within_an_error_box_is_the_record_of_every_pose_in_it() {
+        let t = Profile::builtin_paper_cost().unwrap().traversability;
+        let table = CostTable::new(&t, CostModel::Proposed, 0.1);
+        let mut decided = 0;
+        for i in 0..2000 {
+            let pose = Pose {
+                roll_rad: -0.15 + 1.5e-4 * f64::from(i),
+                pitch_rad: 0.17 - 1.7e-4 * f64::from(i),
+            };
+            // No error: exactly `encode`.
+            assert_eq!(
+                table.encode_within(pose, i % 2 == 0, 0.0, 0.0),
+                Some(table.encode(pose, i % 2 == 0))
+            );
+            let (ep, er) = (1e-6, 5e-7);
+            if let Some(r) = table.encode_within(pose, true, ep, er) {
+                decided += 1;
+                for (dp, dr) in [(-ep, -er), (ep, er), (-ep, er), (ep, -er), (0.3 * ep, -0.6 * er)] {
+                    let inside = Pose {
+                        roll_rad: pose.roll_rad + pose.roll_rad.signum() * dr,
+                        pitch_rad: pose.pitch_rad + dp,
+                    };
+                    assert_eq!(table.encode(inside, true), r, "{i}");
+                }
+            }
+        }
+        // A box of a fifth of a pitch step and a tenth of a roll step
+        // straddles a boundary now and then, not mostly.
+        assert!((1000..2000).contains(&decided), "{decided}");
+    }
+
+    #[test]
     fn records_round_trip_to_within_half_a_step_and_none_is_distinct() {
-        let t = Profile::builtin().unwrap().traversability;
+        let t = Profile::builtin_paper_cost().unwrap().traversability;
         let table = CostTable::new(&t, CostModel::Classical, 0.1);
         let pose = Pose {
             roll_rad: -0.1234,
@@ -690,7 +820,7 @@ mod tests {
 
     #[test]
     fn a_new_kappa_changes_only_the_mean_sets() {
-        let mut t = Profile::builtin().unwrap().traversability;
+        let mut t = Profile::builtin_paper_cost().unwrap().traversability;
         let mut table = CostTable::new(&t, CostModel::Proposed, 0.1);
         let record = table.encode(
             Pose {
@@ -699,14 +829,17 @@ mod tests {
             },
             true,
         );
-        let (mean0, curve0) = (table.slip(record, None), table.slip(record, Some(2)));
+        let (mean0, curve0) = (
+            table.slip(record, None).unwrap(),
+            table.slip(record, Some(2)).unwrap(),
+        );
         t.set_risk_std(2.0).unwrap();
         table.set_risk_std(&t);
         assert_eq!(table, CostTable::new(&t, CostModel::Proposed, 0.1));
         let mut other = CostTable::new(&t, CostModel::Classical, 0.5);
         other.refill(&t, CostModel::Proposed, 0.1);
         assert_eq!(other, table);
-        assert!(table.slip(record, None) > mean0);
-        assert_eq!(table.slip(record, Some(2)), curve0);
+        assert!(table.slip(record, None).unwrap() > mean0);
+        assert_eq!(table.slip(record, Some(2)).unwrap(), curve0);
     }
 }

@@ -3,8 +3,9 @@
 //!
 //! Names: `classical` (eq. 8), `paper` (eq. 16 exactly as the paper and
 //! MODEL.md section 4 have it: the curves in the profile's `signed` or
-//! `all` mode, slip per metre of distance, the profile's weights, no risk
-//! term), `proposed` (the proposed cost as the profile configures it: what
+//! `all` mode, slip per metre of distance, `N_s = 1`, the profile's `w_d`
+//! and `W_s`, no roll scale, turn, rate or risk term:
+//! [`CostParams::with_paper_options`](crate::model::CostParams::with_paper_options)), `proposed` (the proposed cost as the profile configures it: what
 //! `slipnav run` uses by default), `oracle` (a bound: the planner knows the
 //! true DEM and the true sand, predicts slip as the sand produces it and
 //! minimises slip over driving time alone: `prior=truth`, `belief=truth`,
@@ -21,6 +22,8 @@
 //! | `predict` | `curves`, `steady`, `sand` | what `s_j` is (`SlipPrediction`) |
 //! | `objective` | `distance`, `time` | slip per metre or per second (`SlipObjective`) |
 //! | `roll` | number | `rho`, the scale of the proposed roll term |
+//! | `turn` | number | `w_t`, the weight of the turn term |
+//! | `rate` | number | `w_r`, the weight of the rate term (with `predict=sand`) |
 //! | `prior` | `smoothed`, `truth`, or cells | what the planner knows before the rover sees it: the producer's smoothed prior, the true DEM, or a box filter of that radius |
 //! | `belief` | `profile`, `truth` | the planner's curves: its profile's, or the true sand's |
 
@@ -57,6 +60,8 @@ enum Override {
     Predict(SlipPrediction),
     Objective(SlipObjective),
     RollScale(f64),
+    TurnWeight(f64),
+    RateWeight(f64),
 }
 
 impl Method {
@@ -117,6 +122,8 @@ impl Method {
                 "window" => method.overrides.push(Override::Window(number()?)),
                 "risk" => method.overrides.push(Override::Risk(number()?)),
                 "roll" => method.overrides.push(Override::RollScale(number()?)),
+                "turn" => method.overrides.push(Override::TurnWeight(number()?)),
+                "rate" => method.overrides.push(Override::RateWeight(number()?)),
                 "predict" => {
                     let p = SlipPrediction::from_name(value).ok_or_else(|| {
                         format!("method {label:?}: predict must be curves, steady or sand, got {value:?}")
@@ -179,10 +186,7 @@ impl Method {
         };
         let mut cost = *base.cost();
         if self.paper {
-            cost.risk_std = 0.0;
-            cost.slip_prediction = SlipPrediction::Curves;
-            cost.slip_objective = SlipObjective::Distance;
-            cost.roll_scale = 1.0;
+            cost = cost.with_paper_options();
         }
         if let Some(ws) = w_slip.filter(|_| self.sweeps_w_slip()) {
             cost.w_slip = ws;
@@ -198,6 +202,8 @@ impl Method {
                 Override::Predict(p) => cost.slip_prediction = p,
                 Override::Objective(o) => cost.slip_objective = o,
                 Override::RollScale(v) => cost.roll_scale = v,
+                Override::TurnWeight(v) => cost.turn_weight = v,
+                Override::RateWeight(v) => cost.rate_weight = v,
             }
         }
         Traversability::new(*base.rover(), cost, curves).map_err(|e| format!("method {:?}: {e}", self.label))
@@ -232,6 +238,17 @@ mod tests {
             let e = Method::parse(bad).unwrap_err();
             assert!(e.contains(named), "{bad}: {e}");
         }
+        // The preset is the paper's cost whatever the profile's default is,
+        // and profiles/paper-cost.toml is the same cost for `slipnav run`.
+        let paper = Method::parse("paper")
+            .unwrap()
+            .traversability(&profile, &profile, None)
+            .unwrap();
+        let overlay = Profile::builtin_paper_cost().unwrap();
+        assert_eq!(paper.cost(), overlay.traversability.cost());
+        assert_eq!(paper.cost().n_slip, 1.0);
+        assert_eq!(paper.cost().slip_prediction, SlipPrediction::Curves);
+        assert_ne!(profile.traversability.cost(), paper.cost());
         // A value out of the model's range is refused by the model's check.
         let e = Method::parse("paper:wd=0")
             .unwrap()
