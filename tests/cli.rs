@@ -443,3 +443,36 @@ fn a_role_that_refuses_its_configuration_ends_the_run_with_its_line_and_exit_3()
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("0 role restarts"), "{stdout}");
 }
+
+#[test]
+fn a_peer_that_made_the_plan_service_with_iceoryx2_defaults_gets_one_line_and_exit_3() {
+    use iceoryx2::prelude::*;
+    // A peer in another language creates `planner/plan` first, with the
+    // plan types but iceoryx2's default QoS (history 0, buffer 2).
+    let prefix = format!("clipeer{}", std::process::id());
+    let mut config = iceoryx2::config::Config::default();
+    config.global.prefix = FileName::new(b"slipnav_clitest_").unwrap();
+    let node = NodeBuilder::new()
+        .config(&config)
+        .create::<slipnav::nodes::ipc::Ipc>()
+        .unwrap();
+    let name = ServiceName::new(&format!(
+        "{prefix}/{}",
+        slipnav_interfaces::service::PLANNER_PLAN
+    ))
+    .unwrap();
+    let _peer = node
+        .service_builder(&name)
+        .publish_subscribe::<[slipnav_interfaces::Waypoint]>()
+        .user_header::<slipnav_interfaces::PlanHeader>()
+        .create()
+        .unwrap();
+    let out = run_mission("peer", &[]);
+    let line = fails_cleanly(&out);
+    assert!(line.contains("planner/plan"), "names the service: {line}");
+    assert!(
+        line.contains("subscriber buffer 8") && line.contains("SLIPNAV_QOS_"),
+        "says what slipnav needs: {line}"
+    );
+    assert_eq!(exit_code(&out), 3, "{line}");
+}

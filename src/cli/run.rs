@@ -391,7 +391,12 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
             bar.tick();
         }
     };
-    let record = launch(&options, &mut progress)?;
+    // A service a peer created with settings slipnav cannot use is a
+    // refused configuration, as it is for a role (exit 3).
+    let record = launch(&options, &mut progress).map_err(|e| match e {
+        slipnav::nodes::RoleError::Ipc(e) if e.incompatible => Exit::configuration(e),
+        e => e.into(),
+    })?;
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }

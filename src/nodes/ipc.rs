@@ -50,11 +50,27 @@ impl IpcError {
     /// created it with settings slipnav cannot use, the message names the
     /// service and what it needs (the `SLIPNAV_QOS_*` of `slipnav.h`).
     fn service(name: &ServiceName, qos: Qos, detail: impl Debug) -> Self {
-        let text = format!("{detail:?}");
         let need = format!(
-            "slipnav needs history {}, subscriber buffer {}, {} publishers and {} subscribers              (slipnav.h SLIPNAV_QOS_*) and its own payload types",
+            "slipnav needs history {}, subscriber buffer {}, {} publishers and {} subscribers \
+             (slipnav.h SLIPNAV_QOS_*) and its own payload types",
             qos.history, qos.buffer, qos.max_publishers, qos.max_subscribers
         );
+        Self::conflict(name, need, format!("{detail:?}"))
+    }
+
+    /// Opening event service `name` failed; as [`Self::service`].
+    fn event_service(name: &ServiceName, detail: impl Debug) -> Self {
+        let need = format!(
+            "slipnav needs {} notifiers and {} listeners (slipnav.h SLIPNAV_QOS_EVENT_MAX_*)",
+            slipnav_interfaces::QOS_EVENT_MAX_NOTIFIERS,
+            slipnav_interfaces::QOS_EVENT_MAX_LISTENERS
+        );
+        Self::conflict(name, need, format!("{detail:?}"))
+    }
+
+    /// A conflict with what another participant created, when `text`
+    /// (iceoryx2's error) names one; otherwise the plain error.
+    fn conflict(name: &ServiceName, need: String, text: String) -> Self {
         let conflict = [
             (
                 "DoesNotSupportRequestedMinBufferSize",
@@ -64,6 +80,9 @@ impl IpcError {
             ("DoesNotSupportRequestedAmountOfPublishers", "fewer publishers"),
             ("DoesNotSupportRequestedAmountOfSubscribers", "fewer subscribers"),
             ("DoesNotSupportRequestedAmountOfNodes", "fewer nodes"),
+            ("DoesNotSupportRequestedAmountOfNotifiers", "fewer notifiers"),
+            ("DoesNotSupportRequestedAmountOfListeners", "fewer listeners"),
+            ("DoesNotSupportRequestedMaxEventId", "a smaller largest event id"),
             ("IncompatibleTypes", "other payload or header types"),
             ("IncompatibleMessagingPattern", "another messaging pattern"),
             ("IncompatibleAttributes", "other attributes"),
@@ -77,7 +96,11 @@ impl IpcError {
                 detail: format!("it exists with {what} ({key}): {need}; remove or recreate it that way"),
                 incompatible: true,
             },
-            None => Self::new(format!("service '{name}'"), detail),
+            None => Self {
+                what: format!("service '{name}'"),
+                detail: text,
+                incompatible: false,
+            },
         }
     }
 }
@@ -394,7 +417,7 @@ fn event_ports(node: &Node<Ipc>, name: &ServiceName) -> Result<(Notifier<Ipc>, L
         }
         other => other,
     }
-    .map_err(|e| IpcError::new(format!("event service '{name}'"), e))?;
+    .map_err(|e| IpcError::event_service(name, e))?;
     let notifier = service
         .notifier_builder()
         .create()
