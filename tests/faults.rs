@@ -42,6 +42,7 @@ struct System {
     deadline_s: f64,
     speed_up: f64,
     journal: PathBuf,
+    sim_checkpoint: PathBuf,
     children: [Option<Child>; 4],
 }
 
@@ -57,11 +58,14 @@ impl System {
         };
         let journal = std::env::temp_dir().join(format!("slipnav-{name}-{}.journal", std::process::id()));
         let _ = std::fs::remove_file(&journal);
+        let sim_checkpoint = journal.with_extension("rover");
+        let _ = std::fs::remove_file(&sim_checkpoint);
         let mut system = Self {
             endpoint,
             deadline_s,
             speed_up,
             journal,
+            sim_checkpoint,
             children: [None, None, None, None],
         };
         for i in 0..ROLES.len() {
@@ -99,6 +103,7 @@ impl System {
                 args.extend(map.map(String::from));
                 args.extend(mission.map(String::from));
                 args.extend(["--speed-up".into(), self.speed_up.to_string()]);
+                args.extend(["--checkpoint".into(), self.sim_checkpoint.display().to_string()]);
             }
             _ => {}
         }
@@ -168,6 +173,7 @@ impl Drop for System {
             let _ = child.wait();
         }
         let _ = std::fs::remove_file(&self.journal);
+        let _ = std::fs::remove_file(&self.sim_checkpoint);
     }
 }
 
@@ -725,6 +731,55 @@ fn stopping_and_continuing_every_role_ends_none_and_restarts_none() {
     );
     assert_eq!(record.role_restarts, 0);
     assert!(record.reached_goal, "{record:?}");
+}
+
+#[test]
+fn a_killed_sim_rover_resumes_where_the_rover_stood() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let mut system = System::start("faultsim", DEADLINE_S);
+    let watch = PlanWatch::new(&system.endpoint);
+    let states = StateWatch::new(&system.endpoint);
+    watch
+        .wait_for(STARTUP, |h| h.status & PLAN_VALID != 0)
+        .expect("a first plan");
+    let mut seen = states.during(Duration::from_secs(2));
+    let mut rng = SplitMix64::new(5);
+    for _ in 0..5 {
+        system.kill("sim-rover");
+        system.restart("sim-rover");
+        seen.extend(states.during(Duration::from_millis(1000 + rng.next_u64() % 1000)));
+    }
+    let driven = |s: &RoverState| s.odometer_m;
+    let (first, last) = (seen.first().expect("states"), seen.last().expect("states"));
+    // Across five restarts the rover never went back: odometer and sim
+    // time never fall, and no state is farther than a step's travel from
+    // the one before (a restart at the start would jump metres).
+    let mut worst_jump = 0.0f64;
+    for pair in seen.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        assert!(driven(b) >= driven(a), "the odometer fell from {} to {} m", driven(a), driven(b));
+        assert!(
+            b.stamp.sim_time_s >= a.stamp.sim_time_s,
+            "sim time fell from {} to {} s",
+            a.stamp.sim_time_s,
+            b.stamp.sim_time_s
+        );
+        let jump = (b.x_m - a.x_m).hypot(b.y_m - a.y_m);
+        worst_jump = worst_jump.max(jump);
+        assert!(
+            jump <= (driven(b) - driven(a)) + 1e-6,
+            "the rover moved {jump} m while driving {} m",
+            driven(b) - driven(a)
+        );
+    }
+    println!(
+        "sim-rover killed 5 times: odometer {:.3} -> {:.3} m over {} states, largest step {worst_jump:.4} m",
+        driven(first),
+        driven(last),
+        seen.len()
+    );
+    assert!(driven(last) > driven(first), "the rover did not drive on");
+    system.assert_alive();
 }
 
 #[test]

@@ -210,6 +210,10 @@ pub struct SimRoverArgs {
     pub mission: MissionArgs,
     #[command(flatten)]
     pub sim: SimArgs,
+    /// The rover's state after every step: a restarted sim-rover resumes
+    /// where the rover stood (slipnav run gives each run one).
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: Option<PathBuf>,
 }
 
 /// The simulated rover's own options, shared by `sim-rover` and `run`.
@@ -404,6 +408,7 @@ fn sim_rover_setup(
         start_m,
         heading_rad: (goal_m[1] - start_m[1]).atan2(goal_m[0] - start_m[0]),
         speed_up: args.sim.speed_up,
+        checkpoint: args.checkpoint.clone(),
     };
     let (record, toml) = (args.ipc.record.options()?, truth.to_toml()?);
     Ok((options, terrain, record, toml))

@@ -251,8 +251,9 @@ impl RejectTally {
 /// Samples kept for the picture: one per this much travel.
 const TRACK_STEP_M: f64 = 0.02;
 
-/// The map producer's journal of revealed terrain for one run (restart
-/// recovery): in a directory of the run's own, removed after the run.
+/// The map producer's journal of revealed terrain and the sim-rover's
+/// checkpoint for one run (restart recovery): in a directory of the run's
+/// own, removed after the run.
 fn journal_dir() -> PathBuf {
     std::env::temp_dir().join(format!("slipnav-run-{}-{}", std::process::id(), monotonic_ns()))
 }
@@ -264,11 +265,14 @@ fn spawn(
 ) -> Result<(Child, ErrorLine), RoleError> {
     let role = ROLES[index];
     let mut command = Command::new(&options.exe);
-    if role == "map-producer" {
-        command.arg(role).arg("--checkpoint").arg(journal);
-    } else {
-        command.arg(role);
-    }
+    match role {
+        "map-producer" => command.arg(role).arg("--checkpoint").arg(journal),
+        "sim-rover" => command
+            .arg(role)
+            .arg("--checkpoint")
+            .arg(journal.with_file_name("sim-rover.checkpoint")),
+        _ => command.arg(role),
+    };
     command
         .args([
             "--service-prefix",

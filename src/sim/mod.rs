@@ -219,6 +219,69 @@ impl DriveStats {
     pub fn driving_time_s(&self) -> f64 {
         self.time_s
     }
+
+    /// Words of [`Self::to_words`].
+    pub const WORDS: usize = 8;
+
+    /// The statistics of two drives one after the other.
+    pub fn merged(&self, later: &DriveStats) -> DriveStats {
+        DriveStats {
+            steps: self.steps + later.steps,
+            slip_sum: self.slip_sum + later.slip_sum,
+            slip_square_sum: self.slip_square_sum + later.slip_square_sum,
+            slip_max: self.slip_max.max(later.slip_max),
+            rate_abs_sum: self.rate_abs_sum + later.rate_abs_sum,
+            rate_square_sum: self.rate_square_sum + later.rate_square_sum,
+            slip_time_s: self.slip_time_s + later.slip_time_s,
+            time_s: self.time_s + later.time_s,
+        }
+    }
+
+    /// The statistics as words (a checkpoint's): the step count, then the
+    /// sums' bits.
+    pub fn to_words(&self) -> [u64; Self::WORDS] {
+        [
+            self.steps,
+            self.slip_sum.to_bits(),
+            self.slip_square_sum.to_bits(),
+            self.slip_max.to_bits(),
+            self.rate_abs_sum.to_bits(),
+            self.rate_square_sum.to_bits(),
+            self.slip_time_s.to_bits(),
+            self.time_s.to_bits(),
+        ]
+    }
+
+    /// The statistics of [`Self::to_words`]; `None` unless every sum is
+    /// finite and the squares and times are not negative.
+    pub fn from_words(w: &[u64; Self::WORDS]) -> Option<DriveStats> {
+        let f = f64::from_bits;
+        let stats = DriveStats {
+            steps: w[0],
+            slip_sum: f(w[1]),
+            slip_square_sum: f(w[2]),
+            slip_max: f(w[3]),
+            rate_abs_sum: f(w[4]),
+            rate_square_sum: f(w[5]),
+            slip_time_s: f(w[6]),
+            time_s: f(w[7]),
+        };
+        let sums = [
+            stats.slip_sum,
+            stats.slip_square_sum,
+            stats.slip_max,
+            stats.rate_abs_sum,
+            stats.rate_square_sum,
+            stats.slip_time_s,
+            stats.time_s,
+        ];
+        let whole = sums.iter().all(|v| v.is_finite())
+            && stats.slip_square_sum >= 0.0
+            && stats.rate_abs_sum >= 0.0
+            && stats.rate_square_sum >= 0.0
+            && stats.time_s >= 0.0;
+        whole.then_some(stats)
+    }
 }
 
 /// Telemetry of a step, with noise.
