@@ -13,7 +13,10 @@
 //! A role that dies is reaped and started again after a back-off: 100 ms,
 //! doubling each time it dies within a second of starting (a crash loop) up
 //! to 5 s, and back to 100 ms once it has run a second. After
-//! [`MAX_RESTARTS`] restarts of one role the run stops. A role that exits
+//! [`MAX_RESTARTS`] restarts of one role in a row, each dying within a
+//! second of its start, the run stops (a role that ran a second before it
+//! died begins a new count: a long mission may lose a role any number of
+//! times). A role that exits
 //! with [`super::EXIT_CONFIGURATION`] refused its configuration: it is not
 //! started again, and the run ends with its one line. A plan that says
 //! `PLAN_NO_PATH` for longer than [`LaunchOptions::no_path_timeout`] ends
@@ -38,7 +41,8 @@ use std::time::Duration;
 /// The four roles, in start order (consumers first, so nothing is missed).
 pub const ROLES: [&str; 4] = ["planner", "estimator", "map-producer", "sim-rover"];
 
-/// Restarts of one role after which the launcher gives up.
+/// Restarts of one role in a row, each dying within a second of its start
+/// (a crash loop), after which the launcher gives up.
 pub const MAX_RESTARTS: u32 = 1000;
 
 const FIRST_BACKOFF_NS: u64 = 100_000_000;
@@ -215,6 +219,7 @@ struct RoleProcess {
     index: usize,
     child: Option<Child>,
     errors: Option<ErrorLine>,
+    /// Restarts since the role last ran a second (its crash loop).
     restarts: u32,
     restart_at_ns: Option<u64>,
     spawned_ns: u64,
@@ -605,11 +610,12 @@ fn supervise(
             record
                 .role_exits
                 .push((role.to_string(), format!("{status}{said}")));
-            if process.restarts >= MAX_RESTARTS {
-                return Ok(Some((role.to_string(), status.to_string())));
-            }
             if now.saturating_sub(process.spawned_ns) >= HEALTHY_RUN_NS {
                 process.backoff_ns = FIRST_BACKOFF_NS;
+                process.restarts = 0;
+            }
+            if process.restarts >= MAX_RESTARTS {
+                return Ok(Some((role.to_string(), status.to_string())));
             }
             process.restart_at_ns = Some(now + process.backoff_ns);
             process.backoff_ns = (process.backoff_ns * 2).min(MAX_BACKOFF_NS);
