@@ -121,6 +121,9 @@ pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
             "rejected_inputs": record.rejected_inputs,
             "rejected_by_reason": rejected_by_reason(record),
             "role_exits": record.role_exits.iter().map(|(r, s)| json!({"role": r, "status": s})).collect::<Vec<_>>(),
+            "silence_max_s": slipnav::nodes::launcher::ROLES.iter().zip(record.silence_max_s).map(|(r, s)| (r.to_string(), json!(s))).collect::<serde_json::Map<_, _>>(),
+            "map_rebuilds_max": record.map_rebuilds_max,
+            "observed_drops": record.observed_drops,
         },
         "plans_seen": record.plans_seen,
         "track": record.track.iter().map(|p| json!({
@@ -138,6 +141,56 @@ pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
         "truncated_plans": record.truncated_plans,
         "holding_states": record.holding_states,
         "role_failures": record.role_failures.iter().map(|(r, s)| json!({"role": r, "status": s})).collect::<Vec<_>>(),
+    })
+}
+
+/// How much of the revealed terrain the planner's map held at the end of a
+/// run. The producer's knowledge is the prior with the truth of every
+/// rectangle it revealed (its journal, in order); the planner's map should
+/// be that knowledge, or a prefix of it when the last patches were still
+/// on their way. `held` is the largest `j` such that the last plan's map
+/// digest equals the prior with the first `j` rectangles; `None` means no
+/// prefix matches: terrain was lost (or the map is another).
+fn knowledge_json(record: &RunRecord, truth: &slipnav::terrain::Dem) -> Value {
+    use slipnav_interfaces::{cell_digest, map_digest};
+    let Some(digest) = record.map_digest else {
+        return json!({"revealed": record.revealed.len(), "held": null, "planner_digest": null});
+    };
+    let prior = match slipnav::terrain::box_smoothed(
+        truth,
+        slipnav::nodes::producer_core::RevealRule::DEFAULT.prior_smoothing_cells,
+    ) {
+        Ok(prior) => prior,
+        Err(e) => return json!({"revealed": record.revealed.len(), "held": null, "error": e.to_string()}),
+    };
+    let mut known = prior.elevations_m().to_vec();
+    let (rows, cols) = (truth.rows(), truth.cols());
+    let mut sum = map_digest(known.iter().copied());
+    let mut held = (sum == digest).then_some(0usize);
+    for (j, &(row0, col0, h, w)) in record.revealed.iter().enumerate() {
+        if row0.checked_add(h).is_none_or(|e| e > rows) || col0.checked_add(w).is_none_or(|e| e > cols) {
+            continue;
+        }
+        for r in row0..row0 + h {
+            for c in col0..col0 + w {
+                let i = r * cols + c;
+                let z = truth.elevations_m()[i];
+                sum = sum
+                    .wrapping_sub(cell_digest(i as u64, known[i]))
+                    .wrapping_add(cell_digest(i as u64, z));
+                known[i] = z;
+            }
+        }
+        if sum == digest {
+            held = Some(j + 1);
+        }
+    }
+    json!({
+        "revealed": record.revealed.len(),
+        "held": held,
+        "planner_digest": format!("{digest:016x}"),
+        "knowledge_digest": format!("{sum:016x}"),
+        "observed_cells": record.observed_cells,
     })
 }
 
@@ -403,7 +456,9 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     // The files first: a script's record is written even when its reader
     // has closed stdout.
     if let Some(path) = &args.json {
-        write_json(path, &record_json(&record, args.cost))?;
+        let mut value = record_json(&record, args.cost);
+        value["knowledge"] = knowledge_json(&record, &dem);
+        write_json(path, &value)?;
     }
     let rates: Vec<f64> = profile
         .traversability

@@ -171,6 +171,23 @@ pub struct RunRecord {
     pub rejected_inputs: u64,
     /// The same by `REJECT_*` reason.
     pub rejected_by_reason: [u64; slipnav_interfaces::MAX_REJECT_REASONS],
+    /// The last plan's digest of the planner's whole map (`map_digest`),
+    /// once a planner has a map.
+    pub map_digest: Option<u64>,
+    /// The last plan's count of cells observed in patches.
+    pub observed_cells: u64,
+    /// Plans whose observed cells fell below an earlier plan of the same
+    /// planner process: terrain lost (0 expected).
+    pub observed_drops: u64,
+    /// The most full rebuilds one planner process reported (1: it built
+    /// once and never rebuilt).
+    pub map_rebuilds_max: u64,
+    /// Per role ([`ROLES`] order), the longest time in which no process of
+    /// it sent a heartbeat, seconds: restarts count, and a hung role shows.
+    pub silence_max_s: [f64; 4],
+    /// The rectangles `(row0, col0, rows, cols)` the map producer revealed,
+    /// in order (its journal, read at the end of the run).
+    pub revealed: Vec<super::producer_core::MapRect>,
 }
 
 /// A role's stderr: lines are passed on, except its final error line
@@ -390,6 +407,7 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
         };
         let result = watch(options, &ports, &mut children, &mut record, progress, &journal);
         stop(&mut children, options.stop_grace);
+        record.revealed = super::map_producer::journal_rects(&journal);
         let _ = std::fs::remove_dir_all(&dir);
         result
     };
@@ -434,6 +452,12 @@ fn watch(
     let mut last_state: Option<RoverState> = None;
     let mut no_path_since_ns: Option<u64> = None;
     let mut no_path_reason = 0u32;
+    // The planner process whose plans come (its publisher id) and the most
+    // cells it said it had observed.
+    let mut planner_origin = 0u128;
+    let mut observed_most = 0u64;
+    // Each role's last heartbeat (publication time), from the launch on.
+    let mut last_beat_ns = [started_ns; ROLES.len()];
     loop {
         if !wait_once(waitset, Duration::from_millis(50))? {
             record.interrupted = true;
@@ -462,8 +486,19 @@ fn watch(
             }
         }
         for _ in 0..4 * PLAN_QOS.buffer {
-            let taken = plans.receive_with(|header, waypoints| {
+            let taken = plans.receive_with_origin(|origin, header, waypoints| {
                 record.plans_seen += 1;
+                if header.status & PLAN_WAITING == 0 {
+                    if origin != planner_origin {
+                        planner_origin = origin;
+                        observed_most = 0;
+                    }
+                    record.observed_drops += u64::from(header.observed_cells < observed_most);
+                    observed_most = observed_most.max(header.observed_cells);
+                    record.map_digest = Some(header.map_digest);
+                    record.observed_cells = header.observed_cells;
+                    record.map_rebuilds_max = record.map_rebuilds_max.max(header.map_rebuilds);
+                }
                 record.replans = header.replan_count;
                 record.stale_plans += u64::from(header.status & PLAN_STALE != 0);
                 record.degraded_plans += u64::from(header.status & PLAN_DEGRADED != 0);
@@ -564,12 +599,18 @@ fn watch(
             progress(record);
             last_progress_ns = now;
         }
-        for (receiver, tally) in health.iter().zip(tallies.iter_mut()) {
+        for (i, (receiver, tally)) in health.iter().zip(tallies.iter_mut()).enumerate() {
             let _ = receiver.events();
             for _ in 0..4 * HEALTH_QOS.buffer {
                 let Some(beat) = receiver.receive()? else { break };
                 tally.note(&beat);
+                let at = beat.stamp.monotonic_ns;
+                let gap = at.saturating_sub(last_beat_ns[i]) as f64 * 1e-9;
+                record.silence_max_s[i] = record.silence_max_s[i].max(gap);
+                last_beat_ns[i] = last_beat_ns[i].max(at);
             }
+            let silent = now.saturating_sub(last_beat_ns[i]) as f64 * 1e-9;
+            record.silence_max_s[i] = record.silence_max_s[i].max(silent);
         }
         for reason in 0..record.rejected_by_reason.len() {
             record.rejected_by_reason[reason] = tallies.iter().map(|t| t.total(reason)).sum();

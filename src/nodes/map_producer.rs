@@ -142,6 +142,31 @@ impl Journal {
     }
 }
 
+/// The rectangles of a journal, in order, whatever terrain it names (none
+/// if it is not a journal): what a producer had revealed, for a check
+/// after a run.
+pub fn journal_rects(path: &std::path::Path) -> Vec<MapRect> {
+    let Ok(bytes) = std::fs::read(path) else {
+        return Vec::new();
+    };
+    // Magic, rows, cols and the truth checksum.
+    const HEADER: usize = 24;
+    if bytes.len() < HEADER || &bytes[..8] != JOURNAL_MAGIC {
+        return Vec::new();
+    }
+    bytes[HEADER..]
+        .chunks_exact(16)
+        .map(|record| {
+            let word = |i: usize| {
+                let mut b = [0u8; 4];
+                b.copy_from_slice(&record[4 * i..4 * i + 4]);
+                u32::from_le_bytes(b) as usize
+            };
+            (word(0), word(1), word(2), word(3))
+        })
+        .collect()
+}
+
 /// Runs the producer on `truth` until SIGINT or SIGTERM.
 pub fn run(options: &MapProducerOptions, truth: Dem, run: &RoleRun<'_>) -> Result<(), RoleError> {
     let until = &run.until;
