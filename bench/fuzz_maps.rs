@@ -138,7 +138,12 @@ fn main() {
         h.checksum = map_checksum(&h, data.iter().copied());
         if n > 0 && n % 12 != 0 {
             for _ in 0..1 + rng.next_u64() % 3 {
-                mutate(&mut h, &mut data, &mut rng, last.get(&origin).copied().unwrap_or(0));
+                mutate(
+                    &mut h,
+                    &mut data,
+                    &mut rng,
+                    last.get(&origin).copied().unwrap_or(0),
+                );
             }
             if rng.next_u64() % 2 == 0 {
                 h.checksum = map_checksum(&h, data.iter().copied());

@@ -456,11 +456,7 @@ fn a_peer_that_made_the_plan_service_with_iceoryx2_defaults_gets_one_line_and_ex
         .config(&config)
         .create::<slipnav::nodes::ipc::Ipc>()
         .unwrap();
-    let name = ServiceName::new(&format!(
-        "{prefix}/{}",
-        slipnav_interfaces::service::PLANNER_PLAN
-    ))
-    .unwrap();
+    let name = ServiceName::new(&format!("{prefix}/{}", slipnav_interfaces::service::PLANNER_PLAN)).unwrap();
     let _peer = node
         .service_builder(&name)
         .publish_subscribe::<[slipnav_interfaces::Waypoint]>()

@@ -757,7 +757,12 @@ fn a_killed_sim_rover_resumes_where_the_rover_stood() {
     let mut worst_jump = 0.0f64;
     for pair in seen.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
-        assert!(driven(b) >= driven(a), "the odometer fell from {} to {} m", driven(a), driven(b));
+        assert!(
+            driven(b) >= driven(a),
+            "the odometer fell from {} to {} m",
+            driven(a),
+            driven(b)
+        );
         assert!(
             b.stamp.sim_time_s >= a.stamp.sim_time_s,
             "sim time fell from {} to {} s",
@@ -784,8 +789,8 @@ fn a_killed_sim_rover_resumes_where_the_rover_stood() {
 
 #[test]
 fn an_empty_unreadable_shared_memory_file_of_a_dead_creator_is_removed() {
-    use std::os::unix::fs::PermissionsExt as _;
     use slipnav::nodes::ipc::{UNFINISHED_SHM_AGE, mend_unfinished_shm};
+    use std::os::unix::fs::PermissionsExt as _;
     let prefix = format!("slipnav_mendtest{}_", std::process::id());
     let file = |name: &str, mode: u32, bytes: &[u8], age: Duration| {
         let path = PathBuf::from("/dev/shm").join(format!("{prefix}{name}"));

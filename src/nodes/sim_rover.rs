@@ -550,7 +550,9 @@ mod checkpoint_tests {
     fn statistics_carried_across_a_restart_equal_one_drive() {
         let slips = [0.05, 0.3, 0.12, 0.2, 0.01];
         let whole = carry(0.0, &slips).stats;
-        let merged = carry(0.0, &slips[..2]).stats.merged(&carry(0.0, &slips[2..]).stats);
+        let merged = carry(0.0, &slips[..2])
+            .stats
+            .merged(&carry(0.0, &slips[2..]).stats);
         assert_eq!(merged.steps(), whole.steps());
         assert!((merged.slip_std() - whole.slip_std()).abs() < 1e-12);
         assert!((merged.rate_std_abs_per_s() - whole.rate_std_abs_per_s()).abs() < 1e-12);
