@@ -13,7 +13,7 @@
 #      (bench/fuzz_maps.rs);
 #   3. a 30 Hz map flood for 60 s against a running system while the
 #      planner's memory is sampled every second.
-# Usage: bench/soak.sh [KILLS per role, default 50] [FUZZ, default 1000000]
+# Usage: bench/soak.sh [KILLS per role, default 100] [FUZZ, default 1000000]
 #                      [SPEED_UP, default 5] [KILL_S, default 300]
 #                      [STOPS per role, default 10]
 # The kills are paced to land within KILL_S seconds of wall time after the
@@ -30,7 +30,7 @@
 # Exit status 0 only when every leg passed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-KILLS=${1:-50}
+KILLS=${1:-100}
 FUZZ=${2:-1000000}
 SPEED=${3:-5}
 KILL_S=${4:-300}
@@ -94,7 +94,7 @@ def scan():
                     # Forked but not yet exec'd: look again next time.
                     continue
                 known[pid] = (role, time.monotonic())
-            if state != "Z":
+            if state != "Z" and pid not in killed:
                 role, seen = known[pid]
                 live[role] = (pid, seen)
         except (OSError, ValueError, IndexError):
@@ -115,7 +115,16 @@ window = {r: [] for r in ROLES}
 age = {r: [] for r in ROLES}
 started = time.monotonic()
 
+# Pids sent a SIGKILL: a killed process is not a zombie at once (it tears
+# down its mappings first), and a kill sent to it again would be counted
+# but kill nothing (the soak of 2026-12-17 counted 400 kills where the
+# launcher saw 398 exits).
+killed = set()
+
 def kill(role, pid, seen):
+    if pid in killed:
+        return False
+    killed.add(pid)
     try:
         os.kill(pid, signal.SIGKILL)
     except OSError:
