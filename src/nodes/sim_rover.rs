@@ -536,7 +536,8 @@ mod checkpoint_tests {
         assert_eq!(RoverCheckpoint::open(&path, &terrain).unwrap().1, Some(newest));
         // A torn write (a byte of the newest slot changed) leaves the other.
         let mut bytes = std::fs::read(&path).unwrap();
-        let newest_slot = CHECKPOINT_HEADER_BYTES + (3 % 2) * SLOT_BYTES;
+        // The third write went into slot 1 (3 % 2).
+        let newest_slot = CHECKPOINT_HEADER_BYTES + SLOT_BYTES;
         bytes[newest_slot + 20] ^= 0x40;
         std::fs::write(&path, &bytes).unwrap();
         assert_eq!(RoverCheckpoint::open(&path, &terrain).unwrap().1, Some(newer));
