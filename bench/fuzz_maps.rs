@@ -64,7 +64,7 @@ fn oracle(h: &MapHeader, data: &[f32], origin: u128, last: &HashMap<u128, u64>, 
     let resolution_ok = h.resolution_m == RESOLUTION_M;
     let values_ok = data
         .iter()
-        .all(|z| !z.is_infinite() && !(h.kind == MAP_KIND_PATCH && z.is_nan()));
+        .all(|z| !(z.is_infinite() || h.kind == MAP_KIND_PATCH && z.is_nan()));
     let checksum_ok = map_checksum(h, data.iter().copied()) == h.checksum;
     // A full map restarts a publisher's sequence; a patch must be newer
     // than the last message taken from its publisher (a gap is taken).
@@ -105,9 +105,9 @@ fn main() {
     let mut first_bad: Option<String> = None;
     let mut data: Vec<f32> = Vec::with_capacity(ROWS * COLS + 8);
     for n in 0..count {
-        let origin = ORIGINS[(rng.next_u64() % 8 == 0) as usize];
+        let origin = ORIGINS[rng.next_u64().is_multiple_of(8) as usize];
         // The first message is a full map: the planner builds on it.
-        let full = n == 0 || rng.next_u64() % 8 == 0;
+        let full = n == 0 || rng.next_u64().is_multiple_of(8);
         let next_seq = seq.get(&origin).copied().unwrap_or(0).wrapping_add(1);
         let (rows, cols, r0, c0) = if full {
             (ROWS as u64, COLS as u64, 0, 0)
@@ -145,7 +145,7 @@ fn main() {
                     last.get(&origin).copied().unwrap_or(0),
                 );
             }
-            if rng.next_u64() % 2 == 0 {
+            if rng.next_u64().is_multiple_of(2) {
                 h.checksum = map_checksum(&h, data.iter().copied());
             }
         }
