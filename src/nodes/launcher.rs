@@ -13,7 +13,10 @@
 //! A role that dies is reaped and started again after a back-off: 100 ms,
 //! doubling each time it dies within a second of starting (a crash loop) up
 //! to 5 s, and back to 100 ms once it has run a second. After
-//! [`MAX_RESTARTS`] restarts of one role the run stops. A role that exits
+//! [`MAX_RESTARTS`] restarts of one role in a row, each dying within a
+//! second of its start, the run stops (a role that ran a second before it
+//! died begins a new count: a long mission may lose a role any number of
+//! times). A role that exits
 //! with [`super::EXIT_CONFIGURATION`] refused its configuration: it is not
 //! started again, and the run ends with its one line. A plan that says
 //! `PLAN_NO_PATH` for longer than [`LaunchOptions::no_path_timeout`] ends
@@ -38,7 +41,8 @@ use std::time::Duration;
 /// The four roles, in start order (consumers first, so nothing is missed).
 pub const ROLES: [&str; 4] = ["planner", "estimator", "map-producer", "sim-rover"];
 
-/// Restarts of one role after which the launcher gives up.
+/// Restarts of one role in a row, each dying within a second of its start
+/// (a crash loop), after which the launcher gives up.
 pub const MAX_RESTARTS: u32 = 1000;
 
 const FIRST_BACKOFF_NS: u64 = 100_000_000;
@@ -167,6 +171,23 @@ pub struct RunRecord {
     pub rejected_inputs: u64,
     /// The same by `REJECT_*` reason.
     pub rejected_by_reason: [u64; slipnav_interfaces::MAX_REJECT_REASONS],
+    /// The last plan's digest of the planner's whole map (`map_digest`),
+    /// once a planner has a map.
+    pub map_digest: Option<u64>,
+    /// The last plan's count of cells observed in patches.
+    pub observed_cells: u64,
+    /// Plans whose observed cells fell below an earlier plan of the same
+    /// planner process: terrain lost (0 expected).
+    pub observed_drops: u64,
+    /// The most full rebuilds one planner process reported (1: it built
+    /// once and never rebuilt).
+    pub map_rebuilds_max: u64,
+    /// Per role ([`ROLES`] order), the longest time in which no process of
+    /// it sent a heartbeat, seconds: restarts count, and a hung role shows.
+    pub silence_max_s: [f64; 4],
+    /// The rectangles `(row0, col0, rows, cols)` the map producer revealed,
+    /// in order (its journal, read at the end of the run).
+    pub revealed: Vec<super::producer_core::MapRect>,
 }
 
 /// The planner's curve changes of a run, by kind (README, "run"): the
@@ -246,6 +267,7 @@ struct RoleProcess {
     index: usize,
     child: Option<Child>,
     errors: Option<ErrorLine>,
+    /// Restarts since the role last ran a second (its crash loop).
     restarts: u32,
     restart_at_ns: Option<u64>,
     spawned_ns: u64,
@@ -282,8 +304,9 @@ impl RejectTally {
 /// Samples kept for the picture: one per this much travel.
 const TRACK_STEP_M: f64 = 0.02;
 
-/// The map producer's journal of revealed terrain for one run (restart
-/// recovery): in a directory of the run's own, removed after the run.
+/// The map producer's journal of revealed terrain and the sim-rover's
+/// checkpoint for one run (restart recovery): in a directory of the run's
+/// own, removed after the run.
 fn journal_dir() -> PathBuf {
     std::env::temp_dir().join(format!("slipnav-run-{}-{}", std::process::id(), monotonic_ns()))
 }
@@ -295,11 +318,14 @@ fn spawn(
 ) -> Result<(Child, ErrorLine), RoleError> {
     let role = ROLES[index];
     let mut command = Command::new(&options.exe);
-    if role == "map-producer" {
-        command.arg(role).arg("--checkpoint").arg(journal);
-    } else {
-        command.arg(role);
-    }
+    match role {
+        "map-producer" => command.arg(role).arg("--checkpoint").arg(journal),
+        "sim-rover" => command
+            .arg(role)
+            .arg("--checkpoint")
+            .arg(journal.with_file_name("sim-rover.checkpoint")),
+        _ => command.arg(role),
+    };
     command
         .args([
             "--service-prefix",
@@ -412,6 +438,7 @@ pub fn launch(options: &LaunchOptions, progress: &mut dyn FnMut(&RunRecord)) -> 
         };
         let result = watch(options, &ports, &mut children, &mut record, progress, &journal);
         stop(&mut children, options.stop_grace);
+        record.revealed = super::map_producer::journal_rects(&journal);
         let _ = std::fs::remove_dir_all(&dir);
         result
     };
@@ -456,6 +483,12 @@ fn watch(
     let mut last_state: Option<RoverState> = None;
     let mut no_path_since_ns: Option<u64> = None;
     let mut no_path_reason = 0u32;
+    // The planner process whose plans come (its publisher id) and the most
+    // cells it said it had observed.
+    let mut planner_origin = 0u128;
+    let mut observed_most = 0u64;
+    // Each role's last heartbeat (publication time), from the launch on.
+    let mut last_beat_ns = [started_ns; ROLES.len()];
     loop {
         if !wait_once(waitset, Duration::from_millis(50))? {
             record.interrupted = true;
@@ -484,8 +517,19 @@ fn watch(
             }
         }
         for _ in 0..4 * PLAN_QOS.buffer {
-            let taken = plans.receive_with(|header, waypoints| {
+            let taken = plans.receive_with_origin(|origin, header, waypoints| {
                 record.plans_seen += 1;
+                if header.status & PLAN_WAITING == 0 {
+                    if origin != planner_origin {
+                        planner_origin = origin;
+                        observed_most = 0;
+                    }
+                    record.observed_drops += u64::from(header.observed_cells < observed_most);
+                    observed_most = observed_most.max(header.observed_cells);
+                    record.map_digest = Some(header.map_digest);
+                    record.observed_cells = header.observed_cells;
+                    record.map_rebuilds_max = record.map_rebuilds_max.max(header.map_rebuilds);
+                }
                 record.replans = header.replan_count;
                 record.stale_plans += u64::from(header.status & PLAN_STALE != 0);
                 record.degraded_plans += u64::from(header.status & PLAN_DEGRADED != 0);
@@ -586,12 +630,18 @@ fn watch(
             progress(record);
             last_progress_ns = now;
         }
-        for (receiver, tally) in health.iter().zip(tallies.iter_mut()) {
+        for (i, (receiver, tally)) in health.iter().zip(tallies.iter_mut()).enumerate() {
             let _ = receiver.events();
             for _ in 0..4 * HEALTH_QOS.buffer {
                 let Some(beat) = receiver.receive()? else { break };
                 tally.note(&beat);
+                let at = beat.stamp.monotonic_ns;
+                let gap = at.saturating_sub(last_beat_ns[i]) as f64 * 1e-9;
+                record.silence_max_s[i] = record.silence_max_s[i].max(gap);
+                last_beat_ns[i] = last_beat_ns[i].max(at);
             }
+            let silent = now.saturating_sub(last_beat_ns[i]) as f64 * 1e-9;
+            record.silence_max_s[i] = record.silence_max_s[i].max(silent);
         }
         for reason in 0..record.rejected_by_reason.len() {
             record.rejected_by_reason[reason] = tallies.iter().map(|t| t.total(reason)).sum();
@@ -632,11 +682,12 @@ fn supervise(
             record
                 .role_exits
                 .push((role.to_string(), format!("{status}{said}")));
-            if process.restarts >= MAX_RESTARTS {
-                return Ok(Some((role.to_string(), status.to_string())));
-            }
             if now.saturating_sub(process.spawned_ns) >= HEALTHY_RUN_NS {
                 process.backoff_ns = FIRST_BACKOFF_NS;
+                process.restarts = 0;
+            }
+            if process.restarts >= MAX_RESTARTS {
+                return Ok(Some((role.to_string(), status.to_string())));
             }
             process.restart_at_ns = Some(now + process.backoff_ns);
             process.backoff_ns = (process.backoff_ns * 2).min(MAX_BACKOFF_NS);
