@@ -25,7 +25,7 @@
 # end about 150 s before the goal. The soak checks that the last kill came
 # before the goal. The run gives up after RUN_TIMEOUT_S (default 1200) s.
 # The builds and the legs take both cores: on a shared machine run the
-# whole script under the machine's CPU lock (`/work/bin/cpu bench/soak.sh`);
+# whole script under the machine's CPU lock (for example `flock /tmp/cpu.lock bench/soak.sh`);
 # it takes no lock itself.
 # Exit status 0 only when every leg passed.
 set -euo pipefail

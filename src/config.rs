@@ -948,7 +948,7 @@ mod tests {
     #[test]
     fn the_printed_profile_reads_back_as_the_same_profile() {
         let p = Profile::from_toml_str(
-            "[cost]\nw-slip = 0.7\nrisk-std = 1.5\n[planner]\nmax-expansions-per-replan = 500\nworker-threads = 2\n",
+            "[cost]\nw-slip = 0.7\nslip-prediction = \"steady\"\nrisk-std = 1.5\n[planner]\nmax-expansions-per-replan = 500\nworker-threads = 2\n",
             "t",
         )
         .unwrap();
@@ -1032,7 +1032,7 @@ mod tests {
         // radians do not convert back by plain `to_degrees`.
         let text = "name = \"odd\"\n[rover]\nmass-kg = 38.49999999999999\nl-front-m = 0.30000000000000004\n\
                     wheel-angular-velocity-deg-s = 7.123456789012345\n[limits]\nmax-roll-deg = 13.37\n\
-                    max-pitch-deg = 0.1\n[cost]\nw-distance = 0.1\nrisk-std = 0.3333333333333333\n\
+                    max-pitch-deg = 0.1\n[cost]\nw-distance = 0.1\nslip-prediction = \"curves\"\nrisk-std = 0.3333333333333333\n\
                     [planner]\nmemory-budget-mib = 0.75\nmax-expansions-per-replan = 123456789\n";
         let p = Profile::from_toml_str(text, "t").unwrap();
         let written = p.to_toml().unwrap();

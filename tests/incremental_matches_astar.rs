@@ -9,7 +9,7 @@
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 use slipnav::config::Profile;
-use slipnav::model::CostModel;
+use slipnav::model::{CostModel, SlipPrediction};
 use slipnav::plan::budget::PlannerConfig;
 use slipnav::plan::grid::direction_between;
 use slipnav::plan::tolerance::{cost_tolerance, costs_disagree};
@@ -154,8 +154,12 @@ fn check(
 #[expect(clippy::unwrap_used, reason = "test set-up: the built-in profile is valid")]
 fn profile(all_curves: bool) -> Profile {
     if all_curves {
-        Profile::from_toml_str("[cost]\ncurve-mode = \"all\"\n", "test").unwrap()
+        // The paper's cost (the curves' means) in mode `all`.
+        // PAPER_COST_TOML ends inside its [cost] table.
+        let paper = slipnav::config::PAPER_COST_TOML;
+        Profile::from_toml_str(&format!("{paper}curve-mode = \"all\"\n"), "test").unwrap()
     } else {
+        // The default cost: the sand's prediction, records that carry it.
         Profile::builtin().unwrap()
     }
 }
@@ -267,6 +271,11 @@ fn run(case: Case, config: PlannerConfig) -> Result<(), TestCaseError> {
             Op::SameGoal => {
                 let goal = planner.goal();
                 planner.set_goal(goal).unwrap();
+            }
+            Op::Risk { kappa } if t.cost().slip_prediction == SlipPrediction::Sand && kappa > 0.0 => {
+                // The sand's prediction has no spread: both refuse a kappa.
+                prop_assert!(t.set_risk_std(kappa).is_err());
+                prop_assert!(planner.set_risk_std(&dem, kappa).is_err());
             }
             Op::Risk { kappa } => {
                 t.set_risk_std(kappa).unwrap();

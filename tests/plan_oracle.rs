@@ -117,9 +117,20 @@ proptest! {
         kappa in prop_oneof![Just(0.0), 0.0..1.0f64],
         all_curves in any::<bool>(),
     ) {
-        let text = if all_curves { "[cost]\ncurve-mode = \"all\"\n" } else { "" };
-        let mut t = Profile::from_toml_str(text, "t").unwrap().traversability;
-        t.set_risk_std(kappa).unwrap();
+        // The paper's cost in mode `all` (PAPER_COST_TOML ends inside its
+        // [cost] table), or the default cost (the sand's prediction, which
+        // has no spread: it refuses a kappa above 0).
+        let text = if all_curves {
+            format!("{}curve-mode = \"all\"\n", slipnav::config::PAPER_COST_TOML)
+        } else {
+            String::new()
+        };
+        let mut t = Profile::from_toml_str(&text, "t").unwrap().traversability;
+        if all_curves || kappa == 0.0 {
+            t.set_risk_std(kappa).unwrap();
+        } else {
+            prop_assert!(t.set_risk_std(kappa).is_err());
+        }
         let table = EdgeCosts::build(&dem, &t, CostModel::Proposed, None);
         let exact = EdgeCosts::build_exact(&dem, &t, CostModel::Proposed, None);
         let inner = |v: usize, n: usize| 3 + v % (n - 6);

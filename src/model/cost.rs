@@ -276,6 +276,16 @@ impl CostParams {
                 reason: "must be 0 with slip-prediction \"sand\" (use \"steady\" or \"curves\")".to_string(),
             });
         }
+        // The sand's prediction is one slip, not a mean over curves: it has
+        // no spread for kappa to weigh, and its records carry the term, so a
+        // kappa would silently change nothing.
+        if self.risk_std > 0.0 && self.slip_prediction == SlipPrediction::Sand {
+            return Err(ParamError::OutOfRange {
+                name: "cost.risk_std",
+                reason: "must be 0 with slip-prediction \"sand\", which has no spread (use \"steady\" or \"curves\")"
+                    .to_string(),
+            });
+        }
         if self.rate_weight > 0.0 && self.slip_prediction != SlipPrediction::Sand {
             return Err(ParamError::OutOfRange {
                 name: "cost.rate_weight",
@@ -467,9 +477,10 @@ impl Traversability {
 
     /// The slip of mean mode (the cost's `s_j` outside the window), risk
     /// included: over the applicable curves `s_mean + kappa * s_std`
-    /// (MODEL.md section 3, not clamped); for the sand's predictions
-    /// ([`SlipPrediction`]) the interpolated slip plus `kappa` times the
-    /// spread of the two curves it interpolates between.
+    /// (MODEL.md section 3, not clamped); for [`SlipPrediction::Steady`] the
+    /// interpolated slip plus `kappa` times the spread of the two curves it
+    /// interpolates between; for [`SlipPrediction::Sand`] the sand's own
+    /// slip (kappa is 0 there: [`CostParams::checked`]).
     #[inline]
     fn edge_mean_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
         let kappa = self.cost.risk_std;

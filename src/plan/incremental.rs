@@ -1026,7 +1026,26 @@ mod tests {
     #[test]
     fn a_risk_weight_beyond_its_bound_is_refused_and_changes_nothing() {
         let dem = bumpy(40);
-        let mut p = planner(&dem, PlannerConfig::DEFAULT);
+        // The default cost (the sand's prediction) has no spread: any kappa
+        // above 0 is refused, not silently ignored.
+        let mut sand = planner(&dem, PlannerConfig::DEFAULT);
+        let e = sand.set_risk_std(&dem, 1.0).unwrap_err();
+        assert!(
+            matches!(&e, PlannerError::Params(pe) if pe.name() == "cost.risk_std"),
+            "{e}"
+        );
+        assert_eq!(sand.traversability().cost().risk_std, 0.0);
+        let t = Profile::builtin_paper_cost().unwrap().traversability;
+        let mut p = IncrementalPlanner::new(
+            &dem,
+            t,
+            CostModel::Proposed,
+            PlannerConfig::DEFAULT,
+            (4, 4),
+            (35, 33),
+            None,
+        )
+        .unwrap();
         let before = p.traversability().clone();
         let e = p.set_risk_std(&dem, -1.0).unwrap_err();
         assert!(matches!(e, PlannerError::BadRiskStd(_)), "{e}");
