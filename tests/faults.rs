@@ -612,11 +612,43 @@ fn restarting_the_producer_or_the_planner_keeps_the_planner_s_map() {
     system.assert_alive();
 }
 
+/// An iceoryx2 domain used by one test process alone: on drop, every file
+/// of it in `/dev/shm` and in iceoryx2's directory tree (three levels at
+/// most) is removed. Only for a domain whose processes have all ended.
+struct PrivateDomain(String);
+
+impl Drop for PrivateDomain {
+    fn drop(&mut self) {
+        let mut dirs = vec![
+            (PathBuf::from("/dev/shm"), 0),
+            (std::env::temp_dir().join("iceoryx2"), 0),
+        ];
+        while let Some((dir, depth)) = dirs.pop() {
+            let Ok(entries) = std::fs::read_dir(&dir) else {
+                continue;
+            };
+            for entry in entries.flatten() {
+                let path = entry.path();
+                if entry.file_type().is_ok_and(|t| t.is_dir()) {
+                    if depth < 2 {
+                        dirs.push((path, depth + 1));
+                    }
+                } else if entry.file_name().to_string_lossy().starts_with(&self.0) {
+                    let _ = std::fs::remove_file(path);
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn a_role_killed_in_its_service_creation_window_starts_again() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let prefix = format!("faultcreate{}", std::process::id());
     let domain = format!("slipnav_create{}_", std::process::id());
+    // The domain is this test's own: whatever the kills leave in it goes
+    // with the test, pass or fail.
+    let _cleanup = PrivateDomain(domain.clone());
     let role = |max_runtime: &str| {
         Command::new(exe())
             .args(["estimator", "--service-prefix", &prefix, "--domain", &domain])
@@ -644,11 +676,19 @@ fn a_role_killed_in_its_service_creation_window_starts_again() {
         })
     };
     let mut left_in_creation = 0;
-    // Kills from 0 to 78 ms after the start, 2 ms apart: the role creates
-    // its services in that window, and some kills land inside a creation.
-    for round in 0..40u64 {
+    let mut kills = 0;
+    // Kills from 0 to 79 ms after the start, 1 ms apart in two passes: the
+    // role creates its services in that window. A creation lasts about a
+    // millisecond and moves with the machine's load, so one pass of 40
+    // kills hit none in about half the runs: at least 40 kills, then on
+    // until two have landed inside a creation (at most 400).
+    for round in 0..400u64 {
+        if round >= 40 && left_in_creation >= 2 {
+            break;
+        }
+        kills += 1;
         let mut child = role("60");
-        std::thread::sleep(Duration::from_millis(2 * round));
+        std::thread::sleep(Duration::from_millis(2 * (round % 40) + (round / 40) % 2));
         child.kill().unwrap();
         child.wait().unwrap();
         left_in_creation += usize::from(stuck_files() > 0);
@@ -660,7 +700,7 @@ fn a_role_killed_in_its_service_creation_window_starts_again() {
         );
     }
     println!(
-        "40 kills in the creation window: {left_in_creation} left a service in creation, every next start succeeded"
+        "{kills} kills in the creation window: {left_in_creation} left a service in creation, every next start succeeded"
     );
     assert!(left_in_creation > 0, "no kill landed inside a service creation");
 }
