@@ -10,7 +10,8 @@
 //! (a record priced from the slip tables), and the whole-map builds.
 
 use slipnav::config::Profile;
-use slipnav::model::{CostModel, EdgeRecord, Pose, SlipSource};
+use slipnav::model::{CostModel, Pose, SlipSource};
+use slipnav::plan::EdgeRecord;
 use slipnav::plan::budget::PlannerConfig;
 use slipnav::plan::grid::{DIRECTIONS, neighbour, step_length_m};
 use slipnav::plan::{AStar, EdgeCosts, EdgeEvaluator, IncrementalPlanner};

@@ -28,9 +28,8 @@
 
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
-use slipnav::nodes::ipc::Endpoint;
-use slipnav::nodes::planner::{FaultRules, PlannerCore, PlannerInput, PlannerOptions};
 use slipnav::rng::SplitMix64;
+use slipnav::system::planner::{FaultRules, PlannerCore, PlannerInput, PlannerOptions};
 use slipnav_interfaces::{
     MAP_KIND_FULL, MAP_KIND_PATCH, MapHeader, NO_SIM_TIME, Stamp, WIRE_VERSION, map_checksum,
 };
@@ -89,7 +88,6 @@ fn main() {
     let profile = Profile::builtin().unwrap();
     let rules = FaultRules::DEFAULT;
     let mut core = PlannerCore::new(&PlannerOptions {
-        endpoint: Endpoint::default(),
         traversability: profile.traversability,
         cost_model: CostModel::Proposed,
         config: profile.planner,

@@ -13,6 +13,8 @@ mod plan;
 mod profile;
 mod roles;
 mod run;
+mod run_args;
+mod run_report;
 mod study;
 mod sweep;
 mod terrain;
@@ -72,7 +74,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run the whole system: the four roles over iceoryx2, a mission, a summary and a picture.
-    Run(run::RunArgs),
+    Run(run_args::RunArgs),
     /// Generate a test terrain and write it as an ESRI ASCII grid.
     Terrain(terrain::TerrainArgs),
     /// Plan one path with one cost model.
@@ -109,7 +111,7 @@ pub enum Command {
 
 /// Folds an error message onto one line.
 fn one_line(message: &str) -> String {
-    slipnav::config::one_line(message)
+    slipnav::text::one_line(message)
 }
 
 /// Parses the arguments, runs the subcommand, maps errors to exit codes:

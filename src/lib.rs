@@ -20,6 +20,9 @@ pub mod nodes;
 pub mod plan;
 pub mod rng;
 pub mod sim;
-#[cfg(all(feature = "ipc", feature = "synthetic-terrain"))]
+#[cfg(all(feature = "system", feature = "synthetic-terrain"))]
 pub mod study;
+#[cfg(feature = "system")]
+pub mod system;
 pub mod terrain;
+pub mod text;

@@ -9,7 +9,8 @@
 )]
 
 use slipnav::nodes::ipc::Endpoint;
-use slipnav::nodes::launcher::{LaunchOptions, RunRecord, launch};
+use slipnav::nodes::launcher::{LaunchOptions, launch};
+use slipnav::system::run_record::RunRecord;
 use slipnav::terrain::{Dem, write_ascii_grid};
 use slipnav_interfaces::MAP_KIND_PATCH;
 use std::path::{Path, PathBuf};

@@ -12,7 +12,7 @@ use slipnav::nodes::inject::{
     corrupt_telemetry, flood_maps, signal_role,
 };
 use slipnav::nodes::ipc::Endpoint;
-use slipnav::nodes::replay::{load, replay};
+use slipnav::system::replay::{load, replay};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 

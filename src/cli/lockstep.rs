@@ -6,12 +6,14 @@
 
 use super::CliResult;
 use super::Exit;
-use super::common::{map_label, outln, write_json};
-use super::picture;
-use super::run::{RunArgs, check_run, curve_changes_line, failure, record_json, true_slip_line};
+use super::common::{map_label, outln};
+use super::run_args::{RunArgs, check_run};
+use super::run_report::{
+    EXIT_NO_PATH, EXIT_TIMEOUT, curve_changes_line, draw_picture, failure, true_slip_line, write_record,
+};
 use slipnav::config::Profile;
-use slipnav::nodes::producer_core::RevealRule;
 use slipnav::study::{MAX_DISTANCE_FACTOR, MAX_SIM_TIME_S, Mission, NO_PATH_LIMIT_S};
+use slipnav::system::producer::RevealRule;
 use std::path::Path;
 
 pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
@@ -37,23 +39,14 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     let run = mission.run()?;
     let record = &run.record;
     let stats = &run.stats;
-    if let Some(path) = &args.json {
-        let mut value = record_json(record, args.cost);
+    write_record(args, record, |value| {
         value["lockstep"] = serde_json::json!(true);
         value["wall_s"] = serde_json::json!(null);
         value["true_slip"]["slip_time_s"] = serde_json::json!(stats.slip_time_s());
         value["driving_time_s"] = serde_json::json!(stats.driving_time_s());
-        write_json(path, &value)?;
-    }
-    let rates: Vec<f64> = profile
-        .traversability
-        .curves()
-        .curves()
-        .iter()
-        .map(|c| c.slip_rate_per_s())
-        .collect();
+    })?;
     let label = map_label(&args.map);
-    let drawn = picture::draw_run(&args.svg, &dem, record, &label, &rates);
+    let drawn = draw_picture(args, &dem, record, &profile);
     let outcome = if record.reached_goal {
         "reached the goal"
     } else if record.stuck {
@@ -86,7 +79,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     outln!("picture: {}", args.svg.display());
     if run.wandered {
         return Err(Exit::boxed(
-            super::run::EXIT_TIMEOUT,
+            EXIT_TIMEOUT,
             format!(
                 "the rover wandered: {:.2} m driven, {MAX_DISTANCE_FACTOR} times the straight distance, without reaching the goal",
                 record.distance_m
@@ -95,7 +88,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     }
     if record.timed_out {
         return Err(Exit::boxed(
-            super::run::EXIT_TIMEOUT,
+            EXIT_TIMEOUT,
             format!(
                 "timed out after {MAX_SIM_TIME_S} s of sim time before the goal ({:.2} m driven)",
                 record.distance_m
@@ -104,7 +97,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
     }
     if record.no_path.is_some() {
         return Err(Exit::boxed(
-            super::run::EXIT_NO_PATH,
+            EXIT_NO_PATH,
             format!(
                 "no path to the goal ({}, {}) m for {NO_PATH_LIMIT_S} s of sim time",
                 goal_m[0], goal_m[1]

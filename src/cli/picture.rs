@@ -6,10 +6,10 @@ use super::common::draw_to_file;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use slipnav::model::CostModel;
-use slipnav::nodes::launcher::RunRecord;
 use slipnav::plan::compare::Comparison;
 use slipnav::plan::grid::{direction_between, step_length_m};
 use slipnav::plan::{PlanError, PlanReport};
+use slipnav::system::run_record::RunRecord;
 use slipnav::terrain::Dem;
 use std::path::Path;
 

@@ -10,10 +10,11 @@ use slipnav::config::Profile;
 use slipnav::estimate::EstimatorConfig;
 use slipnav::model::CostModel;
 use slipnav::nodes::ipc::Endpoint;
-use slipnav::nodes::producer_core::RevealRule;
-use slipnav::nodes::recorder::RecordOptions;
 use slipnav::nodes::{RoleError, RoleRun, RunUntil, estimator, map_producer, planner, sim_rover};
 use slipnav::sim::SimConfig;
+use slipnav::system::planner::{FaultRules, PlannerOptions};
+use slipnav::system::producer::RevealRule;
+use slipnav::system::recording::RecordOptions;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -120,7 +121,7 @@ pub struct RuleArgs {
 }
 
 impl RuleArgs {
-    pub fn rules(&self) -> Result<planner::FaultRules, String> {
+    pub fn rules(&self) -> Result<FaultRules, String> {
         let seconds = |name: &str, s: f64| {
             if s.is_finite() && s > 0.0 && s <= 3600.0 {
                 Ok((s * 1e9) as u64)
@@ -148,14 +149,14 @@ impl RuleArgs {
                 self.mismatch_risk_std
             ));
         }
-        Ok(planner::FaultRules {
+        Ok(FaultRules {
             map_deadline_ns,
             estimate_deadline_ns,
             republish_ns: (map_deadline_ns / 4).max(10_000_000),
             mismatch_residual: self.mismatch_residual,
             mismatch_duration_s: self.mismatch_duration_s,
             mismatch_risk_std: self.mismatch_risk_std,
-            ..planner::FaultRules::DEFAULT
+            ..FaultRules::DEFAULT
         })
     }
 }
@@ -329,17 +330,16 @@ fn map_producer_setup(
 pub fn run_planner(args: &PlannerArgs, profile_path: Option<&Path>) -> CliResult {
     let (options, record, toml) = setup(planner_setup(args, profile_path))?;
     let run = setup(args.ipc.role_run(&record, &toml).map_err(Into::into))?;
-    role_outcome(planner::run(&options, &run))
+    role_outcome(planner::run(&options, &args.ipc.endpoint(), &run))
 }
 
 fn planner_setup(
     args: &PlannerArgs,
     profile_path: Option<&Path>,
-) -> Result<(planner::PlannerOptions, Option<RecordOptions>, String), Box<dyn std::error::Error>> {
+) -> Result<(PlannerOptions, Option<RecordOptions>, String), Box<dyn std::error::Error>> {
     let profile = load_profile(profile_path)?;
     let (start_m, goal_m) = mission(&args.mission, &profile);
-    let options = planner::PlannerOptions {
-        endpoint: args.ipc.endpoint(),
+    let options = PlannerOptions {
         traversability: profile.traversability.clone(),
         cost_model: args.cost,
         config: profile.planner,

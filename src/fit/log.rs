@@ -11,7 +11,7 @@
 //!
 //! `slip_rate_per_s` is in 1/s, the unit of a profile's `slip-rate-per-s`,
 //! and must lie in the profile loader's bound
-//! (`config::bounds::SLIP_RATE_PER_S`, |rate| < 1 /s): a run at rate `q`
+//! (`model::bounds::SLIP_RATE_PER_S`, |rate| < 1 /s): a run at rate `q`
 //! lasts `1/q` s, so at 1 /s or more a 10 Hz log holds at most ten samples
 //! a run. A larger value is read as one of the paper's labels (percent per
 //! second, MODEL.md section 6) and refused with the hint to divide by 100.
@@ -22,7 +22,7 @@
 //! it (`origin`) for the errors, which carry the line and column.
 
 use super::entry_or_push;
-use crate::config::bounds::SLIP_RATE_PER_S;
+use crate::model::bounds::SLIP_RATE_PER_S;
 use csv::StringRecord;
 use thiserror::Error;
 
@@ -102,7 +102,7 @@ pub enum LogError {
         /// The cell as written.
         cell: String,
     },
-    /// A slip rate outside `config::bounds::SLIP_RATE_PER_S`, the bound the
+    /// A slip rate outside `model::bounds::SLIP_RATE_PER_S`, the bound the
     /// profile loader applies: most likely a paper label (percent per
     /// second) written where 1/s belongs.
     #[error(
@@ -222,7 +222,7 @@ fn content_records(
                 return Some(Err(LogError::Csv {
                     origin: origin.clone(),
                     line: e.position().map_or(0, |p| line_at(p.byte())),
-                    reason: crate::config::one_line(&e.to_string()),
+                    reason: crate::text::one_line(&e.to_string()),
                 }));
             }
         };

@@ -30,7 +30,7 @@
 //! Box-Muller transform; no `rand` dependency, and the same seed gives the
 //! same file on every machine.
 
-use crate::config::bounds::SLIP_RATE_PER_S;
+use crate::model::bounds::SLIP_RATE_PER_S;
 use crate::model::{Curve, OutputUnit};
 use crate::rng::Gaussian;
 use std::fmt::Write as _;

@@ -24,12 +24,11 @@
 //! length factor and `w_d` make the heuristic `w_d * euclid` admissible and
 //! the path cost a path integral.
 
+use super::bounds::ParamError;
 use super::curve::{CurveMode, CurveSet, SlipStats};
 use super::pose::{Heights, Pose, pose_facing};
 use super::rover::RoverParams;
 use super::sand::{quasi_static_slip, quasi_static_spread, steady_slip, turn_exposure};
-use crate::config::Range;
-use thiserror::Error;
 
 /// Which cost function the planner minimises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -187,43 +186,6 @@ pub struct CostParams {
     pub rate_weight: f64,
 }
 
-/// A model parameter outside its plausible range ([`crate::config::bounds`]).
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
-#[non_exhaustive]
-pub enum ParamError {
-    /// The named parameter (its field name) and why it is refused.
-    #[error("{name} {reason}")]
-    OutOfRange {
-        /// The field, e.g. `cost.w_slip`.
-        name: &'static str,
-        /// What was wrong, with the range.
-        reason: String,
-    },
-}
-
-impl ParamError {
-    /// The refused parameter's field name, e.g. `cost.w_slip`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ParamError::OutOfRange { name, .. } => name,
-        }
-    }
-
-    /// Why it was refused, with the range, without the name.
-    pub fn reason(&self) -> &str {
-        match self {
-            ParamError::OutOfRange { reason, .. } => reason,
-        }
-    }
-}
-
-/// `value` if it lies in `range`, else an error naming `name`.
-pub(crate) fn in_range(name: &'static str, value: f64, range: Range) -> Result<f64, ParamError> {
-    range
-        .check(value)
-        .map_err(|reason| ParamError::OutOfRange { name, reason })
-}
-
 impl CostParams {
     /// The paper's cost (eq. 16 as MODEL.md section 4 fixes it) with these
     /// weights: `N_s = 1`, slip predicted by the curves, per metre of
@@ -245,12 +207,12 @@ impl CostParams {
     }
 
     /// These parameters if every one is finite and within its plausible
-    /// range (the profile's [`bounds`](crate::config::bounds), limits in
+    /// range (the profile's [`bounds`](super::bounds), limits in
     /// radians): with `w_d > 0`, `0 <= W_s <= 1`, `N_s > 0` and positive
     /// limits, every edge cost is at least `w_d * l > 0`, which the
     /// searches' heuristic relies on.
     pub fn checked(self) -> Result<Self, ParamError> {
-        use crate::config::bounds::*;
+        use super::bounds::*;
         in_range("cost.w_distance", self.w_distance, W_DISTANCE)?;
         in_range("cost.w_slip", self.w_slip, W_SLIP)?;
         in_range("cost.n_slip", self.n_slip, N_SLIP)?;

@@ -2,6 +2,7 @@
 //! curves (eq. 15, 17-21), rover pose on the DEM (eq. 9-14) and the edge
 //! costs (eq. 8, 16), as fixed by MODEL.md. No I/O, no clocks.
 
+pub mod bounds;
 pub mod cost;
 pub mod curve;
 pub mod pose;
@@ -9,15 +10,13 @@ pub mod rover;
 pub mod sand;
 pub mod slip;
 pub mod stencil;
-pub mod table;
 pub mod traction;
 
+pub use bounds::{ParamError, Range};
 pub use cost::{
-    CostModel, CostParams, EdgeEval, ParamError, SlipObjective, SlipPrediction, SlipSource, Traversability,
-    edge_cost,
+    CostModel, CostParams, EdgeEval, SlipObjective, SlipPrediction, SlipSource, Traversability, edge_cost,
 };
 pub use curve::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, SlipStats};
 pub use pose::{GridView, HeightRegion, Heights, Pose, pose_at, pose_at_point, pose_facing};
 pub use rover::RoverParams;
 pub use stencil::{PoseEstimate, PoseStencil};
-pub use table::{CostTable, EdgeRecord};

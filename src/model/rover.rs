@@ -1,6 +1,6 @@
 //! Rover parameters used by the traction (eq. 7) and pose (eq. 9-14) models.
 
-use super::cost::{ParamError, in_range};
+use super::bounds::ParamError;
 
 /// Geometry and drive of the rover. Angles in radians, SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,10 +27,10 @@ pub struct RoverParams {
 
 impl RoverParams {
     /// These parameters if every one is finite and within its plausible
-    /// range (the profile's [`bounds`](crate::config::bounds), the wheel's
+    /// range (the profile's [`bounds`](super::bounds), the wheel's
     /// angular velocity in rad/s) and the wheelbase is positive.
     pub fn checked(self) -> Result<Self, ParamError> {
-        use crate::config::bounds::*;
+        use super::bounds::*;
         in_range("rover.mass_kg", self.mass_kg, MASS_KG)?;
         let [lo, hi] = WHEEL_COUNT;
         if !(lo..=hi).contains(&self.wheel_count) {

@@ -328,10 +328,10 @@ fn start_shm_mender(config: &Config) {
 /// Quiets iceoryx2's own logging to errors unless `IOX2_LOG_LEVEL` says
 /// otherwise (it warns once per process that no config file exists), and
 /// makes SIGINT and SIGTERM the only signals that end the process
-/// ([`super::absorb_signals`]).
+/// ([`super::signals::absorb_signals`]).
 pub fn init_logging() {
     set_log_level_from_env_or(LogLevel::Error);
-    super::absorb_signals();
+    super::signals::absorb_signals();
 }
 
 /// Quality of service of one stream, the same for every participant.

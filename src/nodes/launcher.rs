@@ -27,6 +27,7 @@ use super::ipc::{
     SliceReceiver, WHEELS_QOS, init_logging, monotonic_ns,
 };
 use super::{EXIT_CONFIGURATION, RoleError, wait_once, waitset};
+use crate::system::run_record::{Latency, RunRecord, track_point};
 use slipnav_interfaces::{
     Goal, Heartbeat, MapHeader, PLAN_DEGRADED, PLAN_HOLD, PLAN_NO_PATH, PLAN_STALE, PLAN_TRUNCATED,
     PLAN_WAITING, PlanHeader, ROVER_ARRIVED, ROVER_HOLDING, ROVER_STUCK, RoverState, SlipEstimate, Waypoint,
@@ -72,157 +73,6 @@ pub struct LaunchOptions {
     pub no_path_timeout: Duration,
 }
 
-/// One point of the driven track.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrackPoint {
-    /// Where the rover was, map metres.
-    pub position_m: [f64; 2],
-    /// Distance driven by then, metres.
-    pub odometer_m: f64,
-    /// The true slip ratio there (sim ground truth).
-    pub true_slip: f64,
-    /// Curve the planner used inside the window then (-1 = the mean).
-    pub curve: i32,
-}
-
-/// End-to-end latency of one patch-triggered plan.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Latency {
-    /// Patch published to plan published.
-    pub total_ns: u64,
-    /// Of it, publication to the planner taking the patch in while idle
-    /// (IPC and wake-up).
-    pub ipc_ns: u64,
-}
-
-/// What a run did.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct RunRecord {
-    /// The rover reported `ROVER_ARRIVED`.
-    pub reached_goal: bool,
-    /// The rover reported `ROVER_STUCK`.
-    pub stuck: bool,
-    /// The run hit [`LaunchOptions::timeout`] first.
-    pub timed_out: bool,
-    /// SIGINT or SIGTERM stopped the launcher first.
-    pub interrupted: bool,
-    /// Distance driven (the last state's odometer), metres.
-    pub distance_m: f64,
-    /// Sim time of the last state, seconds.
-    pub duration_s: f64,
-    /// Wall time of the whole launch, start-up and stop included, seconds.
-    pub wall_s: f64,
-    /// Mean true slip over the drive (sim ground truth, last state).
-    pub true_slip_mean: f64,
-    /// Largest true slip over the drive.
-    pub true_slip_max: f64,
-    /// Mean |true slip rate| over the drive, 1/s.
-    pub true_slip_rate_mean_abs_per_s: f64,
-    /// Standard deviation of the true slip over driving time.
-    pub true_slip_std: f64,
-    /// Standard deviation of |true slip rate| over driving time, 1/s.
-    pub true_slip_rate_std_per_s: f64,
-    /// Plan messages seen.
-    pub plans_seen: u64,
-    /// The planner's replan count at the last plan seen.
-    pub replans: u64,
-    /// Sequence numbers of the plans seen, in order.
-    pub plan_seqs: Vec<u64>,
-    /// Map sequence numbers the plans say they used.
-    pub map_seqs_used: Vec<u64>,
-    /// Map messages seen on the map stream: (sequence number, `MAP_KIND_*`).
-    pub maps_seen: Vec<(u64, u32)>,
-    /// Curve switches the estimator reported (its own counter).
-    pub curve_switches: u64,
-    /// Changes of the curve the planner used, with where the rover was.
-    pub curve_changes: Vec<TrackPoint>,
-    /// Latency of every patch-triggered plan, in order.
-    pub latency: Vec<Latency>,
-    /// The driven track, one point per 2 cm of travel.
-    pub track: Vec<TrackPoint>,
-    /// The first valid plan, map metres.
-    pub first_plan: Vec<[f64; 2]>,
-    /// Roles the launcher gave up on: (role, last exit status).
-    pub role_failures: Vec<(String, String)>,
-    /// A role that refused its configuration (exit status
-    /// [`super::EXIT_CONFIGURATION`]): (role, its error line). It was not
-    /// restarted and the run ended.
-    pub config_failure: Option<(String, String)>,
-    /// The run ended because every plan for [`LaunchOptions::no_path_timeout`]
-    /// said `PLAN_NO_PATH`: the planner's `NO_PATH_*` reason.
-    pub no_path: Option<u32>,
-    /// The planner refused the launcher's goal: the `REJECT_*` reason.
-    pub goal_refused: Option<u32>,
-    /// Plans seen flagged `PLAN_HOLD` (stale map, nothing observed ahead).
-    pub hold_plans: u64,
-    /// Plans seen flagged `PLAN_TRUNCATED` (stale map, cut at the observed edge).
-    pub truncated_plans: u64,
-    /// Rover states seen with `ROVER_HOLDING`.
-    pub holding_states: u64,
-    /// Every unexpected exit of a role: (role, exit status and its last error line), in order.
-    pub role_exits: Vec<(String, String)>,
-    /// Restarts of dead roles.
-    pub role_restarts: u64,
-    /// Plans seen flagged `PLAN_STALE`.
-    pub stale_plans: u64,
-    /// Plans seen flagged `PLAN_DEGRADED`.
-    pub degraded_plans: u64,
-    /// Inputs the roles refused (their heartbeat counters, over every process of each role).
-    pub rejected_inputs: u64,
-    /// The same by `REJECT_*` reason.
-    pub rejected_by_reason: [u64; slipnav_interfaces::MAX_REJECT_REASONS],
-    /// The last plan's digest of the planner's whole map (`map_digest`),
-    /// once a planner has a map.
-    pub map_digest: Option<u64>,
-    /// The last plan's count of cells observed in patches.
-    pub observed_cells: u64,
-    /// Plans whose observed cells fell below an earlier plan of the same
-    /// planner process: terrain lost (0 expected).
-    pub observed_drops: u64,
-    /// The most full rebuilds one planner process reported (1: it built
-    /// once and never rebuilt).
-    pub map_rebuilds_max: u64,
-    /// Per role ([`ROLES`] order), the longest time in which no process of
-    /// it sent a heartbeat, seconds: restarts count, and a hung role shows.
-    pub silence_max_s: [f64; 4],
-    /// The rectangles `(row0, col0, rows, cols)` the map producer revealed,
-    /// in order (its journal, read at the end of the run).
-    pub revealed: Vec<super::producer_core::MapRect>,
-}
-
-/// The planner's curve changes of a run, by kind (README, "run"): the
-/// planner uses the mean whenever the estimate is not confident, so a lost
-/// and regained confidence is two changes although the estimator did not
-/// switch.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct CurveChangeKinds {
-    /// From a selected curve to the mean.
-    pub to_mean: usize,
-    /// From the mean to a selected curve.
-    pub from_mean: usize,
-    /// From one selected curve to another.
-    pub between_curves: usize,
-}
-
-impl RunRecord {
-    /// The curve changes by kind; the planner starts on the mean.
-    pub fn curve_change_kinds(&self) -> CurveChangeKinds {
-        let mut kinds = CurveChangeKinds::default();
-        let mut previous = -1;
-        for change in &self.curve_changes {
-            match (previous, change.curve) {
-                (_, -1) => kinds.to_mean += 1,
-                (-1, _) => kinds.from_mean += 1,
-                _ => kinds.between_curves += 1,
-            }
-            previous = change.curve;
-        }
-        kinds
-    }
-}
-
-/// A role's stderr: lines are passed on, except its final error line
-/// (`slipnav: error: ...`), which is kept for the launcher to report once.
 #[derive(Debug)]
 struct ErrorLine {
     last: Arc<Mutex<Option<String>>>,
@@ -302,8 +152,6 @@ impl RejectTally {
 }
 
 /// Samples kept for the picture: one per this much travel.
-const TRACK_STEP_M: f64 = 0.02;
-
 /// The map producer's journal of revealed terrain and the sim-rover's
 /// checkpoint for one run (restart recovery): in a directory of the run's
 /// own, removed after the run.
@@ -591,13 +439,7 @@ fn watch(
         for _ in 0..4 * STATE_QOS.buffer {
             let Some(state) = states.receive()? else { break };
             record.holding_states += u64::from(state.status == ROVER_HOLDING);
-            let moved = record
-                .track
-                .last()
-                .is_none_or(|p| state.odometer_m - p.odometer_m >= TRACK_STEP_M);
-            if moved && state.odometer_m > 0.0 {
-                record.track.push(track_point(&state, planner_curve));
-            }
+            record.note_track(&state, planner_curve);
             last_state = Some(state);
         }
         if let Some(state) = last_state {
@@ -703,42 +545,4 @@ fn supervise(
         }
     }
     Ok(None)
-}
-
-pub(super) fn track_point(state: &RoverState, curve: i32) -> TrackPoint {
-    TrackPoint {
-        position_m: [state.x_m, state.y_m],
-        odometer_m: state.odometer_m,
-        true_slip: state.true_slip,
-        curve,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn curve_changes_split_into_confidence_drops_and_switches() {
-        let point = |curve| TrackPoint {
-            position_m: [0.0; 2],
-            odometer_m: 0.0,
-            true_slip: 0.0,
-            curve,
-        };
-        let record = RunRecord {
-            // mean -> 0 -> mean -> 0 -> 5 -> mean -> 7
-            curve_changes: [0, -1, 0, 5, -1, 7].into_iter().map(point).collect(),
-            ..RunRecord::default()
-        };
-        let kinds = record.curve_change_kinds();
-        assert_eq!(
-            kinds,
-            CurveChangeKinds {
-                to_mean: 2,
-                from_mean: 3,
-                between_curves: 1
-            }
-        );
-    }
 }

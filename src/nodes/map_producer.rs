@@ -16,9 +16,9 @@
 
 use super::health::HealthReporter;
 use super::ipc::{Endpoint, IpcError, MAP_QOS, Receiver, STATE_QOS, SliceSender, monotonic_ns};
-use super::producer_core::{MapProducerCore, MapRect, RevealRule};
-use super::recorder::{Frame, Recorder, record_or_stop};
 use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
+use crate::system::producer::{MapProducerCore, MapRect, RevealRule};
+use crate::system::recording::{Frame, Recorder, record_or_stop};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
     MAP_KIND_FULL, MAP_KIND_PATCH, MAX_REJECT_REASONS, MapHeader, NO_SIM_TIME, REJECT_WIRE_VERSION,

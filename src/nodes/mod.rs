@@ -17,19 +17,15 @@ pub mod health;
 pub mod inject;
 pub mod ipc;
 pub mod launcher;
-pub mod lockstep;
 pub mod map_producer;
 pub mod planner;
-pub mod producer_core;
-pub mod recorder;
-pub mod replay;
+pub mod signals;
 pub mod sim_rover;
 
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
-use iceoryx2_bb_posix::signal::{FetchableSignal, SignalHandler};
 use ipc::{Ipc, IpcError, monotonic_ns};
-use std::sync::atomic::{AtomicBool, Ordering};
+pub use signals::{absorb_signals, termination_requested};
 use std::time::Duration;
 use thiserror::Error;
 
@@ -89,7 +85,7 @@ pub struct RoleRun<'a> {
     /// When the role's loop stops on its own.
     pub until: RunUntil,
     /// Where to record the role's messages; `None` records nothing.
-    pub record: Option<&'a recorder::RecordOptions>,
+    pub record: Option<&'a crate::system::recording::RecordOptions>,
     /// The resolved profile as TOML, written into the recording's start frame.
     pub profile_toml: &'a str,
 }
@@ -102,11 +98,17 @@ impl RoleRun<'_> {
         role: &str,
         options_text: &str,
         frame_capacity: usize,
-    ) -> Result<Option<recorder::Recorder>, RoleError> {
+    ) -> Result<Option<crate::system::recording::Recorder>, RoleError> {
         ipc::init_logging();
         self.until.arm();
-        recorder::start_recording(self.record, role, self.profile_toml, options_text, frame_capacity)
-            .map_err(|e| RoleError::Setup(e.to_string()))
+        crate::system::recording::start_recording(
+            self.record,
+            role,
+            self.profile_toml,
+            options_text,
+            frame_capacity,
+        )
+        .map_err(|e| RoleError::Setup(e.to_string()))
     }
 }
 
@@ -156,44 +158,4 @@ pub fn waitset() -> Result<WaitSet<Ipc>, IpcError> {
         .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
         .create::<Ipc>()
         .map_err(|e| IpcError::new("waitset", e))
-}
-
-/// Set by the handler of SIGINT and SIGTERM, and never cleared: iceoryx2
-/// keeps only the last signal seen (and clears it when asked), so a SIGHUP
-/// or SIGCONT right after a SIGTERM would otherwise hide the request.
-static TERMINATION: AtomicBool = AtomicBool::new(false);
-
-fn note_termination(_: FetchableSignal) {
-    TERMINATION.store(true, Ordering::Relaxed);
-}
-
-fn absorb(_: FetchableSignal) {}
-
-/// True once SIGINT or SIGTERM arrived (after [`absorb_signals`]).
-pub fn termination_requested() -> bool {
-    TERMINATION.load(Ordering::Relaxed)
-}
-
-/// Makes SIGINT and SIGTERM the only signals that end the process: they
-/// set a flag that [`wait_once`] reports, and SIGHUP and SIGALRM, which
-/// would end it by default, are absorbed. iceoryx2's signal handler, which
-/// this installs, already catches SIGUSR1, SIGUSR2, SIGQUIT, SIGTSTP,
-/// SIGTTIN, SIGTTOU, SIGPROF, SIGVTALRM, SIGURG and SIGCONT; SIGPIPE is
-/// ignored by the Rust runtime and SIGWINCH by default. SIGKILL and SIGSTOP
-/// cannot be caught, and the fault signals (SIGSEGV, SIGBUS, SIGILL, SIGFPE,
-/// SIGABRT) keep their default action. Idempotent.
-pub fn absorb_signals() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let terminate = vec![FetchableSignal::Interrupt, FetchableSignal::Terminate];
-        // The registrations last for the life of the process: their guards
-        // would restore the default actions when dropped.
-        if let Ok(guard) = SignalHandler::register_multiple_signals(&terminate, &note_termination) {
-            std::mem::forget(guard);
-        }
-        let absorbed = vec![FetchableSignal::Hangup, FetchableSignal::Alarm];
-        if let Ok(guard) = SignalHandler::register_multiple_signals(&absorbed, &absorb) {
-            std::mem::forget(guard);
-        }
-    });
 }

@@ -5,7 +5,7 @@
 //!
 //! Per cell (MODEL.md section 1: 8 moves per cell):
 //! - edge records, `u32 x 8` (outgoing moves, `cell * 8 + dir`: the
-//!   quantized destination pose and the signed-mode bit, `model::table`): 32 B
+//!   quantized destination pose and the signed-mode bit, `plan::table`): 32 B
 //! - `g` and `rhs`, `f32` each: 8 B
 //! - open list: position `u32` (4 B) + slot `{k1: f32, k2: f32, cell: u32}`
 //!   (12 B), one slot per cell because a cell is queued at most once: 16 B
@@ -16,15 +16,15 @@
 //! per row, two `u32`), the pose estimates shared by the edges of one
 //! repair (`edges::PoseRows`: three rows of one heading, 96 B per column)
 //! and the slip
-//! tables (`model::table`: 16 KiB per curve set, 213 KB for Table 2). The
+//! tables (`plan::table`: 16 KiB per curve set, 213 KB for Table 2). The
 //! DEM itself (4 B per cell) belongs to the map owner and is not counted.
 
 use super::edge_store::EdgeStore;
 use super::edges::PoseRows;
 use super::grid::DIRECTIONS;
 use super::heap::IndexedHeap;
+use super::table::CostTable;
 use super::worker::RecordWorker;
-use crate::model::CostTable;
 use thiserror::Error;
 
 /// One mebibyte.

@@ -25,8 +25,8 @@ use super::grid::{DIRECTIONS, neighbour};
 use super::incremental::{
     ChangeEffect, ElevationPatch, FULL_REPLAN_FRACTION, IncrementalPlanner, PlannerError,
 };
+use super::table::EdgeRecord;
 use super::worker::{RowTask, Spans, touched_edges, touched_records};
-use crate::model::EdgeRecord;
 use crate::terrain::Dem;
 
 /// Fewest source rows worth handing to the worker, and keeping.
@@ -104,7 +104,7 @@ impl IncrementalPlanner {
         let super::edge_store::EdgeStore {
             records, evaluator, ..
         } = &mut self.store;
-        records.fill(crate::model::EdgeRecord::NONE);
+        records.fill(EdgeRecord::NONE);
         records_of_rows(evaluator, dem, 0..rows, &mut self.pose_rows, |at, dir, record| {
             if let Some((r, c)) = neighbour(rows, cols, at.0, at.1, dir) {
                 records[(r * cols + c) * DIRECTIONS + dir] = record;

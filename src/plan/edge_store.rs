@@ -1,6 +1,6 @@
 //! The incremental planner's view of the costs (issue 8): one
 //! [`EdgeRecord`] per move (4 bytes: the destination pose, quantized, and
-//! the signed-mode bit, `model::table`), kept at the *destination*: the
+//! the signed-mode bit, `plan::table`), kept at the *destination*: the
 //! edge arriving at `t` in direction `dir` is `records[t * 8 + dir]`, so
 //! the backward search reads the 8 edges into a vertex from one cache
 //! line. Then a 2-bit slip
@@ -15,8 +15,7 @@
 
 use super::edges::EdgeEvaluator;
 use super::grid::DIRECTIONS;
-use crate::model::EdgeRecord;
-use crate::model::table::MEAN_SET;
+use super::table::{EdgeRecord, MEAN_SET};
 
 /// Cells per 64-bit word of source codes.
 const CODES_PER_WORD: usize = 32;

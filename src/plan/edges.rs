@@ -1,6 +1,6 @@
 //! Edge costs (MODEL.md section 4): [`EdgeEvaluator`], the one edge-cost
 //! function (a record of the destination pose, then the cost from the slip
-//! tables of `model::table`), and [`EdgeCosts`], the cost of every move
+//! tables of `plan::table`), and [`EdgeCosts`], the cost of every move
 //! `(cell, dir)` on flat arrays for the from-scratch searches,
 //! `f32::INFINITY` where the edge does not exist.
 //!
@@ -9,11 +9,10 @@
 //! admissible against the stored values.
 
 use super::grid::{DIRECTIONS, HEADING_SIN_COS, Heuristic, neighbour, step_length_m};
+use super::table::{CostTable, EdgeRecord, round_up_f32};
 use crate::model::cost::climb_not_decreasing;
-use crate::model::table::round_up_f32;
 use crate::model::{
-    CostModel, CostTable, EdgeRecord, Heights, ParamError, Pose, PoseEstimate, PoseStencil, SlipSource,
-    Traversability,
+    CostModel, Heights, ParamError, Pose, PoseEstimate, PoseStencil, SlipSource, Traversability,
 };
 use crate::terrain::Dem;
 

@@ -79,7 +79,7 @@ impl Heuristic {
     /// The heuristic of distance weight `w_distance` on cells of `resolution_m`.
     pub fn new(w_distance: f64, resolution_m: f64) -> Self {
         Self {
-            per_cell: w_distance * resolution_m * crate::model::table::HEURISTIC_SCALE,
+            per_cell: w_distance * resolution_m * super::table::HEURISTIC_SCALE,
         }
     }
 

@@ -39,8 +39,9 @@ use super::edges::{EdgeEvaluator, PoseRows, TransientWindow};
 use super::grid::{Cell, DIRECTIONS, OutsideMap, check_inside};
 use super::heap::HeapFull;
 use super::publish::Published;
+use super::table::EdgeRecord;
 use super::worker::{RecordWorker, RowTask};
-use crate::model::{CostModel, EdgeRecord, ParamError, RoverParams, Traversability};
+use crate::model::{CostModel, ParamError, RoverParams, Traversability};
 use crate::terrain::Dem;
 use thiserror::Error;
 
@@ -662,7 +663,7 @@ impl IncrementalPlanner {
             self.published.clear();
             return Ok(no_path(expansions));
         };
-        let published = self.published.cost_now(self);
+        let published = self.published_cost();
         let margin = 1.0 - self.config.hysteresis_fraction;
         if published.is_finite() && candidate >= published * margin {
             return Ok(ReplanReport {
@@ -672,7 +673,11 @@ impl IncrementalPlanner {
                 published_cost: published,
             });
         }
-        let Some(cost) = self.published.replace(&self.search, &self.store)? else {
+        let Some(cost) = self
+            .published
+            .replace(&self.search, &self.store)
+            .map_err(|capacity| ReplanError::PathTooLong { capacity })?
+        else {
             return Ok(no_path(expansions));
         };
         Ok(ReplanReport {
@@ -690,8 +695,15 @@ impl IncrementalPlanner {
             },
             expansions,
             search_cost: None,
-            published_cost: self.published.cost_now(self),
+            published_cost: self.published_cost(),
         }
+    }
+
+    /// The published path's cost from the rover on the current map.
+    fn published_cost(&self) -> f64 {
+        let (start, goal) = (self.search.start, self.search.goal);
+        self.published
+            .cost_now(start, goal, self.cols, |cell, dir| self.edge_cost(cell, dir))
     }
 }
 
@@ -986,7 +998,7 @@ mod tests {
         assert_eq!(t, before);
         // ...and the widest it accepts still reads past every edge of this map.
         let widest = RoverParams {
-            l_front_m: crate::config::bounds::AXLE_OFFSET_M.hi,
+            l_front_m: crate::model::bounds::AXLE_OFFSET_M.hi,
             ..*t.rover()
         };
         t.set_rover(widest).unwrap();
@@ -1051,14 +1063,17 @@ mod tests {
         assert!(matches!(e, PlannerError::BadRiskStd(_)), "{e}");
         // Finite and >= 0 but above the profile's bound: the model refuses it.
         let e = p
-            .set_risk_std(&dem, crate::config::MAX_RISK_STD * 2.0)
+            .set_risk_std(&dem, crate::model::bounds::MAX_RISK_STD * 2.0)
             .unwrap_err();
         assert!(
             matches!(&e, PlannerError::Params(pe) if pe.name() == "cost.risk_std"),
             "{e}"
         );
         assert_eq!(p.traversability(), &before);
-        p.set_risk_std(&dem, crate::config::MAX_RISK_STD).unwrap();
-        assert_eq!(p.traversability().cost().risk_std, crate::config::MAX_RISK_STD);
+        p.set_risk_std(&dem, crate::model::bounds::MAX_RISK_STD).unwrap();
+        assert_eq!(
+            p.traversability().cost().risk_std,
+            crate::model::bounds::MAX_RISK_STD
+        );
     }
 }

@@ -18,6 +18,7 @@ pub mod grid;
 mod heap;
 mod incremental;
 mod publish;
+mod table;
 pub mod tolerance;
 mod worker;
 
@@ -30,6 +31,7 @@ pub use incremental::{
     ChangeEffect, ElevationPatch, IncrementalPlanner, MAX_FOOTPRINT_CELLS, PlannerError, ReplanError,
     ReplanReport, ReplanStatus, TuningError, footprint_cells,
 };
+pub use table::{CostTable, EdgeRecord, SLIP_TERM_BOUND, SLOPE_LIMIT_PER_RAD, slip_term_bound};
 
 use crate::model::{CostModel, Traversability};
 use crate::terrain::Dem;

@@ -10,8 +10,7 @@
 
 use super::dstar::DStar;
 use super::edge_store::EdgeStore;
-use super::grid::{DIRECTIONS, neighbour};
-use super::incremental::{IncrementalPlanner, ReplanError};
+use super::grid::direction_between;
 
 /// The published path: `path[at..len]` runs from the rover to `goal`.
 #[derive(Debug)]
@@ -60,33 +59,37 @@ impl Published {
         }
     }
 
-    /// The published path's cost from the rover on the current map;
-    /// infinite when there is none, the rover left it or an edge vanished.
-    pub fn cost_now(&self, planner: &IncrementalPlanner) -> f64 {
-        let path = self.view(planner.search.goal);
-        if path.first() != Some(&planner.search.start) {
+    /// The published path's cost from the rover at `start` to `goal` on
+    /// the current map, `edge_cost(cell, direction)` pricing each step of
+    /// a grid `cols` wide; infinite when there is none, the rover left it
+    /// or an edge vanished.
+    pub fn cost_now(
+        &self,
+        start: u32,
+        goal: u32,
+        cols: usize,
+        edge_cost: impl Fn(usize, usize) -> f32,
+    ) -> f64 {
+        let path = self.view(goal);
+        if path.first() != Some(&start) {
             return f64::INFINITY;
         }
-        let (rows, cols) = (planner.rows, planner.cols);
         let mut cost = 0.0;
         // One step per path edge.
         for pair in path.windows(2) {
             let (a, b) = (pair[0] as usize, pair[1] as usize);
-            let Some(dir) = (0..DIRECTIONS).find(|&d| {
-                neighbour(rows, cols, a / cols, a % cols, d).is_some_and(|(r, c)| r * cols + c == b)
-            }) else {
+            let Some(dir) = direction_between((a / cols, a % cols), (b / cols, b % cols)) else {
                 return f64::INFINITY;
             };
-            cost += f64::from(planner.edge_cost(a, dir));
+            cost += f64::from(edge_cost(a, dir));
         }
         cost
     }
 
-    /// Publishes the search's optimal path; its cost, or `None` without one.
-    pub fn replace(&mut self, search: &DStar, store: &EdgeStore) -> Result<Option<f64>, ReplanError> {
-        let walked = search
-            .walk(store, Some(&mut self.path))
-            .map_err(|capacity| ReplanError::PathTooLong { capacity })?;
+    /// Publishes the search's optimal path; its cost, or `None` without
+    /// one; the path buffer's capacity when the path does not fit.
+    pub fn replace(&mut self, search: &DStar, store: &EdgeStore) -> Result<Option<f64>, usize> {
+        let walked = search.walk(store, Some(&mut self.path))?;
         let Some((cost, len)) = walked else {
             self.clear();
             return Ok(None);

@@ -11,7 +11,8 @@
 
 use super::edges::{EdgeEvaluator, PoseRows};
 use super::grid::{DIRECTIONS, OFFSETS, neighbour};
-use crate::model::{EdgeRecord, HeightRegion, Heights};
+use super::table::EdgeRecord;
+use crate::model::{HeightRegion, Heights};
 use crate::terrain::Dem;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;

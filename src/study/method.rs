@@ -29,7 +29,7 @@
 
 use crate::config::Profile;
 use crate::model::{CostModel, CurveMode, SlipObjective, SlipPrediction, Traversability};
-use crate::nodes::producer_core::RevealRule;
+use crate::system::producer::RevealRule;
 
 /// One method of a study, parsed from its label.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,6 +1,6 @@
 //! Closed-loop studies (MODEL.md section 8): a grid of terrains, seeds,
 //! planning methods, `W_s` values and true sands, each point one mission
-//! run in lockstep ([`crate::nodes::lockstep`]), so that every run is a
+//! run in lockstep ([`crate::system::lockstep`]), so that every run is a
 //! function of its grid point alone and any slice of the grid (a shard)
 //! gives the same rows as the whole.
 //!
@@ -15,11 +15,10 @@ pub mod stats;
 use crate::config::Profile;
 use crate::estimate::EstimatorConfig;
 use crate::model::{CostModel, Traversability};
-use crate::nodes::ipc::Endpoint;
-use crate::nodes::lockstep::{LockstepOptions, LockstepRun, run_lockstep};
-use crate::nodes::planner::{FaultRules, PlannerOptions};
-use crate::nodes::producer_core::RevealRule;
 use crate::sim::SimConfig;
+use crate::system::lockstep::{LockstepOptions, LockstepRun, run_lockstep};
+use crate::system::planner::{FaultRules, PlannerOptions};
+use crate::system::producer::RevealRule;
 use crate::terrain::{Dem, TerrainKind, TerrainSpec, generate};
 use method::Method;
 use serde::{Deserialize, Serialize};
@@ -73,7 +72,6 @@ impl Mission<'_> {
         config.worker_threads = self.worker_threads;
         LockstepOptions {
             planner: PlannerOptions {
-                endpoint: Endpoint::default(),
                 traversability: self.traversability.clone(),
                 cost_model: self.cost_model,
                 config,

@@ -4,6 +4,9 @@
 
 use super::*;
 use crate::config::Profile;
+use crate::model::CostModel;
+use slipnav_interfaces::*;
+use std::borrow::Cow;
 
 const ROWS: usize = 30;
 const COLS: usize = 40;
@@ -16,7 +19,6 @@ const T0: u64 = 10_000 * MS;
 fn core_with(rules: FaultRules) -> PlannerCore {
     let profile = Profile::builtin().unwrap();
     PlannerCore::new(&PlannerOptions {
-        endpoint: Endpoint::default(),
         traversability: profile.traversability,
         cost_model: CostModel::Proposed,
         config: profile.planner,
@@ -583,7 +585,6 @@ fn an_exhausted_expansion_bound_keeps_the_last_path_flagged_and_resumes() {
     let mut config = profile.planner;
     config.max_expansions_per_replan = 50;
     let mut core = PlannerCore::new(&PlannerOptions {
-        endpoint: Endpoint::default(),
         traversability: profile.traversability,
         cost_model: CostModel::Proposed,
         config,

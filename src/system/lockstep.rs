@@ -15,11 +15,11 @@
 //! the rover one or two steps after the state it answers (the planner's
 //! wall time at the speed-up), here in the same step.
 
-use super::estimator::{message_of, sample_of};
-use super::launcher::{RunRecord, track_point};
+use super::follower::{PlanFollower, state_message, wheels_message};
 use super::planner::{PlannerCore, PlannerInput, PlannerOptions};
-use super::producer_core::{MapProducerCore, RevealRule};
-use super::sim_rover::{PlanFollower, state_message, wheels_message};
+use super::producer::{MapProducerCore, RevealRule};
+use super::run_record::{RunRecord, track_point};
+use super::telemetry::{message_of, sample_of};
 use crate::estimate::{EstimatorConfig, SlipEstimator};
 use crate::model::{CurveSet, RoverParams};
 use crate::sim::{DriveStats, SimConfig, SimRover};
@@ -33,9 +33,6 @@ use thiserror::Error;
 
 /// The planner's clock starts here (ns), so that no stamp is zero.
 const CLOCK_ORIGIN_NS: u64 = 1_000_000_000;
-
-/// Distance between two points of the recorded track, metres.
-const TRACK_STEP_M: f64 = 0.02;
 
 /// One closed-loop run in lockstep.
 #[derive(Debug, Clone)]
@@ -242,13 +239,7 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
         }
         let mut state = state;
         follower.after_step(&mut sim, &mut state);
-        let moved = record
-            .track
-            .last()
-            .is_none_or(|p| state.odometer_m - p.odometer_m >= TRACK_STEP_M);
-        if moved && state.odometer_m > 0.0 {
-            record.track.push(track_point(&state, planner_curve));
-        }
+        record.note_track(&state, planner_curve);
         record.distance_m = state.odometer_m;
         wandered = state.odometer_m > wander_limit_m;
         record.duration_s = truth.time_s;

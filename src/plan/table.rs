@@ -40,9 +40,9 @@
 //! relatively (`W_s * bound / w_d` plus the roll term's share), so optimal
 //! plans agree with the exact optimum within 1e-4.
 
-use super::cost::{CostModel, SlipObjective, SlipPrediction, TIME_OBJECTIVE_MAX_SLIP, Traversability};
-use super::curve::CurveMode;
-use super::pose::Pose;
+use crate::model::cost::{CostModel, SlipObjective, SlipPrediction, TIME_OBJECTIVE_MAX_SLIP, Traversability};
+use crate::model::curve::CurveMode;
+use crate::model::pose::Pose;
 
 /// Largest pitch code: codes `0..=65535` cover `[-max_pitch, max_pitch]`.
 pub const PITCH_CODE_MAX: u32 = 0xFFFF;
@@ -306,11 +306,11 @@ impl CostTable {
         }
         for j in 0..TABLE_NODES {
             let pitch = self.node_pitch(j);
-            let v = super::sand::steady_slip(curves, rover, pitch)
-                + kappa * super::sand::quasi_static_spread(curves, rover, pitch, 0.0);
+            let v = crate::model::sand::steady_slip(curves, rover, pitch)
+                + kappa * crate::model::sand::quasi_static_spread(curves, rover, pitch, 0.0);
             self.nodes[STEADY_SET as usize * TABLE_NODES + j] = v as f32;
             // The exposure of a unit |roll|.
-            let turn = super::sand::turn_exposure(curves, rover, pitch, 1.0);
+            let turn = crate::model::sand::turn_exposure(curves, rover, pitch, 1.0);
             self.nodes[TURN_SET * TABLE_NODES + j] = turn as f32;
         }
     }

@@ -10,10 +10,9 @@
 //! which are copied from the recording. The stamp's sequence number and sim
 //! time are recomputed like the loop does.
 
-use super::ipc::Endpoint;
 use super::planner::{PlannerCore, PlannerInput, PlannerOptions, parse_options_text};
-use super::recorder::{Frame, RecorderError, decode_frames, read_file, ring_files};
 use crate::config::Profile;
+use crate::system::recording::{Frame, RecorderError, decode_frames, read_file, ring_files};
 use slipnav_interfaces::NO_SIM_TIME;
 use std::path::Path;
 use thiserror::Error;
@@ -89,7 +88,6 @@ pub fn replay(files: &[Vec<u8>]) -> Result<ReplayReport, ReplayError> {
         .map_err(|e| ReplayError::Recording(e.to_string()))?;
     let (cost_model, goal_m, start_m, rules) = parse_options_text(options).map_err(ReplayError::Recording)?;
     let mut core = PlannerCore::new(&PlannerOptions {
-        endpoint: Endpoint::default(),
         traversability: profile.traversability.clone(),
         cost_model,
         config: profile.planner,
