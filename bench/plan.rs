@@ -6,12 +6,8 @@
 //! Both searches read one prebuilt `EdgeCosts` table, so the figures
 //! compare search alone; the table's build time is printed beside them.
 
-mod baseline;
-#[expect(dead_code, reason = "this benchmark uses the percentile only, not the meter")]
-mod measure;
-
-use baseline::pathfinding_astar;
-use measure::nearest_rank;
+use slipnav::bench::baseline::pathfinding_astar;
+use slipnav::bench::measure::nearest_rank;
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
 use slipnav::plan::{AStar, EdgeCosts};

@@ -1,5 +1,5 @@
 //! `cargo bench --bench replan`: the replanning scenarios of
-//! `bench/scenario.rs` (issues 3 and 8) at 512 x 512 cells with 32 x 32
+//! `slipnav::bench::scenario` (issues 3 and 8) at 512 x 512 cells with 32 x 32
 //! patches, timed with `std::time::Instant`, heap allocations inside the
 //! incremental planner's measured steps counted by this binary's global
 //! allocator. Same numbers as `slipnav bench replan --scenario NAME`;
@@ -8,11 +8,8 @@
 //! planner without the baselines (for a profiler: no speed-up is then
 //! reported). The JSON of every run goes to `target/replan-bench.json`.
 
-mod measure;
-mod scenario;
-
-use measure::{ClockMeter, CountingAllocator};
-use scenario::{Scenario, ScenarioSpec};
+use slipnav::bench::measure::{ClockMeter, CountingAllocator};
+use slipnav::bench::scenario::{self, Scenario, ScenarioSpec};
 use slipnav::config::Profile;
 use std::process::ExitCode;
 

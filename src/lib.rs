@@ -10,6 +10,8 @@
 
 #![warn(missing_docs)]
 
+#[cfg(feature = "harness")]
+pub mod bench;
 pub mod config;
 pub mod estimate;
 #[cfg(feature = "fit")]

@@ -1,8 +1,6 @@
 //! The `slipnav` binary: argument parsing and subcommands (see cli.rs).
 
 mod cli;
-#[path = "../bench/measure.rs"]
-mod measure;
 
 use std::process::ExitCode;
 

@@ -6,14 +6,7 @@
 //! measuring helpers of bench/measure.rs that the benchmarks report with:
 //! the per-thread counter and the nearest-rank percentile.
 
-#[expect(
-    dead_code,
-    reason = "this test uses the counter and the percentile, not the meter"
-)]
-#[path = "../bench/measure.rs"]
-mod measure;
-
-use measure::{CountingAllocator, allocations_on_this_thread, nearest_rank};
+use slipnav::bench::measure::{CountingAllocator, allocations_on_this_thread, nearest_rank};
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
 use slipnav::plan::{ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow};

@@ -4,10 +4,7 @@
 #![expect(clippy::unwrap_used, reason = "test helpers: a failed set-up aborts the test")]
 
 use proptest::prelude::*;
-#[path = "../bench/baseline.rs"]
-mod baseline;
-
-use baseline::pathfinding_astar;
+use slipnav::bench::baseline::pathfinding_astar;
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
 use slipnav::plan::grid::{DIRECTIONS, direction_between};

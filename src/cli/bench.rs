@@ -1,7 +1,7 @@
 //! `slipnav bench replan`: replanning latency of the incremental planner
 //! against from-scratch A* and `pathfinding::astar` on the scenarios of
-//! `bench/scenario.rs` (issues 3 and 8). Timing happens here, with
-//! `std::time::Instant` (`measure::ClockMeter`, bench/measure.rs); the scenarios
+//! `slipnav::bench::scenario` (issues 3 and 8). Timing happens here, with
+//! `std::time::Instant` (`slipnav::bench::measure::ClockMeter`); the scenarios
 //! themselves never touch the clock.
 //!
 //! Allocation counting: this module installs the binary's global
@@ -11,15 +11,12 @@
 //! `allocations_in_loop` counts exactly the heap allocations made inside
 //! the incremental planner's measured steps on the planner's thread.
 
-#[path = "../../bench/scenario.rs"]
-mod scenario;
-
 use super::CliResult;
 use super::common::{out, write_text};
-use crate::measure::{ClockMeter, CountingAllocator};
 use clap::{Args, Subcommand};
-use scenario::{Scenario, ScenarioSpec};
 use serde_json::{Value, json};
+use slipnav::bench::measure::{ClockMeter, CountingAllocator};
+use slipnav::bench::scenario::{self, Scenario, ScenarioSpec};
 use slipnav::config::Profile;
 use std::path::{Path, PathBuf};
 

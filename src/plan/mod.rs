@@ -4,7 +4,7 @@
 //! the D* Lite core in `dstar.rs`, its edge records in `edge_store.rs`,
 //! change tracking in `changes.rs`, publication in `publish.rs`), and path
 //! evaluation (MODEL.md section 5). No IPC, no clocks, no benchmark
-//! driver (that is `bench/scenario.rs`).
+//! driver (that is `crate::bench::scenario`).
 
 mod astar;
 pub mod budget;

@@ -1,10 +1,9 @@
 //! Measuring at the edges: a counting global allocator, a wall-clock
 //! meter for the replanning scenario and the one percentile definition of
-//! every reported figure. Not a pure core, and not part of the library:
-//! the clock and the `unsafe` allocator live here so that `plan` never
+//! every reported figure. Not a pure core: the clock and the `unsafe`
+//! allocator live here, behind the `harness` feature, so that `plan` never
 //! touches them (ARCHITECTURE.md, "Pure cores"). The binary, the
-//! benchmarks and the allocation test include this file as their crate's
-//! `measure` module (`#[path]`).
+//! benchmarks and the allocation test use it.
 //!
 //! A binary or test opts in with
 //! `#[global_allocator] static A: CountingAllocator = CountingAllocator;`.
@@ -75,7 +74,7 @@ pub struct Measured {
     pub allocations: u64,
 }
 
-/// Times closures: the benchmark driver (`bench/scenario.rs`) decides what
+/// Times closures: the benchmark driver (`bench::scenario`) decides what
 /// runs inside each measurement, the meter how it is measured.
 pub trait Meter {
     /// Runs `work` once and says what it took.

@@ -1,12 +1,11 @@
 //! The `pathfinding` crate's `astar` on the same edge costs and heuristic:
 //! the baseline our planners are measured against (benchmarks, `bench
-//! replan`) and an independent oracle for tests. Not part of the library:
-//! `pathfinding` is a dependency of the benchmarks, the tests and the
-//! binary's `bench replan` only; each includes this file with `#[path]`.
+//! replan`) and an independent oracle for tests. Not part of the planning
+//! library: `pathfinding` is a dependency of the `harness` feature only.
 
+use crate::plan::EdgeCosts;
+use crate::plan::grid::DIRECTIONS;
 use ordered_float::OrderedFloat;
-use slipnav::plan::EdgeCosts;
-use slipnav::plan::grid::DIRECTIONS;
 use std::cell::Cell;
 
 /// Path (row-major cell indices, start first) and cost from
