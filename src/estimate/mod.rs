@@ -41,211 +41,24 @@
 //! - **Residual.** The smoothed slip minus the selected curve's slip at the
 //!   pitch averaged over the same samples: the model-mismatch signal.
 
+mod config;
+mod sample;
+
+pub use config::{EstimatorConfig, EstimatorError};
+pub use sample::{
+    CLOCK_RESTART_SAMPLES, Estimate, EstimateStatus, FROZEN_SAMPLES, SPEED_RANGE_FACTOR, SampleRejected,
+    TelemetrySample, WHEEL_RANGE_FACTOR,
+};
+
 use crate::model::slip::slip_ratio;
 use crate::model::{CurveSet, RoverParams};
 use heapless::Deque;
-use thiserror::Error;
 
 /// Longest ring the estimator can hold (either window).
 pub const MAX_WINDOW: usize = 64;
 
 /// Raw samples behind a full smoothed ring.
 const RAW_CAPACITY: usize = 2 * MAX_WINDOW;
-
-/// Estimator settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EstimatorConfig {
-    /// Moving-average window, samples (the paper's 5).
-    pub smoothing_window: usize,
-    /// Smoothed samples in the slope fit.
-    pub slope_window: usize,
-    /// Confident estimates in a row, naming one other curve, before a switch.
-    pub hysteresis_count: usize,
-    /// Confidence at which an estimate becomes confident.
-    pub enter_confidence: f64,
-    /// Confidence below which a confident estimator stops being so.
-    pub leave_confidence: f64,
-    /// A longer gap between samples (sim time) restarts the rings.
-    pub max_gap_s: f64,
-    /// Samples the noise estimate averages over (exponentially).
-    pub noise_samples: usize,
-}
-
-impl EstimatorConfig {
-    /// 5-sample average, 20-sample slope, 10 for a switch, confident from
-    /// 0.999 down to 0.99, rings restart after 0.5 s without telemetry, noise
-    /// averaged over 100 samples (10 s).
-    pub const DEFAULT: Self = Self {
-        smoothing_window: 5,
-        slope_window: 20,
-        hysteresis_count: 10,
-        enter_confidence: 0.999,
-        leave_confidence: 0.99,
-        max_gap_s: 0.5,
-        noise_samples: 100,
-    };
-
-    /// Samples from the first one until a selection can first appear.
-    pub fn first_selection_samples(&self) -> usize {
-        self.smoothing_window - 1 + self.slope_window - 1 + self.hysteresis_count
-    }
-
-    fn validate(&self) -> Result<(), EstimatorError> {
-        let window_ok = |n: usize| (1..=MAX_WINDOW).contains(&n);
-        if !window_ok(self.smoothing_window) {
-            return Err(EstimatorError::Window {
-                name: "smoothing_window",
-                value: self.smoothing_window,
-            });
-        }
-        if !window_ok(self.slope_window) || self.slope_window < 3 {
-            return Err(EstimatorError::Window {
-                name: "slope_window",
-                value: self.slope_window,
-            });
-        }
-        if !(1..=MAX_WINDOW).contains(&self.hysteresis_count) {
-            return Err(EstimatorError::Window {
-                name: "hysteresis_count",
-                value: self.hysteresis_count,
-            });
-        }
-        let unit = |x: f64| (0.0..=1.0).contains(&x);
-        if !unit(self.enter_confidence)
-            || !unit(self.leave_confidence)
-            || self.leave_confidence > self.enter_confidence
-        {
-            return Err(EstimatorError::Confidence {
-                enter: self.enter_confidence,
-                leave: self.leave_confidence,
-            });
-        }
-        if !(self.max_gap_s.is_finite() && self.max_gap_s > 0.0) {
-            return Err(EstimatorError::Gap(self.max_gap_s));
-        }
-        if !(1..=1_000_000).contains(&self.noise_samples) {
-            return Err(EstimatorError::Window {
-                name: "noise_samples",
-                value: self.noise_samples,
-            });
-        }
-        Ok(())
-    }
-}
-
-/// The estimator could not be built.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[non_exhaustive]
-pub enum EstimatorError {
-    /// A window length out of range.
-    #[error(
-        "estimator {name} must be 1..={MAX_WINDOW} (slope window at least 3, noise samples up to 1000000), got {value}"
-    )]
-    Window {
-        /// The window's setting.
-        name: &'static str,
-        /// The value given.
-        value: usize,
-    },
-    /// Confidence thresholds out of order or outside `[0, 1]`.
-    #[error("estimator confidences must satisfy 0 <= leave <= enter <= 1, got enter {enter}, leave {leave}")]
-    Confidence {
-        /// Confidence to enter the confident state.
-        enter: f64,
-        /// Confidence below which it is left.
-        leave: f64,
-    },
-    /// A largest telemetry gap that is not a positive number of seconds.
-    #[error("estimator max gap must be a positive number of seconds, got {0}")]
-    Gap(f64),
-    /// A wheel radius that is not positive and finite.
-    #[error("wheel radius must be positive and finite, got {0}")]
-    WheelRadius(f64),
-}
-
-/// One telemetry sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TelemetrySample {
-    /// Sim time of the sample, seconds.
-    pub time_s: f64,
-    /// Mean wheel angular velocity, rad/s.
-    pub wheel_angular_velocity_rad_s: f64,
-    /// Body forward velocity from odometry, m/s.
-    pub body_forward_velocity_m_s: f64,
-    /// Body pitch, radians (negative ascending).
-    pub pitch_rad: f64,
-}
-
-/// Why a sample was refused; the estimator's state is unchanged.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
-#[non_exhaustive]
-pub enum SampleRejected {
-    /// A NaN or infinite value.
-    #[error("telemetry has a NaN or infinite value")]
-    NonFinite,
-    /// The wheels do not turn forward.
-    #[error("wheel angular velocity is zero or negative")]
-    WheelNotTurning,
-    /// A sample not later than the last.
-    #[error("sim time does not increase")]
-    TimeNotIncreasing,
-    /// A value outside the physical range.
-    #[error("telemetry outside the physical range (wheel speed, body velocity or pitch)")]
-    OutOfRange,
-    /// The same values this many samples in a row.
-    #[error("telemetry frozen: the same values {0} samples in a row")]
-    Frozen(usize),
-}
-
-/// Samples in a row whose time does not increase after which the clock is
-/// taken to have been restarted (a restarted rover or simulator): the rings
-/// restart and the sample is taken.
-pub const CLOCK_RESTART_SAMPLES: usize = 10;
-
-/// Identical samples in a row that count as frozen telemetry (real sensors
-/// always carry some noise).
-pub const FROZEN_SAMPLES: usize = 5;
-
-/// Plausible wheel speeds are within this factor of the profile's.
-pub const WHEEL_RANGE_FACTOR: f64 = 10.0;
-
-/// Plausible body speeds are within this factor of the profile's rim speed
-/// `r w`. It is wide on purpose: eq. 1 gives slip ratios far beyond 1 for a
-/// body sliding backwards, and the test-bed-like runs drive it there. The
-/// check catches garbage and unit errors, not physics.
-pub const SPEED_RANGE_FACTOR: f64 = 200.0;
-
-/// What the estimate can be used for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum EstimateStatus {
-    /// Too few samples for a slope yet.
-    TooShort,
-    /// The slope is too uncertain to choose a curve.
-    TooNoisy,
-    /// The selected curve applies.
-    Confident,
-}
-
-/// The estimator's output after a sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Estimate {
-    /// Whether the selected curve applies.
-    pub status: EstimateStatus,
-    /// Smoothed slip ratio (NaN while the first average is incomplete).
-    pub slip_ratio: f64,
-    /// Slope of the smoothed slip, 1/s, and its standard error (NaN while too short).
-    pub slip_rate_per_s: f64,
-    /// Standard error of `slip_rate_per_s`, 1/s.
-    pub slip_rate_std_per_s: f64,
-    /// The selected curve (held while unconfident; `None` before the first selection).
-    pub selected_curve: Option<usize>,
-    /// Probability that the nearest curve to the slope is the true nearest.
-    pub confidence: f64,
-    /// Smoothed slip minus the selected curve's prediction (NaN without a selection).
-    pub residual: f64,
-    /// Times the selected curve changed (the first selection included).
-    pub curve_switches: u64,
-}
 
 /// The online estimator; all memory is fixed at construction.
 #[derive(Debug)]
