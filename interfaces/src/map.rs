@@ -1,0 +1,92 @@
+//! `terrain/map`: the map message's header, and the checksum and digest
+//! that tell a reader its elevations arrived whole.
+
+use crate::Stamp;
+use iceoryx2_bb_derive_macros::ZeroCopySend;
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
+
+/// `MapHeader::kind` values (`MAP_KIND_*`).
+/// The whole map: `rows == map_rows`, `cols == map_cols`, origin 0.
+pub const MAP_KIND_FULL: u32 = 0;
+/// A rectangle of new elevations inside the map.
+pub const MAP_KIND_PATCH: u32 = 1;
+
+/// User header of `terrain/map`: the payload is `rows * cols` elevations in
+/// metres, row-major, row 0 southernmost (MODEL.md section 1), NaN = no data.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[repr(C)]
+#[type_name("slipnav.MapHeader.v4")]
+pub struct MapHeader {
+    pub stamp: Stamp,
+    /// [`MAP_KIND_FULL`] or [`MAP_KIND_PATCH`].
+    pub kind: u32,
+    /// Map row of the payload's row 0.
+    pub origin_row: u32,
+    /// Map column of the payload's column 0.
+    pub origin_col: u32,
+    /// Rows in the payload.
+    pub rows: u32,
+    /// Columns in the payload.
+    pub cols: u32,
+    /// Rows of the whole map.
+    pub map_rows: u32,
+    /// Columns of the whole map.
+    pub map_cols: u32,
+    /// Zero.
+    pub reserved: u32,
+    /// Cell size, metres.
+    pub resolution_m: f64,
+    /// [`map_checksum`] of this header's geometry and the payload.
+    pub checksum: u64,
+}
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
+
+#[inline]
+fn fnv_word(hash: u64, word: u32) -> u64 {
+    (hash ^ u64::from(word)).wrapping_mul(FNV_PRIME)
+}
+
+/// Checksum of a map message: FNV-1a (64 bit) taken over 32-bit words, the
+/// geometry (`kind`, origin, rows, cols, map rows, map cols) and then every
+/// elevation's bit pattern. It detects corruption, not forgery.
+pub fn map_checksum(header: &MapHeader, elevations_m: impl IntoIterator<Item = f32>) -> u64 {
+    let geometry = [
+        header.kind,
+        header.origin_row,
+        header.origin_col,
+        header.rows,
+        header.cols,
+        header.map_rows,
+        header.map_cols,
+    ];
+    let mut hash = FNV_OFFSET;
+    for word in geometry {
+        hash = fnv_word(hash, word);
+    }
+    for z in elevations_m {
+        hash = fnv_word(hash, z.to_bits());
+    }
+    hash
+}
+
+/// The digest of one cell of a map: cell `index` (row-major) holding
+/// elevation `z`. A map's digest ([`map_digest`]) is the wrapping sum over
+/// its cells, so it can be updated patch by patch.
+pub fn cell_digest(index: u64, z: f32) -> u64 {
+    // splitmix64 of the index and the elevation's bits.
+    let mut x = index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ u64::from(z.to_bits());
+    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
+}
+
+/// The digest of a whole map, row-major elevations ([`cell_digest`] summed).
+pub fn map_digest(elevations_m: impl IntoIterator<Item = f32>) -> u64 {
+    elevations_m
+        .into_iter()
+        .enumerate()
+        .fold(0u64, |sum, (i, z)| sum.wrapping_add(cell_digest(i as u64, z)))
+}

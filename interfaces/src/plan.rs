@@ -1,0 +1,142 @@
+//! `planner/goal` and `planner/plan`: goals in, plans (a header and its
+//! waypoints) out.
+
+use crate::Stamp;
+use iceoryx2_bb_derive_macros::ZeroCopySend;
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
+
+/// `planner/goal`: where the rover should go, map metres. The planner
+/// checks it like a map message (wire version, stamp, sequence per
+/// publisher, finite, on the map, a cell some move enters) and names it in
+/// every plan by the iceoryx2 id of its publisher and its sequence number,
+/// so goals of two publishers never share an identity
+/// ([`PlanHeader::goal_publisher_hi`]); a refused goal is echoed with its
+/// reason ([`PlanHeader::refused_goal_reason`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[repr(C)]
+#[type_name("slipnav.Goal.v4")]
+pub struct Goal {
+    pub stamp: Stamp,
+    pub x_m: f64,
+    pub y_m: f64,
+}
+
+/// `PlanHeader::status` bits (`PLAN_*`).
+/// The waypoints are a path from the rover to the goal.
+pub const PLAN_VALID: u32 = 1 << 0;
+/// The map is older than its deadline: the path is the last one, republished.
+pub const PLAN_STALE: u32 = 1 << 1;
+/// No path exists: the rover must hold.
+pub const PLAN_NO_PATH: u32 = 1 << 2;
+/// The expansion bound was reached: the last valid path stays.
+pub const PLAN_BUDGET_EXHAUSTED: u32 = 1 << 3;
+/// An input is missing or distrusted (no estimate, model mismatch).
+pub const PLAN_DEGRADED: u32 = 1 << 4;
+/// The planner has no map or no plan yet.
+pub const PLAN_WAITING: u32 = 1 << 5;
+/// The map is stale and the rover stands at the edge of the terrain it has
+/// observed: hold (no waypoints) until fresh maps come.
+pub const PLAN_HOLD: u32 = 1 << 6;
+/// The map is stale: the waypoints end at the edge of the observed terrain,
+/// short of the goal; the rover follows them and holds at the last one.
+pub const PLAN_TRUNCATED: u32 = 1 << 7;
+
+/// `PlanHeader::no_path_reason` values (`NO_PATH_*`), with [`PLAN_NO_PATH`].
+/// A path exists (or the plan is not `PLAN_NO_PATH`).
+pub const NO_PATH_NONE: u32 = 0;
+/// Start and goal are usable, but no path within the pose limits joins
+/// them on the planner's current map.
+pub const NO_PATH_UNREACHABLE: u32 = 1;
+/// The rover's position is off the map.
+pub const NO_PATH_START_OFF_MAP: u32 = 2;
+/// The goal is off the map.
+pub const NO_PATH_GOAL_OFF_MAP: u32 = 3;
+/// No move out of the rover's cell is within the pose limits.
+pub const NO_PATH_START_UNTRAVERSABLE: u32 = 4;
+/// No move into the goal's cell is within the pose limits.
+pub const NO_PATH_GOAL_UNTRAVERSABLE: u32 = 5;
+
+/// One waypoint of a plan: a cell centre.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[repr(C)]
+#[type_name("slipnav.Waypoint.v4")]
+pub struct Waypoint {
+    pub x_m: f32,
+    pub y_m: f32,
+    pub row: u32,
+    pub col: u32,
+}
+
+/// User header of `planner/plan`: the payload is `waypoint_count`
+/// [`Waypoint`]s from the rover's cell to the goal.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[repr(C)]
+#[type_name("slipnav.PlanHeader.v4")]
+pub struct PlanHeader {
+    pub stamp: Stamp,
+    /// `PLAN_*` bits.
+    pub status: u32,
+    /// Waypoints in the payload.
+    pub waypoint_count: u32,
+    pub goal_x_m: f64,
+    pub goal_y_m: f64,
+    /// Path cost from the rover (MODEL.md section 4) and length, metres.
+    pub cost: f64,
+    pub length_m: f64,
+    /// Expected slip along the path (MODEL.md section 5).
+    pub slip_mean: f64,
+    pub slip_max: f64,
+    pub slip_std: f64,
+    /// Sequence numbers of the newest inputs used (0: none).
+    pub map_seq: u64,
+    pub estimate_seq: u64,
+    pub state_seq: u64,
+    pub goal_seq: u64,
+    /// Publication stamp of the oldest map message first used by this plan
+    /// (0: the plan was not triggered by a map message).
+    pub trigger_map_ns: u64,
+    /// When the planner took that map message in.
+    pub trigger_received_ns: u64,
+    /// Of the time between publication and take-in, the part the planner
+    /// was busy with earlier work (queueing, counted as planner time).
+    pub trigger_queued_ns: u64,
+    /// Wall time of this planning cycle (take-in to publication), ns.
+    pub cycle_ns: u64,
+    /// Vertices expanded by the replan.
+    pub expansions: u64,
+    /// Replans since start.
+    pub replan_count: u64,
+    /// Curve used inside the transient window; -1 = the mean.
+    pub selected_curve: i32,
+    /// 0 = proposed cost, 1 = classical (MODEL.md section 4).
+    pub cost_model: u32,
+    /// With [`PLAN_NO_PATH`]: why (`NO_PATH_*`).
+    pub no_path_reason: u32,
+    /// The `REJECT_*` reason of the last refused goal (0 with
+    /// `refused_goal_seq` 0: none refused).
+    pub refused_goal_reason: u32,
+    /// The goal planned to (`goal_x_m`, `goal_y_m`, `goal_seq`) is named by
+    /// the iceoryx2 id of its publisher (`UniquePublisherId`, a u128: high
+    /// and low halves; both 0 for the planner's own `--goal`) and its
+    /// sequence number, which together never collide between publishers.
+    pub goal_publisher_hi: u64,
+    pub goal_publisher_lo: u64,
+    /// The last refused goal: its publisher, sequence number and position
+    /// (all 0 while none was refused).
+    pub refused_goal_publisher_hi: u64,
+    pub refused_goal_publisher_lo: u64,
+    pub refused_goal_seq: u64,
+    pub refused_goal_x_m: f64,
+    pub refused_goal_y_m: f64,
+    /// [`map_digest`] of the planner's whole map as it planned.
+    pub map_digest: u64,
+    /// Times the planner recomputed every edge of its map (its first build
+    /// included): a map change it could not apply incrementally.
+    pub map_rebuilds: u64,
+    /// Cells of the planner's map observed in patches (true terrain), which
+    /// a full map never overwrites.
+    pub observed_cells: u64,
+}
