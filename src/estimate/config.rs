@@ -37,6 +37,15 @@ impl EstimatorConfig {
     };
 
     /// Samples from the first one until a selection can first appear.
+    ///
+    /// ```rust
+    /// use slipnav::estimate::EstimatorConfig;
+    ///
+    /// // 4 + 19 + 10: 3.3 s at 10 Hz.
+    /// assert_eq!(EstimatorConfig::DEFAULT.first_selection_samples(), 33);
+    /// let quick = EstimatorConfig { hysteresis_count: 1, ..EstimatorConfig::DEFAULT };
+    /// assert_eq!(quick.first_selection_samples(), 24);
+    /// ```
     pub fn first_selection_samples(&self) -> usize {
         self.smoothing_window - 1 + self.slope_window - 1 + self.hysteresis_count
     }

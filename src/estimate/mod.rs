@@ -107,6 +107,20 @@ fn normal_cdf(z: f64) -> f64 {
 
 impl SlipEstimator {
     /// An estimator for `curves` on `rover` (whose wheel radius eq. 1 uses).
+    ///
+    /// ```rust
+    /// use slipnav::config::Profile;
+    /// use slipnav::estimate::{EstimatorConfig, EstimatorError, SlipEstimator};
+    ///
+    /// let t = Profile::builtin()?.traversability;
+    /// let estimator = SlipEstimator::new(*t.rover(), t.curves().clone(), EstimatorConfig::DEFAULT)?;
+    /// assert_eq!(estimator.curves().curves().len(), t.curves().curves().len());
+    /// // A slope over two smoothed samples is refused.
+    /// let short = EstimatorConfig { slope_window: 2, ..EstimatorConfig::DEFAULT };
+    /// let refused = SlipEstimator::new(*t.rover(), t.curves().clone(), short).unwrap_err();
+    /// assert!(matches!(refused, EstimatorError::Window { name: "slope_window", value: 2 }));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(
         rover: RoverParams,
         curves: CurveSet,
@@ -148,6 +162,34 @@ impl SlipEstimator {
     }
 
     /// Takes one sample and returns the estimate after it.
+    ///
+    /// ```rust
+    /// use slipnav::config::Profile;
+    /// use slipnav::estimate::{EstimateStatus, EstimatorConfig, SampleRejected, SlipEstimator, TelemetrySample};
+    ///
+    /// let t = Profile::builtin()?.traversability;
+    /// let rover = *t.rover();
+    /// let mut estimator = SlipEstimator::new(rover, t.curves().clone(), EstimatorConfig::DEFAULT)?;
+    /// // The body moves at 80 % of the rim speed: slip 0.2 (eq. 1), steady.
+    /// let w = rover.wheel_angular_velocity_rad_s;
+    /// let v = |i: u32| 0.8 * rover.rim_speed_m_s() * (1.0 + 1e-3 * f64::from(i % 3));
+    /// let sample = |i: u32| TelemetrySample {
+    ///     time_s: 0.1 * f64::from(i),
+    ///     wheel_angular_velocity_rad_s: w,
+    ///     body_forward_velocity_m_s: v(i),
+    ///     pitch_rad: 0.0,
+    /// };
+    /// let first = estimator.update(&sample(0))?;
+    /// assert_eq!(first.status, EstimateStatus::TooShort);
+    /// let mut last = first;
+    /// for i in 1..5 {
+    ///     last = estimator.update(&sample(i))?;
+    /// }
+    /// assert!((last.slip_ratio - 0.2).abs() < 0.01, "{}", last.slip_ratio);
+    /// // A sample no later than the last is refused; the state is unchanged.
+    /// assert_eq!(estimator.update(&sample(2)), Err(SampleRejected::TimeNotIncreasing));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn update(&mut self, sample: &TelemetrySample) -> Result<Estimate, SampleRejected> {
         let TelemetrySample {
             time_s,

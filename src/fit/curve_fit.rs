@@ -296,6 +296,24 @@ fn check_data(force_n: &[f64], slip_percent: &[f64], parameters: usize) -> Resul
 }
 
 /// Fits `model` to one group of (force N, slip percent) points.
+///
+/// ```rust
+/// use slipnav::fit::{FitError, FitModel, FitOptions, fit};
+/// use slipnav::model::CurveModel;
+///
+/// // Noise-free points of an eq. 15 sigmoid rising from 10 % to 80 % around 10 N.
+/// let truth = [80.0, -70.0, 0.5, 10.0];
+/// let force: Vec<f64> = (0..=40).map(|i| f64::from(i) * 0.5).collect();
+/// let slip: Vec<f64> = force.iter().map(|&f| CurveModel::Sigmoid.evaluate(&truth, f)).collect();
+/// let sigmoid = FitModel::Curve(CurveModel::Sigmoid);
+/// let fitted = fit(sigmoid, &force, &slip, &FitOptions::default())?;
+/// assert!(fitted.stats().r2 > 0.999_999, "{:?}", fitted.stats());
+/// assert!((fitted.predict(10.0) - 45.0).abs() < 1e-3);
+/// // Four coefficients need more than four points.
+/// let few = fit(sigmoid, &force[..4], &slip[..4], &FitOptions::default());
+/// assert!(matches!(few, Err(FitError::TooFewPoints { points: 4, parameters: 4 })));
+/// # Ok::<(), FitError>(())
+/// ```
 pub fn fit(
     model: FitModel,
     force_n: &[f64],

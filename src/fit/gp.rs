@@ -127,6 +127,20 @@ fn log_marginal_likelihood(x: &[f64], y: &DVector<f64>, theta: [f64; 3]) -> Opti
 
 /// Fits a GP to (force N, slip percent) points; the caller has checked
 /// the data (finite, enough points, not all forces or slips equal).
+///
+/// ```rust
+/// use slipnav::fit::gp::fit_gp;
+///
+/// // A smooth rise of slip with force, sampled every 2 N.
+/// let force: Vec<f64> = (0..=15).map(|i| 2.0 * f64::from(i)).collect();
+/// let slip: Vec<f64> = force.iter().map(|f| 20.0 + 30.0 * (f / 10.0).tanh()).collect();
+/// let gp = fit_gp(&force, &slip)?;
+/// assert_eq!(gp.points_used, force.len());
+/// assert!(gp.stats.r2 > 0.99, "{:?}", gp.stats);
+/// // Between two samples the posterior mean follows the curve.
+/// assert!((gp.predict(11.0) - (20.0 + 30.0 * 1.1f64.tanh())).abs() < 1.0);
+/// # Ok::<(), slipnav::fit::FitError>(())
+/// ```
 pub fn fit_gp(x: &[f64], y: &[f64]) -> Result<GpFit, super::FitError> {
     let n = x.len();
     let mean = y.iter().sum::<f64>() / n as f64;

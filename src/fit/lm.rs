@@ -182,6 +182,26 @@ pub(crate) fn standard_errors(jac: &DMatrix<f64>, sse: f64) -> Option<Vec<f64>> 
 
 /// Minimises `sum r_i^2` where `residuals(k, r)` writes the
 /// `residual_count` residuals at coefficients `k`, starting at `start`.
+///
+/// ```rust
+/// use slipnav::fit::lm::{LmError, LmOptions, minimize};
+///
+/// // y = 3 exp(-0.5 x), no noise, from a start a factor 2 off in both.
+/// let xs: Vec<f64> = (0..10).map(f64::from).collect();
+/// let ys: Vec<f64> = xs.iter().map(|x| 3.0 * (-0.5 * x).exp()).collect();
+/// let residuals = |k: &[f64], r: &mut [f64]| {
+///     for (i, r) in r.iter_mut().enumerate() {
+///         *r = ys[i] - k[0] * (-k[1] * xs[i]).exp();
+///     }
+/// };
+/// let sol = minimize(residuals, xs.len(), &[1.5, 1.0], &LmOptions::default())?;
+/// assert!((sol.parameters[0] - 3.0).abs() < 1e-6 && (sol.parameters[1] - 0.5).abs() < 1e-6);
+/// assert!(sol.sse < 1e-12);
+/// // Fewer residuals than coefficients cannot be minimised.
+/// let under = minimize(|_: &[f64], _: &mut [f64]| {}, 1, &[1.0, 2.0], &LmOptions::default());
+/// assert!(matches!(under, Err(LmError::TooFewResiduals { .. })));
+/// # Ok::<(), LmError>(())
+/// ```
 pub fn minimize<F>(
     mut residuals: F,
     residual_count: usize,

@@ -256,6 +256,22 @@ fn number(origin: &str, line: usize, column: &'static str, cell: &str) -> Result
 }
 
 /// Parses log text; `origin` (the file name) prefixes every error.
+///
+/// ```rust
+/// use slipnav::fit::{LogError, parse_log};
+///
+/// let text = "time_s,slip_rate_per_s,traction_force_n,slip_percent\n\
+///             0.0,0.05,2.0,10\n0.1,0.05,3.0,12\n0.0,-0.05,1.5,60\n";
+/// let log = parse_log(text, "bed.csv")?;
+/// assert_eq!(log.rows, 3);
+/// // Without a run column, one run per slip rate.
+/// assert_eq!(log.runs.len(), 2);
+/// assert_eq!(log.runs[0].traction_force_n, [2.0, 3.0]);
+/// // Errors name the file, the line and the column.
+/// let bad = parse_log(&text.replace("3.0", "abc"), "bed.csv").unwrap_err();
+/// assert_eq!(bad.to_string(), "bed.csv:3: column traction_force_n: 'abc' is not a number");
+/// # Ok::<(), LogError>(())
+/// ```
 pub fn parse_log(text: &str, origin: &str) -> Result<TestBedLog, LogError> {
     let mut records = content_records(text, origin);
     let Some(first) = records.next() else {

@@ -18,6 +18,17 @@ pub enum SmoothError {
 }
 
 /// Centred moving average of `values` with `window` points.
+///
+/// ```rust
+/// use slipnav::fit::{SmoothError, moving_average};
+///
+/// let smoothed = moving_average(&[1.0, 2.0, 6.0, 2.0, 1.0], 3)?;
+/// // The ends are kept; inside, the mean of three.
+/// assert_eq!(smoothed, [1.0, 3.0, 10.0 / 3.0, 3.0, 1.0]);
+/// assert_eq!(moving_average(&[1.0, 2.0], 1)?, [1.0, 2.0]);
+/// assert_eq!(moving_average(&[1.0], 0), Err(SmoothError::ZeroWindow));
+/// # Ok::<(), SmoothError>(())
+/// ```
 pub fn moving_average(values: &[f64], window: usize) -> Result<Vec<f64>, SmoothError> {
     if window == 0 {
         return Err(SmoothError::ZeroWindow);

@@ -56,6 +56,21 @@ pub enum StatsError {
 impl FitStats {
     /// Statistics of `predicted` against `observed` for a model with
     /// `parameters` coefficients.
+    ///
+    /// ```rust
+    /// use slipnav::fit::FitStats;
+    ///
+    /// // The line 2.2 + 0.6 x through x = 1..5, y = 2 4 5 4 5.
+    /// let observed = [2.0, 4.0, 5.0, 4.0, 5.0];
+    /// let predicted = [2.8, 3.4, 4.0, 4.6, 5.2];
+    /// let s = FitStats::from_predictions(&observed, &predicted, 2)?;
+    /// assert!((s.sse - 2.4).abs() < 1e-12 && (s.r2 - 0.6).abs() < 1e-12);
+    /// assert_eq!(s.dfe, 3);
+    /// assert!((s.rmse - 0.8f64.sqrt()).abs() < 1e-12);
+    /// // Predictions must pair with observations.
+    /// assert!(FitStats::from_predictions(&observed, &predicted[..4], 2).is_err());
+    /// # Ok::<(), slipnav::fit::stats::StatsError>(())
+    /// ```
     pub fn from_predictions(
         observed: &[f64],
         predicted: &[f64],

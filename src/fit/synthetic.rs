@@ -301,6 +301,22 @@ fn time_decimals(rate_hz: f64) -> usize {
 }
 
 /// The log for `curves`: run `i + 1` is curve `i`.
+///
+/// ```rust
+/// use slipnav::config::Profile;
+/// use slipnav::fit::{SyntheticSpec, parse_log, synthetic_log};
+///
+/// let curves = Profile::builtin()?.traversability.curves().curves().to_vec();
+/// let log = synthetic_log(&curves, &SyntheticSpec::default())?;
+/// assert_eq!(log.runs.len(), curves.len());
+/// // A run at 0.2 /s lasts 5 s: 50 instants at 10 Hz.
+/// let fast = log.runs.iter().find(|r| r.slip_rate_per_s == 0.2).ok_or("no 0.2 /s run")?;
+/// assert_eq!(fast.instants, 50);
+/// assert!(fast.logged <= fast.instants);
+/// // The text reads back as a test-bed log with one run per curve.
+/// assert_eq!(parse_log(&log.text, "synthetic.csv")?.runs.len(), curves.len());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn synthetic_log(curves: &[Curve], spec: &SyntheticSpec) -> Result<SyntheticLog, SyntheticError> {
     if curves.is_empty() {
         return Err(SyntheticError::NoCurves);

@@ -190,6 +190,22 @@ pub struct SimRover {
 impl SimRover {
     /// A rover at `start_m` facing `heading_rad` on the true `terrain`,
     /// with the true `curves` (which may differ from the planner's).
+    ///
+    /// ```rust
+    /// use slipnav::config::Profile;
+    /// use slipnav::sim::{RoverStatus, SimConfig, SimError, SimRover};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// let t = Profile::builtin()?.traversability;
+    /// let ground = Dem::flat(20, 20, 0.1, 0.0)?;
+    /// let sim = SimRover::new(ground.clone(), *t.rover(), t.curves().clone(), SimConfig::DEFAULT, [0.5, 0.5], 0.0)?;
+    /// assert_eq!(sim.status(), RoverStatus::Waiting);
+    /// assert_eq!(sim.position_m(), [0.5, 0.5]);
+    /// // A start off the terrain is refused.
+    /// let off = SimRover::new(ground, *t.rover(), t.curves().clone(), SimConfig::DEFAULT, [5.0, 0.5], 0.0);
+    /// assert!(matches!(off, Err(SimError::StartOffMap { .. })));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(
         terrain: Dem,
         rover: RoverParams,
@@ -315,6 +331,26 @@ impl SimRover {
     }
 
     /// Advances one step of `dt_s` and returns the truth and the telemetry.
+    ///
+    /// ```rust
+    /// use slipnav::config::Profile;
+    /// use slipnav::sim::{RoverStatus, SimConfig, SimRover};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// let t = Profile::builtin()?.traversability;
+    /// let ground = Dem::flat(20, 20, 0.1, 0.0)?;
+    /// let mut sim = SimRover::new(ground, *t.rover(), t.curves().clone(), SimConfig::DEFAULT, [0.5, 0.5], 0.0)?;
+    /// // Without a plan the rover stands and the clock does not run.
+    /// assert_eq!(sim.step().0.time_s, 0.0);
+    /// sim.set_path([[0.5, 0.5], [0.6, 0.5], [0.7, 0.5], [0.8, 0.5]]);
+    /// let (truth, wheels) = sim.step();
+    /// assert_eq!(truth.status, RoverStatus::Driving);
+    /// assert_eq!(wheels.time_s, truth.time_s);
+    /// assert!(truth.position_m[0] > 0.5 && truth.odometer_m > 0.0);
+    /// // On level ground the slip stays within the curves' [0, 1].
+    /// assert!((0.0..=1.0).contains(&truth.slip));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn step(&mut self) -> (TrueState, WheelReading) {
         let dt = self.config.dt_s;
         let mut velocity = 0.0;

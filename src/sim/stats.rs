@@ -19,6 +19,20 @@ pub struct DriveStats {
 
 impl DriveStats {
     /// Counts one driving step of `dt_s` at `slip` and `slip_rate_per_s`.
+    ///
+    /// ```rust
+    /// use slipnav::sim::DriveStats;
+    ///
+    /// let mut stats = DriveStats::default();
+    /// stats.push(0.2, 0.01, 0.1);
+    /// stats.push(0.4, -0.03, 0.1);
+    /// assert_eq!(stats.steps(), 2);
+    /// assert!((stats.slip_mean() - 0.3).abs() < 1e-12);
+    /// assert_eq!(stats.slip_max(), 0.4);
+    /// assert!((stats.rate_mean_abs_per_s() - 0.02).abs() < 1e-12);
+    /// // Saved as words and read back exactly.
+    /// assert_eq!(DriveStats::from_words(&stats.to_words()), Some(stats));
+    /// ```
     pub fn push(&mut self, slip: f64, slip_rate_per_s: f64, dt_s: f64) {
         self.steps += 1;
         self.slip_sum += slip;

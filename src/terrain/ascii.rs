@@ -32,6 +32,22 @@ fn parse_number(word: &str, what: impl Fn() -> String) -> Result<f64, String> {
 }
 
 /// Parses an ESRI ASCII grid from text (a UTF-8 byte-order mark allowed).
+///
+/// ```rust
+/// use slipnav::terrain::read_ascii_grid;
+///
+/// // The file lists the northernmost row first; the DEM's row 0 is the southern one.
+/// let text = "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 0.5\n\
+///             NODATA_value -9999\n1 2 3\n4 5 -9999\n";
+/// let dem = read_ascii_grid(text)?;
+/// assert_eq!((dem.rows(), dem.cols(), dem.resolution_m()), (2, 3, 0.5));
+/// assert_eq!(dem.get(1, 0), Some(1.0));
+/// assert_eq!(dem.get(0, 0), Some(4.0));
+/// assert!(!dem.is_valid_cell(0, 2), "no-data reads as NaN");
+/// // A grid without its size is refused.
+/// assert!(read_ascii_grid("cellsize 0.5\n1 2\n3 4\n").is_err());
+/// # Ok::<(), slipnav::terrain::DemError>(())
+/// ```
 pub fn read_ascii_grid(text: &str) -> Result<Dem, DemError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut ncols: Option<usize> = None;
@@ -177,6 +193,19 @@ pub fn read_ascii_grid(text: &str) -> Result<Dem, DemError> {
 }
 
 /// Writes a DEM as an ESRI ASCII grid, northernmost row first.
+///
+/// ```rust
+/// use slipnav::terrain::{Dem, read_ascii_grid, write_ascii_grid};
+///
+/// let dem = Dem::new(2, 2, 0.25, vec![0.5, 1.5, -2.0, 3.25])?;
+/// let text = write_ascii_grid(&dem);
+/// assert!(text.contains("ncols") && text.contains("nrows"));
+/// // It reads back as the same grid.
+/// let back = read_ascii_grid(&text)?;
+/// assert_eq!(back.elevations_m(), dem.elevations_m());
+/// assert_eq!(back.resolution_m(), 0.25);
+/// # Ok::<(), slipnav::terrain::DemError>(())
+/// ```
 pub fn write_ascii_grid(dem: &Dem) -> String {
     let half = dem.resolution_m() / 2.0;
     let [ox, oy] = dem.origin_m();

@@ -96,6 +96,21 @@ fn seeded_unit(seed: u64, salt: u64) -> f64 {
 }
 
 /// Generates the DEM a spec describes: `size_m / resolution_m` cells a side.
+///
+/// ```rust
+/// use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
+///
+/// let spec = TerrainSpec { kind: TerrainKind::Crater, seed: 7, size_m: 4.0, resolution_m: 0.1 };
+/// let crater = generate(&spec)?;
+/// assert_eq!((crater.rows(), crater.cols()), (40, 40));
+/// // Seeded: the same spec gives the same map, another seed another one.
+/// assert_eq!(generate(&spec)?, crater);
+/// assert_ne!(generate(&TerrainSpec { seed: 8, ..spec })?, crater);
+/// // The bowl lies below the level ground at the corner.
+/// let (centre, corner) = (crater.get(20, 20).unwrap_or(0.0), crater.get(0, 0).unwrap_or(0.0));
+/// assert!(centre < corner - 0.3, "{centre} vs {corner}");
+/// # Ok::<(), slipnav::terrain::DemError>(())
+/// ```
 pub fn generate(spec: &TerrainSpec) -> Result<Dem, DemError> {
     if !(spec.resolution_m.is_finite() && spec.resolution_m > 0.0) {
         return Err(DemError::BadResolution(spec.resolution_m));

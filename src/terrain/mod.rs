@@ -98,6 +98,21 @@ pub struct Dem {
 
 impl Dem {
     /// Builds a DEM from row-major elevations, row 0 southernmost.
+    ///
+    /// ```rust
+    /// use slipnav::terrain::{Dem, DemError};
+    ///
+    /// // 2 rows x 3 columns of 0.5 m; row 0 is the southern one.
+    /// let dem = Dem::new(2, 3, 0.5, vec![0.0, 0.1, 0.2, 1.0, 1.1, 1.2])?;
+    /// assert_eq!(dem.get(1, 2), Some(1.2));
+    /// assert_eq!(dem.cell_centre_m(1, 2), [1.0, 0.5]);
+    /// // Halfway between rows 0 and 1 of column 0.
+    /// assert_eq!(dem.bilinear(0.0, 0.5), Some(0.5));
+    /// // Five elevations cannot fill six cells.
+    /// let short = Dem::new(2, 3, 0.5, vec![0.0; 5]);
+    /// assert_eq!(short, Err(DemError::WrongLength { expected: 6, found: 5 }));
+    /// # Ok::<(), DemError>(())
+    /// ```
     pub fn new(
         rows: usize,
         cols: usize,

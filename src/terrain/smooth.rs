@@ -5,6 +5,21 @@ use super::{Dem, DemError};
 /// Separable box filter of `radius` cells, edges clamped: a prior map (what
 /// orbital imagery gives: the large slopes without the rover-scale
 /// roughness), for the map producer and the replanning benchmark.
+///
+/// ```rust
+/// use slipnav::terrain::{Dem, box_smoothed};
+///
+/// // A single 1 m spike in the middle of a 3 x 3 level grid.
+/// let mut z = vec![0.0f32; 9];
+/// z[4] = 1.0;
+/// let spiky = Dem::new(3, 3, 0.1, z)?;
+/// let smooth = box_smoothed(&spiky, 1)?;
+/// // Spread over its 3 x 3 neighbourhood: 1/9 at the centre.
+/// assert!((smooth.get(1, 1).unwrap_or(0.0) - 1.0 / 9.0).abs() < 1e-6);
+/// // Radius 0 leaves the grid as it is.
+/// assert_eq!(box_smoothed(&spiky, 0)?, spiky);
+/// # Ok::<(), slipnav::terrain::DemError>(())
+/// ```
 pub fn box_smoothed(dem: &Dem, radius: usize) -> Result<Dem, DemError> {
     let (rows, cols) = (dem.rows(), dem.cols());
     let z = dem.elevations_m();

@@ -54,6 +54,21 @@ fn tiff_err(e: tiff::TiffError) -> DemError {
 }
 
 /// Reads band 1 of a single-band GeoTIFF as a DEM (see the module doc).
+///
+/// ```rust
+/// use slipnav::terrain::read_geotiff;
+/// use std::io::{BufReader, Cursor};
+///
+/// // A 40 x 40 crater at 0.1 m written by GDAL in UTM zone 33N.
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/gdal/f32_utm.tif");
+/// let dem = read_geotiff(BufReader::new(std::fs::File::open(path)?), None)?;
+/// assert_eq!((dem.rows(), dem.cols()), (40, 40));
+/// assert!((dem.resolution_m() - 0.1).abs() < 1e-12);
+/// assert!(dem.spatial_reference().is_some_and(|r| r.crs.contains("32633")));
+/// // Bytes that are not a TIFF are refused.
+/// assert!(read_geotiff(Cursor::new(b"not a tiff".to_vec()), None).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn read_geotiff<R: Read + Seek>(reader: R, resolution_m: Option<f64>) -> Result<Dem, DemError> {
     read_geotiff_with(
         reader,
@@ -65,6 +80,21 @@ pub fn read_geotiff<R: Read + Seek>(reader: R, resolution_m: Option<f64>) -> Res
 }
 
 /// Reads one band of a GeoTIFF as a DEM (see the module doc).
+///
+/// ```rust
+/// use slipnav::terrain::{GeoTiffOptions, read_geotiff_with};
+/// use std::fs::File;
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/gdal/two_band_planar.tif");
+/// let band = |band| read_geotiff_with(File::open(path)?, &GeoTiffOptions { band, ..Default::default() })
+///     .map_err(Box::<dyn std::error::Error>::from);
+/// let second = band(Some(2))?;
+/// assert_eq!((second.rows(), second.cols()), (40, 40));
+/// // Without a band, a file of two is refused, and so is a band it does not have.
+/// assert!(band(None).is_err());
+/// assert!(band(Some(3)).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn read_geotiff_with<R: Read + Seek>(mut reader: R, options: &GeoTiffOptions) -> Result<Dem, DemError> {
     let file_len = reader.seek(SeekFrom::End(0)).map_err(format_err)?;
     reader.seek(SeekFrom::Start(0)).map_err(format_err)?;
