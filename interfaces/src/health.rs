@@ -78,6 +78,17 @@ pub struct Heartbeat {
 
 impl Heartbeat {
     /// The valid rejection counters (`reason_count` clamped to the array).
+    ///
+    /// ```rust
+    /// use slipnav_interfaces::{Heartbeat, MAX_REJECT_REASONS, REJECT_MAP_CHECKSUM};
+    ///
+    /// let mut beat = Heartbeat { reason_count: 18, ..Heartbeat::default() };
+    /// beat.rejected[REJECT_MAP_CHECKSUM] = 3;
+    /// assert_eq!(beat.rejected_counts().len(), 18);
+    /// assert_eq!(beat.rejected_counts()[REJECT_MAP_CHECKSUM], 3);
+    /// beat.reason_count = u32::MAX;
+    /// assert_eq!(beat.rejected_counts().len(), MAX_REJECT_REASONS);
+    /// ```
     pub fn rejected_counts(&self) -> &[u64] {
         let n = (self.reason_count as usize).min(MAX_REJECT_REASONS);
         &self.rejected[..n]

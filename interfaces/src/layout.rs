@@ -46,6 +46,18 @@ macro_rules! layout_of {
 }
 
 /// The layout of every wire type.
+///
+/// ```rust
+/// use slipnav_interfaces::{LAYOUTS, SIZE_MAP_HEADER};
+///
+/// assert_eq!(LAYOUTS.len(), 9);
+/// let map = LAYOUTS.iter().find(|l| l.name == "MapHeader").ok_or("no MapHeader")?;
+/// assert_eq!((map.size, map.align), (SIZE_MAP_HEADER, 8));
+/// // The checksum is the last field, right after the resolution.
+/// let last = map.fields.last().ok_or("no fields")?;
+/// assert_eq!((last.name, last.offset, last.size), ("checksum", 72, 8));
+/// # Ok::<(), &str>(())
+/// ```
 pub const LAYOUTS: &[TypeLayout] = &[
     layout_of!(Stamp {
         version,

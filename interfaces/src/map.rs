@@ -13,6 +13,32 @@ pub const MAP_KIND_PATCH: u32 = 1;
 
 /// User header of `terrain/map`: the payload is `rows * cols` elevations in
 /// metres, row-major, row 0 southernmost (MODEL.md section 1), NaN = no data.
+// The example stays out of the C header, which gets every `///` line.
+#[cfg_attr(
+    any(doc, doctest),
+    doc = r#"
+```rust
+use slipnav_interfaces::{MAP_KIND_FULL, MapHeader, SIZE_MAP_HEADER, Stamp, map_checksum};
+
+assert_eq!(core::mem::size_of::<MapHeader>(), SIZE_MAP_HEADER);
+// A full 2 x 3 map of 0.1 m cells, its checksum over geometry and elevations.
+let elevations = [0.0f32, 0.1, 0.2, 1.0, 1.1, 1.2];
+let mut header = MapHeader {
+    stamp: Stamp::new(1, 0, f64::NAN),
+    kind: MAP_KIND_FULL,
+    rows: 2,
+    cols: 3,
+    map_rows: 2,
+    map_cols: 3,
+    resolution_m: 0.1,
+    ..MapHeader::default()
+};
+header.checksum = map_checksum(&header, elevations);
+// The reader recomputes it over what arrived: a lost cell shows.
+let arrived = elevations[..5].iter().copied();
+assert_ne!(map_checksum(&header, arrived), header.checksum);
+```"#
+)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
@@ -52,6 +78,21 @@ fn fnv_word(hash: u64, word: u32) -> u64 {
 /// Checksum of a map message: FNV-1a (64 bit) taken over 32-bit words, the
 /// geometry (`kind`, origin, rows, cols, map rows, map cols) and then every
 /// elevation's bit pattern. It detects corruption, not forgery.
+///
+/// ```rust
+/// use slipnav_interfaces::{MAP_KIND_PATCH, MapHeader, map_checksum};
+///
+/// let header = MapHeader { kind: MAP_KIND_PATCH, rows: 1, cols: 2, map_rows: 4, map_cols: 4, ..MapHeader::default() };
+/// let sent = map_checksum(&header, [1.0f32, 2.0]);
+/// // One flipped bit of one elevation changes it, and so does another origin.
+/// let flipped = f32::from_bits(2.0f32.to_bits() ^ 1);
+/// assert_ne!(map_checksum(&header, [1.0, flipped]), sent);
+/// assert_ne!(map_checksum(&MapHeader { origin_col: 1, ..header }, [1.0, 2.0]), sent);
+/// // The stamp is not covered: a republished map keeps its checksum.
+/// let mut restamped = header;
+/// restamped.stamp.seq = 9;
+/// assert_eq!(map_checksum(&restamped, [1.0, 2.0]), sent);
+/// ```
 pub fn map_checksum(header: &MapHeader, elevations_m: impl IntoIterator<Item = f32>) -> u64 {
     let geometry = [
         header.kind,
@@ -75,6 +116,19 @@ pub fn map_checksum(header: &MapHeader, elevations_m: impl IntoIterator<Item = f
 /// The digest of one cell of a map: cell `index` (row-major) holding
 /// elevation `z`. A map's digest ([`map_digest`]) is the wrapping sum over
 /// its cells, so it can be updated patch by patch.
+///
+/// ```rust
+/// use slipnav_interfaces::{cell_digest, map_digest};
+///
+/// let before = [0.0f32, 1.0, 2.0, 3.0];
+/// let mut after = before;
+/// after[2] = 5.0;
+/// // Updating cell 2 alone: take its old digest out, put the new one in.
+/// let updated = map_digest(before)
+///     .wrapping_sub(cell_digest(2, 2.0))
+///     .wrapping_add(cell_digest(2, 5.0));
+/// assert_eq!(updated, map_digest(after));
+/// ```
 pub fn cell_digest(index: u64, z: f32) -> u64 {
     // splitmix64 of the index and the elevation's bits.
     let mut x = index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ u64::from(z.to_bits());
@@ -84,6 +138,16 @@ pub fn cell_digest(index: u64, z: f32) -> u64 {
 }
 
 /// The digest of a whole map, row-major elevations ([`cell_digest`] summed).
+///
+/// ```rust
+/// use slipnav_interfaces::map_digest;
+///
+/// let map = [0.0f32, 1.0, 2.0, 3.0];
+/// assert_eq!(map_digest(map), map_digest(map.to_vec()));
+/// // The digest depends on where each elevation lies, not only on the set.
+/// assert_ne!(map_digest([1.0f32, 0.0, 2.0, 3.0]), map_digest(map));
+/// assert_eq!(map_digest(core::iter::empty()), 0);
+/// ```
 pub fn map_digest(elevations_m: impl IntoIterator<Item = f32>) -> u64 {
     elevations_m
         .into_iter()

@@ -2,6 +2,9 @@
 //! waypoints) out.
 
 use crate::Stamp;
+// For the doc link on `PlanHeader::map_digest`, whose text the C header copies.
+#[cfg(doc)]
+use crate::map_digest;
 use iceoryx2_bb_derive_macros::ZeroCopySend;
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
@@ -71,6 +74,22 @@ pub struct Waypoint {
 
 /// User header of `planner/plan`: the payload is `waypoint_count`
 /// [`Waypoint`]s from the rover's cell to the goal.
+// The example stays out of the C header, which gets every `///` line.
+#[cfg_attr(
+    any(doc, doctest),
+    doc = r#"
+```rust
+use slipnav_interfaces::{PLAN_NO_PATH, PLAN_VALID, NO_PATH_GOAL_OFF_MAP, PlanHeader, SIZE_PLAN_HEADER, Waypoint};
+
+assert_eq!(core::mem::size_of::<PlanHeader>(), SIZE_PLAN_HEADER);
+let waypoints = [Waypoint { x_m: 0.05, y_m: 0.05, row: 0, col: 0 }, Waypoint { x_m: 0.15, y_m: 0.05, row: 0, col: 1 }];
+let plan = PlanHeader { status: PLAN_VALID, waypoint_count: waypoints.len() as u32, ..PlanHeader::default() };
+assert_eq!(plan.waypoint_count as usize, waypoints.len());
+// No path: the bit, and the reason beside it.
+let refused = PlanHeader { status: PLAN_NO_PATH, no_path_reason: NO_PATH_GOAL_OFF_MAP, ..PlanHeader::default() };
+assert!(refused.status & PLAN_VALID == 0 && refused.status & PLAN_NO_PATH != 0);
+```"#
+)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]

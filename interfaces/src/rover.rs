@@ -75,6 +75,17 @@ pub struct WheelTelemetry {
 
 impl WheelTelemetry {
     /// The valid wheel speeds (`wheel_count` clamped to the array).
+    ///
+    /// ```rust
+    /// use slipnav_interfaces::{MAX_WHEELS, WheelTelemetry};
+    ///
+    /// let mut telemetry = WheelTelemetry { wheel_count: 2, ..WheelTelemetry::default() };
+    /// telemetry.wheel_angular_velocity_rad_s[..2].copy_from_slice(&[1.5, 1.6]);
+    /// assert_eq!(telemetry.wheels(), [1.5, 1.6]);
+    /// // A count beyond the array is clamped, never read past it.
+    /// telemetry.wheel_count = 1000;
+    /// assert_eq!(telemetry.wheels().len(), MAX_WHEELS);
+    /// ```
     pub fn wheels(&self) -> &[f64] {
         let n = (self.wheel_count as usize).min(MAX_WHEELS);
         &self.wheel_angular_velocity_rad_s[..n]

@@ -27,6 +27,16 @@ pub struct Stamp {
 
 impl Stamp {
     /// A stamp of this wire version.
+    ///
+    /// ```rust
+    /// use slipnav_interfaces::{NO_SIM_TIME, Stamp, WIRE_VERSION};
+    ///
+    /// let stamp = Stamp::new(7, 1_000_000, NO_SIM_TIME);
+    /// assert_eq!((stamp.version, stamp.reserved, stamp.seq), (WIRE_VERSION, 0, 7));
+    /// // No sim time is NaN, which no time compares equal to.
+    /// assert!(stamp.sim_time_s.is_nan());
+    /// assert_ne!(stamp, Stamp::new(7, 1_000_000, NO_SIM_TIME));
+    /// ```
     pub const fn new(seq: u64, monotonic_ns: u64, sim_time_s: f64) -> Self {
         Self {
             version: WIRE_VERSION,
