@@ -1,6 +1,6 @@
 //! Data-driven starting values for Levenberg-Marquardt: each nonlinear
-//! model starts from the data's range, trend and mid-level force, for both
-//! trends, so a weak or reversed trend still converges somewhere.
+//! model starts from the data's ranges, slope and mid-level force, with the
+//! data's trend first and the opposite one in case the trend is weak.
 
 use crate::model::CurveModel;
 
