@@ -16,9 +16,9 @@
 //! cannot be written into a profile. Statistics take `p = 3`, the number
 //! of hyperparameters, as the paper reports adjusted R^2 for it.
 
+use super::error::{FitError, GpError};
 use super::stats::FitStats;
 use nalgebra::{DMatrix, DVector};
-use thiserror::Error;
 
 /// Hyperparameters counted as the GP's `p`.
 pub const HYPERPARAMETERS: usize = 3;
@@ -32,15 +32,6 @@ const GRID: [usize; 3] = [7, 4, 6];
 const SEARCH_ROUNDS: usize = 60;
 /// The search stops when every step in log space is below this.
 const MIN_LOG_STEP: f64 = 1e-2;
-
-/// Why a Gaussian process could not be fitted.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[non_exhaustive]
-pub enum GpError {
-    /// No hyperparameters tried gave a positive definite kernel matrix.
-    #[error("the kernel matrix is not positive definite for any hyperparameters tried")]
-    NotPositiveDefinite,
-}
 
 /// A fitted Gaussian process.
 #[derive(Debug, Clone, PartialEq)]
@@ -141,7 +132,7 @@ fn log_marginal_likelihood(x: &[f64], y: &DVector<f64>, theta: [f64; 3]) -> Opti
 /// assert!((gp.predict(11.0) - (20.0 + 30.0 * 1.1f64.tanh())).abs() < 1.0);
 /// # Ok::<(), slipnav::fit::FitError>(())
 /// ```
-pub fn fit_gp(x: &[f64], y: &[f64]) -> Result<GpFit, super::FitError> {
+pub fn fit_gp(x: &[f64], y: &[f64]) -> Result<GpFit, FitError> {
     let n = x.len();
     let mean = y.iter().sum::<f64>() / n as f64;
     let variance = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64).max(f64::MIN_POSITIVE);

@@ -12,6 +12,7 @@
 //! hold). Pure: no clocks, no files, no IPC; the CLI does the I/O.
 
 pub mod curve_fit;
+pub mod error;
 pub mod gp;
 pub mod lm;
 pub mod log;
@@ -19,7 +20,8 @@ pub mod smooth;
 pub mod stats;
 pub mod synthetic;
 
-pub use curve_fit::{CurveFit, FitError, FitModel, FitOptions, Fitted, fit};
+pub use curve_fit::{CurveFit, FitModel, FitOptions, Fitted, fit};
+pub use error::{FitError, GpError};
 pub use gp::GpFit;
 pub use lm::LmOptions;
 pub use log::{LogError, Run, TestBedLog, parse_log};
