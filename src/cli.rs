@@ -16,6 +16,7 @@ mod run;
 mod run_args;
 mod run_report;
 mod study;
+mod study_picture;
 mod sweep;
 mod terrain;
 

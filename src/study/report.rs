@@ -65,11 +65,11 @@ pub const METRICS: [Metric; 7] = [
 ];
 
 /// Labels in order of first appearance.
-fn distinct<'a>(labels: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
-    let mut out: Vec<&str> = Vec::new();
-    for label in labels {
-        if !out.contains(&label) {
-            out.push(label);
+pub fn distinct<T: PartialEq>(values: impl IntoIterator<Item = T>) -> Vec<T> {
+    let mut out: Vec<T> = Vec::new();
+    for value in values {
+        if !out.contains(&value) {
+            out.push(value);
         }
     }
     out
