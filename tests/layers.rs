@@ -272,10 +272,18 @@ impl House {
     fn read() -> Self {
         let mut paths = Vec::new();
         rust_files(&src_dir(), &mut paths);
-        let mut files = Vec::new();
-        for file in paths {
-            let Some(module) = module_of(&file) else { continue };
+        let sources = paths.into_iter().map(|file| {
             let text = std::fs::read_to_string(&file).expect("read a source file");
+            (file, text)
+        });
+        Self::of(sources.collect())
+    }
+
+    /// The house of these files (paths under `src_dir()`) and their text.
+    fn of(sources: Vec<(PathBuf, String)>) -> Self {
+        let mut files = Vec::new();
+        for (file, text) in sources {
+            let Some(module) = module_of(&file) else { continue };
             files.push(SourceFile {
                 file,
                 module,
@@ -461,9 +469,8 @@ fn every_room_has_a_rank() {
     assert!(unranked.is_empty(), "rooms without a rank in RANKS: {unranked:?}");
 }
 
-#[test]
-fn no_room_imports_a_room_above_it() {
-    let house = House::read();
+/// Every arrow from a room to one of the same rank or above.
+fn upward_arrows(house: &House) -> Vec<String> {
     let mut upward = Vec::new();
     for (from, targets) in house.arrows() {
         for (to, names) in targets {
@@ -479,6 +486,12 @@ fn no_room_imports_a_room_above_it() {
             }
         }
     }
+    upward
+}
+
+#[test]
+fn no_room_imports_a_room_above_it() {
+    let upward = upward_arrows(&House::read());
     assert!(
         upward.is_empty(),
         "arrows that do not point down:\n{}",
@@ -486,9 +499,8 @@ fn no_room_imports_a_room_above_it() {
     );
 }
 
-#[test]
-fn no_import_cycle_between_files() {
-    let house = House::read();
+/// Every import cycle between files, each as the arrows that tie it.
+fn import_cycles(house: &House) -> Vec<String> {
     let arrows = house.arrows();
     let n = house.files.len();
     // Tarjan's strongly connected components, iteratively.
@@ -558,7 +570,39 @@ fn no_import_cycle_between_files() {
             }
         }
     }
+    cycles
+}
+
+#[test]
+fn no_import_cycle_between_files() {
+    let cycles = import_cycles(&House::read());
     assert!(cycles.is_empty(), "import cycles:\n{}", cycles.join("\n\n"));
+}
+
+#[test]
+fn a_new_cycle_or_upward_arrow_is_caught() {
+    // The checks themselves, on a small made-up house: a planner file and
+    // its neighbour that import each other, one through a re-export of
+    // their folder, and a model file that imports the profile loader.
+    let file = |path: &str, text: &str| (src_dir().join(path), text.to_string());
+    let house = House::of(vec![
+        file("lib.rs", "pub mod config;\npub mod model;\npub mod plan;\n"),
+        file("config.rs", "pub struct Profile;\n"),
+        file("model/mod.rs", "pub mod cost;\n"),
+        file("model/cost.rs", "use crate::config::Profile;\npub struct Cost;\n"),
+        file("plan/mod.rs", "mod a;\nmod b;\npub use b::Table;\n"),
+        file("plan/a.rs", "use crate::plan::Table;\npub struct Search;\n"),
+        file(
+            "plan/b.rs",
+            "pub struct Table;\nfn f() -> super::a::Search { todo!() }\n#[cfg(test)]\nmod tests {\n    use crate::config::Profile;\n}\n",
+        ),
+    ]);
+    let cycles = import_cycles(&house);
+    assert_eq!(cycles.len(), 1, "{cycles:?}");
+    assert!(cycles[0].contains("plan/a.rs -> plan/b.rs") && cycles[0].contains("plan/b.rs -> plan/a.rs"));
+    let upward = upward_arrows(&house);
+    assert_eq!(upward.len(), 1, "{upward:?}");
+    assert!(upward[0].starts_with("model/cost.rs -> config.rs"), "{upward:?}");
 }
 
 #[test]
