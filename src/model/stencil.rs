@@ -27,6 +27,11 @@
 //! data, an `asin` argument beyond 0.5, a rover without wheelbase or track)
 //! is left to the reference ([`PoseStencil::estimate`] returns `None`).
 
+mod asin;
+mod run;
+
+pub use asin::{ASIN_ERR, asin_small};
+
 use super::pose::{GridView, Pose};
 use super::rover::RoverParams;
 
@@ -39,11 +44,6 @@ const EPS: f64 = f64::EPSILON / 2.0;
 
 /// Largest `asin` argument the approximation is used for.
 const ASIN_ARG_MAX: f64 = 0.5;
-
-/// Bound on `|asin_small(x) - asin(x)|` for `|x| <= 0.5`, radians: the
-/// approximation is within 2 ulp of the true value and libm within 1, so
-/// 4 ulp of 0.53 (`4.4e-16`); the test sweeps it.
-pub const ASIN_ERR: f64 = 1e-15;
 
 /// `1 / sqrt(1 - x^2)`, the slope of `asin`, for `|x|` up to a little over 0.5.
 const ASIN_SLOPE: f64 = 1.16;
@@ -84,44 +84,11 @@ fn nan_marker(v: f32) -> f32 {
     v * 0.0
 }
 
-/// fdlibm's `asin` for `|x| <= 0.5`: `x + x * x^2 * P(x^2) / Q(x^2)`.
-#[inline]
-#[expect(
-    clippy::excessive_precision,
-    reason = "fdlibm's coefficients, kept digit for digit so they can be checked against the source"
-)]
-pub fn asin_small(x: f64) -> f64 {
-    const PS0: f64 = 1.666_666_666_666_666_57e-01;
-    const PS1: f64 = -3.255_658_186_224_009_15e-01;
-    const PS2: f64 = 2.012_125_321_348_629_26e-01;
-    const PS3: f64 = -4.005_553_450_067_941_14e-02;
-    const PS4: f64 = 7.915_349_942_898_145_32e-04;
-    const PS5: f64 = 3.479_331_075_960_211_68e-05;
-    const QS1: f64 = -2.403_394_911_734_414_22;
-    const QS2: f64 = 2.020_945_760_233_505_69;
-    const QS3: f64 = -6.882_839_716_054_532_93e-01;
-    const QS4: f64 = 7.703_815_055_590_193_53e-02;
-    let t = x * x;
-    let p = t * (PS0 + t * (PS1 + t * (PS2 + t * (PS3 + t * (PS4 + t * PS5)))));
-    let q = 1.0 + t * (QS1 + t * (QS2 + t * (QS3 + t * QS4)));
-    x + x * (p / q)
-}
-
 /// Poses estimated side by side by [`PoseStencil::estimate_run`].
 const LANES: usize = 4;
 
 /// Columns whose reads [`PoseStencil::estimate_run`] checks as one band.
 const CHUNK: usize = 64;
-
-/// [`asin_small`] of each lane, the same arithmetic.
-#[inline]
-fn asin_lanes(x: [f64; LANES]) -> [f64; LANES] {
-    let mut out = [0.0; LANES];
-    for l in 0..LANES {
-        out[l] = asin_small(x[l]);
-    }
-    out
-}
 
 /// One heading: where each wheel's four corners are, relative to the pose's
 /// cell, their bilinear weights, and the extra cells to check.
@@ -286,242 +253,6 @@ impl PoseStencil {
         }
     }
 
-    /// [`estimate`](Self::estimate) for the columns `col0..col0 + out.len()`
-    /// of `row`, four at a time (the poses of a run are independent, so the
-    /// arithmetic of four runs side by side). Chunks of [`CHUNK`] columns
-    /// whose whole band of reads has data take the range and magnitude of
-    /// the bound from the band, so a pose then reads only its 16 corners;
-    /// elsewhere each pose checks its own reads, as `estimate` does.
-    pub fn estimate_run(
-        &self,
-        view: &GridView<'_>,
-        row: usize,
-        col0: usize,
-        k: usize,
-        out: &mut [Option<PoseEstimate>],
-    ) {
-        out.fill(None);
-        let Some(h) = self.headings.get(k).filter(|_| self.usable) else {
-            return;
-        };
-        let Some(r) = row.checked_sub(view.row0).map(|r| r as isize) else {
-            return;
-        };
-        if r + h.rows.0 < 0 || r + h.rows.1 >= view.rows as isize {
-            return;
-        }
-        // Columns whose reads all lie in the view.
-        let first = (view.col0 as isize - h.cols.0).max(col0 as isize);
-        let end = (view.col0 as isize + view.cols as isize - h.cols.1).min((col0 + out.len()) as isize);
-        if first >= end {
-            return;
-        }
-        let stride = view.cols as isize;
-        let delta = self.delta_cells(view.map_rows, view.map_cols);
-        let row_base = r * stride - view.col0 as isize;
-        let offsets: [isize; 16] = std::array::from_fn(|j| h.corners[j].0 * stride + h.corners[j].1);
-        let mut c = first;
-        // One chunk per CHUNK columns.
-        while c < end {
-            let stop = (c + CHUNK as isize).min(end);
-            // The band every pose of the chunk reads from: finite, and its range.
-            let (c_lo, c_hi) = (
-                c - view.col0 as isize + h.cols.0,
-                stop - 1 - view.col0 as isize + h.cols.1,
-            );
-            let mut band = Some((f32::INFINITY, f32::NEG_INFINITY));
-            for br in r + h.rows.0..=r + h.rows.1 {
-                let from = (br * stride + c_lo) as usize;
-                let to = (br * stride + c_hi) as usize;
-                let Some(line) = view.z.get(from..=to) else {
-                    band = None;
-                    break;
-                };
-                let (lo0, hi0) = band.unwrap_or((0.0, 0.0));
-                // Eight independent accumulators (the compiler's vector lanes).
-                let mut lo = [lo0; 8];
-                let mut hi = [hi0; 8];
-                let mut all = [0.0f32; 8];
-                let mut blocks = line.chunks_exact(8);
-                for block in &mut blocks {
-                    for i in 0..8 {
-                        let v = block[i];
-                        lo[i] = if v < lo[i] { v } else { lo[i] };
-                        hi[i] = if v > hi[i] { v } else { hi[i] };
-                        all[i] += nan_marker(v);
-                    }
-                }
-                for (i, &v) in blocks.remainder().iter().enumerate() {
-                    lo[i] = if v < lo[i] { v } else { lo[i] };
-                    hi[i] = if v > hi[i] { v } else { hi[i] };
-                    all[i] += nan_marker(v);
-                }
-                let lo = lo
-                    .into_iter()
-                    .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
-                let hi = hi
-                    .into_iter()
-                    .fold(f32::NEG_INFINITY, |a, b| if b > a { b } else { a });
-                // `v - v` is NaN for a NaN or an infinity, 0 otherwise.
-                band = all.iter().all(|&a| a == 0.0).then_some((lo, hi));
-                if band.is_none() {
-                    break;
-                }
-            }
-            let at = |col: isize| (col as usize).wrapping_sub(col0);
-            match band {
-                Some((lo, hi)) => {
-                    let (lo, hi) = (f64::from(lo), f64::from(hi));
-                    let magnitude = hi.abs().max(lo.abs());
-                    let ez = 2.0 * delta * (hi - lo) + 16.0 * EPS * magnitude;
-                    let mut x = c;
-                    while x < stop {
-                        let lanes = (stop - x).min(LANES as isize) as usize;
-                        let base = row_base + x;
-                        let est = self.lanes::<false>(
-                            view,
-                            h,
-                            &offsets,
-                            base,
-                            lanes,
-                            [ez; LANES],
-                            [magnitude; LANES],
-                        );
-                        for (l, e) in est.into_iter().enumerate().take(lanes) {
-                            if let Some(slot) = out.get_mut(at(x + l as isize)) {
-                                *slot = e;
-                            }
-                        }
-                        x += lanes as isize;
-                    }
-                }
-                None => {
-                    for x in c..stop {
-                        let est = self.lanes::<true>(
-                            view,
-                            h,
-                            &offsets,
-                            row_base + x,
-                            1,
-                            [0.0; LANES],
-                            [0.0; LANES],
-                        );
-                        if let Some(slot) = out.get_mut(at(x)) {
-                            *slot = est[0];
-                        }
-                    }
-                }
-            }
-            c = stop;
-        }
-    }
-
-    /// Up to [`LANES`] poses whose cells start at `base` (view index of the
-    /// pose's cell, then `+1` per lane). `CHECKED`: each pose checks its own
-    /// reads (corners and extras: data, range, magnitude); otherwise the
-    /// caller vouches for the data and gives the wheel height bound `ez`
-    /// and the magnitude of every lane.
-    #[inline(always)]
-    #[expect(
-        clippy::too_many_arguments,
-        clippy::needless_range_loop,
-        reason = "the hot inner kernel: lanes index several fixed arrays in step, and bundling its inputs costs a copy per call"
-    )]
-    fn lanes<const CHECKED: bool>(
-        &self,
-        view: &GridView<'_>,
-        h: &HeadingStencil,
-        offsets: &[isize; 16],
-        base: isize,
-        lanes: usize,
-        mut ez: [f64; LANES],
-        mut magnitude: [f64; LANES],
-    ) -> [Option<PoseEstimate>; LANES] {
-        let stride = view.cols as isize;
-        let read = |i: isize| f64::from(view.z.get(i as usize).copied().unwrap_or(f32::NAN));
-        let mut z = [[0.0f64; LANES]; 16];
-        for l in 0..lanes {
-            for (j, &o) in offsets.iter().enumerate() {
-                z[j][l] = read(base + l as isize + o);
-            }
-        }
-        let mut finite = [true; LANES];
-        if CHECKED {
-            let mut lo = [f64::INFINITY; LANES];
-            let mut hi = [f64::NEG_INFINITY; LANES];
-            let mut sum = [0.0f64; LANES];
-            let extras = &h.extras[..h.extra_count];
-            for l in 0..lanes {
-                for &(dr, dc) in extras {
-                    let v = read(base + l as isize + dr * stride + dc);
-                    lo[l] = if v < lo[l] { v } else { lo[l] };
-                    hi[l] = if v > hi[l] { v } else { hi[l] };
-                    sum[l] += v;
-                }
-            }
-            for zj in &z {
-                for l in 0..LANES {
-                    let v = zj[l];
-                    lo[l] = if v < lo[l] { v } else { lo[l] };
-                    hi[l] = if v > hi[l] { v } else { hi[l] };
-                    sum[l] += v;
-                }
-            }
-            let delta = self.delta_cells(view.map_rows, view.map_cols);
-            for l in 0..LANES {
-                finite[l] = sum[l].is_finite();
-                let (m, n) = (hi[l].abs(), lo[l].abs());
-                magnitude[l] = if m > n { m } else { n };
-                ez[l] = 2.0 * delta * (hi[l] - lo[l]) + 16.0 * EPS * magnitude[l];
-            }
-        }
-        let mut wheel = [[0.0f64; LANES]; 4];
-        for (j, zj) in z.iter().enumerate() {
-            for l in 0..LANES {
-                wheel[j / 4][l] += h.weights[j] * zj[l];
-            }
-        }
-        let mut sin_l = [0.0; LANES];
-        let mut sin_r = [0.0; LANES];
-        for l in 0..LANES {
-            sin_l[l] = (wheel[2][l] - wheel[0][l]) / self.wheelbase_m;
-            sin_r[l] = (wheel[3][l] - wheel[1][l]) / self.wheelbase_m;
-        }
-        let theta_l = asin_lanes(sin_l);
-        let theta_r = asin_lanes(sin_r);
-        let mut q = [0.0; LANES];
-        for l in 0..LANES {
-            let z_l =
-                wheel[2][l] + self.lever_m * (1.0 - sin_l[l] * sin_l[l]).sqrt() - self.l_rear_m * sin_l[l];
-            let z_r =
-                wheel[3][l] + self.lever_m * (1.0 - sin_r[l] * sin_r[l]).sqrt() - self.l_rear_m * sin_r[l];
-            q[l] = (z_l - z_r) / self.track_m;
-        }
-        let roll = asin_lanes(q);
-        let mut out = [None; LANES];
-        for l in 0..lanes {
-            let ok = finite[l]
-                && sin_l[l].abs() <= ASIN_ARG_MAX
-                && sin_r[l].abs() <= ASIN_ARG_MAX
-                && q[l].abs() <= ASIN_ARG_MAX;
-            if !ok {
-                continue;
-            }
-            let pitch_err = self.pitch_per_z * ez[l] + self.pitch_abs;
-            let roll_err = self.roll_per_z * ez[l] + self.roll_per_mag * magnitude[l] + self.roll_abs;
-            out[l] = Some(PoseEstimate {
-                pose: Pose {
-                    roll_rad: roll[l],
-                    pitch_rad: (theta_l[l] + theta_r[l]) / 2.0,
-                },
-                pitch_err_rad: (pitch_err as f32).next_up(),
-                roll_err_rad: (roll_err as f32).next_up(),
-            });
-        }
-        out
-    }
-
-    /// `delta` of the module doc for a map of `rows x cols`.
     #[inline]
     fn delta_cells(&self, rows: usize, cols: usize) -> f64 {
         8.0 * EPS * (rows.max(cols) as f64 + 8.0 * self.reach_cells + 16.0)
@@ -612,102 +343,4 @@ impl PoseStencil {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::model::pose::{Heights, pose_facing};
-    use crate::model::rover::paper_rover;
-    use crate::terrain::Dem;
-    use std::f64::consts::FRAC_1_SQRT_2;
-
-    const HEADINGS: [(f64, f64); 8] = [
-        (0.0, 1.0),
-        (FRAC_1_SQRT_2, FRAC_1_SQRT_2),
-        (1.0, 0.0),
-        (FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
-        (0.0, -1.0),
-        (-FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
-        (-1.0, 0.0),
-        (-FRAC_1_SQRT_2, FRAC_1_SQRT_2),
-    ];
-
-    fn bumpy(n: usize, res: f64, offset_m: f32) -> Dem {
-        let z = (0..n * n)
-            .map(|i| {
-                let (r, c) = ((i / n) as f32, (i % n) as f32);
-                offset_m + 0.05 * (r * 0.31).sin() + 0.04 * (c * 0.23).cos() + 0.003 * ((r * c) % 5.0)
-            })
-            .collect();
-        Dem::new(n, n, res, z).unwrap()
-    }
-
-    #[test]
-    fn the_asin_approximation_is_within_its_bound() {
-        let mut worst: f64 = 0.0;
-        // 2 million arguments over [-0.5, 0.5], and the ends.
-        for i in 0..=2_000_000u32 {
-            let x = -0.5 + f64::from(i) / 2_000_000.0;
-            worst = worst.max((asin_small(x) - x.asin()).abs());
-        }
-        assert!(worst <= ASIN_ERR / 2.0, "{worst:e}");
-        assert_eq!(asin_small(0.0), 0.0);
-        assert_eq!(asin_small(-0.25), -asin_small(0.25));
-    }
-
-    /// Every estimate the stencil gives covers the reference's pose within
-    /// its bound, on maps of several sizes, resolutions and elevations.
-    #[test]
-    fn every_estimate_covers_the_reference_pose() {
-        let rover = paper_rover();
-        for (n, res, offset) in [(40, 0.1, 0.0), (33, 0.07, 1500.0), (50, 0.25, -20.0)] {
-            let mut dem = bumpy(n, res, offset);
-            let hole = dem.index(n / 2, n / 3);
-            dem.elevations_m_mut()[hole] = f32::NAN;
-            let stencil = PoseStencil::new(&rover, res, &HEADINGS);
-            let view = dem.grid_view().unwrap();
-            let (mut estimated, mut worst) = (0, 0.0f64);
-            for row in 0..n {
-                for col in 0..n {
-                    for (k, &sc) in HEADINGS.iter().enumerate() {
-                        let exact = pose_facing(&dem, &rover, row, col, sc);
-                        let Some(e) = stencil.estimate(&view, row, col, k) else {
-                            continue;
-                        };
-                        let exact = exact.expect("an estimated pose is a valid reference pose");
-                        estimated += 1;
-                        let dp = (e.pose.pitch_rad - exact.pitch_rad).abs();
-                        let dr = (e.pose.roll_rad - exact.roll_rad).abs();
-                        assert!(dp <= f64::from(e.pitch_err_rad), "{n} {row},{col},{k}: {dp:e}");
-                        assert!(dr <= f64::from(e.roll_err_rad), "{n} {row},{col},{k}: {dr:e}");
-                        worst = worst.max(f64::from(e.pitch_err_rad.max(e.roll_err_rad)));
-                    }
-                }
-            }
-            assert!(estimated > n * n * 4, "most poses are estimated: {estimated}");
-            // The bound is tiny against a pitch code step (5.3e-6 rad).
-            assert!(worst < 1e-9, "{worst:e}");
-        }
-    }
-
-    #[test]
-    fn poses_near_the_edge_or_no_data_are_left_to_the_reference() {
-        let rover = paper_rover();
-        let mut dem = bumpy(30, 0.1, 0.0);
-        let stencil = PoseStencil::new(&rover, 0.1, &HEADINGS);
-        let view = dem.grid_view().unwrap();
-        assert!(stencil.estimate(&view, 1, 15, 0).is_none());
-        assert!(stencil.estimate(&view, 15, 15, 0).is_some());
-        let i = dem.index(17, 17);
-        dem.elevations_m_mut()[i] = f32::NAN;
-        let view = dem.grid_view().unwrap();
-        // The front-left wheel facing east reads (17, 17) from (15, 15).
-        assert!(stencil.estimate(&view, 15, 15, 0).is_none());
-        // A rover without wheelbase is never estimated.
-        let flat = RoverParams {
-            l_front_m: 0.0,
-            l_rear_m: 0.0,
-            ..rover
-        };
-        let none = PoseStencil::new(&flat, 0.1, &HEADINGS);
-        assert!(none.estimate(&view, 10, 10, 0).is_none());
-    }
-}
+mod tests;

@@ -1,0 +1,252 @@
+//! The slip-and-cost model of one rover ([`Traversability`]): the rover,
+//! the cost's parameters and the slip curves, checked together when built
+//! or changed, and an edge's slip `s_j` (MODEL.md section 3 and 8) and cost
+//! (eq. 8, 16) from its poses.
+
+use super::edge::{EdgeEval, SlipSource, climb_not_decreasing, edge_cost};
+use super::options::{CostModel, SlipPrediction};
+use super::params::CostParams;
+use crate::model::bounds::ParamError;
+use crate::model::curve::{CurveMode, CurveSet, SlipStats};
+use crate::model::pose::{Heights, Pose, pose_facing};
+use crate::model::rover::RoverParams;
+use crate::model::sand::{
+    imposed_rate_per_s, quasi_static_slip, quasi_static_spread, steady_slip, turn_exposure,
+};
+
+/// The slip-and-cost model of one rover: everything an edge cost needs.
+///
+/// The fields are private so that every model in existence has passed
+/// [`RoverParams::checked`] and [`CostParams::checked`]: only
+/// [`Traversability::new`] and the checked setters build or change one,
+/// which is what guarantees the searches' `c >= w_d * l`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Traversability {
+    /// Geometry and drive of the rover.
+    rover: RoverParams,
+    /// Weights, normalisers and limits of the cost.
+    cost: CostParams,
+    /// The slip curves.
+    curves: CurveSet,
+}
+
+impl Traversability {
+    /// The model of one rover, its parameters checked
+    /// ([`RoverParams::checked`], [`CostParams::checked`]).
+    pub fn new(rover: RoverParams, cost: CostParams, curves: CurveSet) -> Result<Self, ParamError> {
+        Ok(Self {
+            rover: rover.checked()?,
+            cost: cost.checked()?,
+            curves,
+        })
+    }
+
+    /// Checks the parameters again, as the planners do on entry. Every
+    /// model was checked when it was built or changed, so with the same
+    /// bounds this does not fail.
+    pub fn check(&self) -> Result<(), ParamError> {
+        self.rover.checked()?;
+        self.cost.checked()?;
+        Ok(())
+    }
+
+    /// Geometry and drive of the rover.
+    #[inline]
+    pub fn rover(&self) -> &RoverParams {
+        &self.rover
+    }
+
+    /// Weights, normalisers and limits of the cost.
+    #[inline]
+    pub fn cost(&self) -> &CostParams {
+        &self.cost
+    }
+
+    /// The slip curves.
+    #[inline]
+    pub fn curves(&self) -> &CurveSet {
+        &self.curves
+    }
+
+    /// New rover parameters if they pass [`RoverParams::checked`]; on an
+    /// error the model is unchanged.
+    pub fn set_rover(&mut self, rover: RoverParams) -> Result<(), ParamError> {
+        self.rover = rover.checked()?;
+        Ok(())
+    }
+
+    /// New cost parameters if they pass [`CostParams::checked`]; on an
+    /// error the model is unchanged.
+    pub fn set_cost(&mut self, cost: CostParams) -> Result<(), ParamError> {
+        self.cost = cost.checked()?;
+        Ok(())
+    }
+
+    /// A new slip weight `W_s`, checked like [`CostParams::checked`].
+    pub fn set_w_slip(&mut self, w_slip: f64) -> Result<(), ParamError> {
+        self.set_cost(CostParams { w_slip, ..self.cost })
+    }
+
+    /// A new risk weight `kappa` (MODEL.md section 3), checked like
+    /// [`CostParams::checked`].
+    pub fn set_risk_std(&mut self, risk_std: f64) -> Result<(), ParamError> {
+        self.set_cost(CostParams {
+            risk_std,
+            ..self.cost
+        })
+    }
+
+    /// New slip curves. A [`CurveSet`] is validated when built and the
+    /// cost's bounds do not involve it, so nothing can be refused here.
+    pub fn set_curves(&mut self, curves: CurveSet) {
+        self.curves = curves;
+    }
+
+    /// Pose at a cell facing the heading whose `(sin, cos)` is given.
+    #[inline]
+    pub fn pose_facing(
+        &self,
+        dem: &impl Heights,
+        row: usize,
+        col: usize,
+        sin_cos: (f64, f64),
+    ) -> Option<Pose> {
+        pose_facing(dem, &self.rover, row, col, sin_cos)
+    }
+
+    /// Statistics of the applicable curves for an edge whose pitch goes
+    /// from `pitch_from_rad` (None: invalid) to `pitch_to_rad`.
+    pub fn edge_slip_stats(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64) -> SlipStats {
+        let climbing = climb_not_decreasing(pitch_from_rad, pitch_to_rad);
+        let indices = self.curves.applicable(self.cost.curve_mode, climbing);
+        self.curves.stats_at(&self.rover, indices, pitch_to_rad)
+    }
+
+    /// The slip of mean mode (the cost's `s_j` outside the window), risk
+    /// included: over the applicable curves `s_mean + kappa * s_std`
+    /// (MODEL.md section 3, not clamped); for [`SlipPrediction::Steady`] the
+    /// interpolated slip plus `kappa` times the spread of the two curves it
+    /// interpolates between; for [`SlipPrediction::Sand`] the sand's own
+    /// slip (kappa is 0 there: [`CostParams::checked`]).
+    #[inline]
+    fn edge_mean_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
+        let kappa = self.cost.risk_std;
+        let (curves, rover) = (&self.curves, &self.rover);
+        match self.cost.slip_prediction {
+            SlipPrediction::Curves => {
+                let climbing = climb_not_decreasing(pitch_from_rad, pitch_to_rad);
+                let indices = curves.applicable(self.cost.curve_mode, climbing);
+                curves.risk_at(rover, indices, pitch_to_rad, kappa)
+            }
+            SlipPrediction::Steady => {
+                steady_slip(curves, rover, pitch_to_rad)
+                    + kappa * quasi_static_spread(curves, rover, pitch_to_rad, 0.0)
+            }
+            SlipPrediction::Sand => self.sand_slip(pitch_from_rad, pitch_to_rad, length_m),
+        }
+    }
+
+    /// The slip [`SlipPrediction::Sand`] predicts for an edge of
+    /// `length_m` from pitch `pitch_from_rad` (None: invalid, no change) to
+    /// `pitch_to_rad` (risk has no effect on it).
+    pub fn sand_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
+        let (curves, rover) = (&self.curves, &self.rover);
+        let steady_to = steady_slip(curves, rover, pitch_to_rad);
+        let rate = match pitch_from_rad {
+            Some(from) => {
+                let speed = rover.rim_speed_m_s() * (1.0 - steady_to);
+                imposed_rate_per_s(steady_slip(curves, rover, from), steady_to, length_m, speed)
+            }
+            None => 0.0,
+        };
+        quasi_static_slip(curves, rover, pitch_to_rad, rate)
+    }
+
+    /// The slip-and-rate term per metre of a [`SlipPrediction::Sand`]
+    /// edge, what its record carries: `W_s g(s*) / N_s + w_r |s0(theta_j) -
+    /// s0(theta_i)| / l` ([`edge_cost`]'s terms that need both poses).
+    pub fn sand_term(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
+        let c = &self.cost;
+        let slip = self.sand_slip(pitch_from_rad, pitch_to_rad, length_m);
+        let change = match pitch_from_rad {
+            Some(from) if c.rate_weight > 0.0 => (steady_slip(&self.curves, &self.rover, pitch_to_rad)
+                - steady_slip(&self.curves, &self.rover, from))
+            .abs(),
+            _ => 0.0,
+        };
+        c.w_slip * c.slip_objective.term(slip) / c.n_slip + c.rate_weight * change / length_m
+    }
+
+    /// Whether the slip an edge's cost uses depends on the pose at its
+    /// source: the proposed cost's curves in mode `signed`, and the sand's
+    /// imposed rate.
+    #[inline]
+    pub fn slip_needs_source_pitch(&self, model: CostModel) -> bool {
+        model == CostModel::Proposed
+            && match self.cost.slip_prediction {
+                SlipPrediction::Curves => self.cost.curve_mode == CurveMode::Signed,
+                SlipPrediction::Steady => false,
+                SlipPrediction::Sand => true,
+            }
+    }
+
+    /// Whether a selected curve (the transient window) replaces the mean:
+    /// not for [`SlipPrediction::Sand`], whose edges carry their own rate.
+    #[inline]
+    pub fn uses_selected_curve(&self) -> bool {
+        self.cost.slip_prediction != SlipPrediction::Sand
+    }
+
+    /// The slip `s_j` an edge of `length_m` uses (before the objective's `g`).
+    #[inline]
+    pub fn edge_slip(
+        &self,
+        pitch_from_rad: Option<f64>,
+        pitch_to_rad: f64,
+        length_m: f64,
+        source: SlipSource,
+    ) -> f64 {
+        match source {
+            SlipSource::Curve(k) if self.uses_selected_curve() => self
+                .curves
+                .slip_of(&self.rover, k, pitch_to_rad)
+                // An index from another curve set: fall back to the mean.
+                .unwrap_or_else(|| self.edge_mean_slip(pitch_from_rad, pitch_to_rad, length_m)),
+            _ => self.edge_mean_slip(pitch_from_rad, pitch_to_rad, length_m),
+        }
+    }
+
+    /// Cost of an edge from precomputed poses; `None` when it does not exist.
+    #[inline]
+    pub fn edge_from_poses(
+        &self,
+        model: CostModel,
+        length_m: f64,
+        pitch_from_rad: Option<f64>,
+        pose_to: Option<Pose>,
+        source: SlipSource,
+    ) -> Option<EdgeEval> {
+        let pose = pose_to.filter(|&p| self.cost.within_limits(p))?;
+        // Classical costs ignore slip; skip the curve evaluation for them.
+        let slip = match model {
+            CostModel::Proposed => self.edge_slip(pitch_from_rad, pose.pitch_rad, length_m, source),
+            CostModel::Classical => 0.0,
+        };
+        let turn = match model {
+            CostModel::Proposed if self.cost.turn_weight > 0.0 => {
+                turn_exposure(&self.curves, &self.rover, pose.pitch_rad, pose.roll_rad)
+            }
+            _ => 0.0,
+        };
+        let change = match (model, pitch_from_rad) {
+            (CostModel::Proposed, Some(from)) if self.cost.rate_weight > 0.0 => {
+                (steady_slip(&self.curves, &self.rover, pose.pitch_rad)
+                    - steady_slip(&self.curves, &self.rover, from))
+                .abs()
+            }
+            _ => 0.0,
+        };
+        let cost = edge_cost(model, &self.cost, length_m, pose, slip, turn, change)?;
+        Some(EdgeEval { cost, slip, pose })
+    }
+}
