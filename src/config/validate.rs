@@ -3,7 +3,7 @@
 
 use super::file::ProfileFile;
 use super::profile::{MapDefaults, Profile, ProfileError};
-use crate::model::bounds::{self, Range};
+use crate::model::bounds::{self, ParamError, Range};
 use crate::model::{
     CostParams, Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, RoverParams, SlipObjective,
     SlipPrediction, Traversability,
@@ -23,6 +23,27 @@ impl Check<'_> {
             key: key.to_string(),
             reason: reason.into(),
         }
+    }
+
+    /// The model's refusal of a parameter, by the profile's key: a field
+    /// the file gives in the model's unit is named by its key (the reason
+    /// is the model's, the same words); any other refusal keeps the
+    /// model's field name.
+    fn param(&self, e: ParamError) -> ProfileError {
+        match &e {
+            ParamError::OutOfRange { name, reason } => match profile_key(name) {
+                Some(key) => self.fail(key, reason.as_str()),
+                None => self.fail(name, reason.as_str()),
+            },
+            ParamError::NoWheelbase => self.fail("rover.l-front-m", "plus l-rear-m must be > 0"),
+            _ => self.fail(e.name(), e.reason()),
+        }
+    }
+
+    /// Whether the model refused a field that comes before the file's own
+    /// checks in degrees (one of `before`, in the model's order).
+    fn refused_before<T>(&self, checked: &Result<T, ParamError>, before: &[&str]) -> bool {
+        matches!(checked, Err(ParamError::OutOfRange { name, .. }) if before.contains(name))
     }
 
     /// `v` if it is finite and in `range`.
@@ -45,6 +66,53 @@ impl Check<'_> {
     }
 }
 
+/// The model's fields that the profile names in the same unit, and their keys.
+const KEYS: [(&str, &str); 18] = [
+    ("rover.mass_kg", "rover.mass-kg"),
+    ("rover.wheel_count", "rover.wheel-count"),
+    ("rover.wheel_radius_m", "rover.wheel-radius-m"),
+    ("rover.l_front_m", "rover.l-front-m"),
+    ("rover.l_rear_m", "rover.l-rear-m"),
+    ("rover.track_m", "rover.track-m"),
+    ("rover.body_height_m", "rover.body-height-m"),
+    ("rover.gravity_m_s2", "rover.gravity-m-s2"),
+    ("cost.w_distance", "cost.w-distance"),
+    ("cost.w_slip", "cost.w-slip"),
+    ("cost.n_slip", "cost.n-slip"),
+    ("cost.classical_w_roll", "cost.classical-w-roll"),
+    ("cost.classical_w_pitch", "cost.classical-w-pitch"),
+    ("cost.transient_radius_m", "cost.transient-radius-m"),
+    ("cost.risk_std", "cost.risk-std"),
+    ("cost.roll_scale", "cost.roll-scale"),
+    ("cost.turn_weight", "cost.turn-weight"),
+    ("cost.rate_weight", "cost.rate-weight"),
+];
+
+/// The profile key of a model field given in the same unit.
+fn profile_key(name: &str) -> Option<&'static str> {
+    KEYS.iter().find(|(field, _)| *field == name).map(|&(_, key)| key)
+}
+
+/// The rover's fields that the model checks before the wheel speed.
+const ROVER_BEFORE_DEGREES: &[&str] = &[
+    "rover.mass_kg",
+    "rover.wheel_count",
+    "rover.wheel_radius_m",
+    "rover.l_front_m",
+    "rover.l_rear_m",
+    "rover.track_m",
+    "rover.body_height_m",
+];
+
+/// The cost's fields that the model checks before the limits.
+const COST_BEFORE_DEGREES: &[&str] = &[
+    "cost.w_distance",
+    "cost.w_slip",
+    "cost.n_slip",
+    "cost.classical_w_roll",
+    "cost.classical_w_pitch",
+];
+
 /// Every check of a profile: the file's values into typed, validated
 /// parameters.
 pub(super) fn validate(file: &ProfileFile, origin: &str) -> Result<Profile, ProfileError> {
@@ -52,25 +120,27 @@ pub(super) fn validate(file: &ProfileFile, origin: &str) -> Result<Profile, Prof
     let c = Check { origin };
     let r = &file.rover;
     let rover = RoverParams {
-        mass_kg: c.number("rover.mass-kg", r.mass_kg, MASS_KG)?,
-        wheel_count: c.integer("rover.wheel-count", r.wheel_count, WHEEL_COUNT)?,
-        wheel_radius_m: c.number("rover.wheel-radius-m", r.wheel_radius_m, WHEEL_RADIUS_M)?,
-        l_front_m: c.number("rover.l-front-m", r.l_front_m, AXLE_OFFSET_M)?,
-        l_rear_m: c.number("rover.l-rear-m", r.l_rear_m, AXLE_OFFSET_M)?,
-        track_m: c.number("rover.track-m", r.track_m, TRACK_M)?,
-        body_height_m: c.number("rover.body-height-m", r.body_height_m, BODY_HEIGHT_M)?,
-        wheel_angular_velocity_rad_s: c
-            .number(
-                "rover.wheel-angular-velocity-deg-s",
-                r.wheel_angular_velocity_deg_s,
-                WHEEL_ANGULAR_VELOCITY_DEG_S,
-            )?
-            .to_radians(),
-        gravity_m_s2: c.number("rover.gravity-m-s2", r.gravity_m_s2, GRAVITY_M_S2)?,
+        mass_kg: r.mass_kg,
+        wheel_count: r.wheel_count,
+        wheel_radius_m: r.wheel_radius_m,
+        l_front_m: r.l_front_m,
+        l_rear_m: r.l_rear_m,
+        track_m: r.track_m,
+        body_height_m: r.body_height_m,
+        wheel_angular_velocity_rad_s: r.wheel_angular_velocity_deg_s.to_radians(),
+        gravity_m_s2: r.gravity_m_s2,
     };
-    if rover.wheelbase_m() <= 0.0 {
-        return Err(c.fail("rover.l-front-m", "plus l-rear-m must be > 0"));
+    let checked = rover.checked();
+    // The file gives the wheel speed in degrees: its key is checked in the
+    // file's unit, at its place in the model's order.
+    if !c.refused_before(&checked, ROVER_BEFORE_DEGREES) {
+        c.number(
+            "rover.wheel-angular-velocity-deg-s",
+            r.wheel_angular_velocity_deg_s,
+            WHEEL_ANGULAR_VELOCITY_DEG_S,
+        )?;
     }
+    let rover = checked.map_err(|e| c.param(e))?;
     let k = &file.cost;
     let curve_mode = CurveMode::from_name(&k.curve_mode).ok_or_else(|| {
         c.fail(
@@ -95,30 +165,32 @@ pub(super) fn validate(file: &ProfileFile, origin: &str) -> Result<Profile, Prof
     })?;
     let limits = &file.limits;
     let cost = CostParams {
-        w_distance: c.number("cost.w-distance", k.w_distance, W_DISTANCE)?,
-        w_slip: c.number("cost.w-slip", k.w_slip, W_SLIP)?,
-        n_slip: c.number("cost.n-slip", k.n_slip, N_SLIP)?,
-        classical_w_roll: c.number("cost.classical-w-roll", k.classical_w_roll, CLASSICAL_WEIGHT)?,
-        classical_w_pitch: c.number("cost.classical-w-pitch", k.classical_w_pitch, CLASSICAL_WEIGHT)?,
-        max_roll_rad: c
-            .number("limits.max-roll-deg", limits.max_roll_deg, LIMIT_DEG)?
-            .to_radians(),
-        max_pitch_rad: c
-            .number("limits.max-pitch-deg", limits.max_pitch_deg, LIMIT_DEG)?
-            .to_radians(),
-        transient_radius_m: c.number(
-            "cost.transient-radius-m",
-            k.transient_radius_m,
-            TRANSIENT_RADIUS_M,
-        )?,
+        w_distance: k.w_distance,
+        w_slip: k.w_slip,
+        n_slip: k.n_slip,
+        classical_w_roll: k.classical_w_roll,
+        classical_w_pitch: k.classical_w_pitch,
+        max_roll_rad: limits.max_roll_deg.to_radians(),
+        max_pitch_rad: limits.max_pitch_deg.to_radians(),
+        transient_radius_m: k.transient_radius_m,
         curve_mode,
-        risk_std: c.number("cost.risk-std", k.risk_std, RISK_STD)?,
+        risk_std: k.risk_std,
         slip_prediction,
         slip_objective,
-        roll_scale: c.number("cost.roll-scale", k.roll_scale, ROLL_SCALE)?,
-        turn_weight: c.number("cost.turn-weight", k.turn_weight, TURN_WEIGHT)?,
-        rate_weight: c.number("cost.rate-weight", k.rate_weight, TURN_WEIGHT)?,
+        roll_scale: k.roll_scale,
+        turn_weight: k.turn_weight,
+        rate_weight: k.rate_weight,
     };
+    // The ranges here; the options' combinations are the model's to refuse
+    // when it is built, below.
+    let checked = cost.check_ranges();
+    // The limits are in degrees in the file: checked in the file's unit, at
+    // their place in the model's order.
+    if !c.refused_before(&checked, COST_BEFORE_DEGREES) {
+        c.number("limits.max-roll-deg", limits.max_roll_deg, LIMIT_DEG)?;
+        c.number("limits.max-pitch-deg", limits.max_pitch_deg, LIMIT_DEG)?;
+    }
+    checked.map_err(|e| c.param(e))?;
     let mut curves = Vec::with_capacity(file.curves.len());
     for (i, cf) in file.curves.iter().enumerate() {
         let key = format!("curves[{i}]");

@@ -18,6 +18,8 @@
 //! assert_eq!(refused.to_string(), "cost.w_slip must be in [0, 1], got 1.5");
 //! ```
 
+use super::curve::CurveError;
+use std::borrow::Cow;
 use std::fmt;
 use thiserror::Error;
 
@@ -128,7 +130,20 @@ impl fmt::Display for Range {
     }
 }
 
-/// A model parameter outside its plausible range (the bounds of this file).
+/// A model parameter outside its plausible range (the bounds of this
+/// file), or parameters that cannot hold together.
+///
+/// ```
+/// use slipnav::model::ParamError;
+/// use slipnav::model::bounds::{W_SLIP, in_range};
+///
+/// let e = in_range("cost.w_slip", f64::NAN, W_SLIP).unwrap_err();
+/// assert_eq!(e.name(), "cost.w_slip");
+/// assert_eq!(e.reason(), "must be a finite number, got NaN");
+/// let e = ParamError::CurveMode { missing: "negative" };
+/// assert_eq!(e.name(), "curves");
+/// assert!(e.to_string().starts_with("curves curve mode 'signed' needs curves of both signs"));
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 #[non_exhaustive]
 pub enum ParamError {
@@ -140,6 +155,16 @@ pub enum ParamError {
         /// What was wrong, with the range.
         reason: String,
     },
+    /// A rover whose axles coincide (`l_f + l_r = 0`): no pitch.
+    #[error("rover.l_front_m plus l_rear_m must be > 0")]
+    NoWheelbase,
+    /// A curve set that the cost's curve mode cannot use: mode `signed`
+    /// with no curve of one sign of slip rate (MODEL.md section 3).
+    #[error("curves {}", CurveError::MissingSign(missing))]
+    CurveMode {
+        /// The sign missing, `"positive"` or `"negative"`.
+        missing: &'static str,
+    },
 }
 
 impl ParamError {
@@ -147,13 +172,17 @@ impl ParamError {
     pub fn name(&self) -> &'static str {
         match self {
             ParamError::OutOfRange { name, .. } => name,
+            ParamError::NoWheelbase => "rover.l_front_m",
+            ParamError::CurveMode { .. } => "curves",
         }
     }
 
     /// Why it was refused, with the range, without the name.
-    pub fn reason(&self) -> &str {
+    pub fn reason(&self) -> Cow<'_, str> {
         match self {
-            ParamError::OutOfRange { reason, .. } => reason,
+            ParamError::OutOfRange { reason, .. } => Cow::Borrowed(reason),
+            ParamError::NoWheelbase => Cow::Borrowed("plus l_rear_m must be > 0"),
+            ParamError::CurveMode { missing } => Cow::Owned(CurveError::MissingSign(missing).to_string()),
         }
     }
 }

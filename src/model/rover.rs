@@ -51,10 +51,7 @@ impl RoverParams {
         )?;
         in_range("rover.gravity_m_s2", self.gravity_m_s2, GRAVITY_M_S2)?;
         if self.wheelbase_m() <= 0.0 {
-            return Err(ParamError::OutOfRange {
-                name: "rover.l_front_m",
-                reason: "plus l_rear_m must be > 0".to_string(),
-            });
+            return Err(ParamError::NoWheelbase);
         }
         Ok(self)
     }

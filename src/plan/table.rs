@@ -619,7 +619,8 @@ mod tests {
                 Curve::new(1.0 + i as f64, *model, k, OutputUnit::Percent, [0.0, 1.0]).unwrap(),
                 Curve::new(-1.0 - i as f64, *model, k, OutputUnit::Percent, [0.0, 1.0]).unwrap(),
             ];
-            t.set_curves(CurveSet::new(curves, CurveMode::Signed).unwrap());
+            t.set_curves(CurveSet::new(curves, CurveMode::Signed).unwrap())
+                .unwrap();
             t.set_risk_std(1.0).unwrap();
             let worst = worst_slip_error(&t);
             assert!(worst <= slip_term_bound(1.0), "{model}: {worst:e}");

@@ -69,12 +69,11 @@ impl CostParams {
         }
     }
 
-    /// These parameters if every one is finite and within its plausible
-    /// range (the profile's [`bounds`](crate::model::bounds), limits in
-    /// radians): with `w_d > 0`, `0 <= W_s <= 1`, `N_s > 0` and positive
-    /// limits, every edge cost is at least `w_d * l > 0`, which the
-    /// searches' heuristic relies on.
-    pub fn checked(self) -> Result<Self, ParamError> {
+    /// Every parameter finite and within its plausible range (the
+    /// profile's [`bounds`](crate::model::bounds), limits in radians), in
+    /// the order of the fields; the options' combinations are
+    /// [`checked`](Self::checked)'s.
+    pub fn check_ranges(&self) -> Result<(), ParamError> {
         use crate::model::bounds::*;
         in_range("cost.w_distance", self.w_distance, W_DISTANCE)?;
         in_range("cost.w_slip", self.w_slip, W_SLIP)?;
@@ -92,6 +91,16 @@ impl CostParams {
         in_range("cost.roll_scale", self.roll_scale, ROLL_SCALE)?;
         in_range("cost.turn_weight", self.turn_weight, TURN_WEIGHT)?;
         in_range("cost.rate_weight", self.rate_weight, TURN_WEIGHT)?;
+        Ok(())
+    }
+
+    /// These parameters if every one is finite and within its plausible
+    /// range (the profile's [`bounds`](crate::model::bounds), limits in
+    /// radians): with `w_d > 0`, `0 <= W_s <= 1`, `N_s > 0` and positive
+    /// limits, every edge cost is at least `w_d * l > 0`, which the
+    /// searches' heuristic relies on.
+    pub fn checked(self) -> Result<Self, ParamError> {
+        self.check_ranges()?;
         // A sand record carries its slip term in place of the pitch, which
         // the turn term's table reads; the rate term needs both poses,
         // which only the sand's records see.

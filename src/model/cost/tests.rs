@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::model::bounds::ParamError;
-use crate::model::curve::CurveMode;
+use crate::model::curve::{CurveMode, CurveSet};
 use crate::model::pose::Pose;
 use crate::model::rover::RoverParams;
 
@@ -236,4 +236,51 @@ fn climbing_is_judged_by_pitch_change() {
     assert!(climb_not_decreasing(Some(-0.05), -0.05));
     assert!(!climb_not_decreasing(Some(-0.1), -0.05));
     assert!(climb_not_decreasing(None, 0.3));
+}
+
+#[test]
+fn a_curve_set_that_the_curve_mode_cannot_use_is_refused() {
+    let paper = crate::config::Profile::builtin().unwrap().traversability;
+    let (rover, cost) = (*paper.rover(), *paper.cost());
+    assert_eq!(cost.curve_mode, CurveMode::Signed);
+    let sign = |positive: bool| {
+        let curves: Vec<_> = paper
+            .curves()
+            .curves()
+            .iter()
+            .filter(|c| (c.slip_rate_per_s() > 0.0) == positive)
+            .cloned()
+            .collect();
+        CurveSet::new(curves, CurveMode::All).unwrap()
+    };
+    assert_eq!(
+        Traversability::new(rover, cost, sign(true)),
+        Err(ParamError::CurveMode { missing: "negative" })
+    );
+    assert_eq!(
+        Traversability::new(rover, cost, sign(false)),
+        Err(ParamError::CurveMode { missing: "positive" })
+    );
+    let all = CostParams {
+        curve_mode: CurveMode::All,
+        ..cost
+    };
+    let mut t = Traversability::new(rover, all, sign(true)).unwrap();
+    let before = t.clone();
+    // Back to mode `signed` with one sign only, or curves of one sign under
+    // `signed`: refused, the model unchanged.
+    assert_eq!(
+        t.set_cost(cost),
+        Err(ParamError::CurveMode { missing: "negative" })
+    );
+    assert_eq!(t, before);
+    let mut signed = paper.clone();
+    assert_eq!(
+        signed.set_curves(sign(false)),
+        Err(ParamError::CurveMode { missing: "positive" })
+    );
+    assert_eq!(signed, paper);
+    t.set_curves(paper.curves().clone()).unwrap();
+    t.set_cost(cost).unwrap();
+    assert_eq!(t, paper);
 }

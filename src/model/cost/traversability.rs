@@ -14,6 +14,15 @@ use crate::model::sand::{
     imposed_rate_per_s, quasi_static_slip, quasi_static_spread, steady_slip, turn_exposure,
 };
 
+/// `Ok` if `curves` has what `mode` needs (a curve of each sign of slip
+/// rate for mode `signed`).
+fn fits_mode(curves: &CurveSet, mode: CurveMode) -> Result<(), ParamError> {
+    match curves.missing_sign(mode) {
+        Some(missing) => Err(ParamError::CurveMode { missing }),
+        None => Ok(()),
+    }
+}
+
 /// The slip-and-cost model of one rover: everything an edge cost needs.
 ///
 /// The fields are private so that every model in existence has passed
@@ -32,13 +41,34 @@ pub struct Traversability {
 
 impl Traversability {
     /// The model of one rover, its parameters checked
-    /// ([`RoverParams::checked`], [`CostParams::checked`]).
+    /// ([`RoverParams::checked`], [`CostParams::checked`]) and its curves
+    /// usable in the cost's curve mode ([`CurveSet::missing_sign`]).
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::{CostParams, CurveMode, CurveSet, ParamError, Traversability};
+    ///
+    /// let paper = Profile::builtin()?.traversability;
+    /// let (rover, cost) = (*paper.rover(), *paper.cost());
+    /// let t = Traversability::new(rover, cost, paper.curves().clone())?;
+    /// assert_eq!(t, paper);
+    /// // A weight out of its range is refused by the model's field name.
+    /// let heavy = CostParams { w_slip: 1.5, ..cost };
+    /// let e = Traversability::new(rover, heavy, paper.curves().clone()).unwrap_err();
+    /// assert_eq!(e.to_string(), "cost.w_slip must be in [0, 1], got 1.5");
+    /// // Mode `signed` needs curves of both signs of slip rate.
+    /// let rising: Vec<_> = paper.curves().curves().iter().filter(|c| c.slip_rate_per_s() > 0.0).cloned().collect();
+    /// let rising = CurveSet::new(rising, CurveMode::All)?;
+    /// assert_eq!(cost.curve_mode, CurveMode::Signed);
+    /// let e = Traversability::new(rover, cost, rising).unwrap_err();
+    /// assert_eq!(e, ParamError::CurveMode { missing: "negative" });
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(rover: RoverParams, cost: CostParams, curves: CurveSet) -> Result<Self, ParamError> {
-        Ok(Self {
-            rover: rover.checked()?,
-            cost: cost.checked()?,
-            curves,
-        })
+        let rover = rover.checked()?;
+        let cost = cost.checked()?;
+        fits_mode(&curves, cost.curve_mode)?;
+        Ok(Self { rover, cost, curves })
     }
 
     /// Checks the parameters again, as the planners do on entry. Every
@@ -47,7 +77,7 @@ impl Traversability {
     pub fn check(&self) -> Result<(), ParamError> {
         self.rover.checked()?;
         self.cost.checked()?;
-        Ok(())
+        fits_mode(&self.curves, self.cost.curve_mode)
     }
 
     /// Geometry and drive of the rover.
@@ -78,7 +108,9 @@ impl Traversability {
     /// New cost parameters if they pass [`CostParams::checked`]; on an
     /// error the model is unchanged.
     pub fn set_cost(&mut self, cost: CostParams) -> Result<(), ParamError> {
-        self.cost = cost.checked()?;
+        let cost = cost.checked()?;
+        fits_mode(&self.curves, cost.curve_mode)?;
+        self.cost = cost;
         Ok(())
     }
 
@@ -96,10 +128,12 @@ impl Traversability {
         })
     }
 
-    /// New slip curves. A [`CurveSet`] is validated when built and the
-    /// cost's bounds do not involve it, so nothing can be refused here.
-    pub fn set_curves(&mut self, curves: CurveSet) {
+    /// New slip curves if they are usable in the cost's curve mode
+    /// ([`CurveSet::missing_sign`]); on an error the model is unchanged.
+    pub fn set_curves(&mut self, curves: CurveSet) -> Result<(), ParamError> {
+        fits_mode(&curves, self.cost.curve_mode)?;
         self.curves = curves;
+        Ok(())
     }
 
     /// Pose at a cell facing the heading whose `(sin, cos)` is given.

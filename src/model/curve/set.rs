@@ -110,24 +110,43 @@ impl CurveSet {
         let negative: Vec<usize> = (0..curves.len())
             .filter(|&i| curves[i].slip_rate_per_s < 0.0)
             .collect();
-        if mode == CurveMode::Signed {
-            if positive.is_empty() {
-                return Err(CurveError::MissingSign("positive"));
-            }
-            if negative.is_empty() {
-                return Err(CurveError::MissingSign("negative"));
-            }
-        }
         let every = (0..curves.len()).collect();
         let mut by_rate: Vec<usize> = (0..curves.len()).collect();
         by_rate.sort_by(|&a, &b| curves[a].slip_rate_per_s.total_cmp(&curves[b].slip_rate_per_s));
-        Ok(Self {
+        let set = Self {
             curves,
             positive,
             negative,
             every,
             by_rate,
-        })
+        };
+        match set.missing_sign(mode) {
+            Some(sign) => Err(CurveError::MissingSign(sign)),
+            None => Ok(set),
+        }
+    }
+
+    /// The sign of slip rate (`"positive"` or `"negative"`) that `mode`
+    /// needs and this set has no curve of, if any: mode `signed` takes a
+    /// curve of each sign (the positive ones where the climbed inclination
+    /// does not decrease, the negative ones elsewhere), mode `all` any set.
+    ///
+    /// ```
+    /// use slipnav::model::{Curve, CurveMode, CurveModel, CurveSet, OutputUnit};
+    ///
+    /// let up = Curve::new(0.05, CurveModel::Logistic, &[80.0, 0.3, 12.0], OutputUnit::Percent, [0.0, 1.0])?;
+    /// let set = CurveSet::new(vec![up], CurveMode::All)?;
+    /// assert_eq!(set.missing_sign(CurveMode::All), None);
+    /// assert_eq!(set.missing_sign(CurveMode::Signed), Some("negative"));
+    /// # Ok::<(), slipnav::model::CurveError>(())
+    /// ```
+    pub fn missing_sign(&self, mode: CurveMode) -> Option<&'static str> {
+        match mode {
+            CurveMode::All => None,
+            CurveMode::Signed if self.positive.is_empty() => Some("positive"),
+            CurveMode::Signed if self.negative.is_empty() => Some("negative"),
+            CurveMode::Signed => None,
+        }
     }
 
     /// The curves, in the set's order.
