@@ -44,6 +44,17 @@ fn overlay(base: &mut toml::Table, top: toml::Table) {
 
 impl Profile {
     /// The built-in `paper-rover` profile.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    ///
+    /// let p = Profile::builtin()?;
+    /// assert_eq!(p.name, "paper-rover");
+    /// assert_eq!(p.traversability.rover().mass_kg, 38.5);
+    /// assert_eq!(p.traversability.curves().len(), 10);
+    /// assert_eq!(p.map.start_m, [1.0, 1.0]);
+    /// # Ok::<(), slipnav::config::ProfileError>(())
+    /// ```
     pub fn builtin() -> Result<Self, ProfileError> {
         Self::from_toml_str("", "built-in paper-rover")
     }
@@ -55,6 +66,18 @@ impl Profile {
     }
 
     /// Loads a profile file over the built-in defaults.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use std::path::Path;
+    ///
+    /// let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles");
+    /// let p = Profile::load(&dir.join("paper-rover.toml"))?;
+    /// assert_eq!(p, Profile::builtin()?);
+    /// let e = Profile::load(&dir.join("absent.toml")).unwrap_err();
+    /// assert!(e.to_string().starts_with("cannot read profile "), "{e}");
+    /// # Ok::<(), slipnav::config::ProfileError>(())
+    /// ```
     pub fn load(path: &Path) -> Result<Self, ProfileError> {
         let text = std::fs::read_to_string(path).map_err(|e| ProfileError::Read {
             path: path.display().to_string(),
@@ -73,6 +96,18 @@ impl Profile {
 
     /// Parses profile text laid over the built-in defaults; `origin` names
     /// it in errors.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    ///
+    /// let p = Profile::from_toml_str("[limits]\nmax-roll-deg = 12\n", "example")?;
+    /// assert_eq!(p.traversability.cost().max_roll_rad, 12f64.to_radians());
+    /// let e = Profile::from_toml_str("[rover]\nmass-kg = -1\n", "bad.toml").unwrap_err();
+    /// assert_eq!(e.to_string(), "profile bad.toml: rover.mass-kg must be in (0, 10000], got -1");
+    /// let e = Profile::from_toml_str("[limits]\nmax-roll-deg = 95\n", "bad.toml").unwrap_err();
+    /// assert_eq!(e.to_string(), "profile bad.toml: limits.max-roll-deg must be in (0, 90], got 95");
+    /// # Ok::<(), slipnav::config::ProfileError>(())
+    /// ```
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ProfileError> {
         let syntax = |origin: &str, e: toml::de::Error| ProfileError::Syntax {
             origin: origin.to_string(),

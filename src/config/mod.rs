@@ -1,6 +1,6 @@
 //! Profile loader: TOML parameter files (profiles/) into the model's typed
 //! parameters. Strict: unknown keys are refused, every value is checked
-//! against a plausible range ([`bounds`]) with an error naming the key. A
+//! against a plausible range ([`bounds`](crate::model::bounds)) with an error naming the key. A
 //! profile need only hold the keys it changes; the rest come from the
 //! built-in `paper-rover` profile, which is `profiles/paper-rover.toml`
 //! compiled in.

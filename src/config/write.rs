@@ -136,6 +136,19 @@ impl Profile {
 
 /// Writes a curve set as a profile fragment that `--profile` accepts
 /// (used by tools that produce curves, e.g. fitting).
+///
+/// ```
+/// use slipnav::config::{Profile, curves_to_toml};
+/// use slipnav::model::CurveMode;
+///
+/// let p = Profile::builtin()?;
+/// let text = curves_to_toml(p.traversability.curves().curves(), CurveMode::Signed)?;
+/// assert!(text.contains("curve-mode = \"signed\""), "{text}");
+/// // The fragment laid over the built-in profile gives the same curves.
+/// let again = Profile::from_toml_str(&text, "fragment")?;
+/// assert_eq!(again.traversability.curves(), p.traversability.curves());
+/// # Ok::<(), slipnav::config::ProfileError>(())
+/// ```
 pub fn curves_to_toml(curves: &[Curve], curve_mode: CurveMode) -> Result<String, ProfileError> {
     let fragment = CurvesFragment {
         cost: CurveModeFile {

@@ -208,6 +208,19 @@ pub struct Curve {
 
 impl Curve {
     /// Validates and builds a curve.
+    ///
+    /// ```
+    /// use slipnav::model::{Curve, CurveError, CurveModel, OutputUnit};
+    ///
+    /// // Table 2's curve at 0.01 /s (eq. 15, output in percent).
+    /// let k = [99.64, -110.6, 0.1409, 13.72];
+    /// let c = Curve::new(0.01, CurveModel::Sigmoid, &k, OutputUnit::Percent, [0.0, 1.0])?;
+    /// // At F = k4 the sigmoid is k1 + k2 / 2 = 44.34 %.
+    /// assert!((c.slip_ratio(13.72) - 0.4434).abs() < 1e-12);
+    /// let short = Curve::new(0.01, CurveModel::Sigmoid, &k[..2], OutputUnit::Percent, [0.0, 1.0]);
+    /// assert!(matches!(short, Err(CurveError::CoefficientCount { expected: 4, found: 2, .. })));
+    /// # Ok::<(), CurveError>(())
+    /// ```
     pub fn new(
         slip_rate_per_s: f64,
         model: CurveModel,

@@ -272,6 +272,26 @@ fn checked_asin(x: f64) -> Option<f64> {
 /// Pose of the rover centred on cell `(row, col)` facing `heading_rad`
 /// (`atan2(d_row, d_col)`), or `None` when a wheel is off the map, touches
 /// no-data, or an `asin` argument leaves [-1, 1].
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::{pose_at, pose_facing};
+/// use slipnav::terrain::Dem;
+///
+/// let rover = *Profile::builtin()?.traversability.rover();
+/// // A plane rising 0.1 m per metre northwards (rows), 5 cm cells.
+/// let (rows, cols, res) = (20, 20, 0.05);
+/// let z: Vec<f32> = (0..rows * cols).map(|i| ((i / cols) as f64 * res * 0.1) as f32).collect();
+/// let dem = Dem::new(rows, cols, res, z)?;
+/// // Facing north the rover climbs: pitch -asin(dz / wheelbase), no roll.
+/// let north = pose_at(&dem, &rover, 10, 10, std::f64::consts::FRAC_PI_2).unwrap();
+/// assert!((north.pitch_rad + 0.1f64.asin()).abs() < 1e-6, "{north:?}");
+/// assert!(north.roll_rad.abs() < 1e-6);
+/// assert_eq!(pose_facing(&dem, &rover, 10, 10, (1.0, 0.0)), Some(north));
+/// // Near the edge a wheel is off the map.
+/// assert_eq!(pose_at(&dem, &rover, 0, 0, 0.0), None);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[inline]
 pub fn pose_at(
     dem: &impl Heights,

@@ -3,6 +3,28 @@
 use super::bounds::ParamError;
 
 /// Geometry and drive of the rover. Angles in radians, SI units.
+///
+/// ```
+/// use slipnav::model::RoverParams;
+///
+/// let rover = RoverParams {
+///     mass_kg: 38.5,
+///     wheel_count: 4,
+///     wheel_radius_m: 0.09,
+///     l_front_m: 0.2,
+///     l_rear_m: 0.2,
+///     track_m: 0.4,
+///     body_height_m: 0.15,
+///     wheel_angular_velocity_rad_s: 10f64.to_radians(),
+///     gravity_m_s2: 9.81,
+/// };
+/// assert_eq!(rover.checked(), Ok(rover));
+/// assert_eq!(rover.wheelbase_m(), 0.4);
+/// let e = RoverParams { mass_kg: 0.0, ..rover }.checked().unwrap_err();
+/// assert_eq!(e.to_string(), "rover.mass_kg must be in (0, 10000], got 0");
+/// let e = RoverParams { l_front_m: 0.0, l_rear_m: 0.0, ..rover }.checked().unwrap_err();
+/// assert_eq!(e.to_string(), "rover.l_front_m plus l_rear_m must be > 0");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RoverParams {
     /// Mass `m`, kg.

@@ -65,6 +65,25 @@ fn bracketed(
 
 /// `s*(theta, sdot)`: the quasi-static slip of `curves` at `pitch_rad` and
 /// slip rate `slip_rate_per_s` (1/s), a ratio in the curves' clamp.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::sand::{imposed_rate_per_s, quasi_static_slip, quasi_static_spread, steady_slip};
+///
+/// let t = Profile::builtin()?.traversability;
+/// let (curves, rover) = (t.curves(), t.rover());
+/// let pitch = -5f64.to_radians();
+/// // The steady slip is the quasi-static slip at rate 0, a ratio in [0, 1].
+/// let s0 = steady_slip(curves, rover, pitch);
+/// assert_eq!(quasi_static_slip(curves, rover, pitch, 0.0), s0);
+/// assert!((0.0..=1.0).contains(&s0));
+/// // Beyond the fastest curve the end curve stands: no spread.
+/// assert_eq!(quasi_static_spread(curves, rover, pitch, 5.0), 0.0);
+/// // Steady slip from 0.1 to 0.2 over 0.5 m at 0.1 m/s: 0.02 /s.
+/// assert!((imposed_rate_per_s(0.1, 0.2, 0.5, 0.1) - 0.02).abs() < 1e-15);
+/// assert_eq!(imposed_rate_per_s(0.1, 0.2, 0.0, 0.1), 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn quasi_static_slip(
     curves: &CurveSet,
     rover: &RoverParams,

@@ -2,6 +2,16 @@
 
 /// Slip ratio (eq. 1): `1 - v/(r w)` while driving (`v <= r w`), else
 /// `r w / v - 1` (skid). Zero when both speeds are zero.
+///
+/// ```
+/// use slipnav::model::slip::{slip_rate_per_s, slip_ratio};
+///
+/// // Rim speed 0.1 m/s, body speed 0.09 m/s: 10 % slip.
+/// assert!((slip_ratio(0.09, 0.1, 1.0) - 0.1).abs() < 1e-12);
+/// assert_eq!(slip_ratio(0.0, 0.1, 0.0), 0.0);
+/// // From 10 % to 20 % in half a second: 0.2 /s.
+/// assert!((slip_rate_per_s(0.1, 0.2, 0.5) - 0.2).abs() < 1e-12);
+/// ```
 pub fn slip_ratio(v_x_m_s: f64, wheel_radius_m: f64, wheel_angular_velocity_rad_s: f64) -> f64 {
     let rim = wheel_radius_m * wheel_angular_velocity_rad_s;
     if v_x_m_s <= rim {

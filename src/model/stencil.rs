@@ -109,6 +109,28 @@ struct HeadingStencil {
 
 /// The wheel-height stencils of one rover on cells of one size, for each
 /// heading given at construction, and the constants of the error bound.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::{Heights, PoseStencil, pose_facing};
+/// use slipnav::terrain::Dem;
+///
+/// let rover = *Profile::builtin()?.traversability.rover();
+/// let (rows, cols, res) = (24, 24, 0.05);
+/// let z: Vec<f32> = (0..rows * cols).map(|i| (0.02 * (i % cols) as f64 + 0.01 * (i / cols) as f64) as f32).collect();
+/// let dem = Dem::new(rows, cols, res, z)?;
+/// let headings = [(0.0, 1.0), (1.0, 0.0)];
+/// let stencil = PoseStencil::new(&rover, res, &headings);
+/// let view = dem.grid_view().unwrap();
+/// for (k, &sin_cos) in headings.iter().enumerate() {
+///     let reference = pose_facing(&dem, &rover, 12, 12, sin_cos).unwrap();
+///     let est = stencil.estimate(&view, 12, 12, k).unwrap();
+///     // Within the stated bound of the reference.
+///     assert!((est.pose.pitch_rad - reference.pitch_rad).abs() <= f64::from(est.pitch_err_rad));
+///     assert!((est.pose.roll_rad - reference.roll_rad).abs() <= f64::from(est.roll_err_rad));
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseStencil {
     headings: Vec<HeadingStencil>,

@@ -36,6 +36,21 @@ impl TractionAtPitch {
 
 /// Traction force on one wheel, newtons, for curve slip rate `slip_rate_per_s`
 /// at pitch `pitch_rad` (negative when ascending).
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::traction::{TractionAtPitch, per_wheel_traction_force_n};
+///
+/// let rover = *Profile::builtin()?.traversability.rover();
+/// // Level ground at no slip rate: no force.
+/// assert_eq!(per_wheel_traction_force_n(&rover, 0.0, 0.0), 0.0);
+/// // Ascending (negative pitch) pushes the wheel forward: F = -m g sin(theta) / n_w.
+/// let up = per_wheel_traction_force_n(&rover, 0.0, -0.1);
+/// let by_hand = -rover.mass_kg * rover.gravity_m_s2 * (-0.1f64).sin() / 4.0;
+/// assert!((up - by_hand).abs() < 1e-12);
+/// assert_eq!(TractionAtPitch::new(&rover, -0.1).force_n(0.0), up);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[inline]
 pub fn per_wheel_traction_force_n(rover: &RoverParams, slip_rate_per_s: f64, pitch_rad: f64) -> f64 {
     TractionAtPitch::new(rover, pitch_rad).force_n(slip_rate_per_s)

@@ -43,6 +43,24 @@ pub fn climb_not_decreasing(pitch_from_rad: Option<f64>, pitch_to_rad: f64) -> b
 /// Edge cost from the destination pose, its slip, its turn exposure `J_j`
 /// and the steady slip's change along it `|s0(theta_j) - s0(theta_i)|`;
 /// `None` beyond the limits.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::{CostModel, Pose, edge_cost};
+///
+/// let cost = *Profile::builtin()?.traversability.cost();
+/// let level = Pose { roll_rad: 0.0, pitch_rad: 0.0 };
+/// // On level ground without slip an edge costs w_d per metre.
+/// let c = edge_cost(CostModel::Proposed, &cost, 0.5, level, 0.0, 0.0, 0.0).unwrap();
+/// assert!((c - 0.5 * cost.w_distance).abs() < 1e-15);
+/// // Slip adds W_s g(s) / N_s per metre.
+/// let slipping = edge_cost(CostModel::Proposed, &cost, 0.5, level, 0.2, 0.0, 0.0).unwrap();
+/// assert!(slipping > c);
+/// // Beyond the roll limit the edge does not exist.
+/// let tilted = Pose { roll_rad: cost.max_roll_rad * 1.01, pitch_rad: 0.0 };
+/// assert_eq!(edge_cost(CostModel::Classical, &cost, 0.5, tilted, 0.0, 0.0, 0.0), None);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[inline]
 pub fn edge_cost(
     model: CostModel,

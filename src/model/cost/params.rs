@@ -9,6 +9,21 @@ use crate::model::curve::CurveMode;
 use crate::model::pose::Pose;
 
 /// Cost weights, normalisers and limits. Angles in radians.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::{CostParams, SlipPrediction};
+///
+/// let cost = *Profile::builtin()?.traversability.cost();
+/// assert_eq!(cost.checked(), Ok(cost));
+/// // The paper's cost: N_s = 1, the curves' mean, no turn, rate or risk term.
+/// let paper = cost.with_paper_options();
+/// assert_eq!((paper.n_slip, paper.slip_prediction), (1.0, SlipPrediction::Curves));
+/// // The turn term needs a pitch that the sand's records do not carry.
+/// let sand = CostParams { slip_prediction: SlipPrediction::Sand, turn_weight: 1.0, ..cost };
+/// assert_eq!(sand.checked().unwrap_err().name(), "cost.turn_weight");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CostParams {
     /// `w_d`, the cost per metre of distance (makes the heuristic admissible).

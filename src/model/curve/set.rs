@@ -95,6 +95,23 @@ pub struct CurveSet {
 
 impl CurveSet {
     /// Validates a set for use in `mode`.
+    ///
+    /// ```
+    /// use slipnav::model::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit};
+    ///
+    /// let curve = |rate: f64| Curve::new(rate, CurveModel::Polynomial, &[10.0], OutputUnit::Percent, [0.0, 1.0]);
+    /// let set = CurveSet::new(vec![curve(0.02)?, curve(-0.01)?], CurveMode::Signed)?;
+    /// // Climbing takes the positive-rate curves, descending the negative ones.
+    /// assert_eq!(set.applicable(CurveMode::Signed, true), [0]);
+    /// assert_eq!(set.applicable(CurveMode::Signed, false), [1]);
+    /// assert_eq!(set.by_rate(), [1, 0]);
+    /// assert_eq!(CurveSet::new(vec![], CurveMode::All), Err(CurveError::Empty));
+    /// assert_eq!(
+    ///     CurveSet::new(vec![curve(0.02)?], CurveMode::Signed),
+    ///     Err(CurveError::MissingSign("negative"))
+    /// );
+    /// # Ok::<(), CurveError>(())
+    /// ```
     pub fn new(curves: Vec<Curve>, mode: CurveMode) -> Result<Self, CurveError> {
         if curves.is_empty() {
             return Err(CurveError::Empty);
