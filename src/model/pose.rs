@@ -3,7 +3,7 @@
 //! negative when ascending (front higher), as in the paper.
 
 use super::rover::RoverParams;
-use crate::terrain::Dem;
+use crate::terrain::{Dem, bilinear_blend};
 
 /// Elevations a pose can be evaluated on: the whole DEM, or a copy of a
 /// window of it ([`HeightRegion`], for a worker thread). Coordinates are
@@ -58,7 +58,7 @@ pub trait Heights {
             self.elevation(r0 + 1, c0)?,
             self.elevation(r0 + 1, c0 + 1)?,
         ];
-        blend(u - c0 as f64, v - r0 as f64, corners)
+        bilinear_blend(u - c0 as f64, v - r0 as f64, corners)
     }
 }
 
@@ -80,15 +80,6 @@ pub struct GridView<'a> {
     pub map_rows: usize,
     /// Columns of the whole map.
     pub map_cols: usize,
-}
-
-/// The bilinear blend of 4 corner heights `[z00, z01, z10, z11]` at
-/// fractions `fu`, `fv`; `None` when the result is not finite (no data).
-#[inline]
-fn blend(fu: f64, fv: f64, [z00, z01, z10, z11]: [f32; 4]) -> Option<f64> {
-    let (z00, z01, z10, z11) = (f64::from(z00), f64::from(z01), f64::from(z10), f64::from(z11));
-    let z = (z00 * (1.0 - fu) + z01 * fu) * (1.0 - fv) + (z10 * (1.0 - fu) + z11 * fu) * fv;
-    z.is_finite().then_some(z)
 }
 
 impl Heights for Dem {
@@ -250,7 +241,7 @@ impl Heights for HeightRegion {
             *self.z.get(i + w)?,
             *self.z.get(i + w + 1)?,
         ];
-        blend(u - c0 as f64, v - r0 as f64, corners)
+        bilinear_blend(u - c0 as f64, v - r0 as f64, corners)
     }
 }
 

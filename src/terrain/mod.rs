@@ -264,13 +264,30 @@ impl Dem {
         let fu = u - c0 as f64;
         let fv = v - r0 as f64;
         let i = self.index(r0, c0);
-        let z00 = f64::from(*self.elevations_m.get(i)?);
-        let z01 = f64::from(*self.elevations_m.get(i + 1)?);
-        let z10 = f64::from(*self.elevations_m.get(i + self.cols)?);
-        let z11 = f64::from(*self.elevations_m.get(i + self.cols + 1)?);
-        let z = (z00 * (1.0 - fu) + z01 * fu) * (1.0 - fv) + (z10 * (1.0 - fu) + z11 * fu) * fv;
-        z.is_finite().then_some(z)
+        let z00 = *self.elevations_m.get(i)?;
+        let z01 = *self.elevations_m.get(i + 1)?;
+        let z10 = *self.elevations_m.get(i + self.cols)?;
+        let z11 = *self.elevations_m.get(i + self.cols + 1)?;
+        bilinear_blend(fu, fv, [z00, z01, z10, z11])
     }
+}
+
+/// The bilinear blend of a cell's four corners `[z00, z01, z10, z11]`
+/// (row-major: `z01` is one column on, `z10` one row on) at fractions
+/// `fu` along the row and `fv` down the column; `None` where a corner is
+/// no-data. The one formula every height lookup uses.
+///
+/// ```
+/// use slipnav::terrain::bilinear_blend;
+///
+/// assert_eq!(bilinear_blend(0.5, 0.5, [0.0, 1.0, 2.0, 3.0]), Some(1.5));
+/// assert_eq!(bilinear_blend(0.0, 0.0, [f32::NAN, 1.0, 2.0, 3.0]), None);
+/// ```
+#[inline]
+pub fn bilinear_blend(fu: f64, fv: f64, [z00, z01, z10, z11]: [f32; 4]) -> Option<f64> {
+    let (z00, z01, z10, z11) = (f64::from(z00), f64::from(z01), f64::from(z10), f64::from(z11));
+    let z = (z00 * (1.0 - fu) + z01 * fu) * (1.0 - fv) + (z10 * (1.0 - fu) + z11 * fu) * fv;
+    z.is_finite().then_some(z)
 }
 
 #[cfg(test)]
