@@ -40,13 +40,22 @@
 //! - the expansion bound reached: the last valid path stays, flagged
 //!   `PLAN_BUDGET_EXHAUSTED`.
 
+mod checks;
+mod decide;
+mod estimate;
 mod input;
+mod map;
+mod mission;
 mod options;
+mod output;
 mod planner_core;
+mod rejection;
+mod seq;
 
 pub use input::{PlanOutput, PlannerInput, Unplannable};
 pub use options::{FaultRules, PlannerOptions, options_text, parse_options_text};
 pub use planner_core::PlannerCore;
+pub use rejection::Rejection;
 
 #[cfg(test)]
 mod tests;
