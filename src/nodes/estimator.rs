@@ -10,7 +10,7 @@
 //! while it stands, so zero wheel speed from a peer is a fault.
 
 use super::health::HealthReporter;
-use super::ipc::{ESTIMATE_QOS, Endpoint, Receiver, Sender, WHEELS_QOS, monotonic_ns};
+use super::ipc::{drain, ESTIMATE_QOS, Endpoint, Receiver, Sender, WHEELS_QOS, monotonic_ns};
 use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::estimate::{EstimatorConfig, SlipEstimator};
 use crate::model::{CurveSet, RoverParams};
@@ -60,17 +60,16 @@ pub fn run(options: &EstimatorOptions, run: &RoleRun<'_>) -> Result<(), RoleErro
         }
         let woke_ns = monotonic_ns();
         let _ = wheels.events();
-        for _ in 0..4 * WHEELS_QOS.buffer {
-            let Some(message) = wheels.receive()? else { break };
+        drain(&wheels, 4 * WHEELS_QOS.buffer, |(_, message)| {
             health.messages_in += 1;
             record_or_stop(&mut recorder, "estimator", &Frame::WheelsIn(message));
             if message.stamp.version != WIRE_VERSION {
                 rejected[REJECT_WIRE_VERSION] += 1;
-                continue;
+                return Ok(());
             }
             let Some(sample) = sample_of(&message) else {
                 rejected[REJECT_TELEMETRY_INVALID] += 1;
-                continue;
+                return Ok(());
             };
             match estimator.update(&sample) {
                 Ok(estimate) => {
@@ -83,7 +82,8 @@ pub fn run(options: &EstimatorOptions, run: &RoleRun<'_>) -> Result<(), RoleErro
                 }
                 Err(reason) => rejected[reject_reason(reason)] += 1,
             }
-        }
+            Ok(())
+        })?;
         let now = monotonic_ns();
         health.cycle(now.saturating_sub(woke_ns));
         health.beat_if_due(now, mode, &rejected)?;

@@ -3,7 +3,7 @@
 //! longest work cycle, and the cycles that overran its deadline
 //! (ARCHITECTURE.md, "Services").
 
-use super::ipc::{Endpoint, HEALTH_QOS, Ipc, IpcError, Receiver, Sender};
+use super::ipc::{drain, Endpoint, HEALTH_QOS, Ipc, IpcError, Receiver, Sender};
 use iceoryx2::prelude::Node;
 use slipnav_interfaces::{
     Heartbeat, MAX_REJECT_REASONS, NO_SIM_TIME, ROLE_ESTIMATOR, ROLE_LAUNCHER, ROLE_MAP_PRODUCER,
@@ -186,10 +186,10 @@ pub fn watch(
         let now = super::ipc::monotonic_ns();
         for ((_, receiver), (_, slot)) in receivers.iter().zip(view.iter_mut()) {
             let _ = receiver.events();
-            for _ in 0..4 * HEALTH_QOS.buffer {
-                let Some(beat) = receiver.receive()? else { break };
+            drain(receiver, 4 * HEALTH_QOS.buffer, |(_, beat)| {
                 *slot = Some((beat, now));
-            }
+                Ok(())
+            })?;
         }
         if now >= next_ns {
             show(&view, now);
@@ -212,5 +212,12 @@ mod tests {
         assert_eq!(reject_name(REJECT_SEQ_GAP), "seq_gap");
         assert_eq!(reject_name(REJECT_FROZEN), "frozen");
         assert_eq!(reject_name(99), "unknown");
+    }
+
+    #[test]
+    fn the_planner_core_s_rejections_carry_the_names_heartbeats_print() {
+        for reason in crate::system::planner::Rejection::ALL {
+            assert_eq!(reject_name(reason.code()), reason.name(), "{reason:?}");
+        }
     }
 }

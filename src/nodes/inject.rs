@@ -6,7 +6,7 @@
 //! by the pid in its heartbeat.
 
 use super::health::{HEARTBEAT_PERIOD_NS, open_health_receiver};
-use super::ipc::{
+use super::ipc::{drain, 
     ESTIMATE_QOS, Endpoint, IpcError, MAP_QOS, Receiver, Sender, SliceReceiver, SliceSender, WHEELS_QOS,
     init_logging, monotonic_ns,
 };
@@ -139,16 +139,12 @@ fn current_map(
         }
         let _ = maps.events();
         let mut full = None;
-        for _ in 0..4 * MAP_QOS.buffer {
-            let taken = maps.receive_with(|h, data| {
+        drain(&maps, 4 * MAP_QOS.buffer, |(_, h, data)| {
                 if h.kind == MAP_KIND_FULL {
                     full = Some((*h, data.to_vec()));
                 }
-            })?;
-            if !taken {
-                break;
-            }
-        }
+            Ok(())
+        })?;
         if let Some(map) = full {
             return Ok(map);
         }

@@ -22,7 +22,7 @@
 //! `PLAN_NO_PATH` for longer than [`LaunchOptions::no_path_timeout`] ends
 //! the run too: the rover would hold for ever.
 
-use super::ipc::{
+use super::ipc::{drain, 
     ESTIMATE_QOS, Endpoint, GOAL_QOS, HEALTH_QOS, IpcError, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender,
     SliceReceiver, WHEELS_QOS, init_logging, monotonic_ns,
 };
@@ -359,13 +359,11 @@ fn watch(
             last_goal_ns = now;
         }
         let _ = (plans.events(), maps.events(), states.events(), estimates.events());
-        for _ in 0..4 * MAP_QOS.buffer {
-            if !maps.receive_with(|header, _| record.maps_seen.push((header.stamp.seq, header.kind)))? {
-                break;
-            }
-        }
-        for _ in 0..4 * PLAN_QOS.buffer {
-            let taken = plans.receive_with_origin(|origin, header, waypoints| {
+        drain(maps, 4 * MAP_QOS.buffer, |(_, header, _)| {
+            record.maps_seen.push((header.stamp.seq, header.kind));
+            Ok(())
+        })?;
+        drain(plans, 4 * PLAN_QOS.buffer, |(origin, header, waypoints)| {
                 record.plans_seen += 1;
                 if header.status & PLAN_WAITING == 0 {
                     if origin != planner_origin {
@@ -425,23 +423,18 @@ fn watch(
                         record.curve_changes.push(track_point(&state, planner_curve));
                     }
                 }
-            })?;
-            if !taken {
-                break;
-            }
-        }
-        for _ in 0..4 * ESTIMATE_QOS.buffer {
-            let Some(estimate) = estimates.receive()? else {
-                break;
-            };
+            Ok(())
+        })?;
+        drain(estimates, 4 * ESTIMATE_QOS.buffer, |(_, estimate)| {
             record.curve_switches = record.curve_switches.max(estimate.curve_switches);
-        }
-        for _ in 0..4 * STATE_QOS.buffer {
-            let Some(state) = states.receive()? else { break };
+            Ok(())
+        })?;
+        drain(states, 4 * STATE_QOS.buffer, |(_, state)| {
             record.holding_states += u64::from(state.status == ROVER_HOLDING);
             record.note_track(&state, planner_curve);
             last_state = Some(state);
-        }
+            Ok(())
+        })?;
         if let Some(state) = last_state {
             record.distance_m = state.odometer_m;
             record.duration_s = state.stamp.sim_time_s;
@@ -474,14 +467,14 @@ fn watch(
         }
         for (i, (receiver, tally)) in health.iter().zip(tallies.iter_mut()).enumerate() {
             let _ = receiver.events();
-            for _ in 0..4 * HEALTH_QOS.buffer {
-                let Some(beat) = receiver.receive()? else { break };
+            drain(receiver, 4 * HEALTH_QOS.buffer, |(_, beat)| {
                 tally.note(&beat);
                 let at = beat.stamp.monotonic_ns;
                 let gap = at.saturating_sub(last_beat_ns[i]) as f64 * 1e-9;
                 record.silence_max_s[i] = record.silence_max_s[i].max(gap);
                 last_beat_ns[i] = last_beat_ns[i].max(at);
-            }
+                Ok(())
+            })?;
             let silent = now.saturating_sub(last_beat_ns[i]) as f64 * 1e-9;
             record.silence_max_s[i] = record.silence_max_s[i].max(silent);
         }

@@ -15,7 +15,7 @@
 //! size and checksum); one of another terrain is started afresh.
 
 use super::health::HealthReporter;
-use super::ipc::{Endpoint, IpcError, MAP_QOS, Receiver, STATE_QOS, SliceSender, monotonic_ns};
+use super::ipc::{drain, Endpoint, IpcError, MAP_QOS, Receiver, STATE_QOS, SliceSender, monotonic_ns};
 use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::system::producer::{MapProducerCore, MapRect, RevealRule};
 use crate::system::recording::{Frame, Recorder, record_or_stop};
@@ -202,16 +202,16 @@ pub fn run(options: &MapProducerOptions, truth: Dem, run: &RoleRun<'_>) -> Resul
         }
         let _ = states.events();
         let mut newest: Option<RoverState> = None;
-        for _ in 0..4 * STATE_QOS.buffer {
-            let Some(state) = states.receive()? else { break };
+        drain(&states, 4 * STATE_QOS.buffer, |(_, state)| {
             health.messages_in += 1;
             record_or_stop(&mut recorder, "map-producer", &Frame::StateIn(state));
             if state.stamp.version != WIRE_VERSION {
                 rejected[REJECT_WIRE_VERSION] += 1;
-                continue;
+                return Ok(());
             }
             newest = Some(state);
-        }
+            Ok(())
+        })?;
         if let Some(state) = newest
             && let Some(rect) = world.on_rover([state.x_m, state.y_m], state.heading_rad)
         {

@@ -6,7 +6,7 @@
 //! the services and the flight recorder writes the same inputs.
 
 use super::health::HealthReporter;
-use super::ipc::{
+use super::ipc::{drain, 
     ESTIMATE_QOS, Endpoint, GOAL_QOS, IpcError, MAP_QOS, PLAN_INITIAL_WAYPOINTS, PLAN_QOS, Receiver,
     STATE_QOS, SliceReceiver, SliceSender, monotonic_ns,
 };
@@ -89,8 +89,7 @@ pub fn run(options: &PlannerOptions, endpoint: &Endpoint, run: &RoleRun<'_>) -> 
             }
         }
         // Every map message in order (bounded by the subscriber's buffer).
-        for _ in 0..4 * MAP_QOS.buffer {
-            let taken = maps.receive_with_origin(|origin, header, data| {
+        health.messages_in += drain(&maps, 4 * MAP_QOS.buffer, |(origin, header, data)| {
                 // Of the wait from publication to take-in, only the time the
                 // planner sat idle (between its last work and this wake-up)
                 // is IPC and wake-up; the rest it was busy: queueing.
@@ -105,12 +104,8 @@ pub fn run(options: &PlannerOptions, endpoint: &Endpoint, run: &RoleRun<'_>) -> 
                     queued_ns: taken_ns.saturating_sub(stamp).saturating_sub(idle),
                 };
                 let _ = feed(&mut core, map, &mut recorder);
-            })?;
-            health.messages_in += u64::from(taken);
-            if !taken {
-                break;
-            }
-        }
+            Ok(())
+        })? as u64;
         if let Some(reason) = core.take_unplannable() {
             eprintln!("slipnav planner: cannot plan on the map: {}", reason.0);
         }
@@ -128,21 +123,16 @@ pub fn run(options: &PlannerOptions, endpoint: &Endpoint, run: &RoleRun<'_>) -> 
                 &mut recorder,
             );
         }
-        for _ in 0..4 * ESTIMATE_QOS.buffer {
-            let Some((origin, estimate)) = estimates.receive_with_origin()? else {
-                break;
-            };
+        drain(&estimates, 4 * ESTIMATE_QOS.buffer, |(origin, estimate)| {
             let input = PlannerInput::Estimate {
                 origin,
                 estimate,
                 received_ns: monotonic_ns(),
             };
             let _ = feed(&mut core, input, &mut recorder);
-        }
-        for _ in 0..4 * GOAL_QOS.buffer {
-            let Some((origin, goal)) = goals.receive_with_origin()? else {
-                break;
-            };
+            Ok(())
+        })?;
+        drain(&goals, 4 * GOAL_QOS.buffer, |(origin, goal)| {
             // Taken in now: the wake-up's time may lie before a full build
             // that a goal published meanwhile would look "in the future" to.
             let input = PlannerInput::Goal {
@@ -151,7 +141,8 @@ pub fn run(options: &PlannerOptions, endpoint: &Endpoint, run: &RoleRun<'_>) -> 
                 received_ns: monotonic_ns(),
             };
             let _ = feed(&mut core, input, &mut recorder);
-        }
+            Ok(())
+        })?;
         let decide_ns = monotonic_ns();
         if let Ok(Some(mut output)) = feed(
             &mut core,
@@ -188,11 +179,9 @@ pub(super) fn newest<T: std::fmt::Debug + iceoryx2::prelude::ZeroCopySend + Copy
     receiver: &Receiver<T>,
 ) -> Result<Option<T>, IpcError> {
     let mut last = None;
-    for _ in 0..256 {
-        match receiver.receive()? {
-            Some(message) => last = Some(message),
-            None => break,
-        }
-    }
+    drain(receiver, 256, |(_, message)| {
+        last = Some(message);
+        Ok(())
+    })?;
     Ok(last)
 }

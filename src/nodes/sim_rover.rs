@@ -20,7 +20,7 @@
 //! of another terrain is ignored.
 
 use super::health::HealthReporter;
-use super::ipc::{Endpoint, PLAN_QOS, STATE_QOS, Sender, SliceReceiver, WHEELS_QOS, monotonic_ns};
+use super::ipc::{drain, Endpoint, PLAN_QOS, STATE_QOS, Sender, SliceReceiver, WHEELS_QOS, monotonic_ns};
 use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::model::{CurveSet, RoverParams};
 use crate::sim::{RoverStatus, SimConfig, SimRover, WheelReading};
@@ -129,8 +129,7 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
             break;
         }
         let _ = plans.events();
-        for _ in 0..4 * PLAN_QOS.buffer {
-            let taken = plans.receive_with_origin(|origin, header, waypoints| {
+        drain(&plans, 4 * PLAN_QOS.buffer, |(origin, header, waypoints)| {
                 health.messages_in += 1;
                 let frame = Frame::PlanIn {
                     header: *header,
@@ -139,12 +138,12 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
                 record_or_stop(&mut recorder, "sim-rover", &frame);
                 if header.stamp.version != WIRE_VERSION {
                     rejected[REJECT_WIRE_VERSION] += 1;
-                    return;
+                    return Ok(());
                 }
                 // A restarted planner is a new publisher and counts from 1 again.
                 if origin == plan_origin && header.stamp.seq <= plan_seq {
                     rejected[REJECT_SEQ_REGRESSION] += 1;
-                    return;
+                    return Ok(());
                 }
                 plan_origin = origin;
                 plan_seq = header.stamp.seq;
@@ -157,14 +156,11 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
                     .any(|w| !(w.x_m.is_finite() && w.y_m.is_finite()))
                 {
                     rejected[REJECT_MAP_NON_FINITE] += 1;
-                    return;
+                    return Ok(());
                 }
                 follower.take(&mut sim, header, waypoints);
-            })?;
-            if !taken {
-                break;
-            }
-        }
+            Ok(())
+        })?;
         let now = monotonic_ns();
         health.beat_if_due(now, status_code(sim.status()), &rejected)?;
         if sim.status() == RoverStatus::Waiting {
