@@ -12,7 +12,7 @@ use slipnav::model::CostModel;
 use slipnav::nodes::ipc::Endpoint;
 use slipnav::nodes::{RoleError, RoleRun, RunUntil, estimator, map_producer, planner, sim_rover};
 use slipnav::sim::SimConfig;
-use slipnav::system::planner::{FaultRules, PlannerOptions};
+use slipnav::system::planner::{FaultRules, MAX_DEADLINE_S, PlannerOptions};
 use slipnav::system::producer::RevealRule;
 use slipnav::system::recording::RecordOptions;
 use std::path::{Path, PathBuf};
@@ -123,33 +123,17 @@ pub struct RuleArgs {
 impl RuleArgs {
     pub fn rules(&self) -> Result<FaultRules, String> {
         let seconds = |name: &str, s: f64| {
-            if s.is_finite() && s > 0.0 && s <= 3600.0 {
+            if s.is_finite() && s > 0.0 && s <= MAX_DEADLINE_S {
                 Ok((s * 1e9) as u64)
             } else {
                 Err(format!(
-                    "--{name} must be a positive number of seconds up to 3600, got {s}"
+                    "--{name} must be a positive number of seconds up to {MAX_DEADLINE_S}, got {s}"
                 ))
             }
         };
         let map_deadline_ns = seconds("map-deadline-s", self.map_deadline_s)?;
         let estimate_deadline_ns = seconds("estimate-deadline-s", self.estimate_deadline_s)?;
-        seconds("mismatch-duration-s", self.mismatch_duration_s)?;
-        if !(self.mismatch_residual.is_finite()
-            && self.mismatch_residual > 0.0
-            && self.mismatch_residual <= 1.0)
-        {
-            return Err(format!(
-                "--mismatch-residual must be in (0, 1], got {}",
-                self.mismatch_residual
-            ));
-        }
-        if !(self.mismatch_risk_std.is_finite() && (0.0..=10.0).contains(&self.mismatch_risk_std)) {
-            return Err(format!(
-                "--mismatch-risk-std must be in [0, 10], got {}",
-                self.mismatch_risk_std
-            ));
-        }
-        Ok(FaultRules {
+        FaultRules {
             map_deadline_ns,
             estimate_deadline_ns,
             republish_ns: (map_deadline_ns / 4).max(10_000_000),
@@ -157,6 +141,16 @@ impl RuleArgs {
             mismatch_duration_s: self.mismatch_duration_s,
             mismatch_risk_std: self.mismatch_risk_std,
             ..FaultRules::DEFAULT
+        }
+        .checked()
+        .map_err(|e| match e.field {
+            "mismatch_duration_s" => format!(
+                "--mismatch-duration-s must be a positive number of seconds up to {MAX_DEADLINE_S}, got {}",
+                self.mismatch_duration_s
+            ),
+            "mismatch_residual" => format!("--mismatch-residual must be in {}, got {}", e.bound, self.mismatch_residual),
+            "mismatch_risk_std" => format!("--mismatch-risk-std must be in {}, got {}", e.bound, self.mismatch_risk_std),
+            _ => e.to_string(),
         })
     }
 }

@@ -35,7 +35,8 @@ pub enum Frame<'a> {
         role: Cow<'a, str>,
         /// The resolved profile as TOML.
         profile_toml: Cow<'a, str>,
-        /// Role options as `key=value` lines (cost model, mission, rules).
+        /// Role options as TOML (the planner's `RecordedOptions`: cost
+        /// model, mission, rules; empty for the other roles).
         options: Cow<'a, str>,
     },
     /// An input to the planner core, in the order the core took it.

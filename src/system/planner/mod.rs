@@ -49,11 +49,16 @@ mod mission;
 mod options;
 mod output;
 mod planner_core;
+mod recorded;
 mod rejection;
 mod seq;
 
 pub use input::{PlanOutput, PlannerInput, Unplannable};
-pub use options::{FaultRules, PlannerOptions, options_text, parse_options_text};
+pub use options::{
+    DEADLINE_NS, FaultRules, FaultRulesError, MAX_DEADLINE_S, MISMATCH_DURATION_S, MISMATCH_RESIDUAL, MISMATCH_RISK_STD,
+    PlannerOptions,
+};
+pub use recorded::{RecordedOptions, options_text, parse_options_text};
 pub use planner_core::PlannerCore;
 pub use rejection::Rejection;
 

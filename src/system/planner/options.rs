@@ -1,13 +1,16 @@
-//! How the planner plans: the cost model and mission of a run, the rules
-//! of the degraded modes, and the options as a recording's start frame
-//! holds them.
+//! How the planner plans: the cost model and mission of a run, and the
+//! rules of the degraded modes with the bounds [`FaultRules::checked`]
+//! holds them to.
 
 use crate::model::{CostModel, Traversability};
 use crate::plan::budget::PlannerConfig;
+use crate::model::bounds::{RISK_STD, Range};
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
 
 /// The rules of the degraded modes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FaultRules {
     /// No map message and no producer heartbeat for this long: the map is stale.
     pub map_deadline_ns: u64,
@@ -45,6 +48,65 @@ impl FaultRules {
         mismatch_risk_std: 1.0,
         goal_max_age_ns: 3_600_000_000_000,
     };
+
+    /// The rules when every field is within its bound ([`DEADLINE_NS`],
+    /// [`MISMATCH_DURATION_S`], [`MISMATCH_RESIDUAL`],
+    /// [`MISMATCH_RISK_STD`]), else the first field that is not.
+    ///
+    /// ```
+    /// use slipnav::system::planner::{FaultRules, MISMATCH_RISK_STD};
+    ///
+    /// assert_eq!(FaultRules::DEFAULT.checked(), Ok(FaultRules::DEFAULT));
+    /// let risky = FaultRules { mismatch_risk_std: 11.0, ..FaultRules::DEFAULT };
+    /// let refused = risky.checked().unwrap_err();
+    /// assert_eq!(refused.field, "mismatch_risk_std");
+    /// assert_eq!(refused.bound, MISMATCH_RISK_STD);
+    /// assert_eq!(refused.to_string(), "mismatch_risk_std must be in [0, 10], got 11");
+    /// ```
+    pub fn checked(self) -> Result<Self, FaultRulesError> {
+        let check = |field: &'static str, value: f64, bound: Range| {
+            if value.is_finite() && bound.contains(value) {
+                Ok(())
+            } else {
+                Err(FaultRulesError { field, bound, value })
+            }
+        };
+        // Nanoseconds up to the bound are exact in f64.
+        check("map_deadline_ns", self.map_deadline_ns as f64, DEADLINE_NS)?;
+        check("estimate_deadline_ns", self.estimate_deadline_ns as f64, DEADLINE_NS)?;
+        check("republish_ns", self.republish_ns as f64, DEADLINE_NS)?;
+        check("future_tolerance_ns", self.future_tolerance_ns as f64, DEADLINE_NS)?;
+        check("goal_max_age_ns", self.goal_max_age_ns as f64, DEADLINE_NS)?;
+        check("mismatch_duration_s", self.mismatch_duration_s, MISMATCH_DURATION_S)?;
+        check("mismatch_residual", self.mismatch_residual, MISMATCH_RESIDUAL)?;
+        check("mismatch_risk_std", self.mismatch_risk_std, MISMATCH_RISK_STD)?;
+        Ok(self)
+    }
+}
+
+/// The longest deadline, age or period of the rules, seconds (an hour: a
+/// longer one is a unit slip, not a rule).
+pub const MAX_DEADLINE_S: f64 = 3600.0;
+/// The deadlines, ages and periods of [`FaultRules`], nanoseconds (0 makes
+/// every input late at once).
+pub const DEADLINE_NS: Range = Range::closed(0.0, MAX_DEADLINE_S * 1e9);
+/// `mismatch_duration_s`: a positive time up to [`MAX_DEADLINE_S`].
+pub const MISMATCH_DURATION_S: Range = Range::above(0.0, MAX_DEADLINE_S);
+/// `mismatch_residual`: the estimator's residual is a slip, at most 1.
+pub const MISMATCH_RESIDUAL: Range = Range::above(0.0, 1.0);
+/// `mismatch_risk_std`: the profile's bound on `cost.risk-std`.
+pub const MISMATCH_RISK_STD: Range = RISK_STD;
+
+/// A field of [`FaultRules`] outside its bound.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+#[error("{field} must be in {bound}, got {value}")]
+pub struct FaultRulesError {
+    /// The field's name, as in [`FaultRules`].
+    pub field: &'static str,
+    /// The bound it must lie in.
+    pub bound: Range,
+    /// Its value (nanoseconds as a float for the deadlines).
+    pub value: f64,
 }
 
 /// How the planner plans.
@@ -62,72 +124,4 @@ pub struct PlannerOptions {
     pub start_m: [f64; 2],
     /// When inputs count as stale, silent or mismatched, and what follows.
     pub rules: FaultRules,
-}
-
-/// Options as `key=value` lines for the recording's start frame.
-pub fn options_text(options: &PlannerOptions) -> String {
-    let r = &options.rules;
-    format!(
-        "cost={}\ngoal={},{}\nstart={},{}\nmap_deadline_ns={}\nestimate_deadline_ns={}\nrepublish_ns={}\nfuture_tolerance_ns={}\nrejected_estimates_for_degraded={}\nmismatch_residual={}\nmismatch_duration_s={}\nmismatch_risk_std={}\ngoal_max_age_ns={}\n",
-        options.cost_model.name(),
-        options.goal_m[0],
-        options.goal_m[1],
-        options.start_m[0],
-        options.start_m[1],
-        r.map_deadline_ns,
-        r.estimate_deadline_ns,
-        r.republish_ns,
-        r.future_tolerance_ns,
-        r.rejected_estimates_for_degraded,
-        r.mismatch_residual,
-        r.mismatch_duration_s,
-        r.mismatch_risk_std,
-        r.goal_max_age_ns,
-    )
-}
-
-/// The planner options of a recording's start frame (see [`options_text`]).
-pub fn parse_options_text(text: &str) -> Result<(CostModel, [f64; 2], [f64; 2], FaultRules), String> {
-    let mut cost = None;
-    let (mut goal, mut start) = (None, None);
-    let mut rules = FaultRules::DEFAULT;
-    let point = |v: &str| -> Option<[f64; 2]> {
-        let (x, y) = v.split_once(',')?;
-        Some([x.parse().ok()?, y.parse().ok()?])
-    };
-    for line in text.lines().filter(|l| !l.trim().is_empty()) {
-        let (key, value) = line
-            .split_once('=')
-            .ok_or_else(|| format!("options line '{line}' is not key=value"))?;
-        let bad = || format!("options: bad value '{value}' for {key}");
-        let int = || value.parse::<u64>().map_err(|_| bad());
-        let real = || value.parse::<f64>().map_err(|_| bad());
-        match key {
-            "cost" => cost = Some(CostModel::from_name(value).ok_or_else(bad)?),
-            "goal" => goal = Some(point(value).ok_or_else(bad)?),
-            "start" => start = Some(point(value).ok_or_else(bad)?),
-            "map_deadline_ns" => rules.map_deadline_ns = int()?,
-            "estimate_deadline_ns" => rules.estimate_deadline_ns = int()?,
-            "republish_ns" => rules.republish_ns = int()?,
-            "future_tolerance_ns" => rules.future_tolerance_ns = int()?,
-            "rejected_estimates_for_degraded" => {
-                rules.rejected_estimates_for_degraded = u32::try_from(int()?).map_err(|_| bad())?;
-            }
-            "mismatch_residual" => rules.mismatch_residual = real()?,
-            "mismatch_duration_s" => rules.mismatch_duration_s = real()?,
-            "goal_max_age_ns" => rules.goal_max_age_ns = int()?,
-            // The planner refuses a weight beyond the profile's bound, so an
-            // options line carrying one is refused here rather than ignored.
-            "mismatch_risk_std" => {
-                rules.mismatch_risk_std = crate::model::bounds::RISK_STD
-                    .check(real()?)
-                    .map_err(|e| format!("options: mismatch_risk_std {e}"))?;
-            }
-            _ => return Err(format!("options: unknown key '{key}'")),
-        }
-    }
-    match (cost, goal, start) {
-        (Some(cost), Some(goal), Some(start)) => Ok((cost, goal, start, rules)),
-        _ => Err("options: cost, goal and start are required".to_string()),
-    }
 }
