@@ -60,6 +60,32 @@ pub fn wheels_message(reading: &WheelReading, stamp: Stamp) -> WheelTelemetry {
 
 /// How the simulated rover takes plans: the role and the lockstep loop
 /// (`super::lockstep`) share it, so that both obey a plan alike.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::sim::{RoverStatus, SimConfig, SimRover};
+/// use slipnav::system::follower::PlanFollower;
+/// use slipnav::terrain::Dem;
+/// use slipnav_interfaces::{PLAN_NO_PATH, PLAN_VALID, PlanHeader, Waypoint};
+///
+/// let profile = Profile::builtin().unwrap();
+/// let t = &profile.traversability;
+/// let terrain = Dem::flat(20, 20, 0.1, 0.0).unwrap();
+/// let mut sim =
+///     SimRover::new(terrain, *t.rover(), t.curves().clone(), SimConfig::DEFAULT, [0.25, 1.0], 0.0).unwrap();
+/// let mut follower = PlanFollower::default();
+/// let path = [
+///     Waypoint { x_m: 0.25, y_m: 1.0, row: 10, col: 2 },
+///     Waypoint { x_m: 1.55, y_m: 1.0, row: 10, col: 15 },
+/// ];
+/// let valid = PlanHeader { status: PLAN_VALID, waypoint_count: 2, ..PlanHeader::default() };
+/// follower.take(&mut sim, &valid, &path);
+/// assert_eq!(sim.status(), RoverStatus::Driving);
+/// // No path: the rover holds.
+/// let none = PlanHeader { status: PLAN_NO_PATH, ..PlanHeader::default() };
+/// follower.take(&mut sim, &none, &[]);
+/// assert_ne!(sim.status(), RoverStatus::Driving);
+/// ```
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct PlanFollower {
     /// The path being followed was cut at the edge of the observed terrain.

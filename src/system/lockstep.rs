@@ -99,6 +99,43 @@ impl Stamps {
 
 /// Runs one mission in lockstep until the rover arrives, is stuck, or
 /// `max_sim_time_s` passes.
+///
+/// ```no_run
+/// // no_run: a mission takes seconds of planning and simulation.
+/// use slipnav::config::Profile;
+/// use slipnav::estimate::EstimatorConfig;
+/// use slipnav::model::CostModel;
+/// use slipnav::sim::SimConfig;
+/// use slipnav::system::lockstep::{LockstepOptions, run_lockstep};
+/// use slipnav::system::planner::{FaultRules, PlannerOptions};
+/// use slipnav::system::producer::RevealRule;
+/// use slipnav::terrain::Dem;
+///
+/// let profile = Profile::builtin().unwrap();
+/// let t = &profile.traversability;
+/// let run = run_lockstep(&LockstepOptions {
+///     planner: PlannerOptions {
+///         traversability: t.clone(),
+///         cost_model: CostModel::Proposed,
+///         config: profile.planner,
+///         goal_m: [2.5, 1.0],
+///         start_m: [0.5, 1.0],
+///         rules: FaultRules::DEFAULT,
+///     },
+///     reveal: RevealRule::DEFAULT,
+///     estimator: EstimatorConfig::DEFAULT,
+///     terrain: Dem::flat(20, 30, 0.1, 0.0).unwrap(),
+///     true_rover: *t.rover(),
+///     true_curves: t.curves().clone(),
+///     sim: SimConfig::DEFAULT,
+///     heading_rad: 0.0,
+///     max_sim_time_s: 120.0,
+///     no_path_limit_s: 10.0,
+///     max_distance_factor: 5.0,
+/// })
+/// .unwrap();
+/// assert!(run.record.reached_goal);
+/// ```
 pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepError> {
     let planner_options = &options.planner;
     let traversability = &planner_options.traversability;

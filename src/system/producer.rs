@@ -43,6 +43,25 @@ impl RevealRule {
 
 /// The producer's view of the world: the true terrain, what it has
 /// revealed of it over the prior, and where it last revealed.
+///
+/// ```
+/// use slipnav::system::producer::{MapProducerCore, RevealRule};
+/// use slipnav::terrain::Dem;
+/// use slipnav_interfaces::{MAP_KIND_PATCH, map_checksum};
+///
+/// let truth = Dem::flat(40, 40, 0.1, 0.2).unwrap();
+/// let mut producer = MapProducerCore::new(RevealRule::DEFAULT, truth).unwrap();
+/// // The first rover state reveals a patch ahead of it (east, here).
+/// let rect = producer.on_rover([0.5, 2.0], 0.0).expect("a first patch");
+/// let (row0, col0, rows, cols) = rect;
+/// assert!(rows > 0 && cols > 0 && row0 + rows <= 40 && col0 + cols <= 40);
+/// // Standing still reveals nothing new.
+/// assert_eq!(producer.on_rover([0.5, 2.0], 0.0), None);
+/// let header = producer.header(MAP_KIND_PATCH, rect);
+/// let data: Vec<f32> = (0..rows * cols).map(|i| producer.elevation_in(rect, i)).collect();
+/// assert_eq!(header.checksum, map_checksum(&header, data.iter().copied()));
+/// assert!(data.iter().all(|&z| z == 0.2));
+/// ```
 #[derive(Debug)]
 pub struct MapProducerCore {
     rule: RevealRule,

@@ -282,6 +282,22 @@ pub fn ring_files(dir: &Path, role: &str) -> Result<Vec<PathBuf>, RecorderError>
 }
 
 /// Splits recorded bytes into frames; any defect is an error, never a panic.
+///
+/// ```
+/// use slipnav::system::recording::{Frame, Recorder, decode_frames, read_file, ring_files};
+///
+/// let dir = std::env::temp_dir().join(format!("slipnav-doc-decode-{}", std::process::id()));
+/// let mut recorder = Recorder::create(&dir, "planner", 1 << 20, 2, 4096).unwrap();
+/// let start = Frame::Start { role: "planner".into(), profile_toml: "".into(), options: "".into() };
+/// recorder.record(&start).unwrap();
+/// recorder.flush().unwrap();
+/// let bytes = read_file(&ring_files(&dir, "planner").unwrap()[0]).unwrap();
+/// assert_eq!(decode_frames(&bytes, "doc").unwrap(), [start]);
+/// // A cut frame is an error that says where.
+/// let cut = decode_frames(&bytes[..bytes.len() - 1], "doc").unwrap_err();
+/// assert!(cut.to_string().contains("truncated"), "{cut}");
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
 pub fn decode_frames<'a>(bytes: &'a [u8], origin: &str) -> Result<Vec<Frame<'a>>, RecorderError> {
     let mut frames = Vec::new();
     let mut at = 0usize;

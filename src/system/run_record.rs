@@ -6,7 +6,7 @@ use super::producer::MapRect;
 use slipnav_interfaces::RoverState;
 
 /// Distance between two points of the recorded track, metres.
-const TRACK_STEP_M: f64 = 0.02;
+pub const TRACK_STEP_M: f64 = 0.02;
 
 /// One point of the driven track.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -163,6 +163,21 @@ impl RunRecord {
 impl RunRecord {
     /// Adds the rover's position to the track when it drove
     /// [`TRACK_STEP_M`] since the last point; `curve` is the planner's.
+    ///
+    /// ```
+    /// use slipnav::system::run_record::{RunRecord, TRACK_STEP_M};
+    /// use slipnav_interfaces::RoverState;
+    ///
+    /// let mut record = RunRecord::default();
+    /// let at = |odometer_m: f64| RoverState { x_m: odometer_m, odometer_m, ..RoverState::default() };
+    /// record.note_track(&at(0.0), 2); // not moved yet: no point
+    /// record.note_track(&at(2.0 * TRACK_STEP_M), 2); // the first point
+    /// record.note_track(&at(2.5 * TRACK_STEP_M), 2); // too close to it
+    /// record.note_track(&at(4.0 * TRACK_STEP_M), 3);
+    /// let odometers: Vec<f64> = record.track.iter().map(|p| p.odometer_m).collect();
+    /// assert_eq!(odometers, [2.0 * TRACK_STEP_M, 4.0 * TRACK_STEP_M]);
+    /// assert_eq!(record.track[1].curve, 3);
+    /// ```
     pub fn note_track(&mut self, state: &RoverState, curve: i32) {
         let moved = self
             .track

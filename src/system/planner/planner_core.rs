@@ -20,6 +20,53 @@ pub(super) struct Trigger {
 }
 
 /// The planner role without IPC and clock.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::CostModel;
+/// use slipnav::system::planner::{FaultRules, PlannerCore, PlannerInput, PlannerOptions, Rejection};
+/// use slipnav_interfaces::{MAP_KIND_FULL, MapHeader, NO_SIM_TIME, PLAN_VALID, Stamp, map_checksum};
+/// use std::borrow::Cow;
+///
+/// let profile = Profile::builtin().unwrap();
+/// let mut core = PlannerCore::new(&PlannerOptions {
+///     traversability: profile.traversability,
+///     cost_model: CostModel::Proposed,
+///     config: profile.planner,
+///     goal_m: [3.5, 2.5],
+///     start_m: [0.5, 0.5],
+///     rules: FaultRules::DEFAULT,
+/// });
+/// // A flat 30 x 40 map at 0.1 m, stamped when it is taken in.
+/// let now_ns = 5_000_000_000;
+/// let flat = vec![0.0f32; 30 * 40];
+/// let mut header = MapHeader {
+///     stamp: Stamp::new(1, now_ns, NO_SIM_TIME),
+///     kind: MAP_KIND_FULL,
+///     rows: 30,
+///     cols: 40,
+///     map_rows: 30,
+///     map_cols: 40,
+///     resolution_m: 0.1,
+///     ..MapHeader::default()
+/// };
+/// header.checksum = map_checksum(&header, flat.iter().copied());
+/// let map = |header: MapHeader| PlannerInput::Map {
+///     origin: 1,
+///     header,
+///     data: Cow::Borrowed(&flat),
+///     received_ns: now_ns,
+///     queued_ns: 0,
+/// };
+/// assert_eq!(core.step(&map(header)), Ok(None));
+/// let plan = core.step(&PlannerInput::Decide { now_ns }).unwrap().expect("a first plan");
+/// assert_ne!(plan.header.status & PLAN_VALID, 0);
+/// assert!(plan.header.waypoint_count >= 2);
+/// // A corrupted map is refused and counted; nothing changes.
+/// let corrupted = MapHeader { checksum: header.checksum ^ 1, ..header };
+/// assert_eq!(core.step(&map(corrupted)), Err(Rejection::MapChecksum));
+/// assert_eq!(core.rejected()[Rejection::MapChecksum.code()], 1);
+/// ```
 #[derive(Debug)]
 pub struct PlannerCore {
     pub(super) traversability: Traversability,
