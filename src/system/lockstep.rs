@@ -100,8 +100,7 @@ impl Stamps {
 /// Runs one mission in lockstep until the rover arrives, is stuck, or
 /// `max_sim_time_s` passes.
 ///
-/// ```no_run
-/// // no_run: a mission takes seconds of planning and simulation.
+/// ```
 /// use slipnav::config::Profile;
 /// use slipnav::estimate::EstimatorConfig;
 /// use slipnav::model::CostModel;
@@ -118,23 +117,24 @@ impl Stamps {
 ///         traversability: t.clone(),
 ///         cost_model: CostModel::Proposed,
 ///         config: profile.planner,
-///         goal_m: [2.5, 1.0],
-///         start_m: [0.5, 1.0],
+///         goal_m: [2.3, 3.0],
+///         start_m: [1.5, 3.0],
 ///         rules: FaultRules::DEFAULT,
 ///     },
 ///     reveal: RevealRule::DEFAULT,
 ///     estimator: EstimatorConfig::DEFAULT,
-///     terrain: Dem::flat(20, 30, 0.1, 0.0).unwrap(),
+///     terrain: Dem::flat(60, 70, 0.1, 0.0).unwrap(),
 ///     true_rover: *t.rover(),
 ///     true_curves: t.curves().clone(),
 ///     sim: SimConfig::DEFAULT,
 ///     heading_rad: 0.0,
-///     max_sim_time_s: 120.0,
+///     max_sim_time_s: 300.0,
 ///     no_path_limit_s: 10.0,
 ///     max_distance_factor: 5.0,
 /// })
 /// .unwrap();
 /// assert!(run.record.reached_goal);
+/// assert!(!run.wandered && run.record.distance_m > 0.7);
 /// ```
 pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepError> {
     let planner_options = &options.planner;
