@@ -4,6 +4,7 @@
 //! (ARCHITECTURE.md, "Services").
 
 use super::ipc::{drain, Endpoint, HEALTH_QOS, Ipc, IpcError, Receiver, Sender};
+use crate::system::planner::Rejection;
 use iceoryx2::prelude::Node;
 use slipnav_interfaces::{
     Heartbeat, MAX_REJECT_REASONS, NO_SIM_TIME, ROLE_ESTIMATOR, ROLE_LAUNCHER, ROLE_MAP_PRODUCER,
@@ -30,26 +31,27 @@ pub fn role_name(role: u32) -> &'static str {
         .map_or("unknown", |(_, name)| name)
 }
 
-/// Short names of the `REJECT_*` reasons, by index.
+/// Short names of the `REJECT_*` reasons, by index: the planner core's
+/// own ([`Rejection::name`]) and the other roles' reasons.
 pub const REJECT_NAMES: [&str; slipnav_interfaces::MAX_REJECT_REASONS] = [
-    "map_slice_mismatch",
-    "map_patch_outside",
-    "map_dimensions",
-    "map_resolution",
-    "map_non_finite",
-    "map_checksum",
-    "seq_regression",
-    "seq_gap",
-    "stamp_too_old",
-    "stamp_in_future",
-    "wire_version",
+    Rejection::MapSliceMismatch.name(),
+    Rejection::MapPatchOutside.name(),
+    Rejection::MapDimensions.name(),
+    Rejection::MapResolution.name(),
+    Rejection::MapNonFinite.name(),
+    Rejection::MapChecksum.name(),
+    Rejection::SeqRegression.name(),
+    Rejection::SeqGap.name(),
+    Rejection::StampTooOld.name(),
+    Rejection::StampInFuture.name(),
+    Rejection::WireVersion.name(),
     "telemetry_invalid",
-    "estimate_invalid",
-    "goal_invalid",
+    Rejection::EstimateInvalid.name(),
+    Rejection::GoalInvalid.name(),
     "time_backwards",
     "frozen",
-    "goal_outside",
-    "goal_untraversable",
+    Rejection::GoalOutside.name(),
+    Rejection::GoalUntraversable.name(),
     "unused_18",
     "unused_19",
 ];

@@ -25,7 +25,7 @@ use crate::model::{CurveSet, RoverParams};
 use crate::sim::{DriveStats, SimConfig, SimRover};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
-    MAP_KIND_FULL, MAP_KIND_PATCH, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER,
+    MAP_KIND_FULL, MAP_KIND_PATCH, NO_SIM_TIME, PLAN_NO_PATH, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER,
     ROVER_ARRIVED, ROVER_STUCK, Stamp, Waypoint,
 };
 use std::borrow::Cow;
@@ -251,12 +251,7 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
             record.replans = header.replan_count;
             waypoints.clear();
             waypoints.extend((0..header.waypoint_count as usize).map(|i| planner.waypoint(i)));
-            if record.first_plan.is_empty() && header.status & PLAN_VALID != 0 {
-                record.first_plan = waypoints
-                    .iter()
-                    .map(|w| [f64::from(w.x_m), f64::from(w.y_m)])
-                    .collect();
-            }
+            record.note_first_plan(&header, &waypoints);
             follower.take(&mut sim, &header, &waypoints);
             // On the loop's clock: a rover that never got a path has no sim time.
             no_path = if header.status & PLAN_NO_PATH != 0 {

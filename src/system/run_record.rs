@@ -3,7 +3,7 @@
 //! summarise, and the driven track sampled every 2 cm.
 
 use super::producer::MapRect;
-use slipnav_interfaces::RoverState;
+use slipnav_interfaces::{PLAN_VALID, PlanHeader, RoverState, Waypoint};
 
 /// Distance between two points of the recorded track, metres.
 pub const TRACK_STEP_M: f64 = 0.02;
@@ -155,18 +155,25 @@ impl RunRecord {
         }
         kinds
     }
-}
 
-/// A role's stderr: lines are passed on, except its final error line
-/// (`slipnav: error: ...`), which is kept for the launcher to report once.
+    /// Keeps the first valid plan's path (the run's report draws it);
+    /// later plans change nothing.
+    pub fn note_first_plan(&mut self, header: &PlanHeader, waypoints: &[Waypoint]) {
+        if self.first_plan.is_empty() && header.status & PLAN_VALID != 0 {
+            let count = (header.waypoint_count as usize).min(waypoints.len());
+            self.first_plan = waypoints[..count]
+                .iter()
+                .map(|w| [f64::from(w.x_m), f64::from(w.y_m)])
+                .collect();
+        }
+    }
 
-impl RunRecord {
     /// Adds the rover's position to the track when it drove
     /// [`TRACK_STEP_M`] since the last point; `curve` is the planner's.
     ///
     /// ```
     /// use slipnav::system::run_record::{RunRecord, TRACK_STEP_M};
-    /// use slipnav_interfaces::RoverState;
+    /// use slipnav_interfaces::{PLAN_VALID, PlanHeader, RoverState, Waypoint};
     ///
     /// let mut record = RunRecord::default();
     /// let at = |odometer_m: f64| RoverState { x_m: odometer_m, odometer_m, ..RoverState::default() };

@@ -9,8 +9,42 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
 use slipnav_interfaces::{EVENT_RESYNC_REQUEST, EVENT_SENT_SAMPLE, Stamp};
 
+/// The two ends every port holds of its stream's event service: a
+/// notifier to announce (samples, resync requests) and a listener to wake on.
+#[derive(Debug)]
+pub(super) struct EventPorts {
+    notifier: Notifier<Ipc>,
+    listener: Listener<Ipc>,
+}
+
+impl EventPorts {
+    /// Events on the stream since the last call.
+    pub(super) fn events(&self) -> Events {
+        drain_events(&self.listener)
+    }
+
+    /// The listener to attach to a WaitSet.
+    pub(super) fn listener(&self) -> &Listener<Ipc> {
+        &self.listener
+    }
+
+    /// Announces a new sample to the stream's listeners.
+    pub(super) fn sent_sample(&self) {
+        let _ = self
+            .notifier
+            .notify_with_custom_event_id(EventId::new(EVENT_SENT_SAMPLE));
+    }
+
+    /// Asks the stream's publishers to resend their current state.
+    pub(super) fn request_resync(&self) {
+        let _ = self
+            .notifier
+            .notify_with_custom_event_id(EventId::new(EVENT_RESYNC_REQUEST));
+    }
+}
+
 /// The event service paired with stream `name`.
-pub(super) fn event_ports(node: &Node<Ipc>, name: &ServiceName) -> Result<(Notifier<Ipc>, Listener<Ipc>), IpcError> {
+pub(super) fn event_ports(node: &Node<Ipc>, name: &ServiceName) -> Result<EventPorts, IpcError> {
     let open = || {
         node.service_builder(name)
             .event()
@@ -34,7 +68,7 @@ pub(super) fn event_ports(node: &Node<Ipc>, name: &ServiceName) -> Result<(Notif
         .listener_builder()
         .create()
         .map_err(|e| IpcError::new(format!("listener on '{name}'"), e))?;
-    Ok((notifier, listener))
+    Ok(EventPorts { notifier, listener })
 }
 
 /// Events seen on a stream's event service since the last drain.
@@ -47,7 +81,7 @@ pub struct Events {
 }
 
 /// Takes every pending activation of `listener`, noting which events came.
-pub(super) fn drain_events(listener: &Listener<Ipc>) -> Events {
+fn drain_events(listener: &Listener<Ipc>) -> Events {
     let mut events = Events::default();
     let _ = listener.try_wait(|activation| match activation.id.as_value() {
         EVENT_SENT_SAMPLE => events.samples = true,

@@ -3,21 +3,18 @@
 //! WaitSet wakes on, and each a [`Queue`] that [`super::drain`] empties.
 
 use super::drain::Queue;
-use super::ports::{Events, drain_events, event_ports, pubsub_service};
+use super::ports::{EventPorts, Events, event_ports, pubsub_service};
 use super::{Endpoint, Ipc, IpcError, Qos};
 use iceoryx2::port::listener::Listener;
-use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
-use slipnav_interfaces::EVENT_RESYNC_REQUEST;
 use std::fmt::Debug;
 
 /// Subscriber of a fixed-size message, with its listener.
 #[derive(Debug)]
 pub struct Receiver<T: Debug + ZeroCopySend + Copy + 'static> {
     subscriber: Subscriber<Ipc, T, ()>,
-    listener: Listener<Ipc>,
-    notifier: Notifier<Ipc>,
+    ends: EventPorts,
 }
 
 impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
@@ -34,11 +31,10 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
             .subscriber_builder()
             .create()
             .map_err(|e| IpcError::new(format!("subscriber on '{name}'"), e))?;
-        let (notifier, listener) = event_ports(node, &name)?;
+        let ends = event_ports(node, &name)?;
         Ok(Self {
             subscriber,
-            listener,
-            notifier,
+            ends,
         })
     }
 
@@ -62,19 +58,17 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
 
     /// Drains the wake-up events (call before draining the messages).
     pub fn events(&self) -> Events {
-        drain_events(&self.listener)
+        self.ends.events()
     }
 
     /// The listener to attach to a WaitSet, to wake on new messages.
     pub fn listener(&self) -> &Listener<Ipc> {
-        &self.listener
+        self.ends.listener()
     }
 
     /// Asks the publishers to resend their current state.
     pub fn request_resync(&self) {
-        let _ = self
-            .notifier
-            .notify_with_custom_event_id(EventId::new(EVENT_RESYNC_REQUEST));
+        self.ends.request_resync();
     }
 }
 
@@ -85,8 +79,7 @@ pub struct SliceReceiver<
     H: Debug + ZeroCopySend + Copy + Default + 'static,
 > {
     subscriber: Subscriber<Ipc, [E], H>,
-    listener: Listener<Ipc>,
-    notifier: Notifier<Ipc>,
+    ends: EventPorts,
 }
 
 impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + Default + 'static>
@@ -107,11 +100,10 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
             .subscriber_builder()
             .create()
             .map_err(|e| IpcError::new(format!("subscriber on '{name}'"), e))?;
-        let (notifier, listener) = event_ports(node, &name)?;
+        let ends = event_ports(node, &name)?;
         Ok(Self {
             subscriber,
-            listener,
-            notifier,
+            ends,
         })
     }
 
@@ -135,19 +127,17 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
 
     /// Drains the wake-up events (call before draining the samples).
     pub fn events(&self) -> Events {
-        drain_events(&self.listener)
+        self.ends.events()
     }
 
     /// The listener to attach to a WaitSet, to wake on new samples.
     pub fn listener(&self) -> &Listener<Ipc> {
-        &self.listener
+        self.ends.listener()
     }
 
     /// Asks the publishers to resend their current state (a full map).
     pub fn request_resync(&self) {
-        let _ = self
-            .notifier
-            .notify_with_custom_event_id(EventId::new(EVENT_RESYNC_REQUEST));
+        self.ends.request_resync();
     }
 }
 

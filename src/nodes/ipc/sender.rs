@@ -2,21 +2,18 @@
 //! of a slice with a header, each with the notifier that wakes the
 //! stream's listeners.
 
-use super::ports::{Events, Sequencer, drain_events, event_ports, pubsub_service};
+use super::ports::{EventPorts, Events, Sequencer, event_ports, pubsub_service};
 use super::{Endpoint, Ipc, IpcError, Qos};
 use iceoryx2::port::listener::Listener;
-use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
-use slipnav_interfaces::EVENT_SENT_SAMPLE;
 use std::fmt::Debug;
 
 /// Publisher of a fixed-size message, with its notifier.
 #[derive(Debug)]
 pub struct Sender<T: Debug + ZeroCopySend + Copy + 'static> {
     publisher: Publisher<Ipc, T, ()>,
-    notifier: Notifier<Ipc>,
-    listener: Listener<Ipc>,
+    ends: EventPorts,
     /// Stamps for this publisher's messages.
     pub stamps: Sequencer,
 }
@@ -35,11 +32,10 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
             .publisher_builder()
             .create()
             .map_err(|e| IpcError::new(format!("publisher on '{name}'"), e))?;
-        let (notifier, listener) = event_ports(node, &name)?;
+        let ends = event_ports(node, &name)?;
         Ok(Self {
             publisher,
-            notifier,
-            listener,
+            ends,
             stamps: Sequencer::default(),
         })
     }
@@ -49,20 +45,18 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
         self.publisher
             .send_copy(message)
             .map_err(|e| IpcError::new("send", e))?;
-        let _ = self
-            .notifier
-            .notify_with_custom_event_id(EventId::new(EVENT_SENT_SAMPLE));
+        self.ends.sent_sample();
         Ok(())
     }
 
     /// Events on this stream (for example resync requests from subscribers).
     pub fn events(&self) -> Events {
-        drain_events(&self.listener)
+        self.ends.events()
     }
 
     /// The listener to attach to a WaitSet, to wake on resync requests.
     pub fn listener(&self) -> &Listener<Ipc> {
-        &self.listener
+        self.ends.listener()
     }
 
     /// This publisher's iceoryx2 id, as subscribers see it (`origin`).
@@ -78,8 +72,7 @@ pub struct SliceSender<
     H: Debug + ZeroCopySend + Copy + Default + 'static,
 > {
     publisher: Publisher<Ipc, [E], H>,
-    notifier: Notifier<Ipc>,
-    listener: Listener<Ipc>,
+    ends: EventPorts,
     /// Stamps for this publisher's headers.
     pub stamps: Sequencer,
 }
@@ -111,11 +104,10 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
             .create()
             .map_err(|e| IpcError::new(format!("publisher on '{name}'"), e))?;
-        let (notifier, listener) = event_ports(node, &name)?;
+        let ends = event_ports(node, &name)?;
         Ok(Self {
             publisher,
-            notifier,
-            listener,
+            ends,
             stamps: Sequencer::default(),
         })
     }
@@ -131,9 +123,7 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
             .write_from_fn(element)
             .send()
             .map_err(|e| IpcError::new("send", e))?;
-        let _ = self
-            .notifier
-            .notify_with_custom_event_id(EventId::new(EVENT_SENT_SAMPLE));
+        self.ends.sent_sample();
         Ok(())
     }
 
@@ -144,11 +134,11 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
 
     /// Events on this stream (resync requests from subscribers).
     pub fn events(&self) -> Events {
-        drain_events(&self.listener)
+        self.ends.events()
     }
 
     /// The listener to attach to a WaitSet, to wake on resync requests.
     pub fn listener(&self) -> &Listener<Ipc> {
-        &self.listener
+        self.ends.listener()
     }
 }

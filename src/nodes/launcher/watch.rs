@@ -147,13 +147,7 @@ pub(super) fn watch(
                         ipc_ns: total.saturating_sub(planner),
                     });
                 }
-                if record.first_plan.is_empty() && header.status & slipnav_interfaces::PLAN_VALID != 0 {
-                    let count = (header.waypoint_count as usize).min(waypoints.len());
-                    record.first_plan = waypoints[..count]
-                        .iter()
-                        .map(|w| [f64::from(w.x_m), f64::from(w.y_m)])
-                        .collect();
-                }
+                record.note_first_plan(header, waypoints);
                 if header.selected_curve != planner_curve {
                     planner_curve = header.selected_curve;
                     if let Some(state) = last_state {
