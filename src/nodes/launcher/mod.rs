@@ -22,61 +22,25 @@
 //! `PLAN_NO_PATH` for longer than [`LaunchOptions::no_path_timeout`] ends
 //! the run too: the rover would hold for ever.
 
+mod options;
 mod process;
 mod watch;
 
-use super::ipc::{drain, 
-    ESTIMATE_QOS, Endpoint, GOAL_QOS, HEALTH_QOS, IpcError, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender,
-    SliceReceiver, WHEELS_QOS, init_logging, monotonic_ns,
+pub use options::{LaunchOptions, MAX_RESTARTS, ROLES};
+
+use super::ipc::{
+    ESTIMATE_QOS, GOAL_QOS, IpcError, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender, SliceReceiver, WHEELS_QOS,
+    init_logging, monotonic_ns,
 };
-use super::{EXIT_CONFIGURATION, RoleError, wait_once, waitset};
-use crate::system::run_record::{Latency, RunRecord, track_point};
+use super::{RoleError, waitset};
+use crate::system::run_record::RunRecord;
+use options::FIRST_BACKOFF_NS;
+use process::{RoleProcess, journal_dir, spawn, stop};
 use slipnav_interfaces::{
-    Goal, Heartbeat, MapHeader, PLAN_DEGRADED, PLAN_HOLD, PLAN_NO_PATH, PLAN_STALE, PLAN_TRUNCATED,
-    PLAN_WAITING, PlanHeader, ROVER_ARRIVED, ROVER_HOLDING, ROVER_STUCK, RoverState, SlipEstimate, Waypoint,
-    WheelTelemetry, service,
+    Goal, Heartbeat, MapHeader, PlanHeader, RoverState, SlipEstimate, Waypoint, WheelTelemetry, service,
 };
-use std::io::BufRead as _;
-use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
-use std::sync::{Arc, Mutex};
 use std::time::Duration;
-use process::{RoleProcess, journal_dir, spawn, stop, supervise};
 use watch::{Ports, watch};
-
-/// The four roles, in start order (consumers first, so nothing is missed).
-pub const ROLES: [&str; 4] = ["planner", "estimator", "map-producer", "sim-rover"];
-
-/// Restarts of one role in a row, each dying within a second of its start
-/// (a crash loop), after which the launcher gives up.
-pub const MAX_RESTARTS: u32 = 1000;
-
-const FIRST_BACKOFF_NS: u64 = 100_000_000;
-const MAX_BACKOFF_NS: u64 = 5_000_000_000;
-/// A role that ran this long before dying is not in a crash loop.
-const HEALTHY_RUN_NS: u64 = 1_000_000_000;
-
-/// How to launch the system.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LaunchOptions {
-    /// The `slipnav` executable.
-    pub exe: PathBuf,
-    /// Where the system's services live (passed on to every role).
-    pub endpoint: Endpoint,
-    /// Arguments every role gets (profile, map source, mission, ...), after its subcommand.
-    pub common_args: Vec<String>,
-    /// Extra arguments per role, in [`ROLES`] order.
-    pub role_args: [Vec<String>; 4],
-    /// Goal to publish, map metres.
-    pub goal_m: [f64; 2],
-    /// Give up after this much wall time.
-    pub timeout: Duration,
-    /// Grace period between SIGTERM and SIGKILL when stopping.
-    pub stop_grace: Duration,
-    /// `PLAN_NO_PATH` for this long (wall time, the planner running) ends
-    /// the run: no path to the goal.
-    pub no_path_timeout: Duration,
-}
 
 /// Launches the roles, runs the mission and stops everything; `progress`
 /// sees the record about twice a second.

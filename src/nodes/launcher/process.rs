@@ -1,7 +1,15 @@
 //! The roles' processes: starting one with its error line read aside,
 //! reaping and restarting the dead after their back-off, and stopping all.
 
-use super::*;
+use super::options::{FIRST_BACKOFF_NS, HEALTHY_RUN_NS, LaunchOptions, MAX_BACKOFF_NS, MAX_RESTARTS, ROLES};
+use crate::nodes::ipc::monotonic_ns;
+use crate::nodes::{EXIT_CONFIGURATION, RoleError};
+use crate::system::run_record::RunRecord;
+use std::io::BufRead as _;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 #[derive(Debug)]
 pub(super) struct ErrorLine {

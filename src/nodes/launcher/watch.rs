@@ -2,7 +2,18 @@
 //! streams as the launcher reads them into the [`RunRecord`], until the
 //! rover arrives, sticks, holds without a path, or a role is given up on.
 
-use super::*;
+use super::options::{LaunchOptions, ROLES};
+use super::process::{RoleProcess, supervise};
+use crate::nodes::ipc::{
+    ESTIMATE_QOS, HEALTH_QOS, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender, SliceReceiver, drain, monotonic_ns,
+};
+use crate::nodes::{RoleError, wait_once};
+use crate::system::run_record::{Latency, RunRecord, track_point};
+use slipnav_interfaces::{
+    Goal, Heartbeat, MapHeader, PLAN_DEGRADED, PLAN_HOLD, PLAN_NO_PATH, PLAN_STALE, PLAN_TRUNCATED,
+    PLAN_WAITING, PlanHeader, ROVER_ARRIVED, ROVER_HOLDING, ROVER_STUCK, RoverState, SlipEstimate, Waypoint,
+};
+use std::time::Duration;
 
 /// A role's rejection counters: the finished processes' sum and the live one's.
 #[derive(Debug, Clone, Copy, Default)]
