@@ -148,8 +148,14 @@ impl RuleArgs {
                 "--mismatch-duration-s must be a positive number of seconds up to {MAX_DEADLINE_S}, got {}",
                 self.mismatch_duration_s
             ),
-            "mismatch_residual" => format!("--mismatch-residual must be in {}, got {}", e.bound, self.mismatch_residual),
-            "mismatch_risk_std" => format!("--mismatch-risk-std must be in {}, got {}", e.bound, self.mismatch_risk_std),
+            "mismatch_residual" => format!(
+                "--mismatch-residual must be in {}, got {}",
+                e.bound, self.mismatch_residual
+            ),
+            "mismatch_risk_std" => format!(
+                "--mismatch-risk-std must be in {}, got {}",
+                e.bound, self.mismatch_risk_std
+            ),
             _ => e.to_string(),
         })
     }

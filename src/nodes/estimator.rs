@@ -10,7 +10,7 @@
 //! while it stands, so zero wheel speed from a peer is a fault.
 
 use super::health::HealthReporter;
-use super::ipc::{drain, ESTIMATE_QOS, Endpoint, Receiver, Sender, WHEELS_QOS, monotonic_ns};
+use super::ipc::{ESTIMATE_QOS, Endpoint, Receiver, Sender, WHEELS_QOS, drain, monotonic_ns};
 use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::estimate::{EstimatorConfig, SlipEstimator};
 use crate::model::{CurveSet, RoverParams};

@@ -3,7 +3,7 @@
 //! longest work cycle, and the cycles that overran its deadline
 //! (ARCHITECTURE.md, "Services").
 
-use super::ipc::{drain, Endpoint, HEALTH_QOS, Ipc, IpcError, Receiver, Sender};
+use super::ipc::{Endpoint, HEALTH_QOS, Ipc, IpcError, Receiver, Sender, drain};
 use crate::system::planner::Rejection;
 use iceoryx2::prelude::Node;
 use slipnav_interfaces::{

@@ -6,9 +6,9 @@
 //! by the pid in its heartbeat.
 
 use super::health::{HEARTBEAT_PERIOD_NS, open_health_receiver};
-use super::ipc::{drain, 
+use super::ipc::{
     ESTIMATE_QOS, Endpoint, IpcError, MAP_QOS, Receiver, Sender, SliceReceiver, SliceSender, WHEELS_QOS,
-    init_logging, monotonic_ns,
+    drain, init_logging, monotonic_ns,
 };
 use super::{RoleError, wait_once, waitset};
 use crate::rng::SplitMix64;
@@ -140,9 +140,9 @@ fn current_map(
         let _ = maps.events();
         let mut full = None;
         drain(&maps, 4 * MAP_QOS.buffer, |(_, h, data)| {
-                if h.kind == MAP_KIND_FULL {
-                    full = Some((*h, data.to_vec()));
-                }
+            if h.kind == MAP_KIND_FULL {
+                full = Some((*h, data.to_vec()));
+            }
             Ok(())
         })?;
         if let Some(map) = full {

@@ -15,7 +15,7 @@
 //! size and checksum); one of another terrain is started afresh.
 
 use super::health::HealthReporter;
-use super::ipc::{drain, Endpoint, IpcError, MAP_QOS, Receiver, STATE_QOS, SliceSender, monotonic_ns};
+use super::ipc::{Endpoint, IpcError, MAP_QOS, Receiver, STATE_QOS, SliceSender, drain, monotonic_ns};
 use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::system::producer::{MapProducerCore, MapRect, RevealRule};
 use crate::system::recording::{Frame, Recorder, record_or_stop};

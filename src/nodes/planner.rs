@@ -6,9 +6,9 @@
 //! the services and the flight recorder writes the same inputs.
 
 use super::health::HealthReporter;
-use super::ipc::{drain, 
+use super::ipc::{
     ESTIMATE_QOS, Endpoint, GOAL_QOS, IpcError, MAP_QOS, PLAN_INITIAL_WAYPOINTS, PLAN_QOS, Receiver,
-    STATE_QOS, SliceReceiver, SliceSender, monotonic_ns,
+    STATE_QOS, SliceReceiver, SliceSender, drain, monotonic_ns,
 };
 use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::system::planner::{PlannerCore, PlannerInput, PlannerOptions, options_text};
@@ -90,20 +90,20 @@ pub fn run(options: &PlannerOptions, endpoint: &Endpoint, run: &RoleRun<'_>) -> 
         }
         // Every map message in order (bounded by the subscriber's buffer).
         health.messages_in += drain(&maps, 4 * MAP_QOS.buffer, |(origin, header, data)| {
-                // Of the wait from publication to take-in, only the time the
-                // planner sat idle (between its last work and this wake-up)
-                // is IPC and wake-up; the rest it was busy: queueing.
-                let stamp = header.stamp.monotonic_ns;
-                let taken_ns = monotonic_ns();
-                let idle = received_ns.min(taken_ns).saturating_sub(stamp.max(busy_until_ns));
-                let map = PlannerInput::Map {
-                    origin,
-                    header: *header,
-                    data: Cow::Borrowed(data),
-                    received_ns: taken_ns,
-                    queued_ns: taken_ns.saturating_sub(stamp).saturating_sub(idle),
-                };
-                let _ = feed(&mut core, map, &mut recorder);
+            // Of the wait from publication to take-in, only the time the
+            // planner sat idle (between its last work and this wake-up)
+            // is IPC and wake-up; the rest it was busy: queueing.
+            let stamp = header.stamp.monotonic_ns;
+            let taken_ns = monotonic_ns();
+            let idle = received_ns.min(taken_ns).saturating_sub(stamp.max(busy_until_ns));
+            let map = PlannerInput::Map {
+                origin,
+                header: *header,
+                data: Cow::Borrowed(data),
+                received_ns: taken_ns,
+                queued_ns: taken_ns.saturating_sub(stamp).saturating_sub(idle),
+            };
+            let _ = feed(&mut core, map, &mut recorder);
             Ok(())
         })? as u64;
         if let Some(reason) = core.take_unplannable() {

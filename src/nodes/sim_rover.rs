@@ -20,7 +20,7 @@
 //! of another terrain is ignored.
 
 use super::health::HealthReporter;
-use super::ipc::{drain, Endpoint, PLAN_QOS, STATE_QOS, Sender, SliceReceiver, WHEELS_QOS, monotonic_ns};
+use super::ipc::{Endpoint, PLAN_QOS, STATE_QOS, Sender, SliceReceiver, WHEELS_QOS, drain, monotonic_ns};
 use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
 use crate::model::{CurveSet, RoverParams};
 use crate::sim::{RoverStatus, SimConfig, SimRover, WheelReading};
@@ -130,35 +130,35 @@ pub fn run(options: &SimRoverOptions, terrain: Dem, run: &RoleRun<'_>) -> Result
         }
         let _ = plans.events();
         drain(&plans, 4 * PLAN_QOS.buffer, |(origin, header, waypoints)| {
-                health.messages_in += 1;
-                let frame = Frame::PlanIn {
-                    header: *header,
-                    waypoints: Cow::Borrowed(waypoints),
-                };
-                record_or_stop(&mut recorder, "sim-rover", &frame);
-                if header.stamp.version != WIRE_VERSION {
-                    rejected[REJECT_WIRE_VERSION] += 1;
-                    return Ok(());
-                }
-                // A restarted planner is a new publisher and counts from 1 again.
-                if origin == plan_origin && header.stamp.seq <= plan_seq {
-                    rejected[REJECT_SEQ_REGRESSION] += 1;
-                    return Ok(());
-                }
-                plan_origin = origin;
-                plan_seq = header.stamp.seq;
-                let count = (header.waypoint_count as usize).min(waypoints.len());
-                let waypoints = &waypoints[..count];
-                // A plan with a non-finite waypoint is refused whole (counted
-                // with the other non-finite inputs); the rover keeps its plan.
-                if waypoints
-                    .iter()
-                    .any(|w| !(w.x_m.is_finite() && w.y_m.is_finite()))
-                {
-                    rejected[REJECT_MAP_NON_FINITE] += 1;
-                    return Ok(());
-                }
-                follower.take(&mut sim, header, waypoints);
+            health.messages_in += 1;
+            let frame = Frame::PlanIn {
+                header: *header,
+                waypoints: Cow::Borrowed(waypoints),
+            };
+            record_or_stop(&mut recorder, "sim-rover", &frame);
+            if header.stamp.version != WIRE_VERSION {
+                rejected[REJECT_WIRE_VERSION] += 1;
+                return Ok(());
+            }
+            // A restarted planner is a new publisher and counts from 1 again.
+            if origin == plan_origin && header.stamp.seq <= plan_seq {
+                rejected[REJECT_SEQ_REGRESSION] += 1;
+                return Ok(());
+            }
+            plan_origin = origin;
+            plan_seq = header.stamp.seq;
+            let count = (header.waypoint_count as usize).min(waypoints.len());
+            let waypoints = &waypoints[..count];
+            // A plan with a non-finite waypoint is refused whole (counted
+            // with the other non-finite inputs); the rover keeps its plan.
+            if waypoints
+                .iter()
+                .any(|w| !(w.x_m.is_finite() && w.y_m.is_finite()))
+            {
+                rejected[REJECT_MAP_NON_FINITE] += 1;
+                return Ok(());
+            }
+            follower.take(&mut sim, header, waypoints);
             Ok(())
         })?;
         let now = monotonic_ns();

@@ -156,7 +156,9 @@ mod tests {
     use crate::model::CostModel;
     use crate::system::planner::{FaultRules, options_text};
     use crate::system::recording::Recorder;
-    use slipnav_interfaces::{MAP_KIND_FULL, MAP_KIND_PATCH, MapHeader, ROLE_MAP_PRODUCER, RoverState, Stamp};
+    use slipnav_interfaces::{
+        MAP_KIND_FULL, MAP_KIND_PATCH, MapHeader, ROLE_MAP_PRODUCER, RoverState, Stamp,
+    };
     use std::borrow::Cow;
 
     const MS: u64 = 1_000_000;
@@ -236,7 +238,13 @@ mod tests {
             });
             inputs.push(PlannerInput::Map {
                 origin: 7,
-                header: map_header(MAP_KIND_PATCH, k + 1, t0 + k * 10 * MS, (4, 4 + k as u32, 4, 4), &bump),
+                header: map_header(
+                    MAP_KIND_PATCH,
+                    k + 1,
+                    t0 + k * 10 * MS,
+                    (4, 4 + k as u32, 4, 4),
+                    &bump,
+                ),
                 data: Cow::Borrowed(&bump),
                 received_ns: t0 + k * 10 * MS,
                 queued_ns: 0,
@@ -272,7 +280,10 @@ mod tests {
         let report = replay(&load(&dir).unwrap()).unwrap();
         assert_eq!(report.first_difference, None);
         assert_eq!(report.inputs, inputs.len());
-        assert_eq!((report.plans, report.identical), (published as usize, published as usize));
+        assert_eq!(
+            (report.plans, report.identical),
+            (published as usize, published as usize)
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

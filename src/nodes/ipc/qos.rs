@@ -2,8 +2,6 @@
 //! opens a stream the same way; the numbers are the interfaces'
 //! `QOS_<STREAM>_*` (`slipnav.h` `SLIPNAV_QOS_*`).
 
-
-
 /// Quality of service of one stream, the same for every participant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Qos {

@@ -32,10 +32,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
             .create()
             .map_err(|e| IpcError::new(format!("subscriber on '{name}'"), e))?;
         let ends = event_ports(node, &name)?;
-        Ok(Self {
-            subscriber,
-            ends,
-        })
+        Ok(Self { subscriber, ends })
     }
 
     /// The next queued message, copied out; `Ok(None)` when none is queued.
@@ -101,10 +98,7 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
             .create()
             .map_err(|e| IpcError::new(format!("subscriber on '{name}'"), e))?;
         let ends = event_ports(node, &name)?;
-        Ok(Self {
-            subscriber,
-            ends,
-        })
+        Ok(Self { subscriber, ends })
     }
 
     /// Hands the next queued sample to `read` in place (zero copy);

@@ -29,8 +29,8 @@ mod watch;
 pub use options::{LaunchOptions, MAX_RESTARTS, ROLES};
 
 use super::ipc::{
-    ESTIMATE_QOS, GOAL_QOS, IpcError, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender, SliceReceiver, WHEELS_QOS,
-    init_logging, monotonic_ns,
+    ESTIMATE_QOS, GOAL_QOS, IpcError, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender, SliceReceiver,
+    WHEELS_QOS, init_logging, monotonic_ns,
 };
 use super::{RoleError, waitset};
 use crate::system::run_record::RunRecord;

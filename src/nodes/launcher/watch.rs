@@ -5,7 +5,8 @@
 use super::options::{LaunchOptions, ROLES};
 use super::process::{RoleProcess, supervise};
 use crate::nodes::ipc::{
-    ESTIMATE_QOS, HEALTH_QOS, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender, SliceReceiver, drain, monotonic_ns,
+    ESTIMATE_QOS, HEALTH_QOS, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender, SliceReceiver, drain,
+    monotonic_ns,
 };
 use crate::nodes::{RoleError, wait_once};
 use crate::system::run_record::{Latency, RunRecord, track_point};
@@ -112,59 +113,59 @@ pub(super) fn watch(
             Ok(())
         })?;
         drain(plans, 4 * PLAN_QOS.buffer, |(origin, header, waypoints)| {
-                record.plans_seen += 1;
-                if header.status & PLAN_WAITING == 0 {
-                    if origin != planner_origin {
-                        planner_origin = origin;
-                        observed_most = 0;
-                    }
-                    record.observed_drops += u64::from(header.observed_cells < observed_most);
-                    observed_most = observed_most.max(header.observed_cells);
-                    record.map_digest = Some(header.map_digest);
-                    record.observed_cells = header.observed_cells;
-                    record.map_rebuilds_max = record.map_rebuilds_max.max(header.map_rebuilds);
+            record.plans_seen += 1;
+            if header.status & PLAN_WAITING == 0 {
+                if origin != planner_origin {
+                    planner_origin = origin;
+                    observed_most = 0;
                 }
-                record.replans = header.replan_count;
-                record.stale_plans += u64::from(header.status & PLAN_STALE != 0);
-                record.degraded_plans += u64::from(header.status & PLAN_DEGRADED != 0);
-                record.hold_plans += u64::from(header.status & PLAN_HOLD != 0);
-                record.truncated_plans += u64::from(header.status & PLAN_TRUNCATED != 0);
-                if header.status & PLAN_NO_PATH != 0 && header.status & PLAN_WAITING == 0 {
-                    no_path_since_ns.get_or_insert(monotonic_ns());
-                    no_path_reason = header.no_path_reason;
-                } else if header.status & PLAN_WAITING == 0 {
-                    no_path_since_ns = None;
+                record.observed_drops += u64::from(header.observed_cells < observed_most);
+                observed_most = observed_most.max(header.observed_cells);
+                record.map_digest = Some(header.map_digest);
+                record.observed_cells = header.observed_cells;
+                record.map_rebuilds_max = record.map_rebuilds_max.max(header.map_rebuilds);
+            }
+            record.replans = header.replan_count;
+            record.stale_plans += u64::from(header.status & PLAN_STALE != 0);
+            record.degraded_plans += u64::from(header.status & PLAN_DEGRADED != 0);
+            record.hold_plans += u64::from(header.status & PLAN_HOLD != 0);
+            record.truncated_plans += u64::from(header.status & PLAN_TRUNCATED != 0);
+            if header.status & PLAN_NO_PATH != 0 && header.status & PLAN_WAITING == 0 {
+                no_path_since_ns.get_or_insert(monotonic_ns());
+                no_path_reason = header.no_path_reason;
+            } else if header.status & PLAN_WAITING == 0 {
+                no_path_since_ns = None;
+            }
+            let goal_stamp = goals.stamps.last();
+            if header.refused_goal_seq != 0
+                && header.refused_goal_seq <= goal_stamp
+                && (u128::from(header.refused_goal_publisher_hi) << 64
+                    | u128::from(header.refused_goal_publisher_lo))
+                    == goals.publisher_id()
+            {
+                record.goal_refused = Some(header.refused_goal_reason);
+            }
+            record.plan_seqs.push(header.stamp.seq);
+            record.map_seqs_used.push(header.map_seq);
+            if header.trigger_map_ns != 0 {
+                let total = header.stamp.monotonic_ns.saturating_sub(header.trigger_map_ns);
+                let planner = header
+                    .stamp
+                    .monotonic_ns
+                    .saturating_sub(header.trigger_received_ns)
+                    .saturating_add(header.trigger_queued_ns);
+                record.latency.push(Latency {
+                    total_ns: total,
+                    ipc_ns: total.saturating_sub(planner),
+                });
+            }
+            record.note_first_plan(header, waypoints);
+            if header.selected_curve != planner_curve {
+                planner_curve = header.selected_curve;
+                if let Some(state) = last_state {
+                    record.curve_changes.push(track_point(&state, planner_curve));
                 }
-                let goal_stamp = goals.stamps.last();
-                if header.refused_goal_seq != 0
-                    && header.refused_goal_seq <= goal_stamp
-                    && (u128::from(header.refused_goal_publisher_hi) << 64
-                        | u128::from(header.refused_goal_publisher_lo))
-                        == goals.publisher_id()
-                {
-                    record.goal_refused = Some(header.refused_goal_reason);
-                }
-                record.plan_seqs.push(header.stamp.seq);
-                record.map_seqs_used.push(header.map_seq);
-                if header.trigger_map_ns != 0 {
-                    let total = header.stamp.monotonic_ns.saturating_sub(header.trigger_map_ns);
-                    let planner = header
-                        .stamp
-                        .monotonic_ns
-                        .saturating_sub(header.trigger_received_ns)
-                        .saturating_add(header.trigger_queued_ns);
-                    record.latency.push(Latency {
-                        total_ns: total,
-                        ipc_ns: total.saturating_sub(planner),
-                    });
-                }
-                record.note_first_plan(header, waypoints);
-                if header.selected_curve != planner_curve {
-                    planner_curve = header.selected_curve;
-                    if let Some(state) = last_state {
-                        record.curve_changes.push(track_point(&state, planner_curve));
-                    }
-                }
+            }
             Ok(())
         })?;
         drain(estimates, 4 * ESTIMATE_QOS.buffer, |(_, estimate)| {

@@ -7,13 +7,18 @@ use super::rejection::Rejection;
 use crate::plan::grid::{DIRECTIONS, neighbour, opposite};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
-    ESTIMATE_CONFIDENT, ESTIMATE_NONE_TOO_NOISY, ESTIMATE_NONE_TOO_SHORT, Goal, MAP_KIND_FULL, MAP_KIND_PATCH,
-    MapHeader, SlipEstimate, Stamp, WIRE_VERSION, map_checksum,
+    ESTIMATE_CONFIDENT, ESTIMATE_NONE_TOO_NOISY, ESTIMATE_NONE_TOO_SHORT, Goal, MAP_KIND_FULL,
+    MAP_KIND_PATCH, MapHeader, SlipEstimate, Stamp, WIRE_VERSION, map_checksum,
 };
 
 impl PlannerCore {
     /// Checks a stamp against the planner's clock.
-    pub(super) fn check_stamp(&self, stamp: &Stamp, received_ns: u64, max_age_ns: u64) -> Result<(), Rejection> {
+    pub(super) fn check_stamp(
+        &self,
+        stamp: &Stamp,
+        received_ns: u64,
+        max_age_ns: u64,
+    ) -> Result<(), Rejection> {
         if stamp.version != WIRE_VERSION {
             return Err(Rejection::WireVersion);
         }
@@ -27,7 +32,12 @@ impl PlannerCore {
     }
 
     /// Checks a map message against itself and the planner's grid.
-    pub(super) fn check_map(&self, header: &MapHeader, data: &[f32], received_ns: u64) -> Result<(), Rejection> {
+    pub(super) fn check_map(
+        &self,
+        header: &MapHeader,
+        data: &[f32],
+        received_ns: u64,
+    ) -> Result<(), Rejection> {
         self.check_stamp(&header.stamp, received_ns, self.rules.map_deadline_ns)?;
         let (rows, cols) = (header.rows as usize, header.cols as usize);
         let (map_rows, map_cols) = (header.map_rows as usize, header.map_cols as usize);
@@ -71,7 +81,12 @@ impl PlannerCore {
         Ok(())
     }
 
-    pub(super) fn check_estimate(&self, origin: u128, e: &SlipEstimate, received_ns: u64) -> Result<(), Rejection> {
+    pub(super) fn check_estimate(
+        &self,
+        origin: u128,
+        e: &SlipEstimate,
+        received_ns: u64,
+    ) -> Result<(), Rejection> {
         self.check_stamp(&e.stamp, received_ns, self.rules.estimate_deadline_ns)?;
         if self
             .estimate_seqs
@@ -114,7 +129,9 @@ impl PlannerCore {
             return Err(Rejection::GoalInvalid);
         }
         if let Some(dem) = self.dem.as_ref() {
-            let cell = dem.nearest_cell(goal.x_m, goal.y_m).ok_or(Rejection::GoalOutside)?;
+            let cell = dem
+                .nearest_cell(goal.x_m, goal.y_m)
+                .ok_or(Rejection::GoalOutside)?;
             if !self.has_entry(dem, cell) {
                 return Err(Rejection::GoalUntraversable);
             }

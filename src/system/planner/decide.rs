@@ -2,8 +2,8 @@
 //! of the degraded modes, the replan or the republish, and the cut at the
 //! observed edge while the map is stale.
 
-use super::input::PlanOutput;
 use super::PlannerCore;
+use super::input::PlanOutput;
 use crate::plan::{ReplanStatus, TransientWindow};
 use slipnav_interfaces::{
     NO_PATH_GOAL_OFF_MAP, NO_PATH_GOAL_UNTRAVERSABLE, NO_PATH_NONE, NO_PATH_START_OFF_MAP,

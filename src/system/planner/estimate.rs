@@ -2,13 +2,18 @@
 //! the window's curve, and the residual drives model mismatch with
 //! hysteresis in sim time.
 
-use super::rejection::Rejection;
 use super::PlannerCore;
+use super::rejection::Rejection;
 use slipnav_interfaces::{ESTIMATE_CONFIDENT, SlipEstimate};
 
 impl PlannerCore {
     /// A slip estimate: a confident one selects the window's curve while fresh.
-    pub(super) fn on_estimate(&mut self, origin: u128, estimate: &SlipEstimate, received_ns: u64) -> Result<(), Rejection> {
+    pub(super) fn on_estimate(
+        &mut self,
+        origin: u128,
+        estimate: &SlipEstimate,
+        received_ns: u64,
+    ) -> Result<(), Rejection> {
         if let Err(reason) = self.check_estimate(origin, estimate, received_ns) {
             self.count_rejection(reason);
             self.rejected_estimates_in_row = self.rejected_estimates_in_row.saturating_add(1);

@@ -2,10 +2,10 @@
 //! updates the cells not observed, a checked patch is written in, and the
 //! map's digest and observed cells follow cell by cell.
 
+use super::PlannerCore;
 use super::input::Unplannable;
 use super::planner_core::Trigger;
 use super::rejection::Rejection;
-use super::PlannerCore;
 use crate::plan::{ElevationPatch, IncrementalPlanner};
 use crate::terrain::Dem;
 use slipnav_interfaces::{MAP_KIND_FULL, MAP_KIND_PATCH, MapHeader, cell_digest, map_digest};

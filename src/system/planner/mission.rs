@@ -1,8 +1,8 @@
 //! The planner core's mission inputs: the rover state moves the start, a
 //! checked goal moves the goal, and a refused goal is kept to be echoed.
 
-use super::rejection::Rejection;
 use super::PlannerCore;
+use super::rejection::Rejection;
 use slipnav_interfaces::{Goal, RoverState};
 
 impl PlannerCore {

@@ -55,11 +55,11 @@ mod seq;
 
 pub use input::{PlanOutput, PlannerInput, Unplannable};
 pub use options::{
-    DEADLINE_NS, FaultRules, FaultRulesError, MAX_DEADLINE_S, MISMATCH_DURATION_S, MISMATCH_RESIDUAL, MISMATCH_RISK_STD,
-    PlannerOptions,
+    DEADLINE_NS, FaultRules, FaultRulesError, MAX_DEADLINE_S, MISMATCH_DURATION_S, MISMATCH_RESIDUAL,
+    MISMATCH_RISK_STD, PlannerOptions,
 };
-pub use recorded::{RecordedOptions, options_text, parse_options_text};
 pub use planner_core::PlannerCore;
+pub use recorded::{RecordedOptions, options_text, parse_options_text};
 pub use rejection::Rejection;
 
 #[cfg(test)]

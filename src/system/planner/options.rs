@@ -2,9 +2,9 @@
 //! rules of the degraded modes with the bounds [`FaultRules::checked`]
 //! holds them to.
 
+use crate::model::bounds::{RISK_STD, Range};
 use crate::model::{CostModel, Traversability};
 use crate::plan::budget::PlannerConfig;
-use crate::model::bounds::{RISK_STD, Range};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -73,11 +73,23 @@ impl FaultRules {
         };
         // Nanoseconds up to the bound are exact in f64.
         check("map_deadline_ns", self.map_deadline_ns as f64, DEADLINE_NS)?;
-        check("estimate_deadline_ns", self.estimate_deadline_ns as f64, DEADLINE_NS)?;
+        check(
+            "estimate_deadline_ns",
+            self.estimate_deadline_ns as f64,
+            DEADLINE_NS,
+        )?;
         check("republish_ns", self.republish_ns as f64, DEADLINE_NS)?;
-        check("future_tolerance_ns", self.future_tolerance_ns as f64, DEADLINE_NS)?;
+        check(
+            "future_tolerance_ns",
+            self.future_tolerance_ns as f64,
+            DEADLINE_NS,
+        )?;
         check("goal_max_age_ns", self.goal_max_age_ns as f64, DEADLINE_NS)?;
-        check("mismatch_duration_s", self.mismatch_duration_s, MISMATCH_DURATION_S)?;
+        check(
+            "mismatch_duration_s",
+            self.mismatch_duration_s,
+            MISMATCH_DURATION_S,
+        )?;
         check("mismatch_residual", self.mismatch_residual, MISMATCH_RESIDUAL)?;
         check("mismatch_risk_std", self.mismatch_risk_std, MISMATCH_RISK_STD)?;
         Ok(self)

@@ -2,11 +2,13 @@
 //! (path, cost, expected slip, sequence numbers, the refused goal) and its
 //! waypoints.
 
-use super::input::PlanOutput;
 use super::PlannerCore;
+use super::input::PlanOutput;
 use crate::model::CostModel;
 use crate::plan::expected_slip_of_path;
-use slipnav_interfaces::{NO_PATH_NONE, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, PLAN_WAITING, PlanHeader, Stamp, Waypoint};
+use slipnav_interfaces::{
+    NO_PATH_NONE, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, PLAN_WAITING, PlanHeader, Stamp, Waypoint,
+};
 
 impl PlannerCore {
     /// The header of the current plan (stamp and cycle time left to the caller).

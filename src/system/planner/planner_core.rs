@@ -6,8 +6,8 @@ use super::options::{FaultRules, PlannerOptions};
 use super::rejection::Rejection;
 use super::seq::SeqTable;
 use crate::model::{CostModel, Traversability};
-use crate::plan::budget::PlannerConfig;
 use crate::plan::IncrementalPlanner;
+use crate::plan::budget::PlannerConfig;
 use crate::terrain::Dem;
 use slipnav_interfaces::{MAX_REJECT_REASONS, NO_PATH_NONE, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER};
 
@@ -292,23 +292,4 @@ impl PlannerCore {
             PlannerInput::Decide { now_ns } => Ok(self.decide(*now_ns)),
         }
     }
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
 }

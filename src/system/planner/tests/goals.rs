@@ -43,7 +43,10 @@ fn goals_are_checked_like_maps_and_a_refusal_is_echoed_to_the_sender() {
         ..FaultRules::DEFAULT
     });
     let too_old = goal_from(5, 1, T0 - 1_001 * MS, 3.0, 2.0);
-    assert_eq!(strict.step(&too_old).map_err(Rejection::code), Err(REJECT_STAMP_TOO_OLD));
+    assert_eq!(
+        strict.step(&too_old).map_err(Rejection::code),
+        Err(REJECT_STAMP_TOO_OLD)
+    );
     assert_eq!(strict.rejected()[REJECT_STAMP_TOO_OLD], 1);
     // The refusal reaches the sender in the next plan: who, which, where, why.
     let origin: u128 = (7 << 64) | 9;

@@ -57,7 +57,11 @@ fn unknown_or_missing_keys_are_refused() {
     let text = options_text(&options_with(FaultRules::DEFAULT));
     let err = parse_options_text(&format!("colour = \"red\"\n{text}")).unwrap_err();
     assert!(err.contains("colour"), "{err}");
-    let without_start: String = text.lines().filter(|l| !l.starts_with("start")).map(|l| format!("{l}\n")).collect();
+    let without_start: String = text
+        .lines()
+        .filter(|l| !l.starts_with("start"))
+        .map(|l| format!("{l}\n"))
+        .collect();
     assert!(parse_options_text(&without_start).is_err());
     let err = parse_options_text(&text.replace("cost = \"classical\"", "cost = \"cheapest\"")).unwrap_err();
     assert!(err.contains("cheapest"), "{err}");
@@ -70,15 +74,71 @@ fn fault_rules_are_checked_field_by_field() {
     assert_eq!(d.checked(), Ok(d));
     let refused = |rules: FaultRules| rules.checked().unwrap_err().field;
     let hour_ns = (MAX_DEADLINE_S * 1e9) as u64;
-    assert!(FaultRules { map_deadline_ns: hour_ns, ..d }.checked().is_ok());
-    assert_eq!(refused(FaultRules { map_deadline_ns: hour_ns + 1, ..d }), "map_deadline_ns");
-    assert_eq!(refused(FaultRules { estimate_deadline_ns: u64::MAX, ..d }), "estimate_deadline_ns");
-    assert_eq!(refused(FaultRules { mismatch_duration_s: 0.0, ..d }), "mismatch_duration_s");
-    assert_eq!(refused(FaultRules { mismatch_duration_s: f64::NAN, ..d }), "mismatch_duration_s");
-    assert_eq!(refused(FaultRules { mismatch_residual: 1.5, ..d }), "mismatch_residual");
-    assert_eq!(refused(FaultRules { mismatch_risk_std: -0.1, ..d }), "mismatch_risk_std");
-    assert!(FaultRules { mismatch_residual: 1.0, mismatch_risk_std: 10.0, ..d }.checked().is_ok());
-    let e = FaultRules { mismatch_residual: 2.0, ..d }.checked().unwrap_err();
+    assert!(
+        FaultRules {
+            map_deadline_ns: hour_ns,
+            ..d
+        }
+        .checked()
+        .is_ok()
+    );
+    assert_eq!(
+        refused(FaultRules {
+            map_deadline_ns: hour_ns + 1,
+            ..d
+        }),
+        "map_deadline_ns"
+    );
+    assert_eq!(
+        refused(FaultRules {
+            estimate_deadline_ns: u64::MAX,
+            ..d
+        }),
+        "estimate_deadline_ns"
+    );
+    assert_eq!(
+        refused(FaultRules {
+            mismatch_duration_s: 0.0,
+            ..d
+        }),
+        "mismatch_duration_s"
+    );
+    assert_eq!(
+        refused(FaultRules {
+            mismatch_duration_s: f64::NAN,
+            ..d
+        }),
+        "mismatch_duration_s"
+    );
+    assert_eq!(
+        refused(FaultRules {
+            mismatch_residual: 1.5,
+            ..d
+        }),
+        "mismatch_residual"
+    );
+    assert_eq!(
+        refused(FaultRules {
+            mismatch_risk_std: -0.1,
+            ..d
+        }),
+        "mismatch_risk_std"
+    );
+    assert!(
+        FaultRules {
+            mismatch_residual: 1.0,
+            mismatch_risk_std: 10.0,
+            ..d
+        }
+        .checked()
+        .is_ok()
+    );
+    let e = FaultRules {
+        mismatch_residual: 2.0,
+        ..d
+    }
+    .checked()
+    .unwrap_err();
     assert_eq!(e.bound, MISMATCH_RESIDUAL);
     assert_eq!(e.to_string(), "mismatch_residual must be in (0, 1], got 2");
 }
