@@ -3,7 +3,8 @@
 //! longest work cycle, and the cycles that overran its deadline
 //! (ARCHITECTURE.md, "Services").
 
-use super::ipc::{Endpoint, HEALTH_QOS, Ipc, IpcError, Receiver, Sender};
+use super::ipc::{Endpoint, HEALTH_QOS, Ipc, IpcError, Receiver, Sender, drain};
+use crate::system::planner::Rejection;
 use iceoryx2::prelude::Node;
 use slipnav_interfaces::{
     Heartbeat, MAX_REJECT_REASONS, NO_SIM_TIME, ROLE_ESTIMATOR, ROLE_LAUNCHER, ROLE_MAP_PRODUCER,
@@ -30,26 +31,27 @@ pub fn role_name(role: u32) -> &'static str {
         .map_or("unknown", |(_, name)| name)
 }
 
-/// Short names of the `REJECT_*` reasons, by index.
+/// Short names of the `REJECT_*` reasons, by index: the planner core's
+/// own ([`Rejection::name`]) and the other roles' reasons.
 pub const REJECT_NAMES: [&str; slipnav_interfaces::MAX_REJECT_REASONS] = [
-    "map_slice_mismatch",
-    "map_patch_outside",
-    "map_dimensions",
-    "map_resolution",
-    "map_non_finite",
-    "map_checksum",
-    "seq_regression",
-    "seq_gap",
-    "stamp_too_old",
-    "stamp_in_future",
-    "wire_version",
+    Rejection::MapSliceMismatch.name(),
+    Rejection::MapPatchOutside.name(),
+    Rejection::MapDimensions.name(),
+    Rejection::MapResolution.name(),
+    Rejection::MapNonFinite.name(),
+    Rejection::MapChecksum.name(),
+    Rejection::SeqRegression.name(),
+    Rejection::SeqGap.name(),
+    Rejection::StampTooOld.name(),
+    Rejection::StampInFuture.name(),
+    Rejection::WireVersion.name(),
     "telemetry_invalid",
-    "estimate_invalid",
-    "goal_invalid",
+    Rejection::EstimateInvalid.name(),
+    Rejection::GoalInvalid.name(),
     "time_backwards",
     "frozen",
-    "goal_outside",
-    "goal_untraversable",
+    Rejection::GoalOutside.name(),
+    Rejection::GoalUntraversable.name(),
     "unused_18",
     "unused_19",
 ];
@@ -186,10 +188,10 @@ pub fn watch(
         let now = super::ipc::monotonic_ns();
         for ((_, receiver), (_, slot)) in receivers.iter().zip(view.iter_mut()) {
             let _ = receiver.events();
-            for _ in 0..4 * HEALTH_QOS.buffer {
-                let Some(beat) = receiver.receive()? else { break };
+            drain(receiver, 4 * HEALTH_QOS.buffer, |(_, beat)| {
                 *slot = Some((beat, now));
-            }
+                Ok(())
+            })?;
         }
         if now >= next_ns {
             show(&view, now);
@@ -212,5 +214,12 @@ mod tests {
         assert_eq!(reject_name(REJECT_SEQ_GAP), "seq_gap");
         assert_eq!(reject_name(REJECT_FROZEN), "frozen");
         assert_eq!(reject_name(99), "unknown");
+    }
+
+    #[test]
+    fn the_planner_core_s_rejections_carry_the_names_heartbeats_print() {
+        for reason in crate::system::planner::Rejection::ALL {
+            assert_eq!(reject_name(reason.code()), reason.name(), "{reason:?}");
+        }
     }
 }

@@ -8,7 +8,7 @@
 use super::health::{HEARTBEAT_PERIOD_NS, open_health_receiver};
 use super::ipc::{
     ESTIMATE_QOS, Endpoint, IpcError, MAP_QOS, Receiver, Sender, SliceReceiver, SliceSender, WHEELS_QOS,
-    init_logging, monotonic_ns,
+    drain, init_logging, monotonic_ns,
 };
 use super::{RoleError, wait_once, waitset};
 use crate::rng::SplitMix64;
@@ -139,16 +139,12 @@ fn current_map(
         }
         let _ = maps.events();
         let mut full = None;
-        for _ in 0..4 * MAP_QOS.buffer {
-            let taken = maps.receive_with(|h, data| {
-                if h.kind == MAP_KIND_FULL {
-                    full = Some((*h, data.to_vec()));
-                }
-            })?;
-            if !taken {
-                break;
+        drain(&maps, 4 * MAP_QOS.buffer, |(_, h, data)| {
+            if h.kind == MAP_KIND_FULL {
+                full = Some((*h, data.to_vec()));
             }
-        }
+            Ok(())
+        })?;
         if let Some(map) = full {
             return Ok(map);
         }

@@ -25,7 +25,7 @@ use crate::model::{CurveSet, RoverParams};
 use crate::sim::{DriveStats, SimConfig, SimRover};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
-    MAP_KIND_FULL, MAP_KIND_PATCH, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER,
+    MAP_KIND_FULL, MAP_KIND_PATCH, NO_SIM_TIME, PLAN_NO_PATH, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER,
     ROVER_ARRIVED, ROVER_STUCK, Stamp, Waypoint,
 };
 use std::borrow::Cow;
@@ -99,6 +99,43 @@ impl Stamps {
 
 /// Runs one mission in lockstep until the rover arrives, is stuck, or
 /// `max_sim_time_s` passes.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::estimate::EstimatorConfig;
+/// use slipnav::model::CostModel;
+/// use slipnav::sim::SimConfig;
+/// use slipnav::system::lockstep::{LockstepOptions, run_lockstep};
+/// use slipnav::system::planner::{FaultRules, PlannerOptions};
+/// use slipnav::system::producer::RevealRule;
+/// use slipnav::terrain::Dem;
+///
+/// let profile = Profile::builtin().unwrap();
+/// let t = &profile.traversability;
+/// let run = run_lockstep(&LockstepOptions {
+///     planner: PlannerOptions {
+///         traversability: t.clone(),
+///         cost_model: CostModel::Proposed,
+///         config: profile.planner,
+///         goal_m: [2.3, 3.0],
+///         start_m: [1.5, 3.0],
+///         rules: FaultRules::DEFAULT,
+///     },
+///     reveal: RevealRule::DEFAULT,
+///     estimator: EstimatorConfig::DEFAULT,
+///     terrain: Dem::flat(60, 70, 0.1, 0.0).unwrap(),
+///     true_rover: *t.rover(),
+///     true_curves: t.curves().clone(),
+///     sim: SimConfig::DEFAULT,
+///     heading_rad: 0.0,
+///     max_sim_time_s: 300.0,
+///     no_path_limit_s: 10.0,
+///     max_distance_factor: 5.0,
+/// })
+/// .unwrap();
+/// assert!(run.record.reached_goal);
+/// assert!(!run.wandered && run.record.distance_m > 0.7);
+/// ```
 pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepError> {
     let planner_options = &options.planner;
     let traversability = &planner_options.traversability;
@@ -214,12 +251,7 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
             record.replans = header.replan_count;
             waypoints.clear();
             waypoints.extend((0..header.waypoint_count as usize).map(|i| planner.waypoint(i)));
-            if record.first_plan.is_empty() && header.status & PLAN_VALID != 0 {
-                record.first_plan = waypoints
-                    .iter()
-                    .map(|w| [f64::from(w.x_m), f64::from(w.y_m)])
-                    .collect();
-            }
+            record.note_first_plan(&header, &waypoints);
             follower.take(&mut sim, &header, &waypoints);
             // On the loop's clock: a rover that never got a path has no sim time.
             no_path = if header.status & PLAN_NO_PATH != 0 {

@@ -40,13 +40,27 @@
 //! - the expansion bound reached: the last valid path stays, flagged
 //!   `PLAN_BUDGET_EXHAUSTED`.
 
+mod checks;
+mod decide;
+mod estimate;
 mod input;
+mod map;
+mod mission;
 mod options;
+mod output;
 mod planner_core;
+mod recorded;
+mod rejection;
+mod seq;
 
 pub use input::{PlanOutput, PlannerInput, Unplannable};
-pub use options::{FaultRules, PlannerOptions, options_text, parse_options_text};
+pub use options::{
+    DEADLINE_NS, FaultRules, FaultRulesError, MAX_DEADLINE_S, MISMATCH_DURATION_S, MISMATCH_RESIDUAL,
+    MISMATCH_RISK_STD, PlannerOptions,
+};
 pub use planner_core::PlannerCore;
+pub use recorded::{RecordedOptions, options_text, parse_options_text};
+pub use rejection::Rejection;
 
 #[cfg(test)]
 mod tests;
