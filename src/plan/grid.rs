@@ -178,31 +178,4 @@ pub fn direction_between(from: (usize, usize), to: (usize, usize)) -> Option<usi
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn headings_follow_atan2_of_the_offsets() {
-        for (dir, &(dr, dc)) in OFFSETS.iter().enumerate() {
-            let psi = (dr as f64)
-                .atan2(dc as f64)
-                .rem_euclid(2.0 * std::f64::consts::PI);
-            assert!((psi - heading_rad(dir)).abs() < 1e-12, "dir {dir}");
-            let (sin, cos) = HEADING_SIN_COS[dir];
-            assert!(
-                (sin - psi.sin()).abs() < 1e-15 && (cos - psi.cos()).abs() < 1e-15,
-                "dir {dir}"
-            );
-            assert_eq!(OFFSETS[opposite(dir)], (-dr, -dc));
-        }
-    }
-
-    #[test]
-    fn neighbours_stop_at_the_edges() {
-        assert_eq!(neighbour(3, 3, 0, 0, 5), None);
-        assert_eq!(neighbour(3, 3, 2, 2, 1), None);
-        assert_eq!(neighbour(3, 3, 1, 1, 3), Some((2, 0)));
-        assert_eq!(direction_between((1, 1), (0, 2)), Some(7));
-        assert_eq!(direction_between((1, 1), (3, 1)), None);
-    }
-}
+mod tests;

@@ -1,0 +1,95 @@
+use super::*;
+use proptest::prelude::*;
+
+fn key(k1: f32) -> Key {
+    Key { k1, k2: 0.0 }
+}
+
+#[test]
+fn pops_in_key_order_and_breaks_ties_by_k2_then_item() {
+    let mut h = IndexedHeap::new(8);
+    h.insert_or_update(3, Key { k1: 1.0, k2: 2.0 }).unwrap();
+    h.insert_or_update(1, Key { k1: 1.0, k2: 1.0 }).unwrap();
+    h.insert_or_update(5, key(0.5)).unwrap();
+    h.insert_or_update(2, Key { k1: 1.0, k2: 1.0 }).unwrap();
+    let order: Vec<u32> = std::iter::from_fn(|| h.pop().map(|(_, i)| i)).collect();
+    assert_eq!(order, vec![5, 1, 2, 3]);
+    assert!(h.is_empty());
+}
+
+#[test]
+fn a_full_heap_hands_the_item_back() {
+    let mut h = IndexedHeap::new(2);
+    h.insert_or_update(0, key(1.0)).unwrap();
+    h.insert_or_update(1, key(2.0)).unwrap();
+    assert_eq!(
+        h.insert_or_update(2, key(0.0)),
+        Err(HeapFull { item: 2, capacity: 2 })
+    );
+    // Updating an item already present is fine when full.
+    h.insert_or_update(1, key(0.0)).unwrap();
+    assert_eq!(h.top().map(|t| t.1), Some(1));
+}
+
+proptest! {
+    #[test]
+    fn matches_a_sorted_model_under_random_operations(
+        ops in proptest::collection::vec((0u32..32, -50i32..50, 0u8..3), 1..200)
+    ) {
+        let mut h = IndexedHeap::new(32);
+        let mut model: Vec<Option<f32>> = vec![None; 32];
+        for (item, k, op) in ops {
+            match op {
+                0 | 1 => {
+                    h.insert_or_update(item, key(k as f32)).unwrap();
+                    model[item as usize] = Some(k as f32);
+                }
+                _ => {
+                    h.remove(item);
+                    model[item as usize] = None;
+                }
+            }
+            let best = model
+                .iter()
+                .enumerate()
+                .filter_map(|(i, k)| k.map(|k| (k, i as u32)))
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            prop_assert_eq!(h.top().map(|(k, i)| (k.k1, i)), best);
+            prop_assert_eq!(h.len(), model.iter().filter(|k| k.is_some()).count());
+        }
+        h.clear();
+        prop_assert!(h.is_empty());
+        prop_assert!((0..32).all(|i| !h.contains(i)));
+    }
+
+    #[test]
+    fn lazy_mode_pops_in_order_and_finishes_as_an_indexed_heap(
+        pushes in proptest::collection::vec((0u32..16, 0i32..40, 0i32..5), 1..60),
+        pops in 0usize..30,
+    ) {
+        let mut h = IndexedHeap::new(64);
+        let mut model: Vec<(f32, f32, u32)> = Vec::new();
+        for &(item, k1, k2) in &pushes {
+            let key = Key { k1: k1 as f32, k2: k2 as f32 };
+            h.lazy_push(item, key).unwrap();
+            model.push((key.k1, key.k2, item));
+        }
+        // Lazy order: k1 up, item up (k2 is not looked at).
+        model.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+        for want in model.iter().take(pops) {
+            let (k, i) = h.lazy_pop().unwrap();
+            prop_assert_eq!((k.k1, i), (want.0, want.2));
+        }
+        // Keep the items' last-pushed... any rule: here, even items.
+        h.finish_lazy(|item, _| item % 2 == 0);
+        let mut seen = std::collections::HashSet::new();
+        let mut last: Option<Key> = None;
+        while let Some((k, i)) = h.pop() {
+            prop_assert!(i % 2 == 0 && seen.insert(i), "kept once: {}", i);
+            if let Some(l) = last {
+                prop_assert!(!k.less(&l), "indexed order after finish_lazy");
+            }
+            last = Some(k);
+        }
+    }
+}
