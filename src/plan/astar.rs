@@ -6,7 +6,7 @@
 //! The search state is reused between calls: per-cell arrays carry a
 //! generation stamp so that a new search does not clear them.
 
-use super::edges::EdgeCosts;
+use super::edge_costs::EdgeCosts;
 use super::grid::{Cell, DIRECTIONS, OFFSETS, OutsideMap, check_inside};
 use crate::model::ParamError;
 use std::cmp::Ordering;

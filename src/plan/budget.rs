@@ -14,13 +14,13 @@
 //! Total 60 B per cell, plus the slip source code of each cell (2 bits,
 //! `edge_store.rs`), 8 B per map row (the patch pass's touched column span
 //! per row, two `u32`), the pose estimates shared by the edges of one
-//! repair (`edges::PoseRows`: three rows of one heading, 96 B per column)
+//! repair (`pose_rows::PoseRows`: three rows of one heading, 96 B per column)
 //! and the slip
 //! tables (`plan::table`: 16 KiB per curve set, 213 KB for Table 2). The
 //! DEM itself (4 B per cell) belongs to the map owner and is not counted.
 
 use super::edge_store::EdgeStore;
-use super::edges::PoseRows;
+use super::pose_rows::PoseRows;
 use super::grid::DIRECTIONS;
 use super::heap::IndexedHeap;
 use super::table::CostTable;

@@ -13,19 +13,21 @@
 //! Window. The transient window selects the slip source by the
 //! *destination* cell. A move or curve switch re-codes the cells whose
 //! source changes, one at a time, and re-prices their 8 incoming edges
-//! from the records: no pose is evaluated.
+//! from the records: no pose is evaluated (`window_changes.rs`; the
+//! batched D* Lite settling both use is `settle.rs`).
 //!
 //! Changes covering more than [`FULL_REPLAN_FRACTION`] of the map (a new
 //! map, new weights, a huge patch or window) recompute every record and
 //! restart the search in place (never a reallocation).
 
-use super::edges::TransientWindow;
-use super::edges::records_of_rows;
+use super::pose_rows::records_of_rows;
+use super::window::TransientWindow;
 use super::grid::{DIRECTIONS, neighbour};
-use super::incremental::{
-    ChangeEffect, ElevationPatch, FULL_REPLAN_FRACTION, IncrementalPlanner, PlannerError,
-};
-use super::table::EdgeRecord;
+use super::heap::HeapFull;
+use super::incremental::{FULL_REPLAN_FRACTION, IncrementalPlanner};
+use super::patch::{ChangeEffect, ElevationPatch};
+use super::planner_errors::PlannerError;
+use super::record::EdgeRecord;
 use super::worker::{RowTask, Spans, touched_edges, touched_records};
 use crate::terrain::Dem;
 
@@ -70,29 +72,6 @@ fn apply_record(
     }
 }
 
-/// Inclusive cell rectangle.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Rect {
-    r0: usize,
-    r1: usize,
-    c0: usize,
-    c1: usize,
-}
-
-impl Rect {
-    fn area(&self) -> usize {
-        (self.r1 - self.r0 + 1) * (self.c1 - self.c0 + 1)
-    }
-
-    fn union(&self, other: &Self) -> Self {
-        Self {
-            r0: self.r0.min(other.r0),
-            r1: self.r1.max(other.r1),
-            c0: self.c0.min(other.c0),
-            c1: self.c1.max(other.c1),
-        }
-    }
-}
 
 impl IncrementalPlanner {
     /// Recomputes every edge record, re-codes the window and restarts the search.
@@ -126,13 +105,6 @@ impl IncrementalPlanner {
         }
         self.restart_search();
         self.full_replans += 1;
-    }
-
-    /// Whether the centre of `(row, col)` lies inside `window`.
-    #[inline]
-    fn inside(&self, window: Option<&TransientWindow>, row: usize, col: usize) -> bool {
-        let centre = [col as f64 * self.resolution_m, row as f64 * self.resolution_m];
-        TransientWindow::curve_at(window, centre).is_some()
     }
 
     /// Writes `patch` into `dem` (the map the planner was built on) and
@@ -196,7 +168,7 @@ impl IncrementalPlanner {
         old_window: Option<TransientWindow>,
         touched_rows: Option<(usize, usize)>,
         mut effect: ChangeEffect,
-    ) -> Result<ChangeEffect, super::heap::HeapFull> {
+    ) -> Result<ChangeEffect, HeapFull> {
         let window = self.window;
         let changed = old_window != window;
         let window_area = match (
@@ -321,7 +293,7 @@ impl IncrementalPlanner {
         r0: usize,
         r1: usize,
         effect: &mut ChangeEffect,
-    ) -> Result<(), super::heap::HeapFull> {
+    ) -> Result<(), HeapFull> {
         let (rows, cols) = (self.rows, self.cols);
         let first = r0.saturating_sub(1);
         let last = (r1 + 1).min(rows - 1);
@@ -436,53 +408,8 @@ impl IncrementalPlanner {
         outcome
     }
 
-    #[inline]
-    fn mark(&mut self, cell: usize) {
-        if let Some(w) = self.dirty.get_mut(cell / 64) {
-            *w |= 1 << (cell % 64);
-        }
-    }
-
-    #[inline]
-    fn marked(&self, cell: usize) -> bool {
-        self.dirty
-            .get(cell / 64)
-            .is_some_and(|w| w >> (cell % 64) & 1 != 0)
-    }
-
-    #[inline]
-    fn unmark(&mut self, cell: usize) {
-        if let Some(w) = self.dirty.get_mut(cell / 64) {
-            *w &= !(1 << (cell % 64));
-        }
-    }
-
-    /// D* Lite's edge-change step, batched: a source `s` whose outgoing
-    /// edges changed gets `rhs(s) = min over s' of c(s, s') + g(s')` once,
-    /// from the new costs (the definition `rhs` always satisfies), and is
-    /// re-queued if that changed it. `sources` yields every cell that may
-    /// be marked (`pick(s)` says whether to settle it).
-    fn settle(
-        &mut self,
-        sources: impl Iterator<Item = usize>,
-        mut pick: impl FnMut(&Self, usize) -> bool,
-    ) -> Result<(), super::heap::HeapFull> {
-        let goal = self.search.goal as usize;
-        for s in sources {
-            if s == goal || !pick(self, s) {
-                continue;
-            }
-            let rhs = self.search.min_successor(&self.store, s);
-            if !super::dstar::same(rhs, self.search.nodes[s].rhs) {
-                self.search.nodes[s].rhs = rhs;
-                self.search.update_vertex(s)?;
-            }
-        }
-        Ok(())
-    }
-
     /// Settles and unmarks the marked sources of `tasks`.
-    fn settle_marked(&mut self, tasks: &[RowTask]) -> Result<(), super::heap::HeapFull> {
+    fn settle_marked(&mut self, tasks: &[RowTask]) -> Result<(), HeapFull> {
         let cols = self.cols;
         let cells = tasks
             .iter()
@@ -494,70 +421,4 @@ impl IncrementalPlanner {
         outcome
     }
 
-    /// Re-codes the cells of `area` whose slip source changed with the
-    /// window, then settles every source with an edge into one of them.
-    fn recode_window(&mut self, area: Rect, effect: &mut ChangeEffect) -> Result<(), super::heap::HeapFull> {
-        let (rows, cols) = (self.rows, self.cols);
-        let window = self.window;
-        let code = match window {
-            Some(w) => self.store.code_for(w.curve, self.window_code),
-            None => 0,
-        };
-        // Pass 1, bounded by the window rectangle: the new codes.
-        for row in area.r0..=area.r1 {
-            for col in area.c0..=area.c1 {
-                let cell = row * cols + col;
-                let want = if self.inside(window.as_ref(), row, col) {
-                    code
-                } else {
-                    0
-                };
-                if want != self.store.code(cell) {
-                    self.store.set_code(cell, want);
-                    self.mark(cell);
-                    effect.changed_cells += 1;
-                    effect.edges_changed += (0..DIRECTIONS)
-                        .filter(|d| self.store.exists(cell * DIRECTIONS + d))
-                        .count();
-                }
-            }
-        }
-        // Pass 2: the sources around them, each settled once.
-        let grown = Rect {
-            r0: area.r0.saturating_sub(1),
-            r1: (area.r1 + 1).min(rows - 1),
-            c0: area.c0.saturating_sub(1),
-            c1: (area.c1 + 1).min(cols - 1),
-        };
-        let sources =
-            (grown.r0..=grown.r1).flat_map(move |r| (grown.c0..=grown.c1).map(move |c| r * cols + c));
-        let outcome = self.settle(sources, |p, s| {
-            (0..DIRECTIONS).any(|d| {
-                p.search
-                    .out_edge(s, d)
-                    .is_some_and(|(t, e)| p.store.exists(e) && p.marked(t))
-            })
-        });
-        for row in area.r0..=area.r1 {
-            for col in area.c0..=area.c1 {
-                self.unmark(row * cols + col);
-            }
-        }
-        self.window_code = code;
-        outcome
-    }
-
-    /// Cells whose centre can lie within the window, clipped to the map.
-    fn window_rect(&self, w: &TransientWindow) -> Rect {
-        let res = self.resolution_m;
-        let span = |centre_m: f64, max: usize| {
-            let lo = ((centre_m - w.radius_m) / res).floor() - 1.0;
-            let hi = ((centre_m + w.radius_m) / res).ceil() + 1.0;
-            let top = (max - 1) as f64;
-            (lo.clamp(0.0, top) as usize, hi.clamp(0.0, top) as usize)
-        };
-        let (c0, c1) = span(w.centre_m[0], self.cols);
-        let (r0, r1) = span(w.centre_m[1], self.rows);
-        Rect { r0, r1, c0, c1 }
-    }
 }

@@ -15,7 +15,8 @@
 
 use super::edges::EdgeEvaluator;
 use super::grid::DIRECTIONS;
-use super::table::{EdgeRecord, MEAN_SET};
+use super::record::EdgeRecord;
+use super::table::MEAN_SET;
 
 /// Cells per 64-bit word of source codes.
 const CODES_PER_WORD: usize = 32;

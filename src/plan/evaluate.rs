@@ -2,7 +2,8 @@
 //! mean slip of the edge `p_{i-1} -> p_i` in the profile's curve mode, the
 //! same for both cost models so that their paths compare.
 
-use super::edges::{EdgeCosts, EdgeEvaluator};
+use super::edge_costs::EdgeCosts;
+use super::edges::EdgeEvaluator;
 use super::grid::{direction_between, step_length_m};
 use crate::model::{Pose, SlipStats, Traversability};
 use crate::terrain::Dem;

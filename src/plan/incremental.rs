@@ -27,23 +27,27 @@
 //!   change costs about one search, not several.
 //!
 //! Bounds. All memory is reserved in [`IncrementalPlanner::new`] from the
-//! [`MemoryLayout`] and refused with [`BudgetExceeded`] if it does not fit;
+//! [`MemoryLayout`] and refused with [`BudgetExceeded`](super::budget::BudgetExceeded) if it does not fit;
 //! nothing allocates afterwards. A replan that reaches
 //! `max_expansions_per_replan` stops with [`ReplanStatus::Exhausted`] and
 //! keeps the published path; the next replan resumes the same repair.
 
-use super::budget::{BudgetExceeded, MemoryLayout, PlannerConfig};
-use super::dstar::{DStar, SearchEnd, SearchFault};
+use super::budget::{MemoryLayout, PlannerConfig};
+use super::dstar::{DStar, SearchEnd};
 use super::edge_store::EdgeStore;
-use super::edges::{EdgeEvaluator, PoseRows, TransientWindow};
-use super::grid::{Cell, DIRECTIONS, OutsideMap, check_inside};
-use super::heap::HeapFull;
+use super::edges::EdgeEvaluator;
+use super::pose_rows::PoseRows;
+use super::window::TransientWindow;
+use super::footprint::footprint_cells;
+use super::grid::{Cell, DIRECTIONS, check_inside};
+use super::patch::ChangeEffect;
+use super::planner_errors::{PlannerError, ReplanError, TuningError, check_hysteresis};
 use super::publish::Published;
-use super::table::EdgeRecord;
+use super::replan_report::{ReplanReport, ReplanStatus};
+use super::record::EdgeRecord;
 use super::worker::{RecordWorker, RowTask};
-use crate::model::{CostModel, ParamError, RoverParams, Traversability};
+use crate::model::{CostModel, Traversability};
 use crate::terrain::Dem;
-use thiserror::Error;
 
 /// A change covering more than this fraction of the map's cells falls back
 /// to recomputing every edge and restarting the search.
@@ -55,190 +59,6 @@ pub const REPAIR_FRACTION: f64 = 0.08;
 
 /// A repair may always expand this many vertices before it is abandoned.
 const MIN_REPAIR_EXPANSIONS: usize = 2_000;
-
-/// Why the planner could not be built or an input was refused.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[non_exhaustive]
-pub enum PlannerError {
-    /// The grid does not fit the memory budget.
-    #[error(transparent)]
-    Budget(#[from] BudgetExceeded),
-    /// A model parameter outside its plausible range.
-    #[error(transparent)]
-    Params(#[from] ParamError),
-    /// A start or goal cell off the map.
-    #[error(transparent)]
-    OutsideMap(#[from] OutsideMap),
-    /// A map of another size than the planner's.
-    #[error("map is {rows}x{cols} but the planner was built for {expected_rows}x{expected_cols}")]
-    MapMismatch {
-        /// Rows of the map given.
-        rows: usize,
-        /// Columns of the map given.
-        cols: usize,
-        /// Rows the planner was built for.
-        expected_rows: usize,
-        /// Columns the planner was built for.
-        expected_cols: usize,
-    },
-    /// A patch that reaches past the map.
-    #[error("patch of {rows}x{cols} at ({row0}, {col0}) does not fit the {map_rows}x{map_cols} map")]
-    PatchOutside {
-        /// First row of the patch.
-        row0: usize,
-        /// First column of the patch.
-        col0: usize,
-        /// Rows of the patch.
-        rows: usize,
-        /// Columns of the patch.
-        cols: usize,
-        /// Rows of the map.
-        map_rows: usize,
-        /// Columns of the map.
-        map_cols: usize,
-    },
-    /// A patch whose elevations do not fill its rectangle.
-    #[error("patch of {rows}x{cols} cells carries {found} elevations")]
-    PatchLength {
-        /// Rows of the patch.
-        rows: usize,
-        /// Columns of the patch.
-        cols: usize,
-        /// Elevations it carries.
-        found: usize,
-    },
-    /// A risk weight `kappa` that is negative or not a number.
-    #[error("risk-std must be a finite number >= 0, got {0}")]
-    BadRiskStd(f64),
-    /// The open list reached its reserved size.
-    #[error(transparent)]
-    OpenListFull(#[from] HeapFull),
-}
-
-/// A replan that broke one of its bounds; the published path stays.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
-#[non_exhaustive]
-pub enum ReplanError {
-    /// The open list reached its reserved size.
-    #[error(transparent)]
-    OpenListFull(#[from] HeapFull),
-    /// The search loop reached its iteration bound (a defect guard).
-    #[error("search did not settle within its bound of {bound} iterations")]
-    IterationBound {
-        /// The bound.
-        bound: usize,
-    },
-    /// The path does not fit the reserved path buffer.
-    #[error("path longer than the {capacity}-cell path buffer")]
-    PathTooLong {
-        /// Cells the buffer holds.
-        capacity: usize,
-    },
-}
-
-impl From<SearchFault> for ReplanError {
-    fn from(f: SearchFault) -> Self {
-        match f {
-            SearchFault::OpenListFull(e) => Self::OpenListFull(e),
-            SearchFault::IterationBound { bound } => Self::IterationBound { bound },
-        }
-    }
-}
-
-/// What a replan did with the published path.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ReplanStatus {
-    /// The new optimal path is published.
-    Replaced,
-    /// The published path is still valid and the new one is not better by
-    /// the hysteresis margin.
-    Kept,
-    /// No path exists on the current map; nothing is published.
-    NoPath,
-    /// The expansion bound was reached before the search settled; the
-    /// published path (if any) is kept and the next replan resumes.
-    Exhausted {
-        /// The expansion bound that was reached.
-        limit: u64,
-    },
-}
-
-/// Result of one replan.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ReplanReport {
-    /// What happened to the published path.
-    pub status: ReplanStatus,
-    /// Vertices expanded by this replan.
-    pub expansions: usize,
-    /// Cost of the search's optimal path from the rover (f64 sum of the
-    /// path's f32 edge costs); `None` for `NoPath` and `Exhausted`.
-    pub search_cost: Option<f64>,
-    /// Cost of the published path from the rover on the current map, after
-    /// this replan; infinite when there is none or it became invalid.
-    pub published_cost: f64,
-}
-
-/// A rectangle of new elevations, row-major, row 0 southernmost.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ElevationPatch<'a> {
-    /// Map row of the patch's first row.
-    pub row0: usize,
-    /// Map column of the patch's first column.
-    pub col0: usize,
-    /// Rows of the patch.
-    pub rows: usize,
-    /// Columns of the patch.
-    pub cols: usize,
-    /// `rows * cols` elevations, metres (NaN = no data).
-    pub elevations_m: &'a [f32],
-}
-
-/// What a map change did to the cost table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct ChangeEffect {
-    /// Cells whose elevation changed (patches) or whose slip source changed (window).
-    pub changed_cells: usize,
-    /// Edge records recomputed from poses.
-    pub edges_recomputed: usize,
-    /// Edge costs that came out different (records or slip sources).
-    pub edges_changed: usize,
-    /// True when the change fell back to a full recompute and search restart.
-    pub full_replan: bool,
-}
-
-/// Cells around a pose's centre cell that its wheels can read: wheels sit
-/// within `max(hypot(l_f, T/2), hypot(l_r, T/2))` of the centre (MODEL.md
-/// section 2) and bilinear interpolation reads one cell further. A
-/// footprint wider than any map (cell indices are `u32`), or one that is
-/// not a number, is [`MAX_FOOTPRINT_CELLS`]: every pose of such a rover
-/// reads off the map anyway, and the bound keeps the sums of cell indices
-/// and footprint from overflowing.
-pub fn footprint_cells(rover: &RoverParams, resolution_m: f64) -> usize {
-    let half_track = rover.track_m / 2.0;
-    let wheel_radius_m = rover
-        .l_front_m
-        .hypot(half_track)
-        .max(rover.l_rear_m.hypot(half_track));
-    let cells = (wheel_radius_m / resolution_m).ceil();
-    if cells < MAX_FOOTPRINT_CELLS as f64 {
-        // Below the bound and not NaN: the cast is exact.
-        cells.max(0.0) as usize + 1
-    } else {
-        MAX_FOOTPRINT_CELLS
-    }
-}
-
-/// The widest footprint [`footprint_cells`] reports.
-pub const MAX_FOOTPRINT_CELLS: usize = u32::MAX as usize;
-
-/// Tuning that [`IncrementalPlanner::set_tuning`] refuses.
-#[derive(Debug, Clone, Copy, PartialEq, Error)]
-#[non_exhaustive]
-pub enum TuningError {
-    #[error("hysteresis fraction must be a finite number in [0, 1), got {0}")]
-    /// A hysteresis fraction outside `[0, 1)`.
-    HysteresisFraction(f64),
-}
 
 /// D* Lite planner with every buffer reserved up front.
 ///
@@ -328,6 +148,7 @@ impl IncrementalPlanner {
     ) -> Result<Self, PlannerError> {
         let (start, goal) = (start.into().pair(), goal.into().pair());
         traversability.check()?;
+        check_hysteresis(config.hysteresis_fraction)?;
         let (rows, cols) = (dem.rows(), dem.cols());
         check_inside(rows, cols, "start", start)?;
         check_inside(rows, cols, "goal", goal)?;
@@ -390,16 +211,14 @@ impl IncrementalPlanner {
     }
 
     /// Changes hysteresis and expansion bound (the budget is fixed at
-    /// `new`); a hysteresis fraction outside `[0, 1)` is refused and
-    /// nothing changes.
+    /// `new`); a hysteresis fraction outside `[0, 1)` is refused (as `new`
+    /// refuses it) and nothing changes.
     pub fn set_tuning(
         &mut self,
         hysteresis_fraction: f64,
         max_expansions_per_replan: u64,
     ) -> Result<(), TuningError> {
-        if !(0.0..1.0).contains(&hysteresis_fraction) {
-            return Err(TuningError::HysteresisFraction(hysteresis_fraction));
-        }
+        check_hysteresis(hysteresis_fraction)?;
         self.config.hysteresis_fraction = hysteresis_fraction;
         self.config.max_expansions_per_replan = max_expansions_per_replan;
         Ok(())

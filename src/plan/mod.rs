@@ -11,27 +11,41 @@ pub mod budget;
 mod changes;
 pub mod compare;
 mod dstar;
+mod edge_costs;
 mod edge_store;
 mod edges;
 mod evaluate;
+mod footprint;
 pub mod grid;
 mod heap;
 mod incremental;
+mod patch;
+mod pose_rows;
+mod planner_errors;
 mod publish;
+mod record;
+mod replan_report;
+mod settle;
 mod table;
 pub mod tolerance;
+mod window;
+mod window_changes;
 mod worker;
 
 pub use astar::{AStar, PlanError, PlannedPath};
-pub use edges::{EdgeCosts, EdgeEvaluator, TransientWindow};
+pub use edge_costs::EdgeCosts;
+pub use edges::EdgeEvaluator;
+pub use window::TransientWindow;
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
 pub use grid::Cell;
 pub use heap::HeapFull;
-pub use incremental::{
-    ChangeEffect, ElevationPatch, IncrementalPlanner, MAX_FOOTPRINT_CELLS, PlannerError, ReplanError,
-    ReplanReport, ReplanStatus, TuningError, footprint_cells,
-};
-pub use table::{CostTable, EdgeRecord, SLIP_TERM_BOUND, SLOPE_LIMIT_PER_RAD, slip_term_bound};
+pub use footprint::{MAX_FOOTPRINT_CELLS, footprint_cells};
+pub use incremental::IncrementalPlanner;
+pub use patch::{ChangeEffect, ElevationPatch};
+pub use planner_errors::{PlannerError, ReplanError, TuningError};
+pub use replan_report::{ReplanReport, ReplanStatus};
+pub use record::EdgeRecord;
+pub use table::{CostTable, SLIP_TERM_BOUND, SLOPE_LIMIT_PER_RAD, slip_term_bound};
 
 use crate::model::{CostModel, Traversability};
 use crate::terrain::Dem;

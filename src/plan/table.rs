@@ -44,10 +44,8 @@ use crate::model::cost::{CostModel, SlipObjective, SlipPrediction, TIME_OBJECTIV
 use crate::model::curve::CurveMode;
 use crate::model::pose::Pose;
 
-/// Largest pitch code: codes `0..=65535` cover `[-max_pitch, max_pitch]`.
-pub const PITCH_CODE_MAX: u32 = 0xFFFF;
-/// Largest `|roll|` code (`0x7FFF` is reserved for "no edge").
-pub const ROLL_CODE_MAX: u32 = 0x7FFE;
+use super::record::{EdgeRecord, PITCH_CODE_MAX, ROLL_CODE_MAX};
+
 /// Pitch codes per table node (a power of two).
 const CODES_PER_NODE_SHIFT: u32 = 4;
 /// Nodes per set: one every 16 codes, plus the end node.
@@ -76,43 +74,6 @@ pub fn slip_term_bound(kappa: f64) -> f64 {
 }
 /// The slope of slip against pitch that [`SLIP_TERM_BOUND`] assumes.
 pub const SLOPE_LIMIT_PER_RAD: f64 = 6.0;
-
-/// One edge: quantized destination pose and the signed-mode bit, or none.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct EdgeRecord(u32);
-
-impl EdgeRecord {
-    /// The edge does not exist (invalid pose, beyond the limits, off the map).
-    pub const NONE: Self = Self(u32::MAX);
-
-    /// Whether the edge exists.
-    #[inline]
-    pub fn exists(self) -> bool {
-        self != Self::NONE
-    }
-
-    /// The packed record.
-    #[inline]
-    pub fn bits(self) -> u32 {
-        self.0
-    }
-
-    #[inline]
-    fn pitch_code(self) -> u32 {
-        self.0 & PITCH_CODE_MAX
-    }
-
-    #[inline]
-    fn roll_code(self) -> u32 {
-        (self.0 >> 16) & 0x7FFF
-    }
-
-    /// The climbed inclination does not decrease (MODEL.md section 3).
-    #[inline]
-    pub fn climbing(self) -> bool {
-        self.0 >> 31 != 0
-    }
-}
 
 /// Factor on `w_d` in every heuristic: table costs are computed in f32 with
 /// round-to-nearest, so a cost may fall below `w_d * l` by a few ulps
@@ -413,7 +374,7 @@ impl CostTable {
     fn with_roll(&self, low: u32, pose_to: Pose, climbing: bool) -> EdgeRecord {
         let roll =
             (pose_to.roll_rad.abs() / self.roll_step_rad + 0.5).clamp(0.0, f64::from(ROLL_CODE_MAX)) as u32;
-        EdgeRecord(low | roll << 16 | u32::from(climbing) << 31)
+        EdgeRecord::pack(low, roll, climbing)
     }
 
     /// Whether records carry the predicted slip instead of the pitch.

@@ -9,9 +9,10 @@
 //! in the order of [`touched_edges`]; the planner's thread applies them to
 //! D* Lite, which stays single-threaded.
 
-use super::edges::{EdgeEvaluator, PoseRows};
+use super::edges::EdgeEvaluator;
+use super::pose_rows::PoseRows;
 use super::grid::{DIRECTIONS, OFFSETS, neighbour};
-use super::table::EdgeRecord;
+use super::record::EdgeRecord;
 use crate::model::{HeightRegion, Heights};
 use crate::terrain::Dem;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};

@@ -1,4 +1,7 @@
 use super::*;
+use crate::model::SlipSource;
+use crate::plan::EdgeCosts;
+use crate::plan::pose_rows::{PoseRows, records_of_rows};
 
 #[test]
 fn table_costs_stay_within_1e4_of_the_exact_model_on_a_crater() {

@@ -1,4 +1,7 @@
 use super::*;
+use crate::model::RoverParams;
+use crate::plan::budget::BudgetExceeded;
+use crate::plan::{ElevationPatch, MAX_FOOTPRINT_CELLS, PlannerError, ReplanStatus};
 use crate::config::Profile;
 use crate::plan::AStar;
 use crate::plan::EdgeCosts;
@@ -322,6 +325,29 @@ fn tuning_outside_its_range_is_refused_and_changes_nothing() {
     p.set_tuning(0.5, 7).unwrap();
     assert_eq!(p.config().hysteresis_fraction, 0.5);
     assert_eq!(p.config().max_expansions_per_replan, 7);
+}
+
+#[test]
+fn new_refuses_the_hysteresis_that_set_tuning_refuses() {
+    let dem = bumpy(40);
+    let t = Profile::builtin().unwrap().traversability;
+    for bad in [1.0, -0.01, f64::NAN, f64::INFINITY] {
+        let config = PlannerConfig {
+            hysteresis_fraction: bad,
+            ..PlannerConfig::DEFAULT
+        };
+        let e = IncrementalPlanner::new(&dem, t.clone(), CostModel::Proposed, config, (4, 4), (35, 33), None)
+            .unwrap_err();
+        assert!(
+            matches!(e, PlannerError::Tuning(TuningError::HysteresisFraction(v)) if v.to_bits() == bad.to_bits()),
+            "{e:?}"
+        );
+    }
+    let edge = PlannerConfig {
+        hysteresis_fraction: 0.0,
+        ..PlannerConfig::DEFAULT
+    };
+    assert!(IncrementalPlanner::new(&dem, t, CostModel::Proposed, edge, (4, 4), (35, 33), None).is_ok());
 }
 
 #[test]

@@ -14,7 +14,7 @@ fn worst_slip_error(t: &Traversability) -> f64 {
     for q in (0..=PITCH_CODE_MAX).step_by(3) {
         let pitch = -max + f64::from(q) * table.pitch_step_rad;
         for climbing in [true, false] {
-            let record = EdgeRecord(q | u32::from(climbing) << 31);
+            let record = EdgeRecord::from_bits(q | u32::from(climbing) << 31);
             let from = if climbing {
                 Some(pitch + 1.0)
             } else {
