@@ -5,8 +5,7 @@
 //! binary's `bench replan` only; each includes this file with `#[path]`.
 
 use ordered_float::OrderedFloat;
-use slipnav::plan::EdgeCosts;
-use slipnav::plan::grid::DIRECTIONS;
+use slipnav::plan::{DIRECTIONS, EdgeCosts};
 use std::cell::Cell;
 
 /// Path (row-major cell indices, start first) and cost from

@@ -11,10 +11,9 @@
 
 use slipnav::config::Profile;
 use slipnav::model::{CostModel, Pose, SlipSource};
-use slipnav::plan::EdgeRecord;
-use slipnav::plan::budget::PlannerConfig;
-use slipnav::plan::grid::{DIRECTIONS, neighbour, step_length_m};
-use slipnav::plan::{AStar, EdgeCosts, EdgeEvaluator, IncrementalPlanner};
+use slipnav::plan::{
+    AStar, DIRECTIONS, EdgeCosts, EdgeEvaluator, EdgeRecord, IncrementalPlanner, PlannerConfig, neighbour, step_length_m,
+};
 use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
 use std::hint::black_box;
 use std::time::Instant;

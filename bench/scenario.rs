@@ -35,12 +35,10 @@ use crate::measure::{Measured, Meter, nearest_rank};
 use baseline::pathfinding_astar;
 use serde_json::{Value, json};
 use slipnav::model::{CostModel, Traversability};
-use slipnav::plan::budget::{MemoryLayout, PlannerConfig};
-use slipnav::plan::grid::{DIRECTIONS, direction_between, neighbour, opposite, step_length_m};
-use slipnav::plan::tolerance::costs_disagree;
 use slipnav::plan::{
-    AStar, EdgeCosts, EdgeEvaluator, ElevationPatch, IncrementalPlanner, PlanError, PlannerError,
-    ReplanError, ReplanReport, ReplanStatus, TransientWindow, footprint_cells,
+    AStar, DIRECTIONS, EdgeCosts, EdgeEvaluator, ElevationPatch, IncrementalPlanner, MemoryLayout, PlanError,
+    PlannerConfig, PlannerError, ReplanError, ReplanReport, ReplanStatus, TransientWindow, costs_disagree,
+    direction_between, footprint_cells, step_length_m,
 };
 use slipnav::rng::SplitMix64;
 use slipnav::terrain::{Dem, DemError, TerrainKind, TerrainSpec, generate};
@@ -402,11 +400,7 @@ impl Run<'_> {
     /// Whether some move enters `cell`, on the planner's costs (the same
     /// as the baselines' table: the run checks them edge by edge).
     fn has_entry(&self, cell: usize) -> bool {
-        let (rows, cols) = (self.prior.rows(), self.prior.cols());
-        (0..DIRECTIONS).any(|dir| {
-            neighbour(rows, cols, cell / cols, cell % cols, opposite(dir))
-                .is_some_and(|(r, c)| self.planner.edge_cost(r * cols + c, dir).is_finite())
-        })
+        self.planner.has_entry(cell)
     }
 
     fn window_at(&self, cell: (usize, usize), curve: usize) -> TransientWindow {

@@ -10,10 +10,10 @@ use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 use slipnav::config::Profile;
 use slipnav::model::{CostModel, SlipPrediction};
-use slipnav::plan::budget::PlannerConfig;
-use slipnav::plan::grid::direction_between;
-use slipnav::plan::tolerance::{cost_tolerance, costs_disagree};
-use slipnav::plan::{AStar, EdgeCosts, ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow};
+use slipnav::plan::{
+    AStar, EdgeCosts, ElevationPatch, IncrementalPlanner, PlannerConfig, ReplanStatus, TransientWindow, cost_tolerance,
+    costs_disagree, direction_between,
+};
 use slipnav::terrain::Dem;
 
 #[derive(Debug, Clone)]

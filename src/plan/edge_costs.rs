@@ -4,7 +4,7 @@
 //! function [`EdgeEvaluator`] in bands of rows.
 
 use super::edges::EdgeEvaluator;
-use super::grid::{DIRECTIONS, Heuristic, neighbour};
+use super::grid::{self, DIRECTIONS, Heuristic, neighbour};
 use super::pose_rows::{PoseRows, records_of_rows};
 use super::window::TransientWindow;
 use crate::model::{CostModel, Traversability};
@@ -189,10 +189,7 @@ impl EdgeCosts {
 
     /// Whether a cell can be entered from at least one neighbour.
     pub fn has_entry(&self, cell: usize) -> bool {
-        (0..DIRECTIONS).any(|d| {
-            self.neighbour_index(cell, d)
-                .is_some_and(|n| self.cost(n, super::grid::opposite(d)).is_finite())
-        })
+        grid::has_entry(self.rows, self.cols, cell, |source, dir| self.cost(source, dir))
     }
 
     /// The row-major neighbour of `cell` in `dir`, if inside the grid.

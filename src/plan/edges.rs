@@ -84,10 +84,25 @@ impl EdgeEvaluator {
         col: usize,
         dir: usize,
     ) -> Option<Pose> {
-        if !dem.is_valid_cell(row, col) || !Self::can_turn_at(dem, traversability, row, col) {
+        if !Self::is_node(dem, traversability, row, col) {
             return None;
         }
         traversability.pose_facing(dem, row, col, HEADING_SIN_COS[dir % DIRECTIONS])
+    }
+
+    /// Whether a cell can carry a pose: it has data and the rover can turn
+    /// in place on it ([`can_turn_at`](Self::can_turn_at)).
+    #[inline]
+    fn is_node(dem: &impl Heights, traversability: &Traversability, row: usize, col: usize) -> bool {
+        dem.is_valid_cell(row, col) && Self::can_turn_at(dem, traversability, row, col)
+    }
+
+    /// The destination of edge `(row, col) -> dir` when it is on the map
+    /// and both ends have data; `None` when no edge can exist.
+    #[inline]
+    fn edge_ends(dem: &impl Heights, row: usize, col: usize, dir: usize) -> Option<(usize, usize)> {
+        let to = neighbour(dem.rows(), dem.cols(), row, col, dir)?;
+        (dem.is_valid_cell(row, col) && dem.is_valid_cell(to.0, to.1)).then_some(to)
     }
 
     /// Whether the rover can turn in place at a cell: the circle its wheels
@@ -118,12 +133,9 @@ impl EdgeEvaluator {
         dir: usize,
         mut pose_of: impl FnMut(usize, usize, usize) -> Option<Pose>,
     ) -> EdgeRecord {
-        let Some(to) = neighbour(dem.rows(), dem.cols(), row, col, dir) else {
+        let Some(to) = Self::edge_ends(dem, row, col, dir) else {
             return EdgeRecord::NONE;
         };
-        if !dem.is_valid_cell(row, col) || !dem.is_valid_cell(to.0, to.1) {
-            return EdgeRecord::NONE;
-        }
         // Beyond the limits (checked exactly) the edge does not exist.
         let Some(pose_to) = pose_of(to.0, to.1, dir).filter(|&p| self.traversability.cost().within_limits(p))
         else {
@@ -175,7 +187,7 @@ impl EdgeEvaluator {
         col: usize,
         dir: usize,
     ) -> Option<PoseEstimate> {
-        if !dem.is_valid_cell(row, col) || !Self::can_turn_at(dem, &self.traversability, row, col) {
+        if !Self::is_node(dem, &self.traversability, row, col) {
             return None;
         }
         if let Some(e) = dem
@@ -185,9 +197,7 @@ impl EdgeEvaluator {
         {
             return Some(e);
         }
-        self.traversability
-            .pose_facing(dem, row, col, HEADING_SIN_COS[dir % DIRECTIONS])
-            .map(PoseEstimate::exact)
+        self.exact_estimate(dem, row, col, dir)
     }
 
     /// [`pose_estimate`](Self::pose_estimate) for the columns `col0..col0 +
@@ -206,15 +216,21 @@ impl EdgeEvaluator {
             None => out.fill(None),
         }
         for (col, slot) in (col0..).zip(out.iter_mut()) {
-            if !dem.is_valid_cell(row, col) || !Self::can_turn_at(dem, &self.traversability, row, col) {
+            if !Self::is_node(dem, &self.traversability, row, col) {
                 *slot = None;
             } else if slot.is_none() {
-                *slot = self
-                    .traversability
-                    .pose_facing(dem, row, col, HEADING_SIN_COS[dir])
-                    .map(PoseEstimate::exact);
+                *slot = self.exact_estimate(dem, row, col, dir);
             }
         }
+    }
+
+    /// The reference pose at a node cell as an exact estimate (no error
+    /// bound): where a stencil estimate is not taken.
+    #[inline]
+    fn exact_estimate(&self, dem: &impl Heights, row: usize, col: usize, dir: usize) -> Option<PoseEstimate> {
+        self.traversability
+            .pose_facing(dem, row, col, HEADING_SIN_COS[dir % DIRECTIONS])
+            .map(PoseEstimate::exact)
     }
 
     /// [`record_with`](Self::record_with) from pose estimates: `estimate(row,
@@ -232,12 +248,9 @@ impl EdgeEvaluator {
         dir: usize,
         mut estimate: impl FnMut(usize, usize, usize) -> Option<PoseEstimate>,
     ) -> EdgeRecord {
-        let Some(to) = neighbour(dem.rows(), dem.cols(), row, col, dir) else {
+        let Some(to) = Self::edge_ends(dem, row, col, dir) else {
             return EdgeRecord::NONE;
         };
-        if !dem.is_valid_cell(row, col) || !dem.is_valid_cell(to.0, to.1) {
-            return EdgeRecord::NONE;
-        }
         if !self.estimates_carry() {
             // The estimates are the reference poses (`estimates_carry`).
             return self.record_with(dem, (row, col), dir, |r, c, d| estimate(r, c, d).map(|e| e.pose));
@@ -343,12 +356,9 @@ impl EdgeEvaluator {
         dir: usize,
     ) -> f32 {
         let t = &self.traversability;
-        let Some(to) = neighbour(dem.rows(), dem.cols(), row, col, dir) else {
+        let Some(to) = Self::edge_ends(dem, row, col, dir) else {
             return f32::INFINITY;
         };
-        if !dem.is_valid_cell(row, col) || !dem.is_valid_cell(to.0, to.1) {
-            return f32::INFINITY;
-        }
         let pose_to = Self::pose_for(dem, t, to.0, to.1, dir);
         let source = TransientWindow::source_at(window, dem.cell_centre_m(to.0, to.1));
         // As in `record_with`: no valid pose at the source, no edge.

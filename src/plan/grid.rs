@@ -1,7 +1,7 @@
 //! The 8-connected move set (MODEL.md section 1): direction `k` has
 //! heading `k * 45` degrees, `psi = atan2(d_row, d_col)`.
 
-use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, SQRT_2};
+use std::f64::consts::{FRAC_1_SQRT_2, SQRT_2};
 use thiserror::Error;
 
 /// A cell of the grid: `row` grows north, `col` grows east (the cell's
@@ -90,12 +90,6 @@ impl Heuristic {
     }
 }
 
-/// Heading of direction `dir`, radians.
-#[inline]
-pub fn heading_rad(dir: usize) -> f64 {
-    dir as f64 * FRAC_PI_4
-}
-
 /// `(sin, cos)` of each direction's heading, exact (no rounding of pi/4).
 pub const HEADING_SIN_COS: [(f64, f64); DIRECTIONS] = [
     (0.0, 1.0),
@@ -131,6 +125,16 @@ pub fn neighbour(rows: usize, cols: usize, row: usize, col: usize, dir: usize) -
     let r = row.checked_add_signed(dr)?;
     let c = col.checked_add_signed(dc)?;
     (r < rows && c < cols).then_some((r, c))
+}
+
+/// Whether some move enters the row-major `cell` of a `rows x cols` grid:
+/// a neighbour whose edge `(neighbour, dir)` towards it has a finite
+/// `cost(neighbour, dir)`. The one test of "a goal the rover can reach".
+pub fn has_entry(rows: usize, cols: usize, cell: usize, cost: impl Fn(usize, usize) -> f32) -> bool {
+    (0..DIRECTIONS).any(|dir| {
+        neighbour(rows, cols, cell / cols, cell % cols, opposite(dir))
+            .is_some_and(|(r, c)| cost(r * cols + c, dir).is_finite())
+    })
 }
 
 /// A start or goal cell off the grid.

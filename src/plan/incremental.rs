@@ -12,7 +12,7 @@
 //!
 //! What each change costs (issue 8):
 //! - a patch costs its poses: every edge whose source or destination pose
-//!   reads a changed cell gets a new record ([`EdgeRecord`]: the quantized
+//!   reads a changed cell gets a new record ([`EdgeRecord`](crate::plan::EdgeRecord): the quantized
 //!   destination pose and the exact signed-mode bit);
 //! - a window move or a curve switch costs only its vertex updates: the
 //!   poses are kept in the records, so only the slip source of the cells
@@ -39,12 +39,11 @@ use super::edges::EdgeEvaluator;
 use super::pose_rows::PoseRows;
 use super::window::TransientWindow;
 use super::footprint::footprint_cells;
-use super::grid::{Cell, DIRECTIONS, check_inside};
+use super::grid::{self, Cell, DIRECTIONS, check_inside};
 use super::patch::ChangeEffect;
 use super::planner_errors::{PlannerError, ReplanError, TuningError, check_hysteresis};
 use super::publish::Published;
 use super::replan_report::{ReplanReport, ReplanStatus};
-use super::record::EdgeRecord;
 use super::worker::{RecordWorker, RowTask};
 use crate::model::{CostModel, Traversability};
 use crate::terrain::Dem;
@@ -255,16 +254,21 @@ impl IncrementalPlanner {
         }
     }
 
+    /// Whether some move leaves the row-major `cell`, on the current costs.
+    pub fn has_exit(&self, cell: usize) -> bool {
+        (0..DIRECTIONS).any(|dir| self.edge_cost(cell, dir).is_finite())
+    }
+
+    /// Whether some move enters the row-major `cell`, on the current costs
+    /// (MODEL.md section 4: a goal nothing enters is unreachable).
+    pub fn has_entry(&self, cell: usize) -> bool {
+        grid::has_entry(self.rows, self.cols, cell, |source, dir| self.edge_cost(source, dir))
+    }
+
     /// Every edge cost, `cell * 8 + dir` (what `EdgeCosts::build` gives for
     /// the current map and window).
     pub fn edge_costs(&self) -> impl Iterator<Item = f32> + '_ {
         (0..self.rows * self.cols * DIRECTIONS).map(|e| self.edge_cost(e / DIRECTIONS, e % DIRECTIONS))
-    }
-
-    /// The records of every edge, at the destination: `t * 8 + dir` is the
-    /// edge arriving at `t` in direction `dir`.
-    pub fn edge_records(&self) -> &[EdgeRecord] {
-        &self.store.records
     }
 
     /// The transient window in use, if any.

@@ -7,7 +7,7 @@
 //! driver (that is `bench/scenario.rs`).
 
 mod astar;
-pub mod budget;
+pub(crate) mod budget;
 mod changes;
 pub mod compare;
 mod dstar;
@@ -16,7 +16,7 @@ mod edge_store;
 mod edges;
 mod evaluate;
 mod footprint;
-pub mod grid;
+mod grid;
 mod heap;
 mod incremental;
 mod patch;
@@ -27,17 +27,18 @@ mod record;
 mod replan_report;
 mod settle;
 mod table;
-pub mod tolerance;
+mod tolerance;
 mod window;
 mod window_changes;
 mod worker;
 
 pub use astar::{AStar, PlanError, PlannedPath};
+pub use budget::{BudgetExceeded, MIB, MemoryLayout, PlannerConfig};
 pub use edge_costs::EdgeCosts;
 pub use edges::EdgeEvaluator;
 pub use window::TransientWindow;
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
-pub use grid::Cell;
+pub use grid::{Cell, DIRECTIONS, Heuristic, OutsideMap, direction_between, neighbour, step_length_m};
 pub use heap::HeapFull;
 pub use footprint::{MAX_FOOTPRINT_CELLS, footprint_cells};
 pub use incremental::IncrementalPlanner;
@@ -45,6 +46,7 @@ pub use patch::{ChangeEffect, ElevationPatch};
 pub use planner_errors::{PlannerError, ReplanError, TuningError};
 pub use replan_report::{ReplanReport, ReplanStatus};
 pub use record::EdgeRecord;
+pub use tolerance::{cost_tolerance, costs_disagree};
 pub use table::{CostTable, SLIP_TERM_BOUND, SLOPE_LIMIT_PER_RAD, slip_term_bound};
 
 use crate::model::{CostModel, Traversability};

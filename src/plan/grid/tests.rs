@@ -1,4 +1,10 @@
 use super::*;
+use std::f64::consts::FRAC_PI_4;
+
+/// Heading of direction `dir`, radians (direction 0 east, counter-clockwise).
+fn heading_rad(dir: usize) -> f64 {
+    dir as f64 * FRAC_PI_4
+}
 
 #[test]
 fn headings_follow_atan2_of_the_offsets() {

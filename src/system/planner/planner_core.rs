@@ -5,7 +5,6 @@ use super::input::{PlanOutput, PlannerInput, Unplannable};
 use super::options::{FaultRules, PlannerOptions};
 use crate::model::{CostModel, Traversability};
 use crate::plan::budget::PlannerConfig;
-use crate::plan::grid::{DIRECTIONS, neighbour, opposite};
 use crate::plan::{ElevationPatch, IncrementalPlanner, ReplanStatus, TransientWindow, expected_slip_of_path};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
@@ -654,21 +653,17 @@ impl PlannerCore {
 
     /// True when some move out of `cell` exists, as the planner's edge costs say.
     fn has_exit(&self, dem: &Dem, (row, col): (usize, usize)) -> bool {
-        self.planner.as_ref().is_some_and(|planner| {
-            (0..DIRECTIONS).any(|dir| planner.edge_cost(row * dem.cols() + col, dir).is_finite())
-        })
+        self.planner
+            .as_ref()
+            .is_some_and(|planner| planner.has_exit(row * dem.cols() + col))
     }
 
     /// True when some move into `cell` exists (MODEL.md section 4), as the
     /// planner's current edge costs say.
     fn has_entry(&self, dem: &Dem, (row, col): (usize, usize)) -> bool {
-        let Some(planner) = self.planner.as_ref() else {
-            return false;
-        };
-        (0..DIRECTIONS).any(|dir| {
-            neighbour(dem.rows(), dem.cols(), row, col, opposite(dir))
-                .is_some_and(|(r, c)| planner.edge_cost(r * dem.cols() + c, dir).is_finite())
-        })
+        self.planner
+            .as_ref()
+            .is_some_and(|planner| planner.has_entry(row * dem.cols() + col))
     }
 
     /// Applies the start, window and goal, checks the deadlines, and replans
