@@ -426,7 +426,7 @@ impl Run<'_> {
             travelled += step_length_m(direction_between(a, b).unwrap_or(0), self.spec.resolution_m);
             k += 1;
         }
-        Some(self.planner.cell_of(path[k]))
+        Some(self.planner.cell_of(path[k]).pair())
     }
 
     /// Fills the patch buffer with true terrain centred on `centre`; returns its corner.
@@ -572,7 +572,7 @@ impl Run<'_> {
                 run.planner
                     .published_path()
                     .get(k)
-                    .map(|&c| run.planner.cell_of(c))
+                    .map(|&c| run.planner.cell_of(c).pair())
             }),
             Scenario::Window => {
                 if !self.advance() {

@@ -66,13 +66,13 @@ fn hundreds_of_replans_allocate_nothing_after_start_up() {
     // 400 iterations, each at most two replans.
     for step in 0..400usize {
         let path = planner.published_path();
-        if path.len() < 2 || rover == planner.goal() {
+        if path.len() < 2 || rover == planner.goal().pair() {
             // At the goal (or stuck): a new goal, the search restarts in place.
             goal_index = (goal_index + 1) % goals.len();
             planner.set_goal(goals[goal_index]).unwrap();
         } else {
-            rover = planner.cell_of(path[3.min(path.len() - 1)]);
-            let ahead = planner.cell_of(path[8.min(path.len() - 1)]);
+            rover = planner.cell_of(path[3.min(path.len() - 1)]).pair();
+            let ahead = planner.cell_of(path[8.min(path.len() - 1)]).pair();
             let row0 = ahead.0.saturating_sub(p / 2).min(n - p);
             let col0 = ahead.1.saturating_sub(p / 2).min(n - p);
             for (i, v) in patch_buf.iter_mut().enumerate() {

@@ -14,7 +14,7 @@ mod common;
 use common::{fails_cleanly, scratch, slipnav};
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
-use slipnav::plan::{AStar, EdgeCosts};
+use slipnav::plan::{AStar, Cell, EdgeCosts};
 use slipnav::terrain::{Dem, GeoTiffOptions, read_ascii_grid, read_geotiff_with};
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
@@ -63,7 +63,7 @@ fn mapped(f: impl Fn(f32) -> f32) -> Dem {
 /// Cells and cost of the proposed-cost plan from (0.5, 0.5) to (3.5, 0.5) m
 /// (along the crater's south side: across it, to (3.4, 3.4), no path keeps
 /// the rover where it can turn in place).
-fn plan(dem: &Dem) -> (Vec<(usize, usize)>, f64) {
+fn plan(dem: &Dem) -> (Vec<Cell>, f64) {
     let profile = Profile::builtin().unwrap();
     let costs = EdgeCosts::build(dem, &profile.traversability, CostModel::Proposed, None);
     let start = dem.nearest_cell(0.5, 0.5).unwrap();

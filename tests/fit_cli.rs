@@ -517,8 +517,8 @@ fn fit_cli_synthetic_logs_fit_into_a_profile_that_plans() {
     let goal = dem.nearest_cell(18.0, 18.0).unwrap();
     let with_truth = plan_on_dem(&dem, b, CostModel::Proposed, start, goal).unwrap();
     let with_fit = plan_on_dem(&dem, f, CostModel::Proposed, start, goal).unwrap();
-    assert_eq!(with_fit.path.cells.first(), Some(&start));
-    assert_eq!(with_fit.path.cells.last(), Some(&goal));
+    assert_eq!(with_fit.path.cells.first(), Some(&start.into()));
+    assert_eq!(with_fit.path.cells.last(), Some(&goal.into()));
     let slip = with_fit.evaluation.slip;
     assert!((0.0..=1.0).contains(&slip.mean) && slip.max <= 1.0, "{slip:?}");
     // Same edges, per-metre costs differing by at most W_s d (the slip term)

@@ -124,9 +124,9 @@ fn check(
     match report.status {
         ReplanStatus::NoPath => prop_assert!(path.is_empty() && astar_cost.is_none()),
         ReplanStatus::Replaced | ReplanStatus::Kept => {
-            let cells: Vec<(usize, usize)> = path.iter().map(|&i| planner.cell_of(i)).collect();
-            prop_assert_eq!(cells.first().copied(), Some(planner.start()));
-            prop_assert_eq!(cells.last().copied(), Some(planner.goal()));
+            let cells: Vec<(usize, usize)> = path.iter().map(|&i| planner.cell_of(i).pair()).collect();
+            prop_assert_eq!(cells.first().copied(), Some(planner.start().pair()));
+            prop_assert_eq!(cells.last().copied(), Some(planner.goal().pair()));
             let mut sum = 0.0;
             for pair in cells.windows(2) {
                 let dir = direction_between(pair[0], pair[1]);

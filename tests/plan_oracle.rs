@@ -85,13 +85,13 @@ proptest! {
                 prop_assert!((path.cost - best).abs() <= 1e-9 * best.max(1.0), "astar {} dijkstra {}", path.cost, best);
                 let (_, other) = crate_astar.expect("pathfinding finds a path too");
                 prop_assert!((other - best).abs() <= 1e-9 * best.max(1.0));
-                prop_assert_eq!(path.cells.first(), Some(&start));
-                prop_assert_eq!(path.cells.last(), Some(&goal));
+                prop_assert_eq!(path.cells.first(), Some(&start.into()));
+                prop_assert_eq!(path.cells.last(), Some(&goal.into()));
                 let mut sum = 0.0;
                 for pair in path.cells.windows(2) {
                     let dir = direction_between(pair[0], pair[1]);
                     prop_assert!(dir.is_some(), "{:?} is not a move", pair);
-                    let c = costs.cost(dem.index(pair[0].0, pair[0].1), dir.unwrap());
+                    let c = costs.cost(dem.index(pair[0].row, pair[0].col), dir.unwrap());
                     prop_assert!(c.is_finite(), "path uses a missing edge {:?}", pair);
                     sum += f64::from(c);
                 }

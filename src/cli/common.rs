@@ -370,9 +370,9 @@ pub fn plan_json(dem: &Dem, plan: &MissionPlan) -> Value {
         .path
         .cells
         .iter()
-        .map(|&(r, c)| [c as f64 * res, r as f64 * res])
+        .map(|c| [c.col as f64 * res, c.row as f64 * res])
         .collect();
-    let cells: Vec<[usize; 2]> = report.path.cells.iter().map(|&(r, c)| [r, c]).collect();
+    let cells: Vec<[usize; 2]> = report.path.cells.iter().map(|c| [c.row, c.col]).collect();
     let e = &report.evaluation;
     json!({
         "found": true,

@@ -68,7 +68,7 @@ fn path_points(dem: &Dem, outcome: &Outcome) -> Vec<(f64, f64)> {
             r.path
                 .cells
                 .iter()
-                .map(|&(row, col)| (col as f64 * res, row as f64 * res))
+                .map(|c| (c.col as f64 * res, c.row as f64 * res))
                 .collect()
         })
         .unwrap_or_default()

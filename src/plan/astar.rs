@@ -64,8 +64,8 @@ fn move_through(which: &str) -> &'static str {
 /// A found path.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannedPath {
-    /// Cells `(row, col)`, start first.
-    pub cells: Vec<(usize, usize)>,
+    /// Cells, start first.
+    pub cells: Vec<Cell>,
     /// Sum of the stored edge costs along the path.
     pub cost: f64,
     /// Cells taken off the open list.
@@ -247,7 +247,7 @@ impl AStar {
         // A parent chain visits each cell once, so it is at most `len` long.
         for _ in 0..self.nodes.len() {
             let i = at as usize;
-            cells.push((i / cols, i % cols));
+            cells.push(Cell::new(i / cols, i % cols));
             at = self.nodes.get(i).map_or(NO_PARENT, |n| n.parent);
             if at == NO_PARENT {
                 break;

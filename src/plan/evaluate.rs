@@ -4,7 +4,7 @@
 
 use super::edge_costs::EdgeCosts;
 use super::edges::EdgeEvaluator;
-use super::grid::{direction_between, step_length_m};
+use super::grid::{Cell, direction_between, step_length_m};
 use crate::model::{Pose, SlipStats, Traversability};
 use crate::terrain::Dem;
 
@@ -49,9 +49,11 @@ pub fn step_expected_slip(
 /// that is not a neighbour move or has no valid pose is left out.
 pub fn expected_slip_of_path<I>(dem: &Dem, traversability: &Traversability, cells: I) -> (SlipStats, f64)
 where
-    I: Iterator<Item = (usize, usize)> + Clone,
+    I: Iterator + Clone,
+    I::Item: Into<Cell>,
 {
     let steps = cells.clone().zip(cells.skip(1)).filter_map(|(from, to)| {
+        let (from, to) = (from.into().pair(), to.into().pair());
         let dir = direction_between(from, to)?;
         Some((dir, step_expected_slip(dem, traversability, from, to, dir)?.0))
     });
@@ -69,7 +71,7 @@ pub fn evaluate_path(
     dem: &Dem,
     traversability: &Traversability,
     costs: &EdgeCosts,
-    cells: &[(usize, usize)],
+    cells: &[Cell],
 ) -> PathEvaluation {
     let mut length_m = 0.0;
     let mut cost = 0.0;
@@ -77,7 +79,7 @@ pub fn evaluate_path(
     let mut max_roll_rad: f64 = 0.0;
     let mut max_pitch_rad: f64 = 0.0;
     for pair in cells.windows(2) {
-        let (from, to) = (pair[0], pair[1]);
+        let (from, to) = (pair[0].pair(), pair[1].pair());
         let Some(dir) = direction_between(from, to) else {
             cost = f64::INFINITY;
             continue;

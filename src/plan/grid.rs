@@ -175,9 +175,10 @@ pub fn check_inside(
 }
 
 /// The direction of a single move from `from` to `to`, if they are neighbours.
-pub fn direction_between(from: (usize, usize), to: (usize, usize)) -> Option<usize> {
-    let dr = to.0 as isize - from.0 as isize;
-    let dc = to.1 as isize - from.1 as isize;
+pub fn direction_between(from: impl Into<Cell>, to: impl Into<Cell>) -> Option<usize> {
+    let (from, to) = (from.into(), to.into());
+    let dr = to.row as isize - from.row as isize;
+    let dc = to.col as isize - from.col as isize;
     OFFSETS.iter().position(|&o| o == (dr, dc))
 }
 

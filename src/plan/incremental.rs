@@ -281,13 +281,13 @@ impl IncrementalPlanner {
         self.store.evaluator.traversability()
     }
 
-    /// The rover's cell `(row, col)`.
-    pub fn start(&self) -> (usize, usize) {
+    /// The rover's cell.
+    pub fn start(&self) -> Cell {
         self.cell_of(self.search.start)
     }
 
-    /// The goal cell `(row, col)`.
-    pub fn goal(&self) -> (usize, usize) {
+    /// The goal cell.
+    pub fn goal(&self) -> Cell {
         self.cell_of(self.search.goal)
     }
 
@@ -312,10 +312,10 @@ impl IncrementalPlanner {
         self.published.view(self.search.goal)
     }
 
-    /// `(row, col)` of a row-major index.
+    /// The cell of a row-major index.
     #[inline]
-    pub fn cell_of(&self, index: u32) -> (usize, usize) {
-        (index as usize / self.cols, index as usize % self.cols)
+    pub fn cell_of(&self, index: u32) -> Cell {
+        Cell::new(index as usize / self.cols, index as usize % self.cols)
     }
 
     fn index_checked(&self, which: &'static str, cell: Cell) -> Result<u32, PlannerError> {

@@ -112,8 +112,8 @@ pub fn check_usable_ends(costs: &EdgeCosts, start: Cell, goal: Cell) -> Result<(
 /// let profile = Profile::builtin()?;
 /// let (start, goal) = (Cell::new(10, 10), Cell::new(50, 45));
 /// let report = plan_on_dem(&dem, &profile.traversability, CostModel::Proposed, start, goal)?;
-/// assert_eq!(report.path.cells.first(), Some(&(10, 10)));
-/// assert_eq!(report.path.cells.last(), Some(&(50, 45)));
+/// assert_eq!(report.path.cells.first(), Some(&start));
+/// assert_eq!(report.path.cells.last(), Some(&goal));
 /// assert!(report.evaluation.length_m >= 0.1 * 40.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```

@@ -46,5 +46,5 @@ fn unusable_ends_are_typed_errors_before_any_search() {
     let text = into.unwrap_err().to_string();
     assert!(text.contains("no move into it"), "{text}");
     // A start that is the goal needs no move.
-    assert_eq!(plan((30, 30), (30, 30)).map(|r| r.path.cells), Ok(vec![(30, 30)]));
+    assert_eq!(plan((30, 30), (30, 30)).map(|r| r.path.cells), Ok(vec![Cell::new(30, 30)]));
 }

@@ -24,8 +24,8 @@ fn on_uniform_costs_the_path_is_the_octile_shortest() {
     let p = a.search(&costs, Cell::new(0, 0), Cell::new(3, 8)).unwrap();
     let octile = 0.2 * (3.0 * std::f64::consts::SQRT_2 + 5.0);
     assert!((p.cost - octile).abs() < 1e-5, "{}", p.cost);
-    assert_eq!(p.cells.first(), Some(&(0, 0)));
-    assert_eq!(p.cells.last(), Some(&(3, 8)));
+    assert_eq!(p.cells.first(), Some(&Cell::new(0, 0)));
+    assert_eq!(p.cells.last(), Some(&Cell::new(3, 8)));
     assert_eq!(p.cells.len(), 9);
 }
 
@@ -78,6 +78,6 @@ fn start_equal_to_goal_is_a_one_cell_path() {
     let p = AStar::new(9)
         .search(&uniform(3, 3), Cell::new(1, 1), Cell::new(1, 1))
         .unwrap();
-    assert_eq!(p.cells, vec![(1, 1)]);
+    assert_eq!(p.cells, vec![Cell::new(1, 1)]);
     assert_eq!(p.cost, 0.0);
 }

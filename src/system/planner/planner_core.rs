@@ -522,7 +522,7 @@ impl PlannerCore {
         self.rover_m = [state.x_m, state.y_m];
         self.state_seq = state.stamp.seq;
         if let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_ref())
-            && dem.nearest_cell(state.x_m, state.y_m) != Some(planner.start())
+            && dem.nearest_cell(state.x_m, state.y_m) != Some(planner.start().pair())
         {
             self.dirty = true;
         }
@@ -763,7 +763,7 @@ impl PlannerCore {
         };
         // Both inside the map (nearest_cell): neither call can refuse.
         let _ = planner.set_start(start);
-        if planner.goal() != goal {
+        if planner.goal().pair() != goal {
             let _ = planner.set_goal(goal);
         }
         let window = self.curve.map(|curve| TransientWindow {
@@ -896,7 +896,7 @@ impl PlannerCore {
             return Waypoint::default();
         };
         let path = planner.published_path();
-        let (row, col) = path.get(i).map_or((0, 0), |&c| planner.cell_of(c));
+        let (row, col) = path.get(i).map_or((0, 0), |&c| planner.cell_of(c).pair());
         let [x, y] = dem.cell_centre_m(row, col);
         // Grid indices fit u32 (terrain::MAX_CELLS).
         Waypoint {
