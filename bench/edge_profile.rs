@@ -12,7 +12,8 @@
 use slipnav::config::Profile;
 use slipnav::model::{CostModel, Pose, SlipSource};
 use slipnav::plan::{
-    AStar, DIRECTIONS, EdgeCosts, EdgeEvaluator, EdgeRecord, IncrementalPlanner, PlannerConfig, neighbour, step_length_m,
+    AStar, DIRECTIONS, EdgeCosts, EdgeEvaluator, EdgeRecord, IncrementalPlanner, PlannerConfig, neighbour,
+    step_length_m,
 };
 use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
 use std::hint::black_box;

@@ -11,8 +11,8 @@ use proptest::test_runner::FileFailurePersistence;
 use slipnav::config::Profile;
 use slipnav::model::{CostModel, SlipPrediction};
 use slipnav::plan::{
-    AStar, EdgeCosts, ElevationPatch, IncrementalPlanner, PlannerConfig, ReplanStatus, TransientWindow, cost_tolerance,
-    costs_disagree, direction_between,
+    AStar, EdgeCosts, ElevationPatch, IncrementalPlanner, PlannerConfig, ReplanStatus, TransientWindow,
+    cost_tolerance, costs_disagree, direction_between,
 };
 use slipnav::terrain::Dem;
 

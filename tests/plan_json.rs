@@ -2,7 +2,10 @@
 //! Cells are `[row, col]` pairs of integers from the start cell to the
 //! goal cell, next to the path in metres and its evaluation; a plan that
 //! finds no path writes the same keys, empty or null, and exits 1.
-#![expect(clippy::expect_used, reason = "test: a missing or malformed file fails the test")]
+#![expect(
+    clippy::expect_used,
+    reason = "test: a missing or malformed file fails the test"
+)]
 
 mod common;
 
@@ -39,7 +42,12 @@ fn a_found_plan_lists_its_cells_as_row_col_pairs_from_the_start_cell() {
     let (out, json) = plan_json("8,2");
     assert_eq!(out.status.code(), Some(0), "{json}");
     assert_eq!(json["found"], Value::Bool(true));
-    let cells: Vec<[u64; 2]> = json["cells"].as_array().expect("cells is an array").iter().map(cell).collect();
+    let cells: Vec<[u64; 2]> = json["cells"]
+        .as_array()
+        .expect("cells is an array")
+        .iter()
+        .map(cell)
+        .collect();
     // 0.1 m cells: (2, 2) m is row 20, column 20; (8, 2) m is row 20, column 80.
     assert_eq!(cells.first(), Some(&[20, 20]));
     assert_eq!(cells.last(), Some(&[20, 80]));
@@ -54,14 +62,24 @@ fn a_found_plan_lists_its_cells_as_row_col_pairs_from_the_start_cell() {
         assert_eq!(xy.len(), 2);
         let x = xy[0].as_f64().expect("x is a number");
         let y = xy[1].as_f64().expect("y is a number");
-        assert!((x - c[1] as f64 * 0.1).abs() < 1e-9 && (y - c[0] as f64 * 0.1).abs() < 1e-9, "{point} vs {c:?}");
+        assert!(
+            (x - c[1] as f64 * 0.1).abs() < 1e-9 && (y - c[0] as f64 * 0.1).abs() < 1e-9,
+            "{point} vs {c:?}"
+        );
     }
     for key in ["cost", "length_m", "max_roll_deg", "max_pitch_deg", "plan_ms"] {
-        assert!(json[key].as_f64().is_some_and(f64::is_finite), "{key}: {}", json[key]);
+        assert!(
+            json[key].as_f64().is_some_and(f64::is_finite),
+            "{key}: {}",
+            json[key]
+        );
     }
     assert!(json["expansions"].as_u64().is_some_and(|n| n > 0));
     for key in ["mean", "max", "std"] {
-        assert!(json["slip"][key].as_f64().is_some_and(f64::is_finite), "slip.{key}");
+        assert!(
+            json["slip"][key].as_f64().is_some_and(f64::is_finite),
+            "slip.{key}"
+        );
     }
 }
 

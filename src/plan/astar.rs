@@ -115,6 +115,33 @@ struct Node {
 }
 
 /// Reusable A* search state for maps of up to `capacity` cells.
+///
+/// ```
+/// use slipnav::plan::{AStar, Cell, DIRECTIONS, EdgeCosts, PlanError, neighbour, step_length_m};
+///
+/// // A 5 x 5 grid of 1 m cells where every move costs its length.
+/// let (rows, cols) = (5, 5);
+/// let raw: Vec<f32> = (0..rows * cols * DIRECTIONS)
+///     .map(|edge| {
+///         let (cell, dir) = (edge / DIRECTIONS, edge % DIRECTIONS);
+///         match neighbour(rows, cols, cell / cols, cell % cols, dir) {
+///             Some(_) => step_length_m(dir, 1.0) as f32,
+///             None => f32::INFINITY,
+///         }
+///     })
+///     .collect();
+/// let costs = EdgeCosts::from_raw(rows, cols, 1.0, 1.0, raw).expect("5 x 5 x 8 costs");
+/// let mut search = AStar::new(costs.cell_count());
+/// let path = search.search(&costs, (0, 0), Cell::new(4, 2))?;
+/// assert_eq!(path.cells.first(), Some(&Cell::new(0, 0)));
+/// assert_eq!(path.cells.last(), Some(&Cell::new(4, 2)));
+/// // Two diagonal moves and two straight ones.
+/// assert_eq!(path.cells.len(), 5);
+/// assert!((path.cost - (2.0 + 2.0 * 2f64.sqrt())).abs() < 1e-5);
+/// // A goal off the map is refused before any search.
+/// assert!(matches!(search.search(&costs, (0, 0), (5, 0)), Err(PlanError::OutsideMap(_))));
+/// # Ok::<(), PlanError>(())
+/// ```
 #[derive(Debug)]
 pub struct AStar {
     nodes: Vec<Node>,

@@ -20,9 +20,9 @@
 //! DEM itself (4 B per cell) belongs to the map owner and is not counted.
 
 use super::edge_store::EdgeStore;
-use super::pose_rows::PoseRows;
 use super::grid::DIRECTIONS;
 use super::heap::IndexedHeap;
+use super::pose_rows::PoseRows;
 use super::table::CostTable;
 use super::worker::RecordWorker;
 use thiserror::Error;
@@ -31,6 +31,20 @@ use thiserror::Error;
 pub const MIB: u64 = 1 << 20;
 
 /// Planner settings from the profile's `[planner]` section.
+///
+/// ```
+/// use slipnav::plan::{MIB, MemoryLayout, PlannerConfig};
+///
+/// let config = PlannerConfig::DEFAULT;
+/// assert_eq!(config.memory_budget_bytes, 64 * MIB);
+/// assert!((0.0..1.0).contains(&config.hysteresis_fraction));
+/// // A 500 x 500 grid with 13 curves fits the default budget, 2000 x 2000 does not.
+/// let small = MemoryLayout::for_grid(500, 500, 13, config.worker_threads);
+/// assert!(small.check(config.memory_budget_bytes).is_ok());
+/// let large = MemoryLayout::for_grid(2000, 2000, 13, config.worker_threads);
+/// let refused = large.check(config.memory_budget_bytes).unwrap_err();
+/// assert_eq!((refused.needed, refused.limit), (large.total_bytes(), 64 * MIB));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlannerConfig {
     /// The most the planner may reserve, bytes.

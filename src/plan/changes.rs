@@ -20,14 +20,14 @@
 //! map, new weights, a huge patch or window) recompute every record and
 //! restart the search in place (never a reallocation).
 
-use super::pose_rows::records_of_rows;
-use super::window::TransientWindow;
 use super::grid::{DIRECTIONS, neighbour};
 use super::heap::HeapFull;
 use super::incremental::{FULL_REPLAN_FRACTION, IncrementalPlanner};
 use super::patch::{ChangeEffect, ElevationPatch};
 use super::planner_errors::PlannerError;
+use super::pose_rows::records_of_rows;
 use super::record::EdgeRecord;
+use super::window::TransientWindow;
 use super::worker::{RowTask, Spans, touched_edges, touched_records};
 use crate::terrain::Dem;
 
@@ -72,7 +72,6 @@ fn apply_record(
     }
 }
 
-
 impl IncrementalPlanner {
     /// Recomputes every edge record, re-codes the window and restarts the search.
     pub(super) fn rebuild_all(&mut self, dem: &Dem) {
@@ -110,6 +109,33 @@ impl IncrementalPlanner {
     /// Writes `patch` into `dem` (the map the planner was built on) and
     /// recomputes every edge whose source or destination pose reads a cell
     /// whose elevation changed.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::CostModel;
+    /// use slipnav::plan::{EdgeCosts, ElevationPatch, IncrementalPlanner, PlannerConfig};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// let mut dem = Dem::flat(60, 60, 0.1, 0.0)?;
+    /// let t = Profile::builtin()?.traversability;
+    /// let model = CostModel::Proposed;
+    /// let mut planner = IncrementalPlanner::new(&dem, t, model, PlannerConfig::DEFAULT, (10, 10), (50, 50), None)?;
+    /// planner.replan()?;
+    /// // A 3 x 3 rock, 0.25 m high, seen in the middle of the map.
+    /// let rock = [0.25f32; 9];
+    /// let patch = ElevationPatch { row0: 29, col0: 29, rows: 3, cols: 3, elevations_m: &rock };
+    /// let effect = planner.apply_patch(&mut dem, &patch)?;
+    /// assert_eq!(effect.changed_cells, 9);
+    /// assert!(effect.edges_recomputed > 0 && effect.edges_changed > 0 && !effect.full_replan);
+    /// // The planner's costs are those of a fresh build on the patched map.
+    /// let fresh = EdgeCosts::build(&dem, planner.traversability(), model, None);
+    /// assert!(fresh.as_slice().iter().copied().eq(planner.edge_costs()));
+    /// // The same terrain sent again changes nothing.
+    /// let again = planner.apply_patch(&mut dem, &patch)?;
+    /// assert_eq!((again.changed_cells, again.edges_changed), (0, 0));
+    /// assert!(planner.replan()?.search_cost.is_some());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn apply_patch(
         &mut self,
         dem: &mut Dem,
@@ -121,6 +147,29 @@ impl IncrementalPlanner {
     /// Moves the transient window and/or switches its curve (MODEL.md
     /// section 3): the cells whose slip source changes are re-coded and
     /// their incoming edges re-priced (no pose is evaluated).
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::CostModel;
+    /// use slipnav::plan::{EdgeCosts, IncrementalPlanner, PlannerConfig, TransientWindow};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// let n = 60;
+    /// let dem = Dem::new(n, n, 0.1, (0..n * n).map(|i| 0.004 * (i % n) as f32).collect())?;
+    /// let t = Profile::builtin()?.traversability;
+    /// let model = CostModel::Proposed;
+    /// let mut planner = IncrementalPlanner::new(&dem, t.clone(), model, PlannerConfig::DEFAULT, (10, 10), (50, 50), None)?;
+    /// planner.replan()?;
+    /// // The estimator selects curve 0 around the rover at (1, 1) m.
+    /// let window = TransientWindow { centre_m: [1.0, 1.0], radius_m: t.cost().transient_radius_m, curve: 0 };
+    /// let effect = planner.set_window(&dem, Some(window))?;
+    /// assert!(effect.changed_cells > 0);
+    /// assert_eq!(effect.edges_recomputed, 0, "no pose is evaluated");
+    /// assert_eq!(planner.window(), Some(&window));
+    /// let fresh = EdgeCosts::build(&dem, &t, model, Some(&window));
+    /// assert!(fresh.as_slice().iter().copied().eq(planner.edge_costs()));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn set_window(
         &mut self,
         dem: &Dem,
@@ -420,5 +469,4 @@ impl IncrementalPlanner {
         }
         outcome
     }
-
 }

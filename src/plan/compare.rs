@@ -3,7 +3,10 @@
 //! means come from [`evaluate_path`](super::evaluate_path) with the same
 //! slip model, so that the paths compare.
 
-use super::{Cell, PathEvaluation, PlanError, PlanReport, plan_on_dem};
+use super::astar::PlanError;
+use super::evaluate::PathEvaluation;
+use super::grid::Cell;
+use super::offline::{PlanReport, plan_on_dem};
 use crate::model::{CostModel, Traversability};
 use crate::terrain::Dem;
 

@@ -13,7 +13,7 @@
 use super::edge_store::EdgeStore;
 use super::grid::{DIRECTIONS, OFFSETS};
 use super::heap::{HeapFull, IndexedHeap, Key};
-use super::table::HEURISTIC_SCALE;
+use super::rounding::HEURISTIC_SCALE;
 
 /// Where a search stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

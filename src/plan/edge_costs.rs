@@ -14,6 +14,29 @@ use crate::terrain::Dem;
 /// distance weight `w_d` they were computed for: the searches take their
 /// heuristic from the table ([`heuristic`](Self::heuristic)), so it always
 /// matches the costs it must stay below.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::CostModel;
+/// use slipnav::plan::{DIRECTIONS, EdgeCosts};
+/// use slipnav::terrain::Dem;
+///
+/// let dem = Dem::flat(40, 40, 0.1, 0.0)?;
+/// let t = Profile::builtin()?.traversability;
+/// let costs = EdgeCosts::build(&dem, &t, CostModel::Proposed, None);
+/// assert_eq!(costs.as_slice().len(), 40 * 40 * DIRECTIONS);
+/// let centre = 20 * 40 + 20;
+/// assert!(costs.has_exit(centre) && costs.has_entry(centre));
+/// // On flat ground a move costs at least w_d times its length, and the
+/// // heuristic stays below it.
+/// let east = f64::from(costs.cost(centre, 0));
+/// assert!(east >= costs.w_distance() * 0.1 * (1.0 - 1e-6));
+/// assert!(costs.heuristic().across(0.0, 1.0) <= east);
+/// assert!(costs.cost(centre, 1) > costs.cost(centre, 0));
+/// // In the corner the rover cannot turn in place: no edge leaves it.
+/// assert!(!costs.has_exit(0));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct EdgeCosts {
     rows: usize,

@@ -9,7 +9,8 @@
 
 use super::grid::{DIRECTIONS, HEADING_SIN_COS, neighbour, step_length_m};
 use super::record::EdgeRecord;
-use super::table::{CostTable, round_up_f32};
+use super::rounding::round_up_f32;
+use super::table::CostTable;
 use super::window::TransientWindow;
 use crate::model::cost::climb_not_decreasing;
 use crate::model::{CostModel, Heights, ParamError, Pose, PoseEstimate, PoseStencil, Traversability};

@@ -67,6 +67,28 @@ where
 /// Evaluates a path of neighbouring cells, start first. A step between
 /// cells that are not neighbours, or whose pose is invalid, counts as
 /// infinite cost (it cannot come from the planner).
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::CostModel;
+/// use slipnav::plan::{AStar, Cell, EdgeCosts, evaluate_path};
+/// use slipnav::terrain::Dem;
+///
+/// let dem = Dem::flat(40, 40, 0.1, 0.0)?;
+/// let t = Profile::builtin()?.traversability;
+/// let costs = EdgeCosts::build(&dem, &t, CostModel::Proposed, None);
+/// let path = AStar::new(dem.cell_count()).search(&costs, (10, 10), (10, 30))?;
+/// let evaluation = evaluate_path(&dem, &t, &costs, &path.cells);
+/// // Straight east on flat ground: 20 moves of 0.1 m, level all the way.
+/// assert!((evaluation.length_m - 2.0).abs() < 1e-9);
+/// assert_eq!(evaluation.slip_along.len(), 20);
+/// assert!(evaluation.max_pitch_rad.abs() < 1e-9 && evaluation.max_roll_rad.abs() < 1e-9);
+/// assert!((evaluation.cost - path.cost).abs() < 1e-9);
+/// // A jump between cells that are not neighbours cannot come from a planner.
+/// let jump = evaluate_path(&dem, &t, &costs, &[Cell::new(10, 10), Cell::new(10, 12)]);
+/// assert!(jump.cost.is_infinite());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn evaluate_path(
     dem: &Dem,
     traversability: &Traversability,

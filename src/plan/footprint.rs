@@ -11,6 +11,18 @@ use crate::model::RoverParams;
 /// not a number, is [`MAX_FOOTPRINT_CELLS`]: every pose of such a rover
 /// reads off the map anyway, and the bound keeps the sums of cell indices
 /// and footprint from overflowing.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::plan::{MAX_FOOTPRINT_CELLS, footprint_cells};
+///
+/// let t = Profile::builtin()?.traversability;
+/// let coarse = footprint_cells(t.rover(), 0.1);
+/// assert!(footprint_cells(t.rover(), 0.05) > coarse && coarse >= 2);
+/// // No cell size, no bound on the cells read: the widest footprint.
+/// assert_eq!(footprint_cells(t.rover(), 0.0), MAX_FOOTPRINT_CELLS);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn footprint_cells(rover: &RoverParams, resolution_m: f64) -> usize {
     let half_track = rover.track_m / 2.0;
     let wheel_radius_m = rover

@@ -8,10 +8,20 @@ use thiserror::Error;
 /// centre is at `x = col * res`, `y = row * res` from the map origin).
 ///
 /// ```
-/// use slipnav::plan::Cell;
+/// use slipnav::plan::{Cell, direction_between};
+///
 /// let c = Cell::new(3, 5);
 /// assert_eq!(c, Cell::from((3, 5)));
 /// assert_eq!(<(usize, usize)>::from(c), (3, 5));
+/// assert_eq!(c.pair(), (3, 5));
+/// assert_eq!(c.to_string(), "(3, 5)");
+///
+/// let cell = Cell::new(3, 4);
+/// // Direction 0 is east (one column up), then counter-clockwise by 45 degrees.
+/// assert_eq!(direction_between(cell, Cell::new(3, 5)), Some(0));
+/// assert_eq!(direction_between(cell, (4, 4)), Some(2));
+/// assert_eq!(direction_between(cell, (2, 5)), Some(7));
+/// assert_eq!(direction_between(cell, (5, 4)), None);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 pub struct Cell {
@@ -79,7 +89,7 @@ impl Heuristic {
     /// The heuristic of distance weight `w_distance` on cells of `resolution_m`.
     pub fn new(w_distance: f64, resolution_m: f64) -> Self {
         Self {
-            per_cell: w_distance * resolution_m * super::table::HEURISTIC_SCALE,
+            per_cell: w_distance * resolution_m * super::rounding::HEURISTIC_SCALE,
         }
     }
 

@@ -1,5 +1,6 @@
 //! Incremental replanning on a fixed memory budget (issues 3 and 8): the
-//! API and its types. D* Lite itself is in `dstar.rs`, the per-edge records
+//! API and its inputs. The replan and its publication decision are in
+//! `replan.rs`, D* Lite itself is in `dstar.rs`, the per-edge records
 //! and slip sources it reads in `edge_store.rs`, the map and window change
 //! tracking in `changes.rs`, and path publication with hysteresis in
 //! `publish.rs`.
@@ -22,7 +23,7 @@
 //!   nothing;
 //! - "no path from the rover" is reported before any search when the
 //!   rover's cell has no edge out;
-//! - a repair that runs past [`REPAIR_FRACTION`] of the last fresh search's
+//! - a repair that runs past [`REPAIR_FRACTION`](super::replan::REPAIR_FRACTION) of the last fresh search's
 //!   expansions restarts as a fresh search instead, so a far-reaching
 //!   change costs about one search, not several.
 //!
@@ -33,17 +34,16 @@
 //! keeps the published path; the next replan resumes the same repair.
 
 use super::budget::{MemoryLayout, PlannerConfig};
-use super::dstar::{DStar, SearchEnd};
+use super::dstar::DStar;
 use super::edge_store::EdgeStore;
 use super::edges::EdgeEvaluator;
-use super::pose_rows::PoseRows;
-use super::window::TransientWindow;
 use super::footprint::footprint_cells;
 use super::grid::{self, Cell, DIRECTIONS, check_inside};
 use super::patch::ChangeEffect;
-use super::planner_errors::{PlannerError, ReplanError, TuningError, check_hysteresis};
+use super::planner_errors::{PlannerError, TuningError, check_hysteresis};
+use super::pose_rows::PoseRows;
 use super::publish::Published;
-use super::replan_report::{ReplanReport, ReplanStatus};
+use super::window::TransientWindow;
 use super::worker::{RecordWorker, RowTask};
 use crate::model::{CostModel, Traversability};
 use crate::terrain::Dem;
@@ -51,13 +51,6 @@ use crate::terrain::Dem;
 /// A change covering more than this fraction of the map's cells falls back
 /// to recomputing every edge and restarting the search.
 pub const FULL_REPLAN_FRACTION: f64 = 0.5;
-
-/// A repair that expands more than this fraction of the last fresh
-/// search's expansions is abandoned for a fresh search.
-pub const REPAIR_FRACTION: f64 = 0.08;
-
-/// A repair may always expand this many vertices before it is abandoned.
-const MIN_REPAIR_EXPANSIONS: usize = 2_000;
 
 /// D* Lite planner with every buffer reserved up front.
 ///
@@ -104,7 +97,7 @@ pub struct IncrementalPlanner {
     pub(super) window: Option<TransientWindow>,
     /// Source code the window's cells carry (0 without a window).
     pub(super) window_code: u8,
-    config: PlannerConfig,
+    pub(super) config: PlannerConfig,
     layout: MemoryLayout,
     pub(super) footprint_cells: usize,
     pub(super) store: EdgeStore,
@@ -124,10 +117,10 @@ pub struct IncrementalPlanner {
     pub(super) worker_jobs: usize,
     /// The second thread for patch records (`worker-threads = 2`).
     pub(super) worker: Option<RecordWorker>,
-    published: Published,
+    pub(super) published: Published,
     pub(super) full_replans: usize,
     /// Expansions of the last fresh search (the repair budget's scale).
-    last_fresh_expansions: usize,
+    pub(super) last_fresh_expansions: usize,
     /// The search was restarted and has not settled since.
     pub(super) fresh_pending: bool,
 }
@@ -136,6 +129,32 @@ impl IncrementalPlanner {
     /// Reserves everything the grid of `dem` needs (refused if over the
     /// budget), computes every edge record and prepares the search from
     /// `goal`. The first [`replan`](Self::replan) does the full search.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::CostModel;
+    /// use slipnav::plan::{Cell, IncrementalPlanner, PlannerConfig, PlannerError, TuningError};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// let dem = Dem::flat(40, 40, 0.1, 0.0)?;
+    /// let t = Profile::builtin()?.traversability;
+    /// let config = PlannerConfig::DEFAULT;
+    /// let model = CostModel::Proposed;
+    /// let planner = IncrementalPlanner::new(&dem, t.clone(), model, config, (8, 8), (30, 30), None)?;
+    /// assert_eq!((planner.start(), planner.goal()), (Cell::new(8, 8), Cell::new(30, 30)));
+    /// assert!(planner.reserved_bytes() <= config.memory_budget_bytes);
+    /// // A hysteresis fraction outside [0, 1) is refused, as `set_tuning` refuses it.
+    /// let bad = PlannerConfig { hysteresis_fraction: 1.0, ..config };
+    /// let refused = IncrementalPlanner::new(&dem, t.clone(), model, bad, (8, 8), (30, 30), None);
+    /// assert!(matches!(refused, Err(PlannerError::Tuning(TuningError::HysteresisFraction(_)))));
+    /// // So are a budget too small for the grid and an end off the map.
+    /// let tiny = PlannerConfig { memory_budget_bytes: 1024, ..config };
+    /// let refused = IncrementalPlanner::new(&dem, t.clone(), model, tiny, (8, 8), (30, 30), None);
+    /// assert!(matches!(refused, Err(PlannerError::Budget(_))));
+    /// let refused = IncrementalPlanner::new(&dem, t, model, config, (8, 8), (40, 30), None);
+    /// assert!(matches!(refused, Err(PlannerError::OutsideMap(_))));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(
         dem: &Dem,
         traversability: Traversability,
@@ -262,7 +281,9 @@ impl IncrementalPlanner {
     /// Whether some move enters the row-major `cell`, on the current costs
     /// (MODEL.md section 4: a goal nothing enters is unreachable).
     pub fn has_entry(&self, cell: usize) -> bool {
-        grid::has_entry(self.rows, self.cols, cell, |source, dir| self.edge_cost(source, dir))
+        grid::has_entry(self.rows, self.cols, cell, |source, dir| {
+            self.edge_cost(source, dir)
+        })
     }
 
     /// Every edge cost, `cell * 8 + dir` (what `EdgeCosts::build` gives for
@@ -424,109 +445,6 @@ impl IncrementalPlanner {
             edges_changed: 0,
             full_replan: true,
         }
-    }
-
-    // ----- replanning ------------------------------------------------------
-
-    /// Repairs the search after the changes since the last call and decides,
-    /// with hysteresis, whether to publish the new path.
-    pub fn replan(&mut self) -> Result<ReplanReport, ReplanError> {
-        let no_path = |expansions| ReplanReport {
-            status: ReplanStatus::NoPath,
-            expansions,
-            search_cost: None,
-            published_cost: f64::INFINITY,
-        };
-        let start = self.search.start;
-        // No edge out of the rover's cell: no path, whatever the search says.
-        if start != self.search.goal && !self.search.start_has_exit(&self.store) {
-            self.published.clear();
-            return Ok(no_path(0));
-        }
-        let limit = self.config.max_expansions_per_replan;
-        let mut expansions = 0usize;
-        if !self.fresh_pending {
-            // A repair, abandoned for a fresh search once it costs a good
-            // share of one.
-            let cap = ((REPAIR_FRACTION * self.last_fresh_expansions as f64) as usize)
-                .max(MIN_REPAIR_EXPANSIONS) as u64;
-            let bound = if limit > 0 { limit.min(cap) } else { cap };
-            let (end, n) = self.search.compute_shortest_path(&self.store, bound)?;
-            expansions += n;
-            if end == SearchEnd::Exhausted {
-                if limit > 0 && n as u64 >= limit {
-                    return Ok(self.exhausted(expansions));
-                }
-                self.restart_search();
-            }
-        }
-        if self.fresh_pending {
-            let remaining = if limit > 0 {
-                limit.saturating_sub(expansions as u64).max(1)
-            } else {
-                0
-            };
-            let (end, n) = self.search.compute_shortest_path(&self.store, remaining)?;
-            expansions += n;
-            if end == SearchEnd::Exhausted {
-                return Ok(self.exhausted(expansions));
-            }
-            self.fresh_pending = false;
-            self.last_fresh_expansions = n;
-        }
-        if !self.search.nodes[start as usize].rhs.is_finite() && start != self.search.goal {
-            self.published.clear();
-            return Ok(no_path(expansions));
-        }
-        let Some((candidate, _)) = self
-            .search
-            .walk(&self.store, None)
-            .map_err(|capacity| ReplanError::PathTooLong { capacity })?
-        else {
-            self.published.clear();
-            return Ok(no_path(expansions));
-        };
-        let published = self.published_cost();
-        let margin = 1.0 - self.config.hysteresis_fraction;
-        if published.is_finite() && candidate >= published * margin {
-            return Ok(ReplanReport {
-                status: ReplanStatus::Kept,
-                expansions,
-                search_cost: Some(candidate),
-                published_cost: published,
-            });
-        }
-        let Some(cost) = self
-            .published
-            .replace(&self.search, &self.store)
-            .map_err(|capacity| ReplanError::PathTooLong { capacity })?
-        else {
-            return Ok(no_path(expansions));
-        };
-        Ok(ReplanReport {
-            status: ReplanStatus::Replaced,
-            expansions,
-            search_cost: Some(candidate),
-            published_cost: cost,
-        })
-    }
-
-    fn exhausted(&self, expansions: usize) -> ReplanReport {
-        ReplanReport {
-            status: ReplanStatus::Exhausted {
-                limit: self.config.max_expansions_per_replan,
-            },
-            expansions,
-            search_cost: None,
-            published_cost: self.published_cost(),
-        }
-    }
-
-    /// The published path's cost from the rover on the current map.
-    fn published_cost(&self) -> f64 {
-        let (start, goal) = (self.search.start, self.search.goal);
-        self.published
-            .cost_now(start, goal, self.cols, |cell, dir| self.edge_cost(cell, dir))
     }
 }
 

@@ -1,10 +1,24 @@
-//! Path planning over the 8-connected grid with the MODEL.md costs:
-//! edge costs (`edges.rs`), the from-scratch A* (`astar.rs`), the
-//! incremental planner on a fixed memory budget (API in `incremental.rs`,
-//! the D* Lite core in `dstar.rs`, its edge records in `edge_store.rs`,
-//! change tracking in `changes.rs`, publication in `publish.rs`), and path
-//! evaluation (MODEL.md section 5). No IPC, no clocks, no benchmark
-//! driver (that is `bench/scenario.rs`).
+//! Path planning over the 8-connected grid with the MODEL.md costs.
+//!
+//! - the grid (`grid.rs`: cells, directions, neighbours);
+//! - edge costs (MODEL.md section 4): the one edge function (`edges.rs`),
+//!   its record (`record.rs`) and slip tables (`table.rs`), the f32
+//!   rounding (`rounding.rs`), the transient window (`window.rs`), the
+//!   shared pose rows (`pose_rows.rs`) and the per-grid cost array
+//!   (`edge_costs.rs`);
+//! - the from-scratch A* (`astar.rs`) and one complete offline plan
+//!   (`offline.rs`);
+//! - the incremental planner on a fixed memory budget (`budget.rs`): its
+//!   API and inputs (`incremental.rs`), errors (`planner_errors.rs`),
+//!   replan (`replan.rs`, `replan_report.rs`), the D* Lite core
+//!   (`dstar.rs`, `heap.rs`), its edge records (`edge_store.rs`), map
+//!   changes (`patch.rs`, `footprint.rs`, `changes.rs`, `window_changes.rs`,
+//!   `settle.rs`, the record worker `worker.rs`) and publication
+//!   (`publish.rs`);
+//! - path evaluation (MODEL.md section 5, `evaluate.rs`), comparison
+//!   (`compare.rs`) and the cost tolerance of the oracles (`tolerance.rs`).
+//!
+//! No IPC, no clocks, no benchmark driver (that is `bench/scenario.rs`).
 
 mod astar;
 pub(crate) mod budget;
@@ -19,12 +33,15 @@ mod footprint;
 mod grid;
 mod heap;
 mod incremental;
+mod offline;
 mod patch;
-mod pose_rows;
 mod planner_errors;
+mod pose_rows;
 mod publish;
 mod record;
+mod replan;
 mod replan_report;
+mod rounding;
 mod settle;
 mod table;
 mod tolerance;
@@ -36,105 +53,16 @@ pub use astar::{AStar, PlanError, PlannedPath};
 pub use budget::{BudgetExceeded, MIB, MemoryLayout, PlannerConfig};
 pub use edge_costs::EdgeCosts;
 pub use edges::EdgeEvaluator;
-pub use window::TransientWindow;
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
+pub use footprint::{MAX_FOOTPRINT_CELLS, footprint_cells};
 pub use grid::{Cell, DIRECTIONS, Heuristic, OutsideMap, direction_between, neighbour, step_length_m};
 pub use heap::HeapFull;
-pub use footprint::{MAX_FOOTPRINT_CELLS, footprint_cells};
 pub use incremental::IncrementalPlanner;
+pub use offline::{PlanReport, check_on_data, check_usable_ends, plan_on_dem};
 pub use patch::{ChangeEffect, ElevationPatch};
 pub use planner_errors::{PlannerError, ReplanError, TuningError};
-pub use replan_report::{ReplanReport, ReplanStatus};
 pub use record::EdgeRecord;
-pub use tolerance::{cost_tolerance, costs_disagree};
+pub use replan_report::{ReplanReport, ReplanStatus};
 pub use table::{CostTable, SLIP_TERM_BOUND, SLOPE_LIMIT_PER_RAD, slip_term_bound};
-
-use crate::model::{CostModel, Traversability};
-use crate::terrain::Dem;
-
-/// One complete offline plan: the path and its evaluation.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlanReport {
-    /// The least-cost path.
-    pub path: PlannedPath,
-    /// What the path is expected to do to the rover (MODEL.md section 5).
-    pub evaluation: PathEvaluation,
-}
-
-/// Refuses a start or goal cell (`which`) that is off `dem` or has no data.
-pub fn check_on_data(dem: &Dem, which: &'static str, cell: Cell) -> Result<(), PlanError> {
-    grid::check_inside(dem.rows(), dem.cols(), which, cell)?;
-    if !dem.is_valid_cell(cell.row, cell.col) {
-        return Err(PlanError::NoData { which, cell });
-    }
-    Ok(())
-}
-
-/// Refuses ends no path can use: a start with no move out of it, or a
-/// goal with no move into it, within the pose limits of `costs` (both
-/// inside its grid). A start that is the goal needs no move.
-pub fn check_usable_ends(costs: &EdgeCosts, start: Cell, goal: Cell) -> Result<(), PlanError> {
-    if start == goal {
-        return Ok(());
-    }
-    let index = |c: Cell| c.row * costs.cols() + c.col;
-    if !costs.has_exit(index(start)) {
-        return Err(PlanError::Untraversable {
-            which: "start",
-            cell: start,
-        });
-    }
-    if !costs.has_entry(index(goal)) {
-        return Err(PlanError::Untraversable {
-            which: "goal",
-            cell: goal,
-        });
-    }
-    Ok(())
-}
-
-/// Builds the edge costs for `model`, plans from `start` to `goal` and
-/// evaluates the path (MODEL.md sections 4 and 5). Parameters out of
-/// range ([`Traversability::check`]), ends off the map, without data or
-/// untraversable are refused ([`check_on_data`], [`check_usable_ends`])
-/// before any search; [`PlanError::NoPath`] means usable ends that no
-/// path joins.
-///
-/// ```
-/// use slipnav::config::Profile;
-/// use slipnav::model::CostModel;
-/// use slipnav::plan::{Cell, plan_on_dem};
-/// use slipnav::terrain::Dem;
-///
-/// // 60 x 60 cells of 0.1 m, rising gently to the east.
-/// let n = 60;
-/// let dem = Dem::new(n, n, 0.1, (0..n * n).map(|i| 0.004 * (i % n) as f32).collect())?;
-/// let profile = Profile::builtin()?;
-/// let (start, goal) = (Cell::new(10, 10), Cell::new(50, 45));
-/// let report = plan_on_dem(&dem, &profile.traversability, CostModel::Proposed, start, goal)?;
-/// assert_eq!(report.path.cells.first(), Some(&start));
-/// assert_eq!(report.path.cells.last(), Some(&goal));
-/// assert!(report.evaluation.length_m >= 0.1 * 40.0);
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-pub fn plan_on_dem(
-    dem: &Dem,
-    traversability: &Traversability,
-    model: CostModel,
-    start: impl Into<Cell>,
-    goal: impl Into<Cell>,
-) -> Result<PlanReport, PlanError> {
-    let (start, goal) = (start.into(), goal.into());
-    traversability.check()?;
-    check_on_data(dem, "start", start)?;
-    check_on_data(dem, "goal", goal)?;
-    let costs = EdgeCosts::build(dem, traversability, model, None);
-    check_usable_ends(&costs, start, goal)?;
-    let mut search = AStar::new(dem.cell_count());
-    let path = search.search(&costs, start, goal)?;
-    let evaluation = evaluate_path(dem, traversability, &costs, &path.cells);
-    Ok(PlanReport { path, evaluation })
-}
-
-#[cfg(test)]
-mod tests;
+pub use tolerance::{cost_tolerance, costs_disagree};
+pub use window::TransientWindow;

@@ -59,4 +59,3 @@ impl EdgeRecord {
         self.0 >> 31 != 0
     }
 }
-

@@ -54,5 +54,4 @@ impl IncrementalPlanner {
         }
         Ok(())
     }
-
 }

@@ -75,24 +75,31 @@ pub fn slip_term_bound(kappa: f64) -> f64 {
 /// The slope of slip against pitch that [`SLIP_TERM_BOUND`] assumes.
 pub const SLOPE_LIMIT_PER_RAD: f64 = 6.0;
 
-/// Factor on `w_d` in every heuristic: table costs are computed in f32 with
-/// round-to-nearest, so a cost may fall below `w_d * l` by a few ulps
-/// (under 3e-7, relatively); `w_d * (1 - 1e-6) * euclid` stays consistent.
-pub const HEURISTIC_SCALE: f64 = 1.0 - 1e-6;
-
-/// f64 -> f32, rounding towards +infinity, so that a stored cost is never
-/// below the value computed and `w_d * euclid` stays admissible.
-#[inline]
-pub fn round_up_f32(value: f64) -> f32 {
-    let rounded = value as f32;
-    if f64::from(rounded) < value {
-        rounded.next_up()
-    } else {
-        rounded
-    }
-}
-
 /// Edge costs of one rover and cost model from [`EdgeRecord`]s.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::{CostModel, Pose};
+/// use slipnav::plan::CostTable;
+///
+/// // The paper's cost: slip from the curves by the destination pitch (the
+/// // default profile's sand prediction carries its slip in the record).
+/// let t = Profile::builtin_paper_cost()?.traversability;
+/// let table = CostTable::new(&t, CostModel::Proposed, 0.1);
+/// assert!(!table.records_carry_slip());
+/// let level = Pose { roll_rad: 0.0, pitch_rad: 0.0 };
+/// let record = table.encode(level, true);
+/// assert!(record.exists());
+/// // The record holds the pose within half a code step.
+/// let back = table.decode(record).expect("the record holds a pose");
+/// assert!(back.pitch_rad.abs() < 1e-5 && back.roll_rad.abs() < 1e-5);
+/// // A move east (direction 0) of 0.1 m costs at least w_d times its
+/// // length; the diagonal (direction 1) is longer and costs more.
+/// let east = table.cost(record, 0, None);
+/// assert!(f64::from(east) >= t.cost().w_distance * 0.1 * (1.0 - 1e-6));
+/// assert!(table.cost(record, 1, None) > east);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostTable {
     model: CostModel,

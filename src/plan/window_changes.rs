@@ -3,11 +3,11 @@
 //! window move or curve switch re-codes the cells whose source changes and
 //! re-prices their incoming edges from the records (no pose is evaluated).
 
-use super::window::TransientWindow;
 use super::grid::DIRECTIONS;
 use super::heap::HeapFull;
 use super::incremental::IncrementalPlanner;
 use super::patch::ChangeEffect;
+use super::window::TransientWindow;
 
 /// Inclusive cell rectangle.
 #[derive(Debug, Clone, Copy)]
@@ -42,7 +42,6 @@ impl IncrementalPlanner {
         let centre = [col as f64 * self.resolution_m, row as f64 * self.resolution_m];
         TransientWindow::curve_at(window, centre).is_some()
     }
-
 
     /// Re-codes the cells of `area` whose slip source changed with the
     /// window, then settles every source with an edge into one of them.

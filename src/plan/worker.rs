@@ -10,8 +10,8 @@
 //! D* Lite, which stays single-threaded.
 
 use super::edges::EdgeEvaluator;
-use super::pose_rows::PoseRows;
 use super::grid::{DIRECTIONS, OFFSETS, neighbour};
+use super::pose_rows::PoseRows;
 use super::record::EdgeRecord;
 use crate::model::{HeightRegion, Heights};
 use crate::terrain::Dem;

@@ -5,8 +5,7 @@ fn uniform(rows: usize, cols: usize) -> EdgeCosts {
     let mut costs = Vec::with_capacity(rows * cols * DIRECTIONS);
     for cell in 0..rows * cols {
         for dir in 0..DIRECTIONS {
-            let inside =
-                crate::plan::grid::neighbour(rows, cols, cell / cols, cell % cols, dir).is_some();
+            let inside = crate::plan::grid::neighbour(rows, cols, cell / cols, cell % cols, dir).is_some();
             costs.push(if inside {
                 (0.2 * step_length_m(dir, 1.0)) as f32
             } else {

@@ -1,11 +1,11 @@
 use super::*;
-use crate::model::RoverParams;
-use crate::plan::budget::BudgetExceeded;
-use crate::plan::{ElevationPatch, MAX_FOOTPRINT_CELLS, PlannerError, ReplanStatus};
 use crate::config::Profile;
+use crate::model::RoverParams;
 use crate::plan::AStar;
 use crate::plan::EdgeCosts;
+use crate::plan::budget::BudgetExceeded;
 use crate::plan::budget::MIB;
+use crate::plan::{ElevationPatch, MAX_FOOTPRINT_CELLS, PlannerError, ReplanStatus};
 
 /// The worker's buffers for a map of `rows` rows: a 128 x 128 DEM
 /// window, 32768 records, a task and two span words per row, three
@@ -96,8 +96,8 @@ fn a_too_small_budget_is_refused_at_start_with_the_needed_size() {
         memory_budget_bytes: 8 * MIB,
         ..PlannerConfig::DEFAULT
     };
-    let e = IncrementalPlanner::new(&dem, t, CostModel::Proposed, config, (1, 1), (500, 500), None)
-        .unwrap_err();
+    let e =
+        IncrementalPlanner::new(&dem, t, CostModel::Proposed, config, (1, 1), (500, 500), None).unwrap_err();
     assert_eq!(
         e,
         PlannerError::Budget(BudgetExceeded {
@@ -336,8 +336,16 @@ fn new_refuses_the_hysteresis_that_set_tuning_refuses() {
             hysteresis_fraction: bad,
             ..PlannerConfig::DEFAULT
         };
-        let e = IncrementalPlanner::new(&dem, t.clone(), CostModel::Proposed, config, (4, 4), (35, 33), None)
-            .unwrap_err();
+        let e = IncrementalPlanner::new(
+            &dem,
+            t.clone(),
+            CostModel::Proposed,
+            config,
+            (4, 4),
+            (35, 33),
+            None,
+        )
+        .unwrap_err();
         assert!(
             matches!(e, PlannerError::Tuning(TuningError::HysteresisFraction(v)) if v.to_bits() == bad.to_bits()),
             "{e:?}"

@@ -2,6 +2,7 @@ use super::*;
 use crate::config::Profile;
 use crate::model::cost::climb_not_decreasing;
 use crate::model::{Curve, CurveModel, CurveSet, OutputUnit, SlipSource};
+use crate::plan::rounding::round_up_f32;
 
 /// Every pitch code (in steps) against the exact model, each mean set and
 /// each curve, for the slip term; returns the worst error.

@@ -1,10 +1,11 @@
 use super::*;
 use crate::config::Profile;
+use crate::plan::grid::OFFSETS;
 
 /// A flat 60 x 60 map whose cell (30, 30) is ringed by no-data cells.
 fn ringed() -> Dem {
     let mut dem = Dem::flat(60, 60, 0.1, 0.0).unwrap();
-    for (dr, dc) in grid::OFFSETS {
+    for (dr, dc) in OFFSETS {
         let i = dem.index(30usize.wrapping_add_signed(dr), 30usize.wrapping_add_signed(dc));
         dem.elevations_m_mut()[i] = f32::NAN;
     }
@@ -46,5 +47,8 @@ fn unusable_ends_are_typed_errors_before_any_search() {
     let text = into.unwrap_err().to_string();
     assert!(text.contains("no move into it"), "{text}");
     // A start that is the goal needs no move.
-    assert_eq!(plan((30, 30), (30, 30)).map(|r| r.path.cells), Ok(vec![Cell::new(30, 30)]));
+    assert_eq!(
+        plan((30, 30), (30, 30)).map(|r| r.path.cells),
+        Ok(vec![Cell::new(30, 30)])
+    );
 }

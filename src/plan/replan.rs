@@ -1,0 +1,146 @@
+//! One replan of the incremental planner: the D* Lite repair after the
+//! changes since the last call (abandoned for a fresh search once it costs
+//! a good share of one), then the hysteresis decision whether the new path
+//! replaces the published one (a new path must be cheaper by
+//! `hysteresis_fraction` of the published path's current cost).
+
+use super::dstar::SearchEnd;
+use super::incremental::IncrementalPlanner;
+use super::planner_errors::ReplanError;
+use super::replan_report::{ReplanReport, ReplanStatus};
+
+/// A repair that expands more than this fraction of the last fresh
+/// search's expansions is abandoned for a fresh search.
+pub const REPAIR_FRACTION: f64 = 0.08;
+
+/// A repair may always expand this many vertices before it is abandoned.
+const MIN_REPAIR_EXPANSIONS: usize = 2_000;
+
+impl IncrementalPlanner {
+    /// Repairs the search after the changes since the last call and decides,
+    /// with hysteresis, whether to publish the new path.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::CostModel;
+    /// use slipnav::plan::{AStar, EdgeCosts, IncrementalPlanner, ReplanStatus, costs_disagree};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// // 40 x 40 cells of 0.1 m, rising gently to the north.
+    /// let n = 40;
+    /// let dem = Dem::new(n, n, 0.1, (0..n * n).map(|i| 0.003 * (i / n) as f32).collect())?;
+    /// let profile = Profile::builtin()?;
+    /// let t = profile.traversability;
+    /// let model = CostModel::Proposed;
+    /// let mut planner = IncrementalPlanner::new(&dem, t.clone(), model, profile.planner, (8, 8), (30, 25), None)?;
+    /// let first = planner.replan()?;
+    /// assert_eq!(first.status, ReplanStatus::Replaced);
+    /// // The optimum of a from-scratch A* on the same costs.
+    /// let costs = EdgeCosts::build(&dem, &t, model, None);
+    /// let astar = AStar::new(dem.cell_count()).search(&costs, planner.start(), planner.goal())?;
+    /// assert!(!costs_disagree(first.search_cost, Some(astar.cost), astar.cells.len() - 1));
+    /// // Nothing changed: the published path is kept.
+    /// let again = planner.replan()?;
+    /// assert_eq!(again.status, ReplanStatus::Kept);
+    /// assert_eq!(again.published_cost, first.published_cost);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn replan(&mut self) -> Result<ReplanReport, ReplanError> {
+        let no_path = |expansions| ReplanReport {
+            status: ReplanStatus::NoPath,
+            expansions,
+            search_cost: None,
+            published_cost: f64::INFINITY,
+        };
+        let start = self.search.start;
+        // No edge out of the rover's cell: no path, whatever the search says.
+        if start != self.search.goal && !self.search.start_has_exit(&self.store) {
+            self.published.clear();
+            return Ok(no_path(0));
+        }
+        let limit = self.config.max_expansions_per_replan;
+        let mut expansions = 0usize;
+        if !self.fresh_pending {
+            // A repair, abandoned for a fresh search once it costs a good
+            // share of one.
+            let cap = ((REPAIR_FRACTION * self.last_fresh_expansions as f64) as usize)
+                .max(MIN_REPAIR_EXPANSIONS) as u64;
+            let bound = if limit > 0 { limit.min(cap) } else { cap };
+            let (end, n) = self.search.compute_shortest_path(&self.store, bound)?;
+            expansions += n;
+            if end == SearchEnd::Exhausted {
+                if limit > 0 && n as u64 >= limit {
+                    return Ok(self.exhausted(expansions));
+                }
+                self.restart_search();
+            }
+        }
+        if self.fresh_pending {
+            let remaining = if limit > 0 {
+                limit.saturating_sub(expansions as u64).max(1)
+            } else {
+                0
+            };
+            let (end, n) = self.search.compute_shortest_path(&self.store, remaining)?;
+            expansions += n;
+            if end == SearchEnd::Exhausted {
+                return Ok(self.exhausted(expansions));
+            }
+            self.fresh_pending = false;
+            self.last_fresh_expansions = n;
+        }
+        if !self.search.nodes[start as usize].rhs.is_finite() && start != self.search.goal {
+            self.published.clear();
+            return Ok(no_path(expansions));
+        }
+        let Some((candidate, _)) = self
+            .search
+            .walk(&self.store, None)
+            .map_err(|capacity| ReplanError::PathTooLong { capacity })?
+        else {
+            self.published.clear();
+            return Ok(no_path(expansions));
+        };
+        let published = self.published_cost();
+        let margin = 1.0 - self.config.hysteresis_fraction;
+        if published.is_finite() && candidate >= published * margin {
+            return Ok(ReplanReport {
+                status: ReplanStatus::Kept,
+                expansions,
+                search_cost: Some(candidate),
+                published_cost: published,
+            });
+        }
+        let Some(cost) = self
+            .published
+            .replace(&self.search, &self.store)
+            .map_err(|capacity| ReplanError::PathTooLong { capacity })?
+        else {
+            return Ok(no_path(expansions));
+        };
+        Ok(ReplanReport {
+            status: ReplanStatus::Replaced,
+            expansions,
+            search_cost: Some(candidate),
+            published_cost: cost,
+        })
+    }
+
+    fn exhausted(&self, expansions: usize) -> ReplanReport {
+        ReplanReport {
+            status: ReplanStatus::Exhausted {
+                limit: self.config.max_expansions_per_replan,
+            },
+            expansions,
+            search_cost: None,
+            published_cost: self.published_cost(),
+        }
+    }
+
+    /// The published path's cost from the rover on the current map.
+    fn published_cost(&self) -> f64 {
+        let (start, goal) = (self.search.start, self.search.goal);
+        self.published
+            .cost_now(start, goal, self.cols, |cell, dir| self.edge_cost(cell, dir))
+    }
+}
