@@ -4,7 +4,7 @@
 //! the edge leaving its cell and the edge arriving at it.
 
 use super::edges::EdgeEvaluator;
-use super::grid::{DIRECTIONS, OFFSETS};
+use super::grid::OFFSETS;
 use super::record::EdgeRecord;
 use crate::model::{Heights, PoseEstimate};
 
@@ -153,9 +153,8 @@ pub fn records_of_rows(
     if cols == 0 {
         return;
     }
-    for dir in 0..DIRECTIONS {
+    for (dir, &(dr, _)) in OFFSETS.iter().enumerate() {
         pose_rows.clear(0);
-        let dr = OFFSETS[dir].0;
         for row in rows.clone() {
             // The source row and the destination row of this heading.
             pose_rows.ensure(evaluator, dem, row, dir, 0, cols - 1);
