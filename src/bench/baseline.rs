@@ -3,8 +3,7 @@
 //! replan`) and an independent oracle for tests. Not part of the planning
 //! library: `pathfinding` is a dependency of the `harness` feature only.
 
-use crate::plan::EdgeCosts;
-use crate::plan::grid::DIRECTIONS;
+use crate::plan::{DIRECTIONS, EdgeCosts};
 use ordered_float::OrderedFloat;
 use std::cell::Cell;
 

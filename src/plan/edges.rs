@@ -1,70 +1,20 @@
-//! Edge costs (MODEL.md section 4): [`EdgeEvaluator`], the one edge-cost
-//! function (a record of the destination pose, then the cost from the slip
-//! tables of `plan::table`), and [`EdgeCosts`], the cost of every move
-//! `(cell, dir)` on flat arrays for the from-scratch searches,
-//! `f32::INFINITY` where the edge does not exist.
+//! [`EdgeEvaluator`], the one edge-cost function of the planners (MODEL.md
+//! section 4): the record of an edge (the quantized destination pose and
+//! the signed-mode bit), then its cost from the slip tables of
+//! `plan::table`. The per-grid array of costs is `edge_costs.rs`.
 //!
 //! Costs are computed in f64 and stored as f32 rounded up, so a stored cost
 //! is never below the value computed and the heuristic `w_d * euclid` stays
 //! admissible against the stored values.
 
-use super::grid::{DIRECTIONS, HEADING_SIN_COS, Heuristic, neighbour, step_length_m};
-use super::table::{CostTable, EdgeRecord, round_up_f32};
+use super::grid::{DIRECTIONS, HEADING_SIN_COS, neighbour, step_length_m};
+use super::record::EdgeRecord;
+use super::rounding::round_up_f32;
+use super::table::CostTable;
+use super::window::TransientWindow;
 use crate::model::cost::climb_not_decreasing;
-use crate::model::{
-    CostModel, Heights, ParamError, Pose, PoseEstimate, PoseStencil, SlipSource, Traversability,
-};
+use crate::model::{CostModel, Heights, ParamError, Pose, PoseEstimate, PoseStencil, Traversability};
 use crate::terrain::Dem;
-
-/// The online window (MODEL.md section 3): inside `radius_m` of the rover,
-/// edges use the selected curve instead of the mean.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TransientWindow {
-    /// Centre `[x, y]` in map metres (the rover).
-    pub centre_m: [f64; 2],
-    /// Radius, metres.
-    pub radius_m: f64,
-    /// Index of the selected curve in the curve set.
-    pub curve: usize,
-}
-
-impl TransientWindow {
-    /// The slip source for an edge ending at the cell centred at `to_m`.
-    #[inline]
-    pub fn source_at(window: Option<&Self>, to_m: [f64; 2]) -> SlipSource {
-        match window {
-            Some(w)
-                if (to_m[0] - w.centre_m[0]).powi(2) + (to_m[1] - w.centre_m[1]).powi(2)
-                    <= w.radius_m * w.radius_m =>
-            {
-                SlipSource::Curve(w.curve)
-            }
-            _ => SlipSource::Mean,
-        }
-    }
-
-    /// The selected curve for an edge ending at `to_m`, `None` for the mean.
-    #[inline]
-    pub fn curve_at(window: Option<&Self>, to_m: [f64; 2]) -> Option<usize> {
-        match Self::source_at(window, to_m) {
-            SlipSource::Curve(k) => Some(k),
-            SlipSource::Mean => None,
-        }
-    }
-}
-
-/// Outgoing edge costs of every cell, indexed `cell * 8 + dir`, with the
-/// distance weight `w_d` they were computed for: the searches take their
-/// heuristic from the table ([`heuristic`](Self::heuristic)), so it always
-/// matches the costs it must stay below.
-#[derive(Debug, Clone, PartialEq)]
-pub struct EdgeCosts {
-    rows: usize,
-    cols: usize,
-    resolution_m: f64,
-    w_distance: f64,
-    costs: Vec<f32>,
-}
 
 /// Evaluates edges for one rover, cost model and cell size: the record of
 /// an edge (its destination pose, quantized, and the signed-mode bit) and
@@ -135,10 +85,25 @@ impl EdgeEvaluator {
         col: usize,
         dir: usize,
     ) -> Option<Pose> {
-        if !dem.is_valid_cell(row, col) || !Self::can_turn_at(dem, traversability, row, col) {
+        if !Self::is_node(dem, traversability, row, col) {
             return None;
         }
         traversability.pose_facing(dem, row, col, HEADING_SIN_COS[dir % DIRECTIONS])
+    }
+
+    /// Whether a cell can carry a pose: it has data and the rover can turn
+    /// in place on it ([`can_turn_at`](Self::can_turn_at)).
+    #[inline]
+    fn is_node(dem: &impl Heights, traversability: &Traversability, row: usize, col: usize) -> bool {
+        dem.is_valid_cell(row, col) && Self::can_turn_at(dem, traversability, row, col)
+    }
+
+    /// The destination of edge `(row, col) -> dir` when it is on the map
+    /// and both ends have data; `None` when no edge can exist.
+    #[inline]
+    fn edge_ends(dem: &impl Heights, row: usize, col: usize, dir: usize) -> Option<(usize, usize)> {
+        let to = neighbour(dem.rows(), dem.cols(), row, col, dir)?;
+        (dem.is_valid_cell(row, col) && dem.is_valid_cell(to.0, to.1)).then_some(to)
     }
 
     /// Whether the rover can turn in place at a cell: the circle its wheels
@@ -169,12 +134,9 @@ impl EdgeEvaluator {
         dir: usize,
         mut pose_of: impl FnMut(usize, usize, usize) -> Option<Pose>,
     ) -> EdgeRecord {
-        let Some(to) = neighbour(dem.rows(), dem.cols(), row, col, dir) else {
+        let Some(to) = Self::edge_ends(dem, row, col, dir) else {
             return EdgeRecord::NONE;
         };
-        if !dem.is_valid_cell(row, col) || !dem.is_valid_cell(to.0, to.1) {
-            return EdgeRecord::NONE;
-        }
         // Beyond the limits (checked exactly) the edge does not exist.
         let Some(pose_to) = pose_of(to.0, to.1, dir).filter(|&p| self.traversability.cost().within_limits(p))
         else {
@@ -226,7 +188,7 @@ impl EdgeEvaluator {
         col: usize,
         dir: usize,
     ) -> Option<PoseEstimate> {
-        if !dem.is_valid_cell(row, col) || !Self::can_turn_at(dem, &self.traversability, row, col) {
+        if !Self::is_node(dem, &self.traversability, row, col) {
             return None;
         }
         if let Some(e) = dem
@@ -236,9 +198,7 @@ impl EdgeEvaluator {
         {
             return Some(e);
         }
-        self.traversability
-            .pose_facing(dem, row, col, HEADING_SIN_COS[dir % DIRECTIONS])
-            .map(PoseEstimate::exact)
+        self.exact_estimate(dem, row, col, dir)
     }
 
     /// [`pose_estimate`](Self::pose_estimate) for the columns `col0..col0 +
@@ -257,15 +217,21 @@ impl EdgeEvaluator {
             None => out.fill(None),
         }
         for (col, slot) in (col0..).zip(out.iter_mut()) {
-            if !dem.is_valid_cell(row, col) || !Self::can_turn_at(dem, &self.traversability, row, col) {
+            if !Self::is_node(dem, &self.traversability, row, col) {
                 *slot = None;
             } else if slot.is_none() {
-                *slot = self
-                    .traversability
-                    .pose_facing(dem, row, col, HEADING_SIN_COS[dir])
-                    .map(PoseEstimate::exact);
+                *slot = self.exact_estimate(dem, row, col, dir);
             }
         }
+    }
+
+    /// The reference pose at a node cell as an exact estimate (no error
+    /// bound): where a stencil estimate is not taken.
+    #[inline]
+    fn exact_estimate(&self, dem: &impl Heights, row: usize, col: usize, dir: usize) -> Option<PoseEstimate> {
+        self.traversability
+            .pose_facing(dem, row, col, HEADING_SIN_COS[dir % DIRECTIONS])
+            .map(PoseEstimate::exact)
     }
 
     /// [`record_with`](Self::record_with) from pose estimates: `estimate(row,
@@ -283,12 +249,9 @@ impl EdgeEvaluator {
         dir: usize,
         mut estimate: impl FnMut(usize, usize, usize) -> Option<PoseEstimate>,
     ) -> EdgeRecord {
-        let Some(to) = neighbour(dem.rows(), dem.cols(), row, col, dir) else {
+        let Some(to) = Self::edge_ends(dem, row, col, dir) else {
             return EdgeRecord::NONE;
         };
-        if !dem.is_valid_cell(row, col) || !dem.is_valid_cell(to.0, to.1) {
-            return EdgeRecord::NONE;
-        }
         if !self.estimates_carry() {
             // The estimates are the reference poses (`estimates_carry`).
             return self.record_with(dem, (row, col), dir, |r, c, d| estimate(r, c, d).map(|e| e.pose));
@@ -394,12 +357,9 @@ impl EdgeEvaluator {
         dir: usize,
     ) -> f32 {
         let t = &self.traversability;
-        let Some(to) = neighbour(dem.rows(), dem.cols(), row, col, dir) else {
+        let Some(to) = Self::edge_ends(dem, row, col, dir) else {
             return f32::INFINITY;
         };
-        if !dem.is_valid_cell(row, col) || !dem.is_valid_cell(to.0, to.1) {
-            return f32::INFINITY;
-        }
         let pose_to = Self::pose_for(dem, t, to.0, to.1, dir);
         let source = TransientWindow::source_at(window, dem.cell_centre_m(to.0, to.1));
         // As in `record_with`: no valid pose at the source, no edge.
@@ -413,540 +373,5 @@ impl EdgeEvaluator {
     }
 }
 
-/// Most threads [`EdgeCosts::build_with`] uses (the flight computer's cores).
-pub const BUILD_THREADS: usize = 2;
-
-/// The costs of rows `row0..` into `out` (`cell * 8 + dir`, from `row0`),
-/// heading by heading ([`records_of_rows`]).
-fn build_rows(
-    evaluator: &EdgeEvaluator,
-    dem: &Dem,
-    window: Option<&TransientWindow>,
-    row0: usize,
-    out: &mut [f32],
-) {
-    let cols = dem.cols();
-    let band = out.len() / (cols * DIRECTIONS);
-    let mut pose_rows = PoseRows::new(cols);
-    records_of_rows(
-        evaluator,
-        dem,
-        row0..row0 + band,
-        &mut pose_rows,
-        |at, dir, record| {
-            out[((at.0 - row0) * cols + at.1) * DIRECTIONS + dir] =
-                evaluator.cost_of(record, dem, window, at, dir);
-        },
-    );
-}
-
-/// Pose estimates of one heading for three map rows, each over a column
-/// range (`EdgeEvaluator::pose_estimate`): the poses an edge shares with its
-/// neighbours along the heading are computed once. Reserved once (`3 *
-/// width` slots for the columns `origin..origin + width`); filling never
-/// allocates. A pose outside the rows held is computed on the spot.
-#[derive(Debug, Clone, Default)]
-pub struct PoseRows {
-    /// Per slot: the map row (`usize::MAX`: none), the first and last column held.
-    keys: [(usize, usize, usize); 3],
-    /// The heading the rows hold.
-    dir: usize,
-    /// Map column of each line's first slot.
-    origin: usize,
-    poses: [Vec<Option<PoseEstimate>>; 3],
-}
-
-impl PoseRows {
-    /// Bytes for rows of `width` columns.
-    pub fn bytes_for(width: usize) -> u64 {
-        (3 * width * size_of::<Option<PoseEstimate>>()) as u64
-    }
-
-    /// Rows of `width` columns.
-    pub fn new(width: usize) -> Self {
-        Self {
-            keys: [(usize::MAX, 1, 0); 3],
-            dir: 0,
-            origin: 0,
-            poses: std::array::from_fn(|_| vec![None; width]),
-        }
-    }
-
-    /// Bytes held.
-    pub fn reserved_bytes(&self) -> usize {
-        self.poses
-            .iter()
-            .map(|p| p.capacity() * size_of::<Option<PoseEstimate>>())
-            .sum()
-    }
-
-    /// Forgets every row (the DEM changed); lines start at column `origin`.
-    pub fn clear(&mut self, origin: usize) {
-        self.keys = [(usize::MAX, 1, 0); 3];
-        self.origin = origin;
-    }
-
-    /// Makes columns `c0..=c1` of `row` held for heading `dir`, computing
-    /// the ones missing (those beyond the lines are left out); a row not
-    /// held replaces the one farthest from it.
-    pub fn ensure(
-        &mut self,
-        evaluator: &EdgeEvaluator,
-        dem: &impl Heights,
-        row: usize,
-        dir: usize,
-        c0: usize,
-        c1: usize,
-    ) {
-        if dir != self.dir {
-            self.keys = [(usize::MAX, 1, 0); 3];
-            self.dir = dir;
-        }
-        let width = self.poses[0].len();
-        let c0 = c0.max(self.origin);
-        let c1 = c1.min((self.origin + width).saturating_sub(1));
-        if c0 > c1 {
-            return;
-        }
-        let slot = match self.keys.iter().position(|k| k.0 == row) {
-            Some(s) => s,
-            None => {
-                let far = (0..3)
-                    .max_by_key(|&i| match self.keys[i].0 {
-                        usize::MAX => usize::MAX,
-                        r => r.abs_diff(row),
-                    })
-                    .unwrap_or(0);
-                self.keys[far] = (row, 1, 0);
-                far
-            }
-        };
-        let (_, lo, hi) = self.keys[slot];
-        let origin = self.origin;
-        let line = &mut self.poses[slot];
-        let mut fill = |from: usize, to: usize| {
-            if let Some(part) = line.get_mut(from - origin..=to - origin) {
-                evaluator.pose_estimates(dem, row, from, dir, part);
-            }
-        };
-        // Held: lo..=hi (empty when lo > hi). Compute what is missing, keeping one range.
-        let held = if lo > hi {
-            fill(c0, c1);
-            (c0, c1)
-        } else {
-            let (new_lo, new_hi) = (lo.min(c0), hi.max(c1));
-            if new_lo < lo {
-                fill(new_lo, lo - 1);
-            }
-            if new_hi > hi {
-                fill(hi + 1, new_hi);
-            }
-            (new_lo, new_hi)
-        };
-        self.keys[slot] = (row, held.0, held.1);
-    }
-
-    /// The estimate at `(row, col)` for heading `dir`: held, or computed.
-    #[inline]
-    pub fn get(
-        &self,
-        evaluator: &EdgeEvaluator,
-        dem: &impl Heights,
-        row: usize,
-        col: usize,
-        dir: usize,
-    ) -> Option<PoseEstimate> {
-        if dir == self.dir {
-            for (k, line) in self.keys.iter().zip(&self.poses) {
-                if k.0 == row
-                    && k.1 <= col
-                    && col <= k.2
-                    && let Some(&held) = line.get(col - self.origin)
-                {
-                    return held;
-                }
-            }
-        }
-        evaluator.pose_estimate(dem, row, col, dir)
-    }
-}
-
-/// Every record of the edges leaving rows `rows` of `dem`, heading by
-/// heading, each pose estimated once (`pose_rows`, of the map's width):
-/// `f((row, col), dir, record)` in that order.
-pub fn records_of_rows(
-    evaluator: &EdgeEvaluator,
-    dem: &impl Heights,
-    rows: std::ops::Range<usize>,
-    pose_rows: &mut PoseRows,
-    mut f: impl FnMut((usize, usize), usize, EdgeRecord),
-) {
-    let cols = dem.cols();
-    if cols == 0 {
-        return;
-    }
-    for dir in 0..DIRECTIONS {
-        pose_rows.clear(0);
-        let dr = super::grid::OFFSETS[dir].0;
-        for row in rows.clone() {
-            // The source row and the destination row of this heading.
-            pose_rows.ensure(evaluator, dem, row, dir, 0, cols - 1);
-            if let Some(to) = row.checked_add_signed(dr).filter(|&r| r < dem.rows()) {
-                pose_rows.ensure(evaluator, dem, to, dir, 0, cols - 1);
-            }
-            for col in 0..cols {
-                let record = evaluator.record_with_estimates(dem, (row, col), dir, |r, c, d| {
-                    pose_rows.get(evaluator, dem, r, c, d)
-                });
-                f((row, col), dir, record);
-            }
-        }
-    }
-}
-
-impl EdgeCosts {
-    /// Computes every edge of the DEM with [`EdgeEvaluator`], each pose
-    /// computed once per heading and shared by the edge arriving at its
-    /// cell and the edge leaving it.
-    pub fn build(
-        dem: &Dem,
-        traversability: &Traversability,
-        model: CostModel,
-        window: Option<&TransientWindow>,
-    ) -> Self {
-        let evaluator = EdgeEvaluator::new(traversability, model, dem.resolution_m());
-        Self::build_with(&evaluator, dem, window)
-    }
-
-    /// [`build`](Self::build) with an evaluator the caller keeps. The rows
-    /// are split into bands, one per core (at most `BUILD_THREADS`, 2); this
-    /// is the offline build, so its scoped threads may allocate.
-    pub fn build_with(evaluator: &EdgeEvaluator, dem: &Dem, window: Option<&TransientWindow>) -> Self {
-        let (rows, cols) = (dem.rows(), dem.cols());
-        let mut costs = vec![f32::INFINITY; dem.cell_count() * DIRECTIONS];
-        let threads = std::thread::available_parallelism()
-            .map_or(1, |n| n.get())
-            .clamp(1, BUILD_THREADS);
-        let band = rows.div_ceil(threads).max(1);
-        std::thread::scope(|scope| {
-            for (k, chunk) in costs.chunks_mut(band * cols * DIRECTIONS).enumerate() {
-                scope.spawn(move || build_rows(evaluator, dem, window, k * band, chunk));
-            }
-        });
-        Self::of(dem, evaluator.traversability(), costs)
-    }
-
-    /// The table of `dem`'s grid holding `costs` priced with `traversability`.
-    fn of(dem: &Dem, traversability: &Traversability, costs: Vec<f32>) -> Self {
-        Self {
-            rows: dem.rows(),
-            cols: dem.cols(),
-            resolution_m: dem.resolution_m(),
-            w_distance: traversability.cost().w_distance,
-            costs,
-        }
-    }
-
-    /// Every edge with the exact model ([`EdgeEvaluator::compute_edge_exact`]):
-    /// the MODEL.md reference for oracles, about 3x slower than [`build`](Self::build).
-    pub fn build_exact(
-        dem: &Dem,
-        traversability: &Traversability,
-        model: CostModel,
-        window: Option<&TransientWindow>,
-    ) -> Self {
-        let evaluator = EdgeEvaluator::new(traversability, model, dem.resolution_m());
-        let cols = dem.cols();
-        let costs = (0..dem.cell_count() * DIRECTIONS)
-            .map(|edge| {
-                let cell = edge / DIRECTIONS;
-                evaluator.compute_edge_exact(dem, window, (cell / cols, cell % cols), edge % DIRECTIONS)
-            })
-            .collect();
-        Self::of(dem, traversability, costs)
-    }
-
-    /// A table from raw costs (tests and oracles) whose every edge costs at
-    /// least `w_distance` times its length; `None` on a size mismatch.
-    pub fn from_raw(
-        rows: usize,
-        cols: usize,
-        resolution_m: f64,
-        w_distance: f64,
-        costs: Vec<f32>,
-    ) -> Option<Self> {
-        (costs.len() == rows * cols * DIRECTIONS).then_some(Self {
-            rows,
-            cols,
-            resolution_m,
-            w_distance,
-            costs,
-        })
-    }
-
-    /// Rows of the grid.
-    pub fn rows(&self) -> usize {
-        self.rows
-    }
-
-    /// Columns of the grid.
-    pub fn cols(&self) -> usize {
-        self.cols
-    }
-
-    /// Cells of the grid.
-    pub fn cell_count(&self) -> usize {
-        self.rows * self.cols
-    }
-
-    /// Cell size, metres.
-    pub fn resolution_m(&self) -> f64 {
-        self.resolution_m
-    }
-
-    /// The distance weight `w_d` the costs were computed with.
-    pub fn w_distance(&self) -> f64 {
-        self.w_distance
-    }
-
-    /// The search heuristic for these costs (MODEL.md section 4).
-    pub fn heuristic(&self) -> Heuristic {
-        Heuristic::new(self.w_distance, self.resolution_m)
-    }
-
-    /// Cost of the edge leaving `cell` (row-major index) in direction `dir`.
-    #[inline]
-    pub fn cost(&self, cell: usize, dir: usize) -> f32 {
-        self.costs
-            .get(cell * DIRECTIONS + dir)
-            .copied()
-            .unwrap_or(f32::INFINITY)
-    }
-
-    /// Overwrites the stored cost of one edge (for callers that keep a
-    /// table up to date); an edge off the table is ignored.
-    pub fn set_cost(&mut self, cell: usize, dir: usize, cost: f32) {
-        if let Some(c) = self.costs.get_mut(cell * DIRECTIONS + dir) {
-            *c = cost;
-        }
-    }
-
-    /// All costs, `cell * 8 + dir`.
-    pub fn as_slice(&self) -> &[f32] {
-        &self.costs
-    }
-
-    /// Whether a cell has at least one outgoing edge.
-    pub fn has_exit(&self, cell: usize) -> bool {
-        (0..DIRECTIONS).any(|d| self.cost(cell, d).is_finite())
-    }
-
-    /// Whether a cell can be entered from at least one neighbour.
-    pub fn has_entry(&self, cell: usize) -> bool {
-        (0..DIRECTIONS).any(|d| {
-            self.neighbour_index(cell, d)
-                .is_some_and(|n| self.cost(n, super::grid::opposite(d)).is_finite())
-        })
-    }
-
-    /// The row-major neighbour of `cell` in `dir`, if inside the grid.
-    #[inline]
-    pub fn neighbour_index(&self, cell: usize, dir: usize) -> Option<usize> {
-        let (r, c) = neighbour(self.rows, self.cols, cell / self.cols, cell % self.cols, dir)?;
-        Some(r * self.cols + c)
-    }
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn table_costs_stay_within_1e4_of_the_exact_model_on_a_crater() {
-        let spec = crate::terrain::TerrainSpec {
-            kind: crate::terrain::TerrainKind::Crater,
-            seed: 3,
-            size_m: 4.0,
-            resolution_m: 0.1,
-        };
-        let dem = crate::terrain::generate(&spec).unwrap();
-        let t = &crate::config::Profile::builtin_paper_cost()
-            .unwrap()
-            .traversability;
-        let window = TransientWindow {
-            centre_m: [2.0, 2.0],
-            radius_m: 1.0,
-            curve: 4,
-        };
-        for model in [CostModel::Proposed, CostModel::Classical] {
-            let table = EdgeCosts::build(&dem, t, model, Some(&window));
-            let exact = EdgeCosts::build_exact(&dem, t, model, Some(&window));
-            let mut finite = 0;
-            for (a, b) in table.as_slice().iter().zip(exact.as_slice()) {
-                assert_eq!(a.is_finite(), b.is_finite(), "existence is decided exactly");
-                if a.is_finite() {
-                    finite += 1;
-                    assert!(
-                        (f64::from(*a) - f64::from(*b)).abs() <= 1e-4 * f64::from(*b),
-                        "{a} vs {b}"
-                    );
-                }
-            }
-            assert!(finite > 1000, "{finite}");
-        }
-    }
-
-    #[test]
-    fn the_table_holds_exactly_what_compute_edge_computes() {
-        let spec = crate::terrain::TerrainSpec {
-            kind: crate::terrain::TerrainKind::Crater,
-            seed: 5,
-            size_m: 4.0,
-            resolution_m: 0.1,
-        };
-        let mut dem = crate::terrain::generate(&spec).unwrap();
-        let hole = dem.index(20, 17);
-        dem.elevations_m_mut()[hole] = f32::NAN;
-        let profile = crate::config::Profile::builtin_paper_cost().unwrap();
-        let t = &profile.traversability;
-        let window = TransientWindow {
-            centre_m: [2.0, 1.5],
-            radius_m: 0.8,
-            curve: 7,
-        };
-        for model in [CostModel::Proposed, CostModel::Classical] {
-            for w in [None, Some(&window)] {
-                let table = EdgeCosts::build(&dem, t, model, w);
-                let evaluator = EdgeEvaluator::new(t, model, dem.resolution_m());
-                let mut finite = 0;
-                for cell in 0..dem.cell_count() {
-                    for dir in 0..DIRECTIONS {
-                        let at = (cell / dem.cols(), cell % dem.cols());
-                        let one = evaluator.compute_edge(&dem, w, at, dir);
-                        assert_eq!(table.cost(cell, dir).to_bits(), one.to_bits(), "{at:?} dir {dir}");
-                        finite += usize::from(one.is_finite());
-                    }
-                }
-                assert!(finite > dem.cell_count(), "most edges exist: {finite}");
-            }
-        }
-    }
-
-    /// The records from pose estimates are the reference's, bit for bit, on
-    /// maps that stress the estimates' guards: level and planar ground
-    /// (ties of the signed-mode bit), a high datum, holes of no data, a map
-    /// hardly wider than the rover, and both cost models.
-    #[test]
-    fn records_from_pose_estimates_are_the_reference_records_bit_for_bit() {
-        let t = crate::config::Profile::builtin_paper_cost()
-            .unwrap()
-            .traversability;
-        let crater = |seed, size_m| {
-            crate::terrain::generate(&crate::terrain::TerrainSpec {
-                kind: crate::terrain::TerrainKind::Crater,
-                seed,
-                size_m,
-                resolution_m: 0.1,
-            })
-            .unwrap()
-        };
-        let n = 36;
-        let plane = Dem::new(
-            n,
-            n,
-            0.1,
-            (0..n * n)
-                .map(|i| 0.01 * (i % n) as f32 + 0.004 * (i / n) as f32)
-                .collect(),
-        )
-        .unwrap();
-        let level = Dem::flat(n, n, 0.1, 3.0).unwrap();
-        let mut high = crater(7, 4.0);
-        for z in high.elevations_m_mut() {
-            *z += 2500.0;
-        }
-        let mut holes = crater(9, 4.0);
-        for i in [5 * 40 + 7, 20 * 40 + 20, 21 * 40 + 20, 33 * 40 + 3] {
-            holes.elevations_m_mut()[i] = f32::NAN;
-        }
-        let narrow = crater(3, 1.0);
-        let mut sand = t.clone();
-        sand.set_cost(crate::model::CostParams {
-            slip_prediction: crate::model::cost::SlipPrediction::Sand,
-            ..*t.cost()
-        })
-        .unwrap();
-        let mut steady = t.clone();
-        steady
-            .set_cost(crate::model::CostParams {
-                slip_prediction: crate::model::cost::SlipPrediction::Steady,
-                slip_objective: crate::model::cost::SlipObjective::Time,
-                ..*t.cost()
-            })
-            .unwrap();
-        for (model, t) in [
-            (CostModel::Proposed, &t),
-            (CostModel::Classical, &t),
-            (CostModel::Proposed, &sand),
-            (CostModel::Proposed, &steady),
-        ] {
-            let evaluator = EdgeEvaluator::new(t, model, 0.1);
-            for dem in [&plane, &level, &high, &holes, &narrow] {
-                let mut rows = PoseRows::new(dem.cols());
-                let mut seen = 0;
-                records_of_rows(&evaluator, dem, 0..dem.rows(), &mut rows, |at, dir, record| {
-                    assert_eq!(
-                        record,
-                        evaluator.record(dem, at, dir),
-                        "{model:?} {at:?} dir {dir}"
-                    );
-                    seen += usize::from(record.exists());
-                });
-                assert!(dem.rows() < 20 || seen > dem.cell_count(), "{seen}");
-            }
-        }
-    }
-
-    #[test]
-    fn transient_window_applies_only_inside_its_radius() {
-        let w = TransientWindow {
-            centre_m: [1.0, 1.0],
-            radius_m: 0.5,
-            curve: 3,
-        };
-        assert_eq!(
-            TransientWindow::source_at(Some(&w), [1.3, 1.4]),
-            SlipSource::Curve(3)
-        );
-        assert_eq!(TransientWindow::source_at(Some(&w), [1.4, 1.4]), SlipSource::Mean);
-        assert_eq!(TransientWindow::source_at(None, [1.0, 1.0]), SlipSource::Mean);
-    }
-
-    #[test]
-    fn a_cell_where_the_rover_cannot_turn_in_place_is_no_node() {
-        // Level ground: every pose is within the limits; only the map's
-        // edge makes one invalid. The paper rover sweeps a circle of
-        // hypot(0.2, 0.2) = 0.283 m when it turns: cells within 0.283 m of
-        // the edge (columns 0 to 2 at 0.1 m) have no pose for any heading,
-        // although facing east the wheels of column 2 stand on the map.
-        let dem = Dem::flat(20, 20, 0.1, 0.0).unwrap();
-        let t = crate::config::Profile::builtin_paper_cost()
-            .unwrap()
-            .traversability;
-        let e = EdgeEvaluator::new(&t, CostModel::Classical, 0.1);
-        let t = e.traversability();
-        assert!((t.rover().turning_radius_m() - 0.2f64.hypot(0.2)).abs() < 1e-12);
-        for dir in 0..DIRECTIONS {
-            assert!(EdgeEvaluator::pose_for(&dem, t, 10, 2, dir).is_none(), "{dir}");
-            assert!(EdgeEvaluator::pose_for(&dem, t, 10, 3, dir).is_some(), "{dir}");
-            assert!(EdgeEvaluator::pose_for(&dem, t, 16, 10, dir).is_some(), "{dir}");
-            assert!(EdgeEvaluator::pose_for(&dem, t, 17, 10, dir).is_none(), "{dir}");
-        }
-        // Into the band and out of it: no edge, either way.
-        assert!(!e.record(&dem, (10, 3), 4).exists());
-        assert!(!e.record(&dem, (10, 2), 0).exists());
-        assert_eq!(e.compute_edge_exact(&dem, None, (10, 2), 0), f32::INFINITY);
-        assert!(e.record(&dem, (10, 3), 0).exists());
-        assert!(e.compute_edge_exact(&dem, None, (10, 3), 0).is_finite());
-    }
-}
+mod tests;

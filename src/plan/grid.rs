@@ -1,17 +1,27 @@
 //! The 8-connected move set (MODEL.md section 1): direction `k` has
 //! heading `k * 45` degrees, `psi = atan2(d_row, d_col)`.
 
-use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, SQRT_2};
+use std::f64::consts::{FRAC_1_SQRT_2, SQRT_2};
 use thiserror::Error;
 
 /// A cell of the grid: `row` grows north, `col` grows east (the cell's
 /// centre is at `x = col * res`, `y = row * res` from the map origin).
 ///
 /// ```
-/// use slipnav::plan::Cell;
+/// use slipnav::plan::{Cell, direction_between};
+///
 /// let c = Cell::new(3, 5);
 /// assert_eq!(c, Cell::from((3, 5)));
 /// assert_eq!(<(usize, usize)>::from(c), (3, 5));
+/// assert_eq!(c.pair(), (3, 5));
+/// assert_eq!(c.to_string(), "(3, 5)");
+///
+/// let cell = Cell::new(3, 4);
+/// // Direction 0 is east (one column up), then counter-clockwise by 45 degrees.
+/// assert_eq!(direction_between(cell, Cell::new(3, 5)), Some(0));
+/// assert_eq!(direction_between(cell, (4, 4)), Some(2));
+/// assert_eq!(direction_between(cell, (2, 5)), Some(7));
+/// assert_eq!(direction_between(cell, (5, 4)), None);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 pub struct Cell {
@@ -79,7 +89,7 @@ impl Heuristic {
     /// The heuristic of distance weight `w_distance` on cells of `resolution_m`.
     pub fn new(w_distance: f64, resolution_m: f64) -> Self {
         Self {
-            per_cell: w_distance * resolution_m * super::table::HEURISTIC_SCALE,
+            per_cell: w_distance * resolution_m * super::rounding::HEURISTIC_SCALE,
         }
     }
 
@@ -88,12 +98,6 @@ impl Heuristic {
     pub fn across(self, d_row: f64, d_col: f64) -> f64 {
         self.per_cell * (d_row * d_row + d_col * d_col).sqrt()
     }
-}
-
-/// Heading of direction `dir`, radians.
-#[inline]
-pub fn heading_rad(dir: usize) -> f64 {
-    dir as f64 * FRAC_PI_4
 }
 
 /// `(sin, cos)` of each direction's heading, exact (no rounding of pi/4).
@@ -131,6 +135,16 @@ pub fn neighbour(rows: usize, cols: usize, row: usize, col: usize, dir: usize) -
     let r = row.checked_add_signed(dr)?;
     let c = col.checked_add_signed(dc)?;
     (r < rows && c < cols).then_some((r, c))
+}
+
+/// Whether some move enters the row-major `cell` of a `rows x cols` grid:
+/// a neighbour whose edge `(neighbour, dir)` towards it has a finite
+/// `cost(neighbour, dir)`. The one test of "a goal the rover can reach".
+pub fn has_entry(rows: usize, cols: usize, cell: usize, cost: impl Fn(usize, usize) -> f32) -> bool {
+    (0..DIRECTIONS).any(|dir| {
+        neighbour(rows, cols, cell / cols, cell % cols, opposite(dir))
+            .is_some_and(|(r, c)| cost(r * cols + c, dir).is_finite())
+    })
 }
 
 /// A start or goal cell off the grid.
@@ -171,38 +185,12 @@ pub fn check_inside(
 }
 
 /// The direction of a single move from `from` to `to`, if they are neighbours.
-pub fn direction_between(from: (usize, usize), to: (usize, usize)) -> Option<usize> {
-    let dr = to.0 as isize - from.0 as isize;
-    let dc = to.1 as isize - from.1 as isize;
+pub fn direction_between(from: impl Into<Cell>, to: impl Into<Cell>) -> Option<usize> {
+    let (from, to) = (from.into(), to.into());
+    let dr = to.row as isize - from.row as isize;
+    let dc = to.col as isize - from.col as isize;
     OFFSETS.iter().position(|&o| o == (dr, dc))
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn headings_follow_atan2_of_the_offsets() {
-        for (dir, &(dr, dc)) in OFFSETS.iter().enumerate() {
-            let psi = (dr as f64)
-                .atan2(dc as f64)
-                .rem_euclid(2.0 * std::f64::consts::PI);
-            assert!((psi - heading_rad(dir)).abs() < 1e-12, "dir {dir}");
-            let (sin, cos) = HEADING_SIN_COS[dir];
-            assert!(
-                (sin - psi.sin()).abs() < 1e-15 && (cos - psi.cos()).abs() < 1e-15,
-                "dir {dir}"
-            );
-            assert_eq!(OFFSETS[opposite(dir)], (-dr, -dc));
-        }
-    }
-
-    #[test]
-    fn neighbours_stop_at_the_edges() {
-        assert_eq!(neighbour(3, 3, 0, 0, 5), None);
-        assert_eq!(neighbour(3, 3, 2, 2, 1), None);
-        assert_eq!(neighbour(3, 3, 1, 1, 3), Some((2, 0)));
-        assert_eq!(direction_between((1, 1), (0, 2)), Some(7));
-        assert_eq!(direction_between((1, 1), (3, 1)), None);
-    }
-}
+mod tests;

@@ -7,7 +7,7 @@ use super::*;
 use crate::bench::baseline::pathfinding_astar;
 use crate::bench::measure::Meter;
 use crate::model::{CostModel, Traversability};
-use crate::plan::grid::DIRECTIONS;
+use crate::plan::DIRECTIONS;
 use crate::plan::{AStar, EdgeCosts, EdgeEvaluator, PlanError, TransientWindow};
 use crate::terrain::Dem;
 

@@ -5,13 +5,13 @@ use super::baselines::{Area, Baselines, endpoints};
 use super::*;
 use crate::bench::measure::{Measured, Meter};
 use crate::model::{CostModel, Traversability};
-use crate::plan::budget::{MemoryLayout, PlannerConfig};
-use crate::plan::grid::{DIRECTIONS, direction_between, neighbour, opposite, step_length_m};
-use crate::plan::tolerance::costs_disagree;
+use crate::plan::costs_disagree;
 use crate::plan::{
     AStar, EdgeCosts, EdgeEvaluator, ElevationPatch, IncrementalPlanner, PlannerError, ReplanReport,
     ReplanStatus, TransientWindow, footprint_cells,
 };
+use crate::plan::{MemoryLayout, PlannerConfig};
+use crate::plan::{direction_between, step_length_m};
 use crate::rng::SplitMix64;
 use crate::terrain::{Dem, TerrainKind, TerrainSpec, generate};
 
@@ -37,11 +37,7 @@ impl Run<'_> {
     /// Whether some move enters `cell`, on the planner's costs (the same
     /// as the baselines' table: the run checks them edge by edge).
     fn has_entry(&self, cell: usize) -> bool {
-        let (rows, cols) = (self.prior.rows(), self.prior.cols());
-        (0..DIRECTIONS).any(|dir| {
-            neighbour(rows, cols, cell / cols, cell % cols, opposite(dir))
-                .is_some_and(|(r, c)| self.planner.edge_cost(r * cols + c, dir).is_finite())
-        })
+        self.planner.has_entry(cell)
     }
 
     fn window_at(&self, cell: (usize, usize), curve: usize) -> TransientWindow {
@@ -67,7 +63,7 @@ impl Run<'_> {
             travelled += step_length_m(direction_between(a, b).unwrap_or(0), self.spec.resolution_m);
             k += 1;
         }
-        Some(self.planner.cell_of(path[k]))
+        Some(self.planner.cell_of(path[k]).pair())
     }
 
     /// Fills the patch buffer with true terrain centred on `centre`; returns its corner.
@@ -210,7 +206,7 @@ impl Run<'_> {
                 run.planner
                     .published_path()
                     .get(k)
-                    .map(|&c| run.planner.cell_of(c))
+                    .map(|&c| run.planner.cell_of(c).pair())
             }),
             Scenario::Window => {
                 if !self.advance() {

@@ -4,7 +4,6 @@
 
 use super::PlannerCore;
 use super::rejection::Rejection;
-use crate::plan::grid::{DIRECTIONS, neighbour, opposite};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
     ESTIMATE_CONFIDENT, ESTIMATE_NONE_TOO_NOISY, ESTIMATE_NONE_TOO_SHORT, Goal, MAP_KIND_FULL,
@@ -141,20 +140,16 @@ impl PlannerCore {
 
     /// True when some move out of `cell` exists, as the planner's edge costs say.
     pub(super) fn has_exit(&self, dem: &Dem, (row, col): (usize, usize)) -> bool {
-        self.planner.as_ref().is_some_and(|planner| {
-            (0..DIRECTIONS).any(|dir| planner.edge_cost(row * dem.cols() + col, dir).is_finite())
-        })
+        self.planner
+            .as_ref()
+            .is_some_and(|planner| planner.has_exit(row * dem.cols() + col))
     }
 
     /// True when some move into `cell` exists (MODEL.md section 4), as the
     /// planner's current edge costs say.
     pub(super) fn has_entry(&self, dem: &Dem, (row, col): (usize, usize)) -> bool {
-        let Some(planner) = self.planner.as_ref() else {
-            return false;
-        };
-        (0..DIRECTIONS).any(|dir| {
-            neighbour(dem.rows(), dem.cols(), row, col, opposite(dir))
-                .is_some_and(|(r, c)| planner.edge_cost(r * dem.cols() + c, dir).is_finite())
-        })
+        self.planner
+            .as_ref()
+            .is_some_and(|planner| planner.has_entry(row * dem.cols() + col))
     }
 }

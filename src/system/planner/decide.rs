@@ -109,7 +109,7 @@ impl PlannerCore {
         };
         // Both inside the map (nearest_cell): neither call can refuse.
         let _ = planner.set_start(start);
-        if planner.goal() != goal {
+        if planner.goal().pair() != goal {
             let _ = planner.set_goal(goal);
         }
         let window = self.curve.map(|curve| TransientWindow {

@@ -14,7 +14,7 @@ impl PlannerCore {
         self.rover_m = [state.x_m, state.y_m];
         self.state_seq = state.stamp.seq;
         if let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_ref())
-            && dem.nearest_cell(state.x_m, state.y_m) != Some(planner.start())
+            && dem.nearest_cell(state.x_m, state.y_m) != Some(planner.start().pair())
         {
             self.dirty = true;
         }

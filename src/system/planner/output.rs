@@ -88,7 +88,7 @@ impl PlannerCore {
             return Waypoint::default();
         };
         let path = planner.published_path();
-        let (row, col) = path.get(i).map_or((0, 0), |&c| planner.cell_of(c));
+        let (row, col) = path.get(i).map_or((0, 0), |&c| planner.cell_of(c).pair());
         let [x, y] = dem.cell_centre_m(row, col);
         // Grid indices fit u32 (terrain::MAX_CELLS).
         Waypoint {
