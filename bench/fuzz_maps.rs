@@ -1,6 +1,6 @@
 //! The soak's fuzz leg: map messages through the planner core's checks
 //! (`PlannerCore::step`), judged against an oracle written from the
-//! specification (README, "Faults": counts against the slice, inside the
+//! specification (docs/faults.md, "The fault table": counts against the slice, inside the
 //! map, the map's size and resolution, finite elevations and no NaN in a
 //! patch, the checksum, the wire version, the stamp, the sequence per
 //! publisher).

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The soak (README, "Soak"): not a CI test, because of its length.
+# The soak (docs/faults.md, "Soak"): not a CI test, because of its length.
 #   1. one long `slipnav run` while every role is SIGKILLed KILLS times at
 #      random moments; a third of the kill events are a pair: a kill, then
 #      a kill of the restarted process 0 to 150 ms after it appeared (its

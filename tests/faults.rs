@@ -5,7 +5,7 @@
 //!
 //! Times are measured and printed (`cargo test -- --nocapture`), never
 //! asserted: a deadline here is behaviour (a stale flag, a fallback), and
-//! the figures go to README.
+//! the figures go to docs/faults.md.
 #![expect(
     clippy::unwrap_used,
     clippy::expect_used,

@@ -1,6 +1,6 @@
 //! `slipnav run --lockstep`: the same mission as `slipnav run`, with the
 //! roles' cores stepped in one process on sim time (no IPC, no wall clock,
-//! `slipnav::nodes::lockstep`): a run is a function of its arguments, the
+//! `slipnav::system::lockstep`): a run is a function of its arguments, the
 //! same command gives the same output byte for byte, and it runs as fast as
 //! the CPU allows.
 

@@ -30,7 +30,7 @@ pub struct StudyArgs {
     #[arg(long, value_name = "A-B", default_value = "1-10", value_parser = parse_seeds)]
     pub seeds: Seeds,
     /// Methods, comma-separated: NAME[:key=value;...] with NAME classical,
-    /// paper or proposed (README, "study").
+    /// paper or proposed (docs/study.md, "Options").
     #[arg(
         long,
         value_name = "M,M",

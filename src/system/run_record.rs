@@ -126,7 +126,7 @@ pub struct RunRecord {
     pub revealed: Vec<MapRect>,
 }
 
-/// The planner's curve changes of a run, by kind (README, "run"): the
+/// The planner's curve changes of a run, by kind (docs/run.md, "Curve changes"): the
 /// planner uses the mean whenever the estimate is not confident, so a lost
 /// and regained confidence is two changes although the estimator did not
 /// switch.
