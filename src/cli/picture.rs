@@ -6,10 +6,9 @@ use super::common::draw_to_file;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use slipnav::model::CostModel;
-use slipnav::nodes::launcher::RunRecord;
 use slipnav::plan::compare::Comparison;
-use slipnav::plan::grid::{direction_between, step_length_m};
-use slipnav::plan::{PlanError, PlanReport};
+use slipnav::plan::{PlanError, PlanReport, direction_between, step_length_m};
+use slipnav::system::run_record::RunRecord;
 use slipnav::terrain::Dem;
 use std::path::Path;
 
@@ -69,7 +68,7 @@ fn path_points(dem: &Dem, outcome: &Outcome) -> Vec<(f64, f64)> {
             r.path
                 .cells
                 .iter()
-                .map(|&(row, col)| (col as f64 * res, row as f64 * res))
+                .map(|c| (c.col as f64 * res, c.row as f64 * res))
                 .collect()
         })
         .unwrap_or_default()

@@ -9,14 +9,17 @@
 //! is linear least squares (SVD of the Vandermonde matrix, columns scaled
 //! by the largest |F| for conditioning). The Gaussian process is in `gp`.
 
-use super::gp::{self, GpError, GpFit};
+mod starts;
+
+use super::error::FitError;
+use super::gp::{self, GpFit};
 use super::lm::{self, LmError, LmOptions, LmSolution};
-use super::stats::{FitStats, StatsError};
+use super::stats::FitStats;
 use crate::model::CurveModel;
 use crate::model::curve::MAX_COEFFICIENTS;
 use nalgebra::{DMatrix, DVector};
+use starts::starting_points;
 use std::fmt;
-use thiserror::Error;
 
 /// A model `slipnav fit` can fit: a closed-form curve or a Gaussian process.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -168,89 +171,6 @@ impl Fitted {
     }
 }
 
-/// Why a group was not fitted.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[non_exhaustive]
-pub enum FitError {
-    /// Forces and slips of different lengths.
-    #[error("{forces} forces but {slips} slip values")]
-    LengthMismatch {
-        /// Forces given.
-        forces: usize,
-        /// Slip values given.
-        slips: usize,
-    },
-    /// A point that is not a finite number.
-    #[error("point {index} is not a finite number")]
-    NonFinite {
-        /// Which point, from 0.
-        index: usize,
-    },
-    /// Fewer points than coefficients plus one.
-    #[error("{points} points for {parameters} coefficients (need at least {})", parameters + 1)]
-    TooFewPoints {
-        /// Points given.
-        points: usize,
-        /// Coefficients of the model.
-        parameters: usize,
-    },
-    /// One force only: slip is not a function of it.
-    #[error("all traction forces are equal ({force_n} N): slip cannot be fitted as a function of force")]
-    AllForcesEqual {
-        /// The force, N.
-        force_n: f64,
-    },
-    /// Fewer distinct forces than coefficients.
-    #[error("only {distinct} distinct traction forces for {parameters} coefficients")]
-    TooFewDistinctForces {
-        /// Distinct forces given.
-        distinct: usize,
-        /// Coefficients of the model.
-        parameters: usize,
-    },
-    /// One slip value only: `R^2` is undefined.
-    #[error("all slip values are equal ({slip_percent} %): R^2 is undefined")]
-    AllSlipsEqual {
-        /// The slip, percent.
-        slip_percent: f64,
-    },
-    /// A polynomial degree a curve cannot hold.
-    #[error("polynomial degree {degree} is above {max}, the most a curve can hold")]
-    DegreeTooHigh {
-        /// Degree asked for.
-        degree: usize,
-        /// Largest degree.
-        max: usize,
-    },
-    /// Levenberg-Marquardt was still improving at its iteration bound.
-    #[error(
-        "did not converge: the best of {starts} starting points (SSE {sse:.4}) was still improving after {iterations} iterations"
-    )]
-    DidNotConverge {
-        /// Iterations of the best start.
-        iterations: usize,
-        /// Starting points tried.
-        starts: usize,
-        /// Sum of squared residuals of the best start.
-        sse: f64,
-    },
-    /// No starting point gave finite residuals.
-    #[error("none of {starts} starting points gave finite residuals")]
-    NoUsableStart {
-        /// Starting points tried.
-        starts: usize,
-    },
-    /// The polynomial's normal equations have no unique solution.
-    #[error("polynomial least squares is rank deficient")]
-    RankDeficient,
-    /// The Gaussian process could not be fitted.
-    #[error("Gaussian process: {0}")]
-    Gp(#[from] GpError),
-    /// The statistics are undefined.
-    #[error("{0}")]
-    Stats(#[from] StatsError),
-}
-
 /// Checks a group before any model sees it.
 fn check_data(force_n: &[f64], slip_percent: &[f64], parameters: usize) -> Result<(), FitError> {
     if force_n.len() != slip_percent.len() {
@@ -293,6 +213,24 @@ fn check_data(force_n: &[f64], slip_percent: &[f64], parameters: usize) -> Resul
 }
 
 /// Fits `model` to one group of (force N, slip percent) points.
+///
+/// ```rust
+/// use slipnav::fit::{FitError, FitModel, FitOptions, fit};
+/// use slipnav::model::CurveModel;
+///
+/// // Noise-free points of an eq. 15 sigmoid rising from 10 % to 80 % around 10 N.
+/// let truth = [80.0, -70.0, 0.5, 10.0];
+/// let force: Vec<f64> = (0..=40).map(|i| f64::from(i) * 0.5).collect();
+/// let slip: Vec<f64> = force.iter().map(|&f| CurveModel::Sigmoid.evaluate(&truth, f)).collect();
+/// let sigmoid = FitModel::Curve(CurveModel::Sigmoid);
+/// let fitted = fit(sigmoid, &force, &slip, &FitOptions::default())?;
+/// assert!(fitted.stats().r2 > 0.999_999, "{:?}", fitted.stats());
+/// assert!((fitted.predict(10.0) - 45.0).abs() < 1e-3);
+/// // Four coefficients need more than four points.
+/// let few = fit(sigmoid, &force[..4], &slip[..4], &FitOptions::default());
+/// assert!(matches!(few, Err(FitError::TooFewPoints { points: 4, parameters: 4 })));
+/// # Ok::<(), FitError>(())
+/// ```
 pub fn fit(
     model: FitModel,
     force_n: &[f64],
@@ -314,170 +252,6 @@ pub fn fit(
         FitModel::Curve(m) => fit_nonlinear(m, force_n, slip_percent, &options.lm).map(Fitted::Curve),
         FitModel::GaussianProcess => Ok(Fitted::Gp(gp::fit_gp(force_n, slip_percent)?)),
     }
-}
-
-/// Coarse shape of the data, for starting values.
-#[derive(Debug, Clone, Copy)]
-struct Shape {
-    x_lo: f64,
-    x_hi: f64,
-    x_median: f64,
-    y_lo: f64,
-    y_hi: f64,
-    /// Least-squares slope of slip on force, percent per N.
-    slope: f64,
-}
-
-impl Shape {
-    fn of(x: &[f64], y: &[f64]) -> Self {
-        let n = x.len() as f64;
-        let (xm, ym) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-        let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - xm) * (b - ym)).sum();
-        let sxx: f64 = x.iter().map(|a| (a - xm).powi(2)).sum();
-        let mut sorted = x.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        Self {
-            x_lo: sorted[0],
-            x_hi: sorted[sorted.len() - 1],
-            x_median: sorted[sorted.len() / 2],
-            y_lo: y.iter().copied().fold(f64::INFINITY, f64::min),
-            y_hi: y.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            slope: if sxx > 0.0 { sxy / sxx } else { 0.0 },
-        }
-    }
-
-    fn range(&self) -> f64 {
-        self.y_hi - self.y_lo
-    }
-
-    fn increasing(&self) -> bool {
-        self.slope >= 0.0
-    }
-
-    /// A steepness for a sigmoid through the data: the slope at the centre
-    /// of a sigmoid spanning `range` is `range * k / 4`; the straight-line
-    /// slope underestimates it, and the starts scale it up. Floored at one
-    /// transition per force span so a flat trend still gives a curve.
-    fn steepness(&self) -> f64 {
-        let span = (self.x_hi - self.x_lo).max(f64::MIN_POSITIVE);
-        (4.0 * self.slope.abs() / self.range()).max(1.0 / span)
-    }
-}
-
-/// The force of the point whose slip is nearest `level`.
-fn force_at_level(x: &[f64], y: &[f64], level: f64) -> f64 {
-    let mut best = (f64::INFINITY, x[0]);
-    for (&xi, &yi) in x.iter().zip(y) {
-        let d = (yi - level).abs();
-        if d < best.0 {
-            best = (d, xi);
-        }
-    }
-    best.1
-}
-
-/// Data-driven starting points for each nonlinear model.
-fn starting_points(model: CurveModel, x: &[f64], y: &[f64]) -> Vec<Vec<f64>> {
-    let s = Shape::of(x, y);
-    let range = s.range();
-    let mid_force = force_at_level(x, y, 0.5 * (s.y_lo + s.y_hi));
-    let k = s.steepness();
-    // Both trends: the data's first, then the opposite in case it is weak.
-    let signs = if s.increasing() { [1.0, -1.0] } else { [-1.0, 1.0] };
-    // (k1, k2) of eq. 15 with k3 > 0 for a rising (+1) or falling (-1) trend.
-    let sigmoid_ends = |sign: f64| {
-        if sign > 0.0 {
-            (s.y_hi, -range)
-        } else {
-            (s.y_lo, range)
-        }
-    };
-    let mut starts = Vec::new();
-    match model {
-        // k1 + k2 / (1 + exp(k3 (F - k4))) with k3 > 0 goes from k1 + k2
-        // (F -> -inf) to k1: rising data start at k1 = max, k2 = -range.
-        CurveModel::Sigmoid => {
-            // Steepness a few multiples of the estimate, centre at the
-            // mid-slip force, and once at the median force.
-            for &sign in &signs {
-                let (k1, k2) = sigmoid_ends(sign);
-                for scale in [0.5, 1.0, 2.0, 4.0] {
-                    starts.push(vec![k1, k2, scale * k, mid_force]);
-                }
-                starts.push(vec![k1, k2, k, s.x_median]);
-            }
-        }
-        CurveModel::FiveParameterSigmoid => {
-            // Exponents either side of 1, in both forms: the mirrored
-            // (k1 + k2, -k2, -k3, k4) is the same eq. 15 curve but not once
-            // k5 != 1. (`fit_nonlinear` adds the fitted eq. 15 sigmoid with
-            // k5 = 1 in front.)
-            for &sign in &signs {
-                let (k1, k2) = sigmoid_ends(sign);
-                for k5 in [0.5, 2.0] {
-                    starts.push(vec![k1, k2, k, mid_force, k5]);
-                    starts.push(vec![k1 + k2, -k2, -k, mid_force, k5]);
-                }
-            }
-        }
-        CurveModel::Hill => {
-            // k1 + (k2 - k1) x^k4 / (k3^k4 + x^k4), x = max(F, 0): k1 at
-            // zero force, k2 at large force, k3 > 0 the half-effect force.
-            let positive: Vec<f64> = x.iter().copied().filter(|&f| f > 0.0).collect();
-            let half = if mid_force > 0.0 {
-                mid_force
-            } else if positive.is_empty() {
-                1.0
-            } else {
-                positive.iter().sum::<f64>() / positive.len() as f64
-            };
-            for &sign in &signs {
-                let (k1, k2) = if sign > 0.0 {
-                    (s.y_lo, s.y_hi)
-                } else {
-                    (s.y_hi, s.y_lo)
-                };
-                for k3 in [half, 2.0 * half] {
-                    for k4 in [1.0, 2.0, 4.0] {
-                        starts.push(vec![k1, k2, k3, k4]);
-                    }
-                }
-            }
-        }
-        CurveModel::Boltzmann => {
-            // k2 + (k1 - k2) / (1 + exp((F - k3) / k4)): k1 at F -> -inf,
-            // k2 at F -> +inf, width k4 = 1 / steepness.
-            for &sign in &signs {
-                let (k1, k2) = if sign > 0.0 {
-                    (s.y_lo, s.y_hi)
-                } else {
-                    (s.y_hi, s.y_lo)
-                };
-                for scale in [0.25, 0.5, 1.0, 2.0] {
-                    starts.push(vec![k1, k2, mid_force, scale / k]);
-                }
-                starts.push(vec![k1, k2, s.x_median, 1.0 / k]);
-            }
-        }
-        CurveModel::Logistic => {
-            // k1 / (1 + exp(-k2 (F - k3))): from 0 to k1, centre where the
-            // slip is k1 / 2.
-            for k1 in [s.y_hi, s.y_lo] {
-                if k1.abs() < 1e-9 {
-                    continue;
-                }
-                let centre = force_at_level(x, y, 0.5 * k1);
-                for &sign in &signs {
-                    for scale in [0.5, 1.0, 2.0, 4.0] {
-                        let k2 = sign * scale * 4.0 * s.slope.abs().max(range / (s.x_hi - s.x_lo)) / k1.abs();
-                        starts.push(vec![k1, k2, centre]);
-                    }
-                }
-            }
-        }
-        CurveModel::Polynomial => {}
-    }
-    starts
 }
 
 /// The best of several LM runs.
@@ -613,188 +387,4 @@ fn fit_polynomial(degree: usize, x: &[f64], y: &[f64]) -> Result<CurveFit, FitEr
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_degree_one_polynomial_is_the_hand_computed_line() {
-        // The 5-point line of stats.rs: a = 2.2, b = 0.6, SSE 2.4, R^2 0.6,
-        // DFE 3, adj R^2 0.466667, RMSE 0.894427 (arithmetic there).
-        let options = FitOptions {
-            polynomial_degree: 1,
-            ..FitOptions::default()
-        };
-        let fitted = fit(
-            FitModel::Curve(CurveModel::Polynomial),
-            &[1.0, 2.0, 3.0, 4.0, 5.0],
-            &[2.0, 4.0, 5.0, 4.0, 5.0],
-            &options,
-        )
-        .unwrap();
-        let k = fitted.coefficients();
-        assert!((k[0] - 2.2).abs() < 1e-10 && (k[1] - 0.6).abs() < 1e-10, "{k:?}");
-        let s = fitted.stats();
-        assert!((s.sse - 2.4).abs() < 1e-10);
-        assert!((s.r2 - 0.6).abs() < 1e-10);
-        assert_eq!(s.dfe, 3);
-        assert!((s.adj_r2 - 0.466_667).abs() < 1e-6);
-        assert!((s.rmse - 0.894_427).abs() < 1e-6);
-        // The same line through Levenberg-Marquardt would need a linear
-        // CurveModel; the polynomial of degree 1 is it. Its standard errors
-        // are those of lm.rs's test: 0.938083 and 0.282843.
-        let se = fitted.standard_errors().unwrap();
-        assert!(
-            (se[0] - 0.938_083).abs() < 1e-5 && (se[1] - 0.282_843).abs() < 1e-5,
-            "{se:?}"
-        );
-    }
-
-    #[test]
-    fn a_cubic_is_recovered_exactly_from_exact_data() {
-        // 1 - 2F + 0.5F^2 + 0.01F^3 on F = -10..40 (span of the synthetic logs).
-        let truth = [1.0, -2.0, 0.5, 0.01];
-        let xs: Vec<f64> = (0..51).map(|i| -10.0 + f64::from(i)).collect();
-        let ys: Vec<f64> = xs
-            .iter()
-            .map(|&f| CurveModel::Polynomial.evaluate(&truth, f))
-            .collect();
-        let fitted = fit(
-            FitModel::Curve(CurveModel::Polynomial),
-            &xs,
-            &ys,
-            &FitOptions::default(),
-        )
-        .unwrap();
-        for (a, b) in fitted.coefficients().iter().zip(truth) {
-            assert!((a - b).abs() < 1e-8, "{a} vs {b}");
-        }
-        assert!(fitted.stats().sse < 1e-12);
-    }
-
-    #[test]
-    fn every_nonlinear_model_recovers_its_own_noise_free_curve() {
-        // Data from each model itself: the fit must reach SSE ~ 0 and
-        // reproduce the curve (coefficients of a model may be traded off,
-        // the curve may not). Forces -20..40 N at 0.5 N.
-        let xs: Vec<f64> = (0..121).map(|i| -20.0 + 0.5 * f64::from(i)).collect();
-        let cases: [(CurveModel, &[f64]); 5] = [
-            (CurveModel::Sigmoid, &[99.64, -110.6, 0.1409, 13.72]),
-            (CurveModel::Hill, &[2.0, 95.0, 15.0, 3.0]),
-            (CurveModel::Boltzmann, &[0.0, 90.0, 12.0, 5.0]),
-            (CurveModel::FiveParameterSigmoid, &[95.0, -100.0, 0.15, 14.0, 1.6]),
-            (CurveModel::Logistic, &[85.0, 0.2, 12.0]),
-        ];
-        for (model, truth) in cases {
-            let ys: Vec<f64> = xs.iter().map(|&f| model.evaluate(truth, f)).collect();
-            let fitted = fit(FitModel::Curve(model), &xs, &ys, &FitOptions::default())
-                .unwrap_or_else(|e| panic!("{model}: {e}"));
-            let worst = xs
-                .iter()
-                .map(|&f| (fitted.predict(f) - model.evaluate(truth, f)).abs())
-                .fold(0.0, f64::max);
-            assert!(worst < 1e-3, "{model}: worst curve error {worst} %, {fitted:?}");
-            assert!(fitted.stats().r2 > 0.999_999, "{model}");
-        }
-    }
-
-    #[test]
-    fn degenerate_groups_are_reasons_not_panics() {
-        let o = FitOptions::default();
-        let sig = FitModel::Curve(CurveModel::Sigmoid);
-        assert_eq!(
-            fit(sig, &[1.0, 2.0, 3.0], &[1.0, 2.0, 4.0], &o),
-            Err(FitError::TooFewPoints {
-                points: 3,
-                parameters: 4
-            })
-        );
-        assert_eq!(
-            fit(sig, &[5.0; 8], &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0], &o),
-            Err(FitError::AllForcesEqual { force_n: 5.0 })
-        );
-        assert_eq!(
-            fit(
-                sig,
-                &[1.0, 2.0, 1.0, 2.0, 3.0, 3.0],
-                &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
-                &o
-            ),
-            Err(FitError::TooFewDistinctForces {
-                distinct: 3,
-                parameters: 4
-            })
-        );
-        assert_eq!(
-            fit(sig, &[1.0, 2.0, 3.0, 4.0, 5.0], &[7.0; 5], &o),
-            Err(FitError::AllSlipsEqual { slip_percent: 7.0 })
-        );
-        assert_eq!(
-            fit(sig, &[1.0, 2.0], &[1.0], &o),
-            Err(FitError::LengthMismatch { forces: 2, slips: 1 })
-        );
-        assert_eq!(
-            fit(sig, &[1.0, f64::NAN, 3.0, 4.0, 5.0], &[1.0; 5], &o),
-            Err(FitError::NonFinite { index: 1 })
-        );
-        let deg10 = FitOptions {
-            polynomial_degree: 10,
-            ..o
-        };
-        assert_eq!(
-            fit(
-                FitModel::Curve(CurveModel::Polynomial),
-                &[1.0; 20],
-                &[1.0; 20],
-                &deg10
-            ),
-            Err(FitError::DegreeTooHigh { degree: 10, max: 9 })
-        );
-        assert!(matches!(
-            fit(FitModel::GaussianProcess, &[1.0, 2.0, 3.0], &[1.0, 2.0, 4.0], &o),
-            Err(FitError::TooFewPoints {
-                points: 3,
-                parameters: 3
-            })
-        ));
-    }
-
-    #[test]
-    fn an_iteration_cap_of_one_is_a_did_not_converge_reason() {
-        let xs: Vec<f64> = (0..61).map(|i| -20.0 + f64::from(i)).collect();
-        let truth = [99.64, -110.6, 0.1409, 13.72];
-        // Alternating +-1 % "noise" so that no start fits exactly.
-        let ys: Vec<f64> = xs
-            .iter()
-            .enumerate()
-            .map(|(i, &f)| CurveModel::Sigmoid.evaluate(&truth, f) + if i % 2 == 0 { 1.0 } else { -1.0 })
-            .collect();
-        let options = FitOptions {
-            lm: LmOptions {
-                max_iterations: 1,
-                ..LmOptions::default()
-            },
-            ..FitOptions::default()
-        };
-        let result = fit(FitModel::Curve(CurveModel::Sigmoid), &xs, &ys, &options);
-        assert!(
-            matches!(result, Err(FitError::DidNotConverge { iterations: 1, .. })),
-            "{result:?}"
-        );
-        let message = result.unwrap_err().to_string();
-        assert!(
-            message.contains("still improving after 1 iterations"),
-            "{message}"
-        );
-    }
-
-    #[test]
-    fn model_names_round_trip_and_count_their_coefficients() {
-        for m in FitModel::ALL {
-            assert_eq!(FitModel::from_name(m.name()), Some(m));
-            assert_eq!(m.coefficient_names(3).len(), m.parameter_count(3));
-        }
-        assert_eq!(FitModel::from_name("gp"), Some(FitModel::GaussianProcess));
-        assert_eq!(FitModel::Curve(CurveModel::Polynomial).parameter_count(5), 6);
-        assert_eq!(FitModel::from_name("spline"), None);
-    }
-}
+mod tests;

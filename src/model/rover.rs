@@ -1,8 +1,30 @@
 //! Rover parameters used by the traction (eq. 7) and pose (eq. 9-14) models.
 
-use super::cost::{ParamError, in_range};
+use super::bounds::ParamError;
 
 /// Geometry and drive of the rover. Angles in radians, SI units.
+///
+/// ```
+/// use slipnav::model::RoverParams;
+///
+/// let rover = RoverParams {
+///     mass_kg: 38.5,
+///     wheel_count: 4,
+///     wheel_radius_m: 0.09,
+///     l_front_m: 0.2,
+///     l_rear_m: 0.2,
+///     track_m: 0.4,
+///     body_height_m: 0.15,
+///     wheel_angular_velocity_rad_s: 10f64.to_radians(),
+///     gravity_m_s2: 9.81,
+/// };
+/// assert_eq!(rover.checked(), Ok(rover));
+/// assert_eq!(rover.wheelbase_m(), 0.4);
+/// let e = RoverParams { mass_kg: 0.0, ..rover }.checked().unwrap_err();
+/// assert_eq!(e.to_string(), "rover.mass_kg must be in (0, 10000], got 0");
+/// let e = RoverParams { l_front_m: 0.0, l_rear_m: 0.0, ..rover }.checked().unwrap_err();
+/// assert_eq!(e.to_string(), "rover.l_front_m plus l_rear_m must be > 0");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RoverParams {
     /// Mass `m`, kg.
@@ -27,10 +49,10 @@ pub struct RoverParams {
 
 impl RoverParams {
     /// These parameters if every one is finite and within its plausible
-    /// range (the profile's [`bounds`](crate::config::bounds), the wheel's
+    /// range (the profile's [`bounds`](super::bounds), the wheel's
     /// angular velocity in rad/s) and the wheelbase is positive.
     pub fn checked(self) -> Result<Self, ParamError> {
-        use crate::config::bounds::*;
+        use super::bounds::*;
         in_range("rover.mass_kg", self.mass_kg, MASS_KG)?;
         let [lo, hi] = WHEEL_COUNT;
         if !(lo..=hi).contains(&self.wheel_count) {
@@ -51,10 +73,7 @@ impl RoverParams {
         )?;
         in_range("rover.gravity_m_s2", self.gravity_m_s2, GRAVITY_M_S2)?;
         if self.wheelbase_m() <= 0.0 {
-            return Err(ParamError::OutOfRange {
-                name: "rover.l_front_m",
-                reason: "plus l_rear_m must be > 0".to_string(),
-            });
+            return Err(ParamError::NoWheelbase);
         }
         Ok(self)
     }

@@ -5,7 +5,7 @@
 //!
 //! Per cell (MODEL.md section 1: 8 moves per cell):
 //! - edge records, `u32 x 8` (outgoing moves, `cell * 8 + dir`: the
-//!   quantized destination pose and the signed-mode bit, `model::table`): 32 B
+//!   quantized destination pose and the signed-mode bit, `plan::table`): 32 B
 //! - `g` and `rhs`, `f32` each: 8 B
 //! - open list: position `u32` (4 B) + slot `{k1: f32, k2: f32, cell: u32}`
 //!   (12 B), one slot per cell because a cell is queued at most once: 16 B
@@ -14,23 +14,37 @@
 //! Total 60 B per cell, plus the slip source code of each cell (2 bits,
 //! `edge_store.rs`), 8 B per map row (the patch pass's touched column span
 //! per row, two `u32`), the pose estimates shared by the edges of one
-//! repair (`edges::PoseRows`: three rows of one heading, 96 B per column)
+//! repair (`pose_rows::PoseRows`: three rows of one heading, 96 B per column)
 //! and the slip
-//! tables (`model::table`: 16 KiB per curve set, 213 KB for Table 2). The
+//! tables (`plan::table`: 16 KiB per curve set, 213 KB for Table 2). The
 //! DEM itself (4 B per cell) belongs to the map owner and is not counted.
 
 use super::edge_store::EdgeStore;
-use super::edges::PoseRows;
 use super::grid::DIRECTIONS;
 use super::heap::IndexedHeap;
+use super::pose_rows::PoseRows;
+use super::table::CostTable;
 use super::worker::RecordWorker;
-use crate::model::CostTable;
 use thiserror::Error;
 
 /// One mebibyte.
 pub const MIB: u64 = 1 << 20;
 
 /// Planner settings from the profile's `[planner]` section.
+///
+/// ```
+/// use slipnav::plan::{MIB, MemoryLayout, PlannerConfig};
+///
+/// let config = PlannerConfig::DEFAULT;
+/// assert_eq!(config.memory_budget_bytes, 64 * MIB);
+/// assert!((0.0..1.0).contains(&config.hysteresis_fraction));
+/// // A 500 x 500 grid with 13 curves fits the default budget, 2000 x 2000 does not.
+/// let small = MemoryLayout::for_grid(500, 500, 13, config.worker_threads);
+/// assert!(small.check(config.memory_budget_bytes).is_ok());
+/// let large = MemoryLayout::for_grid(2000, 2000, 13, config.worker_threads);
+/// let refused = large.check(config.memory_budget_bytes).unwrap_err();
+/// assert_eq!((refused.needed, refused.limit), (large.total_bytes(), 64 * MIB));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlannerConfig {
     /// The most the planner may reserve, bytes.
@@ -157,40 +171,4 @@ impl MemoryLayout {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_layout_is_sixty_bytes_per_cell() {
-        assert_eq!(MemoryLayout::BYTES_PER_CELL, 60);
-        let l = MemoryLayout::for_grid(512, 512, 10, 1);
-        assert_eq!(PoseRows::bytes_for(512), 96 * 512);
-        assert_eq!(l.source_code_bytes, 512 * 512 / 4 + 512 * 512 / 8);
-        assert_eq!(l.table_bytes, 15 * (4097 * 4 + 8));
-        assert_eq!(
-            l.total_bytes(),
-            60 * 512 * 512 + 512 * 512 / 4 + 512 * 512 / 8 + 20 * 512 + 96 * 512 + 15 * (4097 * 4 + 8)
-        );
-        // Within 64 B per cell on the benchmark's grid, with the worker too.
-        assert!(l.total_bytes() <= 64 * 512 * 512);
-        let two = MemoryLayout::for_grid(512, 512, 10, 2);
-        assert_eq!(two.worker_bytes, RecordWorker::bytes_for(512));
-        assert!(two.total_bytes() <= 64 * 512 * 512, "{}", two.total_bytes());
-        assert!(l.check(64 * MIB).is_ok());
-    }
-
-    #[test]
-    fn a_small_budget_is_refused_naming_both_sizes() {
-        let e = MemoryLayout::for_grid(512, 512, 10, 1).check(MIB).unwrap_err();
-        assert_eq!(
-            e,
-            BudgetExceeded {
-                needed: 16_132_276,
-                limit: 1_048_576
-            }
-        );
-        let text = e.to_string();
-        assert!(text.contains("16132276 bytes (15.38 MiB)"), "{text}");
-        assert!(text.contains("1048576 bytes (1.00 MiB)"), "{text}");
-    }
-}
+mod tests;

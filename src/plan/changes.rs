@@ -13,20 +13,22 @@
 //! Window. The transient window selects the slip source by the
 //! *destination* cell. A move or curve switch re-codes the cells whose
 //! source changes, one at a time, and re-prices their 8 incoming edges
-//! from the records: no pose is evaluated.
+//! from the records: no pose is evaluated (`window_changes.rs`; the
+//! batched D* Lite settling both use is `settle.rs`).
 //!
 //! Changes covering more than [`FULL_REPLAN_FRACTION`] of the map (a new
 //! map, new weights, a huge patch or window) recompute every record and
 //! restart the search in place (never a reallocation).
 
-use super::edges::TransientWindow;
-use super::edges::records_of_rows;
 use super::grid::{DIRECTIONS, neighbour};
-use super::incremental::{
-    ChangeEffect, ElevationPatch, FULL_REPLAN_FRACTION, IncrementalPlanner, PlannerError,
-};
+use super::heap::HeapFull;
+use super::incremental::{FULL_REPLAN_FRACTION, IncrementalPlanner};
+use super::patch::{ChangeEffect, ElevationPatch};
+use super::planner_errors::PlannerError;
+use super::pose_rows::records_of_rows;
+use super::record::EdgeRecord;
+use super::window::TransientWindow;
 use super::worker::{RowTask, Spans, touched_edges, touched_records};
-use crate::model::EdgeRecord;
 use crate::terrain::Dem;
 
 /// Fewest source rows worth handing to the worker, and keeping.
@@ -70,30 +72,6 @@ fn apply_record(
     }
 }
 
-/// Inclusive cell rectangle.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Rect {
-    r0: usize,
-    r1: usize,
-    c0: usize,
-    c1: usize,
-}
-
-impl Rect {
-    fn area(&self) -> usize {
-        (self.r1 - self.r0 + 1) * (self.c1 - self.c0 + 1)
-    }
-
-    fn union(&self, other: &Self) -> Self {
-        Self {
-            r0: self.r0.min(other.r0),
-            r1: self.r1.max(other.r1),
-            c0: self.c0.min(other.c0),
-            c1: self.c1.max(other.c1),
-        }
-    }
-}
-
 impl IncrementalPlanner {
     /// Recomputes every edge record, re-codes the window and restarts the search.
     pub(super) fn rebuild_all(&mut self, dem: &Dem) {
@@ -104,7 +82,7 @@ impl IncrementalPlanner {
         let super::edge_store::EdgeStore {
             records, evaluator, ..
         } = &mut self.store;
-        records.fill(crate::model::EdgeRecord::NONE);
+        records.fill(EdgeRecord::NONE);
         records_of_rows(evaluator, dem, 0..rows, &mut self.pose_rows, |at, dir, record| {
             if let Some((r, c)) = neighbour(rows, cols, at.0, at.1, dir) {
                 records[(r * cols + c) * DIRECTIONS + dir] = record;
@@ -128,16 +106,36 @@ impl IncrementalPlanner {
         self.full_replans += 1;
     }
 
-    /// Whether the centre of `(row, col)` lies inside `window`.
-    #[inline]
-    fn inside(&self, window: Option<&TransientWindow>, row: usize, col: usize) -> bool {
-        let centre = [col as f64 * self.resolution_m, row as f64 * self.resolution_m];
-        TransientWindow::curve_at(window, centre).is_some()
-    }
-
     /// Writes `patch` into `dem` (the map the planner was built on) and
     /// recomputes every edge whose source or destination pose reads a cell
     /// whose elevation changed.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::CostModel;
+    /// use slipnav::plan::{EdgeCosts, ElevationPatch, IncrementalPlanner, PlannerConfig};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// let mut dem = Dem::flat(60, 60, 0.1, 0.0)?;
+    /// let t = Profile::builtin()?.traversability;
+    /// let model = CostModel::Proposed;
+    /// let mut planner = IncrementalPlanner::new(&dem, t, model, PlannerConfig::DEFAULT, (10, 10), (50, 50), None)?;
+    /// planner.replan()?;
+    /// // A 3 x 3 rock, 0.25 m high, seen in the middle of the map.
+    /// let rock = [0.25f32; 9];
+    /// let patch = ElevationPatch { row0: 29, col0: 29, rows: 3, cols: 3, elevations_m: &rock };
+    /// let effect = planner.apply_patch(&mut dem, &patch)?;
+    /// assert_eq!(effect.changed_cells, 9);
+    /// assert!(effect.edges_recomputed > 0 && effect.edges_changed > 0 && !effect.full_replan);
+    /// // The planner's costs are those of a fresh build on the patched map.
+    /// let fresh = EdgeCosts::build(&dem, planner.traversability(), model, None);
+    /// assert!(fresh.as_slice().iter().copied().eq(planner.edge_costs()));
+    /// // The same terrain sent again changes nothing.
+    /// let again = planner.apply_patch(&mut dem, &patch)?;
+    /// assert_eq!((again.changed_cells, again.edges_changed), (0, 0));
+    /// assert!(planner.replan()?.search_cost.is_some());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn apply_patch(
         &mut self,
         dem: &mut Dem,
@@ -149,6 +147,29 @@ impl IncrementalPlanner {
     /// Moves the transient window and/or switches its curve (MODEL.md
     /// section 3): the cells whose slip source changes are re-coded and
     /// their incoming edges re-priced (no pose is evaluated).
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::CostModel;
+    /// use slipnav::plan::{EdgeCosts, IncrementalPlanner, PlannerConfig, TransientWindow};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// let n = 60;
+    /// let dem = Dem::new(n, n, 0.1, (0..n * n).map(|i| 0.004 * (i % n) as f32).collect())?;
+    /// let t = Profile::builtin()?.traversability;
+    /// let model = CostModel::Proposed;
+    /// let mut planner = IncrementalPlanner::new(&dem, t.clone(), model, PlannerConfig::DEFAULT, (10, 10), (50, 50), None)?;
+    /// planner.replan()?;
+    /// // The estimator selects curve 0 around the rover at (1, 1) m.
+    /// let window = TransientWindow { centre_m: [1.0, 1.0], radius_m: t.cost().transient_radius_m, curve: 0 };
+    /// let effect = planner.set_window(&dem, Some(window))?;
+    /// assert!(effect.changed_cells > 0);
+    /// assert_eq!(effect.edges_recomputed, 0, "no pose is evaluated");
+    /// assert_eq!(planner.window(), Some(&window));
+    /// let fresh = EdgeCosts::build(&dem, &t, model, Some(&window));
+    /// assert!(fresh.as_slice().iter().copied().eq(planner.edge_costs()));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn set_window(
         &mut self,
         dem: &Dem,
@@ -196,7 +217,7 @@ impl IncrementalPlanner {
         old_window: Option<TransientWindow>,
         touched_rows: Option<(usize, usize)>,
         mut effect: ChangeEffect,
-    ) -> Result<ChangeEffect, super::heap::HeapFull> {
+    ) -> Result<ChangeEffect, HeapFull> {
         let window = self.window;
         let changed = old_window != window;
         let window_area = match (
@@ -321,7 +342,7 @@ impl IncrementalPlanner {
         r0: usize,
         r1: usize,
         effect: &mut ChangeEffect,
-    ) -> Result<(), super::heap::HeapFull> {
+    ) -> Result<(), HeapFull> {
         let (rows, cols) = (self.rows, self.cols);
         let first = r0.saturating_sub(1);
         let last = (r1 + 1).min(rows - 1);
@@ -436,53 +457,8 @@ impl IncrementalPlanner {
         outcome
     }
 
-    #[inline]
-    fn mark(&mut self, cell: usize) {
-        if let Some(w) = self.dirty.get_mut(cell / 64) {
-            *w |= 1 << (cell % 64);
-        }
-    }
-
-    #[inline]
-    fn marked(&self, cell: usize) -> bool {
-        self.dirty
-            .get(cell / 64)
-            .is_some_and(|w| w >> (cell % 64) & 1 != 0)
-    }
-
-    #[inline]
-    fn unmark(&mut self, cell: usize) {
-        if let Some(w) = self.dirty.get_mut(cell / 64) {
-            *w &= !(1 << (cell % 64));
-        }
-    }
-
-    /// D* Lite's edge-change step, batched: a source `s` whose outgoing
-    /// edges changed gets `rhs(s) = min over s' of c(s, s') + g(s')` once,
-    /// from the new costs (the definition `rhs` always satisfies), and is
-    /// re-queued if that changed it. `sources` yields every cell that may
-    /// be marked (`pick(s)` says whether to settle it).
-    fn settle(
-        &mut self,
-        sources: impl Iterator<Item = usize>,
-        mut pick: impl FnMut(&Self, usize) -> bool,
-    ) -> Result<(), super::heap::HeapFull> {
-        let goal = self.search.goal as usize;
-        for s in sources {
-            if s == goal || !pick(self, s) {
-                continue;
-            }
-            let rhs = self.search.min_successor(&self.store, s);
-            if !super::dstar::same(rhs, self.search.nodes[s].rhs) {
-                self.search.nodes[s].rhs = rhs;
-                self.search.update_vertex(s)?;
-            }
-        }
-        Ok(())
-    }
-
     /// Settles and unmarks the marked sources of `tasks`.
-    fn settle_marked(&mut self, tasks: &[RowTask]) -> Result<(), super::heap::HeapFull> {
+    fn settle_marked(&mut self, tasks: &[RowTask]) -> Result<(), HeapFull> {
         let cols = self.cols;
         let cells = tasks
             .iter()
@@ -492,72 +468,5 @@ impl IncrementalPlanner {
             self.unmark(cell);
         }
         outcome
-    }
-
-    /// Re-codes the cells of `area` whose slip source changed with the
-    /// window, then settles every source with an edge into one of them.
-    fn recode_window(&mut self, area: Rect, effect: &mut ChangeEffect) -> Result<(), super::heap::HeapFull> {
-        let (rows, cols) = (self.rows, self.cols);
-        let window = self.window;
-        let code = match window {
-            Some(w) => self.store.code_for(w.curve, self.window_code),
-            None => 0,
-        };
-        // Pass 1, bounded by the window rectangle: the new codes.
-        for row in area.r0..=area.r1 {
-            for col in area.c0..=area.c1 {
-                let cell = row * cols + col;
-                let want = if self.inside(window.as_ref(), row, col) {
-                    code
-                } else {
-                    0
-                };
-                if want != self.store.code(cell) {
-                    self.store.set_code(cell, want);
-                    self.mark(cell);
-                    effect.changed_cells += 1;
-                    effect.edges_changed += (0..DIRECTIONS)
-                        .filter(|d| self.store.exists(cell * DIRECTIONS + d))
-                        .count();
-                }
-            }
-        }
-        // Pass 2: the sources around them, each settled once.
-        let grown = Rect {
-            r0: area.r0.saturating_sub(1),
-            r1: (area.r1 + 1).min(rows - 1),
-            c0: area.c0.saturating_sub(1),
-            c1: (area.c1 + 1).min(cols - 1),
-        };
-        let sources =
-            (grown.r0..=grown.r1).flat_map(move |r| (grown.c0..=grown.c1).map(move |c| r * cols + c));
-        let outcome = self.settle(sources, |p, s| {
-            (0..DIRECTIONS).any(|d| {
-                p.search
-                    .out_edge(s, d)
-                    .is_some_and(|(t, e)| p.store.exists(e) && p.marked(t))
-            })
-        });
-        for row in area.r0..=area.r1 {
-            for col in area.c0..=area.c1 {
-                self.unmark(row * cols + col);
-            }
-        }
-        self.window_code = code;
-        outcome
-    }
-
-    /// Cells whose centre can lie within the window, clipped to the map.
-    fn window_rect(&self, w: &TransientWindow) -> Rect {
-        let res = self.resolution_m;
-        let span = |centre_m: f64, max: usize| {
-            let lo = ((centre_m - w.radius_m) / res).floor() - 1.0;
-            let hi = ((centre_m + w.radius_m) / res).ceil() + 1.0;
-            let top = (max - 1) as f64;
-            (lo.clamp(0.0, top) as usize, hi.clamp(0.0, top) as usize)
-        };
-        let (c0, c1) = span(w.centre_m[0], self.cols);
-        let (r0, r1) = span(w.centre_m[1], self.rows);
-        Rect { r0, r1, c0, c1 }
     }
 }

@@ -2,8 +2,9 @@
 //! mean slip of the edge `p_{i-1} -> p_i` in the profile's curve mode, the
 //! same for both cost models so that their paths compare.
 
-use super::edges::{EdgeCosts, EdgeEvaluator};
-use super::grid::{direction_between, step_length_m};
+use super::edge_costs::EdgeCosts;
+use super::edges::EdgeEvaluator;
+use super::grid::{Cell, direction_between, step_length_m};
 use crate::model::{Pose, SlipStats, Traversability};
 use crate::terrain::Dem;
 
@@ -48,9 +49,11 @@ pub fn step_expected_slip(
 /// that is not a neighbour move or has no valid pose is left out.
 pub fn expected_slip_of_path<I>(dem: &Dem, traversability: &Traversability, cells: I) -> (SlipStats, f64)
 where
-    I: Iterator<Item = (usize, usize)> + Clone,
+    I: Iterator + Clone,
+    I::Item: Into<Cell>,
 {
     let steps = cells.clone().zip(cells.skip(1)).filter_map(|(from, to)| {
+        let (from, to) = (from.into().pair(), to.into().pair());
         let dir = direction_between(from, to)?;
         Some((dir, step_expected_slip(dem, traversability, from, to, dir)?.0))
     });
@@ -64,11 +67,33 @@ where
 /// Evaluates a path of neighbouring cells, start first. A step between
 /// cells that are not neighbours, or whose pose is invalid, counts as
 /// infinite cost (it cannot come from the planner).
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::CostModel;
+/// use slipnav::plan::{AStar, Cell, EdgeCosts, evaluate_path};
+/// use slipnav::terrain::Dem;
+///
+/// let dem = Dem::flat(40, 40, 0.1, 0.0)?;
+/// let t = Profile::builtin()?.traversability;
+/// let costs = EdgeCosts::build(&dem, &t, CostModel::Proposed, None);
+/// let path = AStar::new(dem.cell_count()).search(&costs, (10, 10), (10, 30))?;
+/// let evaluation = evaluate_path(&dem, &t, &costs, &path.cells);
+/// // Straight east on flat ground: 20 moves of 0.1 m, level all the way.
+/// assert!((evaluation.length_m - 2.0).abs() < 1e-9);
+/// assert_eq!(evaluation.slip_along.len(), 20);
+/// assert!(evaluation.max_pitch_rad.abs() < 1e-9 && evaluation.max_roll_rad.abs() < 1e-9);
+/// assert!((evaluation.cost - path.cost).abs() < 1e-9);
+/// // A jump between cells that are not neighbours cannot come from a planner.
+/// let jump = evaluate_path(&dem, &t, &costs, &[Cell::new(10, 10), Cell::new(10, 12)]);
+/// assert!(jump.cost.is_infinite());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn evaluate_path(
     dem: &Dem,
     traversability: &Traversability,
     costs: &EdgeCosts,
-    cells: &[(usize, usize)],
+    cells: &[Cell],
 ) -> PathEvaluation {
     let mut length_m = 0.0;
     let mut cost = 0.0;
@@ -76,7 +101,7 @@ pub fn evaluate_path(
     let mut max_roll_rad: f64 = 0.0;
     let mut max_pitch_rad: f64 = 0.0;
     for pair in cells.windows(2) {
-        let (from, to) = (pair[0], pair[1]);
+        let (from, to) = (pair[0].pair(), pair[1].pair());
         let Some(dir) = direction_between(from, to) else {
             cost = f64::INFINITY;
             continue;

@@ -1,5 +1,6 @@
 //! Incremental replanning on a fixed memory budget (issues 3 and 8): the
-//! API and its types. D* Lite itself is in `dstar.rs`, the per-edge records
+//! API and its inputs. The replan and its publication decision are in
+//! `replan.rs`, D* Lite itself is in `dstar.rs`, the per-edge records
 //! and slip sources it reads in `edge_store.rs`, the map and window change
 //! tracking in `changes.rs`, and path publication with hysteresis in
 //! `publish.rs`.
@@ -12,7 +13,7 @@
 //!
 //! What each change costs (issue 8):
 //! - a patch costs its poses: every edge whose source or destination pose
-//!   reads a changed cell gets a new record ([`EdgeRecord`]: the quantized
+//!   reads a changed cell gets a new record ([`EdgeRecord`](crate::plan::EdgeRecord): the quantized
 //!   destination pose and the exact signed-mode bit);
 //! - a window move or a curve switch costs only its vertex updates: the
 //!   poses are kept in the records, so only the slip source of the cells
@@ -22,222 +23,34 @@
 //!   nothing;
 //! - "no path from the rover" is reported before any search when the
 //!   rover's cell has no edge out;
-//! - a repair that runs past [`REPAIR_FRACTION`] of the last fresh search's
+//! - a repair that runs past [`REPAIR_FRACTION`](super::replan::REPAIR_FRACTION) of the last fresh search's
 //!   expansions restarts as a fresh search instead, so a far-reaching
 //!   change costs about one search, not several.
 //!
 //! Bounds. All memory is reserved in [`IncrementalPlanner::new`] from the
-//! [`MemoryLayout`] and refused with [`BudgetExceeded`] if it does not fit;
+//! [`MemoryLayout`] and refused with [`BudgetExceeded`](super::budget::BudgetExceeded) if it does not fit;
 //! nothing allocates afterwards. A replan that reaches
 //! `max_expansions_per_replan` stops with [`ReplanStatus::Exhausted`] and
 //! keeps the published path; the next replan resumes the same repair.
 
-use super::budget::{BudgetExceeded, MemoryLayout, PlannerConfig};
-use super::dstar::{DStar, SearchEnd, SearchFault};
+use super::budget::{MemoryLayout, PlannerConfig};
+use super::dstar::DStar;
 use super::edge_store::EdgeStore;
-use super::edges::{EdgeEvaluator, PoseRows, TransientWindow};
-use super::grid::{Cell, DIRECTIONS, OutsideMap, check_inside};
-use super::heap::HeapFull;
+use super::edges::EdgeEvaluator;
+use super::footprint::footprint_cells;
+use super::grid::{self, Cell, DIRECTIONS, check_inside};
+use super::patch::ChangeEffect;
+use super::planner_errors::{PlannerError, TuningError, check_hysteresis};
+use super::pose_rows::PoseRows;
 use super::publish::Published;
+use super::window::TransientWindow;
 use super::worker::{RecordWorker, RowTask};
-use crate::model::{CostModel, EdgeRecord, ParamError, RoverParams, Traversability};
+use crate::model::{CostModel, Traversability};
 use crate::terrain::Dem;
-use thiserror::Error;
 
 /// A change covering more than this fraction of the map's cells falls back
 /// to recomputing every edge and restarting the search.
 pub const FULL_REPLAN_FRACTION: f64 = 0.5;
-
-/// A repair that expands more than this fraction of the last fresh
-/// search's expansions is abandoned for a fresh search.
-pub const REPAIR_FRACTION: f64 = 0.08;
-
-/// A repair may always expand this many vertices before it is abandoned.
-const MIN_REPAIR_EXPANSIONS: usize = 2_000;
-
-/// Why the planner could not be built or an input was refused.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[non_exhaustive]
-pub enum PlannerError {
-    /// The grid does not fit the memory budget.
-    #[error(transparent)]
-    Budget(#[from] BudgetExceeded),
-    /// A model parameter outside its plausible range.
-    #[error(transparent)]
-    Params(#[from] ParamError),
-    /// A start or goal cell off the map.
-    #[error(transparent)]
-    OutsideMap(#[from] OutsideMap),
-    /// A map of another size than the planner's.
-    #[error("map is {rows}x{cols} but the planner was built for {expected_rows}x{expected_cols}")]
-    MapMismatch {
-        /// Rows of the map given.
-        rows: usize,
-        /// Columns of the map given.
-        cols: usize,
-        /// Rows the planner was built for.
-        expected_rows: usize,
-        /// Columns the planner was built for.
-        expected_cols: usize,
-    },
-    /// A patch that reaches past the map.
-    #[error("patch of {rows}x{cols} at ({row0}, {col0}) does not fit the {map_rows}x{map_cols} map")]
-    PatchOutside {
-        /// First row of the patch.
-        row0: usize,
-        /// First column of the patch.
-        col0: usize,
-        /// Rows of the patch.
-        rows: usize,
-        /// Columns of the patch.
-        cols: usize,
-        /// Rows of the map.
-        map_rows: usize,
-        /// Columns of the map.
-        map_cols: usize,
-    },
-    /// A patch whose elevations do not fill its rectangle.
-    #[error("patch of {rows}x{cols} cells carries {found} elevations")]
-    PatchLength {
-        /// Rows of the patch.
-        rows: usize,
-        /// Columns of the patch.
-        cols: usize,
-        /// Elevations it carries.
-        found: usize,
-    },
-    /// A risk weight `kappa` that is negative or not a number.
-    #[error("risk-std must be a finite number >= 0, got {0}")]
-    BadRiskStd(f64),
-    /// The open list reached its reserved size.
-    #[error(transparent)]
-    OpenListFull(#[from] HeapFull),
-}
-
-/// A replan that broke one of its bounds; the published path stays.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
-#[non_exhaustive]
-pub enum ReplanError {
-    /// The open list reached its reserved size.
-    #[error(transparent)]
-    OpenListFull(#[from] HeapFull),
-    /// The search loop reached its iteration bound (a defect guard).
-    #[error("search did not settle within its bound of {bound} iterations")]
-    IterationBound {
-        /// The bound.
-        bound: usize,
-    },
-    /// The path does not fit the reserved path buffer.
-    #[error("path longer than the {capacity}-cell path buffer")]
-    PathTooLong {
-        /// Cells the buffer holds.
-        capacity: usize,
-    },
-}
-
-impl From<SearchFault> for ReplanError {
-    fn from(f: SearchFault) -> Self {
-        match f {
-            SearchFault::OpenListFull(e) => Self::OpenListFull(e),
-            SearchFault::IterationBound { bound } => Self::IterationBound { bound },
-        }
-    }
-}
-
-/// What a replan did with the published path.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ReplanStatus {
-    /// The new optimal path is published.
-    Replaced,
-    /// The published path is still valid and the new one is not better by
-    /// the hysteresis margin.
-    Kept,
-    /// No path exists on the current map; nothing is published.
-    NoPath,
-    /// The expansion bound was reached before the search settled; the
-    /// published path (if any) is kept and the next replan resumes.
-    Exhausted {
-        /// The expansion bound that was reached.
-        limit: u64,
-    },
-}
-
-/// Result of one replan.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ReplanReport {
-    /// What happened to the published path.
-    pub status: ReplanStatus,
-    /// Vertices expanded by this replan.
-    pub expansions: usize,
-    /// Cost of the search's optimal path from the rover (f64 sum of the
-    /// path's f32 edge costs); `None` for `NoPath` and `Exhausted`.
-    pub search_cost: Option<f64>,
-    /// Cost of the published path from the rover on the current map, after
-    /// this replan; infinite when there is none or it became invalid.
-    pub published_cost: f64,
-}
-
-/// A rectangle of new elevations, row-major, row 0 southernmost.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ElevationPatch<'a> {
-    /// Map row of the patch's first row.
-    pub row0: usize,
-    /// Map column of the patch's first column.
-    pub col0: usize,
-    /// Rows of the patch.
-    pub rows: usize,
-    /// Columns of the patch.
-    pub cols: usize,
-    /// `rows * cols` elevations, metres (NaN = no data).
-    pub elevations_m: &'a [f32],
-}
-
-/// What a map change did to the cost table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct ChangeEffect {
-    /// Cells whose elevation changed (patches) or whose slip source changed (window).
-    pub changed_cells: usize,
-    /// Edge records recomputed from poses.
-    pub edges_recomputed: usize,
-    /// Edge costs that came out different (records or slip sources).
-    pub edges_changed: usize,
-    /// True when the change fell back to a full recompute and search restart.
-    pub full_replan: bool,
-}
-
-/// Cells around a pose's centre cell that its wheels can read: wheels sit
-/// within `max(hypot(l_f, T/2), hypot(l_r, T/2))` of the centre (MODEL.md
-/// section 2) and bilinear interpolation reads one cell further. A
-/// footprint wider than any map (cell indices are `u32`), or one that is
-/// not a number, is [`MAX_FOOTPRINT_CELLS`]: every pose of such a rover
-/// reads off the map anyway, and the bound keeps the sums of cell indices
-/// and footprint from overflowing.
-pub fn footprint_cells(rover: &RoverParams, resolution_m: f64) -> usize {
-    let half_track = rover.track_m / 2.0;
-    let wheel_radius_m = rover
-        .l_front_m
-        .hypot(half_track)
-        .max(rover.l_rear_m.hypot(half_track));
-    let cells = (wheel_radius_m / resolution_m).ceil();
-    if cells < MAX_FOOTPRINT_CELLS as f64 {
-        // Below the bound and not NaN: the cast is exact.
-        cells.max(0.0) as usize + 1
-    } else {
-        MAX_FOOTPRINT_CELLS
-    }
-}
-
-/// The widest footprint [`footprint_cells`] reports.
-pub const MAX_FOOTPRINT_CELLS: usize = u32::MAX as usize;
-
-/// Tuning that [`IncrementalPlanner::set_tuning`] refuses.
-#[derive(Debug, Clone, Copy, PartialEq, Error)]
-#[non_exhaustive]
-pub enum TuningError {
-    #[error("hysteresis fraction must be a finite number in [0, 1), got {0}")]
-    /// A hysteresis fraction outside `[0, 1)`.
-    HysteresisFraction(f64),
-}
 
 /// D* Lite planner with every buffer reserved up front.
 ///
@@ -284,7 +97,7 @@ pub struct IncrementalPlanner {
     pub(super) window: Option<TransientWindow>,
     /// Source code the window's cells carry (0 without a window).
     pub(super) window_code: u8,
-    config: PlannerConfig,
+    pub(super) config: PlannerConfig,
     layout: MemoryLayout,
     pub(super) footprint_cells: usize,
     pub(super) store: EdgeStore,
@@ -304,10 +117,10 @@ pub struct IncrementalPlanner {
     pub(super) worker_jobs: usize,
     /// The second thread for patch records (`worker-threads = 2`).
     pub(super) worker: Option<RecordWorker>,
-    published: Published,
+    pub(super) published: Published,
     pub(super) full_replans: usize,
     /// Expansions of the last fresh search (the repair budget's scale).
-    last_fresh_expansions: usize,
+    pub(super) last_fresh_expansions: usize,
     /// The search was restarted and has not settled since.
     pub(super) fresh_pending: bool,
 }
@@ -316,6 +129,32 @@ impl IncrementalPlanner {
     /// Reserves everything the grid of `dem` needs (refused if over the
     /// budget), computes every edge record and prepares the search from
     /// `goal`. The first [`replan`](Self::replan) does the full search.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::CostModel;
+    /// use slipnav::plan::{Cell, IncrementalPlanner, PlannerConfig, PlannerError, TuningError};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// let dem = Dem::flat(40, 40, 0.1, 0.0)?;
+    /// let t = Profile::builtin()?.traversability;
+    /// let config = PlannerConfig::DEFAULT;
+    /// let model = CostModel::Proposed;
+    /// let planner = IncrementalPlanner::new(&dem, t.clone(), model, config, (8, 8), (30, 30), None)?;
+    /// assert_eq!((planner.start(), planner.goal()), (Cell::new(8, 8), Cell::new(30, 30)));
+    /// assert!(planner.reserved_bytes() <= config.memory_budget_bytes);
+    /// // A hysteresis fraction outside [0, 1) is refused, as `set_tuning` refuses it.
+    /// let bad = PlannerConfig { hysteresis_fraction: 1.0, ..config };
+    /// let refused = IncrementalPlanner::new(&dem, t.clone(), model, bad, (8, 8), (30, 30), None);
+    /// assert!(matches!(refused, Err(PlannerError::Tuning(TuningError::HysteresisFraction(_)))));
+    /// // So are a budget too small for the grid and an end off the map.
+    /// let tiny = PlannerConfig { memory_budget_bytes: 1024, ..config };
+    /// let refused = IncrementalPlanner::new(&dem, t.clone(), model, tiny, (8, 8), (30, 30), None);
+    /// assert!(matches!(refused, Err(PlannerError::Budget(_))));
+    /// let refused = IncrementalPlanner::new(&dem, t, model, config, (8, 8), (40, 30), None);
+    /// assert!(matches!(refused, Err(PlannerError::OutsideMap(_))));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(
         dem: &Dem,
         traversability: Traversability,
@@ -327,6 +166,7 @@ impl IncrementalPlanner {
     ) -> Result<Self, PlannerError> {
         let (start, goal) = (start.into().pair(), goal.into().pair());
         traversability.check()?;
+        check_hysteresis(config.hysteresis_fraction)?;
         let (rows, cols) = (dem.rows(), dem.cols());
         check_inside(rows, cols, "start", start)?;
         check_inside(rows, cols, "goal", goal)?;
@@ -389,16 +229,14 @@ impl IncrementalPlanner {
     }
 
     /// Changes hysteresis and expansion bound (the budget is fixed at
-    /// `new`); a hysteresis fraction outside `[0, 1)` is refused and
-    /// nothing changes.
+    /// `new`); a hysteresis fraction outside `[0, 1)` is refused (as `new`
+    /// refuses it) and nothing changes.
     pub fn set_tuning(
         &mut self,
         hysteresis_fraction: f64,
         max_expansions_per_replan: u64,
     ) -> Result<(), TuningError> {
-        if !(0.0..1.0).contains(&hysteresis_fraction) {
-            return Err(TuningError::HysteresisFraction(hysteresis_fraction));
-        }
+        check_hysteresis(hysteresis_fraction)?;
         self.config.hysteresis_fraction = hysteresis_fraction;
         self.config.max_expansions_per_replan = max_expansions_per_replan;
         Ok(())
@@ -435,16 +273,23 @@ impl IncrementalPlanner {
         }
     }
 
+    /// Whether some move leaves the row-major `cell`, on the current costs.
+    pub fn has_exit(&self, cell: usize) -> bool {
+        (0..DIRECTIONS).any(|dir| self.edge_cost(cell, dir).is_finite())
+    }
+
+    /// Whether some move enters the row-major `cell`, on the current costs
+    /// (MODEL.md section 4: a goal nothing enters is unreachable).
+    pub fn has_entry(&self, cell: usize) -> bool {
+        grid::has_entry(self.rows, self.cols, cell, |source, dir| {
+            self.edge_cost(source, dir)
+        })
+    }
+
     /// Every edge cost, `cell * 8 + dir` (what `EdgeCosts::build` gives for
     /// the current map and window).
     pub fn edge_costs(&self) -> impl Iterator<Item = f32> + '_ {
         (0..self.rows * self.cols * DIRECTIONS).map(|e| self.edge_cost(e / DIRECTIONS, e % DIRECTIONS))
-    }
-
-    /// The records of every edge, at the destination: `t * 8 + dir` is the
-    /// edge arriving at `t` in direction `dir`.
-    pub fn edge_records(&self) -> &[EdgeRecord] {
-        &self.store.records
     }
 
     /// The transient window in use, if any.
@@ -457,13 +302,13 @@ impl IncrementalPlanner {
         self.store.evaluator.traversability()
     }
 
-    /// The rover's cell `(row, col)`.
-    pub fn start(&self) -> (usize, usize) {
+    /// The rover's cell.
+    pub fn start(&self) -> Cell {
         self.cell_of(self.search.start)
     }
 
-    /// The goal cell `(row, col)`.
-    pub fn goal(&self) -> (usize, usize) {
+    /// The goal cell.
+    pub fn goal(&self) -> Cell {
         self.cell_of(self.search.goal)
     }
 
@@ -488,10 +333,10 @@ impl IncrementalPlanner {
         self.published.view(self.search.goal)
     }
 
-    /// `(row, col)` of a row-major index.
+    /// The cell of a row-major index.
     #[inline]
-    pub fn cell_of(&self, index: u32) -> (usize, usize) {
-        (index as usize / self.cols, index as usize % self.cols)
+    pub fn cell_of(&self, index: u32) -> Cell {
+        Cell::new(index as usize / self.cols, index as usize % self.cols)
     }
 
     fn index_checked(&self, which: &'static str, cell: Cell) -> Result<u32, PlannerError> {
@@ -601,464 +446,7 @@ impl IncrementalPlanner {
             full_replan: true,
         }
     }
-
-    // ----- replanning ------------------------------------------------------
-
-    /// Repairs the search after the changes since the last call and decides,
-    /// with hysteresis, whether to publish the new path.
-    pub fn replan(&mut self) -> Result<ReplanReport, ReplanError> {
-        let no_path = |expansions| ReplanReport {
-            status: ReplanStatus::NoPath,
-            expansions,
-            search_cost: None,
-            published_cost: f64::INFINITY,
-        };
-        let start = self.search.start;
-        // No edge out of the rover's cell: no path, whatever the search says.
-        if start != self.search.goal && !self.search.start_has_exit(&self.store) {
-            self.published.clear();
-            return Ok(no_path(0));
-        }
-        let limit = self.config.max_expansions_per_replan;
-        let mut expansions = 0usize;
-        if !self.fresh_pending {
-            // A repair, abandoned for a fresh search once it costs a good
-            // share of one.
-            let cap = ((REPAIR_FRACTION * self.last_fresh_expansions as f64) as usize)
-                .max(MIN_REPAIR_EXPANSIONS) as u64;
-            let bound = if limit > 0 { limit.min(cap) } else { cap };
-            let (end, n) = self.search.compute_shortest_path(&self.store, bound)?;
-            expansions += n;
-            if end == SearchEnd::Exhausted {
-                if limit > 0 && n as u64 >= limit {
-                    return Ok(self.exhausted(expansions));
-                }
-                self.restart_search();
-            }
-        }
-        if self.fresh_pending {
-            let remaining = if limit > 0 {
-                limit.saturating_sub(expansions as u64).max(1)
-            } else {
-                0
-            };
-            let (end, n) = self.search.compute_shortest_path(&self.store, remaining)?;
-            expansions += n;
-            if end == SearchEnd::Exhausted {
-                return Ok(self.exhausted(expansions));
-            }
-            self.fresh_pending = false;
-            self.last_fresh_expansions = n;
-        }
-        if !self.search.nodes[start as usize].rhs.is_finite() && start != self.search.goal {
-            self.published.clear();
-            return Ok(no_path(expansions));
-        }
-        let Some((candidate, _)) = self
-            .search
-            .walk(&self.store, None)
-            .map_err(|capacity| ReplanError::PathTooLong { capacity })?
-        else {
-            self.published.clear();
-            return Ok(no_path(expansions));
-        };
-        let published = self.published.cost_now(self);
-        let margin = 1.0 - self.config.hysteresis_fraction;
-        if published.is_finite() && candidate >= published * margin {
-            return Ok(ReplanReport {
-                status: ReplanStatus::Kept,
-                expansions,
-                search_cost: Some(candidate),
-                published_cost: published,
-            });
-        }
-        let Some(cost) = self.published.replace(&self.search, &self.store)? else {
-            return Ok(no_path(expansions));
-        };
-        Ok(ReplanReport {
-            status: ReplanStatus::Replaced,
-            expansions,
-            search_cost: Some(candidate),
-            published_cost: cost,
-        })
-    }
-
-    fn exhausted(&self, expansions: usize) -> ReplanReport {
-        ReplanReport {
-            status: ReplanStatus::Exhausted {
-                limit: self.config.max_expansions_per_replan,
-            },
-            expansions,
-            search_cost: None,
-            published_cost: self.published.cost_now(self),
-        }
-    }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::config::Profile;
-    use crate::plan::AStar;
-    use crate::plan::EdgeCosts;
-    use crate::plan::budget::MIB;
-
-    /// The worker's buffers for a map of `rows` rows: a 128 x 128 DEM
-    /// window, 32768 records, a task and two span words per row, three
-    /// rows of 128 pose estimates of 32 B.
-    fn worker_bytes(rows: u64) -> u64 {
-        128 * 128 * 4 + 32768 * 4 + rows * 20 + 3 * 128 * 32
-    }
-
-    const WORKER_512: u64 = 128 * 128 * 4 + 32768 * 4 + 512 * 20 + 3 * 128 * 32;
-
-    fn bumpy(n: usize) -> Dem {
-        let z = (0..n * n)
-            .map(|i| {
-                let (r, c) = ((i / n) as f32, (i % n) as f32);
-                0.03 * (r * 0.7).sin() + 0.025 * (c * 0.5).cos() + 0.002 * ((r * c) % 7.0)
-            })
-            .collect();
-        Dem::new(n, n, 0.1, z).unwrap()
-    }
-
-    fn planner(dem: &Dem, config: PlannerConfig) -> IncrementalPlanner {
-        let t = Profile::builtin().unwrap().traversability;
-        IncrementalPlanner::new(dem, t, CostModel::Proposed, config, (4, 4), (35, 33), None).unwrap()
-    }
-
-    fn astar_cost(dem: &Dem, p: &IncrementalPlanner) -> Option<f64> {
-        let t = Profile::builtin().unwrap().traversability;
-        let costs = EdgeCosts::build(dem, &t, CostModel::Proposed, p.window());
-        assert!(
-            costs.as_slice().iter().copied().eq(p.edge_costs()),
-            "cost cache diverged"
-        );
-        AStar::new(dem.cell_count())
-            .search(&costs, p.start(), p.goal())
-            .ok()
-            .map(|x| x.cost)
-    }
-
-    /// The fresh search used to stop on settling the rover's cell without
-    /// relaxing its predecessors: a rover on the goal left an empty open
-    /// list and its next move reported no path (the proptest regression
-    /// with seed 2051410837271379375), and a rover stepping back onto a
-    /// predecessor of its cell had no live entry priced through it.
-    #[test]
-    fn a_rover_leaving_the_cell_the_fresh_search_stopped_at_still_gets_the_optimum() {
-        let dem = bumpy(40);
-        let t = Profile::builtin().unwrap().traversability;
-        let goal = (35, 33);
-        let mut p = IncrementalPlanner::new(
-            &dem,
-            t,
-            CostModel::Proposed,
-            PlannerConfig::DEFAULT,
-            goal,
-            goal,
-            None,
-        )
-        .unwrap();
-        assert_eq!(p.replan().unwrap().search_cost, Some(0.0));
-        // Off the goal; then a fresh search from (4, 4) and two steps back.
-        for (rover, fresh) in [
-            ((30, 30), false),
-            ((4, 4), true),
-            ((3, 3), false),
-            // (Not (2, 1): the rover cannot turn in place that near the
-            // map's edge, so no edge leaves it.)
-            ((3, 4), false),
-        ] {
-            if fresh {
-                p.restart_search();
-            }
-            p.set_start(rover).unwrap();
-            let r = p.replan().unwrap();
-            let expected = astar_cost(&dem, &p).unwrap();
-            let got = r.search_cost.unwrap_or(f64::INFINITY);
-            assert!(
-                (got - expected).abs() < 1e-4 * expected,
-                "{rover:?}: {r:?} vs {expected}"
-            );
-        }
-    }
-
-    #[test]
-    fn a_too_small_budget_is_refused_at_start_with_the_needed_size() {
-        let dem = Dem::flat(512, 512, 0.1, 0.0).unwrap();
-        let t = Profile::builtin().unwrap().traversability;
-        let config = PlannerConfig {
-            memory_budget_bytes: 8 * MIB,
-            ..PlannerConfig::DEFAULT
-        };
-        let e = IncrementalPlanner::new(&dem, t, CostModel::Proposed, config, (1, 1), (500, 500), None)
-            .unwrap_err();
-        assert_eq!(
-            e,
-            PlannerError::Budget(BudgetExceeded {
-                needed: 60 * 512 * 512
-                    + 512 * 512 / 4
-                    + 512 * 512 / 8
-                    + 20 * 512
-                    + 96 * 512
-                    + 15 * (4097 * 4 + 8)
-                    + WORKER_512,
-                limit: 8 * MIB
-            })
-        );
-        let text = e.to_string();
-        assert!(
-            text.contains("16351412 bytes") && text.contains("8388608 bytes"),
-            "{text}"
-        );
-    }
-
-    #[test]
-    fn the_first_replan_matches_astar_and_reserves_the_layout() {
-        let dem = bumpy(40);
-        let mut p = planner(&dem, PlannerConfig::DEFAULT);
-        assert_eq!(p.reserved_bytes(), p.layout().total_bytes());
-        // 1600 cells: three rows of 40 pose estimates of 32 B; 50 words
-        // of source codes, 25 of marks; the tables of 10 curves and 5 mean sets; the worker.
-        assert!(p.has_worker());
-        assert_eq!(
-            p.reserved_bytes(),
-            60 * 1600 + 50 * 8 + 25 * 8 + 20 * 40 + 96 * 40 + 15 * (4097 * 4 + 8) + worker_bytes(40)
-        );
-        // One thread: no worker, none of its bytes.
-        let single = planner(
-            &dem,
-            PlannerConfig {
-                worker_threads: 1,
-                ..PlannerConfig::DEFAULT
-            },
-        );
-        assert!(!single.has_worker());
-        assert_eq!(p.reserved_bytes() - single.reserved_bytes(), worker_bytes(40));
-        let r = p.replan().unwrap();
-        assert_eq!(r.status, ReplanStatus::Replaced);
-        let expected = astar_cost(&dem, &p).unwrap();
-        assert!(
-            (r.search_cost.unwrap() - expected).abs() < 1e-4 * expected,
-            "{r:?} vs {expected}"
-        );
-        let path = p.published_path();
-        assert_eq!(path.first(), Some(&(4 * 40 + 4)));
-        assert_eq!(path.last(), Some(&(35 * 40 + 33)));
-    }
-
-    #[test]
-    fn a_bounded_search_reports_exhaustion_and_keeps_the_last_path() {
-        let mut dem = bumpy(40);
-        let mut p = planner(&dem, PlannerConfig::DEFAULT);
-        p.replan().unwrap();
-        let before: Vec<u32> = p.published_path().to_vec();
-        let old_goal = p.search.goal;
-        // A new goal needs a full search, far more than 5 expansions.
-        p.set_tuning(0.0, 5).unwrap();
-        p.set_goal((30, 8)).unwrap();
-        let r = p.replan().unwrap();
-        assert_eq!(r.status, ReplanStatus::Exhausted { limit: 5 });
-        assert_eq!(r.expansions, 5);
-        assert_eq!(r.search_cost, None);
-        // The published path is the last valid one (to the old goal).
-        assert_eq!(p.published.view(old_goal), &before[..]);
-        // A patch while exhausted is absorbed; unbounded, the repair resumes.
-        let patch = vec![0.05f32; 25];
-        let view = ElevationPatch {
-            row0: 20,
-            col0: 20,
-            rows: 5,
-            cols: 5,
-            elevations_m: &patch,
-        };
-        p.apply_patch(&mut dem, &view).unwrap();
-        p.set_tuning(0.0, 0).unwrap();
-        let r = p.replan().unwrap();
-        assert_eq!(r.status, ReplanStatus::Replaced);
-        let expected = astar_cost(&dem, &p).unwrap();
-        assert!((r.search_cost.unwrap() - expected).abs() < 1e-4 * expected);
-    }
-
-    #[test]
-    fn a_patch_over_most_of_the_map_falls_back_to_a_full_replan() {
-        let mut dem = bumpy(40);
-        let mut p = planner(&dem, PlannerConfig::DEFAULT);
-        p.replan().unwrap();
-        let patch = vec![0.01f32; 30 * 30];
-        let view = ElevationPatch {
-            row0: 5,
-            col0: 5,
-            rows: 30,
-            cols: 30,
-            elevations_m: &patch,
-        };
-        let effect = p.apply_patch(&mut dem, &view).unwrap();
-        assert!(effect.full_replan);
-        assert_eq!(p.full_replans(), 1);
-        let r = p.replan().unwrap();
-        let expected = astar_cost(&dem, &p).unwrap();
-        assert!((r.search_cost.unwrap() - expected).abs() < 1e-4 * expected);
-        // A small patch is repaired, not restarted.
-        let small = vec![0.2f32; 4];
-        let view = ElevationPatch {
-            row0: 10,
-            col0: 10,
-            rows: 2,
-            cols: 2,
-            elevations_m: &small,
-        };
-        let effect = p.apply_patch(&mut dem, &view).unwrap();
-        assert!(!effect.full_replan && effect.edges_recomputed > 0);
-        p.replan().unwrap();
-        assert_eq!(p.full_replans(), 1);
-        // Re-sending the same terrain changes nothing.
-        assert_eq!(p.apply_patch(&mut dem, &view).unwrap(), ChangeEffect::default());
-    }
-
-    #[test]
-    fn hysteresis_keeps_a_path_that_is_only_slightly_worse() {
-        let mut dem = bumpy(40);
-        let mut p = planner(&dem, PlannerConfig::DEFAULT);
-        p.set_tuning(0.5, 0).unwrap();
-        p.replan().unwrap();
-        let before: Vec<u32> = p.published_path().to_vec();
-        // Make a cell beside the path slightly cheaper/dearer: the optimum may
-        // move, but not by 50 %, so the published path stays.
-        let cell = before[before.len() / 2] as usize;
-        let (r, c) = (cell / 40, cell % 40);
-        let v = [dem.get(r, c + 1).unwrap() + 0.004];
-        let view = ElevationPatch {
-            row0: r,
-            col0: c + 1,
-            rows: 1,
-            cols: 1,
-            elevations_m: &v,
-        };
-        p.apply_patch(&mut dem, &view).unwrap();
-        let rep = p.replan().unwrap();
-        assert_eq!(rep.status, ReplanStatus::Kept);
-        assert_eq!(p.published_path(), &before[..]);
-        assert!(rep.published_cost.is_finite());
-        // A wall across the published path invalidates it: always replaced.
-        let wall = vec![f32::NAN; 40];
-        let view = ElevationPatch {
-            row0: r,
-            col0: 0,
-            rows: 1,
-            cols: 40,
-            elevations_m: &wall,
-        };
-        p.apply_patch(&mut dem, &view).unwrap();
-        let rep = p.replan().unwrap();
-        assert_eq!(rep.status, ReplanStatus::NoPath);
-        assert!(p.published_path().is_empty());
-    }
-
-    #[test]
-    fn a_rover_wider_than_the_map_has_a_bounded_footprint_and_patches_recompute_every_edge() {
-        let mut t = Profile::builtin().unwrap().traversability;
-        let huge = RoverParams {
-            l_front_m: 1e300,
-            ..*t.rover()
-        };
-        assert_eq!(footprint_cells(&huge, 0.1), MAX_FOOTPRINT_CELLS);
-        let mut nan = huge;
-        nan.track_m = f64::NAN;
-        assert_eq!(footprint_cells(&nan, 0.1), MAX_FOOTPRINT_CELLS);
-        assert_eq!(footprint_cells(&huge, 0.0), MAX_FOOTPRINT_CELLS);
-        let mut dem = bumpy(40);
-        let build = |t: Traversability, dem: &Dem| {
-            IncrementalPlanner::new(
-                dem,
-                t,
-                CostModel::Proposed,
-                PlannerConfig::DEFAULT,
-                (4, 4),
-                (35, 33),
-                None,
-            )
-        };
-        // No model, hence no planner, holds such a rover...
-        let before = t.clone();
-        assert_eq!(t.set_rover(huge).unwrap_err().name(), "rover.l_front_m");
-        assert_eq!(t, before);
-        // ...and the widest it accepts still reads past every edge of this map.
-        let widest = RoverParams {
-            l_front_m: crate::config::bounds::AXLE_OFFSET_M.hi,
-            ..*t.rover()
-        };
-        t.set_rover(widest).unwrap();
-        assert!(footprint_cells(t.rover(), 0.1) > 40);
-        let mut p = build(t, &dem).unwrap();
-        assert_eq!(p.replan().unwrap().status, ReplanStatus::NoPath);
-        // A one-cell patch reaches every cell: no edge is left stale.
-        let patch = [0.2f32];
-        let view = ElevationPatch {
-            row0: 20,
-            col0: 20,
-            rows: 1,
-            cols: 1,
-            elevations_m: &patch,
-        };
-        let effect = p.apply_patch(&mut dem, &view).unwrap();
-        assert!(
-            effect.full_replan || effect.edges_recomputed >= 40 * 40 * DIRECTIONS,
-            "{effect:?}"
-        );
-    }
-
-    #[test]
-    fn tuning_outside_its_range_is_refused_and_changes_nothing() {
-        let dem = bumpy(40);
-        let mut p = planner(&dem, PlannerConfig::DEFAULT);
-        for bad in [1.0, -0.01, f64::NAN, f64::INFINITY] {
-            let e = p.set_tuning(bad, 7).unwrap_err();
-            assert!(matches!(e, TuningError::HysteresisFraction(v) if v.to_bits() == bad.to_bits()));
-            assert_eq!(*p.config(), PlannerConfig::DEFAULT);
-        }
-        p.set_tuning(0.5, 7).unwrap();
-        assert_eq!(p.config().hysteresis_fraction, 0.5);
-        assert_eq!(p.config().max_expansions_per_replan, 7);
-    }
-
-    #[test]
-    fn a_risk_weight_beyond_its_bound_is_refused_and_changes_nothing() {
-        let dem = bumpy(40);
-        // The default cost (the sand's prediction) has no spread: any kappa
-        // above 0 is refused, not silently ignored.
-        let mut sand = planner(&dem, PlannerConfig::DEFAULT);
-        let e = sand.set_risk_std(&dem, 1.0).unwrap_err();
-        assert!(
-            matches!(&e, PlannerError::Params(pe) if pe.name() == "cost.risk_std"),
-            "{e}"
-        );
-        assert_eq!(sand.traversability().cost().risk_std, 0.0);
-        let t = Profile::builtin_paper_cost().unwrap().traversability;
-        let mut p = IncrementalPlanner::new(
-            &dem,
-            t,
-            CostModel::Proposed,
-            PlannerConfig::DEFAULT,
-            (4, 4),
-            (35, 33),
-            None,
-        )
-        .unwrap();
-        let before = p.traversability().clone();
-        let e = p.set_risk_std(&dem, -1.0).unwrap_err();
-        assert!(matches!(e, PlannerError::BadRiskStd(_)), "{e}");
-        // Finite and >= 0 but above the profile's bound: the model refuses it.
-        let e = p
-            .set_risk_std(&dem, crate::config::MAX_RISK_STD * 2.0)
-            .unwrap_err();
-        assert!(
-            matches!(&e, PlannerError::Params(pe) if pe.name() == "cost.risk_std"),
-            "{e}"
-        );
-        assert_eq!(p.traversability(), &before);
-        p.set_risk_std(&dem, crate::config::MAX_RISK_STD).unwrap();
-        assert_eq!(p.traversability().cost().risk_std, crate::config::MAX_RISK_STD);
-    }
-}
+mod tests;

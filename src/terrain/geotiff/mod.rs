@@ -54,6 +54,21 @@ fn tiff_err(e: tiff::TiffError) -> DemError {
 }
 
 /// Reads band 1 of a single-band GeoTIFF as a DEM (see the module doc).
+///
+/// ```rust
+/// use slipnav::terrain::read_geotiff;
+/// use std::io::{BufReader, Cursor};
+///
+/// // A 40 x 40 crater at 0.1 m written by GDAL in UTM zone 33N.
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/gdal/f32_utm.tif");
+/// let dem = read_geotiff(BufReader::new(std::fs::File::open(path)?), None)?;
+/// assert_eq!((dem.rows(), dem.cols()), (40, 40));
+/// assert!((dem.resolution_m() - 0.1).abs() < 1e-12);
+/// assert!(dem.spatial_reference().is_some_and(|r| r.crs.contains("32633")));
+/// // Bytes that are not a TIFF are refused.
+/// assert!(read_geotiff(Cursor::new(b"not a tiff".to_vec()), None).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn read_geotiff<R: Read + Seek>(reader: R, resolution_m: Option<f64>) -> Result<Dem, DemError> {
     read_geotiff_with(
         reader,
@@ -65,6 +80,21 @@ pub fn read_geotiff<R: Read + Seek>(reader: R, resolution_m: Option<f64>) -> Res
 }
 
 /// Reads one band of a GeoTIFF as a DEM (see the module doc).
+///
+/// ```rust
+/// use slipnav::terrain::{GeoTiffOptions, read_geotiff_with};
+/// use std::fs::File;
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/gdal/two_band_planar.tif");
+/// let band = |band| read_geotiff_with(File::open(path)?, &GeoTiffOptions { band, ..Default::default() })
+///     .map_err(Box::<dyn std::error::Error>::from);
+/// let second = band(Some(2))?;
+/// assert_eq!((second.rows(), second.cols()), (40, 40));
+/// // Without a band, a file of two is refused, and so is a band it does not have.
+/// assert!(band(None).is_err());
+/// assert!(band(Some(3)).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn read_geotiff_with<R: Read + Seek>(mut reader: R, options: &GeoTiffOptions) -> Result<Dem, DemError> {
     let file_len = reader.seek(SeekFrom::End(0)).map_err(format_err)?;
     reader.seek(SeekFrom::Start(0)).map_err(format_err)?;
@@ -448,110 +478,4 @@ fn orient(values: &mut [f32], cols: usize, flip_rows: bool, flip_cols: bool) {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use std::io::Cursor;
-    use tiff::encoder::{TiffEncoder, colortype};
-
-    fn tiff_bytes(width: u32, height: u32, data: &[f32], scale: Option<f64>) -> Vec<u8> {
-        let mut bytes = Cursor::new(Vec::new());
-        let mut encoder = TiffEncoder::new(&mut bytes).unwrap();
-        let mut image = encoder
-            .new_image::<colortype::Gray32Float>(width, height)
-            .unwrap();
-        if let Some(s) = scale {
-            image
-                .encoder()
-                .write_tag(Tag::ModelPixelScaleTag, &[s, s, 0.0][..])
-                .unwrap();
-        }
-        image.write_data(data).unwrap();
-        bytes.into_inner()
-    }
-
-    #[test]
-    fn reads_cell_size_from_the_pixel_scale_and_flips_rows() {
-        let bytes = tiff_bytes(3, 2, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], Some(0.25));
-        let dem = read_geotiff(Cursor::new(bytes), None).unwrap();
-        assert_eq!((dem.rows(), dem.cols()), (2, 3));
-        assert_eq!(dem.resolution_m(), 0.25);
-        assert_eq!(dem.get(1, 0), Some(1.0));
-        assert_eq!(dem.get(0, 2), Some(6.0));
-        let reference = dem.spatial_reference().unwrap();
-        assert_eq!(reference.crs, "none");
-        assert_eq!(reference.vertical_unit, "metre (assumed)");
-    }
-
-    #[test]
-    fn the_pixel_scale_wins_and_a_contradicting_resolution_is_refused() {
-        let bytes = tiff_bytes(2, 2, &[0.0; 4], Some(0.25));
-        assert_eq!(
-            read_geotiff(Cursor::new(bytes.clone()), Some(0.25))
-                .unwrap()
-                .resolution_m(),
-            0.25
-        );
-        assert!(matches!(
-            read_geotiff(Cursor::new(bytes), Some(0.1)),
-            Err(DemError::Format(m)) if m.contains("contradicts")
-        ));
-    }
-
-    #[test]
-    fn without_pixel_scale_the_given_resolution_is_required() {
-        let bytes = tiff_bytes(2, 2, &[0.0; 4], None);
-        assert!(matches!(
-            read_geotiff(Cursor::new(bytes.clone()), None),
-            Err(DemError::Format(_))
-        ));
-        let dem = read_geotiff(Cursor::new(bytes), Some(0.1)).unwrap();
-        assert_eq!(dem.resolution_m(), 0.1);
-    }
-
-    #[test]
-    fn garbage_is_a_format_error_not_a_panic() {
-        assert!(matches!(
-            read_geotiff(Cursor::new(b"not a tiff".to_vec()), None),
-            Err(DemError::Format(_))
-        ));
-    }
-
-    #[test]
-    fn every_truncation_of_a_valid_file_is_an_error_or_a_dem_never_a_panic() {
-        let data: Vec<f32> = (0..64).map(|i| i as f32).collect();
-        let bytes = tiff_bytes(8, 8, &data, Some(0.5));
-        for cut in 0..bytes.len() {
-            let _ = read_geotiff(Cursor::new(bytes[..cut].to_vec()), None);
-        }
-        // The pixel data sits before the directory: cutting into it is refused.
-        assert!(read_geotiff(Cursor::new(bytes[..bytes.len() - 1].to_vec()), None).is_err());
-    }
-
-    #[test]
-    fn nodata_is_compared_in_the_sample_type() {
-        assert_eq!(
-            nodata_in_type(SampleKind::F32, "0.001"),
-            Ok(NoData::Float {
-                value: f64::from(0.001f32),
-                word: u64::from(0.001f32.to_bits())
-            })
-        );
-        assert_eq!(nodata_in_type(SampleKind::I16, "-9999"), Ok(NoData::Word(0xD8F1)));
-        assert_eq!(nodata_in_type(SampleKind::U16, "-9999"), Ok(NoData::None));
-        assert_eq!(nodata_in_type(SampleKind::U8, "255.0"), Ok(NoData::Word(255)));
-        assert_eq!(
-            nodata_in_type(SampleKind::U64, "18446744073709551615"),
-            Ok(NoData::Word(u64::MAX))
-        );
-        assert!(nodata_in_type(SampleKind::F32, "none").is_err());
-    }
-
-    #[test]
-    fn orient_flips_rows_and_columns_in_place() {
-        let mut v = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
-        orient(&mut v, 2, true, false);
-        assert_eq!(v, [5.0, 6.0, 3.0, 4.0, 1.0, 2.0]);
-        orient(&mut v, 2, false, true);
-        assert_eq!(v, [6.0, 5.0, 4.0, 3.0, 2.0, 1.0]);
-    }
-}
+mod tests;
