@@ -9,7 +9,7 @@
 //! - [`launcher`]: starts, watches and stops the four as child processes.
 //!
 //! Around them: [`ipc`] (the iceoryx2 edge they share), [`health`]
-//! (heartbeats), [`recorder`] and [`replay`] (the flight recorder and its
+//! (heartbeats), [`crate::system::recording`] and [`crate::system::replay`] (the flight recorder and its
 //! check), and [`inject`] (a misbehaving peer for fault tests).
 
 pub mod estimator;

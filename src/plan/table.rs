@@ -313,7 +313,7 @@ impl CostTable {
     /// `None` when the box straddles a code boundary. [`encode`](Self::encode)
     /// is monotone in the pitch and in `|roll|`, so equal records at the
     /// box's corners are the record of every pose inside it: with a pose
-    /// estimate and its error bound ([`PoseEstimate`](super::PoseEstimate))
+    /// estimate and its error bound ([`PoseEstimate`](crate::model::PoseEstimate))
     /// this is exactly the record of the pose estimated.
     #[inline]
     pub fn encode_within(
@@ -400,7 +400,7 @@ impl CostTable {
     }
 
     /// The table set of a source: the selected curve's (inside the
-    /// window), or [`MEAN_SET`] (the mean set the record's bit picks). The
+    /// window), or `MEAN_SET` (the mean set the record's bit picks). The
     /// sand's prediction takes no selected curve.
     #[inline]
     pub fn set_for(&self, curve: Option<usize>) -> u32 {

@@ -1,6 +1,6 @@
 //! The map producer's logic without iceoryx2 and without a clock: the
 //! prior map, which patch of true terrain a rover state reveals, and the
-//! map messages that carry them. [`super::map_producer`] runs it over the
+//! map messages that carry them. `nodes::map_producer` runs it over the
 //! services; the lockstep closed loop (`super::lockstep`) steps it in one
 //! process.
 //!

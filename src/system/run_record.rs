@@ -38,7 +38,7 @@ pub struct RunRecord {
     pub reached_goal: bool,
     /// The rover reported `ROVER_STUCK`.
     pub stuck: bool,
-    /// The run hit [`LaunchOptions::timeout`] first.
+    /// The run hit `LaunchOptions::timeout` (the launcher's) first.
     pub timed_out: bool,
     /// SIGINT or SIGTERM stopped the launcher first.
     pub interrupted: bool,
@@ -81,10 +81,10 @@ pub struct RunRecord {
     /// Roles the launcher gave up on: (role, last exit status).
     pub role_failures: Vec<(String, String)>,
     /// A role that refused its configuration (exit status
-    /// [`super::EXIT_CONFIGURATION`]): (role, its error line). It was not
+    /// `nodes::EXIT_CONFIGURATION`): (role, its error line). It was not
     /// restarted and the run ended.
     pub config_failure: Option<(String, String)>,
-    /// The run ended because every plan for [`LaunchOptions::no_path_timeout`]
+    /// The run ended because every plan for `LaunchOptions::no_path_timeout`
     /// said `PLAN_NO_PATH`: the planner's `NO_PATH_*` reason.
     pub no_path: Option<u32>,
     /// The planner refused the launcher's goal: the `REJECT_*` reason.
@@ -118,7 +118,7 @@ pub struct RunRecord {
     /// The most full rebuilds one planner process reported (1: it built
     /// once and never rebuilt).
     pub map_rebuilds_max: u64,
-    /// Per role ([`ROLES`] order), the longest time in which no process of
+    /// Per role (the launcher's `ROLES` order), the longest time in which no process of
     /// it sent a heartbeat, seconds: restarts count, and a hung role shows.
     pub silence_max_s: [f64; 4],
     /// The rectangles `(row0, col0, rows, cols)` the map producer revealed,

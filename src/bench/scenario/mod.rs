@@ -1,7 +1,7 @@
 //! The replanning scenarios behind `slipnav bench replan` and
 //! `cargo bench --bench replan` (issues 3 and 8). This is benchmark driver
 //! code, kept out of the planning module: the library's `bench` module
-//! (feature `harness`), which both binaries use. No clock here either: the caller passes a [`Meter`] that
+//! (feature `harness`), which both binaries use. No clock here either: the caller passes a [`Meter`](crate::bench::measure::Meter) that
 //! times (and counts allocations of) the closures it is given; this module
 //! decides what runs inside each measurement.
 //!
@@ -22,7 +22,7 @@
 //! Measured for the incremental planner: the input calls of the step
 //! (`set_start`, `apply_changes` / `set_window` / `set_goal`) + `replan`.
 //! In the same step the from-scratch A* and `pathfinding::astar` solve the
-//! same updated problem on an [`EdgeCosts`] table kept up to date outside
+//! same updated problem on an [`EdgeCosts`](crate::plan::EdgeCosts) table kept up to date outside
 //! the measurement; only their search is measured. Every step compares the
 //! optimal costs (MODEL.md section 4: optimal searches on the same costs
 //! agree) and, at the end, the planner's costs edge by edge with a full

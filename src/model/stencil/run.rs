@@ -10,7 +10,7 @@ use crate::model::pose::{GridView, Pose};
 impl PoseStencil {
     /// [`estimate`](Self::estimate) for the columns `col0..col0 + out.len()`
     /// of `row`, four at a time (the poses of a run are independent, so the
-    /// arithmetic of four runs side by side). Chunks of [`CHUNK`] columns
+    /// arithmetic of four runs side by side). Chunks of `CHUNK` columns
     /// whose whole band of reads has data take the range and magnitude of
     /// the bound from the band, so a pose then reads only its 16 corners;
     /// elsewhere each pose checks its own reads, as `estimate` does.

@@ -68,6 +68,6 @@ pub struct Unplannable(pub String);
 /// A plan ready to publish (the stamp and cycle time are the caller's).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanOutput {
-    /// The plan's header; its waypoints come from [`PlannerCore::waypoint`].
+    /// The plan's header; its waypoints come from [`PlannerCore::waypoint`](super::PlannerCore::waypoint).
     pub header: PlanHeader,
 }

@@ -1,6 +1,6 @@
 //! The planner role's core: [`PlannerCore`] is the role without iceoryx2 and without a clock: it
 //! takes [`PlannerInput`]s (each message with the time it was taken in, and
-//! a `Decide` step with the time) and produces plans. [`run`] feeds it from
+//! a `Decide` step with the time) and produces plans. `nodes::planner::run` feeds it from
 //! the services, and the flight recorder writes the same inputs, so that
 //! `slipnav replay` feeds a recorded run through the core again.
 //!
