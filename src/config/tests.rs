@@ -5,10 +5,11 @@ use super::*;
 use crate::model::{CurveMode, CurveModel};
 use crate::plan::budget::PlannerConfig;
 use crate::rng::SplitMix64;
-use serde_json::Value;
-use serde_json::json;
+#[cfg(feature = "json")]
+use serde_json::{Value, json};
 use std::path::Path;
 
+#[cfg(feature = "json")]
 #[test]
 fn the_builtin_profile_holds_the_model_md_defaults() {
     let p = Profile::builtin().unwrap();
@@ -259,6 +260,7 @@ fn any_name_is_written_as_toml_that_loads_back() {
     assert_eq!(again, p);
 }
 
+#[cfg(feature = "json")]
 #[test]
 fn json_keys_are_the_file_keys_in_snake_case() {
     let j = Profile::builtin().unwrap().to_json().unwrap();
