@@ -48,7 +48,8 @@ struct Module {
 struct SourceFile {
     file: PathBuf,
     module: Module,
-    code: String,
+    /// Every path of its code: (is a re-export, path), read once.
+    paths: Vec<(bool, String)>,
 }
 
 fn src_dir() -> PathBuf {
@@ -287,7 +288,7 @@ impl House {
             files.push(SourceFile {
                 file,
                 module,
-                code: code_of(&text),
+                paths: paths_of(&code_of(&text)),
             });
         }
         let by_module = files
@@ -363,7 +364,8 @@ impl House {
             let mut next = None;
             // Private imports count too: a child's `super::X` may name what
             // its parent only imported.
-            for (_, p) in paths_of(&self.files[file].code) {
+            for (_, p) in &self.files[file].paths {
+                let p = p.clone();
                 let last = p.rsplit("::").next().unwrap_or("").to_string();
                 if last == *name || last == "*" {
                     let p = if p.starts_with("crate::") || p.starts_with("super::") || p.starts_with("self::")
@@ -417,18 +419,23 @@ impl House {
     fn arrows(&self) -> BTreeMap<usize, BTreeMap<usize, BTreeSet<String>>> {
         let mut arrows: BTreeMap<usize, BTreeMap<usize, BTreeSet<String>>> = BTreeMap::new();
         for (i, f) in self.files.iter().enumerate() {
-            for (public, p) in paths_of(&f.code) {
-                if public {
+            for (public, p) in &f.paths {
+                if *public {
                     continue;
                 }
-                let Some((bin, abs)) = self.absolute(&f.module, &p) else {
+                let Some((bin, abs)) = self.absolute(&f.module, p) else {
                     continue;
                 };
                 let Some(target) = self.resolve(bin, &abs) else {
                     continue;
                 };
                 if target != i {
-                    arrows.entry(i).or_default().entry(target).or_default().insert(p);
+                    arrows
+                        .entry(i)
+                        .or_default()
+                        .entry(target)
+                        .or_default()
+                        .insert(p.clone());
                 }
             }
         }
