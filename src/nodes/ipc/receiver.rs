@@ -37,11 +37,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
 
     /// The next queued message, copied out; `Ok(None)` when none is queued.
     pub fn receive(&self) -> Result<Option<T>, IpcError> {
-        match self.subscriber.receive() {
-            Ok(Some(sample)) => Ok(Some(*sample.payload())),
-            Ok(None) => Ok(None),
-            Err(e) => Err(IpcError::new("receive", e)),
-        }
+        Ok(self.receive_with_origin()?.map(|(_, message)| message))
     }
 
     /// The next queued message with its publisher's id (`u128`).

@@ -65,11 +65,10 @@ impl FaultRules {
     /// ```
     pub fn checked(self) -> Result<Self, FaultRulesError> {
         let check = |field: &'static str, value: f64, bound: Range| {
-            if value.is_finite() && bound.contains(value) {
-                Ok(())
-            } else {
-                Err(FaultRulesError { field, bound, value })
-            }
+            bound
+                .check(value)
+                .map(|_| ())
+                .map_err(|_| FaultRulesError { field, bound, value })
         };
         // Nanoseconds up to the bound are exact in f64.
         check("map_deadline_ns", self.map_deadline_ns as f64, DEADLINE_NS)?;
