@@ -50,17 +50,57 @@ fn bracketed(
     pitch_rad: f64,
     slip_rate_per_s: f64,
 ) -> (f64, f64, f64) {
-    let (lo, hi, f) = bracket(curves, slip_rate_per_s);
+    bracketed_with(curves, slip_rate_per_s, |p| {
+        slip_by_rate(curves, rover, p, pitch_rad)
+    })
+}
+
+/// The slip of the curve at position `position` of [`CurveSet::by_rate`]
+/// at `pitch_rad`, what [`quasi_static_with`] reads.
+pub fn slip_by_rate(curves: &CurveSet, rover: &RoverParams, position: usize, pitch_rad: f64) -> f64 {
     // A curve whose index is missing cannot happen in a valid set; the
     // conservative value stands in for it.
-    let slip_at = |p: usize| {
-        curves
-            .by_rate()
-            .get(p)
-            .and_then(|&k| curves.slip_of(rover, k, pitch_rad))
-            .unwrap_or(1.0)
-    };
+    curves
+        .by_rate()
+        .get(position)
+        .and_then(|&k| curves.slip_of(rover, k, pitch_rad))
+        .unwrap_or(1.0)
+}
+
+/// The bracketing curves' slips, read through `slip_at(position)`, and the
+/// upper weight.
+#[inline]
+fn bracketed_with(
+    curves: &CurveSet,
+    slip_rate_per_s: f64,
+    slip_at: impl Fn(usize) -> f64,
+) -> (f64, f64, f64) {
+    let (lo, hi, f) = bracket(curves, slip_rate_per_s);
     (slip_at(lo), slip_at(hi), f)
+}
+
+/// `s*(theta, sdot)` with the curves' slips at `theta` read through
+/// `slip_at(position)` (position in [`CurveSet::by_rate`]): what
+/// [`quasi_static_slip`] computes with `slip_at` = [`slip_by_rate`], and what
+/// a planner's table of those slips computes with its own.
+///
+/// ```
+/// use slipnav::config::Profile;
+/// use slipnav::model::sand::{quasi_static_slip, quasi_static_with, slip_by_rate};
+///
+/// let t = Profile::builtin()?.traversability;
+/// let (curves, rover) = (t.curves(), t.rover());
+/// let pitch = -4f64.to_radians();
+/// let of = |p: usize| slip_by_rate(curves, rover, p, pitch);
+/// for rate in [-0.3, -0.015, 0.0, 0.03, 0.5] {
+///     assert_eq!(quasi_static_with(curves, rate, of), quasi_static_slip(curves, rover, pitch, rate));
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[inline]
+pub fn quasi_static_with(curves: &CurveSet, slip_rate_per_s: f64, slip_at: impl Fn(usize) -> f64) -> f64 {
+    let (a, b, f) = bracketed_with(curves, slip_rate_per_s, slip_at);
+    if f == 0.0 { a } else { a * (1.0 - f) + b * f }
 }
 
 /// `s*(theta, sdot)`: the quasi-static slip of `curves` at `pitch_rad` and
@@ -90,8 +130,9 @@ pub fn quasi_static_slip(
     pitch_rad: f64,
     slip_rate_per_s: f64,
 ) -> f64 {
-    let (a, b, f) = bracketed(curves, rover, pitch_rad, slip_rate_per_s);
-    if f == 0.0 { a } else { a * (1.0 - f) + b * f }
+    quasi_static_with(curves, slip_rate_per_s, |p| {
+        slip_by_rate(curves, rover, p, pitch_rad)
+    })
 }
 
 /// The spread behind `s*(theta, sdot)`: the population standard deviation

@@ -146,18 +146,31 @@ impl IncrementalPlanner {
 
     /// Moves the transient window and/or switches its curve (MODEL.md
     /// section 3): the cells whose slip source changes are re-coded and
-    /// their incoming edges re-priced (no pose is evaluated).
+    /// their incoming edges re-priced (no pose is evaluated). Under a cost
+    /// that does not read the curve
+    /// ([`cost_reads_curve`](crate::model::Traversability::cost_reads_curve)
+    /// false: the default's sand prediction, the classical cost) the window
+    /// is only remembered: no edge changes.
     ///
     /// ```
     /// use slipnav::config::Profile;
-    /// use slipnav::model::CostModel;
+    /// use slipnav::model::{CostModel, SlipPrediction};
     /// use slipnav::plan::{EdgeCosts, IncrementalPlanner, PlannerConfig, TransientWindow};
     /// use slipnav::terrain::Dem;
     ///
     /// let n = 60;
     /// let dem = Dem::new(n, n, 0.1, (0..n * n).map(|i| 0.004 * (i % n) as f32).collect())?;
-    /// let t = Profile::builtin()?.traversability;
     /// let model = CostModel::Proposed;
+    /// // The default cost does not read the curve: the window changes nothing.
+    /// let default = Profile::builtin()?.traversability;
+    /// let mut planner = IncrementalPlanner::new(&dem, default.clone(), model, PlannerConfig::DEFAULT, (10, 10), (50, 50), None)?;
+    /// let window = TransientWindow { centre_m: [1.0, 1.0], radius_m: default.cost().transient_radius_m, curve: 0 };
+    /// assert_eq!(planner.set_window(&dem, Some(window))?.changed_cells, 0);
+    /// // The paper's cost reads the selected curve inside the window.
+    /// let mut t = default;
+    /// let mut cost = t.cost().clone();
+    /// cost.slip_prediction = SlipPrediction::Curves;
+    /// t.set_cost(cost)?;
     /// let mut planner = IncrementalPlanner::new(&dem, t.clone(), model, PlannerConfig::DEFAULT, (10, 10), (50, 50), None)?;
     /// planner.replan()?;
     /// // The estimator selects curve 0 around the rover at (1, 1) m.
@@ -219,7 +232,13 @@ impl IncrementalPlanner {
         mut effect: ChangeEffect,
     ) -> Result<ChangeEffect, HeapFull> {
         let window = self.window;
-        let changed = old_window != window;
+        // A cost that does not read the window's curve changes no edge
+        // when the window moves or switches: nothing to re-code.
+        let reads_curve = {
+            let evaluator = &self.store.evaluator;
+            evaluator.traversability().cost_reads_curve(evaluator.model())
+        };
+        let changed = old_window != window && reads_curve;
         let window_area = match (
             old_window.filter(|_| changed).map(|w| self.window_rect(&w)),
             window.filter(|_| changed).map(|w| self.window_rect(&w)),

@@ -149,31 +149,18 @@ impl EdgeEvaluator {
             return EdgeRecord::NONE;
         };
         // The sand's prediction depends on both poses and the length: the
-        // record carries the slip term, computed from the exact poses.
+        // record carries the slip term, read at both ends' pitch codes.
         if self.table.records_carry_slip() {
-            let from = Some(pose_from.pitch_rad);
             let length = step_length_m(dir, dem.resolution_m());
-            return self.table.encode_term(
-                pose_to,
-                self.traversability.sand_term(from, pose_to.pitch_rad, length),
-            );
+            return self
+                .table
+                .sand_record(&self.traversability, pose_from.pitch_rad, pose_to, length);
         }
         // The source pose only chooses the curves of the mean in mode
         // `signed`; the comparison is made on the exact poses.
         let climbing = !self.table.needs_climb_bit()
             || climb_not_decreasing(Some(pose_from.pitch_rad), pose_to.pitch_rad);
         self.table.encode(pose_to, climbing)
-    }
-
-    /// Whether records can be taken from pose estimates. Not when they carry
-    /// the sand's predicted slip ([`CostTable::records_carry_slip`]): that
-    /// slip is a function of both exact poses and the length through the
-    /// sand model, which no error bound is carried through, so its records
-    /// take the reference poses (the estimates are then exact: this is the
-    /// one place that decides it).
-    #[inline]
-    fn estimates_carry(&self) -> bool {
-        !self.table.records_carry_slip()
     }
 
     /// The pose of [`pose_for`](Self::pose_for) as an estimate with its
@@ -193,7 +180,6 @@ impl EdgeEvaluator {
         }
         if let Some(e) = dem
             .grid_view()
-            .filter(|_| self.estimates_carry())
             .and_then(|view| self.stencil.estimate(&view, row, col, dir % DIRECTIONS))
         {
             return Some(e);
@@ -212,7 +198,7 @@ impl EdgeEvaluator {
         out: &mut [Option<PoseEstimate>],
     ) {
         let dir = dir % DIRECTIONS;
-        match dem.grid_view().filter(|_| self.estimates_carry()) {
+        match dem.grid_view() {
             Some(view) => self.stencil.estimate_run(&view, row, col0, dir, out),
             None => out.fill(None),
         }
@@ -252,10 +238,6 @@ impl EdgeEvaluator {
         let Some(to) = Self::edge_ends(dem, row, col, dir) else {
             return EdgeRecord::NONE;
         };
-        if !self.estimates_carry() {
-            // The estimates are the reference poses (`estimates_carry`).
-            return self.record_with(dem, (row, col), dir, |r, c, d| estimate(r, c, d).map(|e| e.pose));
-        }
         let Some(e_to) = estimate(to.0, to.1, dir) else {
             return EdgeRecord::NONE;
         };
@@ -286,6 +268,21 @@ impl EdgeEvaluator {
             (false, _) => return EdgeRecord::NONE,
             (true, true) => {}
             (true, false) => return exact(),
+        }
+        // The sand's record: decided where both ends' pitch codes are.
+        if self.table.records_carry_slip() {
+            let length = step_length_m(dir, dem.resolution_m());
+            let from = (e_from.pose.pitch_rad, f64::from(e_from.pitch_err_rad));
+            return self
+                .table
+                .sand_record_within(
+                    &self.traversability,
+                    from,
+                    e_to.pose,
+                    (pitch_err, roll_err),
+                    length,
+                )
+                .unwrap_or_else(exact);
         }
         // The signed-mode bit: `climb_not_decreasing` falls as the
         // destination's pitch rises and rises with the source's.

@@ -2,7 +2,8 @@
 //!
 //! - the grid (`grid.rs`: cells, directions, neighbours);
 //! - edge costs (MODEL.md section 4): the one edge function (`edges.rs`),
-//!   its record (`record.rs`) and slip tables (`table.rs`), the f32
+//!   its record (`record.rs`) and slip tables (`table.rs`, with the sand's
+//!   records in `table/sand_records.rs`), the f32
 //!   rounding (`rounding.rs`), the transient window (`window.rs`), the
 //!   shared pose rows (`pose_rows.rs`) and the per-grid cost array
 //!   (`edge_costs.rs`);
@@ -42,6 +43,7 @@ mod record;
 mod replan;
 mod replan_report;
 mod rounding;
+
 mod settle;
 mod table;
 mod tolerance;
@@ -63,6 +65,7 @@ pub use patch::{ChangeEffect, ElevationPatch};
 pub use planner_errors::{PlannerError, ReplanError, TuningError};
 pub use record::EdgeRecord;
 pub use replan_report::{ReplanReport, ReplanStatus};
-pub use table::{CostTable, SLIP_TERM_BOUND, SLOPE_LIMIT_PER_RAD, slip_term_bound};
+
+pub use table::{CostTable, SAND_TERM_BOUND, SLIP_TERM_BOUND, SLOPE_LIMIT_PER_RAD, slip_term_bound};
 pub use tolerance::{cost_tolerance, costs_disagree};
 pub use window::TransientWindow;

@@ -19,11 +19,10 @@
 //!   table holds its raw ratio and is clamped after the interpolation, so
 //!   the clamp's kink costs no interpolation error.
 //! - **The sand's prediction** ([`SlipPrediction::Sand`]) depends on the
-//!   pitch at both ends of an edge and on its length, so no table of one
-//!   pitch holds it: its record carries the slip-and-rate term itself,
-//!   computed from the exact f64 poses, as a 16-bit logarithmic code in
-//!   place of the pitch (`w_d + term` within 8.3e-5 relatively for `w_d` =
-//!   0.02). Its edges need no table.
+//!   pitch at both ends of an edge and on its length: its record carries
+//!   the slip-and-rate term, read at both ends' pitch codes from the sand's
+//!   table (`sand_records.rs`), as a 16-bit logarithmic code in place of the
+//!   pitch (`w_d + term` within 8.3e-5 relatively for `w_d` = 0.02).
 //! - **The turn term** `w_t (pi/4) |ds0/dtheta| |roll|` has its own set of
 //!   `(pi/4) |ds0/dtheta|` by pitch, times the record's `|roll|`.
 //! - **The objective** `g(s)` ([`SlipObjective`]) is applied to the slip
@@ -45,6 +44,7 @@ use crate::model::curve::CurveMode;
 use crate::model::pose::Pose;
 
 use super::record::{EdgeRecord, PITCH_CODE_MAX, ROLL_CODE_MAX};
+pub use sand_records::SAND_TERM_BOUND;
 
 /// Pitch codes per table node (a power of two).
 const CODES_PER_NODE_SHIFT: u32 = 4;
@@ -128,6 +128,10 @@ pub struct CostTable {
     mean_set: [u32; 2],
     /// f32 copies of the weights for the hot path.
     hot: HotWeights,
+    /// The single-curve sets in the curves' rate order
+    /// ([`CurveSet::by_rate`](crate::model::CurveSet::by_rate)): what the
+    /// sand's records read.
+    rate_order: Vec<u32>,
 }
 
 /// Weights in f32, what [`CostTable::cost_in`] multiplies with.
@@ -172,6 +176,7 @@ impl CostTable {
             clamps: Vec::new(),
             mean_set: [1, 0],
             hot: HotWeights::default(),
+            rate_order: Vec::new(),
         };
         table.refill(traversability, model, resolution_m);
         table
@@ -235,6 +240,14 @@ impl CostTable {
         };
         self.fill_curve_sets(traversability);
         self.fill_mean_sets(traversability, c.risk_std);
+        self.rate_order.clear();
+        self.rate_order.extend(
+            traversability
+                .curves()
+                .by_rate()
+                .iter()
+                .map(|&k| (MEAN_SETS + k) as u32),
+        );
     }
 
     /// Pitch of node `j`, radians.
@@ -290,22 +303,30 @@ impl CostTable {
 
     /// Bytes the tables hold.
     pub fn reserved_bytes(&self) -> usize {
-        self.nodes.capacity() * size_of::<f32>() + self.clamps.capacity() * size_of::<[f32; 2]>()
+        self.nodes.capacity() * size_of::<f32>()
+            + self.clamps.capacity() * size_of::<[f32; 2]>()
+            + self.rate_order.capacity() * size_of::<u32>()
     }
 
     /// Bytes [`new`](Self::new) reserves for a set of `curve_count` curves.
     pub fn bytes_for(curve_count: usize) -> usize {
         (MEAN_SETS + curve_count) * (TABLE_NODES * size_of::<f32>() + size_of::<[f32; 2]>())
+            + curve_count * size_of::<u32>()
     }
 
     /// The record of an existing edge: `pose_to` within the limits (the
     /// caller checks them exactly), `climbing` from the exact poses.
     #[inline]
     pub fn encode(&self, pose_to: Pose, climbing: bool) -> EdgeRecord {
+        self.with_roll(self.pitch_code(pose_to.pitch_rad), pose_to, climbing)
+    }
+
+    /// The 16-bit code of a pitch (clamped to `[-max_pitch, max_pitch]`).
+    #[inline]
+    fn pitch_code(&self, pitch_rad: f64) -> u32 {
         // Both quotients are >= 0 within the limits: `+ 0.5` then truncation rounds.
-        let pitch = ((pose_to.pitch_rad + self.max_pitch_rad) / self.pitch_step_rad + 0.5)
-            .clamp(0.0, f64::from(PITCH_CODE_MAX)) as u32;
-        self.with_roll(pitch, pose_to, climbing)
+        ((pitch_rad + self.max_pitch_rad) / self.pitch_step_rad + 0.5).clamp(0.0, f64::from(PITCH_CODE_MAX))
+            as u32
     }
 
     /// The record of every pose within `pitch_err` of `pose.pitch_rad` and
@@ -341,47 +362,15 @@ impl CostTable {
         (low == high).then_some(low)
     }
 
-    /// The record of an existing edge whose slip-and-rate term `term`
-    /// (per metre, >= 0: [`Traversability::sand_term`]) is carried in place
-    /// of the pitch ([`SlipPrediction::Sand`]), as a 16-bit logarithmic
-    /// code of `w_d + term` from `w_d` to `w_d + TERM_MAX`: relative steps
-    /// of [`term_code_step`](Self::term_code_step) of the per-metre cost.
-    #[inline]
-    pub fn encode_term(&self, pose_to: Pose, term: f64) -> EdgeRecord {
-        let term = if term.is_finite() {
-            term.clamp(0.0, TERM_MAX)
-        } else {
-            TERM_MAX
-        };
-        let u = (term / self.w_distance).ln_1p() / self.term_log_span();
-        let code = (u * f64::from(SLIP_CODE_MAX) + 0.5) as u32;
-        self.with_roll(code.min(SLIP_CODE_MAX), pose_to, true)
-    }
-
-    /// `ln(1 + TERM_MAX / w_d)`: the span of the logarithmic term code.
-    #[inline]
-    fn term_log_span(&self) -> f64 {
-        (TERM_MAX / self.w_distance).ln_1p()
-    }
-
-    /// The relative step of the term code: a carried term is within half of
-    /// it of `w_d + term`, relatively.
-    pub fn term_code_step(&self) -> f64 {
-        self.term_log_span() / f64::from(SLIP_CODE_MAX)
-    }
-
-    /// The slip-and-rate term a [`SlipPrediction::Sand`] record carries.
-    #[inline]
-    fn carried_term(&self, record: EdgeRecord) -> f32 {
-        let u = record.pitch_code() as f32 * (1.0 / SLIP_CODE_MAX as f32);
-        self.hot.w_distance * (u * self.hot.term_log_span).exp_m1()
-    }
-
     #[inline]
     fn with_roll(&self, low: u32, pose_to: Pose, climbing: bool) -> EdgeRecord {
-        let roll =
-            (pose_to.roll_rad.abs() / self.roll_step_rad + 0.5).clamp(0.0, f64::from(ROLL_CODE_MAX)) as u32;
-        EdgeRecord::pack(low, roll, climbing)
+        EdgeRecord::pack(low, self.roll_code(pose_to.roll_rad.abs()), climbing)
+    }
+
+    /// The 15-bit code of `|roll|`.
+    #[inline]
+    fn roll_code(&self, roll_abs_rad: f64) -> u32 {
+        (roll_abs_rad / self.roll_step_rad + 0.5).clamp(0.0, f64::from(ROLL_CODE_MAX)) as u32
     }
 
     /// Whether records carry the predicted slip instead of the pitch.
@@ -512,5 +501,6 @@ impl CostTable {
     }
 }
 
+mod sand_records;
 #[cfg(test)]
 mod tests;

@@ -11,7 +11,7 @@ use crate::model::curve::{CurveMode, CurveSet, SlipStats};
 use crate::model::pose::{Heights, Pose, pose_facing};
 use crate::model::rover::RoverParams;
 use crate::model::sand::{
-    imposed_rate_per_s, quasi_static_slip, quasi_static_spread, steady_slip, turn_exposure,
+    imposed_rate_per_s, quasi_static_spread, quasi_static_with, slip_by_rate, steady_slip, turn_exposure,
 };
 
 /// `Ok` if `curves` has what `mode` needs (a curve of each sign of slip
@@ -185,27 +185,57 @@ impl Traversability {
     /// `pitch_to_rad` (risk has no effect on it).
     pub fn sand_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
         let (curves, rover) = (&self.curves, &self.rover);
-        let steady_to = steady_slip(curves, rover, pitch_to_rad);
-        let rate = match pitch_from_rad {
+        let s0_from = pitch_from_rad.map(|from| steady_slip(curves, rover, from));
+        self.sand_slip_with(s0_from, length_m, |p| {
+            slip_by_rate(curves, rover, p, pitch_to_rad)
+        })
+        .0
+    }
+
+    /// [`sand_slip`](Self::sand_slip) from the steady slip at the source
+    /// (`None`: no change) and the curves' slips at the destination read
+    /// through `slip_at(position)` ([`quasi_static_with`]); with the
+    /// destination's steady slip `s0(theta_j)`. A planner's table of the
+    /// curves' slips by pitch code computes the same through its own reader.
+    #[inline]
+    pub fn sand_slip_with(
+        &self,
+        s0_from: Option<f64>,
+        length_m: f64,
+        slip_at: impl Fn(usize) -> f64,
+    ) -> (f64, f64) {
+        let curves = &self.curves;
+        let steady_to = quasi_static_with(curves, 0.0, &slip_at);
+        let rate = match s0_from {
             Some(from) => {
-                let speed = rover.rim_speed_m_s() * (1.0 - steady_to);
-                imposed_rate_per_s(steady_slip(curves, rover, from), steady_to, length_m, speed)
+                let speed = self.rover.rim_speed_m_s() * (1.0 - steady_to);
+                imposed_rate_per_s(from, steady_to, length_m, speed)
             }
             None => 0.0,
         };
-        quasi_static_slip(curves, rover, pitch_to_rad, rate)
+        (quasi_static_with(curves, rate, slip_at), steady_to)
     }
 
     /// The slip-and-rate term per metre of a [`SlipPrediction::Sand`]
     /// edge, what its record carries: `W_s g(s*) / N_s + w_r |s0(theta_j) -
     /// s0(theta_i)| / l` ([`edge_cost`]'s terms that need both poses).
     pub fn sand_term(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
+        let (curves, rover) = (&self.curves, &self.rover);
+        let s0_from = pitch_from_rad.map(|from| steady_slip(curves, rover, from));
+        self.sand_term_with(s0_from, length_m, |p| {
+            slip_by_rate(curves, rover, p, pitch_to_rad)
+        })
+    }
+
+    /// [`sand_term`](Self::sand_term) from the steady slip at the source and
+    /// the destination's curve slips read through `slip_at`, as
+    /// [`sand_slip_with`](Self::sand_slip_with).
+    #[inline]
+    pub fn sand_term_with(&self, s0_from: Option<f64>, length_m: f64, slip_at: impl Fn(usize) -> f64) -> f64 {
         let c = &self.cost;
-        let slip = self.sand_slip(pitch_from_rad, pitch_to_rad, length_m);
-        let change = match pitch_from_rad {
-            Some(from) if c.rate_weight > 0.0 => (steady_slip(&self.curves, &self.rover, pitch_to_rad)
-                - steady_slip(&self.curves, &self.rover, from))
-            .abs(),
+        let (slip, steady_to) = self.sand_slip_with(s0_from, length_m, slip_at);
+        let change = match s0_from {
+            Some(from) if c.rate_weight > 0.0 => (steady_to - from).abs(),
             _ => 0.0,
         };
         c.w_slip * c.slip_objective.term(slip) / c.n_slip + c.rate_weight * change / length_m
@@ -229,6 +259,31 @@ impl Traversability {
     #[inline]
     pub fn uses_selected_curve(&self) -> bool {
         self.cost.slip_prediction != SlipPrediction::Sand
+    }
+
+    /// Whether a cost of `model` reads the transient window's selected
+    /// curve at all: only the proposed cost, and only when the curve
+    /// replaces the mean ([`uses_selected_curve`](Self::uses_selected_curve)).
+    /// A curve change under any other cost changes no edge, so the
+    /// planner neither re-prices nor replans for it.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::{CostModel, SlipPrediction};
+    ///
+    /// let mut t = Profile::builtin()?.traversability;
+    /// // The default predicts the sand's slip: the edge carries its own rate.
+    /// assert!(!t.cost_reads_curve(CostModel::Proposed));
+    /// assert!(!t.cost_reads_curve(CostModel::Classical));
+    /// let mut cost = t.cost().clone();
+    /// cost.slip_prediction = SlipPrediction::Curves;
+    /// t.set_cost(cost)?;
+    /// assert!(t.cost_reads_curve(CostModel::Proposed));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[inline]
+    pub fn cost_reads_curve(&self, model: CostModel) -> bool {
+        model == CostModel::Proposed && self.uses_selected_curve()
     }
 
     /// The slip `s_j` an edge of `length_m` uses (before the objective's `g`).

@@ -107,13 +107,14 @@ fn a_too_small_budget_is_refused_at_start_with_the_needed_size() {
                 + 20 * 512
                 + 96 * 512
                 + 15 * (4097 * 4 + 8)
+                + 10 * 4
                 + WORKER_512,
             limit: 8 * MIB
         })
     );
     let text = e.to_string();
     assert!(
-        text.contains("16351412 bytes") && text.contains("8388608 bytes"),
+        text.contains("16351452 bytes") && text.contains("8388608 bytes"),
         "{text}"
     );
 }
@@ -124,11 +125,12 @@ fn the_first_replan_matches_astar_and_reserves_the_layout() {
     let mut p = planner(&dem, PlannerConfig::DEFAULT);
     assert_eq!(p.reserved_bytes(), p.layout().total_bytes());
     // 1600 cells: three rows of 40 pose estimates of 32 B; 50 words
-    // of source codes, 25 of marks; the tables of 10 curves and 5 mean sets; the worker.
+    // of source codes, 25 of marks; the tables of 10 curves and 5 mean sets
+    // and the curves' rate order; the worker.
     assert!(p.has_worker());
     assert_eq!(
         p.reserved_bytes(),
-        60 * 1600 + 50 * 8 + 25 * 8 + 20 * 40 + 96 * 40 + 15 * (4097 * 4 + 8) + worker_bytes(40)
+        60 * 1600 + 50 * 8 + 25 * 8 + 20 * 40 + 96 * 40 + 15 * (4097 * 4 + 8) + 10 * 4 + worker_bytes(40)
     );
     // One thread: no worker, none of its bytes.
     let single = planner(

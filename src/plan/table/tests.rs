@@ -2,6 +2,7 @@ use super::*;
 use crate::config::Profile;
 use crate::model::cost::climb_not_decreasing;
 use crate::model::{Curve, CurveModel, CurveSet, OutputUnit, SlipSource};
+use crate::plan::SAND_TERM_BOUND;
 use crate::plan::rounding::round_up_f32;
 
 /// Every pitch code (in steps) against the exact model, each mean set and
@@ -132,7 +133,7 @@ fn worst_cost_error(t: &Traversability) -> f64 {
                 for dir in [0, 1] {
                     let l = if dir == 0 { 0.1 } else { 0.1 * 2f64.sqrt() };
                     let record = if table.records_carry_slip() {
-                        table.encode_term(pose, t.sand_term(from, pose.pitch_rad, l))
+                        table.sand_record(t, pose.pitch_rad + from_step, pose, l)
                     } else {
                         table.encode(pose, climb_not_decreasing(from, pose.pitch_rad))
                     };
@@ -157,7 +158,13 @@ fn the_sand_predictions_and_the_time_objective_price_as_their_exact_model() {
         SlipPrediction::Steady,
         SlipPrediction::Sand,
     ] {
-        for (objective, bound) in [(SlipObjective::Distance, 1e-4), (SlipObjective::Time, 5e-4)] {
+        for (objective, bound) in [(SlipObjective::Distance, 1e-4f64), (SlipObjective::Time, 5e-4)] {
+            // The sand's term is read at the pitch codes: its own bound.
+            let bound = if prediction == SlipPrediction::Sand {
+                bound.max(SAND_TERM_BOUND + CostTable::new(&base, CostModel::Proposed, 0.1).term_code_step())
+            } else {
+                bound
+            };
             let mut t = base.clone();
             let turn_weight = if prediction == SlipPrediction::Sand {
                 0.0
@@ -295,4 +302,97 @@ fn a_new_kappa_changes_only_the_mean_sets() {
     assert_eq!(other, table);
     assert!(table.slip(record, None).unwrap() > mean0);
     assert_eq!(table.slip(record, Some(2)).unwrap(), curve0);
+}
+
+/// The sand profiles the sand table is checked on: the default, and the
+/// paper's rover and weights with the sand's prediction per metre, with
+/// and without the rate term.
+fn sand_profiles() -> Vec<Traversability> {
+    let default = Profile::builtin().unwrap().traversability;
+    let paper = Profile::builtin_paper_cost().unwrap().traversability;
+    let mut out = vec![default];
+    for (objective, rate_weight) in [(SlipObjective::Distance, 0.0), (SlipObjective::Time, 0.5)] {
+        let mut t = paper.clone();
+        t.set_cost(crate::model::CostParams {
+            slip_prediction: SlipPrediction::Sand,
+            slip_objective: objective,
+            rate_weight,
+            ..*paper.cost()
+        })
+        .unwrap();
+        out.push(t);
+    }
+    out
+}
+
+#[test]
+fn sand_terms_from_the_pitch_codes_are_within_the_stated_bound_of_the_exact_term() {
+    let mut rng = crate::rng::SplitMix64::new(21);
+    for t in sand_profiles() {
+        let table = CostTable::new(&t, CostModel::Proposed, 0.1);
+        assert!(table.records_carry_slip());
+        let (max, w_d) = (t.cost().max_pitch_rad, t.cost().w_distance);
+        let (mut worst, mut worst_record): (f64, f64) = (0.0, 0.0);
+        // Sources beyond the limits too (only the destination is bound),
+        // and small changes, where the imposed rate is near the curves'.
+        for i in 0..200_000 {
+            let to = max * (2.0 * rng.next_f64() - 1.0);
+            let from = if i % 2 == 0 {
+                1.3 * max * (2.0 * rng.next_f64() - 1.0)
+            } else {
+                (to + 0.02 * (2.0 * rng.next_f64() - 1.0)).clamp(-1.3 * max, 1.3 * max)
+            };
+            let l = if i % 3 == 0 { 0.1 * 2f64.sqrt() } else { 0.1 };
+            let exact = t.sand_term(Some(from), to, l);
+            let got = table.term_by_code(&t, table.source_steady(&t, from), table.pitch_code(to), l);
+            worst = worst.max((got - exact).abs() / (w_d + exact));
+            let pose = Pose {
+                roll_rad: 0.0,
+                pitch_rad: to,
+            };
+            let carried = f64::from(table.carried_term(table.sand_record(&t, from, pose, l)));
+            worst_record = worst_record.max((carried - exact).abs() / (w_d + exact));
+        }
+        assert!(worst > 0.0 && worst <= SAND_TERM_BOUND, "{worst:e}");
+        let bound = SAND_TERM_BOUND + table.term_code_step() / 2.0 + 1e-6;
+        assert!(worst_record <= bound, "{worst_record:e} > {bound:e}");
+    }
+}
+
+#[test]
+fn a_sand_record_decided_by_error_boxes_is_the_record_of_every_pose_inside_them() {
+    let mut rng = crate::rng::SplitMix64::new(8);
+    let t = Profile::builtin().unwrap().traversability;
+    let table = CostTable::new(&t, CostModel::Proposed, 0.1);
+    let max = t.cost().max_pitch_rad;
+    let (mut decided, mut undecided) = (0, 0);
+    for _ in 0..20_000 {
+        let pose = Pose {
+            pitch_rad: 0.99 * max * (2.0 * rng.next_f64() - 1.0),
+            roll_rad: 0.1 * rng.next_f64(),
+        };
+        let from = 1.1 * max * (2.0 * rng.next_f64() - 1.0);
+        // Boxes of up to a code step, so that both outcomes happen.
+        let step = table.pitch_step_rad;
+        let errs = (
+            0.2 * step * rng.next_f64(),
+            0.2 * table.roll_step_rad * rng.next_f64(),
+        );
+        let from_err = 0.2 * step * rng.next_f64();
+        let Some(record) = table.sand_record_within(&t, (from, from_err), pose, errs, 0.1) else {
+            undecided += 1;
+            continue;
+        };
+        decided += 1;
+        for _ in 0..4 {
+            let u = |r: &mut crate::rng::SplitMix64| 2.0 * r.next_f64() - 1.0;
+            let inside = Pose {
+                pitch_rad: pose.pitch_rad + errs.0 * u(&mut rng),
+                roll_rad: (pose.roll_rad.abs() + errs.1 * u(&mut rng)).max(0.0),
+            };
+            let from_inside = from + from_err * u(&mut rng);
+            assert_eq!(record, table.sand_record(&t, from_inside, inside, 0.1));
+        }
+    }
+    assert!(decided > 1_000 && undecided > 1_000, "{decided} {undecided}");
 }

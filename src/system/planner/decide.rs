@@ -5,6 +5,7 @@
 use super::PlannerCore;
 use super::input::PlanOutput;
 use crate::plan::{ReplanStatus, TransientWindow};
+use crate::terrain::Dem;
 use slipnav_interfaces::{
     NO_PATH_GOAL_OFF_MAP, NO_PATH_GOAL_UNTRAVERSABLE, NO_PATH_NONE, NO_PATH_START_OFF_MAP,
     NO_PATH_START_UNTRAVERSABLE, NO_PATH_UNREACHABLE, PLAN_BUDGET_EXHAUSTED, PLAN_DEGRADED, PLAN_HOLD,
@@ -25,7 +26,16 @@ impl PlannerCore {
         let curve = self.estimate_curve.filter(|_| fresh && !distrusted);
         if curve != self.curve {
             self.curve = curve;
-            self.dirty = true;
+            if self.traversability.cost_reads_curve(self.cost_model) {
+                self.dirty = true;
+            } else {
+                // A curve the cost does not read (the sand's prediction, the
+                // classical cost) cannot change the plan: no replan, only the
+                // window remembered and the last plan republished with the
+                // new `selected_curve`.
+                self.remember_window();
+                self.republish_wanted = true;
+            }
         }
         let mut flags = 0;
         if stale {
@@ -90,6 +100,23 @@ impl PlannerCore {
         }
     }
 
+    /// The window of the selected curve around the planner's start, set
+    /// on the planner without a replan (for a cost that does not read it).
+    fn remember_window(&mut self) {
+        let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_mut()) else {
+            return;
+        };
+        let window = window_at(
+            self.curve,
+            dem,
+            planner.start().pair(),
+            self.traversability.cost().transient_radius_m,
+        );
+        if planner.window() != window.as_ref() {
+            let _ = planner.set_window(dem, window);
+        }
+    }
+
     /// Applies the start, window and goal and replans.
     pub(super) fn replan(&mut self) -> Option<PlanOutput> {
         let (Some(dem), Some(planner)) = (self.dem.as_mut(), self.planner.as_mut()) else {
@@ -112,11 +139,12 @@ impl PlannerCore {
         if planner.goal().pair() != goal {
             let _ = planner.set_goal(goal);
         }
-        let window = self.curve.map(|curve| TransientWindow {
-            centre_m: dem.cell_centre_m(start.0, start.1),
-            radius_m: self.traversability.cost().transient_radius_m,
-            curve,
-        });
+        let window = window_at(
+            self.curve,
+            dem,
+            start,
+            self.traversability.cost().transient_radius_m,
+        );
         if planner.window() != window.as_ref() {
             let _ = planner.set_window(dem, window);
         }
@@ -164,4 +192,18 @@ impl PlannerCore {
         }
         Some(self.output(status, expansions, cost))
     }
+}
+
+/// The transient window of `curve` centred on the cell `start`.
+fn window_at(
+    curve: Option<usize>,
+    dem: &Dem,
+    start: (usize, usize),
+    radius_m: f64,
+) -> Option<TransientWindow> {
+    curve.map(|curve| TransientWindow {
+        centre_m: dem.cell_centre_m(start.0, start.1),
+        radius_m,
+        curve,
+    })
 }

@@ -56,3 +56,32 @@ fn invalid_estimates_are_refused_and_three_in_a_row_degrade_the_plan() {
         REJECT_SEQ_REGRESSION,
     );
 }
+
+#[test]
+fn a_curve_the_cost_does_not_read_is_republished_without_a_replan_and_one_it_reads_replans() {
+    // The default cost predicts the sand's slip: the curve enters no edge.
+    let mut core = with_map();
+    let replans = core.replans;
+    core.step(&est_input(estimate(1, T0, 2, ESTIMATE_CONFIDENT), T0))
+        .unwrap();
+    let plan = decide(&mut core, T0 + MS).expect("republished with the new curve");
+    assert_eq!(plan.header.selected_curve, 2);
+    assert_eq!(
+        core.replans, replans,
+        "no replan for a curve the cost does not read"
+    );
+    assert!(!core.dirty);
+    // The same estimate again is news to nobody: nothing is published.
+    core.step(&est_input(estimate(2, T0 + MS, 2, ESTIMATE_CONFIDENT), T0 + MS))
+        .unwrap();
+    assert!(decide(&mut core, T0 + 2 * MS).is_none());
+    assert_eq!(core.replans, replans);
+    // The paper's cost reads the selected curve: its change is a replan.
+    let mut paper = with_map_of(Profile::builtin_paper_cost().unwrap());
+    let replans = paper.replans;
+    paper
+        .step(&est_input(estimate(1, T0, 2, ESTIMATE_CONFIDENT), T0))
+        .unwrap();
+    assert_eq!(decide(&mut paper, T0 + MS).unwrap().header.selected_curve, 2);
+    assert_eq!(paper.replans, replans + 1);
+}

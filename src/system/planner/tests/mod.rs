@@ -23,7 +23,10 @@ const MS: u64 = 1_000_000;
 const T0: u64 = 10_000 * MS;
 
 fn core_with(rules: FaultRules) -> PlannerCore {
-    let profile = Profile::builtin().unwrap();
+    core_of(Profile::builtin().unwrap(), rules)
+}
+
+fn core_of(profile: Profile, rules: FaultRules) -> PlannerCore {
     PlannerCore::new(&PlannerOptions {
         traversability: profile.traversability,
         cost_model: CostModel::Proposed,
@@ -76,7 +79,12 @@ fn decide(core: &mut PlannerCore, now_ns: u64) -> Option<PlanOutput> {
 
 /// A core with a flat map and a first plan at `T0`.
 fn with_map() -> PlannerCore {
-    let mut core = core_with(FaultRules::DEFAULT);
+    with_map_of(Profile::builtin().unwrap())
+}
+
+/// [`with_map`] for a core of `profile`.
+fn with_map_of(profile: Profile) -> PlannerCore {
+    let mut core = core_of(profile, FaultRules::DEFAULT);
     let flat = vec![0.0f32; ROWS * COLS];
     let h = header(MAP_KIND_FULL, 1, T0, (0, 0, ROWS as u32, COLS as u32), &flat);
     core.step(&map(&h, &flat, T0)).unwrap();

@@ -1,0 +1,184 @@
+//! The records of the sand's prediction ([`SlipPrediction::Sand`], the
+//! default cost, issue 21): the slip-and-rate term computed from the
+//! curves' slips read at the two ends' 16-bit pitch codes, so that an edge
+//! is priced by table lookups instead of six sigmoids at the exact poses.
+//!
+//! The term is a function of the steady slips `s0` at both ends and of the
+//! bracketing curves' slips at the destination (MODEL.md section 8). Each
+//! is read from the single-curve sets of the table (linear between nodes
+//! 16 codes apart, clamped after the interpolation) at the end's pitch
+//! code, not at the exact pitch. The record is then a function of the two
+//! pitch codes and the length alone, and a pose estimate decides it
+//! exactly wherever its error bound decides both codes, as
+//! [`CostTable::encode_within`] does for the paper's records. A source
+//! pose beyond `max_pitch` (only the destination is bound by the limits)
+//! has no code: its steady slip is then computed exactly.
+
+use super::{CostTable, SLIP_CODE_MAX, TERM_MAX};
+use crate::model::cost::Traversability;
+use crate::model::pose::Pose;
+use crate::model::sand::quasi_static_with;
+use crate::plan::EdgeRecord;
+
+/// Bound on `|term from the codes - exact term|` per metre, relative to the
+/// edge's per-metre cost `w_d + term`. The pitch code and the table's
+/// interpolation move each curve's slip by up to the table's bound (2.5e-5,
+/// [`SLIP_TERM_BOUND`](super::SLIP_TERM_BOUND)), so `s0` at both ends, so
+/// the imposed rate; the slip follows the rate by the slope between the
+/// bracketing curves (steepest between the curves of +-0.01 /s), and the
+/// time objective multiplies by `g'(s) = 1 / (1 - s)^2`. The tests of
+/// `table.rs` measure it over 200,000 random edges for the default profile
+/// and for the paper's rover per second with a rate term. The rounding of
+/// the record's logarithmic term code (half of
+/// [`CostTable::term_code_step`], 4.2e-5 for `w_d` = 0.2) comes on top.
+pub const SAND_TERM_BOUND: f64 = 5e-4;
+
+impl CostTable {
+    /// The slip of the curve at `position` of the rate order at `code`'s pitch.
+    #[inline]
+    fn slip_by_code(&self, code: u32, position: usize) -> f64 {
+        // A position beyond the set cannot be asked for (`quasi_static_with`
+        // reads the set's own positions); the conservative value stands in.
+        self.rate_order
+            .get(position)
+            .map_or(1.0, |&set| f64::from(self.interpolate(set as usize, code)))
+    }
+
+    /// The steady slip `s0` at `code`'s pitch.
+    #[inline]
+    fn steady_by_code(&self, t: &Traversability, code: u32) -> f64 {
+        quasi_static_with(t.curves(), 0.0, |p| self.slip_by_code(code, p))
+    }
+
+    /// The sand's slip-and-rate term per metre of an edge of `length_m` into
+    /// `code_to`'s pitch from a source whose steady slip is `s0_from`.
+    #[inline]
+    pub(super) fn term_by_code(&self, t: &Traversability, s0_from: f64, code_to: u32, length_m: f64) -> f64 {
+        t.sand_term_with(Some(s0_from), length_m, |p| self.slip_by_code(code_to, p))
+    }
+
+    /// The steady slip at a sand edge's source: at its pitch code where the
+    /// pitch has one, exact beyond `max_pitch`.
+    #[inline]
+    pub(super) fn source_steady(&self, t: &Traversability, pitch_from_rad: f64) -> f64 {
+        if pitch_from_rad.abs() <= self.max_pitch_rad {
+            self.steady_by_code(t, self.pitch_code(pitch_from_rad))
+        } else {
+            crate::model::sand::steady_slip(t.curves(), t.rover(), pitch_from_rad)
+        }
+    }
+
+    /// The record of an existing sand edge ([`records_carry_slip`](Self::records_carry_slip))
+    /// of `length_m` from the source pitch `pitch_from_rad` to `pose_to`
+    /// (within the limits): the slip-and-rate term read at the two pitch
+    /// codes, within [`SAND_TERM_BOUND`] of [`Traversability::sand_term`] at
+    /// the exact pitches.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::{CostModel, Pose};
+    /// use slipnav::plan::{CostTable, SAND_TERM_BOUND};
+    ///
+    /// let t = Profile::builtin()?.traversability;
+    /// let table = CostTable::new(&t, CostModel::Proposed, 0.1);
+    /// assert!(table.records_carry_slip());
+    /// let to = Pose { roll_rad: 0.02, pitch_rad: -0.08 };
+    /// let record = table.sand_record(&t, -0.06, to, 0.1);
+    /// // The cost per metre is w_d + the term + the roll term, within the bound.
+    /// let exact = t.sand_term(Some(-0.06), to.pitch_rad, 0.1);
+    /// let c = t.cost();
+    /// let roll = c.roll_scale * (1.0 - c.w_slip) * to.roll_rad / c.max_roll_rad;
+    /// let per_metre = c.w_distance + exact + roll;
+    /// let got = f64::from(table.cost(record, 0, None)) / 0.1;
+    /// assert!((got - per_metre).abs() <= (SAND_TERM_BOUND + table.term_code_step()) * per_metre);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[inline]
+    pub fn sand_record(
+        &self,
+        t: &Traversability,
+        pitch_from_rad: f64,
+        pose_to: Pose,
+        length_m: f64,
+    ) -> EdgeRecord {
+        let s0_from = self.source_steady(t, pitch_from_rad);
+        let term = self.term_by_code(t, s0_from, self.pitch_code(pose_to.pitch_rad), length_m);
+        self.encode_term(pose_to, term)
+    }
+
+    /// [`sand_record`](Self::sand_record) of every pair of poses within the
+    /// error bounds given (the destination's pitch and `|roll|`, the
+    /// source's pitch), if they all have the same one; `None` when a box
+    /// straddles a code boundary or leaves the codes' range.
+    #[inline]
+    pub fn sand_record_within(
+        &self,
+        t: &Traversability,
+        (pitch_from_rad, from_err): (f64, f64),
+        pose_to: Pose,
+        (pitch_err, roll_err): (f64, f64),
+        length_m: f64,
+    ) -> Option<EdgeRecord> {
+        let code_to = self.pitch_code_within(pose_to.pitch_rad, pitch_err)?;
+        let code_from = self.pitch_code_within(pitch_from_rad, from_err)?;
+        let roll = pose_to.roll_rad.abs();
+        let roll_low = self.roll_code((roll - roll_err).max(0.0));
+        if roll_low != self.roll_code(roll + roll_err) {
+            return None;
+        }
+        let s0_from = self.steady_by_code(t, code_from);
+        let term = self.term_by_code(t, s0_from, code_to, length_m);
+        Some(EdgeRecord::pack(self.term_code(term), roll_low, true))
+    }
+
+    /// The code of every pitch within `err` of `pitch_rad`, if they all lie
+    /// in `[-max_pitch, max_pitch]` and share one (`pitch_code` is monotone).
+    #[inline]
+    fn pitch_code_within(&self, pitch_rad: f64, err: f64) -> Option<u32> {
+        let (low, high) = (pitch_rad - err, pitch_rad + err);
+        let inside = low >= -self.max_pitch_rad && high <= self.max_pitch_rad;
+        let code = self.pitch_code(low);
+        (inside && code == self.pitch_code(high)).then_some(code)
+    }
+
+    /// The record of an existing edge whose slip-and-rate term `term`
+    /// (per metre, >= 0: [`Traversability::sand_term`]) is carried in place
+    /// of the pitch ([`SlipPrediction::Sand`]), as a 16-bit logarithmic
+    /// code of `w_d + term` from `w_d` to `w_d + TERM_MAX`: relative steps
+    /// of [`term_code_step`](Self::term_code_step) of the per-metre cost.
+    #[inline]
+    pub fn encode_term(&self, pose_to: Pose, term: f64) -> EdgeRecord {
+        self.with_roll(self.term_code(term), pose_to, true)
+    }
+
+    /// The logarithmic 16-bit code of a slip-and-rate term.
+    #[inline]
+    fn term_code(&self, term: f64) -> u32 {
+        let term = if term.is_finite() {
+            term.clamp(0.0, TERM_MAX)
+        } else {
+            TERM_MAX
+        };
+        let u = (term / self.w_distance).ln_1p() / self.term_log_span();
+        ((u * f64::from(SLIP_CODE_MAX) + 0.5) as u32).min(SLIP_CODE_MAX)
+    }
+
+    /// `ln(1 + TERM_MAX / w_d)`: the span of the logarithmic term code.
+    #[inline]
+    fn term_log_span(&self) -> f64 {
+        (TERM_MAX / self.w_distance).ln_1p()
+    }
+
+    /// The relative step of the term code: a carried term is within half of
+    /// it of `w_d + term`, relatively.
+    pub fn term_code_step(&self) -> f64 {
+        self.term_log_span() / f64::from(SLIP_CODE_MAX)
+    }
+
+    /// The slip-and-rate term a [`SlipPrediction::Sand`] record carries.
+    #[inline]
+    pub(super) fn carried_term(&self, record: EdgeRecord) -> f32 {
+        let u = record.pitch_code() as f32 * (1.0 / SLIP_CODE_MAX as f32);
+        self.hot.w_distance * (u * self.hot.term_log_span).exp_m1()
+    }
+}
