@@ -174,3 +174,46 @@ fn on_the_default_maps_the_proposed_cost_has_less_expected_slip_than_the_classic
         );
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(120))]
+
+    /// The search heuristic (`w_d` times the octile distance) never
+    /// overestimates: it is consistent across every edge of the map (so
+    /// admissible, with h = 0 at the goal) and below the optimal cost
+    /// Dijkstra finds, for the default cost, the paper's and the classical.
+    #[test]
+    fn the_heuristic_is_consistent_and_never_overestimates(
+        dem in dem_strategy(),
+        s in (0usize..1000, 0usize..1000),
+        g in (0usize..1000, 0usize..1000),
+        which in 0usize..3,
+    ) {
+        let (profile, model) = match which {
+            0 => (Profile::builtin().unwrap(), CostModel::Proposed),
+            1 => (Profile::builtin_paper_cost().unwrap(), CostModel::Proposed),
+            _ => (Profile::builtin().unwrap(), CostModel::Classical),
+        };
+        let costs = EdgeCosts::build(&dem, &profile.traversability, model, None);
+        let h = costs.heuristic();
+        let inner = |v: usize, n: usize| 3 + v % (n - 6);
+        let start = (inner(s.0, dem.rows()), inner(s.1, dem.cols()));
+        let goal = (inner(g.0, dem.rows()), inner(g.1, dem.cols()));
+        let to_goal = |cell: usize| {
+            let (r, c) = (cell / dem.cols(), cell % dem.cols());
+            h.across(r as f64 - goal.0 as f64, c as f64 - goal.1 as f64)
+        };
+        prop_assert_eq!(to_goal(dem.index(goal.0, goal.1)), 0.0);
+        for cell in 0..costs.cell_count() {
+            for dir in 0..DIRECTIONS {
+                let c = costs.cost(cell, dir);
+                if let (true, Some(next)) = (c.is_finite(), costs.neighbour_index(cell, dir)) {
+                    prop_assert!(to_goal(cell) <= f64::from(c) + to_goal(next), "cell {} dir {}", cell, dir);
+                }
+            }
+        }
+        if let Some(best) = dijkstra(&costs, dem.index(start.0, start.1), dem.index(goal.0, goal.1)) {
+            prop_assert!(to_goal(dem.index(start.0, start.1)) <= best);
+        }
+    }
+}

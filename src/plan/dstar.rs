@@ -11,7 +11,7 @@
 //! column differences (no division) and rounded down.
 
 use super::edge_store::EdgeStore;
-use super::grid::{DIRECTIONS, OFFSETS};
+use super::grid::{DIRECTIONS, OFFSETS, octile};
 use super::heap::{HeapFull, IndexedHeap, Key};
 use super::rounding::HEURISTIC_SCALE;
 
@@ -128,11 +128,11 @@ impl DStar {
         self.start_rc = self.cell_of(start);
     }
 
-    /// `w_d * euclid` for a row and column difference, rounded down to f32.
+    /// `w_d * octile` for a row and column difference
+    /// ([`Heuristic`](super::grid::Heuristic)), rounded down to f32.
     #[inline]
     fn h_of(&self, dr: usize, dc: usize) -> f32 {
-        let (dr, dc) = (dr as f64, dc as f64);
-        let h = self.h_per_cell * (dr * dr + dc * dc).sqrt();
+        let h = self.h_per_cell * octile(dr as f64, dc as f64);
         let down = h as f32;
         if f64::from(down) > h {
             down.next_down()

@@ -76,10 +76,27 @@ pub const OFFSETS: [(isize, isize); DIRECTIONS] = [
     (-1, 1),
 ];
 
-/// The search heuristic of MODEL.md section 4, `h = w_d * euclid(n, goal)`
-/// in metres, scaled by `HEURISTIC_SCALE` so that it stays below the f32
-/// rounding of the stored edge costs: admissible and consistent because
-/// every edge costs at least `w_d * l`.
+/// The search heuristic: `h = w_d * octile(n, goal)` in metres, the
+/// length of the shortest 8-connected path (`max + (sqrt 2 - 1) min` of the
+/// row and column differences) instead of MODEL.md section 4's straight
+/// line, which it never falls below (issue 21: up to 8 % stronger, the
+/// same optimum). Scaled by `HEURISTIC_SCALE` so that it stays below the
+/// f32 rounding of the stored edge costs: admissible and consistent
+/// because every edge costs at least `w_d * l` and every grid path between
+/// two cells is at least their octile distance long. The least per-metre
+/// cost over a map's edges is `w_d` itself on every map measured (downhill
+/// edges without slip or roll), so no larger factor is admissible there.
+///
+/// ```
+/// use slipnav::plan::Heuristic;
+///
+/// let h = Heuristic::new(0.2, 0.1);
+/// // Three cells east and four north: three diagonals and one straight move.
+/// let octile = 0.2 * 0.1 * (3.0 * 2f64.sqrt() + 1.0);
+/// assert!((h.across(4.0, 3.0) - octile).abs() < 1e-6 * octile);
+/// // Never below the straight line.
+/// assert!(h.across(4.0, 3.0) > 0.2 * 0.5 * (1.0 - 1e-6));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Heuristic {
     per_cell: f64,
@@ -96,8 +113,20 @@ impl Heuristic {
     /// `h` between cells `d_row` rows and `d_col` columns apart.
     #[inline]
     pub fn across(self, d_row: f64, d_col: f64) -> f64 {
-        self.per_cell * (d_row * d_row + d_col * d_col).sqrt()
+        self.per_cell * octile(d_row.abs(), d_col.abs())
     }
+}
+
+/// The length, in cells, of the shortest 8-connected path between cells
+/// `d_row` and `d_col` apart (both >= 0).
+#[inline]
+pub fn octile(d_row: f64, d_col: f64) -> f64 {
+    let (long, short) = if d_row >= d_col {
+        (d_row, d_col)
+    } else {
+        (d_col, d_row)
+    };
+    long + (SQRT_2 - 1.0) * short
 }
 
 /// `(sin, cos)` of each direction's heading, exact (no rounding of pi/4).

@@ -1,7 +1,8 @@
 //! [`EdgeRecord`], the 4 bytes an edge keeps (issue 8, `plan::table`): the
-//! destination pitch as a 16-bit code over `[-max_pitch, max_pitch]` (or a
-//! sand record's slip-and-rate term), `|roll|` as a 15-bit code over
-//! `[0, max_roll]`, and the signed-mode bit of MODEL.md section 3.
+//! destination pitch as a 16-bit code over `[-max_pitch, max_pitch]`,
+//! `|roll|` as a 15-bit code over `[0, max_roll]`, and the signed-mode bit
+//! of MODEL.md section 3; or, for the sand's prediction, the edge's whole
+//! cost per metre as an f32.
 
 /// Largest pitch code: codes `0..=65535` cover `[-max_pitch, max_pitch]`.
 pub const PITCH_CODE_MAX: u32 = 0xFFFF;
@@ -33,6 +34,19 @@ impl EdgeRecord {
     #[inline]
     pub(super) fn pack(low: u32, roll: u32, climbing: bool) -> Self {
         Self(low | roll << 16 | u32::from(climbing) << 31)
+    }
+
+    /// The record of a sand edge: its cost per metre (finite, > 0: never
+    /// the bits of [`NONE`](Self::NONE)).
+    #[inline]
+    pub(super) fn carrying_cost(per_metre: f32) -> Self {
+        Self(per_metre.to_bits())
+    }
+
+    /// The cost per metre a sand record carries.
+    #[inline]
+    pub(super) fn carried_cost(self) -> f32 {
+        f32::from_bits(self.0)
     }
 
     /// The record of raw bits (tests).

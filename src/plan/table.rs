@@ -19,10 +19,10 @@
 //!   table holds its raw ratio and is clamped after the interpolation, so
 //!   the clamp's kink costs no interpolation error.
 //! - **The sand's prediction** ([`SlipPrediction::Sand`]) depends on the
-//!   pitch at both ends of an edge and on its length: its record carries
-//!   the slip-and-rate term, read at both ends' pitch codes from the sand's
-//!   table (`sand_records.rs`), as a 16-bit logarithmic code in place of the
-//!   pitch (`w_d + term` within 8.3e-5 relatively for `w_d` = 0.02).
+//!   pitch at both ends of an edge and on its length, not on the window:
+//!   its record carries the edge's whole cost per metre as an f32, its
+//!   slip-and-rate term read at both ends' pitch codes
+//!   (`table/sand_records.rs`).
 //! - **The turn term** `w_t (pi/4) |ds0/dtheta| |roll|` has its own set of
 //!   `(pi/4) |ds0/dtheta|` by pitch, times the record's `|roll|`.
 //! - **The objective** `g(s)` ([`SlipObjective`]) is applied to the slip
@@ -57,10 +57,8 @@ const MEAN_SETS: usize = 5;
 const STEADY_SET: u32 = 3;
 /// The set of the turn term's pitch factor (times `|roll|`: the term).
 const TURN_SET: usize = 4;
-/// Term codes of a [`SlipPrediction::Sand`] record: `0..=SLIP_CODE_MAX`.
-const SLIP_CODE_MAX: u32 = PITCH_CODE_MAX;
-/// The largest slip-and-rate term a sand record carries, per metre (the
-/// time objective's slip term alone is at most 19).
+/// The largest slip-and-rate term a sand record's cost holds, per metre
+/// (the time objective's slip term alone is at most 19).
 pub const TERM_MAX: f64 = 1_000.0;
 /// Bound on `|table slip term - exact slip term|` at `kappa = 0` for curves
 /// whose slip changes by at most [`SLOPE_LIMIT_PER_RAD`] per radian of
@@ -147,8 +145,6 @@ struct HotWeights {
     pitch_step_rad: f32,
     /// `w_t` per roll code (the turn term), 0 without it.
     turn_per_code: f32,
-    /// `ln(1 + TERM_MAX / w_d)`, for sand records.
-    term_log_span: f32,
 }
 
 /// The set index that means "the mean set of the record's signed-mode bit".
@@ -236,7 +232,6 @@ impl CostTable {
                 CostModel::Proposed => (c.turn_weight * roll_step_rad) as f32,
                 CostModel::Classical => 0.0,
             },
-            term_log_span: (TERM_MAX / c.w_distance).ln_1p() as f32,
         };
         self.fill_curve_sets(traversability);
         self.fill_mean_sets(traversability, c.risk_std);
@@ -461,9 +456,8 @@ impl CostTable {
         let h = &self.hot;
         let roll = record.roll_code() as f32;
         let per_metre = match self.model {
-            CostModel::Proposed if self.prediction == SlipPrediction::Sand => {
-                h.w_distance + self.carried_term(record) + h.roll_per_code * roll
-            }
+            // The record carries the whole cost per metre.
+            CostModel::Proposed if self.prediction == SlipPrediction::Sand => record.carried_cost(),
             CostModel::Proposed => {
                 let slip = self.slip_in(record, set);
                 let term = match self.objective {

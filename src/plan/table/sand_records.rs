@@ -14,11 +14,12 @@
 //! pose beyond `max_pitch` (only the destination is bound by the limits)
 //! has no code: its steady slip is then computed exactly.
 
-use super::{CostTable, SLIP_CODE_MAX, TERM_MAX};
+use super::{CostTable, TERM_MAX};
 use crate::model::cost::Traversability;
 use crate::model::pose::Pose;
 use crate::model::sand::quasi_static_with;
 use crate::plan::EdgeRecord;
+use crate::plan::rounding::round_up_f32;
 
 /// Bound on `|term from the codes - exact term|` per metre, relative to the
 /// edge's per-metre cost `w_d + term`. The pitch code and the table's
@@ -27,10 +28,10 @@ use crate::plan::EdgeRecord;
 /// the imposed rate; the slip follows the rate by the slope between the
 /// bracketing curves (steepest between the curves of +-0.01 /s), and the
 /// time objective multiplies by `g'(s) = 1 / (1 - s)^2`. The tests of
-/// `table.rs` measure it over 200,000 random edges for the default profile
-/// and for the paper's rover per second with a rate term. The rounding of
-/// the record's logarithmic term code (half of
-/// [`CostTable::term_code_step`], 4.2e-5 for `w_d` = 0.2) comes on top.
+/// `table.rs` measure it over 200,000 random edges: at most 2.4e-4 for the
+/// default profile, 3.7e-4 for the paper's rover per second with a rate
+/// term. The f32 rounding of the carried cost
+/// ([`CostTable::carried_cost_step`]) comes on top.
 pub const SAND_TERM_BOUND: f64 = 5e-4;
 
 impl CostTable {
@@ -90,7 +91,7 @@ impl CostTable {
     /// let roll = c.roll_scale * (1.0 - c.w_slip) * to.roll_rad / c.max_roll_rad;
     /// let per_metre = c.w_distance + exact + roll;
     /// let got = f64::from(table.cost(record, 0, None)) / 0.1;
-    /// assert!((got - per_metre).abs() <= (SAND_TERM_BOUND + table.term_code_step()) * per_metre);
+    /// assert!((got - per_metre).abs() <= (SAND_TERM_BOUND + table.carried_cost_step()) * per_metre);
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     #[inline]
@@ -128,7 +129,7 @@ impl CostTable {
         }
         let s0_from = self.steady_by_code(t, code_from);
         let term = self.term_by_code(t, s0_from, code_to, length_m);
-        Some(EdgeRecord::pack(self.term_code(term), roll_low, true))
+        Some(self.carrying(term, roll_low))
     }
 
     /// The code of every pitch within `err` of `pitch_rad`, if they all lie
@@ -142,43 +143,32 @@ impl CostTable {
     }
 
     /// The record of an existing edge whose slip-and-rate term `term`
-    /// (per metre, >= 0: [`Traversability::sand_term`]) is carried in place
-    /// of the pitch ([`SlipPrediction::Sand`]), as a 16-bit logarithmic
-    /// code of `w_d + term` from `w_d` to `w_d + TERM_MAX`: relative steps
-    /// of [`term_code_step`](Self::term_code_step) of the per-metre cost.
+    /// (per metre, >= 0: [`Traversability::sand_term`]) is carried
+    /// ([`SlipPrediction::Sand`](crate::model::SlipPrediction::Sand)): the
+    /// edge's whole cost per metre, `w_d + term + (1 - W_s) roll_scale |roll| /
+    /// N_roll` with `|roll|` at its code, in f64 rounded up to f32
+    /// (`term` clamped to `TERM_MAX`). A sand cost does not depend on the
+    /// window, so the search multiplies it by the edge's length and is done.
     #[inline]
     pub fn encode_term(&self, pose_to: Pose, term: f64) -> EdgeRecord {
-        self.with_roll(self.term_code(term), pose_to, true)
+        self.carrying(term, self.roll_code(pose_to.roll_rad.abs()))
     }
 
-    /// The logarithmic 16-bit code of a slip-and-rate term.
+    /// The record carrying the per-metre cost of `term` and a `|roll|` code.
     #[inline]
-    fn term_code(&self, term: f64) -> u32 {
+    fn carrying(&self, term: f64, roll_code: u32) -> EdgeRecord {
         let term = if term.is_finite() {
             term.clamp(0.0, TERM_MAX)
         } else {
             TERM_MAX
         };
-        let u = (term / self.w_distance).ln_1p() / self.term_log_span();
-        ((u * f64::from(SLIP_CODE_MAX) + 0.5) as u32).min(SLIP_CODE_MAX)
+        let per_metre = self.w_distance + term + self.roll_weight_per_code * f64::from(roll_code);
+        EdgeRecord::carrying_cost(round_up_f32(per_metre))
     }
 
-    /// `ln(1 + TERM_MAX / w_d)`: the span of the logarithmic term code.
-    #[inline]
-    fn term_log_span(&self) -> f64 {
-        (TERM_MAX / self.w_distance).ln_1p()
-    }
-
-    /// The relative step of the term code: a carried term is within half of
-    /// it of `w_d + term`, relatively.
-    pub fn term_code_step(&self) -> f64 {
-        self.term_log_span() / f64::from(SLIP_CODE_MAX)
-    }
-
-    /// The slip-and-rate term a [`SlipPrediction::Sand`] record carries.
-    #[inline]
-    pub(super) fn carried_term(&self, record: EdgeRecord) -> f32 {
-        let u = record.pitch_code() as f32 * (1.0 / SLIP_CODE_MAX as f32);
-        self.hot.w_distance * (u * self.hot.term_log_span).exp_m1()
+    /// The relative rounding of a carried cost (one f32 step): a carried
+    /// cost is at most this far above the per-metre cost it carries.
+    pub fn carried_cost_step(&self) -> f64 {
+        f64::from(f32::EPSILON)
     }
 }

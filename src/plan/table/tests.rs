@@ -161,7 +161,9 @@ fn the_sand_predictions_and_the_time_objective_price_as_their_exact_model() {
         for (objective, bound) in [(SlipObjective::Distance, 1e-4f64), (SlipObjective::Time, 5e-4)] {
             // The sand's term is read at the pitch codes: its own bound.
             let bound = if prediction == SlipPrediction::Sand {
-                bound.max(SAND_TERM_BOUND + CostTable::new(&base, CostModel::Proposed, 0.1).term_code_step())
+                bound.max(
+                    SAND_TERM_BOUND + CostTable::new(&base, CostModel::Proposed, 0.1).carried_cost_step(),
+                )
             } else {
                 bound
             };
@@ -350,11 +352,13 @@ fn sand_terms_from_the_pitch_codes_are_within_the_stated_bound_of_the_exact_term
                 roll_rad: 0.0,
                 pitch_rad: to,
             };
-            let carried = f64::from(table.carried_term(table.sand_record(&t, from, pose, l)));
+            let dir = usize::from(l > 0.1 + 1e-9);
+            let record = table.sand_record(&t, from, pose, l);
+            let carried = f64::from(table.cost(record, dir, None)) / l - w_d;
             worst_record = worst_record.max((carried - exact).abs() / (w_d + exact));
         }
         assert!(worst > 0.0 && worst <= SAND_TERM_BOUND, "{worst:e}");
-        let bound = SAND_TERM_BOUND + table.term_code_step() / 2.0 + 1e-6;
+        let bound = SAND_TERM_BOUND + 2.0 * table.carried_cost_step() + 1e-6;
         assert!(worst_record <= bound, "{worst_record:e} > {bound:e}");
     }
 }
