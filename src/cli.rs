@@ -3,6 +3,7 @@
 //! line on stderr and a non-zero exit, never a panic trace.
 
 mod bench;
+mod bench_table;
 mod common;
 mod curves;
 mod faults;

@@ -12,6 +12,7 @@
 //! the incremental planner's measured steps on the planner's thread.
 
 use super::CliResult;
+use super::bench_table::{Row, side_by_side};
 use super::common::{out, write_text};
 use clap::{Args, Subcommand};
 use serde_json::{Value, json};
@@ -59,6 +60,10 @@ pub struct ReplanArgs {
     /// Write the results as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// A second profile run on every scenario right after the first
+    /// (profiles/paper-cost.toml, say), with a side-by-side table at the end.
+    #[arg(long, value_name = "FILE")]
+    pub compare_profile: Option<PathBuf>,
 }
 
 /// One scenario or all of them.
@@ -89,10 +94,19 @@ pub fn run(args: &BenchArgs, profile: Option<&Path>) -> CliResult {
 
 fn replan(args: &ReplanArgs, profile: Option<&Path>) -> CliResult {
     let profile = Profile::load_or_builtin(profile)?;
-    let mut config = profile.planner;
-    if let Some(n) = args.worker_threads {
-        config.worker_threads = n as usize;
-    }
+    let compare = args
+        .compare_profile
+        .as_deref()
+        .map(|p| Profile::load_or_builtin(Some(p)))
+        .transpose()?;
+    let planner_config = |p: &Profile| {
+        let mut config = p.planner;
+        if let Some(n) = args.worker_threads {
+            config.worker_threads = n as usize;
+        }
+        config
+    };
+    let config = planner_config(&profile);
     let base = ScenarioSpec {
         size_cells: args.size,
         patch_cells: args.patch,
@@ -126,19 +140,42 @@ fn replan(args: &ReplanArgs, profile: Option<&Path>) -> CliResult {
     };
     let mut first: Option<Value> = None;
     let mut all = serde_json::Map::new();
+    let mut compared = serde_json::Map::new();
+    let mut rows = Vec::new();
     for (name, spec) in &runs {
         let report = scenario::run(spec, &profile.traversability, config, &mut ClockMeter)?;
         out!("{}", report.to_text());
         let j = report.to_json();
         first.get_or_insert_with(|| j.clone());
         all.insert(name.clone(), j);
+        // The second profile right after, on the same terrain and steps.
+        if let Some(other) = &compare {
+            let second = scenario::run(
+                spec,
+                &other.traversability,
+                planner_config(other),
+                &mut ClockMeter,
+            )?;
+            out!("with profile {}:\n{}", other.name, second.to_text());
+            compared.insert(name.clone(), second.to_json());
+            rows.push((Row::of(name, &report), Row::of(name, &second)));
+        }
+    }
+    if let Some(other) = &compare {
+        out!("{}", side_by_side([&profile.name, &other.name], &rows));
     }
     if let Some(path) = &args.json {
         let mut doc = first.unwrap_or_else(|| json!({}));
-        if runs.len() > 1
-            && let Some(map) = doc.as_object_mut()
-        {
-            map.insert("scenarios".to_string(), Value::Object(all));
+        if let Some(map) = doc.as_object_mut() {
+            if runs.len() > 1 {
+                map.insert("scenarios".to_string(), Value::Object(all));
+            }
+            if let Some(other) = &compare {
+                map.insert(
+                    "compare_profile".to_string(),
+                    json!({"name": other.name, "scenarios": Value::Object(compared)}),
+                );
+            }
         }
         let text = serde_json::to_string_pretty(&doc)?;
         write_text(path, &(text + "\n"))?;

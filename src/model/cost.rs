@@ -21,7 +21,8 @@
 //! slope changes its pitch by about `|roll|` times the turn.
 //!
 //! Deviation, stated in MODEL.md: the paper's eq. 8 has no length term; the
-//! length factor and `w_d` make the heuristic `w_d * euclid` admissible and
+//! length factor and `w_d` make the heuristic `w_d * euclid` (the planners
+//! use the octile distance, never less) admissible and
 //! the path cost a path integral.
 
 mod edge;

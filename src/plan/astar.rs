@@ -1,5 +1,5 @@
 //! Optimal A* over the 8-connected grid on flat preallocated arrays
-//! (MODEL.md sections 1 and 4). Heuristic `h = w_d * euclid(n, goal)`
+//! (MODEL.md sections 1 and 4). Heuristic `h = w_d * octile(n, goal)`
 //! (scaled by `HEURISTIC_SCALE` for the f32 rounding of the costs),
 //! consistent because every edge costs at least `w_d * l`.
 //!

@@ -7,8 +7,9 @@
 //! Arithmetic. `g`, `rhs` and the keys are `f32`, like the edge costs:
 //! `rhs(s) = min(c(s, s') + g(s'))` is computed the same way every time, so
 //! the equality tests (`rhs(s) == c_old + g(s')`) are exact. The heuristic
-//! `h = w_d * euclid` (MODEL.md section 4) is computed in f64 from row and
-//! column differences (no division) and rounded down.
+//! `h = w_d * octile` (MODEL.md section 4's `w_d * euclid`, strengthened to
+//! the grid's shortest path length: `plan::grid::Heuristic`) is computed in
+//! f64 from row and column differences (no division) and rounded down.
 
 use super::edge_store::EdgeStore;
 use super::grid::{DIRECTIONS, OFFSETS, octile};

@@ -4,7 +4,7 @@
 //! `plan::table`. The per-grid array of costs is `edge_costs.rs`.
 //!
 //! Costs are computed in f64 and stored as f32 rounded up, so a stored cost
-//! is never below the value computed and the heuristic `w_d * euclid` stays
+//! is never below the value computed and the heuristic `w_d * octile` stays
 //! admissible against the stored values.
 
 use super::grid::{DIRECTIONS, HEADING_SIN_COS, neighbour, step_length_m};

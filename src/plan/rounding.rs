@@ -4,11 +4,11 @@
 
 /// Factor on `w_d` in every heuristic: table costs are computed in f32 with
 /// round-to-nearest, so a cost may fall below `w_d * l` by a few ulps
-/// (under 3e-7, relatively); `w_d * (1 - 1e-6) * euclid` stays consistent.
+/// (under 3e-7, relatively); `w_d * (1 - 1e-6) * octile` stays consistent.
 pub const HEURISTIC_SCALE: f64 = 1.0 - 1e-6;
 
 /// f64 -> f32, rounding towards +infinity, so that a stored cost is never
-/// below the value computed and `w_d * euclid` stays admissible.
+/// below the value computed and `w_d * octile` stays admissible.
 #[inline]
 pub fn round_up_f32(value: f64) -> f32 {
     let rounded = value as f32;
