@@ -2,6 +2,7 @@
 //! done after every step, in two slots written in turn, so that a
 //! restarted sim-rover resumes where the rover stood.
 
+use super::slot_file::{SLOT_FILE_HEADER_BYTES, SlotFile};
 use crate::sim::{DriveStats, TrueState};
 use crate::terrain::Dem;
 
@@ -89,27 +90,12 @@ impl RoverCarry {
 }
 
 const CHECKPOINT_MAGIC: &[u8; 8] = b"SLIPSR02";
-/// Words of a slot: a counter, the words of a [`RoverCarry`], their hash.
-const SLOT_WORDS: usize = CARRY_WORDS + 2;
-const SLOT_BYTES: usize = 8 * SLOT_WORDS;
-/// Magic and the terrain's checksum.
-const CHECKPOINT_HEADER_BYTES: usize = 16;
 
-/// The rover's checkpoint: a header naming the terrain and two slots
-/// written in turn, each with a counter and a hash, so that a kill in the
-/// middle of a write leaves the other slot whole.
+/// The rover's checkpoint: a [`SlotFile`] whose header names the terrain,
+/// so that a kill in the middle of a write leaves the other slot whole.
 #[derive(Debug)]
 pub struct RoverCheckpoint {
-    file: std::fs::File,
-    counter: u64,
-}
-
-fn fnv(words: &[u64]) -> u64 {
-    words.iter().fold(0xcbf2_9ce4_8422_2325u64, |hash, w| {
-        w.to_le_bytes()
-            .iter()
-            .fold(hash, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3))
-    })
+    file: SlotFile,
 }
 
 /// The checksum of a terrain (its size and every elevation).
@@ -129,69 +115,20 @@ impl RoverCheckpoint {
     /// Opens (or starts) the checkpoint of a rover on `terrain`; the state
     /// it holds, if it is of this terrain and whole.
     pub fn open(path: &std::path::Path, terrain: &Dem) -> Result<(Self, Option<RoverCarry>), String> {
-        use std::io::Read as _;
-        use std::os::unix::fs::FileExt as _;
-        let name = path.display();
-        let mut header = [0u8; CHECKPOINT_HEADER_BYTES];
+        let mut header = [0u8; SLOT_FILE_HEADER_BYTES];
         header[..8].copy_from_slice(CHECKPOINT_MAGIC);
         header[8..].copy_from_slice(&terrain_checksum(terrain).to_le_bytes());
-        let mut bytes = Vec::new();
-        if let Ok(mut file) = std::fs::File::open(path) {
-            file.read_to_end(&mut bytes)
-                .map_err(|e| format!("checkpoint {name}: {e}"))?;
-        }
-        let mut best: Option<(u64, RoverCarry)> = None;
-        if bytes.len() >= CHECKPOINT_HEADER_BYTES && bytes[..CHECKPOINT_HEADER_BYTES] == header {
-            for slot in bytes[CHECKPOINT_HEADER_BYTES..].chunks_exact(SLOT_BYTES).take(2) {
-                let mut words = [0u64; SLOT_WORDS];
-                for (word, chunk) in words.iter_mut().zip(slot.chunks_exact(8)) {
-                    let mut b = [0u8; 8];
-                    b.copy_from_slice(chunk);
-                    *word = u64::from_le_bytes(b);
-                }
-                if fnv(&words[..SLOT_WORDS - 1]) != words[SLOT_WORDS - 1] {
-                    continue;
-                }
-                let mut carry = [0u64; CARRY_WORDS];
-                carry.copy_from_slice(&words[1..SLOT_WORDS - 1]);
-                if let Some(state) = RoverCarry::from_words(&carry)
-                    && best.is_none_or(|(counter, _)| words[0] > counter)
-                {
-                    best = Some((words[0], state));
-                }
-            }
-        }
-        let file = std::fs::OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .read(true)
-            .write(true)
-            .open(path)
-            .map_err(|e| format!("checkpoint {name}: {e}"))?;
-        if best.is_none() {
-            file.set_len(0).map_err(|e| format!("checkpoint {name}: {e}"))?;
-            file.write_all_at(&header, 0)
-                .map_err(|e| format!("checkpoint {name}: {e}"))?;
-        }
-        let counter = best.map_or(0, |(counter, _)| counter);
-        Ok((Self { file, counter }, best.map(|(_, state)| state)))
+        let (file, carried) = SlotFile::open(path, header, CARRY_WORDS, |words| {
+            let mut carry = [0u64; CARRY_WORDS];
+            carry.copy_from_slice(words);
+            RoverCarry::from_words(&carry)
+        })?;
+        Ok((Self { file }, carried))
     }
 
     /// Writes `state` into the older slot.
     pub fn write(&mut self, state: &RoverCarry) -> std::io::Result<()> {
-        use std::os::unix::fs::FileExt as _;
-        self.counter += 1;
-        let mut words = [0u64; SLOT_WORDS];
-        words[0] = self.counter;
-        words[1..SLOT_WORDS - 1].copy_from_slice(&state.words());
-        words[SLOT_WORDS - 1] = fnv(&words[..SLOT_WORDS - 1]);
-        let mut bytes = [0u8; SLOT_BYTES];
-        for (chunk, word) in bytes.chunks_exact_mut(8).zip(words) {
-            chunk.copy_from_slice(&word.to_le_bytes());
-        }
-        let slot = (self.counter % 2) as usize;
-        self.file
-            .write_all_at(&bytes, (CHECKPOINT_HEADER_BYTES + slot * SLOT_BYTES) as u64)
+        self.file.write(&state.words())
     }
 }
 
@@ -234,7 +171,7 @@ mod tests {
         // A torn write (a byte of the newest slot changed) leaves the other.
         let mut bytes = std::fs::read(&path).unwrap();
         // The third write went into slot 1 (3 % 2).
-        let newest_slot = CHECKPOINT_HEADER_BYTES + SLOT_BYTES;
+        let newest_slot = SLOT_FILE_HEADER_BYTES + 8 * (CARRY_WORDS + 2);
         bytes[newest_slot + 20] ^= 0x40;
         std::fs::write(&path, &bytes).unwrap();
         assert_eq!(RoverCheckpoint::open(&path, &terrain).unwrap().1, Some(newer));

@@ -13,4 +13,5 @@ pub mod producer;
 pub mod recording;
 pub mod replay;
 pub mod run_record;
+pub mod slot_file;
 pub mod telemetry;
