@@ -193,6 +193,10 @@ pub struct PlannerArgs {
     /// Cost model: proposed (slip, the paper's) or classical (roll and pitch).
     #[arg(long, value_name = "M", default_value = "proposed", value_parser = parse_cost_model)]
     pub cost: CostModel,
+    /// The goal in force: a restarted planner resumes a peer's accepted
+    /// goal, not --goal (slipnav run gives each run one).
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -330,7 +334,12 @@ fn map_producer_setup(
 pub fn run_planner(args: &PlannerArgs, profile_path: Option<&Path>) -> CliResult {
     let (options, record, toml) = setup(planner_setup(args, profile_path))?;
     let run = setup(args.ipc.role_run(&record, &toml).map_err(Into::into))?;
-    role_outcome(planner::run(&options, &args.ipc.endpoint(), &run))
+    role_outcome(planner::run(
+        &options,
+        args.checkpoint.as_deref(),
+        &args.ipc.endpoint(),
+        &run,
+    ))
 }
 
 fn planner_setup(

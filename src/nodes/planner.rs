@@ -4,6 +4,15 @@
 //! (ARCHITECTURE.md, "Roles"). The role's core, without iceoryx2 and
 //! without a clock, is [`crate::system::planner`]; this loop feeds it from
 //! the services and the flight recorder writes the same inputs.
+//!
+//! Restart recovery: with a checkpoint (`--checkpoint FILE`; `slipnav run`
+//! gives each run one) the role keeps the goal in force
+//! ([`crate::system::planner::GoalInForce`]: where, its publisher and
+//! sequence number, and every goal publisher's last sequence number)
+//! before it publishes the first plan that names it. A restarted planner
+//! resumes that goal before it takes any input, so it plans to a mission
+//! manager's goal, not to its own `--goal`. The terrain comes back from
+//! the producer's knowledge (a resync), as before.
 
 use super::health::HealthReporter;
 use super::ipc::{
@@ -11,7 +20,7 @@ use super::ipc::{
     STATE_QOS, SliceReceiver, SliceSender, drain, monotonic_ns,
 };
 use super::{RoleError, RoleRun, attach, attach_tick, wait_once, waitset};
-use crate::system::planner::{PlannerCore, PlannerInput, PlannerOptions, options_text};
+use crate::system::planner::{PlannerCheckpoint, PlannerCore, PlannerInput, PlannerOptions, options_text};
 use crate::system::recording::{Frame, Recorder, record_or_stop};
 use slipnav_interfaces::{
     Goal, Heartbeat, MapHeader, NO_SIM_TIME, PlanHeader, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER, ROLE_PLANNER,
@@ -20,9 +29,23 @@ use slipnav_interfaces::{
 use std::borrow::Cow;
 use std::time::Duration;
 
-/// Runs the planner role until SIGINT or SIGTERM; `profile_toml` goes into a recording.
-pub fn run(options: &PlannerOptions, endpoint: &Endpoint, run: &RoleRun<'_>) -> Result<(), RoleError> {
+/// Runs the planner role until SIGINT or SIGTERM, keeping the goal in
+/// force in `checkpoint` (if given) and resuming the one it holds.
+pub fn run(
+    options: &PlannerOptions,
+    checkpoint: Option<&std::path::Path>,
+    endpoint: &Endpoint,
+    run: &RoleRun<'_>,
+) -> Result<(), RoleError> {
     let until = &run.until;
+    let (mut checkpoint, resumed) = match checkpoint {
+        Some(path) => {
+            let (file, goal) =
+                PlannerCheckpoint::open(path, (options.start_m, options.goal_m)).map_err(RoleError::Setup)?;
+            (Some(file), goal)
+        }
+        None => (None, None),
+    };
     let node = endpoint.node("slipnav-planner")?;
     let maps: SliceReceiver<f32, MapHeader> =
         SliceReceiver::open(&node, endpoint, service::TERRAIN_MAP, MAP_QOS)?;
@@ -69,6 +92,9 @@ pub fn run(options: &PlannerOptions, endpoint: &Endpoint, run: &RoleRun<'_>) -> 
         }
         core.step(&input)
     };
+    if let Some(goal) = resumed {
+        let _ = feed(&mut core, PlannerInput::Resume { goal }, &mut recorder);
+    }
     loop {
         if !wait_once(&waitset, Duration::from_millis(100))? || until.expired(started_ns) {
             break;
@@ -143,6 +169,13 @@ pub fn run(options: &PlannerOptions, endpoint: &Endpoint, run: &RoleRun<'_>) -> 
             let _ = feed(&mut core, input, &mut recorder);
             Ok(())
         })?;
+        // The goal in force is kept before the first plan that names it.
+        if let (Some(goal), Some(file)) = (core.take_goal_change(), checkpoint.as_mut())
+            && let Err(e) = file.write(&goal)
+        {
+            eprintln!("slipnav planner: cannot keep the goal in force (a restart would lose it): {e}");
+            checkpoint = None;
+        }
         let decide_ns = monotonic_ns();
         if let Ok(Some(mut output)) = feed(
             &mut core,

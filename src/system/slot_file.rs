@@ -148,14 +148,20 @@ mod tests {
         let mut bytes = std::fs::read(&path).unwrap();
         bytes[SLOT_FILE_HEADER_BYTES + 12] ^= 0x40;
         std::fs::write(&path, &bytes).unwrap();
-        assert_eq!(SlotFile::open(&path, header, 3, whole).unwrap().1, Some(vec![1, 1, 1]));
+        assert_eq!(
+            SlotFile::open(&path, header, 3, whole).unwrap().1,
+            Some(vec![1, 1, 1])
+        );
         // Whole but refused by `accept`: the other slot is taken.
         std::fs::write(&path, &bytes).unwrap();
         let (mut file, _) = SlotFile::open(&path, header, 3, whole).unwrap();
         file.write(&[9, 9, 9]).unwrap();
         drop(file);
         let no_nines = |w: &[u64]| (w[0] != 9).then(|| w.to_vec());
-        assert_eq!(SlotFile::open(&path, header, 3, no_nines).unwrap().1, Some(vec![1, 1, 1]));
+        assert_eq!(
+            SlotFile::open(&path, header, 3, no_nines).unwrap().1,
+            Some(vec![1, 1, 1])
+        );
         let _ = std::fs::remove_file(&path);
     }
 }

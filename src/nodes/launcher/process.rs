@@ -62,13 +62,15 @@ pub(super) struct RoleProcess {
     pub(super) backoff_ns: u64,
 }
 
-/// Samples kept for the picture: one per this much travel.
-/// The map producer's journal of revealed terrain and the sim-rover's
-/// checkpoint for one run (restart recovery): in a directory of the run's
-/// own, removed after the run.
+/// The map producer's journal of revealed terrain, the planner's goal in
+/// force and the sim-rover's checkpoint for one run (restart recovery): in
+/// a directory of the run's own, removed after the run.
 pub(super) fn journal_dir() -> PathBuf {
     std::env::temp_dir().join(format!("slipnav-run-{}-{}", std::process::id(), monotonic_ns()))
 }
+
+/// The planner's checkpoint (its goal in force) in a run's directory.
+pub const PLANNER_CHECKPOINT: &str = "planner.checkpoint";
 
 pub(super) fn spawn(
     options: &LaunchOptions,
@@ -83,6 +85,10 @@ pub(super) fn spawn(
             .arg(role)
             .arg("--checkpoint")
             .arg(journal.with_file_name("sim-rover.checkpoint")),
+        "planner" => command
+            .arg(role)
+            .arg("--checkpoint")
+            .arg(journal.with_file_name(PLANNER_CHECKPOINT)),
         _ => command.arg(role),
     };
     command

@@ -1,6 +1,7 @@
 //! What goes into the planner core and what comes out: one input as taken
 //! in (the unit of recording and replay) and a plan ready to publish.
 
+use super::goal_in_force::GoalInForce;
 use serde::{Deserialize, Serialize};
 use slipnav_interfaces::{Goal, MapHeader, PlanHeader, RoverState, SlipEstimate};
 use std::borrow::Cow;
@@ -58,6 +59,13 @@ pub enum PlannerInput<'a> {
     Decide {
         /// The planner's clock, monotonic ns, for the deadlines.
         now_ns: u64,
+    },
+    /// The goal in force of the planner that ran before (its checkpoint),
+    /// given to a restarted planner before anything else.
+    Resume {
+        /// The goal, its publisher and sequence number, and the goal
+        /// publishers' last sequence numbers.
+        goal: GoalInForce,
     },
 }
 

@@ -20,8 +20,13 @@
 //! - a fresh confident estimate selects the curve used inside the window;
 //!   without one the window is off and every edge uses the mean. Checks:
 //!   version, status, curve index, finite values, sequence, stamp;
-//! - a goal moves the search's goal. Checks: on the map, and on a cell that
-//!   some move reaches.
+//! - a goal moves the search's goal. Checks: wire version, stamp, sequence
+//!   per publisher, finite, on the map, and on a cell that some move
+//!   reaches. The accepted goal is the goal in force ([`GoalInForce`]):
+//!   the role keeps it in its checkpoint, and a restarted planner resumes
+//!   it ([`PlannerInput::Resume`]). The goal in force sent again (the
+//!   same publisher, sequence number and position, as iceoryx2's history
+//!   hands it to a new subscriber) changes nothing and is not refused.
 //!
 //! Degraded modes (each `Decide`):
 //! - the map is stale when neither a map message nor the producer's
@@ -40,9 +45,11 @@
 //! - the expansion bound reached: the last valid path stays, flagged
 //!   `PLAN_BUDGET_EXHAUSTED`.
 
+mod checkpoint;
 mod checks;
 mod decide;
 mod estimate;
+mod goal_in_force;
 mod input;
 mod map;
 mod mission;
@@ -53,6 +60,8 @@ mod recorded;
 mod rejection;
 mod seq;
 
+pub use checkpoint::PlannerCheckpoint;
+pub use goal_in_force::{GOAL_IN_FORCE_WORDS, GoalInForce};
 pub use input::{PlanOutput, PlannerInput, Unplannable};
 pub use options::{
     DEADLINE_NS, FaultRules, FaultRulesError, MAX_DEADLINE_S, MISMATCH_DURATION_S, MISMATCH_RESIDUAL,

@@ -80,6 +80,8 @@ pub struct PlannerCore {
     /// Publisher of the goal planned to (0: the options' goal).
     pub(super) goal_origin: u128,
     pub(super) goal_seqs: SeqTable,
+    /// A goal was accepted since [`PlannerCore::take_goal_change`] last looked.
+    pub(super) goal_changed: bool,
     /// The last refused goal: publisher, sequence number, position, reason.
     pub(super) refused_goal: Option<(u128, u64, [f64; 2], Rejection)>,
     /// `NO_PATH_*` of the last plan.
@@ -143,6 +145,7 @@ impl PlannerCore {
             goal_seq: 0,
             goal_origin: 0,
             goal_seqs: SeqTable::default(),
+            goal_changed: false,
             refused_goal: None,
             no_path_reason: NO_PATH_NONE,
             observed: Vec::new(),
@@ -281,6 +284,7 @@ impl PlannerCore {
                 goal,
                 received_ns,
             } => self.on_goal(*origin, goal, *received_ns).map(|()| None),
+            PlannerInput::Resume { goal } => self.on_resume(goal).map(|()| None),
             PlannerInput::PeerAlive { role, received_ns } => {
                 match *role {
                     ROLE_MAP_PRODUCER => self.map_alive_ns = self.map_alive_ns.max(*received_ns),

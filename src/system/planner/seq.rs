@@ -2,7 +2,7 @@
 //! each counts its own.
 
 /// Last sequence numbers per publisher (a few publishers share a stream).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub(super) struct SeqTable {
     slots: [(u128, u64, u64); 4],
     used: u64,
@@ -27,4 +27,34 @@ impl SeqTable {
         };
         self.slots[slot] = (origin, seq, self.used);
     }
+
+    /// The table as words (a checkpoint's): per slot the publisher's two
+    /// halves, its sequence number and its use count, then the use counter.
+    pub(super) fn to_words(self) -> [u64; SEQ_TABLE_WORDS] {
+        let mut words = [0u64; SEQ_TABLE_WORDS];
+        for (chunk, (origin, seq, used)) in words.chunks_exact_mut(4).zip(self.slots) {
+            chunk.copy_from_slice(&[(origin >> 64) as u64, origin as u64, seq, used]);
+        }
+        words[SEQ_TABLE_WORDS - 1] = self.used;
+        words
+    }
+
+    /// The table of [`Self::to_words`].
+    pub(super) fn from_words(words: &[u64; SEQ_TABLE_WORDS]) -> Self {
+        let mut table = Self {
+            used: words[SEQ_TABLE_WORDS - 1],
+            ..Self::default()
+        };
+        for (slot, chunk) in table.slots.iter_mut().zip(words.chunks_exact(4)) {
+            *slot = (
+                u128::from(chunk[0]) << 64 | u128::from(chunk[1]),
+                chunk[2],
+                chunk[3],
+            );
+        }
+        table
+    }
 }
+
+/// Words of a [`SeqTable`]: four per slot and the use counter.
+pub(super) const SEQ_TABLE_WORDS: usize = 4 * 4 + 1;

@@ -71,3 +71,59 @@ fn goals_are_checked_like_maps_and_a_refusal_is_echoed_to_the_sender() {
     // An old goal of a publisher is refused, another publisher's seq 1 is not.
     refused(&mut core, &goal_from(2, 1, T0, 3.0, 2.0), REJECT_SEQ_REGRESSION);
 }
+
+#[test]
+fn a_restarted_planner_resumes_the_goal_in_force_and_its_publishers_sequence_numbers() {
+    let mut core = with_map();
+    let manager: u128 = (3 << 64) | 5;
+    assert_eq!(core.take_goal_change(), None, "the options' goal is not kept");
+    assert_eq!(core.step(&goal_from(manager, 2, T0, 3.0, 1.0)), Ok(None));
+    let kept = core.take_goal_change().expect("an accepted goal is to be kept");
+    assert_eq!(core.take_goal_change(), None, "once");
+    assert_eq!((kept.goal_m, kept.publisher, kept.seq), ([3.0, 1.0], manager, 2));
+    // Through the checkpoint's words into a new planner, which plans to it
+    // and names it as the old one did.
+    let resumed = GoalInForce::from_words(&kept.to_words()).expect("whole");
+    assert_eq!(resumed, kept);
+    let mut restarted = with_map();
+    assert_eq!(restarted.step(&PlannerInput::Resume { goal: resumed }), Ok(None));
+    assert_eq!(
+        restarted.take_goal_change(),
+        None,
+        "a resumed goal is kept already"
+    );
+    let plan = decide(&mut restarted, T0 + MS).expect("a plan to the resumed goal");
+    let h = plan.header;
+    assert_eq!((h.goal_x_m, h.goal_y_m, h.goal_seq), (3.0, 1.0, 2));
+    assert_eq!((h.goal_publisher_hi, h.goal_publisher_lo), (3, 5));
+    // The goal in force handed again (iceoryx2's history to the new
+    // subscriber, however old) changes nothing and is not refused.
+    let old = goal_from(manager, 2, 1, 3.0, 1.0);
+    assert_eq!(restarted.step(&old), Ok(None));
+    assert_eq!(restarted.rejected().iter().sum::<u64>(), 0);
+    assert_eq!(restarted.take_goal_change(), None);
+    // An older goal of that publisher stays refused after the restart.
+    refused(
+        &mut restarted,
+        &goal_from(manager, 1, T0, 2.0, 2.0),
+        REJECT_SEQ_REGRESSION,
+    );
+    // The same sequence number at another place is no repeat.
+    refused(
+        &mut restarted,
+        &goal_from(manager, 2, T0, 2.0, 2.0),
+        REJECT_SEQ_REGRESSION,
+    );
+    // A resumed goal that is not finite is refused, and the goal stays.
+    let bad = GoalInForce {
+        goal_m: [f64::NAN, 1.0],
+        ..resumed
+    };
+    assert_eq!(
+        restarted
+            .step(&PlannerInput::Resume { goal: bad })
+            .map_err(Rejection::code),
+        Err(REJECT_GOAL_INVALID)
+    );
+    assert_eq!(restarted.goal_in_force(), resumed);
+}
