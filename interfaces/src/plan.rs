@@ -1,7 +1,7 @@
 //! `planner/goal` and `planner/plan`: goals in, plans (a header and its
 //! waypoints) out.
 
-use crate::Stamp;
+use crate::{MAX_REJECT_REASONS, Stamp};
 // For the doc link on `PlanHeader::map_digest`, whose text the C header copies.
 #[cfg(doc)]
 use crate::map_digest;
@@ -59,6 +59,12 @@ pub const NO_PATH_GOAL_OFF_MAP: u32 = 3;
 pub const NO_PATH_START_UNTRAVERSABLE: u32 = 4;
 /// No move into the goal's cell is within the pose limits.
 pub const NO_PATH_GOAL_UNTRAVERSABLE: u32 = 5;
+
+/// `PlanHeader::refused_goal_reason` while no goal was refused: no
+/// `REJECT_*` reason (each below [`MAX_REJECT_REASONS`]) can take this
+/// value, so a refused goal of any sequence number, 0 included, shows.
+pub const REFUSED_GOAL_NONE: u32 = u32::MAX;
+const _: () = assert!(REFUSED_GOAL_NONE as usize >= MAX_REJECT_REASONS);
 
 /// One waypoint of a plan: a cell centre.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
@@ -134,8 +140,8 @@ pub struct PlanHeader {
     pub cost_model: u32,
     /// With [`PLAN_NO_PATH`]: why (`NO_PATH_*`).
     pub no_path_reason: u32,
-    /// The `REJECT_*` reason of the last refused goal (0 with
-    /// `refused_goal_seq` 0: none refused).
+    /// The `REJECT_*` reason of the last refused goal, or
+    /// [`REFUSED_GOAL_NONE`] while none was refused.
     pub refused_goal_reason: u32,
     /// The goal planned to (`goal_x_m`, `goal_y_m`, `goal_seq`) is named by
     /// the iceoryx2 id of its publisher (`UniquePublisherId`, a u128: high
@@ -144,7 +150,8 @@ pub struct PlanHeader {
     pub goal_publisher_hi: u64,
     pub goal_publisher_lo: u64,
     /// The last refused goal: its publisher, sequence number and position
-    /// (all 0 while none was refused).
+    /// (all 0 while none was refused; [`PlanHeader::refused_goal_reason`]
+    /// tells).
     pub refused_goal_publisher_hi: u64,
     pub refused_goal_publisher_lo: u64,
     pub refused_goal_seq: u64,

@@ -53,6 +53,8 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         "stuck (its pose on the true terrain became invalid)"
     } else if record.no_path.is_some() {
         "held: no path to the goal"
+    } else if record.other_goal_m.is_some() {
+        "arrived at another goal than the goal in force"
     } else if run.wandered {
         "wandered: drove four times the straight distance without reaching the goal"
     } else {

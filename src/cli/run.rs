@@ -6,8 +6,8 @@ use super::common::{map_label, outln};
 use super::roles::{map_args_to_cli, mission_to_cli};
 use super::run_args::{RunArgs, check_run};
 use super::run_report::{
-    curve_changes_line, draw_picture, failure, knowledge_json, latency_ms, no_path_text, true_slip_line,
-    write_record,
+    curve_changes_line, draw_picture, failure, goal_text, knowledge_json, latency_ms, no_path_text,
+    true_slip_line, write_record,
 };
 use super::{CliResult, Exit};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -17,7 +17,13 @@ use slipnav::system::run_record::RunRecord;
 use std::path::Path;
 use std::time::Duration;
 
-fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64) -> CliResult {
+fn print_summary(
+    record: &RunRecord,
+    label: &str,
+    cost: CostModel,
+    speed_up: f64,
+    goal_m: [f64; 2],
+) -> CliResult {
     let outcome = if record.reached_goal {
         "reached the goal".to_string()
     } else if let Some((role, _)) = &record.config_failure {
@@ -28,6 +34,11 @@ fn print_summary(record: &RunRecord, label: &str, cost: CostModel, speed_up: f64
         format!("holds: no path to the goal ({})", no_path_text(reason))
     } else if record.stuck {
         "stuck (its pose on the true terrain became invalid)".to_string()
+    } else if let Some(miss) = record.other_goal_m {
+        format!(
+            "arrived {miss:.2} m from the goal in force {}",
+            goal_text(record, goal_m)
+        )
     } else if record.timed_out {
         "timed out before the goal".to_string()
     } else if record.interrupted {
@@ -134,7 +145,13 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         value["knowledge"] = knowledge_json(&record, &dem)
     })?;
     let drawn = draw_picture(args, &dem, &record, &profile);
-    print_summary(&record, &map_label(&args.map), args.cost, args.sim.speed_up)?;
+    print_summary(
+        &record,
+        &map_label(&args.map),
+        args.cost,
+        args.sim.speed_up,
+        goal_m,
+    )?;
     drawn?;
     outln!("picture: {}", args.svg.display());
     failure(&record, args, goal_m).map_or(Ok(()), Err)

@@ -115,6 +115,12 @@ pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
         "truncated_plans": record.truncated_plans,
         "holding_states": record.holding_states,
         "role_failures": record.role_failures.iter().map(|(r, s)| json!({"role": r, "status": s})).collect::<Vec<_>>(),
+        "goal_in_force": record.goal_in_force.map(|g| json!({
+            "x_m": g.goal_m[0], "y_m": g.goal_m[1],
+            "publisher": format!("{:032x}", g.publisher), "seq": g.seq,
+        })),
+        "arrived_at": record.arrived_at.map(|[x, y]| json!({"x_m": x, "y_m": y})),
+        "goal_miss_m": record.goal_miss_m(),
     })
 }
 
@@ -180,6 +186,9 @@ pub const EXIT_STUCK: u8 = 5;
 pub const EXIT_TIMEOUT: u8 = 6;
 /// SIGINT or SIGTERM stopped the run.
 pub const EXIT_INTERRUPTED: u8 = 7;
+/// The rover arrived, but at another goal than the goal in force (a
+/// planner that planned elsewhere), and stood there.
+pub const EXIT_OTHER_GOAL: u8 = 8;
 
 /// The outcome's name and exit status.
 fn outcome(record: &RunRecord) -> (&'static str, u8) {
@@ -191,6 +200,8 @@ fn outcome(record: &RunRecord) -> (&'static str, u8) {
         ("no_path", EXIT_NO_PATH)
     } else if record.stuck {
         ("stuck", EXIT_STUCK)
+    } else if record.other_goal_m.is_some() {
+        ("other_goal", EXIT_OTHER_GOAL)
     } else if record.timed_out {
         ("timed_out", EXIT_TIMEOUT)
     } else if record.interrupted {
@@ -215,10 +226,24 @@ pub fn no_path_text(reason: u32) -> &'static str {
     }
 }
 
+/// The goal in force in words: where, and whose (the planner's own goal
+/// when no peer's was accepted).
+pub fn goal_text(record: &RunRecord, goal_m: [f64; 2]) -> String {
+    match record.goal_in_force {
+        Some(g) if g.publisher != 0 => format!(
+            "({}, {}) m, goal {} of publisher {:032x}",
+            g.goal_m[0], g.goal_m[1], g.seq, g.publisher
+        ),
+        Some(g) => format!("({}, {}) m", g.goal_m[0], g.goal_m[1]),
+        None => format!("({}, {}) m", goal_m[0], goal_m[1]),
+    }
+}
+
 /// The one line (and exit status) of a run that did not reach the goal.
 pub fn failure(record: &RunRecord, args: &RunArgs, goal_m: [f64; 2]) -> Option<Box<dyn std::error::Error>> {
     let (_, code) = outcome(record);
     let [gx, gy] = goal_m;
+    let in_force = goal_text(record, goal_m);
     let [x, y] = record.track.last().map_or([f64::NAN; 2], |p| p.position_m);
     let message = if let Some((role, line)) = &record.config_failure {
         format!("{role}: {line}")
@@ -229,12 +254,16 @@ pub fn failure(record: &RunRecord, args: &RunArgs, goal_m: [f64; 2]) -> Option<B
         )
     } else if let Some(reason) = record.no_path {
         format!(
-            "no path to the goal ({gx}, {gy}) m: {} (no path for {} s)",
+            "no path to the goal {in_force}: {} (no path for {} s)",
             no_path_text(reason),
             args.no_path_timeout_s
         )
     } else if record.stuck {
         format!("the rover is stuck at ({x:.2}, {y:.2}) m: its pose on the true terrain became invalid")
+    } else if let (Some(miss), Some([ax, ay])) = (record.other_goal_m, record.arrived_at) {
+        format!(
+            "the rover arrived at ({ax:.2}, {ay:.2}) m, {miss:.2} m from the goal in force {in_force}: the planner planned to another goal"
+        )
     } else if record.timed_out {
         format!(
             "timed out after {} s before the goal ({:.2} m driven)",

@@ -180,6 +180,7 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
     let [sx, sy] = planner_options.start_m;
     let [gx, gy] = planner_options.goal_m;
     let mut wandered = false;
+    let cell_m = options.terrain.resolution_m();
     let wander_limit_m = options.max_distance_factor * (gx - sx).hypot(gy - sy).max(1.0);
     // Distinct publisher ids of the producer and the estimator.
     let (producer_id, estimator_id) = (1u128, 2u128);
@@ -249,6 +250,7 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
             plan_seq = plan_stamps.next(now_ns, truth.time_s).seq;
             record.plans_seen += 1;
             record.replans = header.replan_count;
+            record.note_plan_goal(&header);
             waypoints.clear();
             waypoints.extend((0..header.waypoint_count as usize).map(|i| planner.waypoint(i)));
             record.note_first_plan(&header, &waypoints);
@@ -283,7 +285,9 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
         steps += 1;
         match state.status {
             ROVER_ARRIVED => {
-                record.reached_goal = true;
+                // The loop's only goal is its own, so this is reached
+                // unless the planner planned elsewhere.
+                record.other_goal_m = record.judge_arrival([state.x_m, state.y_m], cell_m);
                 break;
             }
             ROVER_STUCK => {
@@ -294,7 +298,11 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
             _ => {}
         }
     }
-    record.timed_out = !(record.reached_goal || record.stuck || record.no_path.is_some() || wandered);
+    record.timed_out = !(record.reached_goal
+        || record.other_goal_m.is_some()
+        || record.stuck
+        || record.no_path.is_some()
+        || wandered);
     record.rejected_by_reason = *planner.rejected();
     record.rejected_inputs = record.rejected_by_reason.iter().sum();
     Ok(LockstepRun {

@@ -2,6 +2,7 @@
 //! lockstep loop stepped it: the record `slipnav run` and `slipnav study`
 //! summarise, and the driven track sampled every 2 cm.
 
+use super::planner::GoalInForce;
 use super::producer::MapRect;
 use slipnav_interfaces::{PLAN_VALID, PlanHeader, RoverState, Waypoint};
 
@@ -34,8 +35,21 @@ pub struct Latency {
 /// What a run did.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RunRecord {
-    /// The rover reported `ROVER_ARRIVED`.
+    /// The rover reported `ROVER_ARRIVED` at the goal in force (within
+    /// one cell of it, [`RunRecord::judge_arrival`]).
     pub reached_goal: bool,
+    /// The goal in force as the plans named it: the goal of the newest
+    /// plan that named a goal (publisher and sequence number) no plan had
+    /// named before. A planner that went back to an older goal changes it
+    /// not ([`RunRecord::note_plan_goal`]).
+    pub goal_in_force: Option<GoalInForce>,
+    /// Where the rover last reported `ROVER_ARRIVED`, map metres.
+    pub arrived_at: Option<[f64; 2]>,
+    /// The rover stood arrived at another goal than the goal in force
+    /// until the run ended on it: its distance from the goal in force, m.
+    pub other_goal_m: Option<f64>,
+    /// Per goal publisher named in a plan, the highest sequence number named.
+    pub goals_named: Vec<(u128, u64)>,
     /// The rover reported `ROVER_STUCK`.
     pub stuck: bool,
     /// The run hit `LaunchOptions::timeout` (the launcher's) first.
@@ -141,6 +155,78 @@ pub struct CurveChangeKinds {
 }
 
 impl RunRecord {
+    /// Follows the goal in force through a plan's header: a goal named for
+    /// the first time (a sequence number above every one named before by
+    /// its publisher) is the goal in force now; a goal named before is not
+    /// news, so a restarted planner that went back to an older goal (its
+    /// own `--goal`, publisher 0) leaves the goal in force as it was.
+    ///
+    /// ```
+    /// use slipnav::system::run_record::RunRecord;
+    /// use slipnav_interfaces::PlanHeader;
+    ///
+    /// let plan = |x: f64, publisher: u64, seq: u64| PlanHeader {
+    ///     goal_x_m: x, goal_y_m: 1.0, goal_publisher_lo: publisher, goal_seq: seq, ..PlanHeader::default()
+    /// };
+    /// let mut record = RunRecord::default();
+    /// record.note_plan_goal(&plan(18.0, 0, 0)); // the planner's own goal
+    /// record.note_plan_goal(&plan(5.0, 7, 1)); // a mission manager's goal, accepted
+    /// record.note_plan_goal(&plan(18.0, 0, 0)); // a planner that forgot it
+    /// let goal = record.goal_in_force.unwrap();
+    /// assert_eq!((goal.goal_m, goal.publisher, goal.seq), ([5.0, 1.0], 7, 1));
+    /// ```
+    pub fn note_plan_goal(&mut self, header: &PlanHeader) {
+        let publisher = u128::from(header.goal_publisher_hi) << 64 | u128::from(header.goal_publisher_lo);
+        let seq = header.goal_seq;
+        let news = match self.goals_named.iter_mut().find(|(p, _)| *p == publisher) {
+            Some((_, highest)) if seq <= *highest => false,
+            Some((_, highest)) => {
+                *highest = seq;
+                true
+            }
+            None => {
+                self.goals_named.push((publisher, seq));
+                true
+            }
+        };
+        if news {
+            let goal_m = [header.goal_x_m, header.goal_y_m];
+            self.goal_in_force = Some(GoalInForce::new(goal_m, publisher, seq));
+        }
+    }
+
+    /// The rover reported `ROVER_ARRIVED` at `position_m`: it reached the
+    /// goal when it stands within `cell_m` (one cell of the map) of the goal
+    /// in force (or no plan named a goal yet). Returns its distance from
+    /// the goal in force when it arrived elsewhere.
+    ///
+    /// ```
+    /// use slipnav::system::run_record::RunRecord;
+    /// use slipnav_interfaces::PlanHeader;
+    ///
+    /// let mut record = RunRecord::default();
+    /// record.note_plan_goal(&PlanHeader { goal_x_m: 5.0, goal_y_m: 1.0, goal_seq: 1, ..PlanHeader::default() });
+    /// // At the goal cell's centre: reached.
+    /// assert_eq!(record.judge_arrival([5.05, 1.05], 0.1), None);
+    /// assert!(record.reached_goal);
+    /// // Arrived 4 m away: not reached, and how far.
+    /// let miss = record.judge_arrival([1.0, 1.0], 0.1).unwrap();
+    /// assert!(!record.reached_goal && (miss - 4.0).abs() < 1e-12);
+    /// ```
+    pub fn judge_arrival(&mut self, position_m: [f64; 2], cell_m: f64) -> Option<f64> {
+        self.arrived_at = Some(position_m);
+        let miss = self.goal_miss_m().unwrap_or(0.0);
+        self.reached_goal = miss <= cell_m;
+        (!self.reached_goal).then_some(miss)
+    }
+
+    /// How far from the goal in force the rover arrived, metres (`None`
+    /// before it arrived or while no plan named a goal).
+    pub fn goal_miss_m(&self) -> Option<f64> {
+        let ([x, y], goal) = (self.arrived_at?, self.goal_in_force?);
+        Some((x - goal.goal_m[0]).hypot(y - goal.goal_m[1]))
+    }
+
     /// The curve changes by kind; the planner starts on the mean.
     pub fn curve_change_kinds(&self) -> CurveChangeKinds {
         let mut kinds = CurveChangeKinds::default();

@@ -18,6 +18,10 @@ pub(super) const FIRST_BACKOFF_NS: u64 = 100_000_000;
 pub(super) const MAX_BACKOFF_NS: u64 = 5_000_000_000;
 /// A role that ran this long before dying is not in a crash loop.
 pub(super) const HEALTHY_RUN_NS: u64 = 1_000_000_000;
+/// The rover standing arrived at another goal than the goal in force for
+/// this long ends the run (a goal sent as the rover arrived has this long
+/// to reach it).
+pub const OTHER_GOAL_GRACE_NS: u64 = 3_000_000_000;
 
 /// How to launch the system.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,7 +2,7 @@
 //! streams as the launcher reads them into the [`RunRecord`], until the
 //! rover arrives, sticks, holds without a path, or a role is given up on.
 
-use super::options::{LaunchOptions, ROLES};
+use super::options::{LaunchOptions, OTHER_GOAL_GRACE_NS, ROLES};
 use super::process::{RoleProcess, supervise};
 use crate::nodes::ipc::{
     ESTIMATE_QOS, HEALTH_QOS, MAP_QOS, PLAN_QOS, Receiver, STATE_QOS, Sender, SliceReceiver, drain,
@@ -12,9 +12,13 @@ use crate::nodes::{RoleError, wait_once};
 use crate::system::run_record::{Latency, RunRecord, track_point};
 use slipnav_interfaces::{
     Goal, Heartbeat, MapHeader, PLAN_DEGRADED, PLAN_HOLD, PLAN_NO_PATH, PLAN_STALE, PLAN_TRUNCATED,
-    PLAN_WAITING, PlanHeader, ROVER_ARRIVED, ROVER_HOLDING, ROVER_STUCK, RoverState, SlipEstimate, Waypoint,
+    PLAN_WAITING, PlanHeader, REFUSED_GOAL_NONE, ROVER_ARRIVED, ROVER_HOLDING, ROVER_STUCK, RoverState,
+    SlipEstimate, Waypoint,
 };
 use std::time::Duration;
+
+/// The cell size until a map message says it, metres (MODEL.md's default).
+const DEFAULT_CELL_M: f64 = 0.1;
 
 /// A role's rejection counters: the finished processes' sum and the live one's.
 #[derive(Debug, Clone, Copy, Default)]
@@ -80,6 +84,10 @@ pub(super) fn watch(
     let mut last_state: Option<RoverState> = None;
     let mut no_path_since_ns: Option<u64> = None;
     let mut no_path_reason = 0u32;
+    // The map's cell size (arrival at the goal in force is judged within
+    // one cell), and since when the rover stands arrived elsewhere.
+    let mut cell_m = DEFAULT_CELL_M;
+    let mut elsewhere_since_ns: Option<u64> = None;
     // The planner process whose plans come (its publisher id) and the most
     // cells it said it had observed.
     let mut planner_origin = 0u128;
@@ -110,6 +118,9 @@ pub(super) fn watch(
         let _ = (plans.events(), maps.events(), states.events(), estimates.events());
         drain(maps, 4 * MAP_QOS.buffer, |(_, header, _)| {
             record.maps_seen.push((header.stamp.seq, header.kind));
+            if header.resolution_m.is_finite() && header.resolution_m > 0.0 {
+                cell_m = header.resolution_m;
+            }
             Ok(())
         })?;
         drain(plans, 4 * PLAN_QOS.buffer, |(origin, header, waypoints)| {
@@ -126,6 +137,7 @@ pub(super) fn watch(
                 record.map_rebuilds_max = record.map_rebuilds_max.max(header.map_rebuilds);
             }
             record.replans = header.replan_count;
+            record.note_plan_goal(header);
             record.stale_plans += u64::from(header.status & PLAN_STALE != 0);
             record.degraded_plans += u64::from(header.status & PLAN_DEGRADED != 0);
             record.hold_plans += u64::from(header.status & PLAN_HOLD != 0);
@@ -137,7 +149,7 @@ pub(super) fn watch(
                 no_path_since_ns = None;
             }
             let goal_stamp = goals.stamps.last();
-            if header.refused_goal_seq != 0
+            if header.refused_goal_reason != REFUSED_GOAL_NONE
                 && header.refused_goal_seq <= goal_stamp
                 && (u128::from(header.refused_goal_publisher_hi) << 64
                     | u128::from(header.refused_goal_publisher_lo))
@@ -187,8 +199,18 @@ pub(super) fn watch(
             record.true_slip_std = state.true_slip_std;
             record.true_slip_rate_std_per_s = state.true_slip_rate_std_per_s;
             if state.status == ROVER_ARRIVED {
-                record.reached_goal = true;
-                return Ok(());
+                let Some(miss_m) = record.judge_arrival([state.x_m, state.y_m], cell_m) else {
+                    return Ok(());
+                };
+                // At another goal than the goal in force: a new goal may
+                // be on its way to the rover; one that stays ends the run.
+                let since = *elsewhere_since_ns.get_or_insert(now);
+                if now.saturating_sub(since) >= OTHER_GOAL_GRACE_NS {
+                    record.other_goal_m = Some(miss_m);
+                    return Ok(());
+                }
+            } else {
+                elsewhere_since_ns = None;
             }
             if state.status == ROVER_STUCK {
                 record.stuck = true;

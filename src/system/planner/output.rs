@@ -7,7 +7,8 @@ use super::input::PlanOutput;
 use crate::model::CostModel;
 use crate::plan::expected_slip_of_path;
 use slipnav_interfaces::{
-    NO_PATH_NONE, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, PLAN_WAITING, PlanHeader, Stamp, Waypoint,
+    NO_PATH_NONE, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, PLAN_WAITING, PlanHeader, REFUSED_GOAL_NONE, Stamp,
+    Waypoint,
 };
 
 impl PlannerCore {
@@ -45,7 +46,7 @@ impl PlannerCore {
             } else {
                 NO_PATH_NONE
             },
-            refused_goal_reason: 0,
+            refused_goal_reason: REFUSED_GOAL_NONE,
             goal_publisher_hi: (self.goal_origin >> 64) as u64,
             goal_publisher_lo: self.goal_origin as u64,
             refused_goal_publisher_hi: 0,

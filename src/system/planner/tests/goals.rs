@@ -48,6 +48,23 @@ fn goals_are_checked_like_maps_and_a_refusal_is_echoed_to_the_sender() {
         Err(REJECT_STAMP_TOO_OLD)
     );
     assert_eq!(strict.rejected()[REJECT_STAMP_TOO_OLD], 1);
+    // Before any refusal the plan says so with a value no reason takes.
+    let mut fresh = core_with(FaultRules::DEFAULT);
+    let flat = vec![0.0f32; ROWS * COLS];
+    let h = header(MAP_KIND_FULL, 1, T0, (0, 0, ROWS as u32, COLS as u32), &flat);
+    fresh.step(&map(&h, &flat, T0)).unwrap();
+    let plan = decide(&mut fresh, T0).expect("a first plan");
+    assert_eq!(plan.header.refused_goal_reason, REFUSED_GOAL_NONE);
+    // A refused goal of sequence number 0 is told from none refused.
+    refused(&mut fresh, &goal_from(3, 0, T0, 99.0, 2.0), REJECT_GOAL_OUTSIDE);
+    let plan = decide(&mut fresh, T0 + 2 * MS).expect("the refusal is republished");
+    assert_eq!(
+        (
+            plan.header.refused_goal_reason as usize,
+            plan.header.refused_goal_seq
+        ),
+        (REJECT_GOAL_OUTSIDE, 0)
+    );
     // The refusal reaches the sender in the next plan: who, which, where, why.
     let origin: u128 = (7 << 64) | 9;
     refused(
