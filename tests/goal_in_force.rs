@@ -281,7 +281,10 @@ fn a_run_whose_rover_ends_at_another_goal_than_the_goal_in_force_is_not_reached(
     // One line on stderr, naming the goal in force.
     let line = stderr.trim_end();
     assert_eq!(line.lines().count(), 1, "{stderr}");
-    assert!(line.starts_with("slipnav: error: the rover arrived at ("), "{line}");
+    assert!(
+        line.starts_with("slipnav: error: the rover arrived at ("),
+        "{line}"
+    );
     assert!(
         line.contains("from the goal in force (5, 1) m, goal 1 of publisher"),
         "{line}"

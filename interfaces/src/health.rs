@@ -4,12 +4,24 @@ use crate::{MAX_REJECT_REASONS, Stamp};
 use iceoryx2_bb_derive_macros::ZeroCopySend;
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
-/// `Heartbeat::role` values (`ROLE_*`).
+/// `Heartbeat::role` values (`ROLE_*`); each role's heartbeats go on the
+/// service `health/<name>` ([`ROLE_NAMES`], `SERVICE_HEALTH_*`).
+/// `health/map-producer`:
 pub const ROLE_MAP_PRODUCER: u32 = 0;
+/// `health/planner`:
 pub const ROLE_PLANNER: u32 = 1;
+/// `health/estimator`:
 pub const ROLE_ESTIMATOR: u32 = 2;
+/// `health/sim-rover`:
 pub const ROLE_SIM_ROVER: u32 = 3;
+/// `health/launcher`: kept for the launcher of `slipnav run`, which sends
+/// no heartbeat in this version:
 pub const ROLE_LAUNCHER: u32 = 4;
+
+/// The name of each role, by `ROLE_*` value: its health service is
+/// `health/<name>` under the prefix, and its subcommand is `slipnav <name>`
+/// (the launcher's is `run`).
+pub const ROLE_NAMES: [&str; 5] = ["map-producer", "planner", "estimator", "sim-rover", "launcher"];
 
 /// Reasons an input is rejected; index into `Heartbeat::rejected`.
 /// A map header whose counts do not match its slice.

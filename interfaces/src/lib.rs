@@ -32,6 +32,8 @@ mod plan;
 
 mod health;
 
+mod qos;
+
 mod layout;
 
 pub use estimate::*;
@@ -39,6 +41,7 @@ pub use health::*;
 pub use layout::*;
 pub use map::*;
 pub use plan::*;
+pub use qos::*;
 pub use rover::*;
 pub use stamp::*;
 
@@ -73,48 +76,9 @@ pub mod service {
     pub const HEALTH_PREFIX: &str = "health/";
 }
 
-/// Quality of service of every stream, the same for every participant
-/// (`QOS_<STREAM>_*`): samples a late subscriber gets on connecting
-/// (`HISTORY`), samples a subscriber holds before the oldest is overwritten
-/// (`BUFFER`, safe overflow on), and the publishers and subscribers the
-/// service admits. A peer that creates a service first must create it with
-/// at least these; each stream's event service (same name) admits
-/// [`QOS_EVENT_MAX_NOTIFIERS`] notifiers and [`QOS_EVENT_MAX_LISTENERS`]
-/// listeners. Every other setting is iceoryx2's default.
-pub const QOS_MAP_HISTORY: usize = 1;
-pub const QOS_MAP_BUFFER: usize = 8;
-pub const QOS_MAP_MAX_PUBLISHERS: usize = 2;
-pub const QOS_MAP_MAX_SUBSCRIBERS: usize = 4;
-pub const QOS_STATE_HISTORY: usize = 1;
-pub const QOS_STATE_BUFFER: usize = 64;
-pub const QOS_STATE_MAX_PUBLISHERS: usize = 2;
-pub const QOS_STATE_MAX_SUBSCRIBERS: usize = 8;
-pub const QOS_WHEELS_HISTORY: usize = 0;
-pub const QOS_WHEELS_BUFFER: usize = 64;
-pub const QOS_WHEELS_MAX_PUBLISHERS: usize = 2;
-pub const QOS_WHEELS_MAX_SUBSCRIBERS: usize = 4;
-pub const QOS_ESTIMATE_HISTORY: usize = 1;
-pub const QOS_ESTIMATE_BUFFER: usize = 64;
-pub const QOS_ESTIMATE_MAX_PUBLISHERS: usize = 2;
-pub const QOS_ESTIMATE_MAX_SUBSCRIBERS: usize = 4;
-pub const QOS_GOAL_HISTORY: usize = 1;
-pub const QOS_GOAL_BUFFER: usize = 4;
-pub const QOS_GOAL_MAX_PUBLISHERS: usize = 4;
-pub const QOS_GOAL_MAX_SUBSCRIBERS: usize = 4;
-pub const QOS_PLAN_HISTORY: usize = 1;
-pub const QOS_PLAN_BUFFER: usize = 8;
-pub const QOS_PLAN_MAX_PUBLISHERS: usize = 2;
-pub const QOS_PLAN_MAX_SUBSCRIBERS: usize = 6;
-pub const QOS_HEALTH_HISTORY: usize = 1;
-pub const QOS_HEALTH_BUFFER: usize = 16;
-pub const QOS_HEALTH_MAX_PUBLISHERS: usize = 2;
-pub const QOS_HEALTH_MAX_SUBSCRIBERS: usize = 6;
-pub const QOS_EVENT_MAX_NOTIFIERS: usize = 16;
-pub const QOS_EVENT_MAX_LISTENERS: usize = 16;
-
-/// Size of each wire type in bytes, as C must see it too (`slipnav.h`
+/// Size of each wire type in bytes, as C must see it too: the header
 /// checks each with a static assertion, so a peer whose compiler lays a
-/// type out otherwise fails to compile; Rust checks them below).
+/// type out otherwise fails to compile (and Rust checks the same here).
 pub const SIZE_STAMP: usize = 32;
 pub const SIZE_MAP_HEADER: usize = 80;
 pub const SIZE_ROVER_STATE: usize = 160;
@@ -125,17 +89,34 @@ pub const SIZE_WAYPOINT: usize = 16;
 pub const SIZE_PLAN_HEADER: usize = 272;
 pub const SIZE_HEARTBEAT: usize = 248;
 
+/// Alignment of each wire type in bytes (checked like the sizes), the
+/// alignment to give iceoryx2 for a payload or user header of that type.
+pub const ALIGN_STAMP: usize = 8;
+pub const ALIGN_MAP_HEADER: usize = 8;
+pub const ALIGN_ROVER_STATE: usize = 8;
+pub const ALIGN_WHEEL_TELEMETRY: usize = 8;
+pub const ALIGN_SLIP_ESTIMATE: usize = 8;
+pub const ALIGN_GOAL: usize = 8;
+pub const ALIGN_WAYPOINT: usize = 4;
+pub const ALIGN_PLAN_HEADER: usize = 8;
+pub const ALIGN_HEARTBEAT: usize = 8;
+
 const _: () = {
-    use core::mem::size_of;
-    assert!(size_of::<Stamp>() == SIZE_STAMP);
-    assert!(size_of::<MapHeader>() == SIZE_MAP_HEADER);
-    assert!(size_of::<RoverState>() == SIZE_ROVER_STATE);
-    assert!(size_of::<WheelTelemetry>() == SIZE_WHEEL_TELEMETRY);
-    assert!(size_of::<SlipEstimate>() == SIZE_SLIP_ESTIMATE);
-    assert!(size_of::<Goal>() == SIZE_GOAL);
-    assert!(size_of::<Waypoint>() == SIZE_WAYPOINT);
-    assert!(size_of::<PlanHeader>() == SIZE_PLAN_HEADER);
-    assert!(size_of::<Heartbeat>() == SIZE_HEARTBEAT);
+    use core::mem::{align_of, size_of};
+    assert!(size_of::<Stamp>() == SIZE_STAMP && align_of::<Stamp>() == ALIGN_STAMP);
+    assert!(size_of::<MapHeader>() == SIZE_MAP_HEADER && align_of::<MapHeader>() == ALIGN_MAP_HEADER);
+    assert!(size_of::<RoverState>() == SIZE_ROVER_STATE && align_of::<RoverState>() == ALIGN_ROVER_STATE);
+    assert!(
+        size_of::<WheelTelemetry>() == SIZE_WHEEL_TELEMETRY
+            && align_of::<WheelTelemetry>() == ALIGN_WHEEL_TELEMETRY
+    );
+    assert!(
+        size_of::<SlipEstimate>() == SIZE_SLIP_ESTIMATE && align_of::<SlipEstimate>() == ALIGN_SLIP_ESTIMATE
+    );
+    assert!(size_of::<Goal>() == SIZE_GOAL && align_of::<Goal>() == ALIGN_GOAL);
+    assert!(size_of::<Waypoint>() == SIZE_WAYPOINT && align_of::<Waypoint>() == ALIGN_WAYPOINT);
+    assert!(size_of::<PlanHeader>() == SIZE_PLAN_HEADER && align_of::<PlanHeader>() == ALIGN_PLAN_HEADER);
+    assert!(size_of::<Heartbeat>() == SIZE_HEARTBEAT && align_of::<Heartbeat>() == ALIGN_HEARTBEAT);
 };
 
 /// Event ids sent on the event service paired with each stream (same name).

@@ -63,16 +63,32 @@ pub struct MapHeader {
     pub reserved: u32,
     /// Cell size, metres.
     pub resolution_m: f64,
-    /// [`map_checksum`] of this header's geometry and the payload.
+    /// [`map_checksum`] of this header's geometry and the payload, which a
+    /// reader recomputes: FNV-1a (64 bit) over 32-bit words, each word
+    /// XORed in whole (not byte by byte). Start with
+    /// `h = MAP_CHECKSUM_OFFSET`; for each word `w`,
+    /// `h = (h ^ w) * MAP_CHECKSUM_PRIME` (mod 2^64). The words in order:
+    /// `kind`, `origin_row`, `origin_col`, `rows`, `cols`, `map_rows`,
+    /// `map_cols`, then the IEEE 754 bit pattern of every elevation of the
+    /// payload, row-major (a NaN as its own bits). The stamp, `reserved`,
+    /// `resolution_m` and `checksum` itself are not covered.
     pub checksum: u64,
 }
 
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
+/// The start of [`map_checksum`] (FNV-1a's 64-bit offset basis).
+pub const MAP_CHECKSUM_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+/// The multiplier of [`map_checksum`] (FNV-1a's 64-bit prime).
+pub const MAP_CHECKSUM_PRIME: u64 = 0x0000_0100_0000_01b3;
+/// The index multiplier of [`cell_digest`] (splitmix64's increment).
+pub const CELL_DIGEST_MULTIPLIER: u64 = 0x9e37_79b9_7f4a_7c15;
+/// The first mixing multiplier of [`cell_digest`] (splitmix64's finaliser).
+pub const CELL_DIGEST_MIX_1: u64 = 0xbf58_476d_1ce4_e5b9;
+/// The second mixing multiplier of [`cell_digest`].
+pub const CELL_DIGEST_MIX_2: u64 = 0x94d0_49bb_1331_11eb;
 
 #[inline]
 fn fnv_word(hash: u64, word: u32) -> u64 {
-    (hash ^ u64::from(word)).wrapping_mul(FNV_PRIME)
+    (hash ^ u64::from(word)).wrapping_mul(MAP_CHECKSUM_PRIME)
 }
 
 /// Checksum of a map message: FNV-1a (64 bit) taken over 32-bit words, the
@@ -103,7 +119,7 @@ pub fn map_checksum(header: &MapHeader, elevations_m: impl IntoIterator<Item = f
         header.map_rows,
         header.map_cols,
     ];
-    let mut hash = FNV_OFFSET;
+    let mut hash = MAP_CHECKSUM_OFFSET;
     for word in geometry {
         hash = fnv_word(hash, word);
     }
@@ -130,10 +146,10 @@ pub fn map_checksum(header: &MapHeader, elevations_m: impl IntoIterator<Item = f
 /// assert_eq!(updated, map_digest(after));
 /// ```
 pub fn cell_digest(index: u64, z: f32) -> u64 {
-    // splitmix64 of the index and the elevation's bits.
-    let mut x = index.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ u64::from(z.to_bits());
-    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    // splitmix64's finaliser of the index and the elevation's bits.
+    let mut x = index.wrapping_mul(CELL_DIGEST_MULTIPLIER) ^ u64::from(z.to_bits());
+    x = (x ^ (x >> 30)).wrapping_mul(CELL_DIGEST_MIX_1);
+    x = (x ^ (x >> 27)).wrapping_mul(CELL_DIGEST_MIX_2);
     x ^ (x >> 31)
 }
 

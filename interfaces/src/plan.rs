@@ -2,7 +2,7 @@
 //! waypoints) out.
 
 use crate::{MAX_REJECT_REASONS, Stamp};
-// For the doc link on `PlanHeader::map_digest`, whose text the C header copies.
+// For the doc links on `PlanHeader::map_digest`, whose text the C header copies.
 #[cfg(doc)]
 use crate::map_digest;
 use iceoryx2_bb_derive_macros::ZeroCopySend;
@@ -157,7 +157,15 @@ pub struct PlanHeader {
     pub refused_goal_seq: u64,
     pub refused_goal_x_m: f64,
     pub refused_goal_y_m: f64,
-    /// [`map_digest`] of the planner's whole map as it planned.
+    /// [`map_digest`] of the planner's whole map as it planned: the sum
+    /// (mod 2^64) over every cell of the map, `i` its row-major index
+    /// (`row * map_cols + col`) and `z` its elevation, of
+    /// `cell_digest(i, z)`: with `b` the IEEE 754 bit pattern of `z`
+    /// (zero-extended to 64 bits), `x = (i * CELL_DIGEST_MULTIPLIER) ^ b`,
+    /// `x = (x ^ (x >> 30)) * CELL_DIGEST_MIX_1`,
+    /// `x = (x ^ (x >> 27)) * CELL_DIGEST_MIX_2`, and the digest is
+    /// `x ^ (x >> 31)` (all mod 2^64). A peer that sent the map can check
+    /// the planner planned on exactly it.
     pub map_digest: u64,
     /// Times the planner recomputed every edge of its map (its first build
     /// included): a map change it could not apply incrementally.

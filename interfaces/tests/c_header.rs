@@ -1,10 +1,14 @@
-//! The checked-in C header is what cbindgen makes of the Rust types, and a C
-//! compiler sees the same sizes, alignments and field offsets as Rust.
+//! The checked-in C header is what cbindgen makes of the Rust types (its
+//! comments' Rust names in their C spelling, `c_names`), it defines every
+//! name its comments cite, and a C compiler sees the same sizes,
+//! alignments and field offsets as Rust.
 #![expect(
     clippy::unwrap_used,
     clippy::expect_used,
     reason = "test helpers: a failed set-up aborts the test"
 )]
+
+mod c_names;
 
 use slipnav_interfaces::LAYOUTS;
 use std::fmt::Write as _;
@@ -25,7 +29,8 @@ fn generate_header() -> String {
         .expect("cbindgen generates the header");
     let mut out = Vec::new();
     bindings.write(&mut out);
-    String::from_utf8(out).expect("header is UTF-8")
+    let header = String::from_utf8(out).expect("header is UTF-8");
+    c_names::c_comments(&header).expect("every Rust name in the comments has a C name")
 }
 
 #[test]
@@ -253,4 +258,213 @@ fn header_gives_every_service_qos_the_rust_side_opens_with() {
         header.contains("_Static_assert"),
         "no static assertions in the header"
     );
+}
+
+/// The comment text of the header's `//` lines.
+fn comment_lines(header: &str) -> Vec<&str> {
+    header
+        .lines()
+        .filter_map(|l| l.trim_start().strip_prefix("//"))
+        .collect()
+}
+
+/// Identifiers in `text` that start with `prefix` (a `*` family excluded).
+fn cited<'a>(text: &'a str, prefix: &str) -> Vec<&'a str> {
+    let mut out = Vec::new();
+    let mut rest = text;
+    while let Some(at) = rest.find(prefix) {
+        let tail = &rest[at..];
+        let end = tail
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(tail.len());
+        let name = &tail[..end];
+        let before_ok = at == 0 || !rest[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_');
+        if before_ok && !tail[end..].starts_with('*') && !name.ends_with('_') {
+            out.push(name);
+        }
+        rest = &tail[end..];
+    }
+    out
+}
+
+#[test]
+fn every_name_a_comment_cites_is_defined_and_spelled_for_c() {
+    let header = std::fs::read_to_string(crate_dir().join("include/slipnav.h")).unwrap();
+    let checksum = std::fs::read_to_string(crate_dir().join("include/slipnav_checksum.h")).unwrap();
+    let defined = |name: &str| {
+        header.lines().any(|l| {
+            l.strip_prefix("#define ")
+                .is_some_and(|r| r.split_whitespace().next() == Some(name))
+        })
+    };
+    for line in comment_lines(&header) {
+        assert!(
+            !line.contains("[`") && !line.contains("::"),
+            "a Rust name in: {line}"
+        );
+        for name in cited(line, "SLIPNAV_") {
+            assert!(defined(name), "{name} is cited but not defined: {line}");
+        }
+        for name in cited(line, "Slipnav") {
+            assert!(
+                header.contains(&format!("typedef struct {name} {{")),
+                "{name} is cited but no type: {line}"
+            );
+        }
+        for name in cited(line, "slipnav_") {
+            assert!(
+                checksum.contains(&format!("static inline uint64_t {name}(")),
+                "{name} is cited but not in slipnav_checksum.h: {line}"
+            );
+        }
+    }
+    for name in [
+        "SLIPNAV_NO_SIM_TIME",
+        "SLIPNAV_REFUSED_GOAL_NONE",
+        "SLIPNAV_ALIGN_PLAN_HEADER",
+    ] {
+        assert!(defined(name), "{name}");
+    }
+    // Every function the comments may cite is there.
+    for name in c_names::C_FUNCTIONS {
+        assert!(checksum.contains(&format!("slipnav_{name}(")), "{name}");
+    }
+}
+
+#[test]
+fn the_role_names_and_health_services_are_the_rust_side_s() {
+    use slipnav_interfaces::*;
+    let header = generate_header();
+    let defines = string_defines(&header);
+    let value = |name: &str| {
+        defines
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.clone())
+            .unwrap_or_else(|| panic!("{name} missing from the header"))
+    };
+    for (name, role) in [
+        ("MAP_PRODUCER", ROLE_MAP_PRODUCER),
+        ("PLANNER", ROLE_PLANNER),
+        ("ESTIMATOR", ROLE_ESTIMATOR),
+        ("SIM_ROVER", ROLE_SIM_ROVER),
+        ("LAUNCHER", ROLE_LAUNCHER),
+    ] {
+        let rust = ROLE_NAMES[role as usize];
+        assert_eq!(value(&format!("SLIPNAV_ROLE_NAME_{name}")), rust);
+        assert_eq!(
+            value(&format!("SLIPNAV_SERVICE_HEALTH_{name}")),
+            format!("{}{rust}", service::HEALTH_PREFIX)
+        );
+    }
+}
+
+#[test]
+fn the_static_assertions_and_their_macros_sit_inside_the_include_guard() {
+    let header = generate_header();
+    let lines: Vec<&str> = header.lines().collect();
+    let at = |want: &str| lines.iter().position(|l| l.starts_with(want));
+    let open = at("#ifndef SLIPNAV_H").expect("an include guard");
+    assert_eq!(lines.get(open + 1), Some(&"#define SLIPNAV_H"));
+    let close = lines
+        .iter()
+        .rposition(|l| l.starts_with("#endif  /* SLIPNAV_H */"))
+        .expect("the guard's end");
+    assert!(
+        lines[close + 1..].iter().all(|l| l.trim().is_empty()),
+        "text after the guard"
+    );
+    let include = at("#include").unwrap();
+    assert!(open < include, "includes outside the guard");
+    for (i, line) in lines.iter().enumerate() {
+        if line.contains("SLIPNAV_STATIC_ASSERT") || line.contains("SLIPNAV_ALIGNOF") {
+            assert!(open < i && i < close, "line {i} outside the guard: {line}");
+        }
+    }
+    // Included twice, it compiles (no redefinition, no second assertion).
+    let dir = std::env::temp_dir().join(format!("slipnav-c-twice-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (ok, stderr) = compiles(
+        &dir,
+        &crate_dir().join("include"),
+        "#include \"slipnav.h\"\n#include \"slipnav.h\"\n#include \"slipnav_checksum.h\"\n#include \"slipnav_checksum.h\"\nint main(void) { return 0; }\n",
+    );
+    assert!(ok, "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Elevations with the bit patterns a checksum must not lose: signed
+/// zeros, a NaN with a payload, infinities, a subnormal, ordinary values.
+const ODD_BITS: [u32; 8] = [
+    0x0000_0000,
+    0x8000_0000,
+    0x7fc0_1234,
+    0x7f80_0000,
+    0xff80_0000,
+    0x0000_0001,
+    0x3f80_0000,
+    0xc2f6_e979,
+];
+
+#[test]
+fn the_c_checksum_and_digest_are_the_rust_ones() {
+    use slipnav_interfaces::{MAP_KIND_PATCH, MapHeader, cell_digest, map_checksum, map_digest};
+    let z: Vec<f32> = ODD_BITS.iter().map(|&b| f32::from_bits(b)).collect();
+    let headers = [
+        MapHeader {
+            kind: MAP_KIND_PATCH,
+            origin_row: 3,
+            origin_col: 4,
+            rows: 2,
+            cols: 4,
+            map_rows: 4000,
+            map_cols: 70_000,
+            ..MapHeader::default()
+        },
+        MapHeader {
+            rows: 2,
+            cols: 4,
+            map_rows: 2,
+            map_cols: 4,
+            ..MapHeader::default()
+        },
+    ];
+    let mut c = String::from(
+        "#include <inttypes.h>\n#include <stdio.h>\n#include <string.h>\n#include \"slipnav_checksum.h\"\nint main(void) {\n",
+    );
+    let bits: Vec<String> = ODD_BITS.iter().map(|b| format!("0x{b:08x}u")).collect();
+    writeln!(
+        c,
+        "  const uint32_t bits[8] = {{{}}};\n  float z[8];",
+        bits.join(", ")
+    )
+    .unwrap();
+    c.push_str("  memcpy(z, bits, sizeof z);\n  SlipnavMapHeader h;\n");
+    let mut want = Vec::new();
+    for h in &headers {
+        writeln!(
+            c,
+            "  memset(&h, 0, sizeof h); h.kind = {}; h.origin_row = {}; h.origin_col = {}; h.rows = {}; h.cols = {}; h.map_rows = {}; h.map_cols = {};",
+            h.kind, h.origin_row, h.origin_col, h.rows, h.cols, h.map_rows, h.map_cols
+        )
+        .unwrap();
+        c.push_str("  printf(\"%016\" PRIx64 \"\\n\", slipnav_map_checksum(&h, z, 8));\n");
+        want.push(format!("{:016x}", map_checksum(h, z.iter().copied())));
+    }
+    for (index, i) in [(0u64, 0usize), (7, 2), (1 << 33, 3), (u64::MAX, 7)] {
+        writeln!(
+            c,
+            "  printf(\"%016\" PRIx64 \"\\n\", slipnav_cell_digest({index}ull, z[{i}]));"
+        )
+        .unwrap();
+        want.push(format!("{:016x}", cell_digest(index, z[i])));
+    }
+    c.push_str("  printf(\"%016\" PRIx64 \"\\n\", slipnav_map_digest(z, 8));\n  return 0;\n}\n");
+    want.push(format!("{:016x}", map_digest(z.iter().copied())));
+    let dir = std::env::temp_dir().join(format!("slipnav-c-checksum-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let printed = compile_and_run(&dir, &c);
+    let got: Vec<&str> = printed.lines().collect();
+    assert_eq!(got, want, "C and Rust disagree");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -7,7 +7,7 @@ use super::ipc::{Endpoint, HEALTH_QOS, Ipc, IpcError, Receiver, Sender, drain};
 use crate::system::planner::Rejection;
 use iceoryx2::prelude::Node;
 use slipnav_interfaces::{
-    Heartbeat, MAX_REJECT_REASONS, NO_SIM_TIME, ROLE_ESTIMATOR, ROLE_LAUNCHER, ROLE_MAP_PRODUCER,
+    Heartbeat, MAX_REJECT_REASONS, NO_SIM_TIME, ROLE_ESTIMATOR, ROLE_LAUNCHER, ROLE_MAP_PRODUCER, ROLE_NAMES,
     ROLE_PLANNER, ROLE_SIM_ROVER, service,
 };
 
@@ -16,11 +16,11 @@ pub const HEARTBEAT_PERIOD_NS: u64 = 250_000_000;
 
 /// The roles with their `ROLE_*` id and service name.
 pub const ROLES: [(u32, &str); 5] = [
-    (ROLE_MAP_PRODUCER, "map-producer"),
-    (ROLE_PLANNER, "planner"),
-    (ROLE_ESTIMATOR, "estimator"),
-    (ROLE_SIM_ROVER, "sim-rover"),
-    (ROLE_LAUNCHER, "launcher"),
+    (ROLE_MAP_PRODUCER, ROLE_NAMES[ROLE_MAP_PRODUCER as usize]),
+    (ROLE_PLANNER, ROLE_NAMES[ROLE_PLANNER as usize]),
+    (ROLE_ESTIMATOR, ROLE_NAMES[ROLE_ESTIMATOR as usize]),
+    (ROLE_SIM_ROVER, ROLE_NAMES[ROLE_SIM_ROVER as usize]),
+    (ROLE_LAUNCHER, ROLE_NAMES[ROLE_LAUNCHER as usize]),
 ];
 
 /// The name of a `ROLE_*` id.
