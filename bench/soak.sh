@@ -23,7 +23,10 @@
 # default none (the 20 m crater, (1, 1) to (18, 18)): about 2,260 s of sim
 # time, about 450 s of wall time at speed-up 5 without faults, so the kills
 # end about 150 s before the goal. The soak checks that the last kill came
-# before the goal. The run gives up after RUN_TIMEOUT_S (default 1200) s.
+# before the goal. The run gives up after RUN_TIMEOUT_S (default
+# 2 * KILL_S + 1200) s. For 1,000 kills per role in one run, a slower
+# mission: `bench/soak.sh 1000 1000000 0.7 3000 100` (the same mission at
+# speed-up 0.7, about 3,230 s of wall time without faults; docs/faults.md).
 # The builds and the legs take both cores: on a shared machine run the
 # whole script under the machine's CPU lock (for example `flock /tmp/cpu.lock bench/soak.sh`);
 # it takes no lock itself.
@@ -36,7 +39,7 @@ SPEED=${3:-5}
 KILL_S=${4:-300}
 STOPS=${5:-10}
 RUN_ARGS=${RUN_ARGS:-}
-RUN_TIMEOUT_S=${RUN_TIMEOUT_S:-1200}
+RUN_TIMEOUT_S=${RUN_TIMEOUT_S:-$(python3 -c "print(int(2 * float('$KILL_S') + 1200))")}
 cargo build --release --locked --quiet
 cargo bench --locked --quiet --bench fuzz_maps --no-run
 OUT=$(mktemp -d /tmp/slipnav-soak.XXXXXX)
@@ -63,40 +66,43 @@ stops = int(sys.argv[5])
 ROLES = ["planner", "estimator", "map-producer", "sim-rover"]
 WINDOW_S = 0.150
 rng = random.Random(15)
-others = set()  # pids seen that are not roles of this run
-known = {}      # pid -> (role, first seen, monotonic s)
+# A process is its pid and its start time (field 22 of /proc/PID/stat): over
+# an hour of restarts and a shared machine's builds the kernel re-uses pids
+# (pid_max is often 32768), so a pid alone could name another process.
+others = set()  # (pid, start) seen that are not roles of this run
+known = {}      # (pid, start) -> (role, first seen, monotonic s)
 
 def scan():
-    """The run's live role processes: role -> (pid, first seen)."""
+    """The run's live role processes: role -> ((pid, start), first seen)."""
     live = {}
     for name in os.listdir("/proc"):
         if not name.isdigit():
             continue
         pid = int(name)
-        if pid in others:
-            continue
         try:
             with open(f"/proc/{pid}/stat") as f:
                 stat = f.read()
             rest = stat[stat.rindex(")") + 2:].split()
-            state, ppid = rest[0], int(rest[1])
-            if ppid != run_pid:
-                # Reparented or not ours; a pid of the run's is never
-                # re-used within one scan.
-                if pid not in known:
-                    others.add(pid)
+            state, ppid, start = rest[0], int(rest[1]), int(rest[19])
+            proc = (pid, start)
+            if proc in others:
                 continue
-            if pid not in known:
+            if ppid != run_pid:
+                # Reparented or not ours.
+                if proc not in known:
+                    others.add(proc)
+                continue
+            if proc not in known:
                 with open(f"/proc/{pid}/cmdline", "rb") as f:
                     argv = f.read().split(b"\0")
                 role = argv[1].decode() if len(argv) > 1 else ""
                 if role not in ROLES:
                     # Forked but not yet exec'd: look again next time.
                     continue
-                known[pid] = (role, time.monotonic())
-            if state != "Z" and pid not in killed:
-                role, seen = known[pid]
-                live[role] = (pid, seen)
+                known[proc] = (role, time.monotonic())
+            if state != "Z" and proc not in killed:
+                role, seen = known[proc]
+                live[role] = (proc, seen)
         except (OSError, ValueError, IndexError):
             continue
     return live
@@ -115,30 +121,30 @@ window = {r: [] for r in ROLES}
 age = {r: [] for r in ROLES}
 started = time.monotonic()
 
-# Pids sent a SIGKILL: a killed process is not a zombie at once (it tears
-# down its mappings first), and a kill sent to it again would be counted
-# but kill nothing (the soak of 2026-12-17 counted 400 kills where the
-# launcher saw 398 exits).
+# Processes sent a SIGKILL: a killed process is not a zombie at once (it
+# tears down its mappings first), and a kill sent to it again would be
+# counted but kill nothing (the soak of 2026-12-17 counted 400 kills where
+# the launcher saw 398 exits).
 killed = set()
 
-def kill(role, pid, seen):
-    if pid in killed:
+def kill(role, proc, seen):
+    if proc in killed:
         return False
-    killed.add(pid)
+    killed.add(proc)
     try:
-        os.kill(pid, signal.SIGKILL)
+        os.kill(proc[0], signal.SIGKILL)
     except OSError:
         return False
     count[role] += 1
     age[role].append(time.monotonic() - seen)
     return True
 
-def wait_new(role, old_pid, limit_s=30.0):
-    """The restarted process of `role` (not `old_pid`), as soon as it appears."""
+def wait_new(role, old, limit_s=30.0):
+    """The restarted process of `role` (not `old`), as soon as it appears."""
     end = time.monotonic() + limit_s
     while time.monotonic() < end and running():
         live = scan()
-        if role in live and live[role][0] != old_pid:
+        if role in live and live[role][0] != old:
             return live[role]
         time.sleep(0.003)
     return None
@@ -156,7 +162,8 @@ while running() and events_left() > 0:
     role, kind = rng.choices(choices, weights)[0]
     live = scan()
     if role in live:
-        pid, seen = live[role]
+        proc, seen = live[role]
+        pid = proc[0]
         if kind == "stop":
             pause = rng.uniform(0.1, 1.5)
             try:
@@ -167,9 +174,9 @@ while running() and events_left() > 0:
                 stopped_s[role] += pause
             except OSError:
                 pass
-        elif kill(role, pid, seen) and rng.random() < 1 / 3 and count[role] < kills:
+        elif kill(role, proc, seen) and rng.random() < 1 / 3 and count[role] < kills:
             # Inside the creation window of the restarted process.
-            new = wait_new(role, pid)
+            new = wait_new(role, proc)
             if new is not None:
                 time.sleep(rng.uniform(0.0, WINDOW_S))
                 if kill(role, *new):
@@ -214,7 +221,9 @@ for role, n in k["kills"].items():
           f"({k['stopped_s'][role]:.1f} s stopped); the launcher saw {exits[role]} exits")
 check(k["before_end"],
       f"the last kill or stop {k['killing_s']:.0f} s after the start (the first at 10 s), before the goal; the run {k['run_s']:.0f} s")
-check(r["reached_goal"], f"outcome {r['outcome']}: {r['distance_m']:.1f} m in {r['duration_s']:.0f} s sim time, {r['wall_s']:.0f} s wall")
+check(r["reached_goal"], f"outcome {r['outcome']}: {r['distance_m']:.1f} m in {r['duration_s']:.0f} s sim time, {r['wall_s']:.0f} s wall, "
+      f"{r['goal_miss_m'] if r['goal_miss_m'] is not None else float('nan'):.3f} m from the goal in force")
+check(r["goal_regressions"] == 0, f"plans naming an older goal than the goal in force (a planner that forgot it): {r['goal_regressions']}")
 check(not not_killed, f"role exits not caused by a kill: {len(not_killed)} {not_killed[:3]}")
 silence = f["silence_max_s"]
 check(all(s < 60.0 for s in silence.values()),

@@ -245,6 +245,7 @@ fn a_peer_s_goal_survives_a_sigkill_of_the_planner_and_the_run_reaches_it() {
     assert_eq!(goal["seq"], 1);
     assert!(record["goal_miss_m"].as_f64().unwrap() <= 0.1, "{record}");
     assert!(record["faults"]["role_restarts"].as_u64().unwrap() >= 1);
+    assert_eq!(record["goal_regressions"], 0, "a plan named an older goal");
 }
 
 #[test]
@@ -272,6 +273,10 @@ fn a_run_whose_rover_ends_at_another_goal_than_the_goal_in_force_is_not_reached(
     assert_eq!(
         (goal["x_m"].as_f64(), goal["y_m"].as_f64()),
         (Some(PEER_GOAL[0]), Some(PEER_GOAL[1]))
+    );
+    assert!(
+        record["goal_regressions"].as_u64().unwrap() > 0,
+        "the forgotten goal shows"
     );
     let miss = record["goal_miss_m"].as_f64().unwrap();
     assert!((miss - 4.0).abs() < 0.2, "arrived {miss} m from the peer's goal");

@@ -121,6 +121,7 @@ pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
         })),
         "arrived_at": record.arrived_at.map(|[x, y]| json!({"x_m": x, "y_m": y})),
         "goal_miss_m": record.goal_miss_m(),
+        "goal_regressions": record.goal_regressions,
     })
 }
 

@@ -50,6 +50,9 @@ pub struct RunRecord {
     pub other_goal_m: Option<f64>,
     /// Per goal publisher named in a plan, the highest sequence number named.
     pub goals_named: Vec<(u128, u64)>,
+    /// Plans that named an older goal than the goal in force (a planner
+    /// that forgot the goal in force): 0 expected.
+    pub goal_regressions: u64,
     /// The rover reported `ROVER_STUCK`.
     pub stuck: bool,
     /// The run hit `LaunchOptions::timeout` (the launcher's) first.
@@ -174,6 +177,7 @@ impl RunRecord {
     /// record.note_plan_goal(&plan(18.0, 0, 0)); // a planner that forgot it
     /// let goal = record.goal_in_force.unwrap();
     /// assert_eq!((goal.goal_m, goal.publisher, goal.seq), ([5.0, 1.0], 7, 1));
+    /// assert_eq!(record.goal_regressions, 1);
     /// ```
     pub fn note_plan_goal(&mut self, header: &PlanHeader) {
         let publisher = u128::from(header.goal_publisher_hi) << 64 | u128::from(header.goal_publisher_lo);
@@ -192,6 +196,11 @@ impl RunRecord {
         if news {
             let goal_m = [header.goal_x_m, header.goal_y_m];
             self.goal_in_force = Some(GoalInForce::new(goal_m, publisher, seq));
+        } else if self
+            .goal_in_force
+            .is_some_and(|g| (g.publisher, g.seq) != (publisher, seq))
+        {
+            self.goal_regressions += 1;
         }
     }
 
