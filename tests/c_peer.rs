@@ -233,6 +233,19 @@ fn a_c_peer_publishes_a_map_the_planner_takes_and_reads_the_plan_made_on_it() {
         said.contains("goal (3.50, 3.50) m") && said.contains("on the map sent"),
         "{said}"
     );
+    // A peer that subscribes later, while the planner has nothing to
+    // replan, still gets the current plan: the planner hands its history
+    // to new subscribers at every wake-up (iceoryx2 0.10 would wait for
+    // its next send).
+    let late: SliceReceiver<WaypointBytes, PlanHeaderBytes> =
+        SliceReceiver::open(&node, &endpoint, service::PLANNER_PLAN, PLAN_QOS).unwrap();
+    let end = monotonic_ns() + 5_000_000_000;
+    let mut got = false;
+    while !got && monotonic_ns() < end {
+        got = late.receive_with(|_, _| ()).unwrap();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(got, "a late plan subscriber got no plan");
     // A map whose checksum is one bit off is refused, and counted.
     let beats = open_health_receiver(&node, &endpoint, "planner").unwrap();
     publish(seq + 1, true);

@@ -198,6 +198,11 @@ pub fn run(
                 record_or_stop(&mut recorder, "planner", &frame);
             }
         }
+        // A plan subscriber that came since the last plan (a restarted
+        // sim-rover, a peer) gets the current plan now, not at the next
+        // replan, which a rover standing still would never cause. A
+        // connection that failed is tried again at the next wake-up.
+        let _ = plans.update_connections();
         busy_until_ns = monotonic_ns();
         health.beat_if_due(busy_until_ns, core.mode(), core.rejected())?;
     }

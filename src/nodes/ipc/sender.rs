@@ -6,6 +6,7 @@ use super::ports::{EventPorts, Events, Sequencer, event_ports, pubsub_service};
 use super::{Endpoint, Ipc, IpcError, Qos};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::prelude::*;
 use std::fmt::Debug;
 
@@ -130,6 +131,16 @@ impl<E: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Copy + 
     /// Publishes `data` with `header`.
     pub fn send(&self, header: H, data: &[E]) -> Result<(), IpcError> {
         self.send_with(header, data.len(), |i| data[i])
+    }
+
+    /// Connects the subscribers that came since the last send and hands
+    /// each the stream's history (its newest sample): iceoryx2 0.10 does so
+    /// only at a send or here, so a subscriber that comes while nothing is
+    /// sent would otherwise wait for the next sample.
+    pub fn update_connections(&self) -> Result<(), IpcError> {
+        self.publisher
+            .update_connections()
+            .map_err(|e| IpcError::new("update connections", e))
     }
 
     /// Events on this stream (resync requests from subscribers).
