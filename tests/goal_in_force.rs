@@ -32,6 +32,7 @@ struct Mission {
     run: Option<Child>,
     endpoint: Endpoint,
     json: PathBuf,
+    svg: PathBuf,
     _node: iceoryx2::prelude::Node<slipnav::nodes::ipc::Ipc>,
     goals: Sender<Goal>,
     plans: SliceReceiver<Waypoint, PlanHeader>,
@@ -91,6 +92,7 @@ impl Mission {
             run: Some(run),
             endpoint,
             json,
+            svg,
             _node: node,
             goals,
             plans,
@@ -191,6 +193,7 @@ impl Drop for Mission {
             let _ = run.wait();
         }
         let _ = std::fs::remove_file(&self.json);
+        let _ = std::fs::remove_file(&self.svg);
     }
 }
 
