@@ -65,7 +65,8 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
     assert_eq!(j["cost_mismatches"], 0);
     assert_eq!(j["cache_mismatches"], 0);
     // 60 B per cell, 2-bit source codes, 1-bit marks, 20 B per row, three
-    // rows of 96 pose estimates of 32 B, the slip tables (5 mean sets, 10 curves) and the record
+    // rows of 96 pose estimates of 32 B, the slip tables (5 mean sets, 10 curves, their rate
+    // order) and the record
     // worker (the profile's default of 2 threads).
     assert_eq!(
         j["reserved_bytes"],
@@ -75,6 +76,7 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
             + 20 * 96
             + 3 * 96 * 32
             + 15 * (4097 * 4 + 8)
+            + 10 * 4
             + worker_bytes(96)
     );
     assert_eq!(j["scenario"], "ahead");
@@ -151,13 +153,14 @@ fn a_budget_below_the_map_is_refused_at_start_in_one_line() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     // 128 x 128 cells: 60 B per cell + 2-bit codes + 1-bit marks + 20 B per row + three
-    // rows of 128 pose estimates of 32 B + the tables.
+    // rows of 128 pose estimates of 32 B + the tables and the curves' rate order.
     let needed = 60 * 128 * 128
         + 128 * 128 / 4
         + 128 * 128 / 8
         + 20 * 128
         + 3 * 128 * 32
         + 15 * (4097 * 4 + 8)
+        + 10 * 4
         + worker_bytes(128);
     assert!(err.contains(&format!("{needed} bytes")), "{err}");
     assert!(err.contains("524288 bytes"), "{err}");

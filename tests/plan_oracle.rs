@@ -7,7 +7,7 @@ use proptest::prelude::*;
 use slipnav::bench::baseline::pathfinding_astar;
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
-use slipnav::plan::{AStar, DIRECTIONS, EdgeCosts, PlanError, direction_between};
+use slipnav::plan::{AStar, DIRECTIONS, EdgeCosts, PlanError, SAND_TERM_BOUND, direction_between};
 use slipnav::terrain::Dem;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -104,9 +104,11 @@ proptest! {
 
     /// The table-based costs (what every planner uses) give optimal plans
     /// within 1e-4 of the MODEL.md optimum (`EdgeCosts::build_exact`, f64
-    /// with the exact curves), with and without the risk term.
+    /// with the exact curves), with and without the risk term; the default
+    /// cost's sand records within their own bound (`SAND_TERM_BOUND` of an
+    /// edge's cost, and one f32 step).
     #[test]
-    fn table_cost_plans_agree_with_the_exact_model_optimum_within_1e4(
+    fn table_cost_plans_agree_with_the_exact_model_optimum_within_their_bounds(
         dem in dem_strategy(),
         s in (0usize..1000, 0usize..1000),
         g in (0usize..1000, 0usize..1000),
@@ -135,8 +137,9 @@ proptest! {
         let mut search = AStar::new(dem.cell_count());
         let a = search.search(&table, start, goal).map(|p| p.cost);
         let b = search.search(&exact, start, goal).map(|p| p.cost);
+        let bound = if all_curves { 1e-4 } else { SAND_TERM_BOUND + 2.0 * f64::from(f32::EPSILON) };
         match (a, b) {
-            (Ok(a), Ok(b)) => prop_assert!((a - b).abs() <= 1e-4 * b, "table {} exact {}", a, b),
+            (Ok(a), Ok(b)) => prop_assert!((a - b).abs() <= bound * b, "table {} exact {}", a, b),
             (Err(_), Err(_)) => {}
             (a, b) => prop_assert!(false, "table {:?} vs exact {:?}: existence differs", a, b),
         }
