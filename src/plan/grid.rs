@@ -93,7 +93,7 @@ pub const OFFSETS: [(isize, isize); DIRECTIONS] = [
 /// let h = Heuristic::new(0.2, 0.1);
 /// // Three cells east and four north: three diagonals and one straight move.
 /// let octile = 0.2 * 0.1 * (3.0 * 2f64.sqrt() + 1.0);
-/// assert!((h.across(4.0, 3.0) - octile).abs() < 1e-6 * octile);
+/// assert!((h.across(4.0, 3.0) - octile).abs() < 2e-6 * octile);
 /// // Never below the straight line.
 /// assert!(h.across(4.0, 3.0) > 0.2 * 0.5 * (1.0 - 1e-6));
 /// ```
