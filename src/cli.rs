@@ -26,6 +26,9 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// The exit status of a usage error, as clap gives its own.
+pub const EXIT_USAGE: u8 = 2;
+
 /// Result of a subcommand; any error becomes one line on stderr.
 pub type CliResult = Result<(), Box<dyn std::error::Error>>;
 

@@ -176,4 +176,37 @@ fn a_study_is_byte_identical_twice_and_its_shards_merged_are_the_whole() {
     ]);
     let e = common::fails_cleanly(&out);
     assert!(e.contains("a shard of another grid"), "{e}");
+
+    // An incomplete set of shards, and a shard given twice, are errors.
+    let bad_json = dir.join("bad.json");
+    let merge_of = |files: &[&str]| {
+        let mut args = vec!["study", "--quiet", "--merge"];
+        args.extend_from_slice(files);
+        args.extend(["--json", bad_json.to_str().unwrap()]);
+        slipnav(&args)
+    };
+    let out = merge_of(&[&shard_files[0], &shard_files[1]]);
+    let e = common::fails_cleanly(&out);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    assert!(e.contains("a shard is missing"), "{e}");
+    let out = merge_of(&[&shard_files[0], &shard_files[1], &shard_files[2], &shard_files[2]]);
+    let e = common::fails_cleanly(&out);
+    assert!(e.contains("a shard given twice"), "{e}");
+}
+
+#[test]
+fn study_usage_errors_exit_2_in_one_line() {
+    for (args, says) in [
+        (vec!["--methods", "classical,bogus"], "unknown name"),
+        (vec!["--methods", "classical,paper,classical"], "named twice"),
+        (vec!["--ws", "1.5"], "--ws values must be in [0, 1]"),
+        (vec!["--threads", "0"], "--threads must be at least 1"),
+    ] {
+        let mut all = vec!["study", "--quiet", "--seeds", "1"];
+        all.extend(args);
+        let out = slipnav(&all);
+        let e = common::fails_cleanly(&out);
+        assert_eq!(out.status.code(), Some(2), "{all:?}: {e}");
+        assert!(e.contains(says), "{all:?}: {e}");
+    }
 }

@@ -13,6 +13,7 @@ use super::run_report::{
 };
 use slipnav::config::Profile;
 use slipnav::study::{MAX_DISTANCE_FACTOR, MAX_SIM_TIME_S, Mission, NO_PATH_LIMIT_S};
+use slipnav::system::lockstep::Outcome;
 use slipnav::system::producer::RevealRule;
 use std::path::Path;
 
@@ -44,22 +45,20 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         value["wall_s"] = serde_json::json!(null);
         value["true_slip"]["slip_time_s"] = serde_json::json!(stats.slip_time_s());
         value["driving_time_s"] = serde_json::json!(stats.driving_time_s());
+        value["turning_s"] = serde_json::json!(stats.turning_s());
+        value["heading_change_rad"] = serde_json::json!(stats.heading_change_rad());
     })?;
     let label = map_label(&args.map);
     let drawn = draw_picture(args, &dem, record, &profile);
-    let outcome = if record.reached_goal {
-        "reached the goal"
-    } else if record.stuck {
-        "stuck (its pose on the true terrain became invalid)"
-    } else if record.no_path.is_some() {
-        "held: no path to the goal"
-    } else if record.other_goal_m.is_some() {
-        "arrived at another goal than the goal in force"
-    } else if run.wandered {
-        "wandered: drove four times the straight distance without reaching the goal"
-    } else {
-        "timed out before the goal (sim time limit)"
+    let outcome = match run.outcome() {
+        Outcome::Reached => "reached the goal",
+        Outcome::Stuck => "stuck (its pose on the true terrain became invalid)",
+        Outcome::NoPath => "held: no path to the goal",
+        Outcome::OtherGoal => "arrived at another goal than the goal in force",
+        Outcome::Wandered => "wandered: drove four times the straight distance without reaching the goal",
+        Outcome::TimeLimit => "timed out before the goal (sim time limit)",
     };
+
     outln!(
         "slipnav run --lockstep: {label}, {} cost, the 4 roles' cores in one process on sim time",
         args.cost.name()

@@ -6,9 +6,9 @@
 //! array of an existing scheduler; `--merge` joins the shards' JSON files
 //! into the same table and files.
 
-use super::CliResult;
 use super::common::{MissionArgs, draw_to_file, load_profile, mission, out, write_text};
 use super::study_picture::draw_study;
+use super::{CliResult, EXIT_USAGE, Exit};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -124,6 +124,12 @@ fn spec_of(args: &StudyArgs, profile: &Profile) -> Result<StudySpec, String> {
         .iter()
         .map(|m| Method::parse(m))
         .collect::<Result<Vec<_>, _>>()?;
+    // The same method twice would be paired with itself and pooled by label.
+    for (i, m) in methods.iter().enumerate() {
+        if methods[..i].iter().any(|earlier| earlier.label == m.label) {
+            return Err(format!("method {} is named twice in --methods", m.label));
+        }
+    }
     let mut truths = Vec::new();
     for path in &args.truth {
         let truth = Profile::load(path).map_err(|e| e.to_string())?;
@@ -199,12 +205,12 @@ fn run_jobs(
 
 fn csv_of(rows: &[RunRow]) -> String {
     let mut text = String::from(
-        "index,kind,seed,truth,method,w_slip,reached_goal,stuck,distance_m,time_s,slip_mean,slip_std,slip_max,rate_mean_per_s,rate_std_per_s,slip_time_s,replans,curve_switches,planner_curve_changes\n",
+        "index,kind,seed,truth,method,w_slip,reached_goal,outcome,stuck,distance_m,time_s,slip_mean,slip_std,slip_max,rate_mean_per_s,rate_std_per_s,slip_time_s,replans,curve_switches,planner_curve_changes,heading_change_rad,turning_s\n",
     );
     let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
     for r in rows {
         text += &format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.index,
             r.kind,
             r.seed,
@@ -212,6 +218,7 @@ fn csv_of(rows: &[RunRow]) -> String {
             quote(&r.method),
             r.w_slip.map_or(String::new(), |w| w.to_string()),
             r.reached_goal,
+            r.outcome,
             r.stuck,
             r.distance_m,
             r.time_s,
@@ -223,7 +230,9 @@ fn csv_of(rows: &[RunRow]) -> String {
             r.slip_time_s,
             r.replans,
             r.curve_switches,
-            r.planner_curve_changes
+            r.planner_curve_changes,
+            r.heading_change_rad,
+            r.turning_s
         );
     }
     text
@@ -273,8 +282,24 @@ fn merge(args: &StudyArgs) -> CliResult {
         rows.extend(file.rows);
     }
     rows.sort_by_key(|r| r.index);
-    rows.dedup_by_key(|r| r.index);
-    report(args, &rows, grid_runs.unwrap_or(rows.len()))
+    if let Some(pair) = rows.windows(2).find(|w| w[0].index == w[1].index) {
+        return Err(format!(
+            "run {} of the grid is in more than one file: a shard given twice?",
+            pair[0].index
+        )
+        .into());
+    }
+    let grid_runs = grid_runs.unwrap_or(rows.len());
+    if rows.len() != grid_runs {
+        let missing = (0..grid_runs).find(|i| rows.binary_search_by_key(i, |r| r.index).is_err());
+        return Err(format!(
+            "the files hold {} of the grid's {grid_runs} runs (run {} is missing): a shard is missing",
+            rows.len(),
+            missing.map_or_else(|| "?".to_string(), |i| i.to_string())
+        )
+        .into());
+    }
+    report(args, &rows, grid_runs)
 }
 
 pub fn run(args: &StudyArgs, profile_path: Option<&Path>) -> CliResult {
@@ -282,7 +307,8 @@ pub fn run(args: &StudyArgs, profile_path: Option<&Path>) -> CliResult {
         return merge(args);
     }
     let profile = load_profile(profile_path)?;
-    let spec = spec_of(args, &profile)?;
+    // A bad method, W_s or limit is a usage error, as clap's own are.
+    let spec = spec_of(args, &profile).map_err(|e| Exit::boxed(EXIT_USAGE, e))?;
     let all = spec.jobs();
     let grid_runs = all.len();
     let (k, n) = args.shard.unwrap_or((1, 1));
@@ -291,7 +317,7 @@ pub fn run(args: &StudyArgs, profile_path: Option<&Path>) -> CliResult {
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
     if threads == 0 {
-        return Err("--threads must be at least 1".into());
+        return Err(Exit::boxed(EXIT_USAGE, "--threads must be at least 1"));
     }
     let bar = if args.quiet {
         ProgressBar::hidden()

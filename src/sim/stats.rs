@@ -15,6 +15,10 @@ pub struct DriveStats {
     slip_time_s: f64,
     /// Driving time, seconds.
     time_s: f64,
+    /// Heading turned in place, radians (MODEL.md section 8: not driving).
+    heading_change_rad: f64,
+    /// Time spent turning in place, seconds.
+    turning_s: f64,
 }
 
 impl DriveStats {
@@ -42,6 +46,35 @@ impl DriveStats {
         self.rate_square_sum += slip_rate_per_s * slip_rate_per_s;
         self.slip_time_s += slip * dt_s;
         self.time_s += dt_s;
+    }
+
+    /// Counts one step of `dt_s` turning in place by `angle_rad` (either
+    /// sign): heading and time, not slip (the slip statistics are over
+    /// driving time).
+    ///
+    /// ```rust
+    /// use slipnav::sim::DriveStats;
+    ///
+    /// let mut stats = DriveStats::default();
+    /// stats.push_turn(-0.25, 0.1);
+    /// stats.push_turn(0.5, 0.1);
+    /// assert_eq!(stats.steps(), 0);
+    /// assert!((stats.heading_change_rad() - 0.75).abs() < 1e-12);
+    /// assert!((stats.turning_s() - 0.2).abs() < 1e-12);
+    /// ```
+    pub fn push_turn(&mut self, angle_rad: f64, dt_s: f64) {
+        self.heading_change_rad += angle_rad.abs();
+        self.turning_s += dt_s;
+    }
+
+    /// Total heading turned in place, radians.
+    pub fn heading_change_rad(&self) -> f64 {
+        self.heading_change_rad
+    }
+
+    /// Time spent turning in place, seconds.
+    pub fn turning_s(&self) -> f64 {
+        self.turning_s
     }
 
     /// Driving steps counted.
@@ -99,7 +132,7 @@ impl DriveStats {
     }
 
     /// Words of [`Self::to_words`].
-    pub const WORDS: usize = 8;
+    pub const WORDS: usize = 10;
 
     /// The statistics of two drives one after the other.
     pub fn merged(&self, later: &DriveStats) -> DriveStats {
@@ -112,6 +145,8 @@ impl DriveStats {
             rate_square_sum: self.rate_square_sum + later.rate_square_sum,
             slip_time_s: self.slip_time_s + later.slip_time_s,
             time_s: self.time_s + later.time_s,
+            heading_change_rad: self.heading_change_rad + later.heading_change_rad,
+            turning_s: self.turning_s + later.turning_s,
         }
     }
 
@@ -127,6 +162,8 @@ impl DriveStats {
             self.rate_square_sum.to_bits(),
             self.slip_time_s.to_bits(),
             self.time_s.to_bits(),
+            self.heading_change_rad.to_bits(),
+            self.turning_s.to_bits(),
         ]
     }
 
@@ -143,6 +180,8 @@ impl DriveStats {
             rate_square_sum: f(w[5]),
             slip_time_s: f(w[6]),
             time_s: f(w[7]),
+            heading_change_rad: f(w[8]),
+            turning_s: f(w[9]),
         };
         let sums = [
             stats.slip_sum,
@@ -152,12 +191,16 @@ impl DriveStats {
             stats.rate_square_sum,
             stats.slip_time_s,
             stats.time_s,
+            stats.heading_change_rad,
+            stats.turning_s,
         ];
         let whole = sums.iter().all(|v| v.is_finite())
             && stats.slip_square_sum >= 0.0
             && stats.rate_abs_sum >= 0.0
             && stats.rate_square_sum >= 0.0
-            && stats.time_s >= 0.0;
+            && stats.time_s >= 0.0
+            && stats.heading_change_rad >= 0.0
+            && stats.turning_s >= 0.0;
         whole.then_some(stats)
     }
 }

@@ -253,3 +253,45 @@ fn a_plan_that_starts_behind_the_rover_does_not_turn_it_back() {
         x = truth.position_m[0];
     }
 }
+
+#[test]
+fn a_turn_in_place_takes_its_time_at_the_yaw_rate_and_holds_the_slip() {
+    // Facing east, told to go north: a quarter turn in place first.
+    let dem = dem_of(40, 40, |_| 0.0);
+    let mut sim = sim_on(dem, [2.0, 1.0], 0.0, 3);
+    let yaw = sim.yaw_rate_rad_s();
+    // 2 r w / T for the paper rover: 2 * 0.09 * (10 deg/s) / 0.4, 4.5 deg/s.
+    assert!((yaw - 4.5f64.to_radians()).abs() < 1e-12, "{yaw}");
+    sim.set_path((0..=10).map(|i| [2.0, 1.0 + 0.1 * f64::from(i)]));
+    let slip_before = sim.slip;
+    let turn_s = std::f64::consts::FRAC_PI_2 / yaw;
+    let mut turning_steps = 0;
+    let mut first_move = None;
+    for step in 0..400 {
+        let (truth, wheels) = sim.step();
+        if truth.position_m == [2.0, 1.0] {
+            turning_steps += 1;
+            assert_eq!(truth.forward_velocity_m_s, 0.0);
+            assert_eq!(truth.slip, slip_before, "the slip state holds in a turn");
+            assert_eq!(wheels.body_forward_velocity_m_s, 0.0);
+            assert!(wheels.wheel_angular_velocity_rad_s.iter().all(|&w| w == 0.0));
+        } else if first_move.is_none() {
+            first_move = Some((step, truth));
+        }
+    }
+    let (_, moved) = first_move.expect("the rover drives after its turn");
+    // It turned until within 5 degrees of north, at the yaw rate, then drove north.
+    let needed = ((std::f64::consts::FRAC_PI_2 - TURN_TOLERANCE_RAD) / yaw / 0.1).ceil() as usize;
+    assert!(
+        turning_steps >= needed && turning_steps <= needed + 1,
+        "{turning_steps} vs {needed}"
+    );
+    assert!((moved.heading_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+    let stats = moved.stats;
+    assert!((stats.turning_s() - 0.1 * turning_steps as f64).abs() < 1e-9);
+    assert!(stats.heading_change_rad() > std::f64::consts::FRAC_PI_2 - TURN_TOLERANCE_RAD - 1e-9);
+    // The mission clock counts the turn; the slip statistics only the driving.
+    assert!(moved.time_s >= turn_s - TURN_TOLERANCE_RAD / yaw);
+    assert_eq!(stats.steps(), 1);
+    assert!((stats.driving_time_s() - 0.1).abs() < 1e-12);
+}

@@ -165,11 +165,17 @@ pub struct RunRow {
     pub w_slip: Option<f64>,
     /// The rover reached the goal.
     pub reached_goal: bool,
+    /// How the run ended: `reached`, `stuck`, `no_path`, `other_goal`,
+    /// `wandered` or `time_limit`
+    /// ([`Outcome`](crate::system::lockstep::Outcome)). Only runs that reached the
+    /// goal enter the tables' means and pairs; the others are counted.
+    pub outcome: String,
     /// Its pose on the true terrain became invalid.
     pub stuck: bool,
     /// Distance driven, metres.
     pub distance_m: f64,
-    /// Driving time, seconds (sim time).
+    /// Mission time, seconds of sim time: driving and turning in place
+    /// (MODEL.md section 8).
     pub time_s: f64,
     /// Mean true slip over driving time.
     pub slip_mean: f64,
@@ -189,6 +195,10 @@ pub struct RunRow {
     pub curve_switches: u64,
     /// Changes of the curve the planner used inside its window.
     pub planner_curve_changes: u64,
+    /// Heading turned in place over the mission, radians.
+    pub heading_change_rad: f64,
+    /// Time spent turning in place, seconds (within `time_s`).
+    pub turning_s: f64,
 }
 
 impl StudySpec {
@@ -275,9 +285,10 @@ impl StudySpec {
             method: method.label.clone(),
             w_slip,
             reached_goal: r.reached_goal,
+            outcome: run.outcome().name().to_string(),
             stuck: r.stuck,
             distance_m: r.distance_m,
-            time_s: s.driving_time_s(),
+            time_s: s.driving_time_s() + s.turning_s(),
             slip_mean: s.slip_mean(),
             slip_std: s.slip_std(),
             slip_max: s.slip_max(),
@@ -287,6 +298,8 @@ impl StudySpec {
             replans: r.replans,
             curve_switches: r.curve_switches,
             planner_curve_changes: r.curve_changes.len() as u64,
+            heading_change_rad: s.heading_change_rad(),
+            turning_s: s.turning_s(),
         })
     }
 }

@@ -26,7 +26,7 @@ pub struct Metric {
 }
 
 /// The columns of the paired table (MODEL.md section 8).
-pub const METRICS: [Metric; 7] = [
+pub const METRICS: [Metric; 8] = [
     Metric {
         name: "slip mean",
         of: |r| r.slip_mean,
@@ -62,6 +62,11 @@ pub const METRICS: [Metric; 7] = [
         of: |r| r.time_s,
         decimals: 1,
     },
+    Metric {
+        name: "turned rad",
+        of: |r| r.heading_change_rad,
+        decimals: 1,
+    },
 ];
 
 /// Labels in order of first appearance.
@@ -75,6 +80,21 @@ pub fn distinct<T: PartialEq>(values: impl IntoIterator<Item = T>) -> Vec<T> {
     out
 }
 
+/// The runs of `rows` that did not reach the goal, by outcome, in order of
+/// first appearance: `2 of 10 (time_limit 1, wandered 1)`.
+fn excluded(rows: &[&RunRow]) -> String {
+    let missed: Vec<&str> = rows
+        .iter()
+        .filter(|r| !r.reached_goal)
+        .map(|r| r.outcome.as_str())
+        .collect();
+    let counts: Vec<String> = distinct(missed.iter().copied())
+        .into_iter()
+        .map(|o| format!("{o} {}", missed.iter().filter(|&&m| m == o).count()))
+        .collect();
+    format!("{} of {} ({})", missed.len(), rows.len(), counts.join(", "))
+}
+
 /// A method's label with its `W_s` when it sweeps it.
 fn variant(row: &RunRow, swept: bool) -> String {
     match row.w_slip {
@@ -84,12 +104,14 @@ fn variant(row: &RunRow, swept: bool) -> String {
 }
 
 /// The values of `metric` for rows of one variant, by seed, where the
-/// baseline has a run of the same seed.
+/// baseline has a run of the same seed; only pairs whose runs both reached
+/// the goal (a run that wandered or ran out of time is no sample of the
+/// method's slip: it is counted, not pooled).
 fn paired_values(rows: &[&RunRow], baseline: &[&RunRow], metric: Metric) -> (Vec<f64>, Vec<f64>) {
     let mut method = Vec::new();
     let mut base = Vec::new();
-    for r in rows {
-        if let Some(b) = baseline.iter().find(|b| b.seed == r.seed) {
+    for r in rows.iter().filter(|r| r.reached_goal) {
+        if let Some(b) = baseline.iter().find(|b| b.seed == r.seed && b.reached_goal) {
             method.push((metric.of)(r));
             base.push((metric.of)(b));
         }
@@ -166,13 +188,20 @@ pub fn paired_table(rows: &[RunRow]) -> String {
                         .collect();
                     let _ = write!(out, "{label:<36}");
                     for m in METRICS {
-                        let values: Vec<f64> = rows_v.iter().map(|r| (m.of)(r)).collect();
+                        let values: Vec<f64> = rows_v
+                            .iter()
+                            .filter(|r| r.reached_goal)
+                            .map(|r| (m.of)(r))
+                            .collect();
                         let s = Summary::of(&values);
                         let cell = format!("{:.*} ({:.*})", m.decimals, s.mean, m.decimals, s.std);
                         let _ = write!(out, "{cell:>19}");
                     }
                     let reached = rows_v.iter().filter(|r| r.reached_goal).count();
                     let _ = writeln!(out, "{:>9}", format!("{reached}/{}", rows_v.len()));
+                    if reached < rows_v.len() {
+                        let _ = writeln!(out, "  not in the means: {}", excluded(&rows_v));
+                    }
                     if method == BASELINE || baseline.is_empty() {
                         continue;
                     }
@@ -195,7 +224,8 @@ pub fn paired_table(rows: &[RunRow]) -> String {
             }
             let _ = writeln!(
                 out,
-                "(* the 95 % interval of the paired difference excludes 0; differences in % of {BASELINE}'s mean)\n"
+                "(* the 95 % interval of the paired difference excludes 0; differences in % of {BASELINE}'s mean;\n\
+                 means and pairs over the runs that reached the goal, the others counted under their method)\n"
             );
             oracle_gaps(&mut out, &group, swept);
         }
@@ -293,7 +323,8 @@ pub fn w_slip_table(rows: &[RunRow]) -> String {
                         .filter(|r| r.w_slip == Some(w))
                         .collect();
                     let cell = |f: fn(&RunRow) -> f64, d: usize| {
-                        let values: Vec<f64> = rows_w.iter().map(|r| f(r)).collect();
+                        let values: Vec<f64> =
+                            rows_w.iter().filter(|r| r.reached_goal).map(|r| f(r)).collect();
                         let s = Summary::of(&values);
                         format!("{:.*} ({:.*})", d, s.mean, d, s.std)
                     };
@@ -333,6 +364,7 @@ mod tests {
             method: method.into(),
             w_slip,
             reached_goal: true,
+            outcome: "reached".into(),
             stuck: false,
             distance_m: 30.0,
             time_s: 2000.0,
@@ -345,6 +377,8 @@ mod tests {
             replans: 10,
             curve_switches: 1,
             planner_curve_changes: 2,
+            heading_change_rad: 40.0,
+            turning_s: 500.0,
         }
     }
 
@@ -401,5 +435,25 @@ mod tests {
             "{text}"
         );
         assert!(!gaps.lines().any(|l| l.starts_with(ORACLE)), "{text}");
+    }
+
+    #[test]
+    fn a_run_that_did_not_reach_the_goal_is_counted_not_pooled() {
+        let mut rows = Vec::new();
+        for (seed, c, p) in [(1, 0.10, 0.08), (2, 0.12, 0.09), (3, 0.11, 0.085), (4, 0.10, 0.5)] {
+            rows.push(row("classical", seed, None, c));
+            rows.push(row("paper", seed, Some(0.5), p));
+        }
+        // Seed 4's paper run ran out of time with a slip of 0.5: were it
+        // pooled, the paper's mean would be 0.189 and its difference positive.
+        let last = rows.len() - 1;
+        rows[last].reached_goal = false;
+        rows[last].outcome = "time_limit".into();
+        let text = paired_table(&rows);
+        assert!(text.contains("not in the means: 1 of 4 (time_limit 1)"), "{text}");
+        assert!(text.contains("3/4"), "{text}");
+        // The mean over the three that arrived, and the pairs of seeds 1-3: -22.7 %.
+        assert!(text.contains("0.0850 ("), "{text}");
+        assert!(text.contains("-22.7%*"), "{text}");
     }
 }

@@ -86,6 +86,57 @@ pub struct LockstepRun {
     pub wandered: bool,
 }
 
+/// How a lockstep mission ended, as the study's files and tables name it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// At the goal.
+    Reached,
+    /// Its pose on the true terrain became invalid.
+    Stuck,
+    /// Held: every plan said there is no path.
+    NoPath,
+    /// Arrived at another goal than the goal in force.
+    OtherGoal,
+    /// Drove `max_distance_factor` times the straight distance.
+    Wandered,
+    /// The sim time limit passed first.
+    TimeLimit,
+}
+
+impl Outcome {
+    /// The outcome's name in the study's CSV and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Reached => "reached",
+            Outcome::Stuck => "stuck",
+            Outcome::NoPath => "no_path",
+            Outcome::OtherGoal => "other_goal",
+            Outcome::Wandered => "wandered",
+            Outcome::TimeLimit => "time_limit",
+        }
+    }
+}
+
+impl LockstepRun {
+    /// How the mission ended (the first that holds, in the order of [`Outcome`]).
+    pub fn outcome(&self) -> Outcome {
+        let r = &self.record;
+        if r.reached_goal {
+            Outcome::Reached
+        } else if r.stuck {
+            Outcome::Stuck
+        } else if r.no_path.is_some() {
+            Outcome::NoPath
+        } else if r.other_goal_m.is_some() {
+            Outcome::OtherGoal
+        } else if self.wandered {
+            Outcome::Wandered
+        } else {
+            Outcome::TimeLimit
+        }
+    }
+}
+
 /// Per-stream stamps on the lockstep clock.
 #[derive(Debug, Default)]
 struct Stamps(u64);
