@@ -34,21 +34,21 @@ const TEST_DOMAIN: &str = "slipnav_cpeertest_";
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[repr(C)]
 #[repr(align(8))]
-#[type_name("slipnav.MapHeader.v4")]
+#[type_name("slipnav.MapHeader.v5")]
 struct MapHeaderBytes([u8; SIZE_MAP_HEADER]);
 
 /// A plan header as bytes (`SLIPNAV_TYPE_NAME_PLAN_HEADER`).
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[repr(C)]
 #[repr(align(8))]
-#[type_name("slipnav.PlanHeader.v4")]
+#[type_name("slipnav.PlanHeader.v5")]
 struct PlanHeaderBytes([u8; SIZE_PLAN_HEADER]);
 
 /// A waypoint as bytes (`SLIPNAV_TYPE_NAME_WAYPOINT`, alignment 4).
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[repr(C)]
 #[repr(align(4))]
-#[type_name("slipnav.Waypoint.v4")]
+#[type_name("slipnav.Waypoint.v5")]
 struct WaypointBytes([u8; SIZE_WAYPOINT]);
 
 impl Default for MapHeaderBytes {
@@ -122,9 +122,9 @@ impl Drop for Planner {
 #[test]
 fn a_c_peer_publishes_a_map_the_planner_takes_and_reads_the_plan_made_on_it() {
     for (name, rust) in [
-        ("SLIPNAV_TYPE_NAME_MAP_HEADER", "slipnav.MapHeader.v4"),
-        ("SLIPNAV_TYPE_NAME_PLAN_HEADER", "slipnav.PlanHeader.v4"),
-        ("SLIPNAV_TYPE_NAME_WAYPOINT", "slipnav.Waypoint.v4"),
+        ("SLIPNAV_TYPE_NAME_MAP_HEADER", "slipnav.MapHeader.v5"),
+        ("SLIPNAV_TYPE_NAME_PLAN_HEADER", "slipnav.PlanHeader.v5"),
+        ("SLIPNAV_TYPE_NAME_WAYPOINT", "slipnav.Waypoint.v5"),
     ] {
         assert_eq!(
             header_string(name),

@@ -40,20 +40,20 @@
 
 // The iceoryx2 type names of the payloads and user headers, as the Rust side
 // registers them (with SLIPNAV_SIZE_* and SLIPNAV_ALIGN_* as size and alignment).
-#define SLIPNAV_TYPE_NAME_STAMP "slipnav.Stamp.v4"
-#define SLIPNAV_TYPE_NAME_MAP_HEADER "slipnav.MapHeader.v4"
-#define SLIPNAV_TYPE_NAME_ROVER_STATE "slipnav.RoverState.v4"
-#define SLIPNAV_TYPE_NAME_WHEEL_TELEMETRY "slipnav.WheelTelemetry.v4"
-#define SLIPNAV_TYPE_NAME_SLIP_ESTIMATE "slipnav.SlipEstimate.v4"
-#define SLIPNAV_TYPE_NAME_GOAL "slipnav.Goal.v4"
-#define SLIPNAV_TYPE_NAME_WAYPOINT "slipnav.Waypoint.v4"
-#define SLIPNAV_TYPE_NAME_PLAN_HEADER "slipnav.PlanHeader.v4"
-#define SLIPNAV_TYPE_NAME_HEARTBEAT "slipnav.Heartbeat.v4"
+#define SLIPNAV_TYPE_NAME_STAMP "slipnav.Stamp.v5"
+#define SLIPNAV_TYPE_NAME_MAP_HEADER "slipnav.MapHeader.v5"
+#define SLIPNAV_TYPE_NAME_ROVER_STATE "slipnav.RoverState.v5"
+#define SLIPNAV_TYPE_NAME_WHEEL_TELEMETRY "slipnav.WheelTelemetry.v5"
+#define SLIPNAV_TYPE_NAME_SLIP_ESTIMATE "slipnav.SlipEstimate.v5"
+#define SLIPNAV_TYPE_NAME_GOAL "slipnav.Goal.v5"
+#define SLIPNAV_TYPE_NAME_WAYPOINT "slipnav.Waypoint.v5"
+#define SLIPNAV_TYPE_NAME_PLAN_HEADER "slipnav.PlanHeader.v5"
+#define SLIPNAV_TYPE_NAME_HEARTBEAT "slipnav.Heartbeat.v5"
 
 
 // Bumped whenever a payload layout changes; a reader rejects a message
 // whose version differs, and the iceoryx2 type names carry it too.
-#define SLIPNAV_WIRE_VERSION 4
+#define SLIPNAV_WIRE_VERSION 5
 
 // Wheels a `SlipnavWheelTelemetry` message can carry.
 #define SLIPNAV_MAX_WHEELS 8
@@ -68,7 +68,7 @@
 
 #define SLIPNAV_SIZE_MAP_HEADER 80
 
-#define SLIPNAV_SIZE_ROVER_STATE 160
+#define SLIPNAV_SIZE_ROVER_STATE 176
 
 #define SLIPNAV_SIZE_WHEEL_TELEMETRY 120
 
@@ -443,6 +443,10 @@ typedef struct SlipnavRoverState {
   double true_slip_rate_mean_abs_per_s;
   double true_slip_std;
   double true_slip_rate_std_per_s;
+  // Heading turned in place and time spent turning so far, radians and
+  // seconds (sim ground truth; MODEL.md section 8; wire version 5).
+  double true_heading_change_rad;
+  double true_turning_s;
   // Sequence number of the plan being followed (0: none).
   uint64_t plan_seq;
   // A `SLIPNAV_ROVER_*` value.

@@ -16,7 +16,7 @@ pub const ESTIMATE_CONFIDENT: u32 = 2;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.SlipEstimate.v4")]
+#[type_name("slipnav.SlipEstimate.v5")]
 pub struct SlipEstimate {
     pub stamp: Stamp,
     /// Sequence number of the telemetry sample this estimate includes last.

@@ -65,7 +65,7 @@ pub const REJECT_GOAL_UNTRAVERSABLE: usize = 17;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Heartbeat.v4")]
+#[type_name("slipnav.Heartbeat.v5")]
 pub struct Heartbeat {
     pub stamp: Stamp,
     /// A `ROLE_*` value.

@@ -95,6 +95,8 @@ pub const LAYOUTS: &[TypeLayout] = &[
         true_slip_rate_mean_abs_per_s,
         true_slip_std,
         true_slip_rate_std_per_s,
+        true_heading_change_rad,
+        true_turning_s,
         plan_seq,
         status,
         reserved

@@ -47,7 +47,7 @@ pub use stamp::*;
 
 /// Bumped whenever a payload layout changes; a reader rejects a message
 /// whose version differs, and the iceoryx2 type names carry it too.
-pub const WIRE_VERSION: u32 = 4;
+pub const WIRE_VERSION: u32 = 5;
 
 /// Wheels a [`WheelTelemetry`] message can carry.
 pub const MAX_WHEELS: usize = 8;
@@ -81,7 +81,7 @@ pub mod service {
 /// type out otherwise fails to compile (and Rust checks the same here).
 pub const SIZE_STAMP: usize = 32;
 pub const SIZE_MAP_HEADER: usize = 80;
-pub const SIZE_ROVER_STATE: usize = 160;
+pub const SIZE_ROVER_STATE: usize = 176;
 pub const SIZE_WHEEL_TELEMETRY: usize = 120;
 pub const SIZE_SLIP_ESTIMATE: usize = 104;
 pub const SIZE_GOAL: usize = 48;

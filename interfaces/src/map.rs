@@ -42,7 +42,7 @@ assert_ne!(map_checksum(&header, arrived), header.checksum);
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.MapHeader.v4")]
+#[type_name("slipnav.MapHeader.v5")]
 pub struct MapHeader {
     pub stamp: Stamp,
     /// [`MAP_KIND_FULL`] or [`MAP_KIND_PATCH`].

@@ -18,7 +18,7 @@ use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Goal.v4")]
+#[type_name("slipnav.Goal.v5")]
 pub struct Goal {
     pub stamp: Stamp,
     pub x_m: f64,
@@ -70,7 +70,7 @@ const _: () = assert!(REFUSED_GOAL_NONE as usize >= MAX_REJECT_REASONS);
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Waypoint.v4")]
+#[type_name("slipnav.Waypoint.v5")]
 pub struct Waypoint {
     pub x_m: f32,
     pub y_m: f32,
@@ -99,7 +99,7 @@ assert!(refused.status & PLAN_VALID == 0 && refused.status & PLAN_NO_PATH != 0);
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.PlanHeader.v4")]
+#[type_name("slipnav.PlanHeader.v5")]
 pub struct PlanHeader {
     pub stamp: Stamp,
     /// `PLAN_*` bits.

@@ -21,7 +21,7 @@ pub const ROVER_STUCK: u32 = 4;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.RoverState.v4")]
+#[type_name("slipnav.RoverState.v5")]
 pub struct RoverState {
     pub stamp: Stamp,
     /// Map-frame position, metres.
@@ -47,6 +47,10 @@ pub struct RoverState {
     pub true_slip_rate_mean_abs_per_s: f64,
     pub true_slip_std: f64,
     pub true_slip_rate_std_per_s: f64,
+    /// Heading turned in place and time spent turning so far, radians and
+    /// seconds (sim ground truth; MODEL.md section 8; wire version 5).
+    pub true_heading_change_rad: f64,
+    pub true_turning_s: f64,
     /// Sequence number of the plan being followed (0: none).
     pub plan_seq: u64,
     /// A `ROVER_*` value.
@@ -59,7 +63,7 @@ pub struct RoverState {
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.WheelTelemetry.v4")]
+#[type_name("slipnav.WheelTelemetry.v5")]
 pub struct WheelTelemetry {
     pub stamp: Stamp,
     /// Body forward velocity from odometry, m/s.

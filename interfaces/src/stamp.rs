@@ -11,7 +11,7 @@ pub const NO_SIM_TIME: f64 = f64::NAN;
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]
-#[type_name("slipnav.Stamp.v4")]
+#[type_name("slipnav.Stamp.v5")]
 pub struct Stamp {
     /// [`WIRE_VERSION`] of the writer.
     pub version: u32,

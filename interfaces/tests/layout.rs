@@ -6,7 +6,8 @@ use slipnav_interfaces::{LAYOUTS, WIRE_VERSION};
 /// `(type, size, align, [(field, offset)])`.
 type Pinned = (&'static str, usize, usize, &'static [(&'static str, usize)]);
 
-/// As shipped with wire version 4 (RoverState gained the slip and slip-rate std).
+/// As shipped with wire version 5 (RoverState gained the heading turned in
+/// place and the time turning; version 4 the slip and slip-rate std).
 const PINNED: &[Pinned] = &[
     (
         "Stamp",
@@ -40,7 +41,7 @@ const PINNED: &[Pinned] = &[
     ),
     (
         "RoverState",
-        160,
+        176,
         8,
         &[
             ("stamp", 0),
@@ -58,9 +59,11 @@ const PINNED: &[Pinned] = &[
             ("true_slip_rate_mean_abs_per_s", 120),
             ("true_slip_std", 128),
             ("true_slip_rate_std_per_s", 136),
-            ("plan_seq", 144),
-            ("status", 152),
-            ("reserved", 156),
+            ("true_heading_change_rad", 144),
+            ("true_turning_s", 152),
+            ("plan_seq", 160),
+            ("status", 168),
+            ("reserved", 172),
         ],
     ),
     (
@@ -164,7 +167,7 @@ const PINNED: &[Pinned] = &[
 
 #[test]
 fn every_wire_type_keeps_its_pinned_layout() {
-    assert_eq!(WIRE_VERSION, 4, "a new wire version needs a new pinned table");
+    assert_eq!(WIRE_VERSION, 5, "a new wire version needs a new pinned table");
     assert_eq!(LAYOUTS.len(), PINNED.len());
     for (layout, &(name, size, align, fields)) in LAYOUTS.iter().zip(PINNED) {
         assert_eq!(layout.name, name);

@@ -9,7 +9,8 @@ use super::Exit;
 use super::common::{map_label, outln};
 use super::run_args::{RunArgs, check_run};
 use super::run_report::{
-    EXIT_NO_PATH, EXIT_TIMEOUT, curve_changes_line, draw_picture, failure, true_slip_line, write_record,
+    EXIT_NO_PATH, EXIT_TIMEOUT, curve_changes_line, draw_picture, failure, true_slip_line, turns_line,
+    write_record,
 };
 use slipnav::config::Profile;
 use slipnav::study::{MAX_DISTANCE_FACTOR, MAX_SIM_TIME_S, Mission, NO_PATH_LIMIT_S};
@@ -45,8 +46,6 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         value["wall_s"] = serde_json::json!(null);
         value["true_slip"]["slip_time_s"] = serde_json::json!(stats.slip_time_s());
         value["driving_time_s"] = serde_json::json!(stats.driving_time_s());
-        value["turning_s"] = serde_json::json!(stats.turning_s());
-        value["heading_change_rad"] = serde_json::json!(stats.heading_change_rad());
     })?;
     let label = map_label(&args.map);
     let drawn = draw_picture(args, &dem, record, &profile);
@@ -71,6 +70,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         run.steps
     );
     outln!("{}", true_slip_line(record));
+    outln!("{}", turns_line(record));
     outln!("{}", curve_changes_line(record));
     outln!(
         "rejected inputs {} (lockstep has no process faults and no IPC latency)",

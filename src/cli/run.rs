@@ -7,7 +7,7 @@ use super::roles::{map_args_to_cli, mission_to_cli};
 use super::run_args::{RunArgs, check_run};
 use super::run_report::{
     curve_changes_line, draw_picture, failure, goal_text, knowledge_json, latency_ms, no_path_text,
-    true_slip_line, write_record,
+    true_slip_line, turns_line, write_record,
 };
 use super::{CliResult, Exit};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -58,6 +58,7 @@ fn print_summary(
         record.wall_s
     );
     outln!("{}", true_slip_line(record));
+    outln!("{}", turns_line(record));
     outln!("{}", curve_changes_line(record));
     let [p50, p99, max] = latency_ms(record.latency.iter().map(|l| l.total_ns));
     let [ipc50, ipc99, ipc_max] = latency_ms(record.latency.iter().map(|l| l.ipc_ns));

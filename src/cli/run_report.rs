@@ -35,6 +35,14 @@ fn rejected_by_reason(record: &RunRecord) -> Value {
     Value::Object(out)
 }
 
+/// The summary's line of the turns in place (MODEL.md section 8).
+pub fn turns_line(record: &RunRecord) -> String {
+    format!(
+        "turned in place: {:.1} rad in {:.1} s of the mission (MODEL.md section 8)",
+        record.heading_change_rad, record.turning_s
+    )
+}
+
 /// The summary's line of true slip (MODEL.md section 8: over driving time).
 pub fn true_slip_line(record: &RunRecord) -> String {
     format!(
@@ -79,6 +87,8 @@ pub fn record_json(record: &RunRecord, cost: CostModel) -> Value {
             "rate_mean": record.true_slip_rate_mean_abs_per_s,
             "rate_std": record.true_slip_rate_std_per_s,
         },
+        "heading_change_rad": record.heading_change_rad,
+        "turning_s": record.turning_s,
         "replans": record.replans,
         "curve_switches": record.curve_switches,
         "latency_ms": {

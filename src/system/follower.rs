@@ -26,6 +26,8 @@ pub fn state_message(truth: &TrueState, stamp: Stamp, plan_seq: u64) -> RoverSta
         true_slip_rate_mean_abs_per_s: truth.slip_rate_mean_abs_per_s,
         true_slip_std: truth.stats.slip_std(),
         true_slip_rate_std_per_s: truth.stats.rate_std_abs_per_s(),
+        true_heading_change_rad: truth.stats.heading_change_rad(),
+        true_turning_s: truth.stats.turning_s(),
         plan_seq,
         status: status_code(truth.status),
         reserved: 0,

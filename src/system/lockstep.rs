@@ -333,6 +333,8 @@ pub fn run_lockstep(options: &LockstepOptions) -> Result<LockstepRun, LockstepEr
         record.true_slip_rate_mean_abs_per_s = stats.rate_mean_abs_per_s();
         record.true_slip_std = stats.slip_std();
         record.true_slip_rate_std_per_s = stats.rate_std_abs_per_s();
+        record.heading_change_rad = stats.heading_change_rad();
+        record.turning_s = stats.turning_s();
         steps += 1;
         match state.status {
             ROVER_ARRIVED => {

@@ -75,6 +75,10 @@ pub struct RunRecord {
     pub true_slip_std: f64,
     /// Standard deviation of |true slip rate| over driving time, 1/s.
     pub true_slip_rate_std_per_s: f64,
+    /// Heading turned in place over the mission, radians (sim ground truth).
+    pub heading_change_rad: f64,
+    /// Time spent turning in place, seconds (within `duration_s`).
+    pub turning_s: f64,
     /// Plan messages seen.
     pub plans_seen: u64,
     /// The planner's replan count at the last plan seen.

@@ -198,6 +198,8 @@ pub(super) fn watch(
             record.true_slip_rate_mean_abs_per_s = state.true_slip_rate_mean_abs_per_s;
             record.true_slip_std = state.true_slip_std;
             record.true_slip_rate_std_per_s = state.true_slip_rate_std_per_s;
+            record.heading_change_rad = state.true_heading_change_rad;
+            record.turning_s = state.true_turning_s;
             if state.status == ROVER_ARRIVED {
                 let Some(miss_m) = record.judge_arrival([state.x_m, state.y_m], cell_m) else {
                     return Ok(());
