@@ -67,6 +67,7 @@ pub(super) struct CostFile {
     pub(super) roll_scale: f64,
     pub(super) turn_weight: f64,
     pub(super) rate_weight: f64,
+    pub(super) slip_along: String,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

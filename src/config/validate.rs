@@ -5,8 +5,8 @@ use super::file::ProfileFile;
 use super::profile::{MapDefaults, Profile, ProfileError};
 use crate::model::bounds::{self, ParamError, Range};
 use crate::model::{
-    CostParams, Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, RoverParams, SlipObjective,
-    SlipPrediction, Traversability,
+    CostParams, Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, RoverParams, SlipAlong,
+    SlipObjective, SlipPrediction, Traversability,
 };
 use crate::plan::budget::{MIB, PlannerConfig};
 use std::fmt;
@@ -163,6 +163,12 @@ pub(super) fn validate(file: &ProfileFile, origin: &str) -> Result<Profile, Prof
             format!("must be \"distance\" or \"time\", got {:?}", k.slip_objective),
         )
     })?;
+    let slip_along = SlipAlong::from_name(&k.slip_along).ok_or_else(|| {
+        c.fail(
+            "cost.slip-along",
+            format!("must be \"destination\" or \"edge\", got {:?}", k.slip_along),
+        )
+    })?;
     let limits = &file.limits;
     let cost = CostParams {
         w_distance: k.w_distance,
@@ -180,6 +186,7 @@ pub(super) fn validate(file: &ProfileFile, origin: &str) -> Result<Profile, Prof
         roll_scale: k.roll_scale,
         turn_weight: k.turn_weight,
         rate_weight: k.rate_weight,
+        slip_along,
     };
     // The ranges here; the options' combinations are the model's to refuse
     // when it is built, below.

@@ -93,6 +93,7 @@ impl Profile {
                 roll_scale: k.roll_scale,
                 turn_weight: k.turn_weight,
                 rate_weight: k.rate_weight,
+                slip_along: k.slip_along.name().to_string(),
             },
             map: MapFile {
                 size_m: m.size_m,

@@ -31,7 +31,7 @@ mod params;
 mod traversability;
 
 pub use edge::{EdgeEval, SlipSource, climb_not_decreasing, edge_cost};
-pub use options::{CostModel, SlipObjective, SlipPrediction, TIME_OBJECTIVE_MAX_SLIP};
+pub use options::{CostModel, SlipAlong, SlipObjective, SlipPrediction, TIME_OBJECTIVE_MAX_SLIP};
 pub use params::CostParams;
 pub use traversability::Traversability;
 

@@ -14,7 +14,8 @@ pub mod traction;
 
 pub use bounds::{ParamError, Range};
 pub use cost::{
-    CostModel, CostParams, EdgeEval, SlipObjective, SlipPrediction, SlipSource, Traversability, edge_cost,
+    CostModel, CostParams, EdgeEval, SlipAlong, SlipObjective, SlipPrediction, SlipSource, Traversability,
+    edge_cost,
 };
 pub use curve::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, SlipStats};
 pub use pose::{GridView, HeightRegion, Heights, Pose, pose_at, pose_at_point, pose_facing};

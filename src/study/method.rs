@@ -24,11 +24,12 @@
 //! | `roll` | number | `rho`, the scale of the proposed roll term |
 //! | `turn` | number | `w_t`, the weight of the turn term |
 //! | `rate` | number | `w_r`, the weight of the rate term (with `predict=sand`) |
+//! | `along` | `destination`, `edge` | where the sand's slip is taken: at the destination, or the mean of both ends (with `predict=sand`) |
 //! | `prior` | `smoothed`, `truth`, or cells | what the planner knows before the rover sees it: the producer's smoothed prior, the true DEM, or a box filter of that radius |
 //! | `belief` | `profile`, `truth` | the planner's curves: its profile's, or the true sand's |
 
 use crate::config::Profile;
-use crate::model::{CostModel, CurveMode, SlipObjective, SlipPrediction, Traversability};
+use crate::model::{CostModel, CurveMode, SlipAlong, SlipObjective, SlipPrediction, Traversability};
 use crate::system::producer::RevealRule;
 
 /// One method of a study, parsed from its label.
@@ -62,6 +63,7 @@ enum Override {
     RollScale(f64),
     TurnWeight(f64),
     RateWeight(f64),
+    Along(SlipAlong),
 }
 
 impl Method {
@@ -124,6 +126,12 @@ impl Method {
                 "roll" => method.overrides.push(Override::RollScale(number()?)),
                 "turn" => method.overrides.push(Override::TurnWeight(number()?)),
                 "rate" => method.overrides.push(Override::RateWeight(number()?)),
+                "along" => {
+                    let a = SlipAlong::from_name(value).ok_or_else(|| {
+                        format!("method {label:?}: along must be destination or edge, got {value:?}")
+                    })?;
+                    method.overrides.push(Override::Along(a));
+                }
                 "predict" => {
                     let p = SlipPrediction::from_name(value).ok_or_else(|| {
                         format!("method {label:?}: predict must be curves, steady or sand, got {value:?}")
@@ -204,6 +212,7 @@ impl Method {
                 Override::RollScale(v) => cost.roll_scale = v,
                 Override::TurnWeight(v) => cost.turn_weight = v,
                 Override::RateWeight(v) => cost.rate_weight = v,
+                Override::Along(a) => cost.slip_along = a,
             }
         }
         Traversability::new(*base.rover(), cost, curves).map_err(|e| format!("method {:?}: {e}", self.label))

@@ -71,6 +71,46 @@ impl SlipPrediction {
     }
 }
 
+/// Where along an edge the sand's prediction takes its slip (issue 22).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlipAlong {
+    /// At the destination pose only (MODEL.md section 4's `s_j`).
+    Destination,
+    /// Over the whole edge: the mean of the slip at the source pose facing
+    /// the edge and at the destination, both at the edge's imposed rate, so
+    /// that a path cannot score low slip at its nodes while the rover
+    /// drives the stretch between them at the source side's pitch.
+    Edge,
+}
+
+impl SlipAlong {
+    /// The choice's name in a profile.
+    pub fn name(self) -> &'static str {
+        match self {
+            SlipAlong::Destination => "destination",
+            SlipAlong::Edge => "edge",
+        }
+    }
+
+    /// The choice of a profile name, `None` if unknown.
+    ///
+    /// ```
+    /// use slipnav::model::SlipAlong;
+    ///
+    /// for along in [SlipAlong::Destination, SlipAlong::Edge] {
+    ///     assert_eq!(SlipAlong::from_name(along.name()), Some(along));
+    /// }
+    /// assert_eq!(SlipAlong::from_name("source"), None);
+    /// ```
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "destination" => Some(SlipAlong::Destination),
+            "edge" => Some(SlipAlong::Edge),
+            _ => None,
+        }
+    }
+}
+
 /// What the proposed cost's slip term integrates along a path.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SlipObjective {

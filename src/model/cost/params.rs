@@ -3,7 +3,7 @@
 //! check against the model's bounds, which makes every edge cost at least
 //! `w_d * l > 0`.
 
-use super::options::{SlipObjective, SlipPrediction};
+use super::options::{SlipAlong, SlipObjective, SlipPrediction};
 use crate::model::bounds::ParamError;
 use crate::model::curve::CurveMode;
 use crate::model::pose::Pose;
@@ -62,6 +62,10 @@ pub struct CostParams {
     /// imposes, integrated over the drive); 0 = the paper's cost. Only with
     /// [`SlipPrediction::Sand`], whose records see both poses.
     pub rate_weight: f64,
+    /// Where along an edge the sand's prediction takes its slip: at the
+    /// destination (MODEL.md section 4) or over the whole edge. Only with
+    /// [`SlipPrediction::Sand`].
+    pub slip_along: SlipAlong,
 }
 
 impl CostParams {
@@ -80,6 +84,7 @@ impl CostParams {
             roll_scale: 1.0,
             turn_weight: 0.0,
             rate_weight: 0.0,
+            slip_along: SlipAlong::Destination,
             ..self
         }
     }
@@ -133,6 +138,14 @@ impl CostParams {
                 name: "cost.risk_std",
                 reason: "must be 0 with slip-prediction \"sand\", which has no spread (use \"steady\" or \"curves\")"
                     .to_string(),
+            });
+        }
+        if self.slip_along == SlipAlong::Edge && self.slip_prediction != SlipPrediction::Sand {
+            return Err(ParamError::OutOfRange {
+                name: "cost.slip_along",
+                reason:
+                    "\"edge\" needs slip-prediction \"sand\" (the other predictions' records carry one pitch)"
+                        .to_string(),
             });
         }
         if self.rate_weight > 0.0 && self.slip_prediction != SlipPrediction::Sand {

@@ -23,6 +23,7 @@ fn params() -> CostParams {
         roll_scale: 1.0,
         turn_weight: 0.0,
         rate_weight: 0.0,
+        slip_along: SlipAlong::Destination,
     }
 }
 
@@ -283,4 +284,56 @@ fn a_curve_set_that_the_curve_mode_cannot_use_is_refused() {
     t.set_curves(paper.curves().clone()).unwrap();
     t.set_cost(cost).unwrap();
     assert_eq!(t, paper);
+}
+
+#[test]
+#[expect(
+    clippy::float_cmp,
+    reason = "without a source both options compute the same expression"
+)]
+fn the_sand_slip_over_the_whole_edge_is_the_mean_of_both_ends_at_the_edge_rate() {
+    use crate::config::Profile;
+    let default = Profile::builtin().unwrap().traversability;
+    let mut edge = default.clone();
+    edge.set_cost(CostParams {
+        slip_along: SlipAlong::Edge,
+        ..*default.cost()
+    })
+    .unwrap();
+    let (curves, rover) = (default.curves(), default.rover());
+    // Onto a steeper climb: the two ends differ, and so do the two options.
+    let (from, to, l) = (-0.02, -0.09, 0.1);
+    let at_end = default.sand_slip(Some(from), to, l);
+    let steady_to = crate::model::sand::steady_slip(curves, rover, to);
+    let speed = rover.rim_speed_m_s() * (1.0 - steady_to);
+    let rate = crate::model::sand::imposed_rate_per_s(
+        crate::model::sand::steady_slip(curves, rover, from),
+        steady_to,
+        l,
+        speed,
+    );
+    let at_source = crate::model::sand::quasi_static_slip(curves, rover, from, rate);
+    assert!((at_end - crate::model::sand::quasi_static_slip(curves, rover, to, rate)).abs() < 1e-15);
+    let whole = edge.sand_slip(Some(from), to, l);
+    assert!((whole - 0.5 * (at_source + at_end)).abs() < 1e-15, "{whole}");
+    assert!(whole < at_end, "the flatter source slips less: {whole} {at_end}");
+    // Without a source pose there is only the destination.
+    assert_eq!(edge.sand_slip(None, to, l), default.sand_slip(None, to, l));
+    // Only the sand's records see both poses.
+    let paper = Profile::builtin_paper_cost().unwrap().traversability;
+    let refused = CostParams {
+        slip_along: SlipAlong::Edge,
+        ..*paper.cost()
+    }
+    .checked();
+    assert!(
+        matches!(
+            refused,
+            Err(ParamError::OutOfRange {
+                name: "cost.slip_along",
+                ..
+            })
+        ),
+        "{refused:?}"
+    );
 }

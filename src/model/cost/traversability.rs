@@ -4,7 +4,7 @@
 //! (eq. 8, 16) from its poses.
 
 use super::edge::{EdgeEval, SlipSource, climb_not_decreasing, edge_cost};
-use super::options::{CostModel, SlipPrediction};
+use super::options::{CostModel, SlipAlong, SlipPrediction};
 use super::params::CostParams;
 use crate::model::bounds::ParamError;
 use crate::model::curve::{CurveMode, CurveSet, SlipStats};
@@ -182,27 +182,36 @@ impl Traversability {
 
     /// The slip [`SlipPrediction::Sand`] predicts for an edge of
     /// `length_m` from pitch `pitch_from_rad` (None: invalid, no change) to
-    /// `pitch_to_rad` (risk has no effect on it).
+    /// `pitch_to_rad` (risk has no effect on it); over the whole edge with
+    /// [`SlipAlong::Edge`].
     pub fn sand_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
         let (curves, rover) = (&self.curves, &self.rover);
         let s0_from = pitch_from_rad.map(|from| steady_slip(curves, rover, from));
-        self.sand_slip_with(s0_from, length_m, |p| {
-            slip_by_rate(curves, rover, p, pitch_to_rad)
-        })
+        // Read only with a source pose (`s0_from` is `Some` then).
+        let from = pitch_from_rad.unwrap_or(pitch_to_rad);
+        self.sand_slip_with(
+            s0_from,
+            length_m,
+            |p| slip_by_rate(curves, rover, p, pitch_to_rad),
+            |p| slip_by_rate(curves, rover, p, from),
+        )
         .0
     }
 
     /// [`sand_slip`](Self::sand_slip) from the steady slip at the source
-    /// (`None`: no change) and the curves' slips at the destination read
-    /// through `slip_at(position)` ([`quasi_static_with`]); with the
-    /// destination's steady slip `s0(theta_j)`. A planner's table of the
-    /// curves' slips by pitch code computes the same through its own reader.
+    /// (`None`: no change) and the curves' slips at the destination and at
+    /// the source read through `slip_at(position)` and
+    /// `slip_from_at(position)` ([`quasi_static_with`]; the source's only
+    /// with [`SlipAlong::Edge`] and a source); with the destination's steady
+    /// slip `s0(theta_j)`. A planner's table of the curves' slips by pitch
+    /// code computes the same through its own readers.
     #[inline]
     pub fn sand_slip_with(
         &self,
         s0_from: Option<f64>,
         length_m: f64,
         slip_at: impl Fn(usize) -> f64,
+        slip_from_at: impl Fn(usize) -> f64,
     ) -> (f64, f64) {
         let curves = &self.curves;
         let steady_to = quasi_static_with(curves, 0.0, &slip_at);
@@ -213,7 +222,15 @@ impl Traversability {
             }
             None => 0.0,
         };
-        (quasi_static_with(curves, rate, slip_at), steady_to)
+        let at_destination = quasi_static_with(curves, rate, slip_at);
+        let slip = match (self.cost.slip_along, s0_from) {
+            // Over the whole edge: the mean of both ends at the edge's rate.
+            (SlipAlong::Edge, Some(_)) => {
+                0.5 * (quasi_static_with(curves, rate, slip_from_at) + at_destination)
+            }
+            _ => at_destination,
+        };
+        (slip, steady_to)
     }
 
     /// The slip-and-rate term per metre of a [`SlipPrediction::Sand`]
@@ -222,18 +239,28 @@ impl Traversability {
     pub fn sand_term(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
         let (curves, rover) = (&self.curves, &self.rover);
         let s0_from = pitch_from_rad.map(|from| steady_slip(curves, rover, from));
-        self.sand_term_with(s0_from, length_m, |p| {
-            slip_by_rate(curves, rover, p, pitch_to_rad)
-        })
+        let from = pitch_from_rad.unwrap_or(pitch_to_rad);
+        self.sand_term_with(
+            s0_from,
+            length_m,
+            |p| slip_by_rate(curves, rover, p, pitch_to_rad),
+            |p| slip_by_rate(curves, rover, p, from),
+        )
     }
 
     /// [`sand_term`](Self::sand_term) from the steady slip at the source and
-    /// the destination's curve slips read through `slip_at`, as
-    /// [`sand_slip_with`](Self::sand_slip_with).
+    /// the curve slips at both ends read through `slip_at` and
+    /// `slip_from_at`, as [`sand_slip_with`](Self::sand_slip_with).
     #[inline]
-    pub fn sand_term_with(&self, s0_from: Option<f64>, length_m: f64, slip_at: impl Fn(usize) -> f64) -> f64 {
+    pub fn sand_term_with(
+        &self,
+        s0_from: Option<f64>,
+        length_m: f64,
+        slip_at: impl Fn(usize) -> f64,
+        slip_from_at: impl Fn(usize) -> f64,
+    ) -> f64 {
         let c = &self.cost;
-        let (slip, steady_to) = self.sand_slip_with(s0_from, length_m, slip_at);
+        let (slip, steady_to) = self.sand_slip_with(s0_from, length_m, slip_at, slip_from_at);
         let change = match s0_from {
             Some(from) if c.rate_weight > 0.0 => (steady_to - from).abs(),
             _ => 0.0,

@@ -17,7 +17,7 @@
 use super::{CostTable, TERM_MAX};
 use crate::model::cost::Traversability;
 use crate::model::pose::Pose;
-use crate::model::sand::quasi_static_with;
+use crate::model::sand::{quasi_static_with, slip_by_rate};
 use crate::plan::EdgeRecord;
 use crate::plan::rounding::round_up_f32;
 
@@ -34,6 +34,15 @@ use crate::plan::rounding::round_up_f32;
 /// ([`CostTable::carried_cost_step`]) comes on top.
 pub const SAND_TERM_BOUND: f64 = 5e-4;
 
+/// Where a sand edge's source slips are read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum SourcePitch {
+    /// At a pitch code's pitch, from the table.
+    Code(u32),
+    /// Beyond the codes' range: at the exact pitch, from the curves.
+    Exact(f64),
+}
+
 impl CostTable {
     /// The slip of the curve at `position` of the rate order at `code`'s pitch.
     #[inline]
@@ -45,28 +54,40 @@ impl CostTable {
             .map_or(1.0, |&set| f64::from(self.interpolate(set as usize, code)))
     }
 
-    /// The steady slip `s0` at `code`'s pitch.
+    /// The source of a sand edge: its pitch code where the pitch has one,
+    /// the exact pitch beyond `max_pitch` (a source is not bound by the limits).
     #[inline]
-    fn steady_by_code(&self, t: &Traversability, code: u32) -> f64 {
-        quasi_static_with(t.curves(), 0.0, |p| self.slip_by_code(code, p))
+    pub(super) fn source_of(&self, pitch_from_rad: f64) -> SourcePitch {
+        if pitch_from_rad.abs() <= self.max_pitch_rad {
+            SourcePitch::Code(self.pitch_code(pitch_from_rad))
+        } else {
+            SourcePitch::Exact(pitch_from_rad)
+        }
+    }
+
+    /// The slip of the curve at `position` of the rate order at a source.
+    #[inline]
+    fn source_slip(&self, t: &Traversability, source: SourcePitch, position: usize) -> f64 {
+        match source {
+            SourcePitch::Code(code) => self.slip_by_code(code, position),
+            SourcePitch::Exact(pitch) => slip_by_rate(t.curves(), t.rover(), position, pitch),
+        }
     }
 
     /// The sand's slip-and-rate term per metre of an edge of `length_m` into
-    /// `code_to`'s pitch from a source whose steady slip is `s0_from`.
+    /// `code_to`'s pitch from `source`: [`Traversability::sand_term_with`]
+    /// on the codes' slips.
     #[inline]
-    pub(super) fn term_by_code(&self, t: &Traversability, s0_from: f64, code_to: u32, length_m: f64) -> f64 {
-        t.sand_term_with(Some(s0_from), length_m, |p| self.slip_by_code(code_to, p))
-    }
-
-    /// The steady slip at a sand edge's source: at its pitch code where the
-    /// pitch has one, exact beyond `max_pitch`.
-    #[inline]
-    pub(super) fn source_steady(&self, t: &Traversability, pitch_from_rad: f64) -> f64 {
-        if pitch_from_rad.abs() <= self.max_pitch_rad {
-            self.steady_by_code(t, self.pitch_code(pitch_from_rad))
-        } else {
-            crate::model::sand::steady_slip(t.curves(), t.rover(), pitch_from_rad)
-        }
+    pub(super) fn term_by_code(
+        &self,
+        t: &Traversability,
+        source: SourcePitch,
+        code_to: u32,
+        length_m: f64,
+    ) -> f64 {
+        let from = |p| self.source_slip(t, source, p);
+        let s0_from = quasi_static_with(t.curves(), 0.0, from);
+        t.sand_term_with(Some(s0_from), length_m, |p| self.slip_by_code(code_to, p), from)
     }
 
     /// The record of an existing sand edge ([`records_carry_slip`](Self::records_carry_slip))
@@ -102,8 +123,8 @@ impl CostTable {
         pose_to: Pose,
         length_m: f64,
     ) -> EdgeRecord {
-        let s0_from = self.source_steady(t, pitch_from_rad);
-        let term = self.term_by_code(t, s0_from, self.pitch_code(pose_to.pitch_rad), length_m);
+        let source = self.source_of(pitch_from_rad);
+        let term = self.term_by_code(t, source, self.pitch_code(pose_to.pitch_rad), length_m);
         self.encode_term(pose_to, term)
     }
 
@@ -127,8 +148,7 @@ impl CostTable {
         if roll_low != self.roll_code(roll + roll_err) {
             return None;
         }
-        let s0_from = self.steady_by_code(t, code_from);
-        let term = self.term_by_code(t, s0_from, code_to, length_m);
+        let term = self.term_by_code(t, SourcePitch::Code(code_from), code_to, length_m);
         Some(self.carrying(term, roll_low))
     }
 

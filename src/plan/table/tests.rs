@@ -312,7 +312,14 @@ fn a_new_kappa_changes_only_the_mean_sets() {
 fn sand_profiles() -> Vec<Traversability> {
     let default = Profile::builtin().unwrap().traversability;
     let paper = Profile::builtin_paper_cost().unwrap().traversability;
-    let mut out = vec![default];
+    let mut along_edge = default.clone();
+    along_edge
+        .set_cost(crate::model::CostParams {
+            slip_along: crate::model::SlipAlong::Edge,
+            ..*default.cost()
+        })
+        .unwrap();
+    let mut out = vec![default, along_edge];
     for (objective, rate_weight) in [(SlipObjective::Distance, 0.0), (SlipObjective::Time, 0.5)] {
         let mut t = paper.clone();
         t.set_cost(crate::model::CostParams {
@@ -346,7 +353,7 @@ fn sand_terms_from_the_pitch_codes_are_within_the_stated_bound_of_the_exact_term
             };
             let l = if i % 3 == 0 { 0.1 * 2f64.sqrt() } else { 0.1 };
             let exact = t.sand_term(Some(from), to, l);
-            let got = table.term_by_code(&t, table.source_steady(&t, from), table.pitch_code(to), l);
+            let got = table.term_by_code(&t, table.source_of(from), table.pitch_code(to), l);
             worst = worst.max((got - exact).abs() / (w_d + exact));
             let pose = Pose {
                 roll_rad: 0.0,
