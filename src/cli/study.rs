@@ -117,19 +117,9 @@ struct StudyFile {
     rows: Vec<RunRow>,
 }
 
-/// The study's grid from the arguments.
-fn spec_of(args: &StudyArgs, profile: &Profile) -> Result<StudySpec, String> {
-    let methods = args
-        .methods
-        .iter()
-        .map(|m| Method::parse(m))
-        .collect::<Result<Vec<_>, _>>()?;
-    // The same method twice would be paired with itself and pooled by label.
-    for (i, m) in methods.iter().enumerate() {
-        if methods[..i].iter().any(|earlier| earlier.label == m.label) {
-            return Err(format!("method {} is named twice in --methods", m.label));
-        }
-    }
+/// The true sands: the `--truth` profiles, or the planner's own (a file
+/// that cannot be read or is no profile is an error, not a usage error).
+fn truths_of(args: &StudyArgs, profile: &Profile) -> Result<Vec<Truth>, String> {
     let mut truths = Vec::new();
     for path in &args.truth {
         let truth = Profile::load(path).map_err(|e| e.to_string())?;
@@ -143,6 +133,23 @@ fn spec_of(args: &StudyArgs, profile: &Profile) -> Result<StudySpec, String> {
             label: "profile".to_string(),
             profile: profile.clone(),
         });
+    }
+    Ok(truths)
+}
+
+/// The study's grid from the arguments, its true sands still to be added
+/// ([`truths_of`]).
+fn spec_of(args: &StudyArgs, profile: &Profile) -> Result<StudySpec, String> {
+    let methods = args
+        .methods
+        .iter()
+        .map(|m| Method::parse(m))
+        .collect::<Result<Vec<_>, _>>()?;
+    // The same method twice would be paired with itself and pooled by label.
+    for (i, m) in methods.iter().enumerate() {
+        if methods[..i].iter().any(|earlier| earlier.label == m.label) {
+            return Err(format!("method {} is named twice in --methods", m.label));
+        }
     }
     for &w in &args.ws {
         if !(0.0..=1.0).contains(&w) {
@@ -161,7 +168,7 @@ fn spec_of(args: &StudyArgs, profile: &Profile) -> Result<StudySpec, String> {
         seeds: args.seeds.0.clone(),
         methods,
         w_slips: args.ws.clone(),
-        truths,
+        truths: Vec::new(),
         start_m,
         goal_m,
         max_sim_time_s: args.max_sim_time_s,
@@ -292,11 +299,16 @@ fn merge(args: &StudyArgs) -> CliResult {
     let grid_runs = grid_runs.unwrap_or(rows.len());
     if rows.len() != grid_runs {
         let missing = (0..grid_runs).find(|i| rows.binary_search_by_key(i, |r| r.index).is_err());
-        return Err(format!(
-            "the files hold {} of the grid's {grid_runs} runs (run {} is missing): a shard is missing",
-            rows.len(),
-            missing.map_or_else(|| "?".to_string(), |i| i.to_string())
-        )
+        return Err(match missing {
+            Some(i) => format!(
+                "the files hold {} of the grid's {grid_runs} runs (run {i} is missing): a shard is missing",
+                rows.len()
+            ),
+            None => format!(
+                "the files hold {} runs for a grid of {grid_runs}: runs of another grid",
+                rows.len()
+            ),
+        }
         .into());
     }
     report(args, &rows, grid_runs)
@@ -308,7 +320,8 @@ pub fn run(args: &StudyArgs, profile_path: Option<&Path>) -> CliResult {
     }
     let profile = load_profile(profile_path)?;
     // A bad method, W_s or limit is a usage error, as clap's own are.
-    let spec = spec_of(args, &profile).map_err(|e| Exit::boxed(EXIT_USAGE, e))?;
+    let mut spec = spec_of(args, &profile).map_err(|e| Exit::boxed(EXIT_USAGE, e))?;
+    spec.truths = truths_of(args, &profile)?;
     let all = spec.jobs();
     let grid_runs = all.len();
     let (k, n) = args.shard.unwrap_or((1, 1));

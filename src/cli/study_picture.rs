@@ -61,7 +61,8 @@ pub fn draw_study<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Run
         };
         let base: Vec<f64> = rows
             .iter()
-            .filter(|r| r.kind == *kind && r.method == BASELINE)
+            // As in the tables: only the runs that reached the goal.
+            .filter(|r| r.kind == *kind && r.method == BASELINE && r.reached_goal)
             .map(|r| r.slip_mean)
             .collect();
         if !base.is_empty() {
@@ -89,7 +90,9 @@ pub fn draw_study<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Run
             for w in w_values {
                 let v: Vec<f64> = rows
                     .iter()
-                    .filter(|r| r.kind == *kind && r.method == *method && r.w_slip == Some(w))
+                    .filter(|r| {
+                        r.kind == *kind && r.method == *method && r.w_slip == Some(w) && r.reached_goal
+                    })
                     .map(|r| r.slip_mean)
                     .collect();
                 points.push((w, Summary::of(&v)));

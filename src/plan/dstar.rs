@@ -70,7 +70,7 @@ pub struct DStar {
     cols: usize,
     /// Row-major index offset of each direction.
     delta: [isize; DIRECTIONS],
-    /// `w_d * res * HEURISTIC_SCALE`: heuristic per cell of Euclidean distance.
+    /// `w_d * res * HEURISTIC_SCALE`: heuristic per cell of octile distance.
     h_per_cell: f64,
     /// `g` and `rhs` of each cell, side by side (one cache line per visit).
     pub nodes: Vec<Node>,

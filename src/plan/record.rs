@@ -29,8 +29,8 @@ impl EdgeRecord {
         self.0
     }
 
-    /// The pack of a low 16-bit code (pitch, or a sand term), a `|roll|`
-    /// code and the signed-mode bit.
+    /// The pack of a 16-bit pitch code, a `|roll|` code and the
+    /// signed-mode bit.
     #[inline]
     pub(super) fn pack(low: u32, roll: u32, climbing: bool) -> Self {
         Self(low | roll << 16 | u32::from(climbing) << 31)
@@ -55,7 +55,7 @@ impl EdgeRecord {
         Self(bits)
     }
 
-    /// The low 16-bit code: the pitch, or a sand record's term.
+    /// The 16-bit pitch code (not of a sand record, which carries a cost).
     #[inline]
     pub(super) fn pitch_code(self) -> u32 {
         self.0 & PITCH_CODE_MAX

@@ -454,11 +454,13 @@ impl CostTable {
             return f32::INFINITY;
         }
         let h = &self.hot;
-        let roll = record.roll_code() as f32;
+        // Not of a sand record, whose bits are its cost.
+        let roll = || record.roll_code() as f32;
         let per_metre = match self.model {
             // The record carries the whole cost per metre.
             CostModel::Proposed if self.prediction == SlipPrediction::Sand => record.carried_cost(),
             CostModel::Proposed => {
+                let roll = roll();
                 let slip = self.slip_in(record, set);
                 let term = match self.objective {
                     SlipObjective::Distance => slip,
@@ -476,7 +478,7 @@ impl CostTable {
             }
             CostModel::Classical => {
                 let pitch = (record.pitch_code() as f32 * h.pitch_step_rad - h.max_pitch_rad).abs();
-                h.w_distance + h.roll_per_code * roll + h.classical_pitch_per_rad * pitch
+                h.w_distance + h.roll_per_code * roll() + h.classical_pitch_per_rad * pitch
             }
         };
         per_metre * h.length_m[dir & 1]

@@ -27,8 +27,11 @@
 //! at it; one slip for all wheels.
 
 mod stats;
+mod turn;
 
 pub use stats::DriveStats;
+pub use turn::TURN_TOLERANCE_RAD;
+use turn::wrap_angle;
 
 use crate::model::sand::{quasi_static_slip, steady_slip};
 use crate::model::{CurveSet, RoverParams, pose_at_point};
@@ -441,32 +444,6 @@ impl SimRover {
         self.stats.push(self.slip, self.slip_rate_per_s, dt);
     }
 
-    /// One step turning in place towards a heading `error` away (MODEL.md
-    /// section 8): at the skid-steered yaw rate `2 r w / T`, not advancing;
-    /// the slip state holds, the pitch under the rover follows its heading,
-    /// and the imposed-rate filter sees the change when driving resumes.
-    /// The telemetry reports no forward wheel speed (the two sides' speeds
-    /// cancel), so the estimator takes no sample of a turn.
-    fn turn(&mut self, error: f64, dt: f64) {
-        let most = self.yaw_rate_rad_s() * dt;
-        let angle = error.clamp(-most, most);
-        let before = self.heading_rad;
-        self.heading_rad = wrap_angle(before + angle);
-        let Some(pose) = self.pose_here() else {
-            // A heading whose pose is invalid is not turned to.
-            self.heading_rad = before;
-            self.status = RoverStatus::Stuck;
-            return;
-        };
-        self.last_pose = pose;
-        self.stats.push_turn(angle, dt);
-    }
-
-    /// The yaw rate of a turn in place, `2 r w / T`, rad/s.
-    pub fn yaw_rate_rad_s(&self) -> f64 {
-        2.0 * self.rover.wheel_radius_m * self.rover.wheel_angular_velocity_rad_s / self.rover.track_m
-    }
-
     fn telemetry(&mut self, wheel_speed: f64, velocity: f64) -> WheelReading {
         let wheel_count = (self.rover.wheel_count as usize).min(MAX_SIM_WHEELS);
         let mut wheels = [0.0; MAX_SIM_WHEELS];
@@ -484,20 +461,6 @@ impl SimRover {
             body_forward_velocity_m_s: if moving { velocity + odometry_noise } else { 0.0 },
             pitch_rad: self.last_pose.1 + pitch_noise,
         }
-    }
-}
-
-/// A heading error above this turns the rover in place (MODEL.md section 8).
-pub const TURN_TOLERANCE_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
-
-/// An angle in `(-pi, pi]`.
-fn wrap_angle(a: f64) -> f64 {
-    let turns = (a / std::f64::consts::TAU).round();
-    let w = a - turns * std::f64::consts::TAU;
-    if w <= -std::f64::consts::PI {
-        w + std::f64::consts::TAU
-    } else {
-        w
     }
 }
 

@@ -89,7 +89,7 @@ impl RoverCarry {
     }
 }
 
-const CHECKPOINT_MAGIC: &[u8; 8] = b"SLIPSR02";
+const CHECKPOINT_MAGIC: &[u8; 8] = b"SLIPSR03";
 
 /// The rover's checkpoint: a [`SlotFile`] whose header names the terrain,
 /// so that a kill in the middle of a write leaves the other slot whole.

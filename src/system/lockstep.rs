@@ -119,6 +119,19 @@ impl Outcome {
 
 impl LockstepRun {
     /// How the mission ended (the first that holds, in the order of [`Outcome`]).
+    ///
+    /// ```
+    /// use slipnav::sim::DriveStats;
+    /// use slipnav::system::lockstep::{LockstepRun, Outcome};
+    /// use slipnav::system::run_record::RunRecord;
+    ///
+    /// let run = |record: RunRecord, wandered: bool| LockstepRun { record, stats: DriveStats::default(), steps: 10, wandered };
+    /// let reached = RunRecord { reached_goal: true, ..RunRecord::default() };
+    /// assert_eq!(run(reached, false).outcome(), Outcome::Reached);
+    /// assert_eq!(run(RunRecord::default(), true).outcome().name(), "wandered");
+    /// // Nothing else held when it ended: the sim time limit passed.
+    /// assert_eq!(run(RunRecord::default(), false).outcome(), Outcome::TimeLimit);
+    /// ```
     pub fn outcome(&self) -> Outcome {
         let r = &self.record;
         if r.reached_goal {

@@ -235,6 +235,17 @@ impl RunRecord {
 
     /// How far from the goal in force the rover arrived, metres (`None`
     /// before it arrived or while no plan named a goal).
+    ///
+    /// ```
+    /// use slipnav::system::run_record::RunRecord;
+    /// use slipnav_interfaces::PlanHeader;
+    ///
+    /// let mut record = RunRecord::default();
+    /// assert_eq!(record.goal_miss_m(), None);
+    /// record.note_plan_goal(&PlanHeader { goal_x_m: 4.0, goal_y_m: 0.0, goal_seq: 1, ..PlanHeader::default() });
+    /// record.judge_arrival([1.0, 4.0], 0.1);
+    /// assert_eq!(record.goal_miss_m(), Some(5.0));
+    /// ```
     pub fn goal_miss_m(&self) -> Option<f64> {
         let ([x, y], goal) = (self.arrived_at?, self.goal_in_force?);
         Some((x - goal.goal_m[0]).hypot(y - goal.goal_m[1]))

@@ -121,9 +121,9 @@ impl CostParams {
     /// searches' heuristic relies on.
     pub fn checked(self) -> Result<Self, ParamError> {
         self.check_ranges()?;
-        // A sand record carries its slip term in place of the pitch, which
-        // the turn term's table reads; the rate term needs both poses,
-        // which only the sand's records see.
+        // A sand record carries its whole cost, not the pitch the turn
+        // term's table reads; the rate term needs both poses, which only
+        // the sand's records see.
         if self.turn_weight > 0.0 && self.slip_prediction == SlipPrediction::Sand {
             return Err(ParamError::OutOfRange {
                 name: "cost.turn_weight",

@@ -205,6 +205,26 @@ impl Traversability {
     /// with [`SlipAlong::Edge`] and a source); with the destination's steady
     /// slip `s0(theta_j)`. A planner's table of the curves' slips by pitch
     /// code computes the same through its own readers.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::sand::{slip_by_rate, steady_slip};
+    ///
+    /// let t = Profile::builtin()?.traversability;
+    /// let (curves, rover) = (t.curves(), t.rover());
+    /// let (from, to, l) = (-0.03, -0.08, 0.1);
+    /// let (slip, steady_to) = t.sand_slip_with(
+    ///     Some(steady_slip(curves, rover, from)),
+    ///     l,
+    ///     |p| slip_by_rate(curves, rover, p, to),
+    ///     |p| slip_by_rate(curves, rover, p, from),
+    /// );
+    /// assert_eq!(slip, t.sand_slip(Some(from), to, l));
+    /// assert_eq!(steady_to, steady_slip(curves, rover, to));
+    /// // Onto a steeper climb the imposed rate is positive: less than steady.
+    /// assert!(slip < steady_to);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     #[inline]
     pub fn sand_slip_with(
         &self,
@@ -251,6 +271,24 @@ impl Traversability {
     /// [`sand_term`](Self::sand_term) from the steady slip at the source and
     /// the curve slips at both ends read through `slip_at` and
     /// `slip_from_at`, as [`sand_slip_with`](Self::sand_slip_with).
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::sand::{slip_by_rate, steady_slip};
+    ///
+    /// let t = Profile::builtin()?.traversability;
+    /// let (curves, rover) = (t.curves(), t.rover());
+    /// let (from, to, l) = (0.02, -0.05, 0.1);
+    /// let term = t.sand_term_with(
+    ///     Some(steady_slip(curves, rover, from)),
+    ///     l,
+    ///     |p| slip_by_rate(curves, rover, p, to),
+    ///     |p| slip_by_rate(curves, rover, p, from),
+    /// );
+    /// assert_eq!(term, t.sand_term(Some(from), to, l));
+    /// assert!(term >= 0.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     #[inline]
     pub fn sand_term_with(
         &self,

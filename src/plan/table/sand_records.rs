@@ -132,6 +132,22 @@ impl CostTable {
     /// error bounds given (the destination's pitch and `|roll|`, the
     /// source's pitch), if they all have the same one; `None` when a box
     /// straddles a code boundary or leaves the codes' range.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::{CostModel, Pose};
+    /// use slipnav::plan::CostTable;
+    ///
+    /// let t = Profile::builtin()?.traversability;
+    /// let table = CostTable::new(&t, CostModel::Proposed, 0.1);
+    /// let to = Pose { roll_rad: 0.01, pitch_rad: -0.05 };
+    /// // Boxes far inside one code: the record of the box's centre.
+    /// let decided = table.sand_record_within(&t, (-0.03, 1e-9), to, (1e-9, 1e-9), 0.1);
+    /// assert_eq!(decided, Some(table.sand_record(&t, -0.03, to, 0.1)));
+    /// // A box wider than a code step is not decided.
+    /// assert_eq!(table.sand_record_within(&t, (-0.03, 1e-3), to, (1e-9, 1e-9), 0.1), None);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     #[inline]
     pub fn sand_record_within(
         &self,
@@ -188,6 +204,21 @@ impl CostTable {
 
     /// The relative rounding of a carried cost (one f32 step): a carried
     /// cost is at most this far above the per-metre cost it carries.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::{CostModel, Pose};
+    /// use slipnav::plan::CostTable;
+    ///
+    /// let t = Profile::builtin()?.traversability;
+    /// let table = CostTable::new(&t, CostModel::Proposed, 0.1);
+    /// let level = Pose { roll_rad: 0.0, pitch_rad: 0.0 };
+    /// // No slip term and no roll: the carried cost is w_d, rounded up.
+    /// let per_metre = f64::from(table.cost(table.encode_term(level, 0.0), 0, None)) / 0.1;
+    /// let w_d = t.cost().w_distance;
+    /// assert!(per_metre >= w_d * (1.0 - 1e-6) && per_metre <= w_d * (1.0 + 2.0 * table.carried_cost_step()));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn carried_cost_step(&self) -> f64 {
         f64::from(f32::EPSILON)
     }

@@ -70,6 +70,28 @@ impl PlannerCore {
     }
 
     /// The goal in force: the one the plans name.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::CostModel;
+    /// use slipnav::system::planner::{FaultRules, PlannerCore, PlannerOptions};
+    ///
+    /// let profile = Profile::builtin()?;
+    /// let mut core = PlannerCore::new(&PlannerOptions {
+    ///     traversability: profile.traversability,
+    ///     cost_model: CostModel::Proposed,
+    ///     config: profile.planner,
+    ///     goal_m: [3.5, 2.5],
+    ///     start_m: [0.5, 0.5],
+    ///     rules: FaultRules::DEFAULT,
+    /// });
+    /// // Before any peer's goal: the configured one, from no publisher.
+    /// let goal = core.goal_in_force();
+    /// assert_eq!((goal.goal_m, goal.publisher, goal.seq), ([3.5, 2.5], 0, 0));
+    /// // Nothing was accepted, so nothing is to be kept.
+    /// assert!(core.take_goal_change().is_none());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn goal_in_force(&self) -> GoalInForce {
         GoalInForce {
             goal_m: self.goal_m,
