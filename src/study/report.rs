@@ -343,6 +343,9 @@ pub fn w_slip_table(rows: &[RunRow]) -> String {
                         cell(|r| r.rate_mean_per_s, 5),
                         cell(|r| r.rate_std_per_s, 5),
                     );
+                    if rows_w.iter().any(|r| !r.reached_goal) {
+                        let _ = writeln!(out, "{:>6}  not in the means: {}", "", excluded(&rows_w));
+                    }
                 }
                 let _ = writeln!(out);
             }
