@@ -233,10 +233,7 @@ impl IndexedHeap {
     }
 }
 
-/// Children per node of the lazy heap.
-const LAZY_ARITY: usize = 4;
-
-/// Lazy mode: the same slots as a plain 4-ary heap without positions,
+/// Lazy mode: the same slots as a plain binary heap without positions,
 /// for a fresh search that pushes duplicates instead of updating keys
 /// (issue 8: a from-scratch search as cheap as A*'s). Ordered by `k1`,
 /// then item, as one 64-bit integer (`k1 >= 0`, so its bits order like
@@ -266,42 +263,26 @@ impl IndexedHeap {
         let new = Entry { key, item };
         // Within the capacity reserved in `new`: no reallocation.
         self.entries.push(new);
-        let e = self.entries.as_mut_slice();
-        // Hole sift-up: each step divides `at` by the arity.
+        // Hole sift-up: each step halves `at`.
         while at > 0 {
-            let parent = (at - 1) / LAZY_ARITY;
-            let p = e[parent];
-            if Self::lazy_before(&new, &p) {
-                e[at] = p;
+            let parent = (at - 1) / 2;
+            if Self::lazy_before(&new, &self.entries[parent]) {
+                self.entries[at] = self.entries[parent];
                 at = parent;
             } else {
                 break;
             }
         }
-        e[at] = new;
+        self.entries[at] = new;
         Ok(())
     }
 
-    /// The smallest of the children of `at` within `e`, if it has any.
-    #[inline]
-    fn lazy_min_child(e: &[Entry], at: usize) -> Option<(usize, Entry)> {
-        let first = LAZY_ARITY * at + 1;
-        let mut best = (first, *e.get(first)?);
-        for (child, entry) in e.iter().enumerate().skip(first + 1).take(LAZY_ARITY - 1) {
-            if Self::lazy_before(entry, &best.1) {
-                best = (child, *entry);
-            }
-        }
-        Some(best)
-    }
-
     /// Removes and returns the smallest entry in lazy order. The hole at the
-    /// root goes down to a leaf along the smallest children, then the last
-    /// entry rises into it from there: the last entry mostly belongs near
-    /// the bottom, so this saves comparisons over a plain sift-down (Floyd's
-    /// bottom-up variant, as std's `BinaryHeap::pop`). The lazy heap is
-    /// 4-ary: half the levels of a binary one, and a node's children share
-    /// a cache line.
+    /// root goes down to a leaf along the smaller children (one comparison
+    /// per level), then the last entry rises into it from there: the last
+    /// entry mostly belongs near the bottom, so this halves the comparisons
+    /// of a plain sift-down (Floyd's bottom-up variant, as std's
+    /// `BinaryHeap::pop`).
     #[inline]
     pub fn lazy_pop(&mut self) -> Option<(Key, u32)> {
         let top = *self.entries.first()?;
@@ -310,18 +291,27 @@ impl IndexedHeap {
         };
         // A local slice: its length bounds every index below.
         let e = self.entries.as_mut_slice();
-        if e.is_empty() {
+        let len = e.len();
+        if len == 0 {
             return Some((top.key, top.item));
         }
         let mut at = 0;
-        // Each step multiplies `at` by at least the arity.
-        while let Some((child, entry)) = Self::lazy_min_child(e, at) {
+        // Each step at least doubles `at`.
+        loop {
+            let left = 2 * at + 1;
+            let Some(&l) = e.get(left) else {
+                break;
+            };
+            let (child, entry) = match e.get(left + 1) {
+                Some(&r) if Self::lazy_before(&r, &l) => (left + 1, r),
+                _ => (left, l),
+            };
             e[at] = entry;
             at = child;
         }
-        // Each step divides `at` by the arity.
+        // Each step halves `at`.
         while at > 0 {
-            let parent = (at - 1) / LAZY_ARITY;
+            let parent = (at - 1) / 2;
             let p = e[parent];
             if Self::lazy_before(&last, &p) {
                 e[at] = p;
@@ -345,27 +335,37 @@ impl IndexedHeap {
             }
         }
         let len = self.entries.len();
-        // Floyd's heapify in lazy order: a sift-down per inner node.
-        for start in (0..len.div_ceil(LAZY_ARITY)).rev() {
+        // Floyd's heapify in lazy order: n / 2 sift-downs.
+        for start in (0..len / 2).rev() {
             let moving = self.entries[start];
             self.lazy_sift_down(start, moving);
         }
     }
 
     /// Places `moving` at the hole `at` or below it, in lazy order; each
-    /// step multiplies `at` by at least the arity.
+    /// step at least doubles `at`.
     #[inline]
     fn lazy_sift_down(&mut self, mut at: usize, moving: Entry) {
-        let e = self.entries.as_mut_slice();
-        while let Some((child, entry)) = Self::lazy_min_child(e, at) {
-            if Self::lazy_before(&entry, &moving) {
-                e[at] = entry;
+        let len = self.entries.len();
+        loop {
+            let left = 2 * at + 1;
+            if left >= len {
+                break;
+            }
+            let right = left + 1;
+            let child = if right < len && Self::lazy_before(&self.entries[right], &self.entries[left]) {
+                right
+            } else {
+                left
+            };
+            if Self::lazy_before(&self.entries[child], &moving) {
+                self.entries[at] = self.entries[child];
                 at = child;
             } else {
                 break;
             }
         }
-        e[at] = moving;
+        self.entries[at] = moving;
     }
 
     /// Keeps the first entry per item that `keep` accepts; marks its position.
