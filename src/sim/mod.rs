@@ -31,7 +31,6 @@ mod turn;
 
 pub use stats::DriveStats;
 pub use turn::TURN_TOLERANCE_RAD;
-use turn::wrap_angle;
 
 use crate::model::sand::{quasi_static_slip, steady_slip};
 use crate::model::{CurveSet, RoverParams, pose_at_point};
@@ -407,9 +406,7 @@ impl SimRover {
             return;
         };
         let facing = (target[1] - self.position_m[1]).atan2(target[0] - self.position_m[0]);
-        let error = wrap_angle(facing - self.heading_rad);
-        if error.abs() > TURN_TOLERANCE_RAD {
-            self.turn(error, dt);
+        if self.turned_towards(facing, dt) {
             return;
         }
         self.heading_rad = facing;

@@ -9,7 +9,7 @@ use super::SimRover;
 pub const TURN_TOLERANCE_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
 /// An angle in `(-pi, pi]`.
-pub(super) fn wrap_angle(a: f64) -> f64 {
+fn wrap_angle(a: f64) -> f64 {
     let turns = (a / std::f64::consts::TAU).round();
     let w = a - turns * std::f64::consts::TAU;
     if w <= -std::f64::consts::PI {
@@ -20,6 +20,18 @@ pub(super) fn wrap_angle(a: f64) -> f64 {
 }
 
 impl SimRover {
+    /// Turns one step towards `facing` when the heading error is over
+    /// [`TURN_TOLERANCE_RAD`]; whether it did (then the rover does not drive
+    /// this step).
+    pub(super) fn turned_towards(&mut self, facing: f64, dt: f64) -> bool {
+        let error = wrap_angle(facing - self.heading_rad);
+        let turning = error.abs() > TURN_TOLERANCE_RAD;
+        if turning {
+            self.turn(error, dt);
+        }
+        turning
+    }
+
     /// One step turning in place towards a heading `error` away: at the
     /// yaw rate, not advancing; the slip state holds, the pitch under the
     /// rover follows its heading, and the imposed-rate filter sees the
@@ -29,7 +41,7 @@ impl SimRover {
     /// evaluated (a wheel over a no-data cell while it sweeps) keeps the
     /// last pose: only the heading the rover drives off at must be valid,
     /// as before turns took time.
-    pub(super) fn turn(&mut self, error: f64, dt: f64) {
+    fn turn(&mut self, error: f64, dt: f64) {
         let most = self.yaw_rate_rad_s() * dt;
         let angle = error.clamp(-most, most);
         self.heading_rad = wrap_angle(self.heading_rad + angle);
