@@ -185,17 +185,29 @@ impl Traversability {
     /// `pitch_to_rad` (risk has no effect on it); over the whole edge with
     /// [`SlipAlong::Edge`].
     pub fn sand_slip(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
+        self.exact_sand(pitch_from_rad, pitch_to_rad, length_m).0
+    }
+
+    /// [`sand_slip_with`](Self::sand_slip_with) on the curves' slips at the
+    /// exact pitches: the slip, the destination's steady slip and the
+    /// source's (`None` without a source pose).
+    fn exact_sand(
+        &self,
+        pitch_from_rad: Option<f64>,
+        pitch_to_rad: f64,
+        length_m: f64,
+    ) -> (f64, f64, Option<f64>) {
         let (curves, rover) = (&self.curves, &self.rover);
         let s0_from = pitch_from_rad.map(|from| steady_slip(curves, rover, from));
         // Read only with a source pose (`s0_from` is `Some` then).
         let from = pitch_from_rad.unwrap_or(pitch_to_rad);
-        self.sand_slip_with(
+        let (slip, steady_to) = self.sand_slip_with(
             s0_from,
             length_m,
             |p| slip_by_rate(curves, rover, p, pitch_to_rad),
             |p| slip_by_rate(curves, rover, p, from),
-        )
-        .0
+        );
+        (slip, steady_to, s0_from)
     }
 
     /// [`sand_slip`](Self::sand_slip) from the steady slip at the source
@@ -257,15 +269,8 @@ impl Traversability {
     /// edge, what its record carries: `W_s g(s*) / N_s + w_r |s0(theta_j) -
     /// s0(theta_i)| / l` ([`edge_cost`]'s terms that need both poses).
     pub fn sand_term(&self, pitch_from_rad: Option<f64>, pitch_to_rad: f64, length_m: f64) -> f64 {
-        let (curves, rover) = (&self.curves, &self.rover);
-        let s0_from = pitch_from_rad.map(|from| steady_slip(curves, rover, from));
-        let from = pitch_from_rad.unwrap_or(pitch_to_rad);
-        self.sand_term_with(
-            s0_from,
-            length_m,
-            |p| slip_by_rate(curves, rover, p, pitch_to_rad),
-            |p| slip_by_rate(curves, rover, p, from),
-        )
+        let (slip, steady_to, s0_from) = self.exact_sand(pitch_from_rad, pitch_to_rad, length_m);
+        self.sand_term_of(slip, steady_to, s0_from, length_m)
     }
 
     /// [`sand_term`](Self::sand_term) from the steady slip at the source and
@@ -297,8 +302,14 @@ impl Traversability {
         slip_at: impl Fn(usize) -> f64,
         slip_from_at: impl Fn(usize) -> f64,
     ) -> f64 {
-        let c = &self.cost;
         let (slip, steady_to) = self.sand_slip_with(s0_from, length_m, slip_at, slip_from_at);
+        self.sand_term_of(slip, steady_to, s0_from, length_m)
+    }
+
+    /// The slip-and-rate term of a sand edge's slip and steady slips.
+    #[inline]
+    fn sand_term_of(&self, slip: f64, steady_to: f64, s0_from: Option<f64>, length_m: f64) -> f64 {
+        let c = &self.cost;
         let change = match s0_from {
             Some(from) if c.rate_weight > 0.0 => (steady_to - from).abs(),
             _ => 0.0,
