@@ -4,7 +4,7 @@
 
 use super::PlannerCore;
 use super::input::PlanOutput;
-use crate::plan::{ReplanStatus, TransientWindow};
+use crate::plan::{IncrementalPlanner, ReplanStatus, TransientWindow};
 use crate::terrain::Dem;
 use slipnav_interfaces::{
     NO_PATH_GOAL_OFF_MAP, NO_PATH_GOAL_UNTRAVERSABLE, NO_PATH_NONE, NO_PATH_START_OFF_MAP,
@@ -106,15 +106,14 @@ impl PlannerCore {
         let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_mut()) else {
             return;
         };
-        let window = window_at(
-            self.curve,
+        let start = planner.start().pair();
+        set_window_at(
+            planner,
             dem,
-            planner.start().pair(),
+            self.curve,
+            start,
             self.traversability.cost().transient_radius_m,
         );
-        if planner.window() != window.as_ref() {
-            let _ = planner.set_window(dem, window);
-        }
     }
 
     /// Applies the start, window and goal and replans.
@@ -139,15 +138,13 @@ impl PlannerCore {
         if planner.goal().pair() != goal {
             let _ = planner.set_goal(goal);
         }
-        let window = window_at(
-            self.curve,
+        set_window_at(
+            planner,
             dem,
+            self.curve,
             start,
             self.traversability.cost().transient_radius_m,
         );
-        if planner.window() != window.as_ref() {
-            let _ = planner.set_window(dem, window);
-        }
         self.replans += 1;
         let (status, expansions, cost) = match planner.replan() {
             Ok(report) => {
@@ -194,16 +191,22 @@ impl PlannerCore {
     }
 }
 
-/// The transient window of `curve` centred on the cell `start`.
-fn window_at(
-    curve: Option<usize>,
+/// Sets the transient window of `curve` centred on the cell `start`, if
+/// it is not the planner's window already. Both inside the map: the
+/// planner cannot refuse it.
+fn set_window_at(
+    planner: &mut IncrementalPlanner,
     dem: &Dem,
+    curve: Option<usize>,
     start: (usize, usize),
     radius_m: f64,
-) -> Option<TransientWindow> {
-    curve.map(|curve| TransientWindow {
+) {
+    let window = curve.map(|curve| TransientWindow {
         centre_m: dem.cell_centre_m(start.0, start.1),
         radius_m,
         curve,
-    })
+    });
+    if planner.window() != window.as_ref() {
+        let _ = planner.set_window(dem, window);
+    }
 }
