@@ -18,9 +18,13 @@
 //! and the slip
 //! tables (`plan::table`: 16 KiB per curve set, 213 KB for Table 2). The
 //! DEM itself (4 B per cell) belongs to the map owner and is not counted.
+//!
+//! The heading-aware search (`planner.search = "heading"`, `heading.rs`)
+//! adds 60 B per cell: 122 B per cell with the grid's.
 
 use super::edge_store::EdgeStore;
 use super::grid::DIRECTIONS;
+use super::heading::{HeadingSearch, SearchKind};
 use super::heap::IndexedHeap;
 use super::pose_rows::PoseRows;
 use super::table::CostTable;
@@ -57,6 +61,8 @@ pub struct PlannerConfig {
     /// Threads that compute a patch's edge records: 1 = the caller's only,
     /// 2 = the caller's and one worker started in `new`.
     pub worker_threads: usize,
+    /// The grid search, or the heading-aware one (turns priced).
+    pub search: SearchKind,
 }
 
 impl PlannerConfig {
@@ -66,6 +72,7 @@ impl PlannerConfig {
         hysteresis_fraction: 0.02,
         max_expansions_per_replan: 0,
         worker_threads: 2,
+        search: SearchKind::Grid,
     };
 }
 
@@ -106,6 +113,8 @@ pub struct MemoryLayout {
     pub table_bytes: u64,
     /// The record worker's buffers (0 with one thread).
     pub worker_bytes: u64,
+    /// The heading-aware search's states (0 for the grid search).
+    pub heading_bytes: u64,
 }
 
 impl MemoryLayout {
@@ -140,7 +149,20 @@ impl MemoryLayout {
             open_list_bytes: n.saturating_mul(IndexedHeap::bytes_for(1) as u64),
             path_bytes: n.saturating_mul(size_of::<u32>() as u64),
             pose_cache_bytes: PoseRows::bytes_for(cols),
+            heading_bytes: 0,
         }
+    }
+
+    /// This layout with the buffers of `search` (the heading-aware
+    /// search's states, [`HeadingSearch::BYTES_PER_CELL`] per cell).
+    pub fn with_search(mut self, search: SearchKind) -> Self {
+        self.heading_bytes = match search {
+            SearchKind::Grid => 0,
+            SearchKind::Heading => (self.cells as u64)
+                .saturating_mul(HeadingSearch::BYTES_PER_CELL)
+                .saturating_add(HeadingSearch::FIXED_BYTES),
+        };
+        self
     }
 
     /// Total bytes reserved.
@@ -154,6 +176,7 @@ impl MemoryLayout {
             .saturating_add(self.source_code_bytes)
             .saturating_add(self.table_bytes)
             .saturating_add(self.worker_bytes)
+            .saturating_add(self.heading_bytes)
     }
 
     /// Refuses the layout if it does not fit `budget_bytes`.

@@ -240,6 +240,29 @@ impl DStar {
         self.fresh = true;
     }
 
+    /// A lower bound on the cost from cell `u` to the goal, for the
+    /// heading-aware search's heuristic, valid once a search settled. A
+    /// vertex that is consistent with its key below the open list's least
+    /// key `K` has its true cost in `g` (LPA*'s invariant). Any other has
+    /// `g*(u) + h(start, u) + km >= K`, or it would be one of those; and
+    /// every cost is at least `w_d` times the octile distance. Both sides
+    /// are shaved by a relative 1e-5 for the f32 sums behind them.
+    pub fn cost_to_goal_bound(&self, u: usize) -> f32 {
+        let Some(&Node { g, rhs }) = self.nodes.get(u) else {
+            return f32::INFINITY;
+        };
+        let (row, col) = self.cell_of(u as u32);
+        let (goal_row, goal_col) = self.cell_of(self.goal);
+        let octile = self.h_of(row.abs_diff(goal_row), col.abs_diff(goal_col));
+        let from_start = self.h_of(row.abs_diff(self.start_rc.0), col.abs_diff(self.start_rc.1));
+        let least_open = self.open.top().map_or(f32::INFINITY, |(k, _)| k.k1);
+        let shave = |x: f32| if x.is_finite() { x - x.abs() * 1e-5 } else { x };
+        if same(g, rhs) && g + from_start + self.km < least_open {
+            return shave(g).max(octile);
+        }
+        shave(least_open - self.km - from_start).max(octile)
+    }
+
     /// Whether the rover's cell has an edge out at all.
     pub fn start_has_exit(&self, store: &EdgeStore) -> bool {
         (0..DIRECTIONS).any(|d| {

@@ -39,6 +39,7 @@ use super::edge_store::EdgeStore;
 use super::edges::EdgeEvaluator;
 use super::footprint::footprint_cells;
 use super::grid::{self, Cell, DIRECTIONS, check_inside};
+use super::heading::{HeadingSearch, SearchKind, TurnCost};
 use super::patch::ChangeEffect;
 use super::planner_errors::{PlannerError, TuningError, check_hysteresis};
 use super::pose_rows::PoseRows;
@@ -123,6 +124,14 @@ pub struct IncrementalPlanner {
     pub(super) last_fresh_expansions: usize,
     /// The search was restarted and has not settled since.
     pub(super) fresh_pending: bool,
+    /// The heading-aware search (`search = heading`), or none.
+    pub(super) heading: Option<HeadingSearch>,
+    /// What a turn in place costs in the heading-aware search.
+    pub(super) turn: TurnCost,
+    /// The rover's heading, radians (`None`: unknown, its first turn free).
+    pub(super) rover_heading: Option<f64>,
+    /// Heading-aware searches that fell back on the grid path.
+    pub(super) heading_fallbacks: usize,
 }
 
 impl IncrementalPlanner {
@@ -171,12 +180,14 @@ impl IncrementalPlanner {
         check_inside(rows, cols, "start", start)?;
         check_inside(rows, cols, "goal", goal)?;
         let cells = dem.cell_count();
-        let layout = MemoryLayout::for_grid(rows, cols, traversability.curves().len(), config.worker_threads);
+        let layout = MemoryLayout::for_grid(rows, cols, traversability.curves().len(), config.worker_threads)
+            .with_search(config.search);
         layout.check(config.memory_budget_bytes)?;
         let footprint_cells = footprint_cells(traversability.rover(), dem.resolution_m());
         let start_i = (start.0 * cols + start.1) as u32;
         let goal_i = (goal.0 * cols + goal.1) as u32;
         let h_per_cell = traversability.cost().w_distance * dem.resolution_m();
+        let turn = TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m);
         let evaluator = EdgeEvaluator::new(&traversability, model, dem.resolution_m());
         let worker = if config.worker_threads > 1 {
             RecordWorker::start(dem, evaluator.clone())
@@ -205,6 +216,10 @@ impl IncrementalPlanner {
             full_replans: 0,
             last_fresh_expansions: 0,
             fresh_pending: true,
+            heading: (config.search == SearchKind::Heading).then(|| HeadingSearch::new(rows, cols)),
+            turn,
+            rover_heading: None,
+            heading_fallbacks: 0,
         };
         planner.rebuild_all(dem);
         planner.full_replans = 0;
@@ -256,6 +271,7 @@ impl IncrementalPlanner {
             + self.row_tasks.capacity() * size_of::<RowTask>()
             + self.dirty.capacity() * size_of::<u64>()
             + self.worker.as_ref().map_or(0, RecordWorker::reserved_bytes)
+            + self.heading.as_ref().map_or(0, HeadingSearch::reserved_bytes)
             + self.pose_rows.reserved_bytes()) as u64
     }
 
@@ -373,7 +389,7 @@ impl IncrementalPlanner {
         self.search.km += self.search.heuristic(self.search.last, s);
         self.search.last = s;
         self.search.set_start(s);
-        self.published.follow(s);
+        self.published.follow(s, self.cols, self.heading.is_some());
         Ok(())
     }
 
@@ -426,6 +442,7 @@ impl IncrementalPlanner {
         traversability.check()?;
         self.search
             .set_h_per_cell(traversability.cost().w_distance * self.resolution_m);
+        self.turn = TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m);
         self.store
             .evaluator
             .set_traversability(traversability, model, self.resolution_m);

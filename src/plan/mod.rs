@@ -16,6 +16,8 @@
 //!   changes (`patch.rs`, `footprint.rs`, `changes.rs`, `window_changes.rs`,
 //!   `settle.rs`, the record worker `worker.rs`) and publication
 //!   (`publish.rs`);
+//! - the heading-aware search, a turn in place priced (`heading.rs`), and
+//!   the incremental planner's route through it (`heading_replan.rs`);
 //! - path evaluation (MODEL.md section 5, `evaluate.rs`), comparison
 //!   (`compare.rs`) and the cost tolerance of the oracles (`tolerance.rs`).
 //!
@@ -32,6 +34,8 @@ mod edges;
 mod evaluate;
 mod footprint;
 mod grid;
+mod heading;
+mod heading_replan;
 mod heap;
 mod incremental;
 mod offline;
@@ -58,6 +62,7 @@ pub use edges::EdgeEvaluator;
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
 pub use footprint::{MAX_FOOTPRINT_CELLS, footprint_cells};
 pub use grid::{Cell, DIRECTIONS, Heuristic, OutsideMap, direction_between, neighbour, step_length_m};
+pub use heading::{HeadingEnd, HeadingSearch, SearchKind, TurnCost, path_cost};
 pub use heap::HeapFull;
 pub use incremental::IncrementalPlanner;
 pub use offline::{PlanReport, check_on_data, check_usable_ends, plan_on_dem};

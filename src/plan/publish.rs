@@ -10,7 +10,7 @@
 
 use super::dstar::DStar;
 use super::edge_store::EdgeStore;
-use super::grid::direction_between;
+use super::heading::{TurnCost, path_cost};
 
 /// The published path: `path[at..len]` runs from the rover to `goal`.
 #[derive(Debug)]
@@ -50,40 +50,71 @@ impl Published {
         self.at = 0;
     }
 
-    /// The rover moved to `s`: follow it along the path; off it, the path is void.
-    pub fn follow(&mut self, s: u32) {
+    /// The rover moved to `s`: follow it along the path; off it, the path is
+    /// void. With `cut_corners` (the heading-aware search) a rover that
+    /// crossed into a cell beside the path's cell and the next one, as it
+    /// does along a diagonal move from off the cells' centres, stays on the
+    /// path: its cell takes the place of the one it cut.
+    pub fn follow(&mut self, s: u32, cols: usize, cut_corners: bool) {
         let from = self.at.min(self.len);
         match self.path[from..self.len].iter().position(|&c| c == s) {
             Some(k) => self.at = from + k,
+            None if cut_corners && self.beside_next(s, cols) => self.path[from] = s,
             None => self.at = self.len,
         }
     }
 
+    /// Whether `s` is a grid neighbour of both the path's current cell and
+    /// the next one.
+    fn beside_next(&self, s: u32, cols: usize) -> bool {
+        let neighbours = |a: u32, b: u32| {
+            let (a, b) = (a as usize, b as usize);
+            a != b && (a / cols).abs_diff(b / cols) <= 1 && (a % cols).abs_diff(b % cols) <= 1
+        };
+        match self.path.get(self.at..self.len) {
+            Some([here, next, ..]) => neighbours(s, *here) && neighbours(s, *next),
+            _ => false,
+        }
+    }
+
     /// The published path's cost from the rover at `start` to `goal` on
-    /// the current map, `edge_cost(cell, direction)` pricing each step of
-    /// a grid `cols` wide; infinite when there is none, the rover left it
-    /// or an edge vanished.
+    /// the current map ([`path_cost`]: `edge_cost(cell, direction)` pricing
+    /// each step of a grid `cols` wide, and the turns with `turns`);
+    /// infinite when there is none, the rover left it or an edge vanished.
     pub fn cost_now(
         &self,
         start: u32,
         goal: u32,
         cols: usize,
+        turns: Option<(&TurnCost, Option<f64>)>,
         edge_cost: impl Fn(usize, usize) -> f32,
     ) -> f64 {
         let path = self.view(goal);
         if path.first() != Some(&start) {
             return f64::INFINITY;
         }
-        let mut cost = 0.0;
-        // One step per path edge.
-        for pair in path.windows(2) {
-            let (a, b) = (pair[0] as usize, pair[1] as usize);
-            let Some(dir) = direction_between((a / cols, a % cols), (b / cols, b % cols)) else {
-                return f64::INFINITY;
-            };
-            cost += f64::from(edge_cost(a, dir));
+        path_cost(path, cols, turns, edge_cost)
+    }
+
+    /// Publishes the path `fill` writes (its length, or the buffer's
+    /// capacity when it does not fit) as the path to `goal`.
+    pub fn replace_with(
+        &mut self,
+        goal: u32,
+        fill: impl FnOnce(&mut [u32]) -> Result<usize, usize>,
+    ) -> Result<(), usize> {
+        match fill(&mut self.path) {
+            Ok(len) => {
+                self.len = len;
+                self.at = 0;
+                self.goal = goal;
+                Ok(())
+            }
+            Err(capacity) => {
+                self.clear();
+                Err(capacity)
+            }
         }
-        cost
     }
 
     /// Publishes the search's optimal path; its cost, or `None` without

@@ -5,6 +5,7 @@
 //! `hysteresis_fraction` of the published path's current cost).
 
 use super::dstar::SearchEnd;
+use super::heading_replan::Route;
 use super::incremental::IncrementalPlanner;
 use super::planner_errors::ReplanError;
 use super::replan_report::{ReplanReport, ReplanStatus};
@@ -93,15 +94,26 @@ impl IncrementalPlanner {
             self.published.clear();
             return Ok(no_path(expansions));
         }
-        let Some((candidate, _)) = self
-            .search
-            .walk(&self.store, None)
-            .map_err(|capacity| ReplanError::PathTooLong { capacity })?
-        else {
-            self.published.clear();
-            return Ok(no_path(expansions));
+        let route = self.heading_route(&mut expansions);
+        let candidate = match route {
+            Route::NoPath => {
+                self.published.clear();
+                return Ok(no_path(expansions));
+            }
+            Route::Heading(cost) => cost,
+            Route::Grid => {
+                let Some((cost, _)) = self
+                    .search
+                    .walk(&self.store, None)
+                    .map_err(|capacity| ReplanError::PathTooLong { capacity })?
+                else {
+                    self.published.clear();
+                    return Ok(no_path(expansions));
+                };
+                cost
+            }
         };
-        let published = self.published_cost();
+        let published = self.published_cost_now();
         let margin = 1.0 - self.config.hysteresis_fraction;
         if published.is_finite() && candidate >= published * margin {
             return Ok(ReplanReport {
@@ -111,12 +123,22 @@ impl IncrementalPlanner {
                 published_cost: published,
             });
         }
-        let Some(cost) = self
-            .published
-            .replace(&self.search, &self.store)
-            .map_err(|capacity| ReplanError::PathTooLong { capacity })?
-        else {
-            return Ok(no_path(expansions));
+        let cost = match route {
+            Route::Heading(_) => {
+                self.publish_heading_path()
+                    .map_err(|capacity| ReplanError::PathTooLong { capacity })?;
+                self.published_cost_now()
+            }
+            _ => {
+                let replaced = self
+                    .published
+                    .replace(&self.search, &self.store)
+                    .map_err(|capacity| ReplanError::PathTooLong { capacity })?;
+                let Some(cost) = replaced else {
+                    return Ok(no_path(expansions));
+                };
+                cost
+            }
         };
         Ok(ReplanReport {
             status: ReplanStatus::Replaced,
@@ -133,14 +155,7 @@ impl IncrementalPlanner {
             },
             expansions,
             search_cost: None,
-            published_cost: self.published_cost(),
+            published_cost: self.published_cost_now(),
         }
-    }
-
-    /// The published path's cost from the rover on the current map.
-    fn published_cost(&self) -> f64 {
-        let (start, goal) = (self.search.start, self.search.goal);
-        self.published
-            .cost_now(start, goal, self.cols, |cell, dir| self.edge_cost(cell, dir))
     }
 }

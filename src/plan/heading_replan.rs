@@ -1,0 +1,123 @@
+//! The incremental planner's heading-aware route (`search = heading`,
+//! `heading.rs`): once D* Lite has settled the grid search, a forward
+//! search over cells and headings from the rover, with D* Lite's
+//! cost-to-goal as its heuristic (no turn can make a route cheaper than
+//! the grid's), so the grid repair stays incremental and the heading
+//! layer expands little beyond the states near the best route.
+
+use super::heading::HeadingEnd;
+use super::incremental::IncrementalPlanner;
+
+/// What the heading-aware search found for the replan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Route {
+    /// The grid search's path (the grid search, or a heading-aware search
+    /// that ran out of its bounds).
+    Grid,
+    /// The heading-aware search's path, with its cost (turns included).
+    Heading(f64),
+    /// No path.
+    NoPath,
+}
+
+impl IncrementalPlanner {
+    /// The rover's heading (radians, `atan2` of north over east, the grid's
+    /// direction convention; `None` or not finite: unknown). It prices the
+    /// first turn of the heading-aware search and needs no replan: a rover
+    /// turning in place on its path keeps the path.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::CostModel;
+    /// use slipnav::plan::{IncrementalPlanner, PlannerConfig, SearchKind};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// let dem = Dem::flat(40, 40, 0.1, 0.0)?;
+    /// let t = Profile::builtin()?.traversability;
+    /// let config = PlannerConfig { search: SearchKind::Heading, ..PlannerConfig::DEFAULT };
+    /// let mut planner = IncrementalPlanner::new(&dem, t, CostModel::Proposed, config, (20, 8), (20, 30), None)?;
+    /// // Facing west, the rover must turn round before it drives east.
+    /// planner.set_heading(Some(std::f64::consts::PI));
+    /// let facing_away = planner.replan()?.published_cost;
+    /// planner.set_heading(Some(0.0));
+    /// let facing_goal = planner.published_cost_now();
+    /// assert!(facing_away > facing_goal);
+    /// assert_eq!(planner.heading_fallbacks(), 0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn set_heading(&mut self, heading_rad: Option<f64>) {
+        self.rover_heading = heading_rad.filter(|h| h.is_finite());
+    }
+
+    /// Heading-aware searches that ran out of their bounds and published
+    /// the grid path instead.
+    pub fn heading_fallbacks(&self) -> usize {
+        self.heading_fallbacks
+    }
+
+    /// The heading-aware route after a settled grid search; `Route::Grid`
+    /// with the grid search. `expansions` counts its expansions too, within
+    /// the replan's limit.
+    pub(super) fn heading_route(&mut self, expansions: &mut usize) -> Route {
+        let Some(mut heading) = self.heading.take() else {
+            return Route::Grid;
+        };
+        let limit = self.config.max_expansions_per_replan;
+        let remaining = if limit > 0 {
+            limit.saturating_sub(*expansions as u64).max(1)
+        } else {
+            0
+        };
+        let (search, store) = (&self.search, &self.store);
+        let edge = |cell: usize, dir: usize| {
+            let (t, e) = search.out_edge(cell, dir)?;
+            store.exists(e).then(|| (t, store.cost_with(e, store.code(t))))
+        };
+        let end = heading.search(
+            search.start as usize,
+            self.rover_heading,
+            search.goal as usize,
+            &self.turn,
+            edge,
+            |cell| search.cost_to_goal_bound(cell),
+            remaining,
+        );
+        self.heading = Some(heading);
+        match end {
+            HeadingEnd::Found { cost, expansions: n } => {
+                *expansions += n;
+                Route::Heading(f64::from(cost))
+            }
+            HeadingEnd::NoPath { expansions: n } => {
+                *expansions += n;
+                Route::NoPath
+            }
+            HeadingEnd::Exhausted { expansions: n } => {
+                *expansions += n;
+                self.heading_fallbacks += 1;
+                Route::Grid
+            }
+        }
+    }
+
+    /// Publishes the heading-aware search's last path; the buffer's
+    /// capacity when it does not fit.
+    pub(super) fn publish_heading_path(&mut self) -> Result<(), usize> {
+        let goal = self.search.goal;
+        match self.heading.as_ref() {
+            Some(heading) => self.published.replace_with(goal, |out| heading.path_into(out)),
+            None => Err(0),
+        }
+    }
+
+    /// The published path's cost from the rover on the current map, its
+    /// turns included with the heading-aware search.
+    pub fn published_cost_now(&self) -> f64 {
+        let (start, goal) = (self.search.start, self.search.goal);
+        let turns = self.heading.as_ref().map(|_| (&self.turn, self.rover_heading));
+        self.published
+            .cost_now(start, goal, self.cols, turns, |cell, dir| {
+                self.edge_cost(cell, dir)
+            })
+    }
+}
