@@ -28,6 +28,7 @@ pub(super) struct PlannerFile {
     pub(super) hysteresis_fraction: f64,
     pub(super) max_expansions_per_replan: i64,
     pub(super) worker_threads: i64,
+    pub(super) search: String,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -8,6 +8,7 @@ use crate::model::{
     CostParams, Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, RoverParams, SlipAlong,
     SlipObjective, SlipPrediction, Traversability,
 };
+use crate::plan::SearchKind;
 use crate::plan::budget::{MIB, PlannerConfig};
 use std::fmt;
 
@@ -282,6 +283,12 @@ pub(super) fn validate(file: &ProfileFile, origin: &str) -> Result<Profile, Prof
         )
     })?;
     let worker_threads = c.integer("planner.worker-threads", pl.worker_threads, WORKER_THREADS)?;
+    let search = SearchKind::parse(&pl.search).ok_or_else(|| {
+        c.fail(
+            "planner.search",
+            format!("must be \"grid\" or \"heading\", got {:?}", pl.search),
+        )
+    })?;
     let planner = PlannerConfig {
         // Whole bytes; at most 2^40, so the product is exact.
         memory_budget_bytes: (budget_mib * MIB as f64) as u64,
@@ -289,6 +296,7 @@ pub(super) fn validate(file: &ProfileFile, origin: &str) -> Result<Profile, Prof
         max_expansions_per_replan,
         // 1 or 2, checked above.
         worker_threads: worker_threads as usize,
+        search,
     };
     // Checked again against the same bounds, in SI units; a refusal
     // names the model's field, not the file's key.

@@ -107,6 +107,7 @@ impl Profile {
                 hysteresis_fraction: p.hysteresis_fraction,
                 max_expansions_per_replan: i64::try_from(p.max_expansions_per_replan).unwrap_or(i64::MAX),
                 worker_threads: i64::try_from(p.worker_threads).unwrap_or(i64::MAX),
+                search: p.search.name().to_string(),
             },
             curves: t.curves().curves().iter().map(CurveFile::of).collect(),
         }

@@ -24,12 +24,14 @@
 //! | `roll` | number | `rho`, the scale of the proposed roll term |
 //! | `turn` | number | `w_t`, the weight of the turn term |
 //! | `rate` | number | `w_r`, the weight of the rate term (with `predict=sand`) |
+//! | `search` | `grid`, `heading` | the planner's search: cells, or cells and headings with turns priced (docs/closed-loop.md, "Heading-aware search") |
 //! | `along` | `destination`, `edge` | where the sand's slip is taken: at the destination, or the mean of both ends (with `predict=sand`) |
 //! | `prior` | `smoothed`, `truth`, or cells | what the planner knows before the rover sees it: the producer's smoothed prior, the true DEM, or a box filter of that radius |
 //! | `belief` | `profile`, `truth` | the planner's curves: its profile's, or the true sand's |
 
 use crate::config::Profile;
 use crate::model::{CostModel, CurveMode, SlipAlong, SlipObjective, SlipPrediction, Traversability};
+use crate::plan::SearchKind;
 use crate::system::producer::RevealRule;
 
 /// One method of a study, parsed from its label.
@@ -48,6 +50,8 @@ pub struct Method {
     pub prior_smoothing_cells: usize,
     /// The planner believes the true sand's curves.
     pub belief_is_truth: bool,
+    /// The planner's search (`None`: its profile's).
+    pub search: Option<SearchKind>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,6 +98,7 @@ impl Method {
             overrides: Vec::new(),
             prior_smoothing_cells: RevealRule::DEFAULT.prior_smoothing_cells,
             belief_is_truth: false,
+            search: None,
         };
         for pair in keys.split(';').filter(|p| !p.is_empty()) {
             let (key, value) = pair
@@ -126,6 +131,11 @@ impl Method {
                 "roll" => method.overrides.push(Override::RollScale(number()?)),
                 "turn" => method.overrides.push(Override::TurnWeight(number()?)),
                 "rate" => method.overrides.push(Override::RateWeight(number()?)),
+                "search" => {
+                    method.search = Some(SearchKind::parse(value).ok_or_else(|| {
+                        format!("method {label:?}: search must be grid or heading, got {value:?}")
+                    })?);
+                }
                 "along" => {
                     let a = SlipAlong::from_name(value).ok_or_else(|| {
                         format!("method {label:?}: along must be destination or edge, got {value:?}")

@@ -15,6 +15,7 @@ pub mod stats;
 use crate::config::Profile;
 use crate::estimate::EstimatorConfig;
 use crate::model::{CostModel, Traversability};
+use crate::plan::SearchKind;
 use crate::sim::SimConfig;
 use crate::system::lockstep::{LockstepOptions, LockstepRun, run_lockstep};
 use crate::system::planner::{FaultRules, PlannerOptions};
@@ -63,6 +64,8 @@ pub struct Mission<'a> {
     pub worker_threads: usize,
     /// Sim time limit, seconds.
     pub max_sim_time_s: f64,
+    /// The planner's search, if not its profile's.
+    pub search: Option<SearchKind>,
 }
 
 impl Mission<'_> {
@@ -70,6 +73,9 @@ impl Mission<'_> {
     pub fn lockstep_options(&self) -> LockstepOptions {
         let mut config = self.planner_profile.planner;
         config.worker_threads = self.worker_threads;
+        if let Some(search) = self.search {
+            config.search = search;
+        }
         LockstepOptions {
             planner: PlannerOptions {
                 traversability: self.traversability.clone(),
@@ -272,6 +278,7 @@ impl StudySpec {
             },
             worker_threads: 1,
             max_sim_time_s: self.max_sim_time_s,
+            search: method.search,
         };
         let run = mission
             .run()

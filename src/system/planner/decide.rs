@@ -135,6 +135,7 @@ impl PlannerCore {
         };
         // Both inside the map (nearest_cell): neither call can refuse.
         let _ = planner.set_start(start);
+        planner.set_heading(self.rover_heading);
         if planner.goal().pair() != goal {
             let _ = planner.set_goal(goal);
         }

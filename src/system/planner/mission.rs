@@ -15,6 +15,7 @@ impl PlannerCore {
             return;
         }
         self.rover_m = [state.x_m, state.y_m];
+        self.rover_heading = state.heading_rad.is_finite().then_some(state.heading_rad);
         self.state_seq = state.stamp.seq;
         if let (Some(dem), Some(planner)) = (self.dem.as_ref(), self.planner.as_ref())
             && dem.nearest_cell(state.x_m, state.y_m) != Some(planner.start().pair())

@@ -97,6 +97,8 @@ pub struct PlannerCore {
     /// Full builds of the edge table by this core (the first included).
     pub(super) builds: u64,
     pub(super) rover_m: [f64; 2],
+    /// The rover's heading from its state (radians; `None` before one).
+    pub(super) rover_heading: Option<f64>,
     pub(super) state_seq: u64,
     /// Curve of the newest confident estimate and when it came.
     pub(super) estimate_curve: Option<usize>,
@@ -154,6 +156,7 @@ impl PlannerCore {
             digest: 0,
             builds: 0,
             rover_m: options.start_m,
+            rover_heading: None,
             state_seq: 0,
             estimate_curve: None,
             estimate_at_ns: 0,
