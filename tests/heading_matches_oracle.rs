@@ -9,8 +9,8 @@
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
 use slipnav::plan::{
-    DIRECTIONS, EdgeCosts, ElevationPatch, HeadingEnd, HeadingSearch, IncrementalPlanner, PlannerConfig,
-    ReplanStatus, SearchKind, TurnCost, direction_between, neighbour,
+    AStar, DIRECTIONS, EdgeCosts, ElevationPatch, HeadingEnd, HeadingSearch, IncrementalPlanner, PlannerConfig,
+    Remaining, ReplanStatus, SearchKind, TurnCost, direction_between, neighbour,
 };
 use slipnav::rng::SplitMix64;
 use slipnav::terrain::Dem;
@@ -49,7 +49,7 @@ fn optimum(dem: &Dem, planner: &IncrementalPlanner, model: CostModel, heading: O
         index(planner.goal()),
         &turn,
         edge,
-        |_| 0.0,
+        |_| Remaining::bound(0.0),
         0,
     ) {
         HeadingEnd::Found { cost, .. } => Some(f64::from(cost)),
@@ -63,6 +63,7 @@ fn the_heading_aware_planner_stays_optimal_through_moves_patches_and_a_new_goal(
     let config = PlannerConfig {
         search: SearchKind::Heading,
         worker_threads: 1,
+        heading_horizon_m: 0.0,
         ..PlannerConfig::DEFAULT
     };
     let n = 36;
@@ -128,5 +129,55 @@ fn the_heading_aware_planner_stays_optimal_through_moves_patches_and_a_new_goal(
     }
     assert!(checked >= 60, "{checked} replans compared");
     assert_eq!(DIRECTIONS, 8);
+    Ok(())
+}
+
+#[test]
+fn within_a_horizon_the_cost_lies_between_the_grid_optimum_and_the_heading_optimum() -> TestResult {
+    let profile = Profile::builtin()?;
+    let config = PlannerConfig {
+        search: SearchKind::Heading,
+        worker_threads: 1,
+        heading_horizon_m: 1.0,
+        ..PlannerConfig::DEFAULT
+    };
+    let n = 36;
+    let mut checked = 0;
+    for seed in 1..=6u64 {
+        let mut dem = dem(n, seed)?;
+        let model = CostModel::Proposed;
+        let t = profile.traversability.clone();
+        let mut planner = IncrementalPlanner::new(&dem, t, model, config, (5, 5), (30, 29), None)?;
+        let mut rng = SplitMix64::new(seed * 31);
+        for step in 0..6 {
+            let heading = Some(rng.next_f64() * 6.0 - 3.0);
+            planner.set_heading(heading);
+            let report = planner.replan()?;
+            let Some(got) = report.search_cost else {
+                continue;
+            };
+            let costs = EdgeCosts::build(&dem, planner.traversability(), model, planner.window());
+            let grid = AStar::new(dem.cell_count()).search(&costs, planner.start(), planner.goal())?.cost;
+            let full = optimum(&dem, &planner, model, heading).ok_or("a heading path where a grid one is")?;
+            assert!(
+                got >= grid * (1.0 - 1e-4) && got <= full * (1.0 + 1e-4),
+                "seed {seed} step {step}: {got} outside [{grid}, {full}]"
+            );
+            // The published path is whole: neighbour to neighbour, rover to goal.
+            let path: Vec<_> = planner.published_path().iter().map(|&c| planner.cell_of(c)).collect();
+            assert_eq!(path.first(), Some(&planner.start()));
+            assert_eq!(path.last(), Some(&planner.goal()));
+            assert!(path.windows(2).all(|w| direction_between(w[0], w[1]).is_some()));
+            checked += 1;
+            if path.len() > 4 {
+                planner.set_start(path[3])?;
+            }
+            let (r0, c0) = ((rng.next_u64() % 28) as usize, (rng.next_u64() % 28) as usize);
+            let bump = [0.02f32; 16];
+            let patch = ElevationPatch { row0: r0, col0: c0, rows: 4, cols: 4, elevations_m: &bump };
+            planner.apply_changes(&mut dem, None, Some(&patch))?;
+        }
+    }
+    assert!(checked >= 24, "{checked} replans compared");
     Ok(())
 }

@@ -38,6 +38,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         worker_threads: profile.planner.worker_threads,
         max_sim_time_s: MAX_SIM_TIME_S,
         search: None,
+        cut_corners: None,
     };
     let run = mission.run()?;
     let record = &run.record;

@@ -29,6 +29,8 @@ pub(super) struct PlannerFile {
     pub(super) max_expansions_per_replan: i64,
     pub(super) worker_threads: i64,
     pub(super) search: String,
+    pub(super) cut_corners: bool,
+    pub(super) heading_horizon_m: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -108,6 +108,8 @@ impl Profile {
                 max_expansions_per_replan: i64::try_from(p.max_expansions_per_replan).unwrap_or(i64::MAX),
                 worker_threads: i64::try_from(p.worker_threads).unwrap_or(i64::MAX),
                 search: p.search.name().to_string(),
+                cut_corners: p.cut_corners,
+                heading_horizon_m: p.heading_horizon_m,
             },
             curves: t.curves().curves().iter().map(CurveFile::of).collect(),
         }

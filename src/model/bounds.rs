@@ -238,6 +238,8 @@ pub const POINT_M: Range = Range::closed(-1e6, 1e6);
 pub const MEMORY_BUDGET_MIB: Range = Range::above(0.0, 1_048_576.0);
 /// The replacement margin of a new path.
 pub const HYSTERESIS_FRACTION: Range = Range::below(0.0, 1.0);
+/// The heading-aware search's horizon, metres (0: the whole route).
+pub const HEADING_HORIZON_M: Range = Range::closed(0.0, 1_000.0);
 /// Planner threads (the flight computer has 2 cores).
 pub const WORKER_THREADS: [i64; 2] = [1, 2];
 /// A curve's slip rate, 1/s (Table 2 spans -0.2 to 0.2). A test-bed run

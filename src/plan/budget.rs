@@ -24,7 +24,8 @@
 
 use super::edge_store::EdgeStore;
 use super::grid::DIRECTIONS;
-use super::heading::{HeadingSearch, SearchKind};
+use super::heading::SearchKind;
+use super::heading_search::HeadingSearch;
 use super::heap::IndexedHeap;
 use super::pose_rows::PoseRows;
 use super::table::CostTable;
@@ -63,6 +64,14 @@ pub struct PlannerConfig {
     pub worker_threads: usize,
     /// The grid search, or the heading-aware one (turns priced).
     pub search: SearchKind,
+    /// A rover that cut a diagonal move's corner into the cell beside it
+    /// stays on the published path instead of voiding it
+    /// ([`Published::follow`](super::publish::Published::follow)).
+    pub cut_corners: bool,
+    /// How far from the rover the heading-aware search prices turns,
+    /// metres; beyond, it goes on by the grid search's cost-to-go (0: the
+    /// whole route).
+    pub heading_horizon_m: f64,
 }
 
 impl PlannerConfig {
@@ -73,6 +82,8 @@ impl PlannerConfig {
         max_expansions_per_replan: 0,
         worker_threads: 2,
         search: SearchKind::Grid,
+        cut_corners: false,
+        heading_horizon_m: 3.0,
     };
 }
 
@@ -153,14 +164,14 @@ impl MemoryLayout {
         }
     }
 
-    /// This layout with the buffers of `search` (the heading-aware
-    /// search's states, [`HeadingSearch::BYTES_PER_CELL`] per cell).
-    pub fn with_search(mut self, search: SearchKind) -> Self {
+    /// This layout with the buffers of `search` on a `rows x cols` grid
+    /// (the heading-aware search's states, [`HeadingSearch::BYTES_PER_CELL`]
+    /// per cell of its frame: the square within `horizon_cells` of the
+    /// rover, or the whole grid without a horizon).
+    pub fn with_search(mut self, search: SearchKind, rows: usize, cols: usize, horizon_cells: usize) -> Self {
         self.heading_bytes = match search {
             SearchKind::Grid => 0,
-            SearchKind::Heading => (self.cells as u64)
-                .saturating_mul(HeadingSearch::BYTES_PER_CELL)
-                .saturating_add(HeadingSearch::FIXED_BYTES),
+            SearchKind::Heading => HeadingSearch::bytes_for(rows, cols, horizon_cells),
         };
         self
     }

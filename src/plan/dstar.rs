@@ -246,10 +246,12 @@ impl DStar {
     /// key `K` has its true cost in `g` (LPA*'s invariant). Any other has
     /// `g*(u) + h(start, u) + km >= K`, or it would be one of those; and
     /// every cost is at least `w_d` times the octile distance. Both sides
-    /// are shaved by a relative 1e-5 for the f32 sums behind them.
-    pub fn cost_to_goal_bound(&self, u: usize) -> f32 {
+    /// are shaved by a relative 1e-5 for the f32 sums behind them. The flag
+    /// says the first case: `g` is exact, and [`walk_from`](Self::walk_from)
+    /// `u` follows a route of that cost.
+    pub fn cost_to_goal(&self, u: usize) -> (f32, bool) {
         let Some(&Node { g, rhs }) = self.nodes.get(u) else {
-            return f32::INFINITY;
+            return (f32::INFINITY, false);
         };
         let (row, col) = self.cell_of(u as u32);
         let (goal_row, goal_col) = self.cell_of(self.goal);
@@ -258,9 +260,9 @@ impl DStar {
         let least_open = self.open.top().map_or(f32::INFINITY, |(k, _)| k.k1);
         let shave = |x: f32| if x.is_finite() { x - x.abs() * 1e-5 } else { x };
         if same(g, rhs) && g + from_start + self.km < least_open {
-            return shave(g).max(octile);
+            return (shave(g).max(octile), g.is_finite());
         }
-        shave(least_open - self.km - from_start).max(octile)
+        (shave(least_open - self.km - from_start).max(octile), false)
     }
 
     /// Whether the rover's cell has an edge out at all.
@@ -444,13 +446,19 @@ impl DStar {
     /// the f32 edge costs in f64 from the rover on (as A* does). Writes the
     /// cells into `out` when given. `Ok(None)`: no path; `Err(capacity)`:
     /// longer than `capacity` cells.
-    pub fn walk(
+    pub fn walk(&self, store: &EdgeStore, out: Option<&mut [u32]>) -> Result<Option<(f64, usize)>, usize> {
+        self.walk_from(self.start as usize, store, out)
+    }
+
+    /// [`walk`](Self::walk) from cell `from` instead of the rover's.
+    pub fn walk_from(
         &self,
+        from: usize,
         store: &EdgeStore,
         mut out: Option<&mut [u32]>,
     ) -> Result<Option<(f64, usize)>, usize> {
         let capacity = self.nodes.len();
-        let mut at = self.start as usize;
+        let mut at = from;
         let mut cost = 0.0f64;
         // A simple path visits each cell at most once.
         for len in 0..capacity {

@@ -5,7 +5,7 @@
 //! the grid's), so the grid repair stays incremental and the heading
 //! layer expands little beyond the states near the best route.
 
-use super::heading::HeadingEnd;
+use super::heading::{HeadingEnd, Remaining};
 use super::incremental::IncrementalPlanner;
 
 /// What the heading-aware search found for the replan.
@@ -63,15 +63,25 @@ impl IncrementalPlanner {
             return Route::Grid;
         };
         let limit = self.config.max_expansions_per_replan;
-        let remaining = if limit > 0 {
+        let limit_left = if limit > 0 {
             limit.saturating_sub(*expansions as u64).max(1)
         } else {
             0
         };
-        let (search, store) = (&self.search, &self.store);
+        let (search, store, turn, cols) = (&self.search, &self.store, self.turn, self.cols);
         let edge = |cell: usize, dir: usize| {
             let (t, e) = search.out_edge(cell, dir)?;
             store.exists(e).then(|| (t, store.cost_with(e, store.code(t))))
+        };
+        let start = search.start as usize;
+        // Beyond the horizon, a cell whose grid cost-to-go is exact ends
+        // the search: the grid path goes on from there.
+        let remaining = |cell: usize| {
+            let (bound, exact) = search.cost_to_goal(cell);
+            Remaining {
+                bound,
+                end: exact && turn.horizon_cells() > 0 && !turn.prices_at(start, cell, cols),
+            }
         };
         let end = heading.search(
             search.start as usize,
@@ -79,13 +89,18 @@ impl IncrementalPlanner {
             search.goal as usize,
             &self.turn,
             edge,
-            |cell| search.cost_to_goal_bound(cell),
             remaining,
+            limit_left,
         );
         self.heading = Some(heading);
         match end {
-            HeadingEnd::Found { cost, expansions: n } => {
+            HeadingEnd::Found {
+                cost,
+                end_cell,
+                expansions: n,
+            } => {
                 *expansions += n;
+                self.heading_end = end_cell as u32;
                 Route::Heading(f64::from(cost))
             }
             HeadingEnd::NoPath { expansions: n } => {
@@ -100,14 +115,28 @@ impl IncrementalPlanner {
         }
     }
 
-    /// Publishes the heading-aware search's last path; the buffer's
-    /// capacity when it does not fit.
+    /// Publishes the heading-aware search's last path, and the grid path
+    /// on from where it ended; the buffer's capacity when it does not fit.
     pub(super) fn publish_heading_path(&mut self) -> Result<(), usize> {
-        let goal = self.search.goal;
-        match self.heading.as_ref() {
-            Some(heading) => self.published.replace_with(goal, |out| heading.path_into(out)),
-            None => Err(0),
-        }
+        let (goal, end) = (self.search.goal, self.heading_end as usize);
+        let (search, store) = (&self.search, &self.store);
+        let Some(heading) = self.heading.as_ref() else {
+            return Err(0);
+        };
+        self.published.replace_with(goal, |out| {
+            let capacity = out.len();
+            let near = heading.path_into(out)?;
+            if end == goal as usize {
+                return Ok(near);
+            }
+            // The end cell is the near part's last and the grid part's first.
+            let rest = out.get_mut(near - 1..).ok_or(capacity)?;
+            let room = rest.len();
+            match search.walk_from(end, store, Some(rest)) {
+                Ok(Some((_, far))) if far <= room => Ok(near - 1 + far),
+                _ => Err(capacity),
+            }
+        })
     }
 
     /// The published path's cost from the rover on the current map, its

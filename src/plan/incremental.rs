@@ -39,7 +39,8 @@ use super::edge_store::EdgeStore;
 use super::edges::EdgeEvaluator;
 use super::footprint::footprint_cells;
 use super::grid::{self, Cell, DIRECTIONS, check_inside};
-use super::heading::{HeadingSearch, SearchKind, TurnCost};
+use super::heading::{SearchKind, TurnCost};
+use super::heading_search::HeadingSearch;
 use super::patch::ChangeEffect;
 use super::planner_errors::{PlannerError, TuningError, check_hysteresis};
 use super::pose_rows::PoseRows;
@@ -52,6 +53,16 @@ use crate::terrain::Dem;
 /// A change covering more than this fraction of the map's cells falls back
 /// to recomputing every edge and restarting the search.
 pub const FULL_REPLAN_FRACTION: f64 = 0.5;
+
+/// The heading-aware horizon in whole cells (at least one for any
+/// positive horizon; 0: none).
+fn horizon_cells(horizon_m: f64, resolution_m: f64) -> usize {
+    if horizon_m > 0.0 && resolution_m > 0.0 {
+        ((horizon_m / resolution_m).round() as usize).max(1)
+    } else {
+        0
+    }
+}
 
 /// D* Lite planner with every buffer reserved up front.
 ///
@@ -132,6 +143,9 @@ pub struct IncrementalPlanner {
     pub(super) rover_heading: Option<f64>,
     /// Heading-aware searches that fell back on the grid path.
     pub(super) heading_fallbacks: usize,
+    /// The cell the last heading-aware search ended at (the goal, or the
+    /// horizon cell the grid path goes on from).
+    pub(super) heading_end: u32,
 }
 
 impl IncrementalPlanner {
@@ -180,14 +194,16 @@ impl IncrementalPlanner {
         check_inside(rows, cols, "start", start)?;
         check_inside(rows, cols, "goal", goal)?;
         let cells = dem.cell_count();
+        let horizon_cells = horizon_cells(config.heading_horizon_m, dem.resolution_m());
         let layout = MemoryLayout::for_grid(rows, cols, traversability.curves().len(), config.worker_threads)
-            .with_search(config.search);
+            .with_search(config.search, rows, cols, horizon_cells);
         layout.check(config.memory_budget_bytes)?;
         let footprint_cells = footprint_cells(traversability.rover(), dem.resolution_m());
         let start_i = (start.0 * cols + start.1) as u32;
         let goal_i = (goal.0 * cols + goal.1) as u32;
         let h_per_cell = traversability.cost().w_distance * dem.resolution_m();
-        let turn = TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m);
+        let turn = TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m)
+            .within(horizon_cells);
         let evaluator = EdgeEvaluator::new(&traversability, model, dem.resolution_m());
         let worker = if config.worker_threads > 1 {
             RecordWorker::start(dem, evaluator.clone())
@@ -216,10 +232,11 @@ impl IncrementalPlanner {
             full_replans: 0,
             last_fresh_expansions: 0,
             fresh_pending: true,
-            heading: (config.search == SearchKind::Heading).then(|| HeadingSearch::new(rows, cols)),
+            heading: (config.search == SearchKind::Heading).then(|| HeadingSearch::around(rows, cols, horizon_cells)),
             turn,
             rover_heading: None,
             heading_fallbacks: 0,
+            heading_end: goal_i,
         };
         planner.rebuild_all(dem);
         planner.full_replans = 0;
@@ -389,7 +406,7 @@ impl IncrementalPlanner {
         self.search.km += self.search.heuristic(self.search.last, s);
         self.search.last = s;
         self.search.set_start(s);
-        self.published.follow(s, self.cols, self.heading.is_some());
+        self.published.follow(s, self.cols, self.config.cut_corners);
         Ok(())
     }
 
@@ -442,7 +459,8 @@ impl IncrementalPlanner {
         traversability.check()?;
         self.search
             .set_h_per_cell(traversability.cost().w_distance * self.resolution_m);
-        self.turn = TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m);
+        self.turn = TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m)
+            .within(self.turn.horizon_cells());
         self.store
             .evaluator
             .set_traversability(traversability, model, self.resolution_m);

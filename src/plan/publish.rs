@@ -51,7 +51,7 @@ impl Published {
     }
 
     /// The rover moved to `s`: follow it along the path; off it, the path is
-    /// void. With `cut_corners` (the heading-aware search) a rover that
+    /// void. With `cut_corners` (`planner.cut-corners`) a rover that
     /// crossed into a cell beside the path's cell and the next one, as it
     /// does along a diagonal move from off the cells' centres, stays on the
     /// path: its cell takes the place of the one it cut.

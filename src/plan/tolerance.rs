@@ -18,5 +18,25 @@ pub fn costs_disagree(a: Option<f64>, b: Option<f64>, edges: usize) -> bool {
     }
 }
 
+/// Whether a heading-aware cost `heading` disagrees with the grid's
+/// optimum `grid` on the same map: one has a path and the other not, or
+/// the turns made it cheaper than the grid's optimum, which no turn can.
+///
+/// ```
+/// use slipnav::plan::heading_undercuts;
+///
+/// assert!(!heading_undercuts(Some(10.5), Some(10.0), 50));
+/// assert!(heading_undercuts(Some(9.0), Some(10.0), 50));
+/// assert!(heading_undercuts(None, Some(10.0), 50));
+/// assert!(!heading_undercuts(None, None, 50));
+/// ```
+pub fn heading_undercuts(heading: Option<f64>, grid: Option<f64>, edges: usize) -> bool {
+    match (heading, grid) {
+        (Some(h), Some(g)) => h < g - cost_tolerance(g, edges),
+        (None, None) => false,
+        _ => true,
+    }
+}
+
 #[cfg(test)]
 mod tests;

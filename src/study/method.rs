@@ -25,6 +25,7 @@
 //! | `turn` | number | `w_t`, the weight of the turn term |
 //! | `rate` | number | `w_r`, the weight of the rate term (with `predict=sand`) |
 //! | `search` | `grid`, `heading` | the planner's search: cells, or cells and headings with turns priced (docs/closed-loop.md, "Heading-aware search") |
+//! | `corners` | `cut`, `strict` | whether a rover that crossed a diagonal move's corner into the cell beside it keeps its path (`planner.cut-corners`) |
 //! | `along` | `destination`, `edge` | where the sand's slip is taken: at the destination, or the mean of both ends (with `predict=sand`) |
 //! | `prior` | `smoothed`, `truth`, or cells | what the planner knows before the rover sees it: the producer's smoothed prior, the true DEM, or a box filter of that radius |
 //! | `belief` | `profile`, `truth` | the planner's curves: its profile's, or the true sand's |
@@ -52,6 +53,8 @@ pub struct Method {
     pub belief_is_truth: bool,
     /// The planner's search (`None`: its profile's).
     pub search: Option<SearchKind>,
+    /// Whether a rover that cut a corner keeps its path (`None`: its profile's).
+    pub cut_corners: Option<bool>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -99,6 +102,7 @@ impl Method {
             prior_smoothing_cells: RevealRule::DEFAULT.prior_smoothing_cells,
             belief_is_truth: false,
             search: None,
+            cut_corners: None,
         };
         for pair in keys.split(';').filter(|p| !p.is_empty()) {
             let (key, value) = pair
@@ -135,6 +139,13 @@ impl Method {
                     method.search = Some(SearchKind::parse(value).ok_or_else(|| {
                         format!("method {label:?}: search must be grid or heading, got {value:?}")
                     })?);
+                }
+                "corners" => {
+                    method.cut_corners = Some(match value {
+                        "cut" => true,
+                        "strict" => false,
+                        _ => return Err(format!("method {label:?}: corners must be cut or strict, got {value:?}")),
+                    });
                 }
                 "along" => {
                     let a = SlipAlong::from_name(value).ok_or_else(|| {

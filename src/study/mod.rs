@@ -66,6 +66,8 @@ pub struct Mission<'a> {
     pub max_sim_time_s: f64,
     /// The planner's search, if not its profile's.
     pub search: Option<SearchKind>,
+    /// Whether a rover that cut a corner keeps its path, if not its profile's.
+    pub cut_corners: Option<bool>,
 }
 
 impl Mission<'_> {
@@ -75,6 +77,9 @@ impl Mission<'_> {
         config.worker_threads = self.worker_threads;
         if let Some(search) = self.search {
             config.search = search;
+        }
+        if let Some(cut) = self.cut_corners {
+            config.cut_corners = cut;
         }
         LockstepOptions {
             planner: PlannerOptions {
@@ -279,6 +284,7 @@ impl StudySpec {
             worker_threads: 1,
             max_sim_time_s: self.max_sim_time_s,
             search: method.search,
+            cut_corners: method.cut_corners,
         };
         let run = mission
             .run()

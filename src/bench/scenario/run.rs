@@ -5,7 +5,7 @@ use super::baselines::{Area, Baselines, endpoints};
 use super::*;
 use crate::bench::measure::{Measured, Meter};
 use crate::model::{CostModel, Traversability};
-use crate::plan::costs_disagree;
+use crate::plan::{SearchKind, costs_disagree, heading_undercuts};
 use crate::plan::{
     AStar, EdgeCosts, EdgeEvaluator, ElevationPatch, IncrementalPlanner, PlannerError, ReplanReport,
     ReplanStatus, TransientWindow, footprint_cells,
@@ -97,6 +97,7 @@ impl Run<'_> {
         sources: Option<Area>,
     ) -> Result<StepSample, ScenarioError> {
         let (planner, prior) = (&mut self.planner, &mut self.prior);
+        let heading = planner.config().search == SearchKind::Heading;
         let (changed, update) = meter.measure(|| change(planner, prior));
         let changed = changed?;
         let (report, search) = meter.measure(|| planner.replan());
@@ -117,8 +118,12 @@ impl Run<'_> {
             (astar.cost.unwrap_or(0.0) / (self.t.cost().w_distance * self.spec.resolution_m)) as usize + 1;
         let cost_mismatch = self.baselines.enabled
             && !matches!(report.status, ReplanStatus::Exhausted { .. })
-            && (costs_disagree(incremental.cost, astar.cost, edges)
-                || costs_disagree(pathfinding.cost, astar.cost, edges));
+            && (if heading {
+                // Turns priced: the grid's optimum bounds it from below.
+                heading_undercuts(incremental.cost, astar.cost, edges)
+            } else {
+                costs_disagree(incremental.cost, astar.cost, edges)
+            } || costs_disagree(pathfinding.cost, astar.cost, edges));
         Ok(StepSample {
             incremental,
             update_ms: update.elapsed_ms,

@@ -1,4 +1,5 @@
 use super::*;
+use crate::plan::heading::path_cost;
 use crate::plan::grid::OFFSETS;
 
 /// A random grid of edge costs: each move costs its length times a factor
@@ -106,12 +107,12 @@ fn the_search_finds_the_optimum_over_cells_and_headings_and_a_path_of_that_cost(
         for strong in [false, true] {
             let (gr, gc) = ((goal / cols) as f64, (goal % cols) as f64);
             let h = |cell: usize| {
-                if strong {
+                Remaining::bound(if strong {
                     let (r, c) = ((cell / cols) as f64, (cell % cols) as f64);
                     (0.9 * ((r - gr).powi(2) + (c - gc).powi(2)).sqrt()) as f32
                 } else {
                     0.0
-                }
+                })
             };
             let end = search.search(start, heading, goal, &turn, edge_of(&costs, cols), h, 0);
             match (end, want) {
@@ -166,7 +167,7 @@ fn turns_are_priced_so_the_straighter_of_two_equal_paths_wins() {
     let mut search = HeadingSearch::new(rows, cols);
     let turn = TurnCost::new(0.1);
     let (start, goal) = (cols + 1, cols + 6);
-    let end = search.search(start, Some(0.0), goal, &turn, edge, |_| 0.0, 0);
+    let end = search.search(start, Some(0.0), goal, &turn, edge, |_| Remaining::bound(0.0), 0);
     assert!(
         matches!(end, HeadingEnd::Found { cost, .. } if (cost - 5.0).abs() < 1e-5),
         "{end:?}"
@@ -182,13 +183,13 @@ fn a_full_open_list_or_the_expansion_limit_ends_exhausted_not_wrong() {
     let costs = random_costs(rows, cols, 7);
     let mut search = HeadingSearch::new(rows, cols);
     let turn = TurnCost::new(0.2);
-    let end = search.search(0, None, rows * cols - 1, &turn, edge_of(&costs, cols), |_| 0.0, 5);
+    let end = search.search(0, None, rows * cols - 1, &turn, edge_of(&costs, cols), |_| Remaining::bound(0.0), 5);
     assert_eq!(end, HeadingEnd::Exhausted { expansions: 5 });
     assert_eq!(search.path_into(&mut [0u32; 144]), Err(0));
     // The same search without a limit finds the goal, and the buffers did
     // not grow.
     let bytes = search.reserved_bytes();
-    let end = search.search(0, None, rows * cols - 1, &turn, edge_of(&costs, cols), |_| 0.0, 0);
+    let end = search.search(0, None, rows * cols - 1, &turn, edge_of(&costs, cols), |_| Remaining::bound(0.0), 0);
     assert!(matches!(end, HeadingEnd::Found { .. }), "{end:?}");
     assert_eq!(search.reserved_bytes(), bytes);
     assert_eq!(
@@ -197,4 +198,64 @@ fn a_full_open_list_or_the_expansion_limit_ends_exhausted_not_wrong() {
     );
     // A path that does not fit its buffer is refused with the capacity.
     assert_eq!(search.path_into(&mut [0u32; 2]), Err(2));
+}
+
+#[test]
+fn a_search_around_the_rover_stays_in_its_frame_and_ends_where_told() {
+    let (rows, cols) = (30, 30);
+    let costs: Vec<f32> = (0..rows * cols * DIRECTIONS)
+        .map(|e| if (e % DIRECTIONS).is_multiple_of(2) { 1.0 } else { std::f32::consts::SQRT_2 })
+        .collect();
+    let edge = |cell: usize, dir: usize| {
+        let (r, c) = ((cell / cols) as isize, (cell % cols) as isize);
+        let (dr, dc) = OFFSETS[dir];
+        let (nr, nc) = (r + dr, c + dc);
+        let inside = nr >= 0 && nc >= 0 && nr < rows as isize && nc < cols as isize;
+        inside.then(|| ((nr as usize) * cols + nc as usize, costs[cell * DIRECTIONS + dir]))
+    };
+    let turn = TurnCost::new(0.1).within(3);
+    let mut near = HeadingSearch::around(rows, cols, 3);
+    assert_eq!(HeadingSearch::frame_for(rows, cols, 3), (9, 9));
+    assert_eq!(near.reserved_bytes() as u64, HeadingSearch::bytes_for(rows, cols, 3));
+    assert!(HeadingSearch::bytes_for(rows, cols, 3) < HeadingSearch::bytes_for(rows, cols, 0));
+    let start = 15 * cols + 15;
+    // A goal inside the frame: the same answer as the whole-map search.
+    let goal = 17 * cols + 17;
+    let mut whole = HeadingSearch::new(rows, cols);
+    let a = near.search(start, Some(0.0), goal, &turn, edge, |_| Remaining::bound(0.0), 0);
+    let b = whole.search(start, Some(0.0), goal, &turn, edge, |_| Remaining::bound(0.0), 0);
+    assert_eq!(a, b);
+    // A goal beyond it, with no end cell: no path inside the frame.
+    let far = 2 * cols + 2;
+    let end = near.search(start, Some(0.0), far, &turn, edge, |_| Remaining::bound(0.0), 0);
+    assert!(matches!(end, HeadingEnd::NoPath { .. }), "{end:?}");
+    // The same goal, the cells beyond the horizon marked as ends with
+    // their straight-line distance: the search ends at one of them, just
+    // past the horizon, and the path to it stays in the frame.
+    let (gr, gc) = (2.0f64, 2.0f64);
+    let remaining = |cell: usize| {
+        let (r, c) = ((cell / cols) as f64, (cell % cols) as f64);
+        let chebyshev = (r - 15.0).abs().max((c - 15.0).abs());
+        let octile = {
+            let (dr, dc) = ((r - gr).abs(), (c - gc).abs());
+            dr.max(dc) + (std::f64::consts::SQRT_2 - 1.0) * dr.min(dc)
+        };
+        Remaining {
+            bound: octile as f32,
+            end: chebyshev > 3.0,
+        }
+    };
+    let HeadingEnd::Found { end_cell, cost, .. } = near.search(start, Some(0.0), far, &turn, edge, remaining, 0) else {
+        panic!("no end reached");
+    };
+    let (er, ec) = (end_cell / cols, end_cell % cols);
+    assert_eq!(er.abs_diff(15).max(ec.abs_diff(15)), 4, "ended at ({er}, {ec})");
+    assert!(cost >= 13.0 * std::f32::consts::SQRT_2 * 0.999);
+    let mut path = [0u32; 900];
+    let len = near.path_into(&mut path).unwrap();
+    assert_eq!(path[len - 1] as usize, end_cell);
+    assert!(path[..len].iter().all(|&c| {
+        let (r, c) = (c as usize / cols, c as usize % cols);
+        r.abs_diff(15) <= 4 && c.abs_diff(15) <= 4
+    }));
 }
