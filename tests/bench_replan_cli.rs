@@ -78,6 +78,10 @@ fn bench_replan_writes_the_contract_keys_and_agrees_with_astar() {
             + 15 * (4097 * 4 + 8)
             + 10 * 4
             + worker_bytes(96)
+            // The heading-aware search's frame: 3 m at 0.1 m, 63 x 63 cells
+            // of 61 B, and its open list's 4,096 spare entries of 12 B.
+            + 63 * 63 * 61
+            + 4096 * 12
     );
     assert_eq!(j["scenario"], "ahead");
     std::fs::remove_dir_all(dir).unwrap();

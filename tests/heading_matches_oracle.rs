@@ -9,8 +9,8 @@
 use slipnav::config::Profile;
 use slipnav::model::CostModel;
 use slipnav::plan::{
-    AStar, DIRECTIONS, EdgeCosts, ElevationPatch, HeadingEnd, HeadingSearch, IncrementalPlanner, PlannerConfig,
-    Remaining, ReplanStatus, SearchKind, TurnCost, direction_between, neighbour,
+    AStar, DIRECTIONS, EdgeCosts, ElevationPatch, HeadingEnd, HeadingSearch, IncrementalPlanner,
+    PlannerConfig, Remaining, ReplanStatus, SearchKind, TurnCost, direction_between, neighbour,
 };
 use slipnav::rng::SplitMix64;
 use slipnav::terrain::Dem;
@@ -157,14 +157,20 @@ fn within_a_horizon_the_cost_lies_between_the_grid_optimum_and_the_heading_optim
                 continue;
             };
             let costs = EdgeCosts::build(&dem, planner.traversability(), model, planner.window());
-            let grid = AStar::new(dem.cell_count()).search(&costs, planner.start(), planner.goal())?.cost;
+            let grid = AStar::new(dem.cell_count())
+                .search(&costs, planner.start(), planner.goal())?
+                .cost;
             let full = optimum(&dem, &planner, model, heading).ok_or("a heading path where a grid one is")?;
             assert!(
                 got >= grid * (1.0 - 1e-4) && got <= full * (1.0 + 1e-4),
                 "seed {seed} step {step}: {got} outside [{grid}, {full}]"
             );
             // The published path is whole: neighbour to neighbour, rover to goal.
-            let path: Vec<_> = planner.published_path().iter().map(|&c| planner.cell_of(c)).collect();
+            let path: Vec<_> = planner
+                .published_path()
+                .iter()
+                .map(|&c| planner.cell_of(c))
+                .collect();
             assert_eq!(path.first(), Some(&planner.start()));
             assert_eq!(path.last(), Some(&planner.goal()));
             assert!(path.windows(2).all(|w| direction_between(w[0], w[1]).is_some()));
@@ -174,7 +180,13 @@ fn within_a_horizon_the_cost_lies_between_the_grid_optimum_and_the_heading_optim
             }
             let (r0, c0) = ((rng.next_u64() % 28) as usize, (rng.next_u64() % 28) as usize);
             let bump = [0.02f32; 16];
-            let patch = ElevationPatch { row0: r0, col0: c0, rows: 4, cols: 4, elevations_m: &bump };
+            let patch = ElevationPatch {
+                row0: r0,
+                col0: c0,
+                rows: 4,
+                cols: 4,
+                elevations_m: &bump,
+            };
             planner.apply_changes(&mut dem, None, Some(&patch))?;
         }
     }

@@ -36,7 +36,7 @@ fn the_builtin_profile_holds_the_model_md_defaults() {
     assert_eq!(curves[0]["clamp"], json!([0.0, 1.0]));
     assert_eq!(p.map.start_m, [1.0, 1.0]);
     assert_eq!(p.map.goal_m, [18.0, 18.0]);
-    assert_eq!(p.planner, PlannerConfig::DEFAULT);
+    assert_eq!(p.planner, PlannerConfig::PAPER_ROVER);
     assert_eq!(j["planner"]["memory_budget_mib"], 64.0);
     assert_eq!(j["planner"]["hysteresis_fraction"], 0.02);
     assert_eq!(j["planner"]["max_expansions_per_replan"], 0);

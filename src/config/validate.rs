@@ -298,7 +298,11 @@ pub(super) fn validate(file: &ProfileFile, origin: &str) -> Result<Profile, Prof
         worker_threads: worker_threads as usize,
         search,
         cut_corners: pl.cut_corners,
-        heading_horizon_m: c.number("planner.heading-horizon-m", pl.heading_horizon_m, bounds::HEADING_HORIZON_M)?,
+        heading_horizon_m: c.number(
+            "planner.heading-horizon-m",
+            pl.heading_horizon_m,
+            bounds::HEADING_HORIZON_M,
+        )?,
     };
     // Checked again against the same bounds, in SI units; a refusal
     // names the model's field, not the file's key.

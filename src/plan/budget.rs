@@ -75,7 +75,9 @@ pub struct PlannerConfig {
 }
 
 impl PlannerConfig {
-    /// The `paper-rover` defaults: 64 MiB, 2 %, unbounded, two threads.
+    /// The grid search on the `paper-rover` budget: 64 MiB, 2 %, unbounded,
+    /// two threads; its optimum is a from-scratch A*'s, which the tests and
+    /// the doc examples compare it with.
     pub const DEFAULT: Self = Self {
         memory_budget_bytes: 64 * MIB,
         hysteresis_fraction: 0.02,
@@ -84,6 +86,15 @@ impl PlannerConfig {
         search: SearchKind::Grid,
         cut_corners: false,
         heading_horizon_m: 3.0,
+    };
+
+    /// The `paper-rover` profile's planner: [`DEFAULT`](Self::DEFAULT) with
+    /// the heading-aware search and a rover that cuts a corner keeping its
+    /// path (docs/closed-loop.md, "Heading-aware search").
+    pub const PAPER_ROVER: Self = Self {
+        search: SearchKind::Heading,
+        cut_corners: true,
+        ..Self::DEFAULT
     };
 }
 

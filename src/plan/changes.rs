@@ -75,6 +75,7 @@ fn apply_record(
 impl IncrementalPlanner {
     /// Recomputes every edge record, re-codes the window and restarts the search.
     pub(super) fn rebuild_all(&mut self, dem: &Dem) {
+        self.heading_route_kept = None;
         let cols = self.cols;
         let rows = self.rows;
         // Heading-major, each pose estimated once (`records_of_rows`). The
@@ -231,6 +232,7 @@ impl IncrementalPlanner {
         touched_rows: Option<(usize, usize)>,
         mut effect: ChangeEffect,
     ) -> Result<ChangeEffect, HeapFull> {
+        self.heading_route_kept = None;
         let window = self.window;
         // A cost that does not read the window's curve changes no edge
         // when the window moves or switches: nothing to re-code.

@@ -123,7 +123,10 @@ impl TurnCost {
     #[inline]
     pub fn prices_at(&self, rover: usize, cell: usize, cols: usize) -> bool {
         self.horizon_cells == 0
-            || (rover / cols).abs_diff(cell / cols).max((rover % cols).abs_diff(cell % cols)) <= self.horizon_cells
+            || (rover / cols)
+                .abs_diff(cell / cols)
+                .max((rover % cols).abs_diff(cell % cols))
+                <= self.horizon_cells
     }
 
     /// `w_d T / 2` per radian for a distance weight `w_distance` and a

@@ -46,7 +46,11 @@ impl IncrementalPlanner {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn set_heading(&mut self, heading_rad: Option<f64>) {
-        self.rover_heading = heading_rad.filter(|h| h.is_finite());
+        let heading = heading_rad.filter(|h| h.is_finite());
+        if heading.map(f64::to_bits) != self.rover_heading.map(f64::to_bits) {
+            self.heading_route_kept = None;
+        }
+        self.rover_heading = heading;
     }
 
     /// Heading-aware searches that ran out of their bounds and published
@@ -59,6 +63,13 @@ impl IncrementalPlanner {
     /// with the grid search. `expansions` counts its expansions too, within
     /// the replan's limit.
     pub(super) fn heading_route(&mut self, expansions: &mut usize) -> Route {
+        if let Some(kept) = self.heading_route_kept
+            && *expansions == 0
+        {
+            // Nothing the search reads changed, and the grid search did
+            // not move: the same route, without a search.
+            return kept;
+        }
         let Some(mut heading) = self.heading.take() else {
             return Route::Grid;
         };
@@ -101,10 +112,12 @@ impl IncrementalPlanner {
             } => {
                 *expansions += n;
                 self.heading_end = end_cell as u32;
+                self.heading_route_kept = Some(Route::Heading(f64::from(cost)));
                 Route::Heading(f64::from(cost))
             }
             HeadingEnd::NoPath { expansions: n } => {
                 *expansions += n;
+                self.heading_route_kept = Some(Route::NoPath);
                 Route::NoPath
             }
             HeadingEnd::Exhausted { expansions: n } => {

@@ -145,7 +145,10 @@ impl HeadingSearch {
         // The horizon, the cells just beyond it where the search ends, and
         // the rover's own.
         let side = 2 * (radius + 1) + 1;
-        (if side < rows { side } else { rows }, if side < cols { side } else { cols })
+        (
+            if side < rows { side } else { rows },
+            if side < cols { side } else { cols },
+        )
     }
 
     /// Bytes [`around`](Self::around) reserves.
@@ -233,7 +236,14 @@ impl HeadingSearch {
     /// predecessor entered with `from`, and queues it; false when the open
     /// list is full even after dropping its stale entries.
     #[inline]
-    fn relax(&mut self, t: usize, dir: usize, g: f32, from: u8, h: &mut impl FnMut(usize) -> Remaining) -> bool {
+    fn relax(
+        &mut self,
+        t: usize,
+        dir: usize,
+        g: f32,
+        from: u8,
+        h: &mut impl FnMut(usize) -> Remaining,
+    ) -> bool {
         self.touch(t, h);
         let s = t * DIRECTIONS + dir;
         if g >= self.g[s] {
@@ -322,7 +332,13 @@ impl HeadingSearch {
             let Some(t) = self.local(t) else {
                 continue;
             };
-            if !self.relax(t, dir, turn.from_heading(heading_rad, dir) + c, FROM_START, &mut h) {
+            if !self.relax(
+                t,
+                dir,
+                turn.from_heading(heading_rad, dir) + c,
+                FROM_START,
+                &mut h,
+            ) {
                 return HeadingEnd::Exhausted { expansions: 0 };
             }
         }

@@ -40,6 +40,7 @@ use super::edges::EdgeEvaluator;
 use super::footprint::footprint_cells;
 use super::grid::{self, Cell, DIRECTIONS, check_inside};
 use super::heading::{SearchKind, TurnCost};
+use super::heading_replan::Route;
 use super::heading_search::HeadingSearch;
 use super::patch::ChangeEffect;
 use super::planner_errors::{PlannerError, TuningError, check_hysteresis};
@@ -146,6 +147,9 @@ pub struct IncrementalPlanner {
     /// The cell the last heading-aware search ended at (the goal, or the
     /// horizon cell the grid path goes on from).
     pub(super) heading_end: u32,
+    /// The last heading-aware route, while nothing it read has changed
+    /// since (a replan with nothing new costs no search).
+    pub(super) heading_route_kept: Option<Route>,
 }
 
 impl IncrementalPlanner {
@@ -232,11 +236,13 @@ impl IncrementalPlanner {
             full_replans: 0,
             last_fresh_expansions: 0,
             fresh_pending: true,
-            heading: (config.search == SearchKind::Heading).then(|| HeadingSearch::around(rows, cols, horizon_cells)),
+            heading: (config.search == SearchKind::Heading)
+                .then(|| HeadingSearch::around(rows, cols, horizon_cells)),
             turn,
             rover_heading: None,
             heading_fallbacks: 0,
             heading_end: goal_i,
+            heading_route_kept: None,
         };
         planner.rebuild_all(dem);
         planner.full_replans = 0;
@@ -269,6 +275,7 @@ impl IncrementalPlanner {
         max_expansions_per_replan: u64,
     ) -> Result<(), TuningError> {
         check_hysteresis(hysteresis_fraction)?;
+        self.heading_route_kept = None;
         self.config.hysteresis_fraction = hysteresis_fraction;
         self.config.max_expansions_per_replan = max_expansions_per_replan;
         Ok(())
@@ -391,6 +398,7 @@ impl IncrementalPlanner {
 
     /// Restarts the search in place; the next replan searches afresh.
     pub(super) fn restart_search(&mut self) {
+        self.heading_route_kept = None;
         self.search.reinit();
         self.fresh_pending = true;
     }
@@ -403,6 +411,7 @@ impl IncrementalPlanner {
         if s == self.search.start {
             return Ok(());
         }
+        self.heading_route_kept = None;
         self.search.km += self.search.heuristic(self.search.last, s);
         self.search.last = s;
         self.search.set_start(s);

@@ -24,7 +24,7 @@ impl IncrementalPlanner {
     /// ```
     /// use slipnav::config::Profile;
     /// use slipnav::model::CostModel;
-    /// use slipnav::plan::{AStar, EdgeCosts, IncrementalPlanner, ReplanStatus, costs_disagree};
+    /// use slipnav::plan::{AStar, EdgeCosts, IncrementalPlanner, PlannerConfig, ReplanStatus, costs_disagree};
     /// use slipnav::terrain::Dem;
     ///
     /// // 40 x 40 cells of 0.1 m, rising gently to the north.
@@ -33,7 +33,8 @@ impl IncrementalPlanner {
     /// let profile = Profile::builtin()?;
     /// let t = profile.traversability;
     /// let model = CostModel::Proposed;
-    /// let mut planner = IncrementalPlanner::new(&dem, t.clone(), model, profile.planner, (8, 8), (30, 25), None)?;
+    /// // The grid search: its optimum is A*'s.
+    /// let mut planner = IncrementalPlanner::new(&dem, t.clone(), model, PlannerConfig::DEFAULT, (8, 8), (30, 25), None)?;
     /// let first = planner.replan()?;
     /// assert_eq!(first.status, ReplanStatus::Replaced);
     /// // The optimum of a from-scratch A* on the same costs.

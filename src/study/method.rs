@@ -144,7 +144,11 @@ impl Method {
                     method.cut_corners = Some(match value {
                         "cut" => true,
                         "strict" => false,
-                        _ => return Err(format!("method {label:?}: corners must be cut or strict, got {value:?}")),
+                        _ => {
+                            return Err(format!(
+                                "method {label:?}: corners must be cut or strict, got {value:?}"
+                            ));
+                        }
                     });
                 }
                 "along" => {

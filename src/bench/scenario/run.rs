@@ -5,12 +5,12 @@ use super::baselines::{Area, Baselines, endpoints};
 use super::*;
 use crate::bench::measure::{Measured, Meter};
 use crate::model::{CostModel, Traversability};
-use crate::plan::{SearchKind, costs_disagree, heading_undercuts};
 use crate::plan::{
     AStar, EdgeCosts, EdgeEvaluator, ElevationPatch, IncrementalPlanner, PlannerError, ReplanReport,
     ReplanStatus, TransientWindow, footprint_cells,
 };
 use crate::plan::{MemoryLayout, PlannerConfig};
+use crate::plan::{SearchKind, costs_disagree, heading_undercuts};
 use crate::plan::{direction_between, step_length_m};
 use crate::rng::SplitMix64;
 use crate::terrain::{Dem, TerrainKind, TerrainSpec, generate};

@@ -1,6 +1,6 @@
 use super::*;
-use crate::plan::heading::path_cost;
 use crate::plan::grid::OFFSETS;
+use crate::plan::heading::path_cost;
 
 /// A random grid of edge costs: each move costs its length times a factor
 /// in [1, 4), some moves are missing.
@@ -183,13 +183,29 @@ fn a_full_open_list_or_the_expansion_limit_ends_exhausted_not_wrong() {
     let costs = random_costs(rows, cols, 7);
     let mut search = HeadingSearch::new(rows, cols);
     let turn = TurnCost::new(0.2);
-    let end = search.search(0, None, rows * cols - 1, &turn, edge_of(&costs, cols), |_| Remaining::bound(0.0), 5);
+    let end = search.search(
+        0,
+        None,
+        rows * cols - 1,
+        &turn,
+        edge_of(&costs, cols),
+        |_| Remaining::bound(0.0),
+        5,
+    );
     assert_eq!(end, HeadingEnd::Exhausted { expansions: 5 });
     assert_eq!(search.path_into(&mut [0u32; 144]), Err(0));
     // The same search without a limit finds the goal, and the buffers did
     // not grow.
     let bytes = search.reserved_bytes();
-    let end = search.search(0, None, rows * cols - 1, &turn, edge_of(&costs, cols), |_| Remaining::bound(0.0), 0);
+    let end = search.search(
+        0,
+        None,
+        rows * cols - 1,
+        &turn,
+        edge_of(&costs, cols),
+        |_| Remaining::bound(0.0),
+        0,
+    );
     assert!(matches!(end, HeadingEnd::Found { .. }), "{end:?}");
     assert_eq!(search.reserved_bytes(), bytes);
     assert_eq!(
@@ -204,7 +220,13 @@ fn a_full_open_list_or_the_expansion_limit_ends_exhausted_not_wrong() {
 fn a_search_around_the_rover_stays_in_its_frame_and_ends_where_told() {
     let (rows, cols) = (30, 30);
     let costs: Vec<f32> = (0..rows * cols * DIRECTIONS)
-        .map(|e| if (e % DIRECTIONS).is_multiple_of(2) { 1.0 } else { std::f32::consts::SQRT_2 })
+        .map(|e| {
+            if (e % DIRECTIONS).is_multiple_of(2) {
+                1.0
+            } else {
+                std::f32::consts::SQRT_2
+            }
+        })
         .collect();
     let edge = |cell: usize, dir: usize| {
         let (r, c) = ((cell / cols) as isize, (cell % cols) as isize);
@@ -216,7 +238,10 @@ fn a_search_around_the_rover_stays_in_its_frame_and_ends_where_told() {
     let turn = TurnCost::new(0.1).within(3);
     let mut near = HeadingSearch::around(rows, cols, 3);
     assert_eq!(HeadingSearch::frame_for(rows, cols, 3), (9, 9));
-    assert_eq!(near.reserved_bytes() as u64, HeadingSearch::bytes_for(rows, cols, 3));
+    assert_eq!(
+        near.reserved_bytes() as u64,
+        HeadingSearch::bytes_for(rows, cols, 3)
+    );
     assert!(HeadingSearch::bytes_for(rows, cols, 3) < HeadingSearch::bytes_for(rows, cols, 0));
     let start = 15 * cols + 15;
     // A goal inside the frame: the same answer as the whole-map search.
@@ -245,7 +270,9 @@ fn a_search_around_the_rover_stays_in_its_frame_and_ends_where_told() {
             end: chebyshev > 3.0,
         }
     };
-    let HeadingEnd::Found { end_cell, cost, .. } = near.search(start, Some(0.0), far, &turn, edge, remaining, 0) else {
+    let HeadingEnd::Found { end_cell, cost, .. } =
+        near.search(start, Some(0.0), far, &turn, edge, remaining, 0)
+    else {
         panic!("no end reached");
     };
     let (er, ec) = (end_cell / cols, end_cell % cols);
