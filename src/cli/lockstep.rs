@@ -39,6 +39,7 @@ pub fn run(args: &RunArgs, profile_path: Option<&Path>) -> CliResult {
         max_sim_time_s: MAX_SIM_TIME_S,
         search: None,
         cut_corners: None,
+        heading_horizon_m: None,
     };
     let run = mission.run()?;
     let record = &run.record;

@@ -66,7 +66,7 @@ pub struct PlannerConfig {
     pub search: SearchKind,
     /// A rover that cut a diagonal move's corner into the cell beside it
     /// stays on the published path instead of voiding it
-    /// ([`Published::follow`](super::publish::Published::follow)).
+    /// (`Published::follow` in `publish.rs`).
     pub cut_corners: bool,
     /// How far from the rover the heading-aware search prices turns,
     /// metres; beyond, it goes on by the grid search's cost-to-go (0: the

@@ -16,8 +16,6 @@ pub(super) enum Route {
     Grid,
     /// The heading-aware search's path, with its cost (turns included).
     Heading(f64),
-    /// No path.
-    NoPath,
 }
 
 impl IncrementalPlanner {
@@ -53,8 +51,8 @@ impl IncrementalPlanner {
         self.rover_heading = heading;
     }
 
-    /// Heading-aware searches that ran out of their bounds and published
-    /// the grid path instead.
+    /// Heading-aware searches that ran out of their bounds, or found no way
+    /// out of their frame, and published the grid path instead.
     pub fn heading_fallbacks(&self) -> usize {
         self.heading_fallbacks
     }
@@ -115,12 +113,10 @@ impl IncrementalPlanner {
                 self.heading_route_kept = Some(Route::Heading(f64::from(cost)));
                 Route::Heading(f64::from(cost))
             }
-            HeadingEnd::NoPath { expansions: n } => {
-                *expansions += n;
-                self.heading_route_kept = Some(Route::NoPath);
-                Route::NoPath
-            }
-            HeadingEnd::Exhausted { expansions: n } => {
+            // The grid search found a path (the replan checked), so a
+            // heading search without one was boxed in by its frame: the
+            // grid path, as for one that ran out of its bounds.
+            HeadingEnd::NoPath { expansions: n } | HeadingEnd::Exhausted { expansions: n } => {
                 *expansions += n;
                 self.heading_fallbacks += 1;
                 Route::Grid

@@ -97,10 +97,6 @@ impl IncrementalPlanner {
         }
         let route = self.heading_route(&mut expansions);
         let candidate = match route {
-            Route::NoPath => {
-                self.published.clear();
-                return Ok(no_path(expansions));
-            }
             Route::Heading(cost) => cost,
             Route::Grid => {
                 let Some((cost, _)) = self

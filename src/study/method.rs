@@ -26,6 +26,7 @@
 //! | `rate` | number | `w_r`, the weight of the rate term (with `predict=sand`) |
 //! | `search` | `grid`, `heading` | the planner's search: cells, or cells and headings with turns priced (docs/closed-loop.md, "Heading-aware search") |
 //! | `corners` | `cut`, `strict` | whether a rover that crossed a diagonal move's corner into the cell beside it keeps its path (`planner.cut-corners`) |
+//! | `horizon` | metres | how far from the rover the heading-aware search prices turns (0: the whole route; `planner.heading-horizon-m`) |
 //! | `along` | `destination`, `edge` | where the sand's slip is taken: at the destination, or the mean of both ends (with `predict=sand`) |
 //! | `prior` | `smoothed`, `truth`, or cells | what the planner knows before the rover sees it: the producer's smoothed prior, the true DEM, or a box filter of that radius |
 //! | `belief` | `profile`, `truth` | the planner's curves: its profile's, or the true sand's |
@@ -55,6 +56,8 @@ pub struct Method {
     pub search: Option<SearchKind>,
     /// Whether a rover that cut a corner keeps its path (`None`: its profile's).
     pub cut_corners: Option<bool>,
+    /// The heading-aware search's horizon, metres (`None`: its profile's).
+    pub heading_horizon_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,6 +106,7 @@ impl Method {
             belief_is_truth: false,
             search: None,
             cut_corners: None,
+            heading_horizon_m: None,
         };
         for pair in keys.split(';').filter(|p| !p.is_empty()) {
             let (key, value) = pair
@@ -139,6 +143,15 @@ impl Method {
                     method.search = Some(SearchKind::parse(value).ok_or_else(|| {
                         format!("method {label:?}: search must be grid or heading, got {value:?}")
                     })?);
+                }
+                "horizon" => {
+                    let metres = number()?;
+                    if !(0.0..=1000.0).contains(&metres) {
+                        return Err(format!(
+                            "method {label:?}: horizon must be 0 to 1000 m, got {value:?}"
+                        ));
+                    }
+                    method.heading_horizon_m = Some(metres);
                 }
                 "corners" => {
                     method.cut_corners = Some(match value {
@@ -259,6 +272,11 @@ mod tests {
         assert_eq!(t.cost().w_distance, 0.02);
         assert_eq!(t.cost().transient_radius_m, 0.0);
         assert_eq!(t.cost().w_slip, 0.9);
+        let h = Method::parse("classical:search=grid;corners=strict;horizon=0").unwrap();
+        assert_eq!(
+            (h.search, h.cut_corners, h.heading_horizon_m),
+            (Some(SearchKind::Grid), Some(false), Some(0.0))
+        );
         let c = Method::parse("classical").unwrap();
         assert!(!c.sweeps_w_slip());
         assert!(!Method::parse("proposed:ws=0.3").unwrap().sweeps_w_slip());
@@ -268,6 +286,9 @@ mod tests {
             ("paper:wd=x", "wd must be a number"),
             ("paper:colour=red", "unknown key"),
             ("paper:prior=blurry", "prior must be"),
+            ("classical:search=lattice", "search must be grid or heading"),
+            ("classical:corners=round", "corners must be cut or strict"),
+            ("classical:horizon=-1", "horizon must be 0 to 1000 m"),
         ] {
             let e = Method::parse(bad).unwrap_err();
             assert!(e.contains(named), "{bad}: {e}");

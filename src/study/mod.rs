@@ -68,6 +68,8 @@ pub struct Mission<'a> {
     pub search: Option<SearchKind>,
     /// Whether a rover that cut a corner keeps its path, if not its profile's.
     pub cut_corners: Option<bool>,
+    /// The heading-aware search's horizon, metres, if not its profile's.
+    pub heading_horizon_m: Option<f64>,
 }
 
 impl Mission<'_> {
@@ -80,6 +82,9 @@ impl Mission<'_> {
         }
         if let Some(cut) = self.cut_corners {
             config.cut_corners = cut;
+        }
+        if let Some(metres) = self.heading_horizon_m {
+            config.heading_horizon_m = metres;
         }
         LockstepOptions {
             planner: PlannerOptions {
@@ -285,6 +290,7 @@ impl StudySpec {
             max_sim_time_s: self.max_sim_time_s,
             search: method.search,
             cut_corners: method.cut_corners,
+            heading_horizon_m: method.heading_horizon_m,
         };
         let run = mission
             .run()
