@@ -184,6 +184,8 @@ fn every_number_out_of_its_plausible_range_is_refused_with_its_key() {
             "planner.hysteresis-fraction",
         ),
         ("[planner]\nworker-threads = 0\n", "planner.worker-threads"),
+        ("[planner]\nsearch = \"lattice\"\n", "planner.search"),
+        ("[planner]\nheading-horizon-m = -1\n", "planner.heading-horizon-m"),
         (
             "[cost]\ncurve-mode = \"all\"\n[[curves]]\nslip-rate-per-s = 5000\nmodel = \"logistic\"\ncoefficients = [80, 0.3, 12]\n",
             "curves[0].slip-rate-per-s",

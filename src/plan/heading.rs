@@ -248,3 +248,13 @@ impl Remaining {
         Self { bound, end: false }
     }
 }
+
+/// What the heading-aware search found for the replan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Route {
+    /// The grid search's path (the grid search, or a heading-aware search
+    /// that ran out of its bounds).
+    Grid,
+    /// The heading-aware search's path, with its cost (turns included).
+    Heading(f64),
+}

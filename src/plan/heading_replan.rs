@@ -5,18 +5,8 @@
 //! the grid's), so the grid repair stays incremental and the heading
 //! layer expands little beyond the states near the best route.
 
-use super::heading::{HeadingEnd, Remaining};
+use super::heading::{HeadingEnd, Remaining, Route};
 use super::incremental::IncrementalPlanner;
-
-/// What the heading-aware search found for the replan.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum Route {
-    /// The grid search's path (the grid search, or a heading-aware search
-    /// that ran out of its bounds).
-    Grid,
-    /// The heading-aware search's path, with its cost (turns included).
-    Heading(f64),
-}
 
 impl IncrementalPlanner {
     /// The rover's heading (radians, `atan2` of north over east, the grid's

@@ -5,7 +5,7 @@
 //! `hysteresis_fraction` of the published path's current cost).
 
 use super::dstar::SearchEnd;
-use super::heading_replan::Route;
+use super::heading::Route;
 use super::incremental::IncrementalPlanner;
 use super::planner_errors::ReplanError;
 use super::replan_report::{ReplanReport, ReplanStatus};
