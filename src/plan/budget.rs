@@ -179,6 +179,17 @@ impl MemoryLayout {
     /// (the heading-aware search's states, [`HeadingSearch::BYTES_PER_CELL`]
     /// per cell of its frame: the square within `horizon_cells` of the
     /// rover, or the whole grid without a horizon).
+    ///
+    /// ```
+    /// use slipnav::plan::{HeadingSearch, MemoryLayout, SearchKind};
+    ///
+    /// let grid = MemoryLayout::for_grid(512, 512, 10, 2);
+    /// let heading = grid.with_search(SearchKind::Heading, 512, 512, 30);
+    /// assert_eq!(heading.total_bytes() - grid.total_bytes(), HeadingSearch::bytes_for(512, 512, 30));
+    /// // Still under 64 B per cell of the map.
+    /// assert!(heading.total_bytes() < 64 * 512 * 512);
+    /// assert_eq!(grid.with_search(SearchKind::Grid, 512, 512, 30), grid);
+    /// ```
     pub fn with_search(mut self, search: SearchKind, rows: usize, cols: usize, horizon_cells: usize) -> Self {
         self.heading_bytes = match search {
             SearchKind::Grid => 0,

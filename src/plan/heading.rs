@@ -244,6 +244,13 @@ pub struct Remaining {
 
 impl Remaining {
     /// Only a lower bound.
+    ///
+    /// ```
+    /// use slipnav::plan::Remaining;
+    ///
+    /// let r = Remaining::bound(2.5);
+    /// assert_eq!((r.bound, r.end), (2.5, false));
+    /// ```
     pub const fn bound(bound: f32) -> Self {
         Self { bound, end: false }
     }

@@ -164,6 +164,19 @@ impl HeadingSearch {
 
     /// Reserves the state of a search within `radius` cells (and one more)
     /// of the rover on a `rows x cols` map (0: the whole map).
+    ///
+    /// ```
+    /// use slipnav::plan::HeadingSearch;
+    ///
+    /// // A 3 m horizon at 0.1 m: 30 cells, a 63 x 63 frame on any large map.
+    /// assert_eq!(HeadingSearch::frame_for(512, 512, 30), (63, 63));
+    /// let search = HeadingSearch::around(512, 512, 30);
+    /// assert_eq!(search.reserved_bytes() as u64, HeadingSearch::bytes_for(512, 512, 30));
+    /// assert!(HeadingSearch::bytes_for(512, 512, 30) < 300_000);
+    /// // No horizon: the whole map, 61 B a cell.
+    /// assert_eq!(HeadingSearch::frame_for(512, 512, 0), (512, 512));
+    /// assert_eq!(HeadingSearch::BYTES_PER_CELL, 61);
+    /// ```
     pub fn around(rows: usize, cols: usize, radius: usize) -> Self {
         let (frame_rows, frame_cols) = Self::frame_for(rows, cols, radius);
         let cells = frame_rows * frame_cols;
