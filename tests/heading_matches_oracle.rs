@@ -57,15 +57,21 @@ fn optimum(dem: &Dem, planner: &IncrementalPlanner, model: CostModel, heading: O
     }
 }
 
+/// The heading-aware search on one thread, with a horizon of `horizon_m`
+/// (0: the whole route).
+fn heading_config(horizon_m: f64) -> PlannerConfig {
+    PlannerConfig {
+        search: SearchKind::Heading,
+        worker_threads: 1,
+        heading_horizon_m: horizon_m,
+        ..PlannerConfig::DEFAULT
+    }
+}
+
 #[test]
 fn the_heading_aware_planner_stays_optimal_through_moves_patches_and_a_new_goal() -> TestResult {
     let profile = Profile::builtin()?;
-    let config = PlannerConfig {
-        search: SearchKind::Heading,
-        worker_threads: 1,
-        heading_horizon_m: 0.0,
-        ..PlannerConfig::DEFAULT
-    };
+    let config = heading_config(0.0);
     let n = 36;
     let mut checked = 0;
     for seed in 1..=6u64 {
@@ -135,12 +141,7 @@ fn the_heading_aware_planner_stays_optimal_through_moves_patches_and_a_new_goal(
 #[test]
 fn within_a_horizon_the_cost_lies_between_the_grid_optimum_and_the_heading_optimum() -> TestResult {
     let profile = Profile::builtin()?;
-    let config = PlannerConfig {
-        search: SearchKind::Heading,
-        worker_threads: 1,
-        heading_horizon_m: 1.0,
-        ..PlannerConfig::DEFAULT
-    };
+    let config = heading_config(1.0);
     let n = 36;
     let mut checked = 0;
     for seed in 1..=6u64 {

@@ -283,6 +283,37 @@ impl HeadingSearch {
         true
     }
 
+    /// Queues every move out of map cell `from`, reached at cost `g` with
+    /// heading `arrived` ([`FROM_START`]: the start), each move paying
+    /// `turn_into(dir)` first. A move out of the frame or back onto the
+    /// start is not taken. False when the open list is full.
+    #[inline]
+    fn expand(
+        &mut self,
+        from: usize,
+        g: f32,
+        arrived: u8,
+        turn_into: impl Fn(usize) -> f32,
+        edge: &mut impl FnMut(usize, usize) -> Option<(usize, f32)>,
+        h: &mut impl FnMut(usize) -> Remaining,
+    ) -> bool {
+        for dir in 0..DIRECTIONS {
+            let Some((t, c)) = edge(from, dir) else {
+                continue;
+            };
+            if t == self.start {
+                continue;
+            }
+            let Some(t) = self.local(t) else {
+                continue;
+            };
+            if !self.relax(t, dir, g + turn_into(dir) + c, arrived, h) {
+                return false;
+            }
+        }
+        true
+    }
+
     /// Places the frame around `start` (a search with a horizon).
     fn centre_on(&mut self, start: usize) {
         if self.radius == 0 {
@@ -338,24 +369,16 @@ impl HeadingSearch {
             };
         }
         let goal_local = self.local(goal);
-        for dir in 0..DIRECTIONS {
-            let Some((t, c)) = edge(start, dir) else {
-                continue;
-            };
-            let Some(t) = self.local(t) else {
-                continue;
-            };
-            if !self.relax(
-                t,
-                dir,
-                turn.from_heading(heading_rad, dir) + c,
-                FROM_START,
-                &mut h,
-            ) {
-                return HeadingEnd::Exhausted { expansions: 0 };
-            }
+        if !self.expand(
+            start,
+            0.0,
+            FROM_START,
+            |dir| turn.from_heading(heading_rad, dir),
+            &mut edge,
+            &mut h,
+        ) {
+            return HeadingEnd::Exhausted { expansions: 0 };
         }
-        let start_local = self.local(start);
         let mut expansions = 0usize;
         // Each pop expands a state or drops a stale entry; with re-opening a
         // state may be expanded more than once, so the bound is generous.
@@ -383,20 +406,15 @@ impl HeadingSearch {
             }
             expansions += 1;
             let here = self.global(cell);
-            for dir in 0..DIRECTIONS {
-                let Some((t, c)) = edge(here, dir) else {
-                    continue;
-                };
-                let Some(t) = self.local(t) else {
-                    continue;
-                };
-                if Some(t) == start_local {
-                    continue;
-                }
-                let next = g + turn.between(arrived, dir) + c;
-                if !self.relax(t, dir, next, arrived as u8, &mut h) {
-                    return HeadingEnd::Exhausted { expansions };
-                }
+            if !self.expand(
+                here,
+                g,
+                arrived as u8,
+                |dir| turn.between(arrived, dir),
+                &mut edge,
+                &mut h,
+            ) {
+                return HeadingEnd::Exhausted { expansions };
             }
         }
         HeadingEnd::Exhausted { expansions }

@@ -2,10 +2,10 @@ use super::*;
 use crate::plan::grid::OFFSETS;
 use crate::plan::heading::path_cost;
 
-/// A random grid of edge costs: each move costs its length times a factor
-/// in [1, 4), some moves are missing.
-fn random_costs(rows: usize, cols: usize, seed: u64) -> Vec<f32> {
-    let mut rng = crate::rng::SplitMix64::new(seed);
+/// Edge costs of a `rows x cols` grid, `cell * 8 + dir`: a move within
+/// the grid costs its length times `factor()`, or is missing where that
+/// gives `None`; a move off the grid is missing.
+fn grid_costs(rows: usize, cols: usize, mut factor: impl FnMut() -> Option<f64>) -> Vec<f32> {
     let mut costs = vec![f32::INFINITY; rows * cols * DIRECTIONS];
     for cell in 0..rows * cols {
         for dir in 0..DIRECTIONS {
@@ -15,21 +15,35 @@ fn random_costs(rows: usize, cols: usize, seed: u64) -> Vec<f32> {
             if nr < 0 || nc < 0 || nr >= rows as isize || nc >= cols as isize {
                 continue;
             }
-            if rng.next_f64() < 0.1 {
+            let Some(factor) = factor() else {
                 continue;
-            }
+            };
             let length = if dir % 2 == 0 {
                 1.0
             } else {
                 std::f64::consts::SQRT_2
             };
-            costs[cell * DIRECTIONS + dir] = (length * (1.0 + 3.0 * rng.next_f64())) as f32;
+            costs[cell * DIRECTIONS + dir] = (length * factor) as f32;
         }
     }
     costs
 }
 
-fn edge_of(costs: &[f32], cols: usize) -> impl Fn(usize, usize) -> Option<(usize, f32)> + '_ {
+/// A random grid of edge costs: each move costs its length times a factor
+/// in [1, 4), some moves are missing.
+fn random_costs(rows: usize, cols: usize, seed: u64) -> Vec<f32> {
+    let mut rng = crate::rng::SplitMix64::new(seed);
+    grid_costs(rows, cols, || {
+        (rng.next_f64() >= 0.1).then(|| 1.0 + 3.0 * rng.next_f64())
+    })
+}
+
+/// Every move costs its length.
+fn uniform_costs(rows: usize, cols: usize) -> Vec<f32> {
+    grid_costs(rows, cols, || Some(1.0))
+}
+
+fn edge_of(costs: &[f32], cols: usize) -> impl Fn(usize, usize) -> Option<(usize, f32)> + Copy + '_ {
     move |cell, dir| {
         let c = costs[cell * DIRECTIONS + dir];
         c.is_finite().then(|| {
@@ -148,22 +162,8 @@ fn turns_are_priced_so_the_straighter_of_two_equal_paths_wins() {
     // monotone staircase of the same moves, but only the straight one
     // does not turn.
     let (rows, cols) = (3, 8);
-    let costs: Vec<f32> = (0..rows * cols * DIRECTIONS)
-        .map(|e| {
-            if (e % DIRECTIONS).is_multiple_of(2) {
-                1.0
-            } else {
-                std::f32::consts::SQRT_2
-            }
-        })
-        .collect();
-    let edge = |cell: usize, dir: usize| {
-        let (r, c) = ((cell / cols) as isize, (cell % cols) as isize);
-        let (dr, dc) = OFFSETS[dir];
-        let (nr, nc) = (r + dr, c + dc);
-        let inside = nr >= 0 && nc >= 0 && nr < rows as isize && nc < cols as isize;
-        inside.then(|| ((nr as usize) * cols + nc as usize, costs[cell * DIRECTIONS + dir]))
-    };
+    let costs = uniform_costs(rows, cols);
+    let edge = edge_of(&costs, cols);
     let mut search = HeadingSearch::new(rows, cols);
     let turn = TurnCost::new(0.1);
     let (start, goal) = (cols + 1, cols + 6);
@@ -219,22 +219,8 @@ fn a_full_open_list_or_the_expansion_limit_ends_exhausted_not_wrong() {
 #[test]
 fn a_search_around_the_rover_stays_in_its_frame_and_ends_where_told() {
     let (rows, cols) = (30, 30);
-    let costs: Vec<f32> = (0..rows * cols * DIRECTIONS)
-        .map(|e| {
-            if (e % DIRECTIONS).is_multiple_of(2) {
-                1.0
-            } else {
-                std::f32::consts::SQRT_2
-            }
-        })
-        .collect();
-    let edge = |cell: usize, dir: usize| {
-        let (r, c) = ((cell / cols) as isize, (cell % cols) as isize);
-        let (dr, dc) = OFFSETS[dir];
-        let (nr, nc) = (r + dr, c + dc);
-        let inside = nr >= 0 && nc >= 0 && nr < rows as isize && nc < cols as isize;
-        inside.then(|| ((nr as usize) * cols + nc as usize, costs[cell * DIRECTIONS + dir]))
-    };
+    let costs = uniform_costs(rows, cols);
+    let edge = edge_of(&costs, cols);
     let turn = TurnCost::new(0.1).within(3);
     let mut near = HeadingSearch::around(rows, cols, 3);
     assert_eq!(HeadingSearch::frame_for(rows, cols, 3), (9, 9));
