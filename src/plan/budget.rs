@@ -19,8 +19,10 @@
 //! tables (`plan::table`: 16 KiB per curve set, 213 KB for Table 2). The
 //! DEM itself (4 B per cell) belongs to the map owner and is not counted.
 //!
-//! The heading-aware search (`planner.search = "heading"`, `heading.rs`)
-//! adds 60 B per cell: 122 B per cell with the grid's.
+//! The heading-aware search (`planner.search = "heading"`,
+//! `heading_search.rs`) adds 61 B per cell of its frame, the square within
+//! its horizon of the rover (63 x 63 cells for 3 m), and 48 KiB; without a
+//! horizon its frame is the whole grid.
 
 use super::edge_store::EdgeStore;
 use super::grid::DIRECTIONS;

@@ -83,7 +83,7 @@ impl IncrementalPlanner {
             }
         };
         let end = heading.search(
-            search.start as usize,
+            start,
             self.rover_heading,
             search.goal as usize,
             &self.turn,

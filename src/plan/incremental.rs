@@ -39,8 +39,7 @@ use super::edge_store::EdgeStore;
 use super::edges::EdgeEvaluator;
 use super::footprint::footprint_cells;
 use super::grid::{self, Cell, DIRECTIONS, check_inside};
-use super::heading::Route;
-use super::heading::{SearchKind, TurnCost};
+use super::heading::{Route, SearchKind, TurnCost};
 use super::heading_search::HeadingSearch;
 use super::patch::ChangeEffect;
 use super::planner_errors::{PlannerError, TuningError, check_hysteresis};
@@ -63,6 +62,13 @@ fn horizon_cells(horizon_m: f64, resolution_m: f64) -> usize {
     } else {
         0
     }
+}
+
+/// What a turn in place costs under `traversability`, priced within
+/// `horizon_cells` of the rover.
+fn turn_cost(traversability: &Traversability, horizon_cells: usize) -> TurnCost {
+    TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m)
+        .within(horizon_cells)
 }
 
 /// D* Lite planner with every buffer reserved up front.
@@ -206,8 +212,7 @@ impl IncrementalPlanner {
         let start_i = (start.0 * cols + start.1) as u32;
         let goal_i = (goal.0 * cols + goal.1) as u32;
         let h_per_cell = traversability.cost().w_distance * dem.resolution_m();
-        let turn = TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m)
-            .within(horizon_cells);
+        let turn = turn_cost(&traversability, horizon_cells);
         let evaluator = EdgeEvaluator::new(&traversability, model, dem.resolution_m());
         let worker = if config.worker_threads > 1 {
             RecordWorker::start(dem, evaluator.clone())
@@ -468,8 +473,7 @@ impl IncrementalPlanner {
         traversability.check()?;
         self.search
             .set_h_per_cell(traversability.cost().w_distance * self.resolution_m);
-        self.turn = TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m)
-            .within(self.turn.horizon_cells());
+        self.turn = turn_cost(&traversability, self.turn.horizon_cells());
         self.store
             .evaluator
             .set_traversability(traversability, model, self.resolution_m);

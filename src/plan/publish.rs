@@ -10,6 +10,7 @@
 
 use super::dstar::DStar;
 use super::edge_store::EdgeStore;
+use super::grid::direction_between;
 use super::heading::{TurnCost, path_cost};
 
 /// The published path: `path[at..len]` runs from the rover to `goal`.
@@ -69,7 +70,7 @@ impl Published {
     fn beside_next(&self, s: u32, cols: usize) -> bool {
         let neighbours = |a: u32, b: u32| {
             let (a, b) = (a as usize, b as usize);
-            a != b && (a / cols).abs_diff(b / cols) <= 1 && (a % cols).abs_diff(b % cols) <= 1
+            direction_between((a / cols, a % cols), (b / cols, b % cols)).is_some()
         };
         match self.path.get(self.at..self.len) {
             Some([here, next, ..]) => neighbours(s, *here) && neighbours(s, *next),

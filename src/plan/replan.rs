@@ -126,7 +126,7 @@ impl IncrementalPlanner {
                     .map_err(|capacity| ReplanError::PathTooLong { capacity })?;
                 self.published_cost_now()
             }
-            _ => {
+            Route::Grid => {
                 let replaced = self
                     .published
                     .replace(&self.search, &self.store)
