@@ -221,5 +221,25 @@ pub fn direction_between(from: impl Into<Cell>, to: impl Into<Cell>) -> Option<u
     OFFSETS.iter().position(|&o| o == (dr, dc))
 }
 
+/// An angle in `(-pi, pi]`: the signed turn from one heading to another
+/// is `wrap_angle(to - from)`.
+///
+/// ```
+/// use slipnav::plan::wrap_angle;
+/// use std::f64::consts::PI;
+///
+/// assert_eq!(wrap_angle(-PI), PI);
+/// assert!((wrap_angle(1.5 * PI) + 0.5 * PI).abs() < 1e-12);
+/// ```
+pub fn wrap_angle(a: f64) -> f64 {
+    let turns = (a / std::f64::consts::TAU).round();
+    let w = a - turns * std::f64::consts::TAU;
+    if w <= -std::f64::consts::PI {
+        w + std::f64::consts::TAU
+    } else {
+        w
+    }
+}
+
 #[cfg(test)]
 mod tests;

@@ -15,8 +15,8 @@
 //!   ([`TurnCost::within`]); beyond it the grid search's exact cost-to-go
 //!   goes on ([`Remaining::end`]), so the search stays local.
 
-use super::grid::DIRECTIONS;
-use std::f64::consts::{FRAC_PI_4, PI, TAU};
+use super::grid::{DIRECTIONS, wrap_angle};
+use std::f64::consts::FRAC_PI_4;
 
 /// Which search the incremental planner runs (profile key `planner.search`).
 ///
@@ -153,8 +153,7 @@ impl TurnCost {
         let Some(heading) = heading_rad.filter(|h| h.is_finite()) else {
             return 0.0;
         };
-        let error = (to as f64 * FRAC_PI_4 - heading).rem_euclid(TAU);
-        (self.per_rad * error.min(TAU - error).min(PI)) as f32
+        (self.per_rad * wrap_angle(to as f64 * FRAC_PI_4 - heading).abs()) as f32
     }
 }
 

@@ -62,7 +62,9 @@ pub use edge_costs::EdgeCosts;
 pub use edges::EdgeEvaluator;
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
 pub use footprint::{MAX_FOOTPRINT_CELLS, footprint_cells};
-pub use grid::{Cell, DIRECTIONS, Heuristic, OutsideMap, direction_between, neighbour, step_length_m};
+pub use grid::{
+    Cell, DIRECTIONS, Heuristic, OutsideMap, direction_between, neighbour, step_length_m, wrap_angle,
+};
 pub use heading::{HeadingEnd, Remaining, SearchKind, TurnCost, path_cost};
 pub use heading_search::HeadingSearch;
 pub use heap::HeapFull;

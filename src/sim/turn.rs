@@ -4,20 +4,10 @@
 //! [`TURN_TOLERANCE_RAD`], without advancing.
 
 use super::SimRover;
+use crate::plan::wrap_angle;
 
 /// A heading error above this turns the rover in place (MODEL.md section 8).
 pub const TURN_TOLERANCE_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
-
-/// An angle in `(-pi, pi]`.
-fn wrap_angle(a: f64) -> f64 {
-    let turns = (a / std::f64::consts::TAU).round();
-    let w = a - turns * std::f64::consts::TAU;
-    if w <= -std::f64::consts::PI {
-        w + std::f64::consts::TAU
-    } else {
-        w
-    }
-}
 
 impl SimRover {
     /// Turns one step towards `facing` when the heading error is over
@@ -67,25 +57,5 @@ impl SimRover {
     /// ```
     pub fn yaw_rate_rad_s(&self) -> f64 {
         2.0 * self.rover.wheel_radius_m * self.rover.wheel_angular_velocity_rad_s / self.rover.track_m
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::wrap_angle;
-    use std::f64::consts::PI;
-
-    #[test]
-    fn angles_wrap_into_minus_pi_to_pi() {
-        for (a, want) in [
-            (0.0, 0.0),
-            (PI, PI),
-            (-PI, PI),
-            (3.0 * PI, PI),
-            (1.5 * PI, -0.5 * PI),
-            (-2.5 * PI, -0.5 * PI),
-        ] {
-            assert!((wrap_angle(a) - want).abs() < 1e-12, "{a}: {}", wrap_angle(a));
-        }
     }
 }

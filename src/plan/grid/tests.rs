@@ -30,3 +30,18 @@ fn neighbours_stop_at_the_edges() {
     assert_eq!(direction_between((1, 1), (0, 2)), Some(7));
     assert_eq!(direction_between((1, 1), (3, 1)), None);
 }
+
+#[test]
+fn angles_wrap_into_minus_pi_to_pi() {
+    use std::f64::consts::PI;
+    for (a, want) in [
+        (0.0, 0.0),
+        (PI, PI),
+        (-PI, PI),
+        (3.0 * PI, PI),
+        (1.5 * PI, -0.5 * PI),
+        (-2.5 * PI, -0.5 * PI),
+    ] {
+        assert!((wrap_angle(a) - want).abs() < 1e-12, "{a}: {}", wrap_angle(a));
+    }
+}
