@@ -14,6 +14,7 @@
 use super::edge_store::EdgeStore;
 use super::grid::{DIRECTIONS, OFFSETS, octile};
 use super::heap::{HeapFull, IndexedHeap, Key};
+use super::prefetch::prefetch;
 use super::rounding::HEURISTIC_SCALE;
 
 /// Where a search stopped.
@@ -409,6 +410,8 @@ impl DStar {
                     continue;
                 }
                 self.nodes[s].rhs = candidate;
+                // Its records are read when it is expanded, mostly soon.
+                prefetch(&store.records, s * DIRECTIONS);
                 let s_rc = (rc.0.wrapping_add_signed(-dr), rc.1.wrapping_add_signed(-dc));
                 let h = self.h_of(s_rc.0.abs_diff(self.start_rc.0), s_rc.1.abs_diff(self.start_rc.1));
                 let key = Key {

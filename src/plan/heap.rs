@@ -46,13 +46,27 @@ struct Entry {
     item: u32,
 }
 
+/// `f32::total_cmp`'s order as an unsigned integer's: negative values'
+/// bits reversed, the sign bit set on the rest.
+#[inline]
+fn total_order_bits(x: f32) -> u32 {
+    let bits = x.to_bits();
+    bits ^ ((((bits as i32) >> 31) as u32) | 0x8000_0000)
+}
+
 impl Entry {
+    /// `(k1, k2, item)` as one integer, ordered as `cmp_key` then item:
+    /// one comparison without branches instead of a chain of three.
+    #[inline]
+    fn rank(&self) -> u128 {
+        (u128::from(total_order_bits(self.key.k1)) << 64)
+            | (u128::from(total_order_bits(self.key.k2)) << 32)
+            | u128::from(self.item)
+    }
+
     #[inline]
     fn before(&self, other: &Self) -> bool {
-        self.key
-            .cmp_key(&other.key)
-            .then_with(|| self.item.cmp(&other.item))
-            == Ordering::Less
+        self.rank() < other.rank()
     }
 }
 
@@ -190,26 +204,35 @@ impl IndexedHeap {
         }
     }
 
-    fn swap(&mut self, a: usize, b: usize) {
-        self.entries.swap(a, b);
-        self.position[self.entries[a].item as usize] = a as u32;
-        self.position[self.entries[b].item as usize] = b as u32;
+    /// Writes `entry` into `slot` and records where it is.
+    #[inline]
+    fn place(&mut self, slot: usize, entry: Entry) {
+        self.entries[slot] = entry;
+        self.position[entry.item as usize] = slot as u32;
     }
 
+    /// Moves the entry at `at` up to its place, shifting parents down into
+    /// the hole instead of swapping (one write per level).
     fn sift_up(&mut self, mut at: usize) {
+        let moving = self.entries[at];
         // Each step halves `at`: at most log2(capacity) + 1 steps.
         while at > 0 {
             let parent = (at - 1) / 2;
-            if self.entries[at].before(&self.entries[parent]) {
-                self.swap(at, parent);
+            let above = self.entries[parent];
+            if moving.before(&above) {
+                self.place(at, above);
                 at = parent;
             } else {
                 break;
             }
         }
+        self.place(at, moving);
     }
 
+    /// Moves the entry at `at` down to its place; the smaller child is
+    /// picked by arithmetic (the predictor loses that toss half the time).
     fn sift_down(&mut self, mut at: usize) {
+        let moving = self.entries[at];
         let len = self.entries.len();
         // Each step at least doubles `at`: at most log2(len) + 1 steps.
         loop {
@@ -218,18 +241,16 @@ impl IndexedHeap {
                 break;
             }
             let right = left + 1;
-            let child = if right < len && self.entries[right].before(&self.entries[left]) {
-                right
-            } else {
-                left
-            };
-            if self.entries[child].before(&self.entries[at]) {
-                self.swap(at, child);
+            let child = left + usize::from(right < len && self.entries[right].before(&self.entries[left]));
+            let below = self.entries[child];
+            if below.before(&moving) {
+                self.place(at, below);
                 at = child;
             } else {
                 break;
             }
         }
+        self.place(at, moving);
     }
 }
 
@@ -296,18 +317,22 @@ impl IndexedHeap {
             return Some((top.key, top.item));
         }
         let mut at = 0;
-        // Each step at least doubles `at`.
+        // Each step at least doubles `at`. While both children exist the
+        // smaller is picked by arithmetic, not a branch: which child wins
+        // is a coin toss the branch predictor loses half the time.
         loop {
             let left = 2 * at + 1;
-            let Some(&l) = e.get(left) else {
+            let (Some(&l), Some(&r)) = (e.get(left), e.get(left + 1)) else {
                 break;
             };
-            let (child, entry) = match e.get(left + 1) {
-                Some(&r) if Self::lazy_before(&r, &l) => (left + 1, r),
-                _ => (left, l),
-            };
-            e[at] = entry;
+            let child = left + usize::from(Self::lazy_before(&r, &l));
+            e[at] = e[child];
             at = child;
+        }
+        // The last level may hold a lone left child.
+        if let Some(&l) = e.get(2 * at + 1) {
+            e[at] = l;
+            at = 2 * at + 1;
         }
         // Each step halves `at`.
         while at > 0 {

@@ -43,6 +43,7 @@ mod offline;
 mod patch;
 mod planner_errors;
 mod pose_rows;
+mod prefetch;
 mod publish;
 mod record;
 mod replan;
