@@ -15,8 +15,10 @@
 //! - `logistic`: `k1 / (1 + exp(-k2 (F - k3)))`
 //! - `polynomial`: `c0 + c1 F + c2 F^2 + ...` (ascending powers)
 
+mod bracket;
 mod set;
 
+pub use bracket::RateBracket;
 pub use set::{CurveMode, CurveSet, SlipStats};
 
 use std::fmt;

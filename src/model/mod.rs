@@ -17,7 +17,7 @@ pub use cost::{
     CostModel, CostParams, EdgeEval, SlipAlong, SlipObjective, SlipPrediction, SlipSource, Traversability,
     edge_cost,
 };
-pub use curve::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, SlipStats};
+pub use curve::{Curve, CurveError, CurveMode, CurveModel, CurveSet, OutputUnit, RateBracket, SlipStats};
 pub use pose::{GridView, HeightRegion, Heights, Pose, pose_at, pose_at_point, pose_facing};
 pub use rover::RoverParams;
 pub use stencil::{PoseEstimate, PoseStencil};

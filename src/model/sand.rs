@@ -19,30 +19,6 @@
 use super::curve::CurveSet;
 use super::rover::RoverParams;
 
-/// The two curves whose slip rates bracket `slip_rate_per_s` (positions
-/// in [`CurveSet::by_rate`]) and the weight of the upper one; beyond the
-/// ends, the end curve twice.
-fn bracket(curves: &CurveSet, slip_rate_per_s: f64) -> (usize, usize, f64) {
-    let order = curves.by_rate();
-    let rate_at = |p: usize| curves.curves()[order[p]].slip_rate_per_s();
-    let last = order.len().saturating_sub(1);
-    if last == 0 || slip_rate_per_s <= rate_at(0) {
-        return (0, 0, 0.0);
-    }
-    if slip_rate_per_s >= rate_at(last) || slip_rate_per_s.is_nan() {
-        return (last, last, 0.0);
-    }
-    let hi = (1..=last)
-        .find(|&p| rate_at(p) >= slip_rate_per_s)
-        .unwrap_or(last);
-    let lo = hi - 1;
-    (
-        lo,
-        hi,
-        (slip_rate_per_s - rate_at(lo)) / (rate_at(hi) - rate_at(lo)),
-    )
-}
-
 /// The slips of the bracketing curves at `pitch_rad` and the upper weight.
 fn bracketed(
     curves: &CurveSet,
@@ -75,8 +51,7 @@ fn bracketed_with(
     slip_rate_per_s: f64,
     slip_at: impl Fn(usize) -> f64,
 ) -> (f64, f64, f64) {
-    let (lo, hi, f) = bracket(curves, slip_rate_per_s);
-    (slip_at(lo), slip_at(hi), f)
+    curves.bracket(slip_rate_per_s).slips(slip_at)
 }
 
 /// `s*(theta, sdot)` with the curves' slips at `theta` read through
@@ -99,8 +74,7 @@ fn bracketed_with(
 /// ```
 #[inline]
 pub fn quasi_static_with(curves: &CurveSet, slip_rate_per_s: f64, slip_at: impl Fn(usize) -> f64) -> f64 {
-    let (a, b, f) = bracketed_with(curves, slip_rate_per_s, slip_at);
-    if f == 0.0 { a } else { a * (1.0 - f) + b * f }
+    curves.bracket(slip_rate_per_s).slip(slip_at)
 }
 
 /// `s*(theta, sdot)`: the quasi-static slip of `curves` at `pitch_rad` and

@@ -254,12 +254,12 @@ impl Traversability {
             }
             None => 0.0,
         };
-        let at_destination = quasi_static_with(curves, rate, slip_at);
+        // Both ends interpolate between the same two curves: found once.
+        let moving = curves.bracket(rate);
+        let at_destination = moving.slip(slip_at);
         let slip = match (self.cost.slip_along, s0_from) {
             // Over the whole edge: the mean of both ends at the edge's rate.
-            (SlipAlong::Edge, Some(_)) => {
-                0.5 * (quasi_static_with(curves, rate, slip_from_at) + at_destination)
-            }
+            (SlipAlong::Edge, Some(_)) => 0.5 * (moving.slip(slip_from_at) + at_destination),
             _ => at_destination,
         };
         (slip, steady_to)

@@ -4,6 +4,7 @@
 //! them at a pitch, each curve at its own per-wheel force (eq. 7, 15); and
 //! nearest-curve selection for an observed slip rate.
 
+use super::bracket::RateBracket;
 use super::{Curve, CurveError};
 use crate::model::rover::RoverParams;
 use crate::model::traction::TractionAtPitch;
@@ -91,6 +92,10 @@ pub struct CurveSet {
     every: Vec<usize>,
     /// Every index, sorted by slip rate (ascending).
     by_rate: Vec<usize>,
+    /// The slip rates in that order.
+    rates_ascending: Vec<f64>,
+    /// The bracket of rate 0 (the steady slip's), found once.
+    steady: RateBracket,
 }
 
 impl CurveSet {
@@ -130,12 +135,16 @@ impl CurveSet {
         let every = (0..curves.len()).collect();
         let mut by_rate: Vec<usize> = (0..curves.len()).collect();
         by_rate.sort_by(|&a, &b| curves[a].slip_rate_per_s.total_cmp(&curves[b].slip_rate_per_s));
+        let rates_ascending: Vec<f64> = by_rate.iter().map(|&k| curves[k].slip_rate_per_s).collect();
+        let steady = RateBracket::of(&rates_ascending, 0.0);
         let set = Self {
             curves,
             positive,
             negative,
             every,
             by_rate,
+            rates_ascending,
+            steady,
         };
         match set.missing_sign(mode) {
             Some(sign) => Err(CurveError::MissingSign(sign)),
@@ -175,6 +184,17 @@ impl CurveSet {
     /// (rates are distinct in a valid set).
     pub fn by_rate(&self) -> &[usize] {
         &self.by_rate
+    }
+
+    /// The curves bracketing `slip_rate_per_s` ([`RateBracket::of`] over
+    /// [`by_rate`](Self::by_rate)'s rates); rate 0's is kept.
+    #[inline]
+    pub fn bracket(&self, slip_rate_per_s: f64) -> RateBracket {
+        if slip_rate_per_s == 0.0 {
+            self.steady
+        } else {
+            RateBracket::of(&self.rates_ascending, slip_rate_per_s)
+        }
     }
 
     /// Number of curves.

@@ -218,3 +218,29 @@ fn nearest_curve_breaks_ties_towards_the_smaller_rate() {
     assert_eq!(rate(7.0), Some(5.0));
     assert_eq!(rate(f64::NAN), None);
 }
+
+#[test]
+fn a_set_brackets_every_rate_between_its_two_nearest_curves() {
+    let set = CurveSet::new(table2(), CurveMode::Signed).unwrap();
+    let rates: Vec<f64> = set
+        .by_rate()
+        .iter()
+        .map(|&k| set.curves()[k].slip_rate_per_s)
+        .collect();
+    // The kept steady bracket is the one found at rate 0, also for -0.
+    assert_eq!(set.bracket(0.0), RateBracket::of(&rates, 0.0));
+    assert_eq!(set.bracket(-0.0), set.bracket(0.0));
+    for step in -300..=300 {
+        let rate = f64::from(step) * 0.1 * rates[rates.len() - 1] / 20.0;
+        let b = set.bracket(rate);
+        let (lo, hi) = (rates[b.lower()], rates[b.upper()]);
+        if rate <= rates[0] || rate >= rates[rates.len() - 1] {
+            assert_eq!((b.lower(), b.upper_weight()), (b.upper(), 0.0), "rate {rate}");
+        } else {
+            assert_eq!(b.upper(), b.lower() + 1, "rate {rate}");
+            assert!(lo < rate && rate <= hi, "rate {rate} not in ({lo}, {hi}]");
+            let back = lo + b.upper_weight() * (hi - lo);
+            assert!((back - rate).abs() < 1e-12, "rate {rate}: weight gives {back}");
+        }
+    }
+}
