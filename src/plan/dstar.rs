@@ -56,13 +56,6 @@ impl Node {
         g: f32::INFINITY,
         rhs: f32::INFINITY,
     };
-
-    /// Open in a fresh search: not settled, and `key` is its live entry
-    /// (the entry pushed with the current `rhs`).
-    #[inline]
-    fn is_frontier(&self, key: Key) -> bool {
-        !self.g.is_finite() && same(key.k2, self.rhs)
-    }
 }
 
 /// D* Lite state for one grid.
@@ -363,14 +356,14 @@ impl DStar {
         let goal = self.goal as usize;
         let start = self.start as usize;
         let key = self.key(self.goal);
-        self.open.lazy_push(self.goal, key)?;
+        self.open.lazy_push(self.goal, key.k1)?;
         let mut expansions = 0usize;
         let mut end = None;
         // Each pop settles a vertex or drops a duplicate; a settled vertex
         // pushes at most 8, so the heap empties within 9 * cells + 1 pops.
         let bound = 9 * self.nodes.len() + 16;
         for _ in 0..bound {
-            let Some((key, u)) = self.open.lazy_pop() else {
+            let Some((k1, u)) = self.open.lazy_pop() else {
                 end = Some(SearchEnd::Settled);
                 break;
             };
@@ -382,7 +375,7 @@ impl DStar {
                 continue;
             }
             if limit > 0 && expansions as u64 >= limit {
-                self.open.lazy_push(u, key)?;
+                self.open.lazy_push(u, k1)?;
                 end = Some(SearchEnd::Exhausted);
                 break;
             }
@@ -414,16 +407,14 @@ impl DStar {
                 prefetch(&store.records, s * DIRECTIONS);
                 let s_rc = (rc.0.wrapping_add_signed(-dr), rc.1.wrapping_add_signed(-dc));
                 let h = self.h_of(s_rc.0.abs_diff(self.start_rc.0), s_rc.1.abs_diff(self.start_rc.1));
-                let key = Key {
-                    k1: candidate + h + self.km,
-                    k2: candidate,
-                };
-                if self.open.lazy_push(s as u32, key).is_err() {
+                // `key_at`'s `k1` for `g = inf`: the same sum, the same bits.
+                let k1 = candidate + h + self.km;
+                if self.open.lazy_push(s as u32, k1).is_err() {
                     // Full of duplicates: keep the live entries, then push.
-                    let nodes = &self.nodes;
-                    self.open
-                        .lazy_compact(|item, k| nodes[item as usize].is_frontier(k));
-                    self.open.lazy_push(s as u32, key)?;
+                    let mut open = std::mem::take(&mut self.open);
+                    open.lazy_compact(|item| self.frontier_key(item));
+                    self.open = open;
+                    self.open.lazy_push(s as u32, k1)?;
                 }
             }
             // The rover's cell is expanded like any other before the search
@@ -435,14 +426,24 @@ impl DStar {
                 break;
             }
         }
-        // The frontier becomes the indexed open list.
-        let nodes = &self.nodes;
-        self.open
-            .finish_lazy(|item, k| nodes[item as usize].is_frontier(k));
+        // The frontier becomes the indexed open list. The heap is taken
+        // out while the keys are computed from the nodes (no allocation:
+        // an empty heap holds no memory).
+        let mut open = std::mem::take(&mut self.open);
+        open.finish_lazy(|item| self.frontier_key(item));
+        self.open = open;
         match end {
             Some(end) => Ok((end, expansions)),
             None => Err(SearchFault::IterationBound { bound }),
         }
+    }
+
+    /// The key a fresh search's frontier vertex (`g = inf`, `rhs` finite)
+    /// is kept with in D* Lite's open list, `CalculateKey`'s `[rhs + h +
+    /// km, rhs]`; `None` for any other vertex.
+    fn frontier_key(&self, item: u32) -> Option<Key> {
+        let n = self.nodes.get(item as usize)?;
+        (!n.g.is_finite() && n.rhs.is_finite()).then(|| self.key(item))
     }
 
     /// Follows `argmin c(s, s') + g(s')` from the rover to the goal, summing

@@ -64,32 +64,63 @@ proptest! {
 
     #[test]
     fn lazy_mode_pops_in_order_and_finishes_as_an_indexed_heap(
-        pushes in proptest::collection::vec((0u32..16, 0i32..40, 0i32..5), 1..60),
+        pushes in proptest::collection::vec((0u32..16, 0i32..40), 1..60),
         pops in 0usize..30,
     ) {
         let mut h = IndexedHeap::new(64);
-        let mut model: Vec<(f32, f32, u32)> = Vec::new();
-        for &(item, k1, k2) in &pushes {
-            let key = Key { k1: k1 as f32, k2: k2 as f32 };
-            h.lazy_push(item, key).unwrap();
-            model.push((key.k1, key.k2, item));
+        let mut model: Vec<(f32, u32)> = Vec::new();
+        for &(item, k1) in &pushes {
+            h.lazy_push(item, k1 as f32).unwrap();
+            model.push((k1 as f32, item));
         }
-        // Lazy order: k1 up, item up (k2 is not looked at).
-        model.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+        // Lazy order: k1 up, item up.
+        model.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         for want in model.iter().take(pops) {
-            let (k, i) = h.lazy_pop().unwrap();
-            prop_assert_eq!((k.k1, i), (want.0, want.2));
+            prop_assert_eq!(h.lazy_pop(), Some(*want));
         }
-        // Keep the items' last-pushed... any rule: here, even items.
-        h.finish_lazy(|item, _| item % 2 == 0);
+        // The caller's live keys: even items, at a key of their own.
+        let live = |item: u32| item.is_multiple_of(2).then_some(Key { k1: (item % 5) as f32, k2: item as f32 });
+        let left: std::collections::HashSet<u32> = model.iter().skip(pops).map(|m| m.1).collect();
+        h.finish_lazy(live);
         let mut seen = std::collections::HashSet::new();
         let mut last: Option<Key> = None;
         while let Some((k, i)) = h.pop() {
             prop_assert!(i % 2 == 0 && seen.insert(i), "kept once: {}", i);
+            prop_assert_eq!(Some(k), live(i), "kept with the caller's key");
             if let Some(l) = last {
                 prop_assert!(!k.less(&l), "indexed order after finish_lazy");
             }
             last = Some(k);
         }
+        let want: std::collections::HashSet<u32> = left.into_iter().filter(|i| i % 2 == 0).collect();
+        prop_assert_eq!(seen, want, "every live item left is kept");
+    }
+
+    #[test]
+    fn a_compacted_lazy_heap_keeps_one_live_entry_per_item_in_order(
+        pushes in proptest::collection::vec((0u32..8, 0i32..40), 8..64),
+    ) {
+        let mut h = IndexedHeap::new(64);
+        for &(item, k1) in &pushes {
+            h.lazy_push(item, k1 as f32).unwrap();
+        }
+        // Live: odd items, at k1 = 3 * item.
+        h.lazy_compact(|item| (item % 2 == 1).then_some(Key { k1: (3 * item) as f32, k2: 0.0 }));
+        let mut want: Vec<(f32, u32)> = pushes.iter().map(|p| p.0).filter(|i| i % 2 == 1)
+            .collect::<std::collections::BTreeSet<u32>>().into_iter().map(|i| ((3 * i) as f32, i)).collect();
+        want.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let got: Vec<(f32, u32)> = std::iter::from_fn(|| h.lazy_pop()).collect();
+        prop_assert_eq!(got, want);
+    }
+
+    #[test]
+    fn a_rank_gives_its_key_back_bit_for_bit_and_orders_as_cmp_key(
+        a in proptest::num::f32::ANY, b in proptest::num::f32::ANY,
+        c in proptest::num::f32::ANY, d in proptest::num::f32::ANY,
+    ) {
+        let (x, y) = (Key { k1: a, k2: b }, Key { k1: c, k2: d });
+        let back = Key::of_rank(x.rank());
+        prop_assert_eq!((back.k1.to_bits(), back.k2.to_bits()), (a.to_bits(), b.to_bits()));
+        prop_assert_eq!(x.rank().cmp(&y.rank()), x.cmp_key(&y));
     }
 }
