@@ -11,7 +11,8 @@
 //! `f32::total_cmp`, then by item for a deterministic order on ties. A slot
 //! keeps the pair as one integer (`ranks`) beside its item (`items`), so
 //! that a comparison is one integer comparison; the lazy mode of a fresh
-//! search ([`lazy`]) uses the rank array alone, 8 bytes a slot.
+//! search ([`lazy`]) uses the rank array alone, 8 bytes a slot, as a 4-ary
+//! heap.
 
 mod lazy;
 

@@ -1,10 +1,13 @@
-//! Lazy mode of [`IndexedHeap`]: a plain binary heap without positions, for
+//! Lazy mode of [`IndexedHeap`]: a plain heap without positions, for
 //! a fresh search that pushes duplicates instead of updating keys (issue 8:
 //! a from-scratch search as cheap as A*'s). An entry is one `u64`, `k1`'s
 //! bits over the item (`k1 >= 0`, so its bits order like its value): the
-//! order is `k1`, then item, and `k2` is not kept. Only valid while the
-//! indexed heap is empty; [`IndexedHeap::finish_lazy`] turns the live
-//! entries into an indexed heap with the keys the caller gives them.
+//! order is `k1`, then item, and `k2` is not kept. The heap is 4-ary: a
+//! node's four children share half a cache line, and a pop descends half
+//! as many levels as in a binary heap, each a load the search waits for.
+//! Only valid while the indexed heap is empty; [`IndexedHeap::finish_lazy`]
+//! turns the live entries into an indexed heap with the keys the caller
+//! gives them.
 
 use super::{ABSENT, HeapFull, IndexedHeap, Key};
 
@@ -34,9 +37,9 @@ impl IndexedHeap {
         let mut at = self.ranks.len();
         // Within the capacity reserved in `new`: no reallocation.
         self.ranks.push(new);
-        // Hole sift-up: each step halves `at`.
+        // Hole sift-up: each step divides `at` by 4.
         while at > 0 {
-            let parent = (at - 1) / 2;
+            let parent = (at - 1) / ARITY;
             let above = self.ranks[parent];
             if new < above {
                 self.ranks[at] = above;
@@ -50,12 +53,12 @@ impl IndexedHeap {
     }
 
     /// Removes and returns the smallest entry, `(k1, item)`. The hole at the
-    /// root goes down to a leaf along the smaller children (one comparison
-    /// per level, by arithmetic: which child wins is a coin toss the branch
-    /// predictor loses half the time), then the last entry rises into it
-    /// from there: the last entry mostly belongs near the bottom, so this
-    /// halves the comparisons of a plain sift-down (Floyd's bottom-up
-    /// variant, as std's `BinaryHeap::pop`).
+    /// root goes down to a leaf along the least children (picked by
+    /// arithmetic: which child wins is a toss the branch predictor mostly
+    /// loses), then the last entry rises into it from there: the last entry
+    /// mostly belongs near the bottom, so this saves most comparisons of a
+    /// plain sift-down (Floyd's bottom-up variant, as std's
+    /// `BinaryHeap::pop`).
     #[inline]
     pub fn lazy_pop(&mut self) -> Option<(f32, u32)> {
         let top = *self.ranks.first()?;
@@ -66,24 +69,29 @@ impl IndexedHeap {
             return Some(of_lazy_rank(top));
         }
         let mut at = 0;
-        // Each step at least doubles `at`.
+        // Each step multiplies `at` by at least 4.
         loop {
-            let left = 2 * at + 1;
-            let (Some(&l), Some(&r)) = (e.get(left), e.get(left + 1)) else {
+            let first = ARITY * at + 1;
+            let Some(children) = e.get(first..first + ARITY) else {
                 break;
             };
-            let child = left + usize::from(r < l);
+            let child = first + least_of_four(children);
             e[at] = e[child];
             at = child;
         }
-        // The last level may hold a lone left child.
-        if let Some(&l) = e.get(2 * at + 1) {
-            e[at] = l;
-            at = 2 * at + 1;
+        // The last level may hold fewer than four children.
+        let first = ARITY * at + 1;
+        if let Some(children) = e.get(first..).filter(|c| !c.is_empty()) {
+            let mut least = 0;
+            for (k, &r) in children.iter().enumerate().skip(1) {
+                least = if r < children[least] { k } else { least };
+            }
+            e[at] = children[least];
+            at = first + least;
         }
-        // Each step halves `at`.
+        // Each step divides `at` by 4.
         while at > 0 {
-            let parent = (at - 1) / 2;
+            let parent = (at - 1) / ARITY;
             let p = e[parent];
             if last < p {
                 e[at] = p;
@@ -107,8 +115,8 @@ impl IndexedHeap {
                 *p = ABSENT;
             }
         }
-        // Floyd's heapify in lazy order: n / 2 sift-downs.
-        for start in (0..kept / 2).rev() {
+        // Floyd's heapify in lazy order: one sift-down per inner node.
+        for start in (0..kept.div_ceil(ARITY)).rev() {
             self.lazy_sift_down(start);
         }
     }
@@ -153,17 +161,24 @@ impl IndexedHeap {
     }
 
     /// Sifts the lazy entry at the hole `at` down to its place; each step
-    /// at least doubles `at`.
+    /// multiplies `at` by at least 4.
     fn lazy_sift_down(&mut self, mut at: usize) {
         let moving = self.ranks[at];
         let len = self.ranks.len();
         loop {
-            let left = 2 * at + 1;
-            if left >= len {
+            let first = ARITY * at + 1;
+            if first >= len {
                 break;
             }
-            let right = left + 1;
-            let child = left + usize::from(right < len && self.ranks[right] < self.ranks[left]);
+            let last = (first + ARITY).min(len);
+            let mut child = first;
+            for k in first + 1..last {
+                child = if self.ranks[k] < self.ranks[child] {
+                    k
+                } else {
+                    child
+                };
+            }
             if self.ranks[child] < moving {
                 self.ranks[at] = self.ranks[child];
                 at = child;
@@ -173,4 +188,18 @@ impl IndexedHeap {
         }
         self.ranks[at] = moving;
     }
+}
+
+/// Children per node: a node's four children are 32 bytes, read together,
+/// and the heap is half as deep as a binary one.
+const ARITY: usize = 4;
+
+/// The position of the least of four entries, by arithmetic (no branch).
+#[inline]
+fn least_of_four(c: &[u64]) -> usize {
+    let (a, b, x, y) = (c[0], c[1], c[2], c[3]);
+    let low = usize::from(b < a);
+    let high = 2 + usize::from(y < x);
+    let (low_rank, high_rank) = (a.min(b), x.min(y));
+    if high_rank < low_rank { high } else { low }
 }

@@ -64,10 +64,11 @@ proptest! {
 
     #[test]
     fn lazy_mode_pops_in_order_and_finishes_as_an_indexed_heap(
-        pushes in proptest::collection::vec((0u32..16, 0i32..40), 1..60),
-        pops in 0usize..30,
+        pushes in proptest::collection::vec((0u32..16, 0i32..40), 1..400),
+        pops in 0usize..400,
     ) {
-        let mut h = IndexedHeap::new(64);
+        // Up to 400 entries: four levels of the 4-ary lazy heap, full and partial.
+        let mut h = IndexedHeap::new(512);
         let mut model: Vec<(f32, u32)> = Vec::new();
         for &(item, k1) in &pushes {
             h.lazy_push(item, k1 as f32).unwrap();
