@@ -131,7 +131,7 @@ impl IndexedHeap {
             items.push(item);
             key.rank()
         });
-        // Floyd's heapify in indexed order: n / 2 sift-downs.
+        // Floyd's heapify in indexed order (binary): n / 2 sift-downs.
         for at in (0..kept / 2).rev() {
             self.sift_down(at);
         }
