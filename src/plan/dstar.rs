@@ -403,8 +403,11 @@ impl DStar {
                     continue;
                 }
                 self.nodes[s].rhs = candidate;
-                // Its records are read when it is expanded, mostly soon.
+                // Its records, and the rows of nodes beside it, are read
+                // when it is expanded, mostly soon.
                 prefetch(&store.records, s * DIRECTIONS);
+                prefetch(&self.nodes, s.wrapping_sub(self.cols));
+                prefetch(&self.nodes, s + self.cols);
                 let s_rc = (rc.0.wrapping_add_signed(-dr), rc.1.wrapping_add_signed(-dc));
                 let h = self.h_of(s_rc.0.abs_diff(self.start_rc.0), s_rc.1.abs_diff(self.start_rc.1));
                 // `key_at`'s `k1` for `g = inf`: the same sum, the same bits.
