@@ -329,10 +329,13 @@ impl DStar {
                     if candidate < self.nodes[s].rhs {
                         self.nodes[s].rhs = candidate;
                         self.update_vertex_at(s, s_rc)?;
+                        // Read when `s` is expanded, as in the fresh search.
+                        prefetch(&store.records, s * DIRECTIONS);
                     }
                 } else if same(self.nodes[s].rhs, c + g_old) {
                     self.nodes[s].rhs = self.min_successor(store, s);
                     self.update_vertex_at(s, s_rc)?;
+                    prefetch(&store.records, s * DIRECTIONS);
                 }
             }
             if !overconsistent {
