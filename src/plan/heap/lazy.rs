@@ -75,19 +75,16 @@ impl IndexedHeap {
             let Some(children) = e.get(first..first + ARITY) else {
                 break;
             };
-            let child = first + least_of_four(children);
+            let child = first + least_child(children);
             e[at] = e[child];
             at = child;
         }
         // The last level may hold fewer than four children.
         let first = ARITY * at + 1;
         if let Some(children) = e.get(first..).filter(|c| !c.is_empty()) {
-            let mut least = 0;
-            for (k, &r) in children.iter().enumerate().skip(1) {
-                least = if r < children[least] { k } else { least };
-            }
-            e[at] = children[least];
-            at = first + least;
+            let child = first + least_child(children);
+            e[at] = e[child];
+            at = child;
         }
         // Each step divides `at` by 4.
         while at > 0 {
@@ -170,15 +167,7 @@ impl IndexedHeap {
             if first >= len {
                 break;
             }
-            let last = (first + ARITY).min(len);
-            let mut child = first;
-            for k in first + 1..last {
-                child = if self.ranks[k] < self.ranks[child] {
-                    k
-                } else {
-                    child
-                };
-            }
+            let child = first + least_child(&self.ranks[first..(first + ARITY).min(len)]);
             if self.ranks[child] < moving {
                 self.ranks[at] = self.ranks[child];
                 at = child;
@@ -194,12 +183,19 @@ impl IndexedHeap {
 /// and the heap is half as deep as a binary one.
 const ARITY: usize = 4;
 
-/// The position of the least of four entries, by arithmetic (no branch).
+/// The position of the least of a node's children (one to four entries,
+/// distinct). Four, the common case, by arithmetic (no branch); fewer, on
+/// the last level, by a scan.
 #[inline]
-fn least_of_four(c: &[u64]) -> usize {
-    let (a, b, x, y) = (c[0], c[1], c[2], c[3]);
-    let low = usize::from(b < a);
-    let high = 2 + usize::from(y < x);
-    let (low_rank, high_rank) = (a.min(b), x.min(y));
-    if high_rank < low_rank { high } else { low }
+fn least_child(children: &[u64]) -> usize {
+    if let &[a, b, x, y] = children {
+        let low = usize::from(b < a);
+        let high = 2 + usize::from(y < x);
+        return if x.min(y) < a.min(b) { high } else { low };
+    }
+    let mut least = 0;
+    for (k, &r) in children.iter().enumerate().skip(1) {
+        least = if r < children[least] { k } else { least };
+    }
+    least
 }
