@@ -188,6 +188,20 @@ impl CurveSet {
 
     /// The curves bracketing `slip_rate_per_s` ([`RateBracket::of`] over
     /// [`by_rate`](Self::by_rate)'s rates); rate 0's is kept.
+    ///
+    /// ```
+    /// use slipnav::model::{Curve, CurveMode, CurveModel, CurveSet, OutputUnit};
+    ///
+    /// let curve = |rate: f64| Curve::new(rate, CurveModel::Polynomial, &[10.0], OutputUnit::Percent, [0.0, 1.0]);
+    /// let set = CurveSet::new(vec![curve(0.02)?, curve(-0.01)?], CurveMode::All)?;
+    /// // Positions in `by_rate`: -0.01 first, then 0.02.
+    /// let steady = set.bracket(0.0);
+    /// assert_eq!((steady.lower(), steady.upper()), (0, 1));
+    /// assert!((steady.upper_weight() - 1.0 / 3.0).abs() < 1e-12);
+    /// // Beyond the fastest curve, the fastest alone.
+    /// assert_eq!((set.bracket(0.5).lower(), set.bracket(0.5).upper_weight()), (1, 0.0));
+    /// # Ok::<(), slipnav::model::CurveError>(())
+    /// ```
     #[inline]
     pub fn bracket(&self, slip_rate_per_s: f64) -> RateBracket {
         if slip_rate_per_s == 0.0 {
