@@ -25,7 +25,7 @@ fn readme_embedding_example_is_the_tested_doc_example() {
     let source = read("src/plan/offline.rs");
     let doc: String = source
         .lines()
-        .skip_while(|l| !l.starts_with("/// Builds the edge costs for `model`"))
+        .skip_while(|l| !l.starts_with("/// Plans from `start` to `goal` over the edge costs"))
         .take_while(|l| l.starts_with("///"))
         .map(|l| l.strip_prefix("/// ").unwrap_or(l.trim_start_matches("///")))
         .collect::<Vec<_>>()

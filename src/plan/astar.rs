@@ -7,6 +7,7 @@
 //! generation stamp so that a new search does not clear them.
 
 use super::edge_costs::EdgeCosts;
+use super::edge_source::EdgeSource;
 use super::grid::{Cell, DIRECTIONS, OFFSETS, OutsideMap, check_inside};
 use crate::model::ParamError;
 use std::cmp::Ordering;
@@ -185,9 +186,41 @@ impl AStar {
         start: impl Into<Cell>,
         goal: impl Into<Cell>,
     ) -> Result<PlannedPath, PlanError> {
+        let mut table = costs;
+        self.search_in(&mut table, start, goal)
+    }
+
+    /// [`search`](Self::search) over any [`EdgeSource`]: a table, or tiles
+    /// priced as the search meets them ([`TiledEdgeCosts`](super::TiledEdgeCosts)).
+    /// The same costs give the same path, cost and expansions.
+    ///
+    /// ```
+    /// use slipnav::config::Profile;
+    /// use slipnav::model::CostModel;
+    /// use slipnav::plan::{AStar, EdgeCosts, EdgeEvaluator, TiledEdgeCosts};
+    /// use slipnav::terrain::Dem;
+    ///
+    /// let n = 90;
+    /// let dem = Dem::new(n, n, 0.1, (0..n * n).map(|i| 0.003 * (i / n) as f32).collect())?;
+    /// let t = Profile::builtin()?.traversability;
+    /// let evaluator = EdgeEvaluator::new(&t, CostModel::Proposed, dem.resolution_m());
+    /// let mut search = AStar::new(dem.cell_count());
+    /// let tiled = TiledEdgeCosts::scoped(&dem, &evaluator, None, TiledEdgeCosts::MIN_BUDGET_BYTES, |tiles| {
+    ///     search.search_in(tiles, (5, 5), (80, 70))
+    /// })?;
+    /// let table = EdgeCosts::build_with(&evaluator, &dem, None);
+    /// assert_eq!(search.search(&table, (5, 5), (80, 70))?, tiled);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn search_in(
+        &mut self,
+        costs: &mut impl EdgeSource,
+        start: impl Into<Cell>,
+        goal: impl Into<Cell>,
+    ) -> Result<PlannedPath, PlanError> {
         let (start, goal) = (start.into().pair(), goal.into().pair());
         let (rows, cols) = (costs.rows(), costs.cols());
-        let cells = costs.cell_count();
+        let cells = rows * cols;
         if cells > self.nodes.len() {
             return Err(PlanError::MapTooLarge {
                 cells,
@@ -206,7 +239,6 @@ impl AStar {
         // A finite edge cost implies the neighbour exists (edges off the map
         // are INFINITY), so a neighbour is the cell index plus an offset.
         let step: [isize; DIRECTIONS] = OFFSETS.map(|(dr, dc)| dr * cols as isize + dc);
-        let table = costs.as_slice();
         let start_i = start.0 * cols + start.1;
         let goal_i = goal.0 * cols + goal.1;
         self.nodes[start_i] = Node {
@@ -238,9 +270,7 @@ impl AStar {
             if cell == goal_i {
                 return Ok(self.trace(goal_i, cols, expansions));
             }
-            let Some(out) = table.get(cell * DIRECTIONS..cell * DIRECTIONS + DIRECTIONS) else {
-                continue;
-            };
+            let out = costs.out_costs(cell);
             for (dir, &cost) in out.iter().enumerate() {
                 if !cost.is_finite() {
                     continue;

@@ -3,6 +3,7 @@
 //! `f32::INFINITY` where the edge does not exist, built by the one edge
 //! function [`EdgeEvaluator`] in bands of rows.
 
+use super::edge_source::EdgeSource;
 use super::edges::EdgeEvaluator;
 use super::grid::{self, DIRECTIONS, Heuristic, neighbour};
 use super::pose_rows::{PoseRows, records_of_rows};
@@ -220,5 +221,28 @@ impl EdgeCosts {
     pub fn neighbour_index(&self, cell: usize, dir: usize) -> Option<usize> {
         let (r, c) = neighbour(self.rows, self.cols, cell / self.cols, cell % self.cols, dir)?;
         Some(r * self.cols + c)
+    }
+}
+
+/// A table is a source read in place.
+impl EdgeSource for &EdgeCosts {
+    fn rows(&self) -> usize {
+        self.rows
+    }
+
+    fn cols(&self) -> usize {
+        self.cols
+    }
+
+    fn heuristic(&self) -> Heuristic {
+        EdgeCosts::heuristic(self)
+    }
+
+    #[inline]
+    fn out_costs(&mut self, cell: usize) -> [f32; DIRECTIONS] {
+        cell.checked_mul(DIRECTIONS)
+            .and_then(|at| self.costs.get(at..at + DIRECTIONS))
+            .and_then(|out| <[f32; DIRECTIONS]>::try_from(out).ok())
+            .unwrap_or([f32::INFINITY; DIRECTIONS])
     }
 }

@@ -95,6 +95,16 @@ pub fn evaluate_path(
     costs: &EdgeCosts,
     cells: &[Cell],
 ) -> PathEvaluation {
+    evaluate_path_with(dem, traversability, cells, |cell, dir| costs.cost(cell, dir))
+}
+
+/// [`evaluate_path`] with each step's stored cost read by `cost(cell, dir)`.
+pub(super) fn evaluate_path_with(
+    dem: &Dem,
+    traversability: &Traversability,
+    cells: &[Cell],
+    mut cost_of: impl FnMut(usize, usize) -> f32,
+) -> PathEvaluation {
     let mut length_m = 0.0;
     let mut cost = 0.0;
     let mut slip_along = Vec::with_capacity(cells.len().saturating_sub(1));
@@ -107,7 +117,7 @@ pub fn evaluate_path(
             continue;
         };
         length_m += step_length_m(dir, dem.resolution_m());
-        cost += f64::from(costs.cost(from.0 * dem.cols() + from.1, dir));
+        cost += f64::from(cost_of(from.0 * dem.cols() + from.1, dir));
         let Some((slip, pose)) = step_expected_slip(dem, traversability, from, to, dir) else {
             cost = f64::INFINITY;
             continue;

@@ -169,7 +169,7 @@ pub fn neighbour(rows: usize, cols: usize, row: usize, col: usize, dir: usize) -
 /// Whether some move enters the row-major `cell` of a `rows x cols` grid:
 /// a neighbour whose edge `(neighbour, dir)` towards it has a finite
 /// `cost(neighbour, dir)`. The one test of "a goal the rover can reach".
-pub fn has_entry(rows: usize, cols: usize, cell: usize, cost: impl Fn(usize, usize) -> f32) -> bool {
+pub fn has_entry(rows: usize, cols: usize, cell: usize, mut cost: impl FnMut(usize, usize) -> f32) -> bool {
     (0..DIRECTIONS).any(|dir| {
         neighbour(rows, cols, cell / cols, cell % cols, opposite(dir))
             .is_some_and(|(r, c)| cost(r * cols + c, dir).is_finite())

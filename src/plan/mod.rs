@@ -5,8 +5,10 @@
 //!   its record (`record.rs`) and slip tables (`table.rs`, with the sand's
 //!   records in `table/sand_records.rs`), the f32
 //!   rounding (`rounding.rs`), the transient window (`window.rs`), the
-//!   shared pose rows (`pose_rows.rs`) and the per-grid cost array
-//!   (`edge_costs.rs`);
+//!   shared pose rows (`pose_rows.rs`), the per-grid cost array
+//!   (`edge_costs.rs`), the costs priced tile by tile within a budget
+//!   (`tiled_costs.rs`) and what a search reads them through
+//!   (`edge_source.rs`);
 //! - the from-scratch A* (`astar.rs`) and one complete offline plan
 //!   (`offline.rs`);
 //! - the incremental planner on a fixed memory budget (`budget.rs`): its
@@ -29,6 +31,7 @@ mod changes;
 pub mod compare;
 mod dstar;
 mod edge_costs;
+mod edge_source;
 mod edge_store;
 mod edges;
 mod evaluate;
@@ -52,6 +55,7 @@ mod rounding;
 
 mod settle;
 mod table;
+mod tiled_costs;
 mod tolerance;
 mod window;
 mod window_changes;
@@ -60,6 +64,7 @@ mod worker;
 pub use astar::{AStar, PlanError, PlannedPath};
 pub use budget::{BudgetExceeded, MIB, MemoryLayout, PlannerConfig};
 pub use edge_costs::EdgeCosts;
+pub use edge_source::EdgeSource;
 pub use edges::EdgeEvaluator;
 pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
 pub use footprint::{MAX_FOOTPRINT_CELLS, footprint_cells};
@@ -77,5 +82,6 @@ pub use record::EdgeRecord;
 pub use replan_report::{ReplanReport, ReplanStatus};
 
 pub use table::{CostTable, SAND_TERM_BOUND, SLIP_TERM_BOUND, SLOPE_LIMIT_PER_RAD, slip_term_bound};
+pub use tiled_costs::{TILE_SIDE, TiledEdgeCosts};
 pub use tolerance::{cost_tolerance, costs_disagree, heading_undercuts};
 pub use window::TransientWindow;

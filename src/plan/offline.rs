@@ -1,11 +1,15 @@
 //! One complete offline plan (MODEL.md sections 4 and 5): the ends
-//! checked before any search, the edge costs built, the A* search and the
-//! path's evaluation.
+//! checked before any search, the A* search over edge costs priced tile by
+//! tile as it meets them (within `TiledEdgeCosts::DEFAULT_BUDGET_BYTES`)
+//! and the path's evaluation.
 
 use super::astar::{AStar, PlanError, PlannedPath};
 use super::edge_costs::EdgeCosts;
-use super::evaluate::{PathEvaluation, evaluate_path};
+use super::edge_source::EdgeSource;
+use super::edges::EdgeEvaluator;
+use super::evaluate::{PathEvaluation, evaluate_path_with};
 use super::grid::{self, Cell};
+use super::tiled_costs::TiledEdgeCosts;
 use crate::model::{CostModel, Traversability};
 use crate::terrain::Dem;
 
@@ -31,10 +35,17 @@ pub fn check_on_data(dem: &Dem, which: &'static str, cell: Cell) -> Result<(), P
 /// goal with no move into it, within the pose limits of `costs` (both
 /// inside its grid). A start that is the goal needs no move.
 pub fn check_usable_ends(costs: &EdgeCosts, start: Cell, goal: Cell) -> Result<(), PlanError> {
+    let mut table = costs;
+    usable_ends(&mut table, start, goal)
+}
+
+/// [`check_usable_ends`] over any [`EdgeSource`].
+fn usable_ends(costs: &mut impl EdgeSource, start: Cell, goal: Cell) -> Result<(), PlanError> {
     if start == goal {
         return Ok(());
     }
-    let index = |c: Cell| c.row * costs.cols() + c.col;
+    let cols = costs.cols();
+    let index = |c: Cell| c.row * cols + c.col;
     if !costs.has_exit(index(start)) {
         return Err(PlanError::Untraversable {
             which: "start",
@@ -50,7 +61,8 @@ pub fn check_usable_ends(costs: &EdgeCosts, start: Cell, goal: Cell) -> Result<(
     Ok(())
 }
 
-/// Builds the edge costs for `model`, plans from `start` to `goal` and
+/// Plans from `start` to `goal` over the edge costs of `model`, priced
+/// as the search meets them within 64 MiB ([`TiledEdgeCosts`]), and
 /// evaluates the path (MODEL.md sections 4 and 5). Parameters out of
 /// range ([`Traversability::check`]), ends off the map, without data or
 /// untraversable are refused ([`check_on_data`], [`check_usable_ends`])
@@ -85,12 +97,17 @@ pub fn plan_on_dem(
     traversability.check()?;
     check_on_data(dem, "start", start)?;
     check_on_data(dem, "goal", goal)?;
-    let costs = EdgeCosts::build(dem, traversability, model, None);
-    check_usable_ends(&costs, start, goal)?;
-    let mut search = AStar::new(dem.cell_count());
-    let path = search.search(&costs, start, goal)?;
-    let evaluation = evaluate_path(dem, traversability, &costs, &path.cells);
-    Ok(PlanReport { path, evaluation })
+    let evaluator = EdgeEvaluator::new(traversability, model, dem.resolution_m());
+    let budget = TiledEdgeCosts::DEFAULT_BUDGET_BYTES;
+    TiledEdgeCosts::scoped(dem, &evaluator, None, budget, |costs| {
+        usable_ends(costs, start, goal)?;
+        let mut search = AStar::new(dem.cell_count());
+        let path = search.search_in(costs, start, goal)?;
+        let evaluation = evaluate_path_with(dem, traversability, &path.cells, |cell, dir| {
+            costs.out_costs(cell)[dir]
+        });
+        Ok(PlanReport { path, evaluation })
+    })
 }
 
 #[cfg(test)]

@@ -147,21 +147,37 @@ pub fn records_of_rows(
     dem: &impl Heights,
     rows: std::ops::Range<usize>,
     pose_rows: &mut PoseRows,
+    f: impl FnMut((usize, usize), usize, EdgeRecord),
+) {
+    records_of_block(evaluator, dem, rows, 0..dem.cols(), pose_rows, f);
+}
+
+/// [`records_of_rows`] over the columns `cols` only: `pose_rows` holds the
+/// block's columns and one either side (a pose beyond them is computed on
+/// the spot), so that a tile of the map is priced on its own.
+pub fn records_of_block(
+    evaluator: &EdgeEvaluator,
+    dem: &impl Heights,
+    rows: std::ops::Range<usize>,
+    cols: std::ops::Range<usize>,
+    pose_rows: &mut PoseRows,
     mut f: impl FnMut((usize, usize), usize, EdgeRecord),
 ) {
-    let cols = dem.cols();
-    if cols == 0 {
+    let cols = cols.start..cols.end.min(dem.cols());
+    if cols.is_empty() {
         return;
     }
+    // The destinations of a heading lie one column beyond the block at most.
+    let (first, last) = (cols.start.saturating_sub(1), cols.end.min(dem.cols() - 1));
     for (dir, &(dr, _)) in OFFSETS.iter().enumerate() {
-        pose_rows.clear(0);
+        pose_rows.clear(first);
         for row in rows.clone() {
             // The source row and the destination row of this heading.
-            pose_rows.ensure(evaluator, dem, row, dir, 0, cols - 1);
+            pose_rows.ensure(evaluator, dem, row, dir, first, last);
             if let Some(to) = row.checked_add_signed(dr).filter(|&r| r < dem.rows()) {
-                pose_rows.ensure(evaluator, dem, to, dir, 0, cols - 1);
+                pose_rows.ensure(evaluator, dem, to, dir, first, last);
             }
-            for col in 0..cols {
+            for col in cols.clone() {
                 let record = evaluator.record_with_estimates(dem, (row, col), dir, |r, c, d| {
                     pose_rows.get(evaluator, dem, r, c, d)
                 });

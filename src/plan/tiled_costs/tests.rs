@@ -1,0 +1,138 @@
+use super::*;
+use crate::config::Profile;
+use crate::model::CostModel;
+use crate::plan::{AStar, EdgeCosts, PlanError, check_usable_ends, evaluate_path, plan_on_dem};
+use crate::terrain::{TerrainKind, TerrainSpec, generate};
+
+/// Rough terrain of 200 x 200 cells cut to `rows` x `cols`: tiles cut by
+/// both edges of the map.
+fn rough(rows: usize, cols: usize) -> Dem {
+    let spec = TerrainSpec {
+        kind: TerrainKind::Rough,
+        seed: 3,
+        size_m: 20.0,
+        resolution_m: 0.1,
+    };
+    let full = generate(&spec).unwrap();
+    let heights = (0..rows * cols)
+        .map(|i| full.get(i / cols, i % cols).unwrap())
+        .collect();
+    Dem::new(rows, cols, 0.1, heights).unwrap()
+}
+
+/// A fixed shuffle of `0..n` (a full-period LCG walk), so reads jump between tiles.
+fn scattered(n: usize) -> impl Iterator<Item = usize> {
+    let mut x = 12_345usize;
+    (0..n).map(move |_| {
+        x = (x.wrapping_mul(1_103_515_245).wrapping_add(12_345)) % (1 << 31);
+        x % n
+    })
+}
+
+#[test]
+fn tiles_give_the_table_bit_for_bit_in_any_order() {
+    let t = Profile::builtin().unwrap().traversability;
+    let dem = rough(171, 200);
+    for model in [CostModel::Proposed, CostModel::Classical] {
+        let evaluator = EdgeEvaluator::new(&t, model, dem.resolution_m());
+        let table = EdgeCosts::build_with(&evaluator, &dem, None);
+        let n = dem.cell_count();
+        let finite = TiledEdgeCosts::scoped(
+            &dem,
+            &evaluator,
+            None,
+            TiledEdgeCosts::MIN_BUDGET_BYTES,
+            |tiles| {
+                let mut finite = 0usize;
+                for cell in (0..n).chain(scattered(n).take(1500)) {
+                    let out = tiles.out_costs(cell);
+                    for (dir, cost) in out.iter().enumerate() {
+                        assert_eq!(
+                            cost.to_bits(),
+                            table.cost(cell, dir).to_bits(),
+                            "{model:?} cell {cell} dir {dir}"
+                        );
+                        finite += usize::from(cost.is_finite());
+                    }
+                }
+                // 3 x 4 tiles through 9 slots in a scattered order: tiles were
+                // priced again, and never more held than the budget.
+                assert!(tiles.tiles_priced() > 12, "{}", tiles.tiles_priced());
+                assert_eq!(tiles.reserved_bytes(), TiledEdgeCosts::MIN_BUDGET_BYTES);
+                assert_eq!(tiles.out_costs(n), [f32::INFINITY; DIRECTIONS]);
+                finite
+            },
+        );
+        assert!(finite > 5 * n, "{model:?}: {finite} finite costs");
+    }
+}
+
+#[test]
+fn the_budget_holds_what_it_can_and_never_more() {
+    let t = Profile::builtin().unwrap().traversability;
+    let dem = rough(200, 200);
+    let evaluator = EdgeEvaluator::new(&t, CostModel::Proposed, dem.resolution_m());
+    let tiles_held = |budget: usize| {
+        TiledEdgeCosts::scoped(&dem, &evaluator, None, budget, |tiles| {
+            for cell in 0..dem.cell_count() {
+                tiles.out_costs(cell);
+            }
+            (tiles.reserved_bytes() / TILE_BYTES, tiles.tiles_priced())
+        })
+    };
+    // 16 tiles read in turn: a budget below nine tiles holds nine, one of
+    // ten tiles ten, and a larger one holds all, each priced once.
+    for (budget, held) in [(0, 9), (10 * TILE_BYTES + 1, 10)] {
+        let (tiles, priced) = tiles_held(budget);
+        assert_eq!(tiles, held, "budget {budget}");
+        assert!(priced >= 16, "budget {budget}: {priced} tiles priced");
+    }
+    assert_eq!(tiles_held(TiledEdgeCosts::DEFAULT_BUDGET_BYTES), (16, 16));
+}
+
+#[test]
+fn a_plan_over_tiles_is_the_plan_over_the_table() {
+    let t = Profile::builtin().unwrap().traversability;
+    let dem = rough(200, 190);
+    let ends = [
+        ((2, 2), (195, 185)),
+        ((190, 10), (5, 180)),
+        ((100, 100), (100, 101)),
+        ((0, 0), (199, 189)),
+    ];
+    for model in [CostModel::Proposed, CostModel::Classical] {
+        let table = EdgeCosts::build(&dem, &t, model, None);
+        let mut search = AStar::new(dem.cell_count());
+        for (start, goal) in ends {
+            let tiled = plan_on_dem(&dem, &t, model, start, goal);
+            let whole = check_usable_ends(&table, start.into(), goal.into())
+                .and_then(|()| search.search(&table, start, goal));
+            match (&tiled, whole) {
+                (Ok(report), Ok(path)) => {
+                    assert_eq!(report.path, path, "{model:?} {start:?} -> {goal:?}");
+                    assert_eq!(report.evaluation, evaluate_path(&dem, &t, &table, &path.cells));
+                }
+                (Err(a), Err(b)) => assert_eq!(*a, b),
+                (a, b) => panic!("{model:?} {start:?} -> {goal:?}: tiles {a:?}, table {b:?}"),
+            }
+        }
+    }
+    // Through the smallest budget (9 of 12 tiles) the search is the same.
+    let evaluator = EdgeEvaluator::new(&t, CostModel::Proposed, dem.resolution_m());
+    let table = EdgeCosts::build_with(&evaluator, &dem, None);
+    let mut search = AStar::new(dem.cell_count());
+    for (start, goal) in ends {
+        let tiled = TiledEdgeCosts::scoped(&dem, &evaluator, None, 0, |tiles| {
+            search.search_in(tiles, start, goal)
+        });
+        assert_eq!(tiled, search.search(&table, start, goal), "{start:?} -> {goal:?}");
+    }
+    // Ends the table refuses are refused the same way over tiles.
+    let mut walled = dem.clone();
+    for col in 0..walled.cols() {
+        let i = walled.index(100, col);
+        walled.elevations_m_mut()[i] = f32::NAN;
+    }
+    let refused = plan_on_dem(&walled, &t, CostModel::Proposed, (10, 10), (150, 150));
+    assert!(matches!(refused, Err(PlanError::NoPath { .. })), "{refused:?}");
+}
