@@ -136,3 +136,43 @@ fn a_plan_over_tiles_is_the_plan_over_the_table() {
     let refused = plan_on_dem(&walled, &t, CostModel::Proposed, (10, 10), (150, 150));
     assert!(matches!(refused, Err(PlanError::NoPath { .. })), "{refused:?}");
 }
+
+/// Reads every cell of `dem` through `tiles` and checks it against the table.
+fn assert_all_match(tiles: &mut TiledEdgeCosts<'_>, table: &EdgeCosts) {
+    for cell in 0..table.cell_count() {
+        let expected: Vec<u32> = (0..DIRECTIONS).map(|dir| table.cost(cell, dir).to_bits()).collect();
+        let got: Vec<u32> = tiles.out_costs(cell).iter().map(|c| c.to_bits()).collect();
+        assert_eq!(got, expected, "cell {cell}");
+    }
+}
+
+#[test]
+fn without_a_helper_or_with_one_that_stops_every_tile_is_priced_here() {
+    let t = Profile::builtin().unwrap().traversability;
+    let dem = rough(150, 200);
+    let evaluator = EdgeEvaluator::new(&t, CostModel::Proposed, dem.resolution_m());
+    let table = EdgeCosts::build_with(&evaluator, &dem, None);
+    let budget = TiledEdgeCosts::DEFAULT_BUDGET_BYTES;
+    // One core: no helper, each of the 3 x 4 tiles priced once.
+    let mut alone = TiledEdgeCosts::new(&dem, &evaluator, None, budget, None);
+    assert_all_match(&mut alone, &table);
+    assert_eq!(alone.tiles_priced(), 12);
+    // A helper whose queue is gone: the first tile asked for fails to go.
+    let (jobs, queue) = mpsc::channel();
+    drop(queue);
+    let (_priced, done) = mpsc::channel();
+    let mut refused = TiledEdgeCosts::new(&dem, &evaluator, None, budget, Some(Helper { jobs, done }));
+    assert_all_match(&mut refused, &table);
+    assert!(refused.helper.is_none());
+    assert_eq!(refused.tiles_priced(), 12);
+    // A helper that takes tiles and stops without pricing them: the
+    // search waits for none of them for ever, and prices them itself.
+    let (jobs, _taken) = mpsc::channel();
+    let (priced, done) = mpsc::channel::<TileJob>();
+    drop(priced);
+    let mut stopped = TiledEdgeCosts::new(&dem, &evaluator, None, budget, Some(Helper { jobs, done }));
+    assert_all_match(&mut stopped, &table);
+    assert!(stopped.helper.is_none());
+    assert_eq!(stopped.ahead, 0);
+    assert!(stopped.reserved_bytes() <= 12 * TILE_BYTES);
+}
