@@ -167,7 +167,7 @@ impl<'a> TiledEdgeCosts<'a> {
         std::thread::scope(|scope| {
             let (jobs, job_queue) = mpsc::channel::<TileJob>();
             let (priced, done) = mpsc::channel();
-            let helper = scope.spawn(move || {
+            let helper = std::thread::Builder::new().spawn_scoped(scope, move || {
                 let tile_cols = dem.cols().div_ceil(TILE_SIDE);
                 let mut pose_rows = PoseRows::new(TILE_SIDE + 2);
                 for mut job in job_queue {
@@ -179,6 +179,10 @@ impl<'a> TiledEdgeCosts<'a> {
                     }
                 }
             });
+            // No thread to be had: every tile is priced here.
+            let Ok(helper) = helper else {
+                return f(&mut Self::new(dem, evaluator, window, budget_bytes, None));
+            };
             let mut costs = Self::new(dem, evaluator, window, budget_bytes, Some(Helper { jobs, done }));
             let out = f(&mut costs);
             // Dropping the ends stops the helper; joined here, so that a
@@ -218,7 +222,8 @@ impl<'a> TiledEdgeCosts<'a> {
         }
     }
 
-    /// Tiles priced so far on either thread, a tile priced again counted again.
+    /// Tiles priced here or received from the helper so far, a tile priced
+    /// again counted again.
     pub fn tiles_priced(&self) -> usize {
         self.tiles_priced
     }
@@ -242,6 +247,10 @@ impl<'a> TiledEdgeCosts<'a> {
     fn bring(&mut self, tile: usize) -> usize {
         if self.slot_of_tile.get(tile) == Some(&AHEAD) {
             self.wait_for(tile);
+            if self.slot_of_tile.get(tile) == Some(&AHEAD) {
+                // The helper answered out of order: it is not trusted again.
+                self.lose_helper();
+            }
         }
         if let Some(slot) = self.held_slot(tile) {
             return slot;
@@ -301,11 +310,23 @@ impl<'a> TiledEdgeCosts<'a> {
         slot
     }
 
-    /// Holds a tile the helper priced.
+    /// Holds a tile the helper priced. One it was not asked for, or whose
+    /// buffer came back the wrong size (neither happens), is not held: it
+    /// is priced here when read.
     fn take_priced(&mut self, job: TileJob) {
         self.ahead = self.ahead.saturating_sub(1);
+        let Some(state) = self.slot_of_tile.get_mut(job.tile) else {
+            return;
+        };
+        if *state != AHEAD {
+            return;
+        }
+        if job.out.len() != TILE_LEN {
+            *state = NO_SLOT;
+            return;
+        }
         self.tiles_priced += 1;
-        self.hold(job.tile, job.costs_or_fresh());
+        self.hold(job.tile, job.out);
     }
 
     /// Holds every tile the helper has priced, without waiting.
@@ -376,18 +397,6 @@ impl<'a> TiledEdgeCosts<'a> {
                 }
                 _ => return self.lose_helper(),
             }
-        }
-    }
-}
-
-impl TileJob {
-    /// The priced costs (a buffer of the wrong size, which the helper never
-    /// returns, is replaced by a tile of no edges rather than read past).
-    fn costs_or_fresh(self) -> Vec<f32> {
-        if self.out.len() == TILE_LEN {
-            self.out
-        } else {
-            vec![f32::INFINITY; TILE_LEN]
         }
     }
 }

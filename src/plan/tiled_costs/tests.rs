@@ -140,7 +140,9 @@ fn a_plan_over_tiles_is_the_plan_over_the_table() {
 /// Reads every cell of `dem` through `tiles` and checks it against the table.
 fn assert_all_match(tiles: &mut TiledEdgeCosts<'_>, table: &EdgeCosts) {
     for cell in 0..table.cell_count() {
-        let expected: Vec<u32> = (0..DIRECTIONS).map(|dir| table.cost(cell, dir).to_bits()).collect();
+        let expected: Vec<u32> = (0..DIRECTIONS)
+            .map(|dir| table.cost(cell, dir).to_bits())
+            .collect();
         let got: Vec<u32> = tiles.out_costs(cell).iter().map(|c| c.to_bits()).collect();
         assert_eq!(got, expected, "cell {cell}");
     }
