@@ -5,7 +5,7 @@
 
 use super::edge_source::EdgeSource;
 use super::edges::EdgeEvaluator;
-use super::grid::{self, DIRECTIONS, Heuristic, neighbour};
+use super::grid::{DIRECTIONS, Heuristic, neighbour};
 use super::pose_rows::{PoseRows, records_of_rows};
 use super::window::TransientWindow;
 use crate::model::{CostModel, Traversability};
@@ -206,14 +206,15 @@ impl EdgeCosts {
         &self.costs
     }
 
-    /// Whether a cell has at least one outgoing edge.
+    /// Whether a cell has at least one outgoing edge ([`EdgeSource::has_exit`]).
     pub fn has_exit(&self, cell: usize) -> bool {
-        (0..DIRECTIONS).any(|d| self.cost(cell, d).is_finite())
+        EdgeSource::has_exit(&mut &*self, cell)
     }
 
-    /// Whether a cell can be entered from at least one neighbour.
+    /// Whether a cell can be entered from at least one neighbour
+    /// ([`EdgeSource::has_entry`]).
     pub fn has_entry(&self, cell: usize) -> bool {
-        grid::has_entry(self.rows, self.cols, cell, |source, dir| self.cost(source, dir))
+        EdgeSource::has_entry(&mut &*self, cell)
     }
 
     /// The row-major neighbour of `cell` in `dir`, if inside the grid.

@@ -114,6 +114,28 @@ impl PoseRows {
         self.keys[slot] = (row, held.0, held.1);
     }
 
+    /// Holds the poses that the edges leaving columns `lo..=hi` of `row`
+    /// under heading `dir` read, on a map of `rows x cols`: the source row
+    /// and the destination row, over the span and one column either side
+    /// (where the destinations lie), so that a row is filled in one run,
+    /// not extended by a column at a time.
+    pub fn hold_for_edges(
+        &mut self,
+        evaluator: &EdgeEvaluator,
+        dem: &impl Heights,
+        (rows, cols): (usize, usize),
+        row: usize,
+        dir: usize,
+        (lo, hi): (usize, usize),
+    ) {
+        let (first, last) = (lo.saturating_sub(1), (hi + 1).min(cols.saturating_sub(1)));
+        self.ensure(evaluator, dem, row, dir, first, last);
+        let dr = OFFSETS[dir % OFFSETS.len()].0;
+        if let Some(to) = row.checked_add_signed(dr).filter(|&r| r < rows) {
+            self.ensure(evaluator, dem, to, dir, first, last);
+        }
+    }
+
     /// The estimate at `(row, col)` for heading `dir`: held, or computed.
     #[inline]
     pub fn get(
@@ -167,16 +189,13 @@ pub fn records_of_block(
     if cols.is_empty() {
         return;
     }
-    // The destinations of a heading lie one column beyond the block at most.
-    let (first, last) = (cols.start.saturating_sub(1), cols.end.min(dem.cols() - 1));
-    for (dir, &(dr, _)) in OFFSETS.iter().enumerate() {
-        pose_rows.clear(first);
+    let map = (dem.rows(), dem.cols());
+    let span = (cols.start, cols.end - 1);
+    for dir in 0..OFFSETS.len() {
+        // The destinations of a heading lie one column beyond the block at most.
+        pose_rows.clear(cols.start.saturating_sub(1));
         for row in rows.clone() {
-            // The source row and the destination row of this heading.
-            pose_rows.ensure(evaluator, dem, row, dir, first, last);
-            if let Some(to) = row.checked_add_signed(dr).filter(|&r| r < dem.rows()) {
-                pose_rows.ensure(evaluator, dem, to, dir, first, last);
-            }
+            pose_rows.hold_for_edges(evaluator, dem, map, row, dir, span);
             for col in cols.clone() {
                 let record = evaluator.record_with_estimates(dem, (row, col), dir, |r, c, d| {
                     pose_rows.get(evaluator, dem, r, c, d)

@@ -107,7 +107,6 @@ pub struct TiledEdgeCosts<'a> {
     dem: &'a Dem,
     evaluator: &'a EdgeEvaluator,
     window: Option<&'a TransientWindow>,
-    heuristic: Heuristic,
     /// Tiles down and across the map.
     tile_rows: usize,
     tile_cols: usize,
@@ -134,8 +133,9 @@ struct HeldTile {
     costs: Vec<f32>,
 }
 
-/// The map cell at the corner of `tile`, of a map `tile_cols` tiles across.
-fn corner(tile_cols: usize, tile: usize) -> (usize, usize) {
+/// The map cell at the corner of `tile`, of a map `cols` cells across.
+fn corner(cols: usize, tile: usize) -> (usize, usize) {
+    let tile_cols = cols.div_ceil(TILE_SIDE).max(1);
     ((tile / tile_cols) * TILE_SIDE, (tile % tile_cols) * TILE_SIDE)
 }
 
@@ -168,10 +168,9 @@ impl<'a> TiledEdgeCosts<'a> {
             let (jobs, job_queue) = mpsc::channel::<TileJob>();
             let (priced, done) = mpsc::channel();
             let helper = std::thread::Builder::new().spawn_scoped(scope, move || {
-                let tile_cols = dem.cols().div_ceil(TILE_SIDE);
                 let mut pose_rows = PoseRows::new(TILE_SIDE + 2);
                 for mut job in job_queue {
-                    let at = corner(tile_cols, job.tile);
+                    let at = corner(dem.cols(), job.tile);
                     price_tile(evaluator, dem, window, at, &mut pose_rows, &mut job.out);
                     // The search has ended: the tiles still queued are not wanted.
                     if priced.send(job).is_err() {
@@ -207,7 +206,6 @@ impl<'a> TiledEdgeCosts<'a> {
             dem,
             evaluator,
             window,
-            heuristic: Heuristic::new(evaluator.traversability().cost().w_distance, dem.resolution_m()),
             tile_rows,
             tile_cols,
             slot_of_tile: vec![NO_SLOT; tile_rows * tile_cols],
@@ -256,7 +254,7 @@ impl<'a> TiledEdgeCosts<'a> {
             return slot;
         }
         let mut out = self.buffer(tile);
-        let at = corner(self.tile_cols, tile);
+        let at = corner(self.dem.cols(), tile);
         price_tile(
             self.evaluator,
             self.dem,
@@ -411,7 +409,10 @@ impl EdgeSource for TiledEdgeCosts<'_> {
     }
 
     fn heuristic(&self) -> Heuristic {
-        self.heuristic
+        Heuristic::new(
+            self.evaluator.traversability().cost().w_distance,
+            self.dem.resolution_m(),
+        )
     }
 
     #[inline]

@@ -10,7 +10,7 @@
 //! D* Lite, which stays single-threaded.
 
 use super::edges::EdgeEvaluator;
-use super::grid::{DIRECTIONS, OFFSETS, neighbour};
+use super::grid::{DIRECTIONS, neighbour};
 use super::pose_rows::PoseRows;
 use super::record::EdgeRecord;
 use crate::model::{HeightRegion, Heights};
@@ -91,18 +91,11 @@ pub fn touched_records(
     mut f: impl FnMut((usize, usize), usize, (usize, usize), EdgeRecord),
 ) {
     // 8 headings x the tasks' columns.
-    for (dir, &(dr, _)) in OFFSETS.iter().enumerate().take(DIRECTIONS) {
+    for dir in 0..DIRECTIONS {
         for task in tasks {
             let row = task.row as usize;
             let (lo, hi) = (task.lo as usize, task.hi as usize);
-            // Both rows over the span and one column either side (where the
-            // destinations lie), so a row is filled in one run, not extended
-            // by a column at a time.
-            let (wide_lo, wide_hi) = (lo.saturating_sub(1), (hi + 1).min(cols - 1));
-            pose_rows.ensure(evaluator, dem, row, dir, wide_lo, wide_hi);
-            if let Some(to_row) = row.checked_add_signed(dr).filter(|&r| r < rows) {
-                pose_rows.ensure(evaluator, dem, to_row, dir, wide_lo, wide_hi);
-            }
+            pose_rows.hold_for_edges(evaluator, dem, (rows, cols), row, dir, (lo, hi));
             for col in lo..=hi {
                 let Some(to) = neighbour(rows, cols, row, col, dir) else {
                     continue;
