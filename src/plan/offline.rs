@@ -104,7 +104,7 @@ pub fn plan_on_dem(
         let mut search = AStar::new(dem.cell_count());
         let path = search.search_in(costs, start, goal)?;
         let evaluation = evaluate_path_with(dem, traversability, &path.cells, |cell, dir| {
-            costs.out_costs(cell)[dir]
+            costs.edge_cost(cell, dir)
         });
         Ok(PlanReport { path, evaluation })
     })

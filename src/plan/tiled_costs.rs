@@ -133,6 +133,16 @@ struct HeldTile {
     costs: Vec<f32>,
 }
 
+/// A map cell's place among the tiles.
+#[derive(Debug, Clone, Copy)]
+struct CellPlace {
+    /// Row and column on the map.
+    cell: (usize, usize),
+    tile: usize,
+    /// Offset of the cell's first cost in its tile.
+    at: usize,
+}
+
 /// The map cell at the corner of `tile`, of a map `cols` cells across.
 fn corner(cols: usize, tile: usize) -> (usize, usize) {
     let tile_cols = cols.div_ceil(TILE_SIDE).max(1);
@@ -230,6 +240,38 @@ impl<'a> TiledEdgeCosts<'a> {
     /// nine tiles, if the budget is smaller).
     pub fn reserved_bytes(&self) -> usize {
         (self.held.len() + self.ahead) * TILE_BYTES
+    }
+
+    /// The cost of the edge leaving `cell` in `dir` without bringing its
+    /// tile: the held tile's, else the edge priced alone by the same edge
+    /// function (the same cost, bit for bit). Reading a path's costs after
+    /// the search this way does not price again, whole, the tiles the
+    /// search has let go.
+    pub(super) fn edge_cost(&self, cell: usize, dir: usize) -> f32 {
+        let Some(place) = self.place_of(cell).filter(|_| dir < DIRECTIONS) else {
+            return f32::INFINITY;
+        };
+        match self.held_slot(place.tile).and_then(|slot| self.held.get(slot)) {
+            Some(held) => held.costs.get(place.at + dir).copied().unwrap_or(f32::INFINITY),
+            None => self
+                .evaluator
+                .compute_edge(self.dem, self.window, place.cell, dir),
+        }
+    }
+
+    /// Where `cell`'s costs lie: its tile and their offset in it; `None` off the map.
+    #[inline]
+    fn place_of(&self, cell: usize) -> Option<CellPlace> {
+        if cell >= self.dem.cell_count() {
+            return None;
+        }
+        let cols = self.dem.cols();
+        let (row, col) = (cell / cols, cell % cols);
+        Some(CellPlace {
+            cell: (row, col),
+            tile: (row >> TILE_SHIFT) * self.tile_cols + (col >> TILE_SHIFT),
+            at: ((row % TILE_SIDE) * TILE_SIDE + col % TILE_SIDE) * DIRECTIONS,
+        })
     }
 
     /// The index in `held` of `tile`, if held.
@@ -417,12 +459,9 @@ impl EdgeSource for TiledEdgeCosts<'_> {
 
     #[inline]
     fn out_costs(&mut self, cell: usize) -> [f32; DIRECTIONS] {
-        let cols = self.dem.cols();
-        if cell >= self.dem.cell_count() {
+        let Some(CellPlace { tile, at, .. }) = self.place_of(cell) else {
             return [f32::INFINITY; DIRECTIONS];
-        }
-        let (row, col) = (cell / cols, cell % cols);
-        let tile = (row >> TILE_SHIFT) * self.tile_cols + (col >> TILE_SHIFT);
+        };
         let mut slot = match self.held_slot(tile) {
             Some(slot) => slot,
             None => self.bring(tile),
@@ -441,7 +480,6 @@ impl EdgeSource for TiledEdgeCosts<'_> {
                 slot = self.held_slot(tile).unwrap_or(slot);
             }
         }
-        let at = ((row % TILE_SIDE) * TILE_SIDE + col % TILE_SIDE) * DIRECTIONS;
         self.held
             .get(slot)
             .and_then(|held| held.costs.get(at..at + DIRECTIONS))

@@ -68,6 +68,46 @@ fn tiles_give_the_table_bit_for_bit_in_any_order() {
 }
 
 #[test]
+fn one_edge_read_alone_is_the_table_and_prices_no_tile() {
+    let t = Profile::builtin().unwrap().traversability;
+    let dem = rough(171, 200);
+    for model in [CostModel::Proposed, CostModel::Classical] {
+        let evaluator = EdgeEvaluator::new(&t, model, dem.resolution_m());
+        let table = EdgeCosts::build_with(&evaluator, &dem, None);
+        let n = dem.cell_count();
+        TiledEdgeCosts::scoped(
+            &dem,
+            &evaluator,
+            None,
+            TiledEdgeCosts::MIN_BUDGET_BYTES,
+            |tiles| {
+                // Some tiles held (the first rows'), most not.
+                for cell in 0..64 * 200 {
+                    tiles.out_costs(cell);
+                }
+                let priced = tiles.tiles_priced();
+                let mut finite = 0usize;
+                for cell in scattered(n).take(3000).chain(0..n) {
+                    for dir in 0..DIRECTIONS {
+                        let cost = tiles.edge_cost(cell, dir);
+                        assert_eq!(
+                            cost.to_bits(),
+                            table.cost(cell, dir).to_bits(),
+                            "{model:?} cell {cell} dir {dir}"
+                        );
+                        finite += usize::from(cost.is_finite());
+                    }
+                }
+                assert!(finite > 5 * n, "{model:?}: {finite} finite costs");
+                assert_eq!(tiles.tiles_priced(), priced);
+                assert_eq!(tiles.edge_cost(n, 0), f32::INFINITY);
+                assert_eq!(tiles.edge_cost(0, DIRECTIONS), f32::INFINITY);
+            },
+        );
+    }
+}
+
+#[test]
 fn the_budget_holds_what_it_can_and_never_more() {
     let t = Profile::builtin().unwrap().traversability;
     let dem = rough(200, 200);
