@@ -29,82 +29,69 @@ fn scattered(n: usize) -> impl Iterator<Item = usize> {
     })
 }
 
-#[test]
-fn tiles_give_the_table_bit_for_bit_in_any_order() {
+/// Runs `f` for both cost models over the tiles of a 171 x 200 rough map
+/// through the smallest budget, beside the map's full table.
+fn through_nine_tiles(mut f: impl FnMut(CostModel, &EdgeCosts, &mut TiledEdgeCosts<'_>)) {
     let t = Profile::builtin().unwrap().traversability;
     let dem = rough(171, 200);
     for model in [CostModel::Proposed, CostModel::Classical] {
         let evaluator = EdgeEvaluator::new(&t, model, dem.resolution_m());
         let table = EdgeCosts::build_with(&evaluator, &dem, None);
-        let n = dem.cell_count();
-        let finite = TiledEdgeCosts::scoped(
-            &dem,
-            &evaluator,
-            None,
-            TiledEdgeCosts::MIN_BUDGET_BYTES,
-            |tiles| {
-                let mut finite = 0usize;
-                for cell in (0..n).chain(scattered(n).take(1500)) {
-                    let out = tiles.out_costs(cell);
-                    for (dir, cost) in out.iter().enumerate() {
-                        assert_eq!(
-                            cost.to_bits(),
-                            table.cost(cell, dir).to_bits(),
-                            "{model:?} cell {cell} dir {dir}"
-                        );
-                        finite += usize::from(cost.is_finite());
-                    }
-                }
-                // 3 x 4 tiles through 9 slots in a scattered order: tiles were
-                // priced again, and never more held than the budget.
-                assert!(tiles.tiles_priced() > 12, "{}", tiles.tiles_priced());
-                assert_eq!(tiles.reserved_bytes(), TiledEdgeCosts::MIN_BUDGET_BYTES);
-                assert_eq!(tiles.out_costs(n), [f32::INFINITY; DIRECTIONS]);
-                finite
-            },
-        );
-        assert!(finite > 5 * n, "{model:?}: {finite} finite costs");
+        let budget = TiledEdgeCosts::MIN_BUDGET_BYTES;
+        TiledEdgeCosts::scoped(&dem, &evaluator, None, budget, |tiles| f(model, &table, tiles));
     }
+}
+
+/// Asserts that `cost` is the table's for the edge, bit for bit; whether it is finite.
+fn table_cost(model: CostModel, table: &EdgeCosts, cell: usize, dir: usize, cost: f32) -> bool {
+    assert_eq!(
+        cost.to_bits(),
+        table.cost(cell, dir).to_bits(),
+        "{model:?} cell {cell} dir {dir}"
+    );
+    cost.is_finite()
+}
+
+#[test]
+fn tiles_give_the_table_bit_for_bit_in_any_order() {
+    through_nine_tiles(|model, table, tiles| {
+        let n = table.cell_count();
+        let mut finite = 0usize;
+        for cell in (0..n).chain(scattered(n).take(1500)) {
+            let out = tiles.out_costs(cell);
+            for (dir, &cost) in out.iter().enumerate() {
+                finite += usize::from(table_cost(model, table, cell, dir, cost));
+            }
+        }
+        assert!(finite > 5 * n, "{model:?}: {finite} finite costs");
+        // 3 x 4 tiles through 9 slots in a scattered order: tiles were
+        // priced again, and never more held than the budget.
+        assert!(tiles.tiles_priced() > 12, "{}", tiles.tiles_priced());
+        assert_eq!(tiles.reserved_bytes(), TiledEdgeCosts::MIN_BUDGET_BYTES);
+        assert_eq!(tiles.out_costs(n), [f32::INFINITY; DIRECTIONS]);
+    });
 }
 
 #[test]
 fn one_edge_read_alone_is_the_table_and_prices_no_tile() {
-    let t = Profile::builtin().unwrap().traversability;
-    let dem = rough(171, 200);
-    for model in [CostModel::Proposed, CostModel::Classical] {
-        let evaluator = EdgeEvaluator::new(&t, model, dem.resolution_m());
-        let table = EdgeCosts::build_with(&evaluator, &dem, None);
-        let n = dem.cell_count();
-        TiledEdgeCosts::scoped(
-            &dem,
-            &evaluator,
-            None,
-            TiledEdgeCosts::MIN_BUDGET_BYTES,
-            |tiles| {
-                // Some tiles held (the first rows'), most not.
-                for cell in 0..64 * 200 {
-                    tiles.out_costs(cell);
-                }
-                let priced = tiles.tiles_priced();
-                let mut finite = 0usize;
-                for cell in scattered(n).take(3000).chain(0..n) {
-                    for dir in 0..DIRECTIONS {
-                        let cost = tiles.edge_cost(cell, dir);
-                        assert_eq!(
-                            cost.to_bits(),
-                            table.cost(cell, dir).to_bits(),
-                            "{model:?} cell {cell} dir {dir}"
-                        );
-                        finite += usize::from(cost.is_finite());
-                    }
-                }
-                assert!(finite > 5 * n, "{model:?}: {finite} finite costs");
-                assert_eq!(tiles.tiles_priced(), priced);
-                assert_eq!(tiles.edge_cost(n, 0), f32::INFINITY);
-                assert_eq!(tiles.edge_cost(0, DIRECTIONS), f32::INFINITY);
-            },
-        );
-    }
+    through_nine_tiles(|model, table, tiles| {
+        let n = table.cell_count();
+        // Some tiles held (the first rows'), most not.
+        for cell in 0..64 * table.cols() {
+            tiles.out_costs(cell);
+        }
+        let priced = tiles.tiles_priced();
+        let mut finite = 0usize;
+        for cell in scattered(n).take(3000).chain(0..n) {
+            for dir in 0..DIRECTIONS {
+                finite += usize::from(table_cost(model, table, cell, dir, tiles.edge_cost(cell, dir)));
+            }
+        }
+        assert!(finite > 5 * n, "{model:?}: {finite} finite costs");
+        assert_eq!(tiles.tiles_priced(), priced);
+        assert_eq!(tiles.edge_cost(n, 0), f32::INFINITY);
+        assert_eq!(tiles.edge_cost(0, DIRECTIONS), f32::INFINITY);
+    });
 }
 
 #[test]
