@@ -5,8 +5,9 @@
 //! A tile is 64 x 64 cells, priced by the one edge function
 //! ([`records_of_block`]). When the search first reads a tile, a helper
 //! thread is asked for the tiles around it, so that on two cores pricing
-//! runs beside the search instead of before it; a tile the search reaches
-//! first it prices itself. When the budget is full the tile read longest
+//! runs beside the search instead of before it. A tile the search reaches
+//! first it prices itself, taking it back from the helper if the helper
+//! has not started it (`helper.rs`). When the budget is full the tile read longest
 //! ago makes room; a tile needed again is priced again, to the same costs.
 //! A cell's costs do not depend on its tile or on when it was priced, so a
 //! search over the tiles is the search over the table, bit for bit.
@@ -17,7 +18,10 @@ use super::grid::{DIRECTIONS, Heuristic, OFFSETS};
 use super::pose_rows::{PoseRows, records_of_block};
 use super::window::TransientWindow;
 use crate::terrain::Dem;
-use std::sync::mpsc;
+use helper::{Helper, JobQueue, TileJob, serve};
+use std::sync::{Arc, mpsc};
+
+mod helper;
 
 /// Side of a tile, cells (a power of two: a cell's tile is a shift).
 pub const TILE_SIDE: usize = 1 << TILE_SHIFT;
@@ -36,20 +40,6 @@ const POLL_READS: u64 = 256;
 const NO_SLOT: u32 = u32::MAX;
 /// `slot_of_tile`: a tile the helper is pricing.
 const AHEAD: u32 = u32::MAX - 1;
-
-/// A tile to price, and where its costs go.
-#[derive(Debug)]
-struct TileJob {
-    tile: usize,
-    out: Vec<f32>,
-}
-
-/// The helper thread's two ends: tiles to price out, priced tiles back.
-#[derive(Debug)]
-struct Helper {
-    jobs: mpsc::Sender<TileJob>,
-    done: mpsc::Receiver<TileJob>,
-}
 
 /// Prices the tile with corner `(row0, col0)` into `out`: every edge
 /// leaving its cells, `INFINITY` where the edge or the cell does not exist.
@@ -175,18 +165,15 @@ impl<'a> TiledEdgeCosts<'a> {
             return f(&mut Self::new(dem, evaluator, window, budget_bytes, None));
         }
         std::thread::scope(|scope| {
-            let (jobs, job_queue) = mpsc::channel::<TileJob>();
+            let jobs = Arc::new(JobQueue::new(MAX_AHEAD));
+            let job_queue = Arc::clone(&jobs);
             let (priced, done) = mpsc::channel();
             let helper = std::thread::Builder::new().spawn_scoped(scope, move || {
                 let mut pose_rows = PoseRows::new(TILE_SIDE + 2);
-                for mut job in job_queue {
+                serve(&job_queue, &priced, |job| {
                     let at = corner(dem.cols(), job.tile);
                     price_tile(evaluator, dem, window, at, &mut pose_rows, &mut job.out);
-                    // The search has ended: the tiles still queued are not wanted.
-                    if priced.send(job).is_err() {
-                        break;
-                    }
-                }
+                });
             });
             // No thread to be had: every tile is priced here.
             let Ok(helper) = helper else {
@@ -194,7 +181,7 @@ impl<'a> TiledEdgeCosts<'a> {
             };
             let mut costs = Self::new(dem, evaluator, window, budget_bytes, Some(Helper { jobs, done }));
             let out = f(&mut costs);
-            // Dropping the ends stops the helper; joined here, so that a
+            // Dropping the ends closes the queue; joined here, so that a
             // helper that failed is not a panic of the plan.
             drop(costs);
             let _ = helper.join();
@@ -283,8 +270,14 @@ impl<'a> TiledEdgeCosts<'a> {
         }
     }
 
-    /// Holds `tile`: waits for it if the helper is pricing it, else prices it here.
+    /// Holds `tile`: waits for it if the helper is pricing it, else prices
+    /// it here (one the helper has not started is taken back from it).
     fn bring(&mut self, tile: usize) -> usize {
+        let waiting = self.helper.as_ref().and_then(|h| h.jobs.take_back(tile));
+        if let Some(job) = waiting {
+            self.ahead = self.ahead.saturating_sub(1);
+            return self.price_here(tile, job.out);
+        }
         if self.slot_of_tile.get(tile) == Some(&AHEAD) {
             self.wait_for(tile);
             if self.slot_of_tile.get(tile) == Some(&AHEAD) {
@@ -295,7 +288,12 @@ impl<'a> TiledEdgeCosts<'a> {
         if let Some(slot) = self.held_slot(tile) {
             return slot;
         }
-        let mut out = self.buffer(tile);
+        let out = self.buffer(tile);
+        self.price_here(tile, out)
+    }
+
+    /// Prices `tile` into `out` on this thread and holds it.
+    fn price_here(&mut self, tile: usize, mut out: Vec<f32>) -> usize {
         let at = corner(self.dem.cols(), tile);
         price_tile(
             self.evaluator,
@@ -427,15 +425,12 @@ impl<'a> TiledEdgeCosts<'a> {
                 tile: next,
                 out: self.buffer(tile),
             };
-            let sent = self.helper.as_ref().map(|h| h.jobs.send(job));
-            match sent {
-                Some(Ok(())) => {
-                    self.ahead += 1;
-                    if let Some(state) = self.slot_of_tile.get_mut(next) {
-                        *state = AHEAD;
-                    }
+            if let Some(helper) = &self.helper {
+                helper.jobs.ask(job);
+                self.ahead += 1;
+                if let Some(state) = self.slot_of_tile.get_mut(next) {
+                    *state = AHEAD;
                 }
-                _ => return self.lose_helper(),
             }
         }
     }

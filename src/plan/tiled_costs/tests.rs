@@ -186,22 +186,43 @@ fn without_a_helper_or_with_one_that_stops_every_tile_is_priced_here() {
     let mut alone = TiledEdgeCosts::new(&dem, &evaluator, None, budget, None);
     assert_all_match(&mut alone, &table);
     assert_eq!(alone.tiles_priced(), 12);
-    // A helper whose queue is gone: the first tile asked for fails to go.
-    let (jobs, queue) = mpsc::channel();
-    drop(queue);
-    let (_priced, done) = mpsc::channel();
-    let mut refused = TiledEdgeCosts::new(&dem, &evaluator, None, budget, Some(Helper { jobs, done }));
-    assert_all_match(&mut refused, &table);
-    assert!(refused.helper.is_none());
-    assert_eq!(refused.tiles_priced(), 12);
     // A helper that takes tiles and stops without pricing them: the
     // search waits for none of them for ever, and prices them itself.
-    let (jobs, _taken) = mpsc::channel();
     let (priced, done) = mpsc::channel::<TileJob>();
     drop(priced);
-    let mut stopped = TiledEdgeCosts::new(&dem, &evaluator, None, budget, Some(Helper { jobs, done }));
-    assert_all_match(&mut stopped, &table);
-    assert!(stopped.helper.is_none());
-    assert_eq!(stopped.ahead, 0);
-    assert!(stopped.reserved_bytes() <= 12 * TILE_BYTES);
+    let jobs = Arc::new(JobQueue::new(MAX_AHEAD));
+    let taker = Arc::clone(&jobs);
+    std::thread::scope(|scope| {
+        scope.spawn(move || while taker.next().is_some() {});
+        let mut stopped = TiledEdgeCosts::new(&dem, &evaluator, None, budget, Some(Helper { jobs, done }));
+        assert_all_match(&mut stopped, &table);
+        assert!(stopped.helper.is_none());
+        assert_eq!(stopped.ahead, 0);
+        assert!(stopped.reserved_bytes() <= 12 * TILE_BYTES);
+        // Dropping the costs closes the queue: the taker ends.
+    });
+}
+
+#[test]
+fn a_tile_the_helper_has_not_started_is_taken_back_and_priced_here() {
+    // A helper that never takes a tile but is alive (its sender is held):
+    // waiting for a tile would never end, so the reads run on a thread
+    // of their own and the test gives them two minutes.
+    let (result, reads_ended) = mpsc::channel();
+    std::thread::spawn(move || {
+        let t = Profile::builtin().unwrap().traversability;
+        let dem = rough(150, 200);
+        let evaluator = EdgeEvaluator::new(&t, CostModel::Proposed, dem.resolution_m());
+        let table = EdgeCosts::build_with(&evaluator, &dem, None);
+        let (priced, done) = mpsc::channel::<TileJob>();
+        let jobs = Arc::new(JobQueue::new(MAX_AHEAD));
+        let budget = TiledEdgeCosts::DEFAULT_BUDGET_BYTES;
+        let mut idle = TiledEdgeCosts::new(&dem, &evaluator, None, budget, Some(Helper { jobs, done }));
+        assert_all_match(&mut idle, &table);
+        let _ = result.send((idle.helper.is_some(), idle.tiles_priced(), idle.ahead));
+        drop(priced);
+    });
+    let got = reads_ended.recv_timeout(std::time::Duration::from_secs(120));
+    // Every tile of the 3 x 4 priced here once; the helper still trusted.
+    assert_eq!(got.ok(), Some((true, 12, 0)));
 }
