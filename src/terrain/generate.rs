@@ -134,10 +134,10 @@ pub fn generate(spec: &TerrainSpec) -> Result<Dem, DemError> {
         TerrainKind::Flat => {}
         TerrainKind::Rough => {
             let field = fbm(spec.seed, ROUGH_WAVELENGTH_M, 5, ROUGH_PERSISTENCE);
-            for (i, cell) in z.iter_mut().enumerate() {
+            fill_cells(&mut z, n, |i| {
                 let (x, y) = ((i % n) as f64 * res, (i / n) as f64 * res);
-                *cell = (ROUGH_AMPLITUDE_M * field.get([x, y])) as f32;
-            }
+                (ROUGH_AMPLITUDE_M * field.get([x, y])) as f32
+            });
         }
         TerrainKind::Crater => {
             // Centre jitters by up to 5% of the map, radius by 10%.
@@ -146,7 +146,7 @@ pub fn generate(spec: &TerrainSpec) -> Result<Dem, DemError> {
             let radius = extent_m * CRATER_RADIUS_FRACTION * (1.0 + 0.1 * seeded_unit(spec.seed, 3));
             let rim_width = radius * CRATER_RIM_WIDTH_FRACTION;
             let rough = fbm(spec.seed, CRATER_ROUGHNESS_WAVELENGTH_M, 4, ROUGH_PERSISTENCE);
-            for (i, cell) in z.iter_mut().enumerate() {
+            fill_cells(&mut z, n, |i| {
                 let (x, y) = ((i % n) as f64 * res, (i / n) as f64 * res);
                 let d = ((x - cx).powi(2) + (y - cy).powi(2)).sqrt() / radius;
                 // Parabolic bowl inside the rim, level outside it.
@@ -156,11 +156,40 @@ pub fn generate(spec: &TerrainSpec) -> Result<Dem, DemError> {
                     0.0
                 };
                 let rim = CRATER_RIM_HEIGHT_M * (-((d - 1.0) * radius / rim_width).powi(2)).exp();
-                *cell = (bowl + rim + CRATER_ROUGHNESS_M * rough.get([x, y])) as f32;
-            }
+                (bowl + rim + CRATER_ROUGHNESS_M * rough.get([x, y])) as f32
+            });
         }
     }
     Dem::new(n, n, res, z)
+}
+
+/// Cells of a map at least this large are generated on two threads.
+const TWO_THREADS_FROM_CELLS: usize = 1 << 20;
+
+/// `z[i] = height(i)` for every cell. A large map's second half of rows is
+/// filled on a second thread where there is one: each cell is a function
+/// of its index alone, so the map is the same either way.
+fn fill_cells(z: &mut [f32], cols: usize, height: impl Fn(usize) -> f32 + Sync) {
+    let fill = |part: &mut [f32], first: usize| {
+        for (i, cell) in (first..).zip(part.iter_mut()) {
+            *cell = height(i);
+        }
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    if cores < 2 || z.len() < TWO_THREADS_FROM_CELLS {
+        return fill(z, 0);
+    }
+    let split = (z.len() / cols.max(1) / 2) * cols;
+    let (first, second) = z.split_at_mut(split);
+    let helped = std::thread::scope(|scope| {
+        let helper = std::thread::Builder::new().spawn_scoped(scope, || fill(second, split));
+        fill(first, 0);
+        helper.is_ok_and(|h| h.join().is_ok())
+    });
+    // No thread to be had (or it failed): the second half here.
+    if !helped && let Some(second) = z.get_mut(split..) {
+        fill(second, split);
+    }
 }
 
 #[cfg(test)]
@@ -186,6 +215,22 @@ mod tests {
             assert_ne!(a, c);
             assert_eq!((a.rows(), a.cols()), (200, 200));
         }
+    }
+
+    #[test]
+    fn a_large_map_filled_on_two_threads_is_the_map_filled_cell_by_cell() {
+        // An odd number of rows: the halves differ in size.
+        let (rows, cols) = (1025, 1024);
+        assert!(rows * cols >= TWO_THREADS_FROM_CELLS);
+        let height = |i: usize| ((i as f64 * 0.37).sin() * 10.0) as f32;
+        let mut z = vec![f32::NAN; rows * cols];
+        fill_cells(&mut z, cols, height);
+        let wrong = z
+            .iter()
+            .enumerate()
+            .filter(|&(i, v)| v.to_bits() != height(i).to_bits())
+            .count();
+        assert_eq!(wrong, 0);
     }
 
     #[test]
