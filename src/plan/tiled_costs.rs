@@ -7,8 +7,9 @@
 //! thread is asked for the tiles around it, so that on two cores pricing
 //! runs beside the search instead of before it. A tile the search reaches
 //! first it prices itself, taking it back from the helper if the helper
-//! has not started it (`helper.rs`). When the budget is full the tile read longest
-//! ago makes room; a tile needed again is priced again, to the same costs.
+//! has not started it (`helper.rs`). When the budget is full the tile read
+//! longest ago makes room; a tile needed again is priced again, to the
+//! same costs.
 //! A cell's costs do not depend on its tile or on when it was priced, so a
 //! search over the tiles is the search over the table, bit for bit.
 
@@ -273,12 +274,12 @@ impl<'a> TiledEdgeCosts<'a> {
     /// Holds `tile`: waits for it if the helper is pricing it, else prices
     /// it here (one the helper has not started is taken back from it).
     fn bring(&mut self, tile: usize) -> usize {
-        let waiting = self.helper.as_ref().and_then(|h| h.jobs.take_back(tile));
-        if let Some(job) = waiting {
-            self.ahead = self.ahead.saturating_sub(1);
-            return self.price_here(tile, job.out);
-        }
         if self.slot_of_tile.get(tile) == Some(&AHEAD) {
+            let waiting = self.helper.as_ref().and_then(|h| h.jobs.take_back(tile));
+            if let Some(job) = waiting {
+                self.ahead = self.ahead.saturating_sub(1);
+                return self.price_here(tile, job.out);
+            }
             self.wait_for(tile);
             if self.slot_of_tile.get(tile) == Some(&AHEAD) {
                 // The helper answered out of order: it is not trusted again.

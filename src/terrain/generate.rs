@@ -175,8 +175,8 @@ fn fill_cells(z: &mut [f32], cols: usize, height: impl Fn(usize) -> f32 + Sync) 
             *cell = height(i);
         }
     };
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    if cores < 2 || z.len() < TWO_THREADS_FROM_CELLS {
+    // Small maps (every study run's) never ask how many cores there are.
+    if z.len() < TWO_THREADS_FROM_CELLS || std::thread::available_parallelism().map_or(1, |c| c.get()) < 2 {
         return fill(z, 0);
     }
     let split = (z.len() / cols.max(1) / 2) * cols;

@@ -25,7 +25,6 @@ impl Drop for Helper {
 /// first asked first, and sends each back, until the queue is closed or
 /// the search has gone.
 pub(super) fn serve(jobs: &JobQueue, priced: &mpsc::Sender<TileJob>, mut price: impl FnMut(&mut TileJob)) {
-    // Until the search ends and closes the queue.
     while let Some(mut job) = jobs.next() {
         price(&mut job);
         // The search has ended: the tiles still queued are not wanted.
