@@ -8,6 +8,7 @@ mod common;
 mod curves;
 mod faults;
 mod fit;
+mod fit_tables;
 mod lockstep;
 mod picture;
 mod plan;

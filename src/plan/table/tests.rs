@@ -1,6 +1,7 @@
 use super::*;
 use crate::config::Profile;
 use crate::model::cost::climb_not_decreasing;
+use crate::model::pose::Pose;
 use crate::model::{Curve, CurveModel, CurveSet, OutputUnit, SlipSource};
 use crate::plan::SAND_TERM_BOUND;
 use crate::plan::rounding::round_up_f32;
