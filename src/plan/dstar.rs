@@ -16,6 +16,7 @@ use super::grid::{DIRECTIONS, OFFSETS, octile};
 use super::heap::{HeapFull, IndexedHeap, Key};
 use super::prefetch::prefetch;
 use super::rounding::HEURISTIC_SCALE;
+pub use work::{SearchLimit, SearchWork};
 
 /// Where a search stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -205,16 +206,24 @@ impl DStar {
     /// `min over s' of c(s, s') + g(s')`.
     #[inline]
     pub fn min_successor(&self, store: &EdgeStore, s: usize) -> f32 {
+        self.min_successor_read(store, s).0
+    }
+
+    /// [`min_successor`](Self::min_successor) and the edge costs it read.
+    #[inline]
+    fn min_successor_read(&self, store: &EdgeStore, s: usize) -> (f32, u64) {
         let mut best = f32::INFINITY;
+        let mut reads = 0;
         for dir in 0..DIRECTIONS {
             let Some((t, edge)) = self.out_edge(s, dir) else {
                 continue;
             };
             if store.exists(edge) {
+                reads += 1;
                 best = best.min(store.cost_with(edge, store.code(t)) + self.nodes[t].g);
             }
         }
-        best
+        (best, reads)
     }
 
     /// Restarts the search in place: every `g`, `rhs` to infinity, open list
@@ -267,31 +276,31 @@ impl DStar {
         })
     }
 
-    /// `ComputeShortestPath` with an expansion limit (0 = none); right
-    /// after a restart, the [`fresh_search`](Self::fresh_search).
+    /// `ComputeShortestPath` within `limit`; right after a restart, the
+    /// [`fresh_search`](Self::fresh_search).
     pub fn compute_shortest_path(
         &mut self,
         store: &EdgeStore,
-        limit: u64,
-    ) -> Result<(SearchEnd, usize), SearchFault> {
+        limit: SearchLimit,
+    ) -> Result<(SearchEnd, SearchWork), SearchFault> {
         if self.fresh {
             self.fresh = false;
             return self.fresh_search(store, limit);
         }
-        let mut expansions = 0usize;
+        let mut work = SearchWork::default();
         let start = self.start as usize;
         // Each vertex is expanded at most twice per call (once over-, once
         // underconsistent) and re-keyed at most once per expansion.
         let bound = 4 * self.nodes.len() + 16;
         for _ in 0..bound {
             let Some((k_old, u)) = self.open.top() else {
-                return Ok((SearchEnd::Settled, expansions));
+                return Ok((SearchEnd::Settled, work));
             };
             if !(k_old.less(&self.start_key()) || self.nodes[start].rhs > self.nodes[start].g) {
-                return Ok((SearchEnd::Settled, expansions));
+                return Ok((SearchEnd::Settled, work));
             }
-            if limit > 0 && expansions as u64 >= limit {
-                return Ok((SearchEnd::Exhausted, expansions));
+            if limit.reached(&work) {
+                return Ok((SearchEnd::Exhausted, work));
             }
             let ui = u as usize;
             let rc = self.cell_of(u);
@@ -300,7 +309,7 @@ impl DStar {
                 self.open.insert_or_update(u, k_new)?;
                 continue;
             }
-            expansions += 1;
+            work.expansions += 1;
             let code = store.code(ui);
             let overconsistent = self.nodes[ui].g > self.nodes[ui].rhs;
             let g_old = self.nodes[ui].g;
@@ -323,6 +332,7 @@ impl DStar {
                     continue;
                 }
                 let c = store.cost_with(edge, code);
+                work.reads += 1;
                 let s_rc = (rc.0.wrapping_add_signed(-dr), rc.1.wrapping_add_signed(-dc));
                 if overconsistent {
                     let candidate = c + g_u;
@@ -333,7 +343,9 @@ impl DStar {
                         prefetch(&store.records, s * DIRECTIONS);
                     }
                 } else if same(self.nodes[s].rhs, c + g_old) {
-                    self.nodes[s].rhs = self.min_successor(store, s);
+                    let (rhs, reads) = self.min_successor_read(store, s);
+                    self.nodes[s].rhs = rhs;
+                    work.reads += reads;
                     self.update_vertex_at(s, s_rc)?;
                     prefetch(&store.records, s * DIRECTIONS);
                 }
@@ -396,3 +408,4 @@ impl DStar {
 }
 
 mod fresh;
+mod work;

@@ -23,9 +23,9 @@
 //!   nothing;
 //! - "no path from the rover" is reported before any search when the
 //!   rover's cell has no edge out;
-//! - a repair that runs past [`REPAIR_FRACTION`](super::replan::REPAIR_FRACTION) of the last fresh search's
-//!   expansions restarts as a fresh search instead, so a far-reaching
-//!   change costs about one search, not several.
+//! - a repair that reads more than [`REPAIR_READ_FRACTION`](super::replan::REPAIR_READ_FRACTION) of the edge
+//!   costs the last fresh search read restarts as a fresh search instead,
+//!   so a far-reaching change costs about one search, not several.
 //!
 //! Bounds. All memory is reserved in [`IncrementalPlanner::new`] from the
 //! [`MemoryLayout`] and refused with [`BudgetExceeded`](super::budget::BudgetExceeded) if it does not fit;
@@ -138,8 +138,11 @@ pub struct IncrementalPlanner {
     pub(super) worker: Option<RecordWorker>,
     pub(super) published: Published,
     pub(super) full_replans: usize,
-    /// Expansions of the last fresh search (the repair budget's scale).
-    pub(super) last_fresh_expansions: usize,
+    /// Edge costs the last fresh search read (the repair budget's scale).
+    pub(super) last_fresh_reads: u64,
+    /// Edge costs the pending fresh search has read so far (it may take
+    /// several replans under `max-expansions-per-replan`).
+    pub(super) pending_fresh_reads: u64,
     /// The search was restarted and has not settled since.
     pub(super) fresh_pending: bool,
     /// The heading-aware search (`search = heading`), or none.
@@ -239,7 +242,8 @@ impl IncrementalPlanner {
             worker,
             published: Published::new(cells),
             full_replans: 0,
-            last_fresh_expansions: 0,
+            last_fresh_reads: 0,
+            pending_fresh_reads: 0,
             fresh_pending: true,
             heading: (config.search == SearchKind::Heading)
                 .then(|| HeadingSearch::around(rows, cols, horizon_cells)),
@@ -406,6 +410,7 @@ impl IncrementalPlanner {
         self.heading_route_kept = None;
         self.search.reinit();
         self.fresh_pending = true;
+        self.pending_fresh_reads = 0;
     }
 
     // ----- inputs ----------------------------------------------------------

@@ -4,18 +4,24 @@
 //! replaces the published one (a new path must be cheaper by
 //! `hysteresis_fraction` of the published path's current cost).
 
-use super::dstar::SearchEnd;
+use super::dstar::{SearchEnd, SearchLimit};
 use super::heading::Route;
 use super::incremental::IncrementalPlanner;
 use super::planner_errors::ReplanError;
 use super::replan_report::{ReplanReport, ReplanStatus};
 
-/// A repair that expands more than this fraction of the last fresh
-/// search's expansions is abandoned for a fresh search.
-pub const REPAIR_FRACTION: f64 = 0.08;
+/// A repair that reads more than this fraction of the edge costs the last
+/// fresh search read is abandoned for a fresh search. A fresh search's
+/// read costs about twice a repair's (each also pushes onto the open list
+/// and settles a vertex: about 27 against 11 to 14 ns on the bench's maps,
+/// docs/replan.md), so an abandoned repair costs about a quarter of a fresh
+/// search, and the worst case is about 1.25 fresh searches.
+pub const REPAIR_READ_FRACTION: f64 = 0.5;
 
-/// A repair may always expand this many vertices before it is abandoned.
-const MIN_REPAIR_EXPANSIONS: usize = 2_000;
+/// A repair may always read this many edge costs (about 1,000 to 2,000
+/// expansions) before it is abandoned: a fresh search also resets every
+/// vertex.
+pub(super) const MIN_REPAIR_READS: u64 = 24_000;
 
 impl IncrementalPlanner {
     /// Repairs the search after the changes since the last call and decides,
@@ -65,13 +71,15 @@ impl IncrementalPlanner {
         if !self.fresh_pending {
             // A repair, abandoned for a fresh search once it costs a good
             // share of one.
-            let cap = ((REPAIR_FRACTION * self.last_fresh_expansions as f64) as usize)
-                .max(MIN_REPAIR_EXPANSIONS) as u64;
-            let bound = if limit > 0 { limit.min(cap) } else { cap };
-            let (end, n) = self.search.compute_shortest_path(&self.store, bound)?;
-            expansions += n;
+            let reads = ((REPAIR_READ_FRACTION * self.last_fresh_reads as f64) as u64).max(MIN_REPAIR_READS);
+            let bound = SearchLimit {
+                expansions: limit,
+                reads,
+            };
+            let (end, work) = self.search.compute_shortest_path(&self.store, bound)?;
+            expansions += work.expansions;
             if end == SearchEnd::Exhausted {
-                if limit > 0 && n as u64 >= limit {
+                if limit > 0 && work.expansions as u64 >= limit {
                     return Ok(self.exhausted(expansions));
                 }
                 self.restart_search();
@@ -83,13 +91,16 @@ impl IncrementalPlanner {
             } else {
                 0
             };
-            let (end, n) = self.search.compute_shortest_path(&self.store, remaining)?;
-            expansions += n;
+            let (end, work) = self
+                .search
+                .compute_shortest_path(&self.store, SearchLimit::expansions(remaining))?;
+            expansions += work.expansions;
+            self.pending_fresh_reads += work.reads;
             if end == SearchEnd::Exhausted {
                 return Ok(self.exhausted(expansions));
             }
             self.fresh_pending = false;
-            self.last_fresh_expansions = n;
+            self.last_fresh_reads = self.pending_fresh_reads;
         }
         if !self.search.nodes[start as usize].rhs.is_finite() && start != self.search.goal {
             self.published.clear();

@@ -1,7 +1,7 @@
 //! D* Lite's first search after a restart: a backward A* over the open
 //! list's slots in lazy mode, whose frontier becomes D* Lite's open list.
 
-use super::{DStar, Node, SearchEnd, SearchFault};
+use super::{DStar, Node, SearchEnd, SearchFault, SearchLimit, SearchWork};
 use crate::plan::edge_store::EdgeStore;
 use crate::plan::grid::{DIRECTIONS, OFFSETS};
 use crate::plan::heap::Key;
@@ -20,14 +20,14 @@ impl DStar {
     pub(super) fn fresh_search(
         &mut self,
         store: &EdgeStore,
-        limit: u64,
-    ) -> Result<(SearchEnd, usize), SearchFault> {
+        limit: SearchLimit,
+    ) -> Result<(SearchEnd, SearchWork), SearchFault> {
         self.open.clear();
         let goal = self.goal as usize;
         let start = self.start as usize;
         let key = self.key(self.goal);
         self.open.lazy_push(self.goal, key.k1)?;
-        let mut expansions = 0usize;
+        let mut work = SearchWork::default();
         let mut end = None;
         // Each pop settles a vertex or drops a duplicate; a settled vertex
         // pushes at most 8, so the heap empties within 9 * cells + 1 pops.
@@ -44,12 +44,12 @@ impl DStar {
             if self.nodes[ui].g.is_finite() {
                 continue;
             }
-            if limit > 0 && expansions as u64 >= limit {
+            if limit.reached(&work) {
                 self.open.lazy_push(u, k1)?;
                 end = Some(SearchEnd::Exhausted);
                 break;
             }
-            expansions += 1;
+            work.expansions += 1;
             let g_u = self.nodes[ui].rhs;
             self.nodes[ui].g = g_u;
             let rc = self.cell_of(u);
@@ -68,6 +68,7 @@ impl DStar {
                 }
                 // The edge s -> u is recorded at u: one cache line for all 8.
                 let c = store.cost_with(ui * DIRECTIONS + dir, code);
+                work.reads += 1;
                 let candidate = c + g_u;
                 if candidate >= rhs_s {
                     continue;
@@ -106,7 +107,7 @@ impl DStar {
         open.finish_lazy(|item| self.frontier_key(item));
         self.open = open;
         match end {
-            Some(end) => Ok((end, expansions)),
+            Some(end) => Ok((end, work)),
             None => Err(SearchFault::IterationBound { bound }),
         }
     }

@@ -401,3 +401,73 @@ fn a_risk_weight_beyond_its_bound_is_refused_and_changes_nothing() {
         crate::model::bounds::MAX_RISK_STD
     );
 }
+
+/// The repair's budget is in edge costs read (`plan::dstar::work`): a
+/// change beside the goal moves every `g`, so its repair would read far
+/// more than the fresh search did and restarts as one; a change beside the
+/// rover is repaired. Each replan ends at A*'s optimum.
+#[test]
+fn a_repair_past_its_read_budget_restarts_as_a_fresh_search() {
+    use crate::plan::dstar::{SearchEnd, SearchLimit};
+    use crate::plan::replan::{MIN_REPAIR_READS, REPAIR_READ_FRACTION};
+    let n = 200;
+    let mut dem = bumpy(n);
+    let t = Profile::builtin().unwrap().traversability;
+    let (start, goal) = ((4, 4), (190, 180));
+    let mut p = IncrementalPlanner::new(
+        &dem,
+        t,
+        CostModel::Proposed,
+        PlannerConfig::DEFAULT,
+        start,
+        goal,
+        None,
+    )
+    .unwrap();
+    p.replan().unwrap();
+    let first = p.last_fresh_reads;
+    // The budget is the fraction, above the floor, on this map.
+    assert!(
+        REPAIR_READ_FRACTION * first as f64 > MIN_REPAIR_READS as f64,
+        "{first}"
+    );
+    let bump = |p: &mut IncrementalPlanner, dem: &mut Dem, (row0, col0): (usize, usize)| {
+        let patch: Vec<f32> = (0..36)
+            .map(|i| dem.get(row0 + i / 6, col0 + i % 6).unwrap() + 0.06)
+            .collect();
+        let view = ElevationPatch {
+            row0,
+            col0,
+            rows: 6,
+            cols: 6,
+            elevations_m: &patch,
+        };
+        let effect = p.apply_patch(dem, &view).unwrap();
+        assert!(!effect.full_replan && effect.edges_recomputed > 0);
+    };
+    let optimal = |p: &mut IncrementalPlanner, dem: &Dem| {
+        let r = p.replan().unwrap();
+        let expected = astar_cost(dem, p).unwrap();
+        assert!(
+            (r.search_cost.unwrap() - expected).abs() < 1e-4 * expected,
+            "{r:?} vs {expected}"
+        );
+    };
+    // Beside the rover: repaired, so the last fresh search's reads stand.
+    bump(&mut p, &mut dem, (8, 8));
+    optimal(&mut p, &dem);
+    assert_eq!(p.last_fresh_reads, first);
+    // Beside the goal. A repair given 100 reads stops there, within one
+    // expansion's reads (8 edges and 8 recomputed successors each).
+    bump(&mut p, &mut dem, (187, 177));
+    let limit = SearchLimit {
+        expansions: 0,
+        reads: 100,
+    };
+    let (end, work) = p.search.compute_shortest_path(&p.store, limit).unwrap();
+    assert_eq!(end, SearchEnd::Exhausted);
+    assert!((100..100 + 8 * 9).contains(&work.reads), "{work:?}");
+    // The replan's repair runs out of its budget: a fresh search replaces it.
+    optimal(&mut p, &dem);
+    assert_ne!(p.last_fresh_reads, first);
+}
