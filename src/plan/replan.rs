@@ -12,15 +12,18 @@ use super::replan_report::{ReplanReport, ReplanStatus};
 
 /// A repair that reads more than this fraction of the edge costs the last
 /// fresh search read is abandoned for a fresh search. A fresh search's
-/// read costs about twice a repair's (each also pushes onto the open list
-/// and settles a vertex: about 27 against 11 to 14 ns on the bench's maps,
+/// read costs about twice a repair's (most of its reads also push onto the
+/// open list: about 27 against 11 to 14 ns on the bench's maps,
 /// docs/replan.md), so an abandoned repair costs about a quarter of a fresh
-/// search, and the worst case is about 1.25 fresh searches.
+/// search, and the worst case is about 1.25 fresh searches. (A fresh search
+/// cut short by `max-expansions-per-replan` goes on in the repair loop,
+/// which reads more per expansion, so its count, and then the budget, can
+/// come out up to about twice as large.)
 pub const REPAIR_READ_FRACTION: f64 = 0.5;
 
-/// A repair may always read this many edge costs (about 1,000 to 2,000
-/// expansions) before it is abandoned: a fresh search also resets every
-/// vertex.
+/// A repair may always read this many edge costs (about 900 to 2,700
+/// expansions at the measured 9 to 28 reads each) before it is abandoned:
+/// a fresh search also resets every vertex.
 pub(super) const MIN_REPAIR_READS: u64 = 24_000;
 
 impl IncrementalPlanner {

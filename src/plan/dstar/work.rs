@@ -1,9 +1,10 @@
 //! What a D* Lite search did, and what it may do: vertices expanded and
 //! edge costs read. A repair's time follows its reads, not its expansions:
 //! an underconsistent vertex recomputes `rhs` from eight successors for
-//! each predecessor that depended on it, so a repair expansion reads 9 to
-//! 28 edges where a fresh search's reads about 4. The planner budgets a
-//! repair in reads against the last fresh search's reads
+//! each predecessor that depended on it, so one repair expansion reads 0
+//! to 72 edge costs (9 to 28 on average, measured) where one expansion of
+//! a fresh search reads about 4. The planner budgets a repair in reads
+//! against the last fresh search's reads
 //! ([`REPAIR_READ_FRACTION`](crate::plan::replan::REPAIR_READ_FRACTION)).
 
 /// Work done by one call of a search.
