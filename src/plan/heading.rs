@@ -16,6 +16,7 @@
 //!   goes on ([`Remaining::end`]), so the search stays local.
 
 use super::grid::{DIRECTIONS, wrap_angle};
+use crate::model::Traversability;
 use std::f64::consts::FRAC_PI_4;
 
 /// Which search the incremental planner runs (profile key `planner.search`).
@@ -263,4 +264,21 @@ pub(super) enum Route {
     Grid,
     /// The heading-aware search's path, with its cost (turns included).
     Heading(f64),
+}
+
+/// The heading-aware horizon in whole cells (at least one for any
+/// positive horizon; 0: none).
+pub(super) fn horizon_cells(horizon_m: f64, resolution_m: f64) -> usize {
+    if horizon_m > 0.0 && resolution_m > 0.0 {
+        ((horizon_m / resolution_m).round() as usize).max(1)
+    } else {
+        0
+    }
+}
+
+/// What a turn in place costs under `traversability`, priced within
+/// `horizon_cells` of the rover.
+pub(super) fn turn_cost(traversability: &Traversability, horizon_cells: usize) -> TurnCost {
+    TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m)
+        .within(horizon_cells)
 }

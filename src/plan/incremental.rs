@@ -39,7 +39,7 @@ use super::edge_store::EdgeStore;
 use super::edges::EdgeEvaluator;
 use super::footprint::footprint_cells;
 use super::grid::{self, Cell, DIRECTIONS, check_inside};
-use super::heading::{Route, SearchKind, TurnCost};
+use super::heading::{Route, SearchKind, TurnCost, horizon_cells, turn_cost};
 use super::heading_search::HeadingSearch;
 use super::patch::ChangeEffect;
 use super::planner_errors::{PlannerError, TuningError, check_hysteresis};
@@ -53,23 +53,6 @@ use crate::terrain::Dem;
 /// A change covering more than this fraction of the map's cells falls back
 /// to recomputing every edge and restarting the search.
 pub const FULL_REPLAN_FRACTION: f64 = 0.5;
-
-/// The heading-aware horizon in whole cells (at least one for any
-/// positive horizon; 0: none).
-fn horizon_cells(horizon_m: f64, resolution_m: f64) -> usize {
-    if horizon_m > 0.0 && resolution_m > 0.0 {
-        ((horizon_m / resolution_m).round() as usize).max(1)
-    } else {
-        0
-    }
-}
-
-/// What a turn in place costs under `traversability`, priced within
-/// `horizon_cells` of the rover.
-fn turn_cost(traversability: &Traversability, horizon_cells: usize) -> TurnCost {
-    TurnCost::for_rover(traversability.cost().w_distance, traversability.rover().track_m)
-        .within(horizon_cells)
-}
 
 /// D* Lite planner with every buffer reserved up front.
 ///
