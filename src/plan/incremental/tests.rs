@@ -467,6 +467,14 @@ fn a_repair_past_its_read_budget_restarts_as_a_fresh_search() {
     let (end, work) = p.search.compute_shortest_path(&p.store, limit).unwrap();
     assert_eq!(end, SearchEnd::Exhausted);
     assert!((100..100 + 8 * 9).contains(&work.reads), "{work:?}");
+    // Raised costs make vertices underconsistent: each recomputes its
+    // predecessors' `rhs` from their successors, read and counted too.
+    let more = SearchLimit {
+        expansions: 0,
+        reads: 20_000,
+    };
+    let (_, work) = p.search.compute_shortest_path(&p.store, more).unwrap();
+    assert!(work.reads > 8 * work.expansions as u64, "{work:?}");
     // The replan's repair runs out of its budget: a fresh search replaces it.
     optimal(&mut p, &dem);
     assert_ne!(p.last_fresh_reads, first);
