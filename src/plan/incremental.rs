@@ -121,11 +121,11 @@ pub struct IncrementalPlanner {
     pub(super) worker: Option<RecordWorker>,
     pub(super) published: Published,
     pub(super) full_replans: usize,
-    /// Edge costs the last fresh search read (the repair budget's scale).
+    /// Edge costs the last fresh search read (the repair budget's scale);
+    /// while a fresh search is pending, what it has read so far (it may
+    /// take several replans under `max-expansions-per-replan`, and no
+    /// repair reads the budget before it settles).
     pub(super) last_fresh_reads: u64,
-    /// Edge costs the pending fresh search has read so far (it may take
-    /// several replans under `max-expansions-per-replan`).
-    pub(super) pending_fresh_reads: u64,
     /// The search was restarted and has not settled since.
     pub(super) fresh_pending: bool,
     /// The heading-aware search (`search = heading`), or none.
@@ -226,7 +226,6 @@ impl IncrementalPlanner {
             published: Published::new(cells),
             full_replans: 0,
             last_fresh_reads: 0,
-            pending_fresh_reads: 0,
             fresh_pending: true,
             heading: (config.search == SearchKind::Heading)
                 .then(|| HeadingSearch::around(rows, cols, horizon_cells)),
@@ -393,7 +392,7 @@ impl IncrementalPlanner {
         self.heading_route_kept = None;
         self.search.reinit();
         self.fresh_pending = true;
-        self.pending_fresh_reads = 0;
+        self.last_fresh_reads = 0;
     }
 
     // ----- inputs ----------------------------------------------------------

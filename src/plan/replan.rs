@@ -82,7 +82,7 @@ impl IncrementalPlanner {
             let (end, work) = self.search.compute_shortest_path(&self.store, bound)?;
             expansions += work.expansions;
             if end == SearchEnd::Exhausted {
-                if limit > 0 && work.expansions as u64 >= limit {
+                if SearchLimit::expansions(limit).reached(&work) {
                     return Ok(self.exhausted(expansions));
                 }
                 self.restart_search();
@@ -98,12 +98,11 @@ impl IncrementalPlanner {
                 .search
                 .compute_shortest_path(&self.store, SearchLimit::expansions(remaining))?;
             expansions += work.expansions;
-            self.pending_fresh_reads += work.reads;
+            self.last_fresh_reads += work.reads;
             if end == SearchEnd::Exhausted {
                 return Ok(self.exhausted(expansions));
             }
             self.fresh_pending = false;
-            self.last_fresh_reads = self.pending_fresh_reads;
         }
         if !self.search.nodes[start as usize].rhs.is_finite() && start != self.search.goal {
             self.published.clear();
