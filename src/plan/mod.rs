@@ -66,7 +66,9 @@ pub use budget::{BudgetExceeded, MIB, MemoryLayout, PlannerConfig};
 pub use edge_costs::EdgeCosts;
 pub use edge_source::EdgeSource;
 pub use edges::EdgeEvaluator;
-pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
+pub use evaluate::{
+    PathEvaluation, evaluate_path, expected_slip_of_path, expected_slip_of_path_into, step_expected_slip,
+};
 pub use footprint::{MAX_FOOTPRINT_CELLS, footprint_cells};
 pub use grid::{
     Cell, DIRECTIONS, Heuristic, OutsideMap, direction_between, neighbour, step_length_m, wrap_angle,

@@ -19,6 +19,10 @@ pub(super) struct Trigger {
     pub(super) queued_ns: u64,
 }
 
+/// Steps of a published path whose slips [`PlannerCore`] keeps (128 KiB):
+/// 1.6 km of path at 0.1 m.
+const PATH_SLIPS_RESERVED: usize = 1 << 14;
+
 /// The planner role without IPC and clock.
 ///
 /// ```
@@ -92,6 +96,9 @@ pub struct PlannerCore {
     pub(super) observed_count: u64,
     /// Room for one rectangle of the map (a full map's difference), reserved at the first build.
     pub(super) scratch: Vec<f32>,
+    /// The published path's step slips, for its expected-slip figures
+    /// (reserved once; a longer path is evaluated twice, the same figures).
+    pub(super) path_slips: Vec<f64>,
     /// `map_digest` of the map, kept up to date patch by patch.
     pub(super) digest: u64,
     /// Full builds of the edge table by this core (the first included).
@@ -153,6 +160,7 @@ impl PlannerCore {
             observed: Vec::new(),
             observed_count: 0,
             scratch: Vec::new(),
+            path_slips: Vec::with_capacity(PATH_SLIPS_RESERVED),
             digest: 0,
             builds: 0,
             rover_m: options.start_m,
