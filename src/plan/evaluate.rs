@@ -45,88 +45,88 @@ pub fn step_expected_slip(
 }
 
 /// Expected slip over a path of neighbouring cells, start first, without
-/// collecting anything (for a running planner): `(stats, length_m)`. A step
-/// that is not a neighbour move or has no valid pose is left out.
+/// collecting anything: `(stats, length_m)`. A step that is not a neighbour
+/// move or has no valid pose is left out. A running planner keeps its
+/// path's steps from plan to plan instead ([`PathSlips`](super::PathSlips),
+/// the same figures).
 pub fn expected_slip_of_path<I>(dem: &Dem, traversability: &Traversability, cells: I) -> (SlipStats, f64)
 where
     I: Iterator + Clone,
     I::Item: Into<Cell>,
 {
-    expected_slip_of_path_into(dem, traversability, cells, &mut Vec::new())
+    let steps = neighbour_steps(cells);
+    let mut length_m = empty_sum();
+    let mut slip_of = SharedPoses::default();
+    for (from, to, dir) in steps.clone() {
+        if slip_of.step(dem, traversability, from, to, dir).is_some() {
+            length_m += step_length_m(dir, dem.resolution_m());
+        }
+    }
+    (slips_again(dem, traversability, steps), length_m)
 }
 
-/// [`expected_slip_of_path`] with each step evaluated once, its slip kept
-/// in `slips` for the spread (a running planner's buffer: the capacity is
-/// never exceeded; a longer path is evaluated again for its statistics,
-/// with the same values), and the pose at a cell computed once for the
-/// step arriving and the step leaving in the same heading. The same bits
-/// as [`expected_slip_of_path`] whatever the capacity.
-///
-/// ```
-/// use slipnav::config::Profile;
-/// use slipnav::plan::{Cell, expected_slip_of_path, expected_slip_of_path_into};
-/// use slipnav::terrain::{TerrainKind, TerrainSpec, generate};
-///
-/// let spec = TerrainSpec { kind: TerrainKind::Rough, seed: 3, size_m: 6.0, resolution_m: 0.1 };
-/// let dem = generate(&spec)?;
-/// let t = Profile::builtin()?.traversability;
-/// let path: Vec<Cell> = (5..50).map(|i| Cell::new(5 + i / 3, i)).collect();
-/// let once = expected_slip_of_path(&dem, &t, path.iter().copied());
-/// let mut slips = Vec::with_capacity(64);
-/// assert_eq!(expected_slip_of_path_into(&dem, &t, path.iter().copied(), &mut slips), once);
-/// assert_eq!(slips.len(), 44);
-/// // A buffer too small for the path gives the same figures.
-/// let mut small = Vec::with_capacity(8);
-/// assert_eq!(expected_slip_of_path_into(&dem, &t, path.iter().copied(), &mut small), once);
-/// assert_eq!(small.capacity(), 8);
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-pub fn expected_slip_of_path_into<I>(
-    dem: &Dem,
-    traversability: &Traversability,
-    cells: I,
-    slips: &mut Vec<f64>,
-) -> (SlipStats, f64)
+/// The neighbour moves of a path of cells: `(from, to, direction)`, a step
+/// that is not a neighbour move left out.
+pub(super) fn neighbour_steps<I>(cells: I) -> impl Iterator<Item = Step> + Clone
 where
     I: Iterator + Clone,
     I::Item: Into<Cell>,
 {
-    let neighbour_steps = cells.clone().zip(cells.skip(1)).filter_map(|(from, to)| {
+    cells.clone().zip(cells.skip(1)).filter_map(|(from, to)| {
         let (from, to) = (from.into().pair(), to.into().pair());
         Some((from, to, direction_between(from, to)?))
-    });
-    slips.clear();
-    let mut fits = true;
-    // `Iterator::sum`'s start, so that the length is the same bits.
-    let mut length_m: f64 = std::iter::empty::<f64>().sum();
-    // The last step's destination, heading and pose: the next step's
-    // source pose when it leaves in the same heading.
-    let mut arrived: Option<((usize, usize), usize, Pose)> = None;
-    for (from, to, dir) in neighbour_steps.clone() {
-        let Some(pose) = EdgeEvaluator::pose_for(dem, traversability, to.0, to.1, dir) else {
-            continue;
-        };
-        let pitch_from = match arrived {
+    })
+}
+
+/// A neighbour move: source cell, destination cell, direction.
+pub(super) type Step = ((usize, usize), (usize, usize), usize);
+
+/// `Iterator::sum`'s start for f64, so that a length summed step by step
+/// is the same bits as the sum of the same steps.
+pub(super) fn empty_sum() -> f64 {
+    std::iter::empty::<f64>().sum()
+}
+
+/// The statistics of the steps' slips computed again from the poses (a
+/// path longer than the buffer kept for them): the same values.
+pub(super) fn slips_again(
+    dem: &Dem,
+    traversability: &Traversability,
+    steps: impl Iterator<Item = Step> + Clone,
+) -> SlipStats {
+    SlipStats::of(
+        steps.filter_map(|(from, to, dir)| Some(step_expected_slip(dem, traversability, from, to, dir)?.0)),
+    )
+}
+
+/// [`step_expected_slip`]'s slip step after step along a path, the pose at
+/// a cell computed once for the step arriving and the step leaving in the
+/// same heading (the same pose: a function of the cell and heading).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct SharedPoses {
+    /// The last step's destination, heading and pose.
+    arrived: Option<((usize, usize), usize, Pose)>,
+}
+
+impl SharedPoses {
+    /// The step's expected slip, `None` when the pose at `to` is invalid.
+    #[inline]
+    pub(super) fn step(
+        &mut self,
+        dem: &Dem,
+        traversability: &Traversability,
+        from: (usize, usize),
+        to: (usize, usize),
+        dir: usize,
+    ) -> Option<f64> {
+        let pose = EdgeEvaluator::pose_for(dem, traversability, to.0, to.1, dir)?;
+        let pitch_from = match self.arrived {
             Some((cell, heading, held)) if cell == from && heading == dir => Some(held.pitch_rad),
             _ => EdgeEvaluator::pose_for(dem, traversability, from.0, from.1, dir).map(|p| p.pitch_rad),
         };
-        arrived = Some((to, dir, pose));
-        length_m += step_length_m(dir, dem.resolution_m());
-        if slips.len() < slips.capacity() {
-            slips.push(traversability.edge_slip_stats(pitch_from, pose.pitch_rad).mean);
-        } else {
-            fits = false;
-        }
+        self.arrived = Some((to, dir, pose));
+        Some(traversability.edge_slip_stats(pitch_from, pose.pitch_rad).mean)
     }
-    let stats =
-        if fits {
-            SlipStats::of(slips.iter().copied())
-        } else {
-            SlipStats::of(neighbour_steps.filter_map(|(from, to, dir)| {
-                Some(step_expected_slip(dem, traversability, from, to, dir)?.0)
-            }))
-        };
-    (stats, length_m)
 }
 
 /// Evaluates a path of neighbouring cells, start first. A step between
@@ -202,4 +202,4 @@ pub(super) fn evaluate_path_with(
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -44,6 +44,7 @@ mod heap;
 mod incremental;
 mod offline;
 mod patch;
+mod path_slips;
 mod planner_errors;
 mod pose_rows;
 mod prefetch;
@@ -66,9 +67,7 @@ pub use budget::{BudgetExceeded, MIB, MemoryLayout, PlannerConfig};
 pub use edge_costs::EdgeCosts;
 pub use edge_source::EdgeSource;
 pub use edges::EdgeEvaluator;
-pub use evaluate::{
-    PathEvaluation, evaluate_path, expected_slip_of_path, expected_slip_of_path_into, step_expected_slip,
-};
+pub use evaluate::{PathEvaluation, evaluate_path, expected_slip_of_path, step_expected_slip};
 pub use footprint::{MAX_FOOTPRINT_CELLS, footprint_cells};
 pub use grid::{
     Cell, DIRECTIONS, Heuristic, OutsideMap, direction_between, neighbour, step_length_m, wrap_angle,
@@ -79,6 +78,7 @@ pub use heap::HeapFull;
 pub use incremental::IncrementalPlanner;
 pub use offline::{PlanReport, check_on_data, check_usable_ends, plan_on_dem};
 pub use patch::{ChangeEffect, ElevationPatch};
+pub use path_slips::PathSlips;
 pub use planner_errors::{PlannerError, ReplanError, TuningError};
 pub use record::EdgeRecord;
 pub use replan_report::{ReplanReport, ReplanStatus};

@@ -2,9 +2,9 @@ use super::*;
 use crate::config::Profile;
 use crate::terrain::{TerrainKind, TerrainSpec, generate};
 
-/// The figures as three passes over the steps gave them before the
+/// The figures as three passes over the steps gave them before a path's
 /// steps were evaluated once: the reference, bit for bit.
-fn three_passes(dem: &Dem, t: &Traversability, cells: &[Cell]) -> (SlipStats, f64) {
+pub(crate) fn three_passes(dem: &Dem, t: &Traversability, cells: &[Cell]) -> (SlipStats, f64) {
     let steps = cells
         .iter()
         .zip(&cells[1.min(cells.len())..])
@@ -20,12 +20,15 @@ fn three_passes(dem: &Dem, t: &Traversability, cells: &[Cell]) -> (SlipStats, f6
     (SlipStats::of(steps.map(|(_, slip)| slip)), length_m)
 }
 
-fn bits((stats, length): (SlipStats, f64)) -> [u64; 5] {
+/// The figures' bits.
+pub(crate) fn bits((stats, length): (SlipStats, f64)) -> [u64; 5] {
     [stats.mean, stats.std, stats.max, stats.min, length].map(f64::to_bits)
 }
 
-#[test]
-fn a_path_evaluated_once_gives_the_bits_of_three_passes_whatever_the_buffer() {
+/// A rough map, and a path over it with straight runs, diagonal steps,
+/// turns back, the map's border (no pose there: steps left out), a jump
+/// that is not a neighbour move, and a cell left twice.
+pub(crate) fn map_and_path() -> (Dem, Traversability, Vec<Cell>) {
     let spec = TerrainSpec {
         kind: TerrainKind::Rough,
         seed: 11,
@@ -34,42 +37,32 @@ fn a_path_evaluated_once_gives_the_bits_of_three_passes_whatever_the_buffer() {
     };
     let dem = generate(&spec).unwrap();
     let t = Profile::builtin().unwrap().traversability;
-    // Straight runs, diagonal steps, turns back, the map's border (no pose
-    // there: steps left out), a jump that is not a neighbour move, and a
-    // cell visited twice in the same heading.
-    let mut zigzag: Vec<Cell> = (0..70).map(|i| Cell::new(10 + i / 4, 2 + i)).collect();
-    zigzag.extend((0..30).map(|i| Cell::new(27 - i / 2, 71 - i)));
-    zigzag.push(Cell::new(40, 40));
-    zigzag.extend((0..45).map(|i| Cell::new(40 + i, 40)));
-    zigzag.extend([
+    let mut path: Vec<Cell> = (0..70).map(|i| Cell::new(10 + i / 4, 2 + i)).collect();
+    path.extend((0..30).map(|i| Cell::new(27 - i / 2, 71 - i)));
+    path.push(Cell::new(40, 40));
+    path.extend((0..45).map(|i| Cell::new(40 + i, 40)));
+    path.extend([
         Cell::new(0, 0),
         Cell::new(0, 1),
         Cell::new(1, 1),
         Cell::new(84, 40),
         Cell::new(85, 40),
     ]);
-    let paths: [&[Cell]; 4] = [&zigzag, &zigzag[..1], &[], &zigzag[100..103]];
-    for path in paths {
-        let reference = bits(three_passes(&dem, &t, path));
-        for capacity in [0, 1, 7, 64, 1000] {
-            let mut slips = Vec::with_capacity(capacity);
-            let reserved = slips.capacity();
-            let got = expected_slip_of_path_into(&dem, &t, path.iter().copied(), &mut slips);
-            assert_eq!(bits(got), reference, "{} cells, capacity {capacity}", path.len());
-            assert_eq!(slips.capacity(), reserved, "the buffer never grows");
-        }
+    (dem, t, path)
+}
+
+#[test]
+fn a_path_evaluated_in_one_pass_gives_the_bits_of_three_passes() {
+    let (dem, t, path) = map_and_path();
+    for cells in [&path[..], &path[..1], &[], &path[100..103]] {
+        let got = expected_slip_of_path(&dem, &t, cells.iter().copied());
         assert_eq!(
-            bits(expected_slip_of_path(&dem, &t, path.iter().copied())),
-            reference
+            bits(got),
+            bits(three_passes(&dem, &t, cells)),
+            "{} cells",
+            cells.len()
         );
     }
-    // The long path has steps left out (the border) and steps kept.
-    let mut slips = Vec::with_capacity(1000);
-    let (stats, length) = expected_slip_of_path_into(&dem, &t, zigzag.iter().copied(), &mut slips);
-    assert!(
-        slips.len() > 100 && slips.len() < zigzag.len() - 2,
-        "{}",
-        slips.len()
-    );
+    let (stats, length) = expected_slip_of_path(&dem, &t, path.iter().copied());
     assert!(length > 10.0 && stats.max > stats.min);
 }

@@ -4,9 +4,9 @@
 
 use super::PlannerCore;
 use super::input::Unplannable;
-use super::planner_core::Trigger;
+use super::planner_core::{PATH_SLIPS_RESERVED, Trigger};
 use super::rejection::Rejection;
-use crate::plan::{ElevationPatch, IncrementalPlanner};
+use crate::plan::{ElevationPatch, IncrementalPlanner, PathSlips};
 use crate::terrain::Dem;
 use slipnav_interfaces::{MAP_KIND_FULL, MAP_KIND_PATCH, MapHeader, cell_digest, map_digest};
 
@@ -113,6 +113,7 @@ impl PlannerCore {
             };
             // Inside the grid (checked): apply_patch cannot refuse it.
             let _ = planner.apply_patch(dem, &patch);
+            self.path_slips.forget_around(r0, c0, patch.rows, patch.cols);
             return;
         }
         let dem = match Dem::new(rows, cols, header.resolution_m, data.to_vec()) {
@@ -146,6 +147,11 @@ impl PlannerCore {
                 self.observed = vec![false; cells];
                 self.observed_count = 0;
                 self.scratch = Vec::with_capacity(cells);
+                self.path_slips = PathSlips::new(
+                    PATH_SLIPS_RESERVED.min(cells),
+                    self.traversability.rover(),
+                    dem.resolution_m(),
+                );
                 self.digest = map_digest(dem.elevations_m().iter().copied());
                 self.builds += 1;
                 self.planner = Some(planner);
@@ -185,5 +191,6 @@ impl PlannerCore {
         };
         // Checked against the grid above: apply_patch cannot refuse it.
         let _ = planner.apply_patch(dem, &patch);
+        self.path_slips.forget_around(row0, col0, rows, cols);
     }
 }

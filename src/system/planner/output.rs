@@ -5,7 +5,6 @@
 use super::PlannerCore;
 use super::input::PlanOutput;
 use crate::model::CostModel;
-use crate::plan::expected_slip_of_path_into;
 use slipnav_interfaces::{
     NO_PATH_NONE, NO_SIM_TIME, PLAN_NO_PATH, PLAN_VALID, PLAN_WAITING, PlanHeader, REFUSED_GOAL_NONE, Stamp,
     Waypoint,
@@ -70,8 +69,7 @@ impl PlannerCore {
             let path = planner.published_path();
             if status & PLAN_VALID != 0 {
                 let cells = path.iter().map(|&i| planner.cell_of(i));
-                let (slip, length_m) =
-                    expected_slip_of_path_into(dem, &self.traversability, cells, &mut self.path_slips);
+                let (slip, length_m) = self.path_slips.expected_slip(dem, &self.traversability, cells);
                 header.waypoint_count = u32::try_from(path.len()).unwrap_or(u32::MAX);
                 header.length_m = length_m;
                 header.slip_mean = slip.mean;

@@ -6,8 +6,8 @@ use super::options::{FaultRules, PlannerOptions};
 use super::rejection::Rejection;
 use super::seq::SeqTable;
 use crate::model::{CostModel, Traversability};
-use crate::plan::IncrementalPlanner;
 use crate::plan::budget::PlannerConfig;
+use crate::plan::{IncrementalPlanner, PathSlips};
 use crate::terrain::Dem;
 use slipnav_interfaces::{MAX_REJECT_REASONS, NO_PATH_NONE, ROLE_ESTIMATOR, ROLE_MAP_PRODUCER};
 
@@ -19,9 +19,10 @@ pub(super) struct Trigger {
     pub(super) queued_ns: u64,
 }
 
-/// Steps of a published path whose slips [`PlannerCore`] keeps (128 KiB):
-/// 1.6 km of path at 0.1 m.
-const PATH_SLIPS_RESERVED: usize = 1 << 14;
+/// Steps of a published path whose slips [`PlannerCore`] keeps from plan
+/// to plan, at most (about 0.8 MiB; 820 m of path at 0.1 m). A longer path
+/// is evaluated in full at each plan, with the same figures.
+pub(super) const PATH_SLIPS_RESERVED: usize = 1 << 13;
 
 /// The planner role without IPC and clock.
 ///
@@ -96,9 +97,9 @@ pub struct PlannerCore {
     pub(super) observed_count: u64,
     /// Room for one rectangle of the map (a full map's difference), reserved at the first build.
     pub(super) scratch: Vec<f32>,
-    /// The published path's step slips, for its expected-slip figures
-    /// (reserved once; a longer path is evaluated twice, the same figures).
-    pub(super) path_slips: Vec<f64>,
+    /// The published path's steps and their slips, kept from plan to plan
+    /// for the plan's expected-slip figures; reserved at each full build.
+    pub(super) path_slips: PathSlips,
     /// `map_digest` of the map, kept up to date patch by patch.
     pub(super) digest: u64,
     /// Full builds of the edge table by this core (the first included).
@@ -160,7 +161,7 @@ impl PlannerCore {
             observed: Vec::new(),
             observed_count: 0,
             scratch: Vec::new(),
-            path_slips: Vec::with_capacity(PATH_SLIPS_RESERVED),
+            path_slips: PathSlips::new(0, options.traversability.rover(), 1.0),
             digest: 0,
             builds: 0,
             rover_m: options.start_m,
