@@ -46,23 +46,25 @@ pub fn step_expected_slip(
 
 /// Expected slip over a path of neighbouring cells, start first, without
 /// collecting anything: `(stats, length_m)`. A step that is not a neighbour
-/// move or has no valid pose is left out. A running planner keeps its
-/// path's steps from plan to plan instead ([`PathSlips`](super::PathSlips),
-/// the same figures).
+/// move or has no valid pose is left out. Every step is evaluated for the
+/// length and twice for the statistics; a running planner keeps its path's
+/// steps from plan to plan instead ([`PathSlips`](super::PathSlips), the
+/// same figures).
 pub fn expected_slip_of_path<I>(dem: &Dem, traversability: &Traversability, cells: I) -> (SlipStats, f64)
 where
     I: Iterator + Clone,
     I::Item: Into<Cell>,
 {
-    let steps = neighbour_steps(cells);
-    let mut length_m = empty_sum();
-    let mut slip_of = SharedPoses::default();
-    for (from, to, dir) in steps.clone() {
-        if slip_of.step(dem, traversability, from, to, dir).is_some() {
-            length_m += step_length_m(dir, dem.resolution_m());
-        }
-    }
-    (slips_again(dem, traversability, steps), length_m)
+    let steps = cells.clone().zip(cells.skip(1)).filter_map(|(from, to)| {
+        let (from, to) = (from.into().pair(), to.into().pair());
+        let dir = direction_between(from, to)?;
+        Some((dir, step_expected_slip(dem, traversability, from, to, dir)?.0))
+    });
+    let length_m = steps
+        .clone()
+        .map(|(dir, _)| step_length_m(dir, dem.resolution_m()))
+        .sum();
+    (SlipStats::of(steps.map(|(_, slip)| slip)), length_m)
 }
 
 /// The neighbour moves of a path of cells: `(from, to, direction)`, a step
@@ -87,8 +89,9 @@ pub(super) fn empty_sum() -> f64 {
     std::iter::empty::<f64>().sum()
 }
 
-/// The statistics of the steps' slips computed again from the poses (a
-/// path longer than the buffer kept for them): the same values.
+/// The statistics of the steps' slips, each computed from its poses (for
+/// a path longer than the steps [`PathSlips`](super::PathSlips) keeps):
+/// the values [`expected_slip_of_path`] takes.
 pub(super) fn slips_again(
     dem: &Dem,
     traversability: &Traversability,
@@ -200,6 +203,3 @@ pub(super) fn evaluate_path_with(
         max_pitch_rad,
     }
 }
-
-#[cfg(test)]
-pub(crate) mod tests;

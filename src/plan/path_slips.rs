@@ -58,7 +58,7 @@ struct Slot {
 /// assert!(kept.computed_last() > 0 && kept.computed_last() < 20);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct PathSlips {
     last: Vec<KnownStep>,
     next: Vec<KnownStep>,
@@ -92,14 +92,15 @@ impl PathSlips {
         self.computed
     }
 
-    /// Forgets every step (a new map).
+    /// Forgets every step (the whole map changed).
     pub fn forget_all(&mut self) {
         self.last.clear();
         self.bump_generation();
     }
 
-    /// Forgets the steps whose cells lie within the footprint of the
-    /// rectangle of `rows x cols` cells at `(row0, col0)` (a patch).
+    /// Forgets the steps whose heights a change of the rectangle of `rows x
+    /// cols` cells at `(row0, col0)` may have moved (a patch): those whose
+    /// source lies within the footprint plus two cells of it.
     pub fn forget_around(&mut self, row0: usize, col0: usize, rows: usize, cols: usize) {
         if rows == 0 || cols == 0 {
             return;
@@ -162,7 +163,7 @@ impl PathSlips {
         let stats = if fits {
             SlipStats::of(self.next.iter().filter_map(|s| s.slip))
         } else {
-            slips_again(dem, traversability, steps.clone())
+            slips_again(dem, traversability, steps)
         };
         std::mem::swap(&mut self.last, &mut self.next);
         self.index_last();

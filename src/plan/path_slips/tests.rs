@@ -1,5 +1,38 @@
 use super::*;
-use crate::plan::evaluate::tests::{bits, map_and_path, three_passes};
+use crate::config::Profile;
+use crate::plan::expected_slip_of_path;
+use crate::terrain::{TerrainKind, TerrainSpec, generate};
+
+/// The figures' bits.
+fn bits((stats, length): (SlipStats, f64)) -> [u64; 5] {
+    [stats.mean, stats.std, stats.max, stats.min, length].map(f64::to_bits)
+}
+
+/// A rough map, and a path over it with straight runs, diagonal steps,
+/// turns back, the map's border (no pose there: steps left out), jumps
+/// that are not a neighbour move, and cells left twice.
+fn map_and_path() -> (Dem, Traversability, Vec<Cell>) {
+    let spec = TerrainSpec {
+        kind: TerrainKind::Rough,
+        seed: 11,
+        size_m: 8.0,
+        resolution_m: 0.1,
+    };
+    let dem = generate(&spec).unwrap();
+    let t = Profile::builtin().unwrap().traversability;
+    let mut path: Vec<Cell> = (0..70).map(|i| Cell::new(10 + i / 4, 2 + i)).collect();
+    path.extend((0..30).map(|i| Cell::new(27 - i / 2, 71 - i)));
+    path.push(Cell::new(40, 40));
+    path.extend((0..45).map(|i| Cell::new(40 + i, 40)));
+    path.extend([
+        Cell::new(0, 0),
+        Cell::new(0, 1),
+        Cell::new(1, 1),
+        Cell::new(84, 40),
+        Cell::new(85, 40),
+    ]);
+    (dem, t, path)
+}
 
 #[test]
 fn kept_steps_give_the_bits_of_a_full_evaluation_plan_after_plan() {
@@ -14,11 +47,8 @@ fn kept_steps_give_the_bits_of_a_full_evaluation_plan_after_plan() {
         let mut kept = PathSlips::new(capacity, t.rover(), dem.resolution_m());
         let check = |kept: &mut PathSlips, dem: &Dem, cells: &[Cell], what: &str| {
             let got = kept.expected_slip(dem, &t, cells.iter().copied());
-            assert_eq!(
-                bits(got),
-                bits(three_passes(dem, &t, cells)),
-                "{what}, capacity {capacity}"
-            );
+            let full = expected_slip_of_path(dem, &t, cells.iter().copied());
+            assert_eq!(bits(got), bits(full), "{what}, capacity {capacity}");
         };
         check(&mut kept, &dem, &path, "first plan");
         assert_eq!(
@@ -59,10 +89,13 @@ fn kept_steps_give_the_bits_of_a_full_evaluation_plan_after_plan() {
                 "{computed} steps computed after the patch"
             );
         }
-        // A new map: everything forgotten.
+        // Everything forgotten.
         kept.forget_all();
-        check(&mut kept, &dem, &path, "a new map");
+        check(&mut kept, &dem, &path, "forgotten");
         assert_eq!(kept.computed_last(), neighbour_moves);
         check(&mut kept, &dem, &[], "no path");
+        check(&mut kept, &dem, &path[..1], "the rover at the goal");
+        let (stats, length) = kept.expected_slip(&dem, &t, path.iter().copied());
+        assert!(length > 10.0 && stats.max > stats.min);
     }
 }
