@@ -55,16 +55,13 @@ where
     I: Iterator + Clone,
     I::Item: Into<Cell>,
 {
-    let steps = cells.clone().zip(cells.skip(1)).filter_map(|(from, to)| {
-        let (from, to) = (from.into().pair(), to.into().pair());
-        let dir = direction_between(from, to)?;
-        Some((dir, step_expected_slip(dem, traversability, from, to, dir)?.0))
-    });
+    let steps = neighbour_steps(cells);
     let length_m = steps
         .clone()
-        .map(|(dir, _)| step_length_m(dir, dem.resolution_m()))
+        .filter(|&(from, to, dir)| step_expected_slip(dem, traversability, from, to, dir).is_some())
+        .map(|(_, _, dir)| step_length_m(dir, dem.resolution_m()))
         .sum();
-    (SlipStats::of(steps.map(|(_, slip)| slip)), length_m)
+    (slips_again(dem, traversability, steps), length_m)
 }
 
 /// The neighbour moves of a path of cells: `(from, to, direction)`, a step
@@ -89,9 +86,9 @@ pub(super) fn empty_sum() -> f64 {
     std::iter::empty::<f64>().sum()
 }
 
-/// The statistics of the steps' slips, each computed from its poses (for
-/// a path longer than the steps [`PathSlips`](super::PathSlips) keeps):
-/// the values [`expected_slip_of_path`] takes.
+/// The statistics of the steps' slips, each computed from its poses (what
+/// [`expected_slip_of_path`] reports, and [`PathSlips`](super::PathSlips)
+/// for a path longer than the steps it keeps).
 pub(super) fn slips_again(
     dem: &Dem,
     traversability: &Traversability,

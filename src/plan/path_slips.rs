@@ -181,44 +181,45 @@ impl PathSlips {
     /// The place in `last` of the step from `from`, by the index.
     #[inline]
     fn find(&self, from: (u32, u32)) -> Option<usize> {
-        let mask = self.slots.len() - 1;
-        let mut i = slot_of(from) & mask;
-        // At most every slot once: the index is at most half full.
-        for _ in 0..self.slots.len() {
-            let slot = self.slots.get(i)?;
-            if slot.generation != self.generation {
-                return None;
-            }
-            if slot.from == from {
-                return Some(slot.at as usize);
-            }
-            i = (i + 1) & mask;
-        }
-        None
+        let slot = self.slots.get(self.slot_for(from)?)?;
+        (slot.generation == self.generation).then_some(slot.at as usize)
     }
 
     /// Indexes `last` by source cell (a cell twice: its first step).
     fn index_last(&mut self) {
         self.bump_generation();
-        let mask = self.slots.len() - 1;
         for (at, step) in self.last.iter().enumerate() {
-            let mut i = slot_of(step.from) & mask;
-            for _ in 0..self.slots.len() {
-                let Some(slot) = self.slots.get_mut(i) else { break };
-                if slot.generation != self.generation {
-                    *slot = Slot {
-                        generation: self.generation,
-                        from: step.from,
-                        at: at as u32,
-                    };
-                    break;
-                }
-                if slot.from == step.from {
-                    break;
-                }
-                i = (i + 1) & mask;
+            let Some(i) = self.slot_for(step.from) else {
+                continue;
+            };
+            if let Some(slot) = self.slots.get_mut(i)
+                && slot.generation != self.generation
+            {
+                *slot = Slot {
+                    generation: self.generation,
+                    from: step.from,
+                    at: at as u32,
+                };
             }
         }
+    }
+
+    /// The slot of `from` in this generation's index: the one holding it,
+    /// or the free one (of another generation) where it would go. `None`
+    /// only if every slot is taken, which the index, at most half full,
+    /// never is.
+    #[inline]
+    fn slot_for(&self, from: (u32, u32)) -> Option<usize> {
+        let mask = self.slots.len() - 1;
+        let mut i = slot_of(from) & mask;
+        for _ in 0..self.slots.len() {
+            let slot = self.slots.get(i)?;
+            if slot.generation != self.generation || slot.from == from {
+                return Some(i);
+            }
+            i = (i + 1) & mask;
+        }
+        None
     }
 
     /// A new index generation; the slots are cleared when it wraps.

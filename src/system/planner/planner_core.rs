@@ -161,6 +161,7 @@ impl PlannerCore {
             observed: Vec::new(),
             observed_count: 0,
             scratch: Vec::new(),
+            // No map yet: made for the map's cell size at the first build.
             path_slips: PathSlips::new(0, options.traversability.rover(), 1.0),
             digest: 0,
             builds: 0,
