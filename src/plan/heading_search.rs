@@ -15,7 +15,7 @@
 
 use super::grid::{DIRECTIONS, OFFSETS};
 use super::heading::{HeadingEnd, Remaining, TurnCost};
-use std::cmp::Ordering;
+use open::Open;
 use std::collections::BinaryHeap;
 
 /// Open-list entries beyond one per cell, so that a small grid, whose
@@ -24,33 +24,6 @@ const OPEN_SLACK: usize = 4096;
 
 /// The predecessor mark of a state entered straight from the start.
 const FROM_START: u8 = DIRECTIONS as u8;
-
-/// Open-list entry: smallest `f` first, then the larger `g` (deeper), then
-/// the smaller state, for a deterministic order.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Open {
-    f: f32,
-    g: f32,
-    state: u32,
-}
-
-impl Eq for Open {}
-
-impl Ord for Open {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .f
-            .total_cmp(&self.f)
-            .then_with(|| self.g.total_cmp(&other.g))
-            .then_with(|| other.state.cmp(&self.state))
-    }
-}
-
-impl PartialOrd for Open {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
 
 /// The heading-aware search's state for one grid, reused between searches
 /// (a generation stamp per cell, so a search does not clear the arrays).
@@ -270,16 +243,12 @@ impl HeadingSearch {
         self.parent[s] = from;
         if self.open.len() >= self.open_capacity {
             let best = &self.g;
-            self.open.retain(|e| e.g <= best[e.state as usize]);
+            self.open.retain(|e| e.g() <= best[e.state as usize]);
             if self.open.len() >= self.open_capacity {
                 return false;
             }
         }
-        self.open.push(Open {
-            f,
-            g,
-            state: s as u32,
-        });
+        self.open.push(Open::new(f, g, s as u32));
         true
     }
 
@@ -384,9 +353,10 @@ impl HeadingSearch {
         // state may be expanded more than once, so the bound is generous.
         let bound = 4 * self.g.len() + 64;
         for _ in 0..bound {
-            let Some(Open { g, state, .. }) = self.open.pop() else {
+            let Some(entry) = self.open.pop() else {
                 return HeadingEnd::NoPath { expansions };
             };
+            let (g, state) = (entry.g(), entry.state);
             let s = state as usize;
             if g > self.g[s] {
                 continue;
@@ -473,5 +443,6 @@ impl HeadingSearch {
     }
 }
 
+mod open;
 #[cfg(test)]
 mod tests;

@@ -63,14 +63,14 @@ impl Key {
 /// `f32::total_cmp`'s order as an unsigned integer's: negative values'
 /// bits reversed, the sign bit set on the rest.
 #[inline]
-fn total_order_bits(x: f32) -> u32 {
+pub(super) fn total_order_bits(x: f32) -> u32 {
     let bits = x.to_bits();
     bits ^ ((((bits as i32) >> 31) as u32) | 0x8000_0000)
 }
 
 /// The inverse of [`total_order_bits`].
 #[inline]
-fn from_total_order_bits(ordered: u32) -> f32 {
+pub(super) fn from_total_order_bits(ordered: u32) -> f32 {
     let bits = if ordered & 0x8000_0000 != 0 {
         ordered ^ 0x8000_0000
     } else {

@@ -272,3 +272,38 @@ fn a_search_around_the_rover_stays_in_its_frame_and_ends_where_told() {
         r.abs_diff(15) <= 4 && c.abs_diff(15) <= 4
     }));
 }
+
+/// The open list's entry orders as the comparison it replaced: the smaller
+/// `f` (`total_cmp`) first, then the larger `g`, then the smaller state,
+/// with `g` given back bit for bit. Values include both zeros and ties.
+#[test]
+fn open_entries_order_as_f_then_deeper_g_then_state() {
+    use open::Open;
+    use std::cmp::Ordering;
+    let reference = |a: (f32, f32, u32), b: (f32, f32, u32)| {
+        // Greater is popped first, as in a max-heap.
+        b.0.total_cmp(&a.0)
+            .then_with(|| a.1.total_cmp(&b.1))
+            .then_with(|| b.2.cmp(&a.2))
+    };
+    let values = [0.0f32, -0.0, 1.0, 1.5, 2.25, 1e-30, 7.0e6, f32::MAX];
+    let mut entries = Vec::new();
+    for &f in &values {
+        for &g in &values {
+            for state in [0u32, 3, u32::MAX] {
+                entries.push((f, g, state));
+            }
+        }
+    }
+    let mut tested = 0;
+    for &a in &entries {
+        let ea = Open::new(a.0, a.1, a.2);
+        assert_eq!(ea.g().to_bits(), a.1.to_bits());
+        for &b in &entries {
+            let eb = Open::new(b.0, b.1, b.2);
+            assert_eq!(ea.cmp(&eb), reference(a, b), "{a:?} against {b:?}");
+            tested += usize::from(ea.cmp(&eb) != Ordering::Equal);
+        }
+    }
+    assert!(tested > entries.len() * (entries.len() - 2));
+}
