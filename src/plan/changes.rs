@@ -28,7 +28,7 @@ use super::planner_errors::PlannerError;
 use super::pose_rows::records_of_rows;
 use super::record::EdgeRecord;
 use super::window::TransientWindow;
-use super::worker::{RowTask, Spans, touched_edges, touched_records};
+use super::worker::{Collected, RowTask, Spans, touched_edges, touched_records};
 use crate::terrain::Dem;
 
 /// Fewest source rows worth handing to the worker, and keeping.
@@ -444,7 +444,7 @@ impl IncrementalPlanner {
                 records, evaluator, ..
             } = &mut self.store;
             let dirty = &mut self.dirty;
-            let done = worker.as_ref().is_some_and(|w| {
+            let collected = worker.as_ref().map_or(Collected::Failed, |w| {
                 w.collect(|out| {
                     let mut next = out.iter();
                     touched_edges((rows, cols), theirs, spans, |at, dir, to| {
@@ -455,9 +455,10 @@ impl IncrementalPlanner {
                 })
             });
             self.worker = worker;
-            self.worker_jobs += usize::from(done);
-            if !done {
-                // The worker could not do its share: do it here.
+            self.worker_jobs += usize::from(collected == Collected::Done);
+            self.worker_taken_back += usize::from(collected == Collected::TakenBack);
+            if collected != Collected::Done {
+                // The worker did not start its share, or could not do it: do it here.
                 touched_records(
                     evaluator,
                     dem,

@@ -117,6 +117,9 @@ pub struct IncrementalPlanner {
     pub(super) dirty: Vec<u64>,
     /// Patch repairs whose records the worker shared.
     pub(super) worker_jobs: usize,
+    /// Patch repairs whose share the worker had not started when this
+    /// thread was done with its own, so this thread did it.
+    pub(super) worker_taken_back: usize,
     /// The second thread for patch records (`worker-threads = 2`).
     pub(super) worker: Option<RecordWorker>,
     pub(super) published: Published,
@@ -222,6 +225,7 @@ impl IncrementalPlanner {
             row_tasks: Vec::with_capacity(rows),
             dirty: vec![0; cells.div_ceil(64)],
             worker_jobs: 0,
+            worker_taken_back: 0,
             worker,
             published: Published::new(cells),
             full_replans: 0,
@@ -341,16 +345,6 @@ impl IncrementalPlanner {
     /// The goal cell.
     pub fn goal(&self) -> Cell {
         self.cell_of(self.search.goal)
-    }
-
-    /// Whether the record worker runs (`worker-threads = 2` and it started).
-    pub fn has_worker(&self) -> bool {
-        self.worker.is_some()
-    }
-
-    /// Patch repairs whose records the worker shared.
-    pub fn worker_jobs(&self) -> usize {
-        self.worker_jobs
     }
 
     /// Times a change fell back to a full recompute (after `new`).

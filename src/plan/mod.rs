@@ -61,6 +61,7 @@ mod tolerance;
 mod window;
 mod window_changes;
 mod worker;
+mod worker_counts;
 
 pub use astar::{AStar, PlanError, PlannedPath};
 pub use budget::{BudgetExceeded, MIB, MemoryLayout, PlannerConfig};

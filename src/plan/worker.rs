@@ -169,6 +169,30 @@ impl RecordWorker {
     /// Starts the worker; `None` if the thread cannot be started (the
     /// planner then does everything on its own thread).
     pub fn start(dem: &Dem, evaluator: EdgeEvaluator) -> Option<Self> {
+        let shared = Self::shared_for(dem, evaluator);
+        let theirs = Arc::clone(&shared);
+        let handle = std::thread::Builder::new()
+            .name("slipnav-records".into())
+            .spawn(move || serve(&theirs))
+            .ok()?;
+        Some(Self {
+            shared,
+            handle: Some(handle),
+        })
+    }
+
+    /// A worker whose thread never gets a core: every job posted to it
+    /// waits (tests of [`collect`](Self::collect)'s taking back).
+    #[cfg(test)]
+    pub(super) fn never_scheduled(dem: &Dem, evaluator: EdgeEvaluator) -> Self {
+        Self {
+            shared: Self::shared_for(dem, evaluator),
+            handle: None,
+        }
+    }
+
+    /// The job slot, every buffer reserved.
+    fn shared_for(dem: &Dem, evaluator: EdgeEvaluator) -> Arc<Shared> {
         let job = Job {
             state: State::Idle,
             evaluator,
@@ -181,18 +205,9 @@ impl RecordWorker {
             overflow: false,
             pose_rows: PoseRows::new(REGION_SIDE),
         };
-        let shared = Arc::new(Shared {
+        Arc::new(Shared {
             job: Mutex::new(job),
             wake: Condvar::new(),
-        });
-        let theirs = Arc::clone(&shared);
-        let handle = std::thread::Builder::new()
-            .name("slipnav-records".into())
-            .spawn(move || serve(&theirs))
-            .ok()?;
-        Some(Self {
-            shared,
-            handle: Some(handle),
         })
     }
 
@@ -260,27 +275,45 @@ impl RecordWorker {
         true
     }
 
-    /// Waits for the posted job and hands its records to `apply`, in the
-    /// order of [`touched_edges`]; `false` if the worker could not do it.
-    pub fn collect(&self, mut apply: impl FnMut(&[EdgeRecord])) -> bool {
+    /// Hands the posted job's records to `apply`, in the order of
+    /// [`touched_edges`], once the worker is done with it. A job the worker
+    /// has not started is taken back instead of waited for: the worker holds
+    /// the job's lock while it works, so a job still posted when this thread
+    /// gets the lock is one whose thread is waiting for a core. On a loaded
+    /// machine that wait is longer than the job (0.5 to 5.5 ms measured in
+    /// the running system, against about 0.3 ms of work).
+    pub fn collect(&self, apply: impl FnOnce(&[EdgeRecord])) -> Collected {
+        // Blocks only while the worker computes the job (it holds the lock).
         let mut job = lock(&self.shared);
-        // Bounded by the worker finishing the one job posted.
-        while job.state == State::Posted {
-            job = self
-                .shared
-                .wake
-                .wait(job)
-                .unwrap_or_else(std::sync::PoisonError::into_inner);
+        match job.state {
+            State::Posted => {
+                job.state = State::Idle;
+                Collected::TakenBack
+            }
+            State::Done => {
+                job.state = State::Idle;
+                if job.overflow {
+                    Collected::Failed
+                } else {
+                    apply(&job.out);
+                    Collected::Done
+                }
+            }
+            State::Idle | State::Quit => Collected::Failed,
         }
-        let ok = job.state == State::Done && !job.overflow;
-        if ok {
-            apply(&job.out);
-        }
-        if job.state == State::Done {
-            job.state = State::Idle;
-        }
-        ok
     }
+}
+
+/// What became of a posted job ([`RecordWorker::collect`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Collected {
+    /// The worker's records were handed over.
+    Done,
+    /// The worker had not started it: the caller computes the records.
+    TakenBack,
+    /// The worker could not do it (its output did not fit, or it stopped):
+    /// the caller computes the records.
+    Failed,
 }
 
 impl Drop for RecordWorker {
@@ -354,3 +387,6 @@ fn run(job: &mut Job) {
         },
     );
 }
+
+#[cfg(test)]
+mod tests;

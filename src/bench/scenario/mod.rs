@@ -229,6 +229,9 @@ pub struct ScenarioReport {
     pub full_replans: usize,
     /// Patch repairs the worker thread shared.
     pub worker_jobs: usize,
+    /// Patch repairs whose share the worker had not started in time, done
+    /// by the planner's thread instead.
+    pub worker_taken_back: usize,
 }
 
 /// Latency statistics of one solver over a set of steps.

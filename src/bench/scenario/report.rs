@@ -96,6 +96,7 @@ impl ScenarioReport {
             },
             "full_replans": self.full_replans,
             "worker_jobs": self.worker_jobs,
+            "worker_taken_back": self.worker_taken_back,
             "mean_edges_recomputed": edges,
             "update_ns_per_edge": ns_per_edge,
             "reached_goal": self.reached_goal,
@@ -164,12 +165,13 @@ impl ScenarioReport {
         );
         let _ = writeln!(
             out,
-            "allocations in the incremental loop: {}; cost mismatches: {}; cache mismatches: {}; full replans: {}; worker jobs: {}",
+            "allocations in the incremental loop: {}; cost mismatches: {}; cache mismatches: {}; full replans: {}; worker jobs: {} (taken back: {})",
             self.allocations_in_loop(),
             self.cost_mismatches(),
             self.cache_mismatches,
             self.full_replans,
-            self.worker_jobs
+            self.worker_jobs,
+            self.worker_taken_back
         );
         let _ = writeln!(
             out,

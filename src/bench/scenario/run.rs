@@ -467,5 +467,6 @@ pub fn run<M: Meter>(
         distance_m: run.distance_m,
         full_replans: run.planner.full_replans(),
         worker_jobs: run.planner.worker_jobs(),
+        worker_taken_back: run.planner.worker_taken_back(),
     })
 }

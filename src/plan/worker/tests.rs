@@ -1,0 +1,96 @@
+use super::RecordWorker;
+use crate::config::Profile;
+use crate::model::CostModel;
+use crate::plan::{EdgeCosts, ElevationPatch, IncrementalPlanner, PlannerConfig};
+use crate::terrain::Dem;
+use std::sync::mpsc;
+use std::time::Duration;
+
+/// A 96 x 96 map of gentle waves, and a 40 x 40 patch of steeper ones
+/// (large enough for the planner to share its repair with the worker).
+fn map_and_patch() -> (Dem, Vec<f32>) {
+    let n = 96;
+    let z = (0..n * n)
+        .map(|i| 0.03 * (((i % n) as f32) * 0.31).sin() + 0.02 * (((i / n) as f32) * 0.17).cos())
+        .collect();
+    let patch = (0..40 * 40)
+        .map(|i| 0.06 * (((i % 40) as f32) * 0.45).sin() * (((i / 40) as f32) * 0.23).cos())
+        .collect();
+    (Dem::new(n, n, 0.1, z).unwrap(), patch)
+}
+
+/// A planner whose worker never gets a core still repairs every patch, with
+/// the records of a full rebuild, and does not wait for the worker: the
+/// share is taken back. Without the taking back the repair would wait for
+/// ever; the test gives it 60 s.
+#[test]
+fn a_share_the_worker_has_not_started_is_taken_back_by_the_planner_thread() {
+    let (mut dem, heights) = map_and_patch();
+    let t = Profile::builtin().unwrap().traversability;
+    let model = CostModel::Proposed;
+    let config = PlannerConfig {
+        worker_threads: 2,
+        ..PlannerConfig::DEFAULT
+    };
+    let mut planner =
+        IncrementalPlanner::new(&dem, t.clone(), model, config, (8, 8), (88, 88), None).unwrap();
+    planner.replan().unwrap();
+    planner.worker = Some(RecordWorker::never_scheduled(
+        &dem,
+        planner.store.evaluator.clone(),
+    ));
+    let (done, result) = mpsc::channel();
+    std::thread::spawn(move || {
+        for (row0, col0) in [(20, 20), (45, 30)] {
+            let patch = ElevationPatch {
+                row0,
+                col0,
+                rows: 40,
+                cols: 40,
+                elevations_m: &heights,
+            };
+            let effect = planner.apply_patch(&mut dem, &patch).unwrap();
+            assert!(!effect.full_replan && effect.edges_recomputed > 0);
+        }
+        let _ = done.send((planner, dem));
+    });
+    let (planner, dem) = result
+        .recv_timeout(Duration::from_secs(60))
+        .expect("the repair waited for a worker that never starts");
+    assert_eq!((planner.worker_jobs(), planner.worker_taken_back()), (0, 2));
+    let fresh = EdgeCosts::build(&dem, &t, model, None);
+    let same = fresh
+        .as_slice()
+        .iter()
+        .zip(planner.edge_costs())
+        .all(|(a, b)| a.to_bits() == b.to_bits());
+    assert!(same, "a taken-back share gave other records than a rebuild");
+}
+
+/// A worker that runs does its share: the repair is counted as the
+/// worker's or as taken back, once, and the records are a rebuild's.
+#[test]
+fn a_running_worker_shares_the_repair_with_the_same_records() {
+    let (mut dem, heights) = map_and_patch();
+    let t = Profile::builtin().unwrap().traversability;
+    let model = CostModel::Proposed;
+    let config = PlannerConfig {
+        worker_threads: 2,
+        ..PlannerConfig::DEFAULT
+    };
+    let mut planner =
+        IncrementalPlanner::new(&dem, t.clone(), model, config, (8, 8), (88, 88), None).unwrap();
+    planner.replan().unwrap();
+    assert!(planner.has_worker());
+    let patch = ElevationPatch {
+        row0: 30,
+        col0: 25,
+        rows: 40,
+        cols: 40,
+        elevations_m: &heights,
+    };
+    planner.apply_patch(&mut dem, &patch).unwrap();
+    assert_eq!(planner.worker_jobs() + planner.worker_taken_back(), 1);
+    let fresh = EdgeCosts::build(&dem, &t, model, None);
+    assert!(fresh.as_slice().iter().copied().eq(planner.edge_costs()));
+}
