@@ -1,6 +1,6 @@
 use super::RecordWorker;
 use crate::config::Profile;
-use crate::model::CostModel;
+use crate::model::{CostModel, Traversability};
 use crate::plan::{EdgeCosts, ElevationPatch, IncrementalPlanner, PlannerConfig};
 use crate::terrain::Dem;
 use std::sync::mpsc;
@@ -19,6 +19,25 @@ fn map_and_patch() -> (Dem, Vec<f32>) {
     (Dem::new(n, n, 0.1, z).unwrap(), patch)
 }
 
+const MODEL: CostModel = CostModel::Proposed;
+
+fn default_cost() -> Traversability {
+    Profile::builtin().unwrap().traversability
+}
+
+/// A planner with the worker on `dem`, the default cost, from (8, 8) to
+/// (88, 88), its first plan made.
+fn two_thread_planner(dem: &Dem) -> IncrementalPlanner {
+    let config = PlannerConfig {
+        worker_threads: 2,
+        ..PlannerConfig::DEFAULT
+    };
+    let mut planner =
+        IncrementalPlanner::new(dem, default_cost(), MODEL, config, (8, 8), (88, 88), None).unwrap();
+    planner.replan().unwrap();
+    planner
+}
+
 /// A planner whose worker never gets a core still repairs every patch, with
 /// the records of a full rebuild, and does not wait for the worker: the
 /// share is taken back. Without the taking back the repair would wait for
@@ -26,15 +45,7 @@ fn map_and_patch() -> (Dem, Vec<f32>) {
 #[test]
 fn a_share_the_worker_has_not_started_is_taken_back_by_the_planner_thread() {
     let (mut dem, heights) = map_and_patch();
-    let t = Profile::builtin().unwrap().traversability;
-    let model = CostModel::Proposed;
-    let config = PlannerConfig {
-        worker_threads: 2,
-        ..PlannerConfig::DEFAULT
-    };
-    let mut planner =
-        IncrementalPlanner::new(&dem, t.clone(), model, config, (8, 8), (88, 88), None).unwrap();
-    planner.replan().unwrap();
+    let mut planner = two_thread_planner(&dem);
     planner.worker = Some(RecordWorker::never_scheduled(
         &dem,
         planner.store.evaluator.clone(),
@@ -58,7 +69,7 @@ fn a_share_the_worker_has_not_started_is_taken_back_by_the_planner_thread() {
         .recv_timeout(Duration::from_secs(60))
         .expect("the repair waited for a worker that never starts");
     assert_eq!((planner.worker_jobs(), planner.worker_taken_back()), (0, 2));
-    let fresh = EdgeCosts::build(&dem, &t, model, None);
+    let fresh = EdgeCosts::build(&dem, &default_cost(), MODEL, None);
     let same = fresh
         .as_slice()
         .iter()
@@ -72,15 +83,7 @@ fn a_share_the_worker_has_not_started_is_taken_back_by_the_planner_thread() {
 #[test]
 fn a_running_worker_shares_the_repair_with_the_same_records() {
     let (mut dem, heights) = map_and_patch();
-    let t = Profile::builtin().unwrap().traversability;
-    let model = CostModel::Proposed;
-    let config = PlannerConfig {
-        worker_threads: 2,
-        ..PlannerConfig::DEFAULT
-    };
-    let mut planner =
-        IncrementalPlanner::new(&dem, t.clone(), model, config, (8, 8), (88, 88), None).unwrap();
-    planner.replan().unwrap();
+    let mut planner = two_thread_planner(&dem);
     assert!(planner.has_worker());
     let patch = ElevationPatch {
         row0: 30,
@@ -91,6 +94,6 @@ fn a_running_worker_shares_the_repair_with_the_same_records() {
     };
     planner.apply_patch(&mut dem, &patch).unwrap();
     assert_eq!(planner.worker_jobs() + planner.worker_taken_back(), 1);
-    let fresh = EdgeCosts::build(&dem, &t, model, None);
+    let fresh = EdgeCosts::build(&dem, &default_cost(), MODEL, None);
     assert!(fresh.as_slice().iter().copied().eq(planner.edge_costs()));
 }
