@@ -281,9 +281,10 @@ impl RecordWorker {
     /// the job's lock while it works, so a job still posted when this thread
     /// gets the lock is one whose thread is waiting for a core (for 0.5 to
     /// 5.5 ms in the running system, for about 0.3 ms of work). Computing it
-    /// on the caller's thread bounds the repair by one thread's time
-    /// whatever the scheduler does; a worker that died holding the lock is
-    /// taken back too, where the wait would never have ended.
+    /// on the caller's thread bounds that case by one thread's time; a
+    /// worker descheduled in the middle of its share is still waited for
+    /// (on the lock). A worker that died holding the lock is taken back too,
+    /// where the wait would never have ended.
     pub fn collect(&self, apply: impl FnOnce(&[EdgeRecord])) -> Collected {
         // Blocks only while the worker computes the job (it holds the lock).
         let mut job = lock(&self.shared);

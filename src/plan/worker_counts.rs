@@ -18,8 +18,9 @@ impl IncrementalPlanner {
     /// Patch repairs whose share the worker had not started by the time the
     /// planner's thread was done with its own (its thread waiting for a
     /// core), so the planner's thread computed it too: the same records, no
-    /// wait. With [`worker_jobs`](Self::worker_jobs), every repair large
-    /// enough to share.
+    /// wait. With [`worker_jobs`](Self::worker_jobs), every repair posted
+    /// to the worker but one whose records did not fit its buffer (a repair
+    /// whose rows do not fit the worker's DEM window is not posted).
     ///
     /// ```
     /// use slipnav::config::Profile;

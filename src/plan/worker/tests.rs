@@ -1,6 +1,9 @@
-use super::RecordWorker;
+use super::{Collected, RecordWorker, RowTask, Spans, State, lock, touched_records};
 use crate::config::Profile;
 use crate::model::{CostModel, Traversability};
+use crate::plan::edges::EdgeEvaluator;
+use crate::plan::footprint::footprint_cells;
+use crate::plan::pose_rows::PoseRows;
 use crate::plan::{EdgeCosts, ElevationPatch, IncrementalPlanner, PlannerConfig};
 use crate::terrain::Dem;
 use std::sync::mpsc;
@@ -92,8 +95,85 @@ fn a_running_worker_shares_the_repair_with_the_same_records() {
         cols: 40,
         elevations_m: &heights,
     };
-    planner.apply_patch(&mut dem, &patch).unwrap();
+    let mut one_thread = IncrementalPlanner::new(
+        &dem,
+        default_cost(),
+        MODEL,
+        PlannerConfig {
+            worker_threads: 1,
+            ..PlannerConfig::DEFAULT
+        },
+        (8, 8),
+        (88, 88),
+        None,
+    )
+    .unwrap();
+    let alone = one_thread.apply_patch(&mut dem.clone(), &patch).unwrap();
+    let shared = planner.apply_patch(&mut dem, &patch).unwrap();
     assert_eq!(planner.worker_jobs() + planner.worker_taken_back(), 1);
+    // Each edge once, whichever thread computed it.
+    assert_eq!(shared, alone);
     let fresh = EdgeCosts::build(&dem, &default_cost(), MODEL, None);
     assert!(fresh.as_slice().iter().copied().eq(planner.edge_costs()));
+}
+
+/// A share the worker finished is handed over as it is: the records the
+/// planner's thread would compute for the same rows, in the order of
+/// `touched_edges`, once. The test waits (at most 60 s) for the worker to
+/// be done before it collects, so this path runs whatever the scheduler.
+#[test]
+fn a_finished_share_hands_over_the_records_the_planner_thread_computes() {
+    let (dem, _) = map_and_patch();
+    let t = default_cost();
+    let evaluator = EdgeEvaluator::new(&t, MODEL, dem.resolution_m());
+    let reach = footprint_cells(t.rover(), dem.resolution_m());
+    let worker = RecordWorker::start(&dem, evaluator.clone()).unwrap();
+    let (rows, cols) = (dem.rows(), dem.cols());
+    // Touched: columns 30..=60 of rows 30..=60; the source rows and
+    // columns one beyond.
+    let touched = 30..=60usize;
+    let lo: Vec<u32> = (0..rows)
+        .map(|r| if touched.contains(&r) { 30 } else { u32::MAX })
+        .collect();
+    let hi: Vec<u32> = (0..rows)
+        .map(|r| if touched.contains(&r) { 60 } else { 0 })
+        .collect();
+    let spans = Spans {
+        lo: &lo,
+        hi: &hi,
+        row0: 0,
+    };
+    let tasks: Vec<RowTask> = (29..=61).map(|row| RowTask { row, lo: 29, hi: 61 }).collect();
+    assert!(worker.post(&dem, &tasks, spans, reach));
+    for _ in 0..6000 {
+        if lock(&worker.shared).state == State::Done {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let mut handed = Vec::new();
+    assert_eq!(
+        worker.collect(|out| handed.extend_from_slice(out)),
+        Collected::Done
+    );
+    let mut expected = Vec::new();
+    let mut pose_rows = PoseRows::new(cols);
+    touched_records(
+        &evaluator,
+        &dem,
+        (rows, cols),
+        &tasks,
+        spans,
+        &mut pose_rows,
+        |_, _, _, r| {
+            expected.push(r);
+        },
+    );
+    assert!(expected.len() > 8 * 31 * 31);
+    assert_eq!(handed, expected);
+    // Handed over once: nothing is left to collect.
+    assert_eq!(
+        worker.collect(|_| unreachable!("collected twice")),
+        Collected::Failed
+    );
 }
