@@ -28,11 +28,11 @@ fn default_cost() -> Traversability {
     Profile::builtin().unwrap().traversability
 }
 
-/// A planner with the worker on `dem`, the default cost, from (8, 8) to
-/// (88, 88), its first plan made.
-fn two_thread_planner(dem: &Dem) -> IncrementalPlanner {
+/// A planner on `dem` with `worker_threads` (2: the worker), the default
+/// cost, from (8, 8) to (88, 88), its first plan made.
+fn planner_with_threads(dem: &Dem, worker_threads: usize) -> IncrementalPlanner {
     let config = PlannerConfig {
-        worker_threads: 2,
+        worker_threads,
         ..PlannerConfig::DEFAULT
     };
     let mut planner =
@@ -48,7 +48,7 @@ fn two_thread_planner(dem: &Dem) -> IncrementalPlanner {
 #[test]
 fn a_share_the_worker_has_not_started_is_taken_back_by_the_planner_thread() {
     let (mut dem, heights) = map_and_patch();
-    let mut planner = two_thread_planner(&dem);
+    let mut planner = planner_with_threads(&dem, 2);
     planner.worker = Some(RecordWorker::never_scheduled(
         &dem,
         planner.store.evaluator.clone(),
@@ -86,7 +86,7 @@ fn a_share_the_worker_has_not_started_is_taken_back_by_the_planner_thread() {
 #[test]
 fn a_running_worker_shares_the_repair_with_the_same_records() {
     let (mut dem, heights) = map_and_patch();
-    let mut planner = two_thread_planner(&dem);
+    let mut planner = planner_with_threads(&dem, 2);
     assert!(planner.has_worker());
     let patch = ElevationPatch {
         row0: 30,
@@ -95,19 +95,7 @@ fn a_running_worker_shares_the_repair_with_the_same_records() {
         cols: 40,
         elevations_m: &heights,
     };
-    let mut one_thread = IncrementalPlanner::new(
-        &dem,
-        default_cost(),
-        MODEL,
-        PlannerConfig {
-            worker_threads: 1,
-            ..PlannerConfig::DEFAULT
-        },
-        (8, 8),
-        (88, 88),
-        None,
-    )
-    .unwrap();
+    let mut one_thread = planner_with_threads(&dem, 1);
     let alone = one_thread.apply_patch(&mut dem.clone(), &patch).unwrap();
     let shared = planner.apply_patch(&mut dem, &patch).unwrap();
     assert_eq!(planner.worker_jobs() + planner.worker_taken_back(), 1);
