@@ -338,9 +338,10 @@ fn serve(shared: &Shared) {
         match job.state {
             State::Quit => return,
             State::Posted => {
+                // No one waits on the condition variable for `Done`: the
+                // planner's thread waits on the lock, released below.
                 run(&mut job);
                 job.state = State::Done;
-                shared.wake.notify_all();
             }
             State::Idle | State::Done => {}
         }
