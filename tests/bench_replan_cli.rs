@@ -117,6 +117,7 @@ fn every_scenario_runs_in_one_invocation_and_agrees_with_astar() {
         "curve",
         "window",
         "goal",
+        "goal-mid",
         "same-goal",
         "no-path",
     ] {
@@ -130,6 +131,14 @@ fn every_scenario_runs_in_one_invocation_and_agrees_with_astar() {
     // No path at the rover is found without a search.
     assert_eq!(scenarios["no-path"]["incremental"]["mean_expansions"], 0.0);
     assert!(scenarios["no-path"]["published"]["no_path"].as_u64().unwrap() > 0);
+    // The rover stands for both goal scenarios, each step a new goal: a fresh search.
+    for name in ["goal", "goal-mid"] {
+        assert_eq!(scenarios[name]["distance_m"], 0.0, "{name}");
+        assert_eq!(
+            scenarios[name]["full_replans"], scenarios[name]["steps"],
+            "{name}"
+        );
+    }
     // An unchanged goal costs no expansions.
     assert_eq!(scenarios["same-goal"]["incremental"]["mean_expansions"], 0.0);
     let bad = slipnav(&["bench", "replan", "--scenario", "sideways"]);

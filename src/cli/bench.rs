@@ -50,7 +50,7 @@ pub struct ReplanArgs {
     /// Terrain seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// ahead, anywhere, curve, window, goal, same-goal, no-path, or all
+    /// ahead, anywhere, curve, window, goal, goal-mid, same-goal, no-path, or all
     /// (every one, plus ahead with 64 x 64 patches).
     #[arg(long, default_value = "ahead", value_parser = parse_scenarios)]
     pub scenario: ScenarioChoice,

@@ -16,6 +16,9 @@
 //! - `curve`: the rover stands and the selected slip curve switches;
 //! - `window`: the rover drives 0.5 m and the window follows, no patch;
 //! - `goal`: the rover stands and the goal moves to a new cell;
+//! - `goal-mid`: the same with the rover standing mid-map (the search
+//!   from the goal, D\* Lite's direction, then floods less than A\*'s from
+//!   the rover, where from the start's corner it floods more);
 //! - `same-goal`: the goal is set to the one it already is;
 //! - `no-path`: a patch of no-data on the rover's cell leaves it no exit.
 //!
@@ -53,6 +56,8 @@ pub enum Scenario {
     Window,
     /// The rover stands and the goal moves to a new cell.
     Goal,
+    /// The same, the rover standing mid-map instead of near its start's corner.
+    GoalMid,
     /// The goal is set to the one it already is.
     SameGoal,
     /// A no-data patch on the rover's cell leaves it no exit.
@@ -61,12 +66,13 @@ pub enum Scenario {
 
 impl Scenario {
     /// Every scenario, in the order `--scenario all` runs them.
-    pub const ALL: [Scenario; 7] = [
+    pub const ALL: [Scenario; 8] = [
         Scenario::Ahead,
         Scenario::Anywhere,
         Scenario::Curve,
         Scenario::Window,
         Scenario::Goal,
+        Scenario::GoalMid,
         Scenario::SameGoal,
         Scenario::NoPath,
     ];
@@ -79,6 +85,7 @@ impl Scenario {
             Scenario::Curve => "curve",
             Scenario::Window => "window",
             Scenario::Goal => "goal",
+            Scenario::GoalMid => "goal-mid",
             Scenario::SameGoal => "same-goal",
             Scenario::NoPath => "no-path",
         }
@@ -96,6 +103,7 @@ impl Scenario {
             Scenario::Curve => "slip-curve switch, rover standing",
             Scenario::Window => "window move only (move + window)",
             Scenario::Goal => "goal change, rover standing",
+            Scenario::GoalMid => "goal change, rover standing mid-map",
             Scenario::SameGoal => "goal set to the goal it already is",
             Scenario::NoPath => "no-data patch on the rover's cell (no exit)",
         }

@@ -246,7 +246,7 @@ impl Run<'_> {
                 )
                 .map(Some)
             }
-            Scenario::Goal => {
+            Scenario::Goal | Scenario::GoalMid => {
                 let n = self.prior.rows();
                 let margin = self.footprint + 2;
                 // A few tries for a goal cell that can be entered.
@@ -317,6 +317,28 @@ impl Run<'_> {
             Ok(Default::default())
         };
         self.step(meter, set, None).map(Some)
+    }
+
+    /// Moves the rover (unmeasured) to the first cell with an exit on the
+    /// diagonal from the map's centre, the window following, and replans;
+    /// the rover stays where it is when none of them has an exit.
+    fn stand_mid_map(&mut self) -> Result<(), ScenarioError> {
+        let n = self.prior.rows();
+        let Some(cell) = (n / 2..n.saturating_sub(self.footprint + 2))
+            .map(|d| (d, d))
+            .find(|&(r, c)| self.planner.has_exit(r * n + c) && (r, c) != self.goal)
+        else {
+            return Ok(());
+        };
+        let old = self.window;
+        self.rover = cell;
+        self.window = self.window_at(cell, self.curve);
+        self.planner.set_start(cell)?;
+        self.planner.set_window(&self.prior, Some(self.window))?;
+        self.planner.replan()?;
+        let sources = self.sources(None, [&old, &self.window]);
+        self.baselines.recompute(&self.prior, Some(&self.window), sources);
+        Ok(())
     }
 
     /// Drives on (unmeasured): move, window follows, replan.
@@ -429,6 +451,9 @@ pub fn run<M: Meter>(
     let (a0, pf0) = run.baselines.solve(meter, start, goal);
     if first.search_cost.is_none() {
         return Err(ScenarioError::NoInitialPath { start, goal });
+    }
+    if spec.scenario == Scenario::GoalMid {
+        run.stand_mid_map()?;
     }
     let mut samples = Vec::with_capacity(spec.steps);
     for index in 0..spec.steps {
