@@ -330,28 +330,28 @@ impl Run<'_> {
         else {
             return Ok(());
         };
-        let old = self.window;
         self.rover = cell;
-        self.window = self.window_at(cell, self.curve);
-        self.planner.set_start(cell)?;
-        self.planner.set_window(&self.prior, Some(self.window))?;
-        self.planner.replan()?;
-        let sources = self.sources(None, [&old, &self.window]);
-        self.baselines.recompute(&self.prior, Some(&self.window), sources);
-        Ok(())
+        self.settle_at_rover()
     }
 
     /// Drives on (unmeasured): move, window follows, replan.
     fn settle_after_move(&mut self) -> Result<(), ScenarioError> {
         if self.advance() {
-            let old = self.window;
-            self.window = self.window_at(self.rover, self.curve);
-            self.planner.set_start(self.rover)?;
-            self.planner.set_window(&self.prior, Some(self.window))?;
-            self.planner.replan()?;
-            let sources = self.sources(None, [&old, &self.window]);
-            self.baselines.recompute(&self.prior, Some(&self.window), sources);
+            self.settle_at_rover()?;
         }
+        Ok(())
+    }
+
+    /// After the rover moved (unmeasured): the window follows, the planner
+    /// replans from the rover's cell, and the baselines' table follows.
+    fn settle_at_rover(&mut self) -> Result<(), ScenarioError> {
+        let old = self.window;
+        self.window = self.window_at(self.rover, self.curve);
+        self.planner.set_start(self.rover)?;
+        self.planner.set_window(&self.prior, Some(self.window))?;
+        self.planner.replan()?;
+        let sources = self.sources(None, [&old, &self.window]);
+        self.baselines.recompute(&self.prior, Some(&self.window), sources);
         Ok(())
     }
 }
