@@ -16,9 +16,10 @@
 //! - `curve`: the rover stands and the selected slip curve switches;
 //! - `window`: the rover drives 0.5 m and the window follows, no patch;
 //! - `goal`: the rover stands and the goal moves to a new cell;
-//! - `goal-mid`: the same with the rover standing mid-map (the search
-//!   from the goal, D\* Lite's direction, then floods less than A\*'s from
-//!   the rover, where from the start's corner it floods more);
+//! - `goal-mid`: the same with the rover standing mid-map. From the
+//!   start's corner, A\*'s search from the rover can flood only a quarter
+//!   of the disc that D\* Lite's search from an interior goal floods;
+//!   mid-map, neither search is cut by the map's edges that way;
 //! - `same-goal`: the goal is set to the one it already is;
 //! - `no-path`: a patch of no-data on the rover's cell leaves it no exit.
 //!
